@@ -1,0 +1,91 @@
+<?xml version="1.0" encoding="utf-8"?>
+<!--
+  Tandem-wing air-deployed UAV of Zhang et al., Drones 2025, 9, 679 (pullup-jsb).
+  Structural frame: x aft from the nose tip, y right, z up; SI units throughout (unit attributes).
+  Generated parts: aerodynamics.xml and the metrics / mass_balance blocks come from
+  scripts/generate_tables.py (see README.md beside this file); edit the generator, not the numbers.
+-->
+<fdm_config name="tandem_uav" version="2.0" release="BETA"
+            xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
+            xsi:noNamespaceSchemaLocation="http://jsbsim.sourceforge.net/JSBSim.xsd">
+
+  <fileheader>
+    <author>pullup-jsb developers</author>
+    <filecreationdate>2026-12-13</filecreationdate>
+    <version>0.1</version>
+    <description>Tandem-wing 5.65 kg UAV with rear-wing elevons and a tail pusher propeller,
+      dropped nose-down from a carrier (pullup-jsb).</description>
+    <reference refID="Zhang2025" author="Zhang et al."
+               title="Optimization Design and Flight Validation of Pull-Up Control for Air-Deployed UAVs Based on Improved NSGA-II"
+               date="2025"/>
+  </fileheader>
+
+  <!-- BEGIN GENERATED metrics -->
+  <metrics>
+    <wingarea unit="M2"> 0.173 </wingarea>
+    <wingspan unit="M"> 1.357 </wingspan>
+    <chord unit="M"> 0.080 </chord>
+    <location name="AERORP" unit="M"> <x> 0.40 </x> <y> 0 </y> <z> 0 </z> </location>
+    <location name="EYEPOINT" unit="M"> <x> 0.10 </x> <y> 0 </y> <z> 0 </z> </location>
+    <location name="VRP" unit="M"> <x> 0 </x> <y> 0 </y> <z> 0 </z> </location>
+  </metrics>
+  <!-- END GENERATED metrics -->
+
+  <!-- BEGIN GENERATED mass_balance -->
+  <mass_balance>
+    <!-- Placeholder until the component buildup lands: six equal point masses about the CG
+         carry all the mass, so scaling their weights scales mass and inertia together. -->
+    <ixx unit="KG*M2"> 0 </ixx>
+    <iyy unit="KG*M2"> 0 </iyy>
+    <izz unit="KG*M2"> 0 </izz>
+    <emptywt unit="KG"> 0 </emptywt>
+    <location name="CG" unit="M"> <x> 0.40 </x> <y> 0 </y> <z> 0 </z> </location>
+    <pointmass name="inertia-fwd"> <weight unit="KG"> 0.941667 </weight>
+      <location unit="M"> <x> 0.039 </x> <y> 0 </y> <z> 0 </z> </location> </pointmass>
+    <pointmass name="inertia-aft"> <weight unit="KG"> 0.941667 </weight>
+      <location unit="M"> <x> 0.761 </x> <y> 0 </y> <z> 0 </z> </location> </pointmass>
+    <pointmass name="inertia-left"> <weight unit="KG"> 0.941667 </weight>
+      <location unit="M"> <x> 0.40 </x> <y> -0.268 </y> <z> 0 </z> </location> </pointmass>
+    <pointmass name="inertia-right"> <weight unit="KG"> 0.941667 </weight>
+      <location unit="M"> <x> 0.40 </x> <y> 0.268 </y> <z> 0 </z> </location> </pointmass>
+    <pointmass name="inertia-down"> <weight unit="KG"> 0.941667 </weight>
+      <location unit="M"> <x> 0.40 </x> <y> 0 </y> <z> -0.051 </z> </location> </pointmass>
+    <pointmass name="inertia-up"> <weight unit="KG"> 0.941667 </weight>
+      <location unit="M"> <x> 0.40 </x> <y> 0 </y> <z> 0.051 </z> </location> </pointmass>
+  </mass_balance>
+  <!-- END GENERATED mass_balance -->
+
+  <ground_reactions>
+    <!-- Structural contact points only (nose, wing tips, tail): the model never lands wheels. -->
+    <contact type="STRUCTURE" name="NOSE">
+      <location unit="M"> <x> 0.0 </x> <y> 0 </y> <z> -0.04 </z> </location>
+      <static_friction> 0.8 </static_friction> <dynamic_friction> 0.5 </dynamic_friction>
+      <spring_coeff unit="N/M"> 3000 </spring_coeff> <damping_coeff unit="N/M/SEC"> 150 </damping_coeff>
+    </contact>
+    <contact type="STRUCTURE" name="LEFT_TIP">
+      <location unit="M"> <x> 0.25 </x> <y> -0.68 </y> <z> 0 </z> </location>
+      <static_friction> 0.8 </static_friction> <dynamic_friction> 0.5 </dynamic_friction>
+      <spring_coeff unit="N/M"> 3000 </spring_coeff> <damping_coeff unit="N/M/SEC"> 150 </damping_coeff>
+    </contact>
+    <contact type="STRUCTURE" name="RIGHT_TIP">
+      <location unit="M"> <x> 0.25 </x> <y> 0.68 </y> <z> 0 </z> </location>
+      <static_friction> 0.8 </static_friction> <dynamic_friction> 0.5 </dynamic_friction>
+      <spring_coeff unit="N/M"> 3000 </spring_coeff> <damping_coeff unit="N/M/SEC"> 150 </damping_coeff>
+    </contact>
+    <contact type="STRUCTURE" name="TAIL">
+      <location unit="M"> <x> 0.828 </x> <y> 0 </y> <z> -0.04 </z> </location>
+      <static_friction> 0.8 </static_friction> <dynamic_friction> 0.5 </dynamic_friction>
+      <spring_coeff unit="N/M"> 3000 </spring_coeff> <damping_coeff unit="N/M/SEC"> 150 </damping_coeff>
+    </contact>
+  </ground_reactions>
+
+  <!-- BEGIN propulsion -->
+  <!-- END propulsion -->
+
+  <system file="perturbation"/>
+  <system file="sensors"/>
+  <system file="elevons"/>
+
+  <aerodynamics file="aerodynamics"/>
+
+</fdm_config>
