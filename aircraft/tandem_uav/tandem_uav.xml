@@ -79,6 +79,34 @@
     </contact>
   </ground_reactions>
 
+  <external_reactions>
+    <!-- Tether of the hang phase, at the propeller nut: holds the full weight straight up
+         (LOCAL frame, -z) while pullup/tether/engaged = 1. Off by default. -->
+    <force name="tether" frame="LOCAL">
+      <function>
+        <product>
+          <property>pullup/tether/engaged</property>
+          <property>inertia/mass-slugs</property>
+          <property>accelerations/gravity-ft_sec2</property>
+        </product>
+      </function>
+      <location unit="M"> <x> 0.86 </x> <y> 0 </y> <z> 0 </z> </location>
+      <direction> <x> 0 </x> <y> 0 </y> <z> -1 </z> </direction>
+    </force>
+    <!-- Thrust perturbation: adds (pullup/scale/thrust - 1) times the propeller thrust along
+         body x, at the propeller, so a scaled-thrust case needs no edit of the engine files. -->
+    <force name="thrust-scale" frame="BODY">
+      <function>
+        <product>
+          <difference> <property>pullup/scale/thrust</property> <value>1</value> </difference>
+          <property>propulsion/engine[0]/thrust-lbs</property>
+        </product>
+      </function>
+      <location unit="M"> <x> 0.86 </x> <y> 0 </y> <z> 0 </z> </location>
+      <direction> <x> 1 </x> <y> 0 </y> <z> 0 </z> </direction>
+    </force>
+  </external_reactions>
+
   <!-- BEGIN propulsion -->
   <!-- END propulsion -->
 
