@@ -1,0 +1,291 @@
+"""The study file: every default of a study (SPEC numbers), loaded into frozen dataclasses.
+
+A study is a TOML file (`data/studies/paper.toml` holds the paper's defaults). Loading validates
+it completely: an unknown key, a missing key, a wrong type or an out-of-range value raises
+`StudyError` with one sentence naming the key.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import sys
+import typing
+from dataclasses import dataclass, field
+from pathlib import Path
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+from harness.paths import default_study_path
+
+GENE_NAMES = ("kp", "ki", "kd", "ka", "kb", "kc")
+OBJECTIVE_NAMES = ("rp", "az_max_mps2", "vi_max_mps", "hd_max_m", "alpha_max_deg")
+
+
+class StudyError(ValueError):
+    """A study file that cannot be used; the message names the file and the key."""
+
+
+def _range(lo: float | None = None, hi: float | None = None, *, open_lo: bool = False):
+    """Field metadata: the closed (or left-open) interval a number must lie in."""
+    return field(metadata={"range": (lo, hi, open_lo)})
+
+
+@dataclass(frozen=True)
+class AircraftConfig:
+    name: str
+
+
+@dataclass(frozen=True)
+class SimulationConfig:
+    dt_s: float = _range(0.0, 0.05, open_lo=True)
+    time_limit_s: float = _range(1.0, 600.0)
+    cruise_hold_s: float = _range(0.0, 60.0)
+    ground_alt_m: float = _range(-500.0, 10000.0)
+    max_rate_dps: float = _range(0.0, 1e5, open_lo=True)
+    stop_when_decided: bool
+
+
+@dataclass(frozen=True)
+class ReleaseConfig:
+    altitude_m: float = _range(1.0, 20000.0)
+    phi_deg: float = _range(-180.0, 180.0)
+    theta_deg: float = _range(-180.0, 180.0)
+    psi_deg: float = _range(-360.0, 360.0)
+    hang_time_s: float = _range(0.0, 600.0)
+
+
+@dataclass(frozen=True)
+class StagesConfig:
+    release_ax_mps2: float = _range(-9.8, 9.8)
+    prep_q_cmd_dps: float = _range(-200.0, 200.0)
+    prep_p_cmd_dps: float = _range(-200.0, 200.0)
+    prep_throttle: float = _range(0.0, 1.0)
+    pullup_theta_deg: float = _range(-90.0, 0.0)
+    pullup_throttle: float = _range(0.0, 1.0)
+    cruise_theta_deg: float = _range(-90.0, 45.0)
+    cruise_ias_mps: float = _range(0.0, 100.0)
+
+
+@dataclass(frozen=True)
+class RateLoopConfig:
+    q_kp_deg_per_dps: float = _range(0.0, 10.0)
+    p_kp_deg_per_dps: float = _range(0.0, 10.0)
+
+
+@dataclass(frozen=True)
+class PitchCommandConfig:
+    period_s: float = _range(0.1, 120.0)
+
+
+@dataclass(frozen=True)
+class PitchPidConfig:
+    ias_min_mps: float = _range(0.0, 200.0)
+    ias_max_mps: float = _range(0.0, 200.0)
+
+
+@dataclass(frozen=True)
+class RollHoldConfig:
+    kp: float = _range(0.0, 100.0)
+    ki: float = _range(0.0, 100.0)
+    kd: float = _range(0.0, 100.0)
+
+
+@dataclass(frozen=True)
+class CruiseConfig:
+    theta_cmd_deg: float = _range(-30.0, 45.0)
+    ias_cmd_mps: float = _range(0.0, 100.0)
+    throttle_kp_per_mps: float = _range(0.0, 10.0)
+    throttle_ki_per_m: float = _range(0.0, 10.0)
+
+
+@dataclass(frozen=True)
+class ServoConfig:
+    deadzone_deg: float = _range(0.0, 30.0)
+    elevon_limit_deg: float = _range(0.0, 90.0, open_lo=True)
+
+
+@dataclass(frozen=True)
+class SuccessConfig:
+    az_max_mps2: float = _range(0.0, None, open_lo=True)
+    vi_max_mps: float = _range(0.0, None, open_lo=True)
+    hd_max_m: float = _range(0.0, None, open_lo=True)
+    alpha_max_deg: float = _range(0.0, 180.0, open_lo=True)
+
+
+@dataclass(frozen=True)
+class PerturbationConfig:
+    aero: bool
+    mass_inertia: bool
+    thrust: bool
+    deadzone: bool
+    release_theta: bool
+    cases: dict[str, float]
+
+
+@dataclass(frozen=True)
+class ObjectivesConfig:
+    failed_value: float = _range(0.0, None, open_lo=True)
+    priorities: dict[str, tuple[float, ...]]
+
+
+@dataclass(frozen=True)
+class GaConfig:
+    population: int = _range(4, 100000)
+    generations: int = _range(1, 100000)
+    bits_per_gene: int = _range(2, 30)
+    nominal_only_fraction: float = _range(0.0, 1.0)
+    normal_crossover: float = _range(0.0, 1.0)
+    normal_mutation: float = _range(0.0, 1.0)
+    priority_crossover: float = _range(0.0, 1.0)
+    priority_mutation: float = _range(0.0, 1.0)
+    tournament_fraction: float = _range(0.0, 1.0, open_lo=True)
+    segment_scores: tuple[float, ...]
+
+
+@dataclass(frozen=True)
+class Study:
+    """A whole study; `source` is the file it came from."""
+
+    aircraft: AircraftConfig
+    simulation: SimulationConfig
+    release: ReleaseConfig
+    stages: StagesConfig
+    rate_loop: RateLoopConfig
+    pitch_command: PitchCommandConfig
+    pitch_pid: PitchPidConfig
+    roll_hold: RollHoldConfig
+    cruise: CruiseConfig
+    servo: ServoConfig
+    success: SuccessConfig
+    perturbation: PerturbationConfig
+    genes: dict[str, tuple[float, ...]]
+    objectives: ObjectivesConfig
+    ga: GaConfig
+    source: str = ""
+
+
+def load_study(path: str | Path | None = None) -> Study:
+    """Read and validate a study file (the paper's defaults when `path` is None)."""
+    path = Path(path) if path is not None else default_study_path()
+    try:
+        raw = tomllib.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise StudyError(f"study file {path} does not exist") from None
+    except OSError as exc:
+        raise StudyError(f"study file {path} cannot be read: {exc.strerror}") from None
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise StudyError(f"study file {path} is not valid TOML: {exc}") from None
+    try:
+        study = _build(Study, raw, "", skip={"source"})
+        _check_consistency(study)
+    except StudyError as exc:
+        raise StudyError(f"study file {path}: {exc}") from None
+    return dataclasses.replace(study, source=str(path))
+
+
+def _build(cls: type, raw: object, where: str, skip: frozenset[str] | set[str] = frozenset()):
+    """Build dataclass `cls` from a TOML table, checking keys, types and ranges."""
+    if not isinstance(raw, dict):
+        raise StudyError(f"[{where or 'top level'}] must be a table")
+    hints = typing.get_type_hints(cls)
+    fields = {f.name: f for f in dataclasses.fields(cls) if f.name not in skip}
+    unknown = sorted(set(raw) - set(fields))
+    if unknown:
+        raise StudyError(f"unknown key {_key(where, unknown[0])}")
+    values = {}
+    for name, fld in fields.items():
+        key = _key(where, name)
+        if name not in raw:
+            raise StudyError(f"missing key {key}")
+        values[name] = _convert(hints[name], raw[name], key)
+        _check_range(fld, values[name], key)
+    return cls(**values)
+
+
+def _convert(hint: object, value: object, key: str):
+    """Convert one TOML value to the annotated type, or raise naming the key."""
+    origin = typing.get_origin(hint)
+    if dataclasses.is_dataclass(hint):
+        return _build(hint, value, key)
+    if origin is dict:
+        _, item_hint = typing.get_args(hint)
+        if not isinstance(value, dict) or not value:
+            raise StudyError(f"{key} must be a non-empty table")
+        return {k: _convert(item_hint, v, f"{key}.{k}") for k, v in value.items()}
+    if origin is tuple:
+        if not isinstance(value, list) or not value:
+            raise StudyError(f"{key} must be a non-empty array of numbers")
+        return tuple(_convert(float, v, f"{key}[{i}]") for i, v in enumerate(value))
+    return _scalar(hint, value, key)
+
+
+def _scalar(hint: object, value: object, key: str):
+    if hint is bool:
+        if not isinstance(value, bool):
+            raise StudyError(f"{key} must be true or false, not {value!r}")
+        return value
+    if hint is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise StudyError(f"{key} must be an integer, not {value!r}")
+        return value
+    if hint is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise StudyError(f"{key} must be a number, not {value!r}")
+        if not math.isfinite(value):
+            raise StudyError(f"{key} must be finite, not {value!r}")
+        return float(value)
+    if hint is str:
+        if not isinstance(value, str) or not value:
+            raise StudyError(f"{key} must be a non-empty string, not {value!r}")
+        return value
+    raise TypeError(f"unsupported study field type {hint!r} at {key}")  # a bug, not user input
+
+
+def _check_range(fld: dataclasses.Field, value: object, key: str) -> None:
+    lo, hi, open_lo = fld.metadata.get("range", (None, None, False))
+    if not isinstance(value, (int, float)) or isinstance(value, bool):
+        return
+    if lo is not None and (value < lo or (open_lo and value == lo)):
+        raise StudyError(f"{key} = {value} must be {'>' if open_lo else '>='} {lo}")
+    if hi is not None and value > hi:
+        raise StudyError(f"{key} = {value} must be <= {hi}")
+
+
+def _check_consistency(study: Study) -> None:
+    """Rules that span several keys."""
+    if set(study.genes) != set(GENE_NAMES):
+        missing = sorted(set(GENE_NAMES) - set(study.genes))
+        extra = sorted(set(study.genes) - set(GENE_NAMES))
+        what = f"missing gene {missing[0]}" if missing else f"unknown gene {extra[0]}"
+        raise StudyError(f"[genes]: {what} (genes are {', '.join(GENE_NAMES)})")
+    for name, bounds in study.genes.items():
+        if len(bounds) != 2 or not bounds[0] < bounds[1]:
+            raise StudyError(f"genes.{name} must be [min, max] with min < max")
+    for name, importance in study.objectives.priorities.items():
+        if len(importance) != len(OBJECTIVE_NAMES):
+            raise StudyError(
+                f"objectives.priorities.{name} needs {len(OBJECTIVE_NAMES)} values "
+                f"({', '.join(OBJECTIVE_NAMES)})"
+            )
+    if "paper" not in study.objectives.priorities:
+        raise StudyError("objectives.priorities needs a 'paper' entry")
+    if "nominal" not in study.perturbation.cases:
+        raise StudyError("perturbation.cases needs a 'nominal' entry")
+    for name, factor in study.perturbation.cases.items():
+        if not -1.0 < factor < 1.0:
+            raise StudyError(f"perturbation.cases.{name} = {factor} must lie in (-1, 1)")
+    if len(study.ga.segment_scores) != 3:
+        raise StudyError("ga.segment_scores needs 3 values (best, middle, worst third)")
+    if study.pitch_pid.ias_max_mps <= study.pitch_pid.ias_min_mps:
+        raise StudyError("pitch_pid.ias_max_mps must exceed pitch_pid.ias_min_mps")
+    if study.ga.population % 2:
+        raise StudyError(f"ga.population = {study.ga.population} must be even")
+
+
+def _key(where: str, name: str) -> str:
+    return f"{where}.{name}" if where else name
+
