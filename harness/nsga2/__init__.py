@@ -1,0 +1,29 @@
+"""Generic binary-encoded NSGA-II built from small parts, with the paper's Strategy B.
+
+See docs/nsga2.md for the operators' exact definitions.
+"""
+
+from harness.nsga2.algorithm import (
+    NSGA2,
+    TIMING_KEYS,
+    HistoryRecorder,
+    NSGA2State,
+    generation_blind,
+    state_from_dict,
+    state_to_dict,
+)
+from harness.nsga2.encoding import BinaryEncoding
+from harness.nsga2.settings import ModeSettings, NSGA2Settings
+
+__all__ = [
+    "NSGA2",
+    "TIMING_KEYS",
+    "BinaryEncoding",
+    "HistoryRecorder",
+    "ModeSettings",
+    "NSGA2Settings",
+    "NSGA2State",
+    "generation_blind",
+    "state_from_dict",
+    "state_to_dict",
+]

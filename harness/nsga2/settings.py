@@ -1,0 +1,60 @@
+"""Settings of a run. No paper number has a default here: the study TOML supplies them."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any, Literal
+
+
+@dataclass(frozen=True)
+class ModeSettings:
+    """Variation probabilities of one mode: crossover per pair, mutation per chromosome
+    (or per bit with mutation = "per_bit")."""
+
+    crossover_prob: float
+    mutation_prob: float
+
+
+@dataclass(frozen=True)
+class NSGA2Settings:
+    """Everything that shapes a run.
+
+    `priority`, `importance`, `tournament_fraction` and `rp_best` are required by strategy "B"
+    only. `crossover` / `mutation` name operators (docs/nsga2.md); the paper-faithful choices are
+    "single_point" and "one_bit".
+    """
+
+    pop_size: int
+    n_generations: int
+    bits: int
+    strategy: Literal["A", "B"]
+    normal: ModeSettings
+    crossover: Literal["single_point", "uniform"]
+    mutation: Literal["one_bit", "per_bit"]
+    priority: ModeSettings | None = None
+    importance: tuple[float, ...] | None = None
+    tournament_fraction: float | None = None
+    rp_index: int = 0
+    rp_best: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.pop_size < 4 or self.pop_size % 2:
+            raise ValueError("pop_size must be even and >= 4")
+        if self.n_generations < 1:
+            raise ValueError("n_generations must be >= 1")
+        if self.strategy == "B" and None in (
+            self.priority, self.importance, self.tournament_fraction, self.rp_best
+        ):
+            raise ValueError("strategy B needs priority, importance, tournament_fraction, rp_best")
+
+    @classmethod
+    def from_mapping(cls, data: Mapping[str, Any]) -> NSGA2Settings:
+        """Build from a plain mapping (e.g. a TOML table); mode tables become ModeSettings."""
+        d = dict(data)
+        d["normal"] = ModeSettings(**d["normal"])
+        if d.get("priority") is not None:
+            d["priority"] = ModeSettings(**d["priority"])
+        if d.get("importance") is not None:
+            d["importance"] = tuple(float(v) for v in d["importance"])
+        return cls(**d)
