@@ -1,0 +1,302 @@
+"""The JSBSim boundary: the only module that knows JSBSim's English units and property names.
+
+One `JSBSimAircraft` holds one reusable `FGFDMExec` (creating one costs ~1.3 ms and prints a
+banner, so a process keeps one and resets it between runs). Everything that crosses this boundary
+is SI and degrees.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+from harness.paths import jsbsim_root
+
+os.environ.setdefault("JSBSIM_DEBUG", "0")  # silence the constructor banner in every process
+import jsbsim  # noqa: E402
+
+FT = 0.3048  # metres per foot
+LBF = 4.4482216152605  # newtons per pound-force
+SLUG = 14.593902937206  # kilograms per slug
+G0 = 9.80665  # standard gravity, m/s²
+
+POINT_MASSES = 6  # the aircraft carries all its mass in six inertia point masses
+
+# Sensed signals (SI already, computed by Systems/sensors.xml), in this order.
+SENSED = (
+    "sensors/ax-mps2",
+    "sensors/az-mps2",
+    "sensors/theta-deg",
+    "sensors/phi-deg",
+    "sensors/q-dps",
+    "sensors/p-dps",
+    "sensors/ias-mps",
+)
+
+# True state read each step, with the factor that turns it into SI / degrees.
+TRUTH = (
+    ("simulation/sim-time-sec", 1.0),
+    ("position/h-sl-ft", FT),
+    ("velocities/vc-fps", FT),
+    ("velocities/vt-fps", FT),
+    ("attitude/theta-deg", 1.0),
+    ("attitude/phi-deg", 1.0),
+    ("attitude/psi-deg", 1.0),
+    ("velocities/q-rad_sec", math.degrees(1.0)),
+    ("velocities/p-rad_sec", math.degrees(1.0)),
+    ("velocities/r-rad_sec", math.degrees(1.0)),
+    ("aero/alpha-deg", 1.0),
+    ("aero/beta-deg", 1.0),
+    ("accelerations/Nx", G0),
+    ("accelerations/Ny", G0),
+    ("accelerations/Nz", -G0),
+    ("velocities/v-north-fps", FT),
+    ("velocities/v-east-fps", FT),
+    ("velocities/v-down-fps", FT),
+    ("velocities/h-dot-fps", FT),
+    ("velocities/vg-fps", FT),
+    ("fcs/elevon-left-pos-deg", 1.0),
+    ("fcs/elevon-right-pos-deg", 1.0),
+    ("propulsion/engine[0]/propeller-rpm", 1.0),
+)
+TRUTH_NAMES = (
+    "t_s",
+    "alt_m",
+    "ias_mps",
+    "tas_mps",
+    "theta_deg",
+    "phi_deg",
+    "psi_deg",
+    "q_dps",
+    "p_dps",
+    "r_dps",
+    "alpha_deg",
+    "beta_deg",
+    "ax_mps2",
+    "ay_mps2",
+    "az_mps2",
+    "vn_mps",
+    "ve_mps",
+    "vd_mps",
+    "climb_rate_mps",
+    "ground_speed_mps",
+    "elevon_left_deg",
+    "elevon_right_deg",
+    "prop_rpm",
+)
+
+# The few true values the runner checks every step (metrics, divergence), in this order:
+# altitude m, IAS m/s, alpha deg, body-z specific force m/s², climb rate m/s, q and p deg/s.
+WATCHED = (
+    ("position/h-sl-ft", FT),
+    ("velocities/vc-fps", FT),
+    ("aero/alpha-deg", 1.0),
+    ("accelerations/Nz", -G0),
+    ("velocities/h-dot-fps", FT),
+    ("velocities/q-rad_sec", math.degrees(1.0)),
+    ("velocities/p-rad_sec", math.degrees(1.0)),
+)
+
+
+@dataclass(frozen=True)
+class InitialState:
+    """Release state: position, attitude (deg), body velocity (m/s) and rates (deg/s)."""
+
+    altitude_m: float
+    phi_deg: float
+    theta_deg: float
+    psi_deg: float
+    u_mps: float = 0.0
+    v_mps: float = 0.0
+    w_mps: float = 0.0
+    p_dps: float = 0.0
+    q_dps: float = 0.0
+    r_dps: float = 0.0
+    ground_alt_m: float = 0.0
+    prop_rpm: float = 0.0
+
+
+@dataclass(frozen=True)
+class Atmosphere:
+    """Steady wind (speed m/s, coming FROM `wind_from_deg` true) and Dryden turbulence."""
+
+    wind_speed_mps: float = 0.0
+    wind_from_deg: float = 0.0
+    turbulence_mps: float = 0.0  # reference wind at 20 ft (6 m) above ground; 0 = calm
+
+
+@dataclass(frozen=True)
+class Scales:
+    """Perturbation multipliers applied to the loaded aircraft (1 = nominal)."""
+
+    aero: float = 1.0
+    mass_inertia: float = 1.0
+    thrust: float = 1.0
+    deadzone_deg: float = 0.5
+
+
+@dataclass(frozen=True)
+class SensorNoise:
+    """Standard deviations of the zero-mean Gaussian noise on each sensed signal."""
+
+    ax_mps2: float = 0.0
+    az_mps2: float = 0.0
+    theta_deg: float = 0.0
+    phi_deg: float = 0.0
+    q_dps: float = 0.0
+    p_dps: float = 0.0
+    ias_mps: float = 0.0
+
+
+class JSBSimAircraft:
+    """A loaded aircraft in one reusable FGFDMExec, driven in SI units."""
+
+    def __init__(self, aircraft: str, dt_s: float, root: Path | None = None) -> None:
+        self.aircraft = aircraft
+        self.dt_s = dt_s
+        self.fdm = jsbsim.FGFDMExec(str(root or jsbsim_root()), None)
+        self.fdm.set_debug_level(0)
+        self.fdm.set_dt(dt_s)  # before load_model: filters are discretised at load
+        if not self.fdm.load_model(aircraft):
+            raise RuntimeError(f"JSBSim could not load aircraft {aircraft!r}")
+        pm = self.fdm.get_property_manager()
+        self._node = lambda name: pm.get_node(name, False)
+        self._sensed = [self._node(n) for n in SENSED]
+        self._truth = [(self._node(n), k) for n, k in TRUTH]
+        self._watched = [(self._node(n), k) for n, k in WATCHED]
+        self._elevator = self._node("fcs/elevator-cmd-norm")
+        self._aileron = self._node("fcs/aileron-cmd-norm")
+        self._throttle = self._node("fcs/throttle-cmd-norm")
+        self._tether = self._node("pullup/tether/engaged")
+        self._point_weights_lbs = [
+            self.fdm[f"inertia/pointmass-weight-lbs[{i}]"] for i in range(POINT_MASSES)
+        ]
+        self._surface_limit_deg = 30.0  # fcs/*-cmd-norm = 1 means 30 deg (Systems/elevons.xml)
+        self._turbulence_mps = 0.0
+
+    # -- set-up -------------------------------------------------------------------------------
+    def reset(
+        self,
+        initial: InitialState,
+        scales: Scales = Scales(),
+        atmosphere: Atmosphere = Atmosphere(),
+        noise: SensorNoise = SensorNoise(),
+        seed: int = 0,
+        tethered: bool = False,
+    ) -> None:
+        """Reset the FDM to `initial` with the given case, weather, noise and random seed."""
+        fdm = self.fdm
+        fdm.reset_to_initial_conditions(2)  # re-initialise models, do not run the IC yet
+        self._set_initial(initial)
+        self._set_scales(scales)
+        self._set_noise(noise)
+        fdm["ic/vw-mag-fps"] = atmosphere.wind_speed_mps / FT
+        fdm["ic/vw-dir-deg"] = atmosphere.wind_from_deg
+        fdm["atmosphere/turb-type"] = 0
+        self._turbulence_mps = atmosphere.turbulence_mps
+        fdm["simulation/randomseed"] = int(seed)
+        fdm["atmosphere/randomseed"] = int(seed) + 1
+        self.set_commands(0.0, 0.0, 0.0)
+        self.set_tether(tethered)
+        fdm.run_ic()
+        self._start_engine(initial.prop_rpm)
+
+    def _set_initial(self, s: InitialState) -> None:
+        fdm = self.fdm
+        fdm["ic/terrain-elevation-ft"] = s.ground_alt_m / FT
+        fdm["ic/h-sl-ft"] = s.altitude_m / FT
+        fdm["ic/lat-geod-deg"] = 0.0
+        fdm["ic/long-gc-deg"] = 0.0
+        fdm["ic/phi-deg"] = s.phi_deg
+        fdm["ic/theta-deg"] = s.theta_deg
+        fdm["ic/psi-true-deg"] = s.psi_deg
+        fdm["ic/u-fps"] = s.u_mps / FT
+        fdm["ic/v-fps"] = s.v_mps / FT
+        fdm["ic/w-fps"] = s.w_mps / FT
+        fdm["ic/p-rad_sec"] = math.radians(s.p_dps)
+        fdm["ic/q-rad_sec"] = math.radians(s.q_dps)
+        fdm["ic/r-rad_sec"] = math.radians(s.r_dps)
+
+    def _set_scales(self, scales: Scales) -> None:
+        fdm = self.fdm
+        fdm["pullup/scale/aero"] = scales.aero
+        fdm["pullup/scale/thrust"] = scales.thrust
+        fdm["pullup/servo/deadzone-deg"] = scales.deadzone_deg
+        for i, base in enumerate(self._point_weights_lbs):
+            fdm[f"inertia/pointmass-weight-lbs[{i}]"] = base * scales.mass_inertia
+
+    def _set_noise(self, noise: SensorNoise) -> None:
+        fdm = self.fdm
+        fdm["sensors/noise/ax-sd-mps2"] = noise.ax_mps2
+        fdm["sensors/noise/az-sd-mps2"] = noise.az_mps2
+        fdm["sensors/noise/theta-sd-deg"] = noise.theta_deg
+        fdm["sensors/noise/phi-sd-deg"] = noise.phi_deg
+        fdm["sensors/noise/q-sd-dps"] = noise.q_dps
+        fdm["sensors/noise/p-sd-dps"] = noise.p_dps
+        fdm["sensors/noise/ias-sd-mps"] = noise.ias_mps
+
+    def _start_engine(self, prop_rpm: float) -> None:
+        fdm = self.fdm
+        fdm["propulsion/set-running"] = -1
+        if prop_rpm > 0.0:
+            fdm["propulsion/engine[0]/propeller-rpm"] = prop_rpm
+
+    # -- stepping -----------------------------------------------------------------------------
+    def step(self) -> bool:
+        """Advance one time step; False when JSBSim itself stops."""
+        return self.fdm.run()
+
+    def set_commands(self, elevator_deg: float, aileron_deg: float, throttle: float) -> None:
+        """Elevator and aileron commands in degrees (JSBSim signs: + elevator = TE down,
+        + aileron = roll right), throttle 0..1."""
+        lim = self._surface_limit_deg
+        self._elevator.set_double_value(elevator_deg / lim)
+        self._aileron.set_double_value(aileron_deg / lim)
+        self._throttle.set_double_value(throttle)
+
+    def set_tether(self, engaged: bool) -> None:
+        """Hold (True) or release (False) the aircraft by its propeller nut."""
+        self._tether.set_double_value(1.0 if engaged else 0.0)
+
+    def start_turbulence(self) -> None:
+        """Switch on the Dryden turbulence configured at reset (MIL-F-8785C, Tustin form)."""
+        if self._turbulence_mps <= 0.0:
+            return
+        fdm = self.fdm
+        fdm["atmosphere/turb-type"] = 4
+        fdm["atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps"] = self._turbulence_mps / FT
+        fdm["atmosphere/turbulence/milspec/severity"] = milspec_severity(self._turbulence_mps)
+
+    # -- reading ------------------------------------------------------------------------------
+    def sensed(self) -> list[float]:
+        """The sensed signals, in the order of `SENSED` (SI and degrees)."""
+        return [node.get_double_value() for node in self._sensed]
+
+    def truth(self) -> list[float]:
+        """The true state, in the order of `TRUTH_NAMES` (SI and degrees)."""
+        return [node.get_double_value() * k for node, k in self._truth]
+
+    def watched(self) -> list[float]:
+        """The values of `WATCHED` (SI and degrees)."""
+        return [node.get_double_value() * k for node, k in self._watched]
+
+    def get(self, name: str) -> float:
+        """Any JSBSim property, raw (for tests and diagnostics; English units)."""
+        return self.fdm[name]
+
+    def mass_kg(self) -> float:
+        """Current total mass, kg."""
+        return self.fdm["inertia/mass-slugs"] * SLUG
+
+
+# MIL-F-8785C low-altitude reference winds (W20) of light, moderate and severe turbulence,
+# m/s (15, 30 and 45 kt), and the high-altitude probability-of-exceedance index JSBSim's
+# `severity` takes for each band (3: 1e-2, 4: 1e-3, 6: 1e-5).
+_MILSPEC_BANDS = ((7.7, 3), (15.4, 4), (math.inf, 6))
+
+
+def milspec_severity(w20_mps: float) -> int:
+    """JSBSim's milspec severity index consistent with a reference wind at 6 m (20 ft)."""
+    return next(index for limit, index in _MILSPEC_BANDS if w20_mps <= limit)

@@ -1,0 +1,264 @@
+"""One airdrop simulation: release (optionally after a tethered hang), four stages, metrics.
+
+`DropSimulator` keeps one JSBSim instance per process and reuses it for every run. A run never
+raises for flight reasons: a NaN or diverging state, a ground strike or a run that never reaches
+cruise is a failed `DropResult` with its reason.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field, replace
+
+import numpy as np
+import pandas as pd
+
+from harness.controller import PullUpController, Stage
+from harness.gains import PitchGains
+from harness.jsbsim_adapter import (
+    TRUTH_NAMES,
+    Atmosphere,
+    InitialState,
+    JSBSimAircraft,
+    Scales,
+    SensorNoise,
+)
+from harness.metrics import DropMetrics, violated_criterion
+from harness.study import Study
+
+
+class CaseError(ValueError):
+    """An unknown perturbation case name."""
+
+
+@dataclass(frozen=True)
+class DropSetup:
+    """Everything about one drop besides the study and the gains.
+
+    factor: perturbation factor of SPEC §4 (0 nominal, ±0.2 the ±20 % cases); wind_speed_mps
+    steady wind, from ahead (`wind_from='head'`) or behind relative to the release heading;
+    turbulence_mps Dryden reference wind at 6 m, switched on `turbulence_start_s` after release;
+    noise: sensor noise standard deviations; seed: JSBSim's random seeds.
+    """
+
+    factor: float = 0.0
+    release_alt_m: float | None = None
+    release_theta_deg: float | None = None
+    hang_time_s: float | None = None
+    wind_speed_mps: float = 0.0
+    wind_from: str = "head"
+    turbulence_mps: float = 0.0
+    turbulence_start_s: float = 0.0
+    noise: SensorNoise = field(default_factory=SensorNoise)
+    seed: int = 0
+    period_s: float | None = None
+    stop_when_decided: bool | None = None
+
+
+@dataclass
+class DropResult:
+    """Outcome of one drop: metrics, success and the reason of a failure (empty on success)."""
+
+    success: bool
+    reason: str
+    metrics: DropMetrics
+    release_s: float
+    end_s: float
+    steps: int
+    timeseries: pd.DataFrame | None = None
+
+    def summary(self) -> dict[str, object]:
+        """Plain-data summary (the `run-drop --json` object)."""
+        m = self.metrics
+        stage_keys = {2: "t_prep_s", 3: "t_pullup_s", 4: "t_cruise_s"}
+        out: dict[str, object] = {
+            "success": self.success,
+            "reason": self.reason,
+            "az_max_mps2": m.az_max_mps2,
+            "vi_max_mps": m.vi_max_mps,
+            "hd_max_m": m.hd_max_m,
+            "alpha_max_deg": m.alpha_max_deg,
+            "t_release_s": self.release_s,
+        }
+        for stage, key in stage_keys.items():
+            out[key] = m.stage_times_s.get(stage)
+        out.update(
+            t_az_max_s=m.t_az_max_s,
+            t_vi_max_s=m.t_vi_max_s,
+            t_hd_max_s=m.t_hd_max_s,
+            t_alpha_max_s=m.t_alpha_max_s,
+            t_end_s=self.end_s,
+        )
+        return {k: (None if isinstance(v, float) and math.isnan(v) else v) for k, v in out.items()}
+
+
+def case_factor(study: Study, case: str) -> float:
+    """The perturbation factor of a named case of the study (nominal, plus, minus, ...)."""
+    try:
+        return study.perturbation.cases[case]
+    except KeyError:
+        names = ", ".join(study.perturbation.cases)
+        raise CaseError(f"unknown case {case!r}; the study defines {names}") from None
+
+
+def case_scales(study: Study, factor: float) -> Scales:
+    """The perturbation multipliers of a case: each enabled quantity scaled by (1 + factor)."""
+    p, k = study.perturbation, 1.0 + factor
+    return Scales(
+        aero=k if p.aero else 1.0,
+        mass_inertia=k if p.mass_inertia else 1.0,
+        thrust=k if p.thrust else 1.0,
+        deadzone_deg=study.servo.deadzone_deg * (k if p.deadzone else 1.0),
+    )
+
+
+RECORD_COLUMNS = (
+    "stage",
+    *TRUTH_NAMES,
+    "theta_cmd_deg",
+    "elevator_cmd_deg",
+    "aileron_cmd_deg",
+    "throttle_cmd",
+)
+
+
+class DropSimulator:
+    """Runs drops of one study's aircraft on a reused JSBSim instance."""
+
+    def __init__(self, study: Study) -> None:
+        self.study = study
+        self.aircraft = JSBSimAircraft(study.aircraft.name, study.simulation.dt_s)
+
+    def run(self, gains: PitchGains, setup: DropSetup = DropSetup(), record: bool = False) -> DropResult:
+        """Fly one drop; with `record`, the result carries the per-step time series."""
+        try:
+            return self._run(gains, setup, record)
+        except (ArithmeticError, ValueError) as exc:  # numerical trouble inside our loop
+            metrics = DropMetrics(release_alt_m=self._release_alt(setup))
+            return DropResult(False, f"diverged: {exc}", metrics, math.nan, math.nan, 0)
+
+    def _release_alt(self, setup: DropSetup) -> float:
+        return setup.release_alt_m if setup.release_alt_m is not None else self.study.release.altitude_m
+
+    def initial_state(self, setup: DropSetup) -> InitialState:
+        """The release state of a setup: the study's, with the setup's overrides and case."""
+        r = self.study.release
+        theta = setup.release_theta_deg if setup.release_theta_deg is not None else r.theta_deg
+        if self.study.perturbation.release_theta:
+            theta *= 1.0 + setup.factor
+        return InitialState(
+            altitude_m=self._release_alt(setup),
+            phi_deg=r.phi_deg,
+            theta_deg=theta,
+            psi_deg=r.psi_deg,
+            ground_alt_m=self.study.simulation.ground_alt_m,
+        )
+
+    def _atmosphere(self, setup: DropSetup) -> Atmosphere:
+        if setup.wind_from not in ("head", "tail"):
+            raise CaseError(f"wind_from must be 'head' or 'tail', not {setup.wind_from!r}")
+        heading = self.study.release.psi_deg
+        wind_from = heading if setup.wind_from == "head" else heading + 180.0
+        return Atmosphere(setup.wind_speed_mps, wind_from % 360.0, setup.turbulence_mps)
+
+    def _run(self, gains: PitchGains, setup: DropSetup, record: bool) -> DropResult:
+        study, sim = self.study, self.study.simulation
+        ac = self.aircraft
+        hang = setup.hang_time_s if setup.hang_time_s is not None else study.release.hang_time_s
+        initial = self.initial_state(setup)
+        ac.reset(
+            initial,
+            case_scales(study, setup.factor),
+            self._atmosphere(setup),
+            setup.noise,
+            setup.seed,
+            tethered=hang > 0.0,
+        )
+        ctrl = PullUpController(gains, study, setup.period_s)
+        metrics = DropMetrics(release_alt_m=initial.altitude_m)
+        stop_early = sim.stop_when_decided if setup.stop_when_decided is None else setup.stop_when_decided
+        loop = _Loop(ac, ctrl, metrics, study, hang, setup.turbulence_start_s, stop_early, record)
+        reason = loop.fly()
+        success = not reason
+        result = DropResult(success, reason, metrics, hang, loop.t, loop.steps)
+        metrics.stage_times_s = dict(ctrl.stage_times)
+        if record:
+            result.timeseries = pd.DataFrame(np.asarray(loop.rows), columns=list(RECORD_COLUMNS))
+        return result
+
+
+class _Loop:
+    """The closed loop of one drop (a class so that `fly` stays short and the state visible)."""
+
+    def __init__(self, ac, ctrl, metrics, study: Study, hang_s, turb_start_s, stop_early, record):
+        self.ac, self.ctrl, self.metrics, self.study = ac, ctrl, metrics, study
+        self.hang_s, self.turb_at_s = hang_s, hang_s + turb_start_s
+        self.stop_early, self.record = stop_early, record
+        self.t, self.steps, self.rows = 0.0, 0, []
+
+    def fly(self) -> str:
+        """Run to the end; return the failure reason, or '' on success."""
+        sim, ac, ctrl, m = self.study.simulation, self.ac, self.ctrl, self.metrics
+        dt, n_max = sim.dt_s, int(round(sim.time_limit_s / sim.dt_s))
+        tethered, turbulence_on = self.hang_s > 0.0, False
+        ground, max_rate = sim.ground_alt_m, sim.max_rate_dps
+        limits = self.study.success
+        for step in range(n_max):
+            t = step * dt
+            if tethered and t >= self.hang_s:
+                ac.set_tether(False)
+                tethered = False
+            if not turbulence_on and t >= self.turb_at_s:
+                ac.start_turbulence()
+                turbulence_on = True
+            ax, _az, theta, phi, q, p, ias = ac.sensed()
+            commands = ctrl.update(t, dt, ax, theta, phi, q, p, ias)
+            ac.set_commands(*commands)
+            if self.record:
+                self._record(t, commands)
+            ac.step()
+            self.t, self.steps = t + dt, step + 1
+            alt, ias_true, alpha, az, climb, q_true, p_true = ac.watched()
+            if not math.isfinite(alt + ias_true + alpha + az + q_true + p_true):
+                return f"diverged: non-finite state at t = {self.t:.2f} s"
+            if abs(q_true) > max_rate or abs(p_true) > max_rate:
+                return f"diverged: body rate above {max_rate:g} deg/s at t = {self.t:.2f} s"
+            if tethered:
+                continue
+            m.update(self.t, alt, ias_true, az)
+            if ctrl.stage >= Stage.PULLUP_CONTROL:
+                m.update_alpha(self.t, alpha)
+            if alt <= ground:
+                return f"hit the ground at t = {self.t:.2f} s in stage {int(ctrl.stage)}"
+            if self.stop_early and (broken := violated_criterion(m, limits)):
+                return broken
+            if ctrl.stage == Stage.MISSION_CRUISE and self._cruise_done(climb):
+                break
+        return self._verdict()
+
+    def _cruise_done(self, climb_mps: float) -> bool:
+        held = self.t - self.ctrl.stage_times[int(Stage.MISSION_CRUISE)]
+        return held >= self.study.simulation.cruise_hold_s and climb_mps >= 0.0
+
+    def _verdict(self) -> str:
+        if self.ctrl.stage != Stage.MISSION_CRUISE:
+            limit = self.study.simulation.time_limit_s
+            return f"never reached cruise: stage {int(self.ctrl.stage)} at the {limit:g} s limit"
+        return violated_criterion(self.metrics, self.study.success) or ""
+
+    def _record(self, t: float, commands: tuple[float, float, float]) -> None:
+        truth = self.ac.truth()
+        truth[0] = t
+        elevator, aileron, throttle = commands
+        theta_cmd = self.ctrl.theta_cmd_deg
+        self.rows.append([int(self.ctrl.stage), *truth, theta_cmd, elevator, aileron, throttle])
+
+
+def with_overrides(setup: DropSetup, **changes: object) -> DropSetup:
+    """A copy of `setup` with the given fields changed (None values are ignored)."""
+    return replace(setup, **{k: v for k, v in changes.items() if v is not None})
+
+
+def setup_dict(setup: DropSetup) -> dict[str, object]:
+    """Plain-data view of a setup (for result files)."""
+    return asdict(setup)
