@@ -135,9 +135,12 @@ def _interp(t: np.ndarray, y: np.ndarray, grid: np.ndarray) -> np.ndarray:
     return np.interp(grid, t[ok], y[ok], left=np.nan, right=np.nan)
 
 
+HOLD_TOLERANCE_S = 1e-6  # a sample within 1 µs after a grid time counts as "at" it
+
+
 def _hold(t: np.ndarray, y: np.ndarray, grid: np.ndarray) -> np.ndarray:
     """Zero-order hold of the latest sample at or before each grid time; NaN before the first."""
-    idx = np.searchsorted(t, grid, side="right") - 1
+    idx = np.searchsorted(t, grid + HOLD_TOLERANCE_S, side="right") - 1
     out = y[np.clip(idx, 0, len(y) - 1)].astype(float)
     out[idx < 0] = np.nan
     return out
