@@ -263,9 +263,10 @@ def motor_xml() -> str:
         "<!-- Torcster Gold A4130/8-360 outrunner (setuav-pythrust motor database: Kv 360 rpm/V,\n"
         "     Rm 0.063 ohm, I0 1.5 A, 60 A, 400 g) on 6S (22.2 V nominal). With the APC 14x8.5E\n"
         "     this turns ~7500 rpm static at full throttle (sea level), the paper's maximum.\n"
-        "     JSBSim: I = (throttle*maxvolts - rpm/Kv)/R; torque (|I| - I0)/Kv, zero for |I| < I0.\n"
-        "     At throttle 0 the coil is shorted (I = -rpm/(Kv R)): strong regenerative braking;\n"
-        "     see README.md, Propulsion, for the freewheeling ESC floor the FCS applies. -->\n"
+        "     JSBSim: I = (throttle*maxvolts - rpm/Kv)/R. Measured on jsbsim 1.3.3: shaft torque\n"
+        "     (I - I0)/Kv for every I, so I0 acts as friction (0.04 N*m) even at I = 0.\n"
+        "     Throttle 0 shorts the coil (I = -rpm/(Kv R)): strong regenerative braking;\n"
+        "     README.md, Propulsion, gives the freewheeling (open-coil) ESC the FCS applies. -->\n"
         f'<brushless_dc_motor name="{MOTOR_NAME}">\n'
         f'  <maxvolts unit="VOLTS"> {MAX_VOLTS} </maxvolts>\n'
         f"  <velocityconstant> {MOTOR_KV:.0f} </velocityconstant>\n"

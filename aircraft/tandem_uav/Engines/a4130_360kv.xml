@@ -3,9 +3,10 @@
 <!-- Torcster Gold A4130/8-360 outrunner (setuav-pythrust motor database: Kv 360 rpm/V,
      Rm 0.063 ohm, I0 1.5 A, 60 A, 400 g) on 6S (22.2 V nominal). With the APC 14x8.5E
      this turns ~7500 rpm static at full throttle (sea level), the paper's maximum.
-     JSBSim: I = (throttle*maxvolts - rpm/Kv)/R; torque (|I| - I0)/Kv, zero for |I| < I0.
-     At throttle 0 the coil is shorted (I = -rpm/(Kv R)): strong regenerative braking;
-     see README.md, Propulsion, for the freewheeling ESC floor the FCS applies. -->
+     JSBSim: I = (throttle*maxvolts - rpm/Kv)/R. Measured on jsbsim 1.3.3: shaft torque
+     (I - I0)/Kv for every I, so I0 acts as friction (0.04 N*m) even at I = 0.
+     Throttle 0 shorts the coil (I = -rpm/(Kv R)): strong regenerative braking;
+     README.md, Propulsion, gives the freewheeling (open-coil) ESC the FCS applies. -->
 <brushless_dc_motor name="a4130_360kv">
   <maxvolts unit="VOLTS"> 22.2 </maxvolts>
   <velocityconstant> 360 </velocityconstant>
