@@ -43,14 +43,14 @@ def _primary(msg) -> bool:
 
 def _load(path: Path, types: tuple[str, ...]) -> Messages:
     """All messages of the given types as {type: {field: array}}; LogError on damage."""
-    reader = _reader(path)
     rows: dict[str, list[dict]] = {}
     err = io.StringIO()
     with contextlib.redirect_stderr(err), contextlib.redirect_stdout(err):
+        reader = _reader(path)
         while (msg := reader.recv_match(type=list(types))) is not None:
             if _primary(msg):
                 rows.setdefault(msg.get_type(), []).append(msg.to_dict())
-    if "Skipped" in err.getvalue() or "Failed to parse" in err.getvalue():
+    if any(m in err.getvalue() for m in ("Skipped", "bad header", "Failed to parse")):
         raise LogError(f"the DataFlash file {path.name} is corrupt (damaged messages skipped).")
     if reader.offset < reader.data_len:
         raise LogError(f"the DataFlash file {path.name} is truncated: its last message is "

@@ -27,6 +27,8 @@ def _load(path: Path) -> Topics:
         from pyulog.exceptions import ULogException
     except ImportError as exc:
         raise LogError("reading ULog files needs pyulog: pip install 'pullup-jsb[logs]'") from exc
+    if path.stat().st_size < HEADER_BYTES:
+        raise LogError(f"the ULog file {path.name} is truncated: it is shorter than its header.")
     try:
         with contextlib.redirect_stdout(io.StringIO()):
             ulog = ULog(str(path))
