@@ -150,6 +150,8 @@ def resample_channel(name: str, t: np.ndarray, y: np.ndarray, grid: np.ndarray) 
     """Resample one channel: hold for commands, heading unwrapped then wrapped to 0..360 deg."""
     t = np.asarray(t, dtype=float)
     y = np.asarray(y, dtype=float)
+    if len(t) == 0:
+        return np.full(grid.shape, np.nan)
     if name in COMMANDS:
         return _hold(t, y, grid)
     if name == "psi_deg":
