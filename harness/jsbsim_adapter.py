@@ -200,6 +200,7 @@ class JSBSimAircraft:
         fdm["atmosphere/randomseed"] = int(seed) + 1
         self.set_commands(0.0, 0.0, 0.0)
         self.set_tether(tethered)
+        fdm["pullup/tether/anchor-alt-ft"] = initial.altitude_m / FT
         fdm.run_ic()
         self._start_engine(initial.prop_rpm)
 
@@ -271,7 +272,11 @@ class JSBSimAircraft:
 
     # -- reading ------------------------------------------------------------------------------
     def sensed(self) -> list[float]:
-        """The sensed signals, in the order of `SENSED` (SI and degrees)."""
+        """The sensed signals, in the order of `SENSED` (SI and degrees).
+
+        The FCS computes them at the start of each step from the state the previous step left,
+        so after step k they describe the state after step k-1 (one step of sensor latency);
+        they are valid only after the first step."""
         return [node.get_double_value() for node in self._sensed]
 
     def truth(self) -> list[float]:

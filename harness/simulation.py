@@ -203,6 +203,7 @@ class _Loop:
         tethered, turbulence_on = self.hang_s > 0.0, False
         ground, max_rate = sim.ground_alt_m, sim.max_rate_dps
         limits = self.study.success
+        commands = (0.0, 0.0, 0.0)  # until the first step has computed the sensors
         for step in range(n_max):
             t = step * dt
             if tethered and t >= self.hang_s:
@@ -211,9 +212,10 @@ class _Loop:
             if not turbulence_on and t >= self.turb_at_s:
                 ac.start_turbulence()
                 turbulence_on = True
-            ax, _az, theta, phi, q, p, ias = ac.sensed()
-            commands = ctrl.update(t, dt, ax, theta, phi, q, p, ias)
-            ac.set_commands(*commands)
+            if step > 0:
+                ax, _az, theta, phi, q, p, ias = ac.sensed()
+                commands = ctrl.update(t, dt, ax, theta, phi, q, p, ias)
+                ac.set_commands(*commands)
             if self.record:
                 self._record(t, commands)
             ac.step()

@@ -11,4 +11,6 @@
   <property value="1.0"> pullup/scale/thrust </property>
   <!-- 1 while the UAV hangs from the carrier by its propeller nut, 0 once released. -->
   <property value="0"> pullup/tether/engaged </property>
+  <!-- Altitude (ft above sea level) the tether holds the CG at. -->
+  <property value="0"> pullup/tether/anchor-alt-ft </property>
 </system>
