@@ -20,9 +20,9 @@ class ModeSettings:
 class NSGA2Settings:
     """Everything that shapes a run.
 
-    `priority`, `importance`, `tournament_fraction` and `rp_best` are required by strategy "B"
-    only. `crossover` / `mutation` name operators (docs/nsga2.md); the paper-faithful choices are
-    "single_point" and "one_bit".
+    `priority`, `importance`, `segment_scores`, `tournament_fraction` and `rp_best` are
+    required by strategy "B" only. `crossover` / `mutation` name operators (docs/nsga2.md);
+    the paper-faithful choices are "single_point" and "one_bit".
     """
 
     pop_size: int
@@ -34,6 +34,7 @@ class NSGA2Settings:
     mutation: Literal["one_bit", "per_bit"]
     priority: ModeSettings | None = None
     importance: tuple[float, ...] | None = None
+    segment_scores: tuple[float, float, float] | None = None
     tournament_fraction: float | None = None
     rp_index: int = 0
     rp_best: float | None = None
@@ -43,10 +44,11 @@ class NSGA2Settings:
             raise ValueError("pop_size must be even and >= 4")
         if self.n_generations < 1:
             raise ValueError("n_generations must be >= 1")
-        if self.strategy == "B" and None in (
-            self.priority, self.importance, self.tournament_fraction, self.rp_best
-        ):
-            raise ValueError("strategy B needs priority, importance, tournament_fraction, rp_best")
+        needed = (self.priority, self.importance, self.segment_scores, self.tournament_fraction,
+                  self.rp_best)
+        if self.strategy == "B" and None in needed:
+            raise ValueError("strategy B needs priority, importance, segment_scores, "
+                             "tournament_fraction and rp_best")
 
     @classmethod
     def from_mapping(cls, data: Mapping[str, Any]) -> NSGA2Settings:
@@ -55,6 +57,7 @@ class NSGA2Settings:
         d["normal"] = ModeSettings(**d["normal"])
         if d.get("priority") is not None:
             d["priority"] = ModeSettings(**d["priority"])
-        if d.get("importance") is not None:
-            d["importance"] = tuple(float(v) for v in d["importance"])
+        for key in ("importance", "segment_scores"):
+            if d.get(key) is not None:
+                d[key] = tuple(float(v) for v in d[key])
         return cls(**d)

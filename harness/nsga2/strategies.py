@@ -127,12 +127,13 @@ def strategy_a(s: NSGA2Settings) -> Strategy:
 
 def strategy_b(s: NSGA2Settings) -> Strategy:
     """The paper's adaptive strategy: Strategy A plus the priority mode and the rp switch."""
-    assert s.priority and s.tournament_fraction and s.importance and s.rp_best is not None
+    assert s.priority and s.tournament_fraction and s.importance and s.segment_scores
+    assert s.rp_best is not None
     priority = _operator_set(PriorityTournament(s.tournament_fraction), s.priority, s)
     return Strategy(
         RpAdaptivePolicy(s.rp_index, s.rp_best),
         {NORMAL: _operator_set(BinaryTournament(), s.normal, s), PRIORITY: priority},
-        ComprehensiveFitness(s.importance),
+        ComprehensiveFitness(s.importance, s.segment_scores),
     )
 
 

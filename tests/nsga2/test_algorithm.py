@@ -132,7 +132,8 @@ def test_settings_validation() -> None:
         "pop_size": 40, "n_generations": 90, "bits": 9, "strategy": "B",
         "normal": {"crossover_prob": 0.5, "mutation_prob": 0.03},
         "priority": {"crossover_prob": 0.8, "mutation_prob": 0.3},
-        "importance": [1000, 100, 10, 1, 100], "tournament_fraction": 1 / 3, "rp_best": 1.0,
+        "importance": [1000, 100, 10, 1, 100], "segment_scores": [3, 2, 1],
+        "tournament_fraction": 1 / 3, "rp_best": 1.0,
         "crossover": "single_point", "mutation": "one_bit",
     })
     assert s.priority is not None and s.priority.mutation_prob == 0.3

@@ -101,17 +101,19 @@ def test_priority_tournament_of_a_third_takes_the_top_two() -> None:
 def test_segment_scores_hand_example() -> None:
     F = np.array([[0.0, 7.0], [3.0, 7.0], [3.1, 7.0], [6.0, 7.0], [9.0, 7.0], [6.1, 7.0]])
     # range 0..9: ≤3 → 3, ≤6 → 2, else 1; constant column → 3
-    np.testing.assert_array_equal(segment_scores(F)[:, 0], [3, 3, 2, 2, 1, 1])
-    np.testing.assert_array_equal(segment_scores(F)[:, 1], [3] * 6)
+    R = segment_scores(F, (3.0, 2.0, 1.0))
+    np.testing.assert_array_equal(R[:, 0], [3, 3, 2, 2, 1, 1])
+    np.testing.assert_array_equal(R[:, 1], [3] * 6)
+    np.testing.assert_array_equal(segment_scores(F, (9.0, 5.0, 0.0))[:, 0], [9, 9, 5, 5, 0, 0])
 
 
 def test_comprehensive_fitness_hand_example() -> None:
     F = np.array([[1.0, 10.0, 0.0], [1.5, 20.0, 5.0], [3.0, 40.0, 1.0], [1.0, 40.0, 5.0]])
-    # rp range 1..3: 1→3, 1.5→3, 3→1; a range 10..40: 10→3, 20→3, 40→1; c range 0..5
-    fc = comprehensive_fitness(F, (1000.0, 100.0, 10.0))
+    # rp 1..3: 1→3, 1.5→3, 3→1; a 10..40: 10→3, 20→3, 40→1; c 0..5: 0→3, 1→3, 5→1
+    fc = comprehensive_fitness(F, (1000.0, 100.0, 10.0), (3.0, 2.0, 1.0))
     np.testing.assert_array_equal(fc, [3330, 3310, 1130, 3110])
     with pytest.raises(ValueError):
-        comprehensive_fitness(F, (1.0, 2.0))
+        comprehensive_fitness(F, (1.0, 2.0), (3.0, 2.0, 1.0))
 
 
 def test_mode_policy_switches_at_zero_and_above_half() -> None:
