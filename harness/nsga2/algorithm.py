@@ -68,8 +68,8 @@ class NSGA2:
 
     `epoch(generation)` tells when objectives computed earlier become stale (e.g. the drop
     problem evaluates only the nominal case in the first fifth): every individual whose stored
-    epoch differs from the current one is re-evaluated. Default: one epoch, elites never
-    re-evaluated.
+    epoch differs from the current one is re-evaluated. Epochs are integers ≥ 0. Default: one
+    epoch, elites never re-evaluated.
     """
 
     def __init__(
@@ -143,6 +143,8 @@ class NSGA2:
         rng: np.random.Generator, timings: dict[str, float],
     ) -> NSGA2State:
         current = self.epoch(generation)
+        if current < 0:
+            raise ValueError("epochs must be >= 0 (−1 marks unevaluated individuals)")
         stale = np.flatnonzero(epoch != current)
         with _Timer(timings, "evaluation"):
             F_new = self._evaluate(bits[stale], generation)
