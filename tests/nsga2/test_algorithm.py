@@ -17,7 +17,8 @@ from harness.nsga2 import (
     state_to_dict,
 )
 from harness.nsga2.settings import NSGA2Settings
-from tests.nsga2.conftest import drop_like, make_settings, zdt1
+
+from .helpers import drop_like, make_settings, zdt1
 
 BOUNDS = ((0.0,) * 3, (1.0,) * 3)
 

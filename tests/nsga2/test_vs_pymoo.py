@@ -28,7 +28,8 @@ from pymoo.util.nds.non_dominated_sorting import NonDominatedSorting
 from harness.nsga2 import NSGA2, BinaryEncoding, ModeSettings, generation_blind
 from harness.nsga2.crowding import crowding_distance
 from harness.nsga2.sorting import fast_non_dominated_sort
-from tests.nsga2.conftest import make_settings
+
+from .helpers import make_settings
 
 SEEDS = range(20)
 POP = 40
