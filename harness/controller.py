@@ -24,7 +24,9 @@ class Stage(IntEnum):
     MISSION_CRUISE = 4
 
 
-def gain_schedule(ias_mps: float, gains: PitchGains, ias_min_mps: float, ias_max_mps: float) -> float:
+def gain_schedule(
+    ias_mps: float, gains: PitchGains, ias_min_mps: float, ias_max_mps: float
+) -> float:
     """Eq. 11: K = Ka (V - Kb)^2 + Kc with V = IAS clamped below at the stall speed and, when
     Ka >= 0, above at `ias_max_mps`; with Ka < 0 the parabola's own zero bounds V. K >= 0."""
     v = max(ias_mps, ias_min_mps)
@@ -95,7 +97,7 @@ class PullUpController:
         self._advance_stage(t_s, ax_mps2, theta_deg, ias_mps)
         stage = self.stage
         if stage == Stage.RELEASE_STANDBY:
-            return 0.0, 0.0, 0.0
+            return 0.0, 0.0, self.stages.standby_throttle
         if stage == Stage.PULLUP_PREPARATION:
             return self._rate_loops(q_dps, p_dps)
         aileron = self._roll_hold(phi_deg, p_dps, dt_s)

@@ -15,7 +15,7 @@ from pathlib import Path
 from harness.paths import jsbsim_root
 
 os.environ.setdefault("JSBSIM_DEBUG", "0")  # silence the constructor banner in every process
-import jsbsim  # noqa: E402
+import jsbsim
 
 FT = 0.3048  # metres per foot
 LBF = 4.4482216152605  # newtons per pound-force
@@ -102,7 +102,10 @@ WATCHED = (
 
 @dataclass(frozen=True)
 class InitialState:
-    """Release state: position, attitude (deg), body velocity (m/s) and rates (deg/s)."""
+    """Release state: position, attitude (deg), body velocity (m/s) and rates (deg/s).
+
+    JSBSim starts the propeller at rest and a resting JSBSim propeller never starts to windmill:
+    the controller idles the motor while the UAV hangs (stage 1) to spin it up."""
 
     altitude_m: float
     phi_deg: float
@@ -115,7 +118,6 @@ class InitialState:
     q_dps: float = 0.0
     r_dps: float = 0.0
     ground_alt_m: float = 0.0
-    prop_rpm: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -201,8 +203,9 @@ class JSBSimAircraft:
         self.set_commands(0.0, 0.0, 0.0)
         self.set_tether(tethered)
         fdm["pullup/tether/anchor-alt-ft"] = initial.altitude_m / FT
+        fdm["pullup/tether/theta-rad"] = math.radians(initial.theta_deg)
+        fdm["pullup/tether/phi-rad"] = math.radians(initial.phi_deg)
         fdm.run_ic()
-        self._start_engine(initial.prop_rpm)
 
     def _set_initial(self, s: InitialState) -> None:
         fdm = self.fdm
@@ -237,12 +240,6 @@ class JSBSimAircraft:
         fdm["sensors/noise/q-sd-dps"] = noise.q_dps
         fdm["sensors/noise/p-sd-dps"] = noise.p_dps
         fdm["sensors/noise/ias-sd-mps"] = noise.ias_mps
-
-    def _start_engine(self, prop_rpm: float) -> None:
-        fdm = self.fdm
-        fdm["propulsion/set-running"] = -1
-        if prop_rpm > 0.0:
-            fdm["propulsion/engine[0]/propeller-rpm"] = prop_rpm
 
     # -- stepping -----------------------------------------------------------------------------
     def step(self) -> bool:

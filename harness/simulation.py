@@ -57,12 +57,13 @@ class DropSetup:
 
 @dataclass
 class DropResult:
-    """Outcome of one drop: metrics, success and the reason of a failure (empty on success)."""
+    """Outcome of one drop: metrics, success and the reason of a failure (empty on success).
+
+    Times are seconds since the release (the tether letting go); the hang runs before 0."""
 
     success: bool
     reason: str
     metrics: DropMetrics
-    release_s: float
     end_s: float
     steps: int
     timeseries: pd.DataFrame | None = None
@@ -78,7 +79,6 @@ class DropResult:
             "vi_max_mps": m.vi_max_mps,
             "hd_max_m": m.hd_max_m,
             "alpha_max_deg": m.alpha_max_deg,
-            "t_release_s": self.release_s,
         }
         for stage, key in stage_keys.items():
             out[key] = m.stage_times_s.get(stage)
@@ -129,16 +129,22 @@ class DropSimulator:
         self.study = study
         self.aircraft = JSBSimAircraft(study.aircraft.name, study.simulation.dt_s)
 
-    def run(self, gains: PitchGains, setup: DropSetup = DropSetup(), record: bool = False) -> DropResult:
+    def run(
+        self, gains: PitchGains, setup: DropSetup = DropSetup(), record: bool = False
+    ) -> DropResult:
         """Fly one drop; with `record`, the result carries the per-step time series."""
         try:
             return self._run(gains, setup, record)
         except (ArithmeticError, ValueError) as exc:  # numerical trouble inside our loop
             metrics = DropMetrics(release_alt_m=self._release_alt(setup))
-            return DropResult(False, f"diverged: {exc}", metrics, math.nan, math.nan, 0)
+            return DropResult(False, f"diverged: {exc}", metrics, math.nan, 0)
 
     def _release_alt(self, setup: DropSetup) -> float:
-        return setup.release_alt_m if setup.release_alt_m is not None else self.study.release.altitude_m
+        return (
+            setup.release_alt_m
+            if setup.release_alt_m is not None
+            else self.study.release.altitude_m
+        )
 
     def initial_state(self, setup: DropSetup) -> InitialState:
         """The release state of a setup: the study's, with the setup's overrides and case."""
@@ -172,15 +178,17 @@ class DropSimulator:
             self._atmosphere(setup),
             setup.noise,
             setup.seed,
-            tethered=hang > 0.0,
+            tethered=True,
         )
         ctrl = PullUpController(gains, study, setup.period_s)
         metrics = DropMetrics(release_alt_m=initial.altitude_m)
-        stop_early = sim.stop_when_decided if setup.stop_when_decided is None else setup.stop_when_decided
+        stop_early = (
+            sim.stop_when_decided if setup.stop_when_decided is None else setup.stop_when_decided
+        )
         loop = _Loop(ac, ctrl, metrics, study, hang, setup.turbulence_start_s, stop_early, record)
         reason = loop.fly()
         success = not reason
-        result = DropResult(success, reason, metrics, hang, loop.t, loop.steps)
+        result = DropResult(success, reason, metrics, loop.t, loop.steps)
         metrics.stage_times_s = dict(ctrl.stage_times)
         if record:
             result.timeseries = pd.DataFrame(np.asarray(loop.rows), columns=list(RECORD_COLUMNS))
@@ -192,34 +200,37 @@ class _Loop:
 
     def __init__(self, ac, ctrl, metrics, study: Study, hang_s, turb_start_s, stop_early, record):
         self.ac, self.ctrl, self.metrics, self.study = ac, ctrl, metrics, study
-        self.hang_s, self.turb_at_s = hang_s, hang_s + turb_start_s
+        self.hang_s, self.turb_at_s = hang_s, turb_start_s
         self.stop_early, self.record = stop_early, record
         self.t, self.steps, self.rows = 0.0, 0, []
+        self.commands = (0.0, 0.0, 0.0)  # until the first sensed sample
 
     def fly(self) -> str:
-        """Run to the end; return the failure reason, or '' on success."""
+        """Run to the end; return the failure reason, or '' on success. Time is counted from
+        the release (the tether letting go): the hang runs at negative times."""
         sim, ac, ctrl, m = self.study.simulation, self.ac, self.ctrl, self.metrics
-        dt, n_max = sim.dt_s, int(round(sim.time_limit_s / sim.dt_s))
-        tethered, turbulence_on = self.hang_s > 0.0, False
+        dt = sim.dt_s
+        first_step = -round(self.hang_s / dt)
+        last_step = round(sim.time_limit_s / dt)
+        tethered, turbulence_on = True, False
         ground, max_rate = sim.ground_alt_m, sim.max_rate_dps
         limits = self.study.success
-        commands = (0.0, 0.0, 0.0)  # until the first step has computed the sensors
-        for step in range(n_max):
+        for step in range(first_step, last_step):
             t = step * dt
-            if tethered and t >= self.hang_s:
+            if tethered and t >= 0.0:
                 ac.set_tether(False)
                 tethered = False
             if not turbulence_on and t >= self.turb_at_s:
                 ac.start_turbulence()
                 turbulence_on = True
-            if step > 0:
+            if step > first_step:  # the sensors are valid from the second step on
                 ax, _az, theta, phi, q, p, ias = ac.sensed()
-                commands = ctrl.update(t, dt, ax, theta, phi, q, p, ias)
-                ac.set_commands(*commands)
+                self.commands = ctrl.update(t, dt, ax, theta, phi, q, p, ias)
+                ac.set_commands(*self.commands)
             if self.record:
-                self._record(t, commands)
+                self._record(t)
             ac.step()
-            self.t, self.steps = t + dt, step + 1
+            self.t, self.steps = t + dt, self.steps + 1
             alt, ias_true, alpha, az, climb, q_true, p_true = ac.watched()
             if not math.isfinite(alt + ias_true + alpha + az + q_true + p_true):
                 return f"diverged: non-finite state at t = {self.t:.2f} s"
@@ -248,12 +259,12 @@ class _Loop:
             return f"never reached cruise: stage {int(self.ctrl.stage)} at the {limit:g} s limit"
         return violated_criterion(self.metrics, self.study.success) or ""
 
-    def _record(self, t: float, commands: tuple[float, float, float]) -> None:
+    def _record(self, t: float) -> None:
+        """One row of the time series: the state at time t and the commands that follow it."""
         truth = self.ac.truth()
         truth[0] = t
-        elevator, aileron, throttle = commands
-        theta_cmd = self.ctrl.theta_cmd_deg
-        self.rows.append([int(self.ctrl.stage), *truth, theta_cmd, elevator, aileron, throttle])
+        stage, theta_cmd = int(self.ctrl.stage), self.ctrl.theta_cmd_deg
+        self.rows.append([stage, *truth, theta_cmd, *self.commands])
 
 
 def with_overrides(setup: DropSetup, **changes: object) -> DropSetup:

@@ -55,11 +55,12 @@ class ReleaseConfig:
     phi_deg: float = _range(-180.0, 180.0)
     theta_deg: float = _range(-180.0, 180.0)
     psi_deg: float = _range(-360.0, 360.0)
-    hang_time_s: float = _range(0.0, 600.0)
+    hang_time_s: float = _range(0.25, 600.0)
 
 
 @dataclass(frozen=True)
 class StagesConfig:
+    standby_throttle: float = _range(0.0, 1.0)
     release_ax_mps2: float = _range(-9.8, 9.8)
     prep_q_cmd_dps: float = _range(-200.0, 200.0)
     prep_p_cmd_dps: float = _range(-200.0, 200.0)
@@ -288,4 +289,3 @@ def _check_consistency(study: Study) -> None:
 
 def _key(where: str, name: str) -> str:
     return f"{where}.{name}" if where else name
-

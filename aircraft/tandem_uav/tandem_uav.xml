@@ -82,19 +82,25 @@
   </ground_reactions>
 
   <external_reactions>
-    <!-- Tether of the hang phase, at the propeller nut: holds the full weight straight up
-         (LOCAL frame, -z) while pullup/tether/engaged = 1. Off by default. -->
+    <!-- The tether of the hang phase at the propeller nut, and the holding moments of the
+         carrier's release fitting (computed in Systems/tether.xml; zero once released). -->
     <force name="tether" frame="LOCAL">
-      <function>
-        <product>
-          <property>pullup/tether/engaged</property>
-          <property>inertia/mass-slugs</property>
-          <property>accelerations/gravity-ft_sec2</property>
-        </product>
-      </function>
+      <function> <property>pullup/tether/force-lbs</property> </function>
       <location unit="M"> <x> 0.86 </x> <y> 0 </y> <z> 0 </z> </location>
       <direction> <x> 0 </x> <y> 0 </y> <z> -1 </z> </direction>
     </force>
+    <moment name="tether-hold-x" frame="BODY">
+      <function> <property>pullup/tether/moment-x-lbsft</property> </function>
+      <direction> <x> 1 </x> <y> 0 </y> <z> 0 </z> </direction>
+    </moment>
+    <moment name="tether-hold-y" frame="BODY">
+      <function> <property>pullup/tether/moment-y-lbsft</property> </function>
+      <direction> <x> 0 </x> <y> 1 </y> <z> 0 </z> </direction>
+    </moment>
+    <moment name="tether-hold-z" frame="BODY">
+      <function> <property>pullup/tether/moment-z-lbsft</property> </function>
+      <direction> <x> 0 </x> <y> 0 </y> <z> 1 </z> </direction>
+    </moment>
     <!-- Thrust perturbation: adds (pullup/scale/thrust - 1) times the propeller thrust along
          body x, at the propeller, so a scaled-thrust case needs no edit of the engine files. -->
     <force name="thrust-scale" frame="BODY">
@@ -119,17 +125,19 @@
   <propulsion>
     <engine file="a4130_360kv">
       <thruster file="apc_14x8.5e">
-        <sense> 1 </sense>
         <location unit="M"> <x> 0.86 </x> <y> 0 </y> <z> 0 </z> </location>
         <orient unit="DEG"> <roll> 0 </roll> <pitch> 0 </pitch> <yaw> 0 </yaw> </orient>
+        <sense> 1 </sense>
       </thruster>
     </engine>
   </propulsion>
   <!-- END propulsion -->
 
   <system file="perturbation"/>
+  <system file="tether"/>
   <system file="sensors"/>
   <system file="elevons"/>
+  <system file="esc"/>
 
   <aerodynamics file="aerodynamics"/>
 
