@@ -2,10 +2,14 @@
 
 from __future__ import annotations
 
+import json
+import math
 import os
 import tempfile
 from collections.abc import Callable
 from pathlib import Path
+
+import pandas
 
 
 def write_atomic(path: Path, write: Callable[[Path], None]) -> None:
@@ -15,6 +19,7 @@ def write_atomic(path: Path, write: Callable[[Path], None]) -> None:
     fd, tmp_name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     os.close(fd)
     tmp = Path(tmp_name)
+    os.chmod(tmp, 0o666 & ~_umask())  # mkstemp's 0600 would hide shared results
     try:
         write(tmp)
         os.replace(tmp, path)
@@ -23,6 +28,32 @@ def write_atomic(path: Path, write: Callable[[Path], None]) -> None:
         raise
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
 def write_text_atomic(path: Path, text: str) -> None:
     """Write a text file atomically (UTF-8)."""
     write_atomic(path, lambda tmp: tmp.write_text(text, encoding="utf-8"))
+
+
+def write_json_atomic(path: Path, payload: object) -> None:
+    """Write plain data as indented JSON atomically (NaN becomes null)."""
+
+    def clean(value: object) -> object:
+        if isinstance(value, float) and not math.isfinite(value):
+            return None
+        if isinstance(value, dict):
+            return {str(k): clean(v) for k, v in value.items()}
+        if isinstance(value, (list, tuple)):
+            return [clean(v) for v in value]
+        return value
+
+    write_text_atomic(path, json.dumps(clean(payload), indent=2, allow_nan=False) + "\n")
+
+
+def write_csv_atomic(path: Path, frame: pandas.DataFrame, float_format: str = "%.6g") -> None:
+    """Write a DataFrame as CSV (no index) atomically."""
+    write_atomic(path, lambda tmp: frame.to_csv(tmp, index=False, float_format=float_format))

@@ -7,11 +7,12 @@ import math
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
+from harness.errors import UserError
 from harness.files import write_text_atomic
 from harness.study import GENE_NAMES
 
 
-class GainsError(ValueError):
+class GainsError(UserError):
     """A gains file or gain set that cannot be used; the message names the problem."""
 
 

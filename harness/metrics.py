@@ -13,7 +13,8 @@ class DropMetrics:
     """Running extremes of one drop, updated every step after release.
 
     az_max_mps2: max |body-z specific force| (1 g included); vi_max_mps: max indicated airspeed;
-    hd_max_m: release altitude minus the lowest altitude; alpha_max_deg: max |α| over stages 3–4.
+    hd_max_m: release altitude minus the lowest altitude; alpha_max_deg: max |α| over stages 3–4;
+    `theta_track_rms_deg` the RMS of the pitch-command error θc − θ over stage 3.
     The `t_*_s` fields are the simulation times (s) at which each extreme occurred.
     """
 
@@ -27,6 +28,8 @@ class DropMetrics:
     t_hd_max_s: float = math.nan
     t_alpha_max_s: float = math.nan
     stage_times_s: dict[int, float] = field(default_factory=dict)
+    track_sq_sum_deg2: float = 0.0
+    track_samples: int = 0
 
     def update(self, t_s: float, alt_m: float, ias_mps: float, az_mps2: float) -> None:
         """Fold in one sample of the always-watched quantities."""
@@ -37,6 +40,18 @@ class DropMetrics:
         drop = self.release_alt_m - alt_m
         if drop > self.hd_max_m:
             self.hd_max_m, self.t_hd_max_s = drop, t_s
+
+    def update_tracking(self, error_deg: float) -> None:
+        """Fold in one stage-3 sample of the pitch-command error θc − θ (deg)."""
+        self.track_sq_sum_deg2 += error_deg * error_deg
+        self.track_samples += 1
+
+    @property
+    def theta_track_rms_deg(self) -> float:
+        """RMS pitch-command error over stage 3 (deg); NaN before stage 3."""
+        if not self.track_samples:
+            return math.nan
+        return math.sqrt(self.track_sq_sum_deg2 / self.track_samples)
 
     def update_alpha(self, t_s: float, alpha_deg: float) -> None:
         """Fold in α (only called in stages 3–4: α is meaningless near zero airspeed)."""

@@ -14,6 +14,7 @@ import numpy as np
 import pandas as pd
 
 from harness.controller import PullUpController, Stage
+from harness.errors import UserError
 from harness.gains import PitchGains
 from harness.jsbsim_adapter import (
     TRUTH_NAMES,
@@ -27,7 +28,7 @@ from harness.metrics import DropMetrics, violated_criterion
 from harness.study import Study
 
 
-class CaseError(ValueError):
+class CaseError(UserError):
     """An unknown perturbation case name."""
 
 
@@ -79,6 +80,7 @@ class DropResult:
             "vi_max_mps": m.vi_max_mps,
             "hd_max_m": m.hd_max_m,
             "alpha_max_deg": m.alpha_max_deg,
+            "theta_track_rms_deg": m.theta_track_rms_deg,
         }
         for stage, key in stage_keys.items():
             out[key] = m.stage_times_s.get(stage)
@@ -227,6 +229,8 @@ class _Loop:
                 ax, _az, theta, phi, q, p, ias = ac.sensed()
                 self.commands = ctrl.update(t, dt, ax, theta, phi, q, p, ias)
                 ac.set_commands(*self.commands)
+                if ctrl.stage == Stage.PULLUP_CONTROL:
+                    m.update_tracking(ctrl.theta_cmd_deg - theta)
             if self.record:
                 self._record(t)
             ac.step()

@@ -14,6 +14,8 @@ import typing
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from harness.errors import UserError
+
 if sys.version_info >= (3, 11):
     import tomllib
 else:  # pragma: no cover
@@ -25,7 +27,7 @@ GENE_NAMES = ("kp", "ki", "kd", "ka", "kb", "kc")
 OBJECTIVE_NAMES = ("rp", "az_max_mps2", "vi_max_mps", "hd_max_m", "alpha_max_deg")
 
 
-class StudyError(ValueError):
+class StudyError(UserError):
     """A study file that cannot be used; the message names the file and the key."""
 
 

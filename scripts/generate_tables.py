@@ -20,7 +20,9 @@ from tables import airframe, propeller  # noqa: E402
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=Path, default=REPO, help="root to write data/ and aircraft/ under")
+    parser.add_argument(
+        "--out", type=Path, default=REPO, help="root to write data/ and aircraft/ under"
+    )
     args = parser.parse_args(argv)
     written = airframe.generate(args.out) + propeller.generate(args.out)
     for path in written:

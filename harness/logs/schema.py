@@ -13,8 +13,10 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from harness.errors import UserError
 
-class LogError(Exception):
+
+class LogError(UserError):
     """A flight log cannot be read or does not fit the canonical schema."""
 
 

@@ -1,0 +1,93 @@
+"""`pullup-jsb run-drop`: one airdrop, its metrics table, time series and figure."""
+
+from __future__ import annotations
+
+import json
+from enum import Enum
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.table import Table
+
+from harness.cli import app
+from harness.cli.common import console, user_errors
+from harness.drop import DropJob, DropOutcome, run_drop_job, write_drop_outputs
+from harness.simulation import DropSetup
+
+
+class WindFrom(str, Enum):
+    head = "head"
+    tail = "tail"
+
+
+@app.command("run-drop")
+@user_errors
+def run_drop(
+    study: Annotated[Path | None, typer.Option(help="Study TOML (default: the paper's).")] = None,
+    gains: Annotated[
+        Path | None, typer.Option(help="Gains JSON {kp, ki, kd, ka, kb, kc} (default: shipped).")
+    ] = None,
+    case: Annotated[
+        str, typer.Option(help="Perturbation case: nominal, plus or minus.")
+    ] = "nominal",
+    release_alt: Annotated[float | None, typer.Option(help="Release altitude, m.")] = None,
+    hang_time: Annotated[
+        float | None, typer.Option(help="Tethered hang before release, s.")
+    ] = None,
+    wind_speed: Annotated[float, typer.Option(help="Steady wind, m/s.")] = 0.0,
+    wind_from: Annotated[WindFrom, typer.Option(help="Wind from ahead or behind.")] = WindFrom.head,
+    turbulence: Annotated[float, typer.Option(help="Dryden reference wind at 6 m, m/s.")] = 0.0,
+    seed: Annotated[int, typer.Option(help="JSBSim random seed (noise, turbulence).")] = 0,
+    out: Annotated[Path, typer.Option(help="Output folder.")] = Path("runs/drop"),
+    as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object only.")] = False,
+) -> None:
+    """Simulate one airdrop and the four-stage pull-up; write timeseries.csv, summary.json and
+    drop.png (the paper's Fig. 16 panels) into OUT."""
+    setup = DropSetup(
+        release_alt_m=release_alt,
+        hang_time_s=hang_time,
+        wind_speed_mps=wind_speed,
+        wind_from=wind_from.value,
+        turbulence_mps=turbulence,
+        seed=seed,
+    )
+    outcome = run_drop_job(DropJob(study, gains, case, setup))
+    paths = write_drop_outputs(outcome, out, title=f"pull-up drop, {case} case")
+    if as_json:
+        typer.echo(json.dumps(outcome.result.summary()))
+    else:
+        console.print(metrics_table(outcome, case))
+        for path in paths:
+            console.print(f"wrote {path}")
+    if not outcome.result.success:
+        raise typer.Exit(1)
+
+
+def metrics_table(outcome: DropOutcome, case: str) -> Table:
+    """The drop's metrics beside the success limits, and its stage entry times."""
+    s, limits = outcome.result.summary(), outcome.study.success
+    verdict = "[green]success[/]" if outcome.result.success else f"[red]failed[/]: {s['reason']}"
+    table = Table(title=f"drop, {case} case: {verdict}", title_justify="left")
+    for column in ("metric", "value", "limit", "at t (s)"):
+        table.add_column(column, justify="left" if column == "metric" else "right")
+    rows = (
+        ("a_z,max (m/s²)", "az_max_mps2", limits.az_max_mps2, "t_az_max_s"),
+        ("V_I,max (m/s)", "vi_max_mps", limits.vi_max_mps, "t_vi_max_s"),
+        ("H_d,max (m)", "hd_max_m", limits.hd_max_m, "t_hd_max_s"),
+        ("α_max (°)", "alpha_max_deg", limits.alpha_max_deg, "t_alpha_max_s"),
+    )
+    for label, key, limit, t_key in rows:
+        table.add_row(label, f"{s[key]:.2f}", f"< {limit:g}", _fmt(s[t_key]))
+    for label, key in (
+        ("stage 2 entry", "t_prep_s"),
+        ("stage 3 entry", "t_pullup_s"),
+        ("stage 4 entry", "t_cruise_s"),
+        ("end", "t_end_s"),
+    ):
+        table.add_row(label, "", "", _fmt(s[key]))
+    return table
+
+
+def _fmt(value: object) -> str:
+    return "—" if value is None else f"{value:.2f}"

@@ -1,0 +1,62 @@
+"""The `run-drop` job: one drop with a study, gains and conditions, and its result files."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+from harness.files import write_csv_atomic, write_json_atomic
+from harness.gains import PitchGains, load_gains
+from harness.paths import default_gains_path
+from harness.plots import Trace, drop_figure, save_figure
+from harness.simulation import DropResult, DropSetup, DropSimulator, case_factor
+from harness.study import Study, load_study
+
+# Columns of timeseries.csv, in order: the canonical flight-log channels first (docs/log-schema.md),
+# then the simulation's own.
+TIMESERIES_COLUMNS = (
+    "t_s", "stage", "alt_m", "ias_mps", "tas_mps", "phi_deg", "theta_deg", "theta_cmd_deg",
+    "psi_deg", "p_dps", "q_dps", "r_dps", "alpha_deg", "beta_deg", "ax_mps2", "ay_mps2",
+    "az_mps2", "vn_mps", "ve_mps", "vd_mps", "elevator_cmd_deg", "aileron_cmd_deg",
+    "throttle_cmd", "elevon_left_deg", "elevon_right_deg", "prop_rpm", "ground_speed_mps",
+    "climb_rate_mps",
+)  # fmt: skip
+
+
+@dataclass(frozen=True)
+class DropJob:
+    """A `run-drop` request as the user gave it (paths and names, not yet loaded)."""
+
+    study_path: Path | None = None
+    gains_path: Path | None = None
+    case: str = "nominal"
+    setup: DropSetup = field(default_factory=DropSetup)
+
+
+@dataclass
+class DropOutcome:
+    study: Study
+    gains: PitchGains
+    result: DropResult
+
+
+def run_drop_job(job: DropJob) -> DropOutcome:
+    """Load, validate and fly one drop, recording its time series."""
+    study = load_study(job.study_path)
+    gains = load_gains(job.gains_path or default_gains_path())
+    gains.check_bounds(study.genes)
+    setup = replace(job.setup, factor=case_factor(study, job.case))
+    result = DropSimulator(study).run(gains, setup, record=True)
+    return DropOutcome(study, gains, result)
+
+
+def write_drop_outputs(outcome: DropOutcome, out: Path, title: str) -> list[Path]:
+    """Write timeseries.csv, summary.json and drop.png into `out`; return their paths."""
+    out.mkdir(parents=True, exist_ok=True)
+    frame = outcome.result.timeseries
+    assert frame is not None
+    paths = [out / "timeseries.csv", out / "summary.json", out / "drop.png"]
+    write_csv_atomic(paths[0], frame[list(TIMESERIES_COLUMNS)])
+    write_json_atomic(paths[1], outcome.result.summary() | {"gains": outcome.gains.__dict__})
+    save_figure(drop_figure([Trace(frame)], title=title), paths[2])
+    return paths
