@@ -175,7 +175,7 @@ class JSBSimAircraft:
         self._point_weights_lbs = [
             self.fdm[f"inertia/pointmass-weight-lbs[{i}]"] for i in range(POINT_MASSES)
         ]
-        self._surface_limit_deg = 30.0  # fcs/*-cmd-norm = 1 means 30 deg (Systems/elevons.xml)
+        self.surface_limit_deg = 30.0  # fcs/*-cmd-norm = 1 means 30 deg (Systems/elevons.xml)
         self._turbulence_mps = 0.0
 
     # -- set-up -------------------------------------------------------------------------------
@@ -249,7 +249,7 @@ class JSBSimAircraft:
     def set_commands(self, elevator_deg: float, aileron_deg: float, throttle: float) -> None:
         """Elevator and aileron commands in degrees (JSBSim signs: + elevator = TE down,
         + aileron = roll right), throttle 0..1."""
-        lim = self._surface_limit_deg
+        lim = self.surface_limit_deg
         self._elevator.set_double_value(elevator_deg / lim)
         self._aileron.set_double_value(aileron_deg / lim)
         self._throttle.set_double_value(throttle)
@@ -266,6 +266,50 @@ class JSBSimAircraft:
         fdm["atmosphere/turb-type"] = 4
         fdm["atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps"] = self._turbulence_mps / FT
         fdm["atmosphere/turbulence/milspec/severity"] = milspec_severity(self._turbulence_mps)
+
+    # -- frozen state (trim, wind-tunnel style) -----------------------------------------------
+    def frozen_accelerations(
+        self,
+        tas_mps: float,
+        alpha_deg: float,
+        elevator_deg: float,
+        throttle: float,
+        altitude_m: float,
+        settle_s: float = 0.5,
+    ) -> tuple[float, float, float]:
+        """Body accelerations (u̇, ẇ m/s², q̇ deg/s²) in wings-level flight along the horizon
+        (θ = α, no rates) with the state frozen: the integrators are switched off while the
+        servos (without dead zone) and the propeller settle for `settle_s`. Reset the aircraft
+        before flying it again."""
+        fdm = self.fdm
+        keys = [f"simulation/integrator/{a}/{b}" for a in ("rate", "position")
+                for b in ("rotational", "translational")]  # fmt: skip
+        saved = {k: fdm[k] for k in keys}
+        alpha = math.radians(alpha_deg)
+        initial = InitialState(
+            altitude_m=altitude_m,
+            phi_deg=0.0,
+            theta_deg=alpha_deg,
+            psi_deg=0.0,
+            u_mps=tas_mps * math.cos(alpha),
+            w_mps=tas_mps * math.sin(alpha),
+            ground_alt_m=altitude_m - 1000.0,  # keep the structural contacts off the ground
+        )
+        try:
+            self.reset(initial, Scales(deadzone_deg=0.0))  # trim the airframe, not the servo
+            for k in keys:
+                fdm[k] = 0
+            self.set_commands(elevator_deg, 0.0, throttle)
+            for _ in range(max(1, round(settle_s / self.dt_s))):
+                fdm.run()
+            return (
+                fdm["accelerations/udot-ft_sec2"] * FT,
+                fdm["accelerations/wdot-ft_sec2"] * FT,
+                math.degrees(fdm["accelerations/qdot-rad_sec2"]),
+            )
+        finally:
+            for k, v in saved.items():
+                fdm[k] = v
 
     # -- reading ------------------------------------------------------------------------------
     def sensed(self) -> list[float]:
