@@ -12,9 +12,12 @@ from __future__ import annotations
 
 import math
 from enum import IntEnum
+from math import cos, sin
 
 from harness.gains import PitchGains
 from harness.study import Study
+
+TWO_PI = 2.0 * math.pi
 
 
 class Stage(IntEnum):
@@ -24,23 +27,30 @@ class Stage(IntEnum):
     MISSION_CRUISE = 4
 
 
+def _clip(value: float, limit: float) -> float:
+    return limit if value > limit else (-limit if value < -limit else value)
+
+
 def gain_schedule(
     ias_mps: float, gains: PitchGains, ias_min_mps: float, ias_max_mps: float
 ) -> float:
     """Eq. 11: K = Ka (V - Kb)^2 + Kc with V = IAS clamped below at the stall speed and, when
     Ka >= 0, above at `ias_max_mps`; with Ka < 0 the parabola's own zero bounds V. K >= 0."""
-    v = max(ias_mps, ias_min_mps)
-    if gains.ka >= 0.0:
-        v = min(v, ias_max_mps)
-    return max(0.0, gains.ka * (v - gains.kb) ** 2 + gains.kc)
+    ka = gains.ka
+    v = ias_min_mps if ias_mps < ias_min_mps else ias_mps
+    if ka >= 0.0 and v > ias_max_mps:
+        v = ias_max_mps
+    d = v - gains.kb
+    k = ka * d * d + gains.kc
+    return k if k > 0.0 else 0.0
 
 
 def pitch_command(theta0_deg: float, t_s: float, period_s: float) -> tuple[float, float]:
     """Eq. 12 as a half-cosine from θ0 to 0 over T/2: (θc deg, dθc/dt deg/s)."""
     if t_s >= 0.5 * period_s:
         return 0.0, 0.0
-    w = 2.0 * math.pi / period_s
-    return 0.5 * theta0_deg * (1.0 + math.cos(w * t_s)), -0.5 * theta0_deg * w * math.sin(w * t_s)
+    w = TWO_PI / period_s
+    return 0.5 * theta0_deg * (1.0 + cos(w * t_s)), -0.5 * theta0_deg * w * sin(w * t_s)
 
 
 class VariablePid:
@@ -64,23 +74,73 @@ class VariablePid:
         # would push an already saturated command further.
         if not saturated or (elevator > 0.0) == (error_deg > 0.0):
             self.integral += error_deg * dt_s
-        return min(self.limit, max(-self.limit, elevator))
+        return _clip(elevator, self.limit)
+
+
+class StageMachine:
+    """The four-stage logic of §2.2 on sensed signals: the controller's, and a flight log's.
+
+    `advance` moves at most one stage per sample and records the entry times; θ0, the pitch at
+    stage-3 entry, starts the half-cosine command."""
+
+    def __init__(self, study: Study) -> None:
+        s = study.stages
+        self._release_ax = s.release_ax_mps2
+        self._pullup_theta = s.pullup_theta_deg
+        self._cruise_theta = s.cruise_theta_deg
+        self._cruise_ias = s.cruise_ias_mps
+        self.stage = Stage.RELEASE_STANDBY
+        self.times: dict[int, float] = {}
+        self.theta0_deg = math.nan
+        self._checks = (None, self._released, self._pullup_begins, self._pullup_complete, None)
+
+    def advance(self, t_s: float, ax_mps2: float, theta_deg: float, ias_mps: float) -> Stage:
+        """Fold in one sample (t s, body-x specific force m/s², θ deg, IAS m/s)."""
+        check = self._checks[self.stage]
+        if check is not None and check(ax_mps2, theta_deg, ias_mps):
+            self.stage = Stage(self.stage + 1)
+            self.times[int(self.stage)] = t_s
+            if self.stage == Stage.PULLUP_CONTROL:
+                self.theta0_deg = theta_deg
+        return self.stage
+
+    def _released(self, ax_mps2: float, theta_deg: float, ias_mps: float) -> bool:
+        return ax_mps2 > self._release_ax
+
+    def _pullup_begins(self, ax_mps2: float, theta_deg: float, ias_mps: float) -> bool:
+        return theta_deg > self._pullup_theta
+
+    def _pullup_complete(self, ax_mps2: float, theta_deg: float, ias_mps: float) -> bool:
+        return theta_deg > self._cruise_theta and ias_mps > self._cruise_ias
 
 
 class PullUpController:
     """The stage machine and its control laws; `update` maps sensed signals to commands."""
 
     def __init__(self, gains: PitchGains, study: Study, period_s: float | None = None) -> None:
-        self.study = study
-        self.stages = study.stages
+        s, r, h, c = study.stages, study.rate_loop, study.roll_hold, study.cruise
         self.period_s = period_s if period_s is not None else study.pitch_command.period_s
         self.pid = VariablePid(gains, study)
-        self.stage = Stage.RELEASE_STANDBY
-        self.stage_times: dict[int, float] = {}
-        self.theta0_deg = 0.0
+        self.machine = StageMachine(study)
         self.theta_cmd_deg = math.nan
+        self._limit = study.servo.elevon_limit_deg
+        self._standby = (0.0, 0.0, s.standby_throttle)
+        self._prep = (s.prep_q_cmd_dps, s.prep_p_cmd_dps, s.prep_throttle)
+        self._rate_kp = (r.q_kp_deg_per_dps, r.p_kp_deg_per_dps)
+        self._pullup_throttle = s.pullup_throttle
+        self._roll_gains = (h.kp, h.ki, h.kd)
+        self._cruise = (c.theta_cmd_deg, c.ias_cmd_mps, c.throttle_kp_per_mps, c.throttle_ki_per_m)
         self._roll_integral = 0.0
         self._ias_integral = 0.0
+        self._laws = (None, self._standby_law, self._rate_loops, self._pullup_law, self._cruise_law)
+
+    @property
+    def stage(self) -> Stage:
+        return self.machine.stage
+
+    @property
+    def stage_times(self) -> dict[int, float]:
+        return self.machine.times
 
     def update(
         self,
@@ -94,63 +154,47 @@ class PullUpController:
         ias_mps: float,
     ) -> tuple[float, float, float]:
         """Advance the stage machine and return (elevator deg, aileron deg, throttle 0..1)."""
-        self._advance_stage(t_s, ax_mps2, theta_deg, ias_mps)
-        stage = self.stage
-        if stage == Stage.RELEASE_STANDBY:
-            return 0.0, 0.0, self.stages.standby_throttle
-        if stage == Stage.PULLUP_PREPARATION:
-            return self._rate_loops(q_dps, p_dps)
-        aileron = self._roll_hold(phi_deg, p_dps, dt_s)
-        if stage == Stage.PULLUP_CONTROL:
-            cmd, cmd_rate = pitch_command(self.theta0_deg, t_s - self.stage_times[3], self.period_s)
-            throttle = self.stages.pullup_throttle
-        else:
-            cmd, cmd_rate = self.study.cruise.theta_cmd_deg, 0.0
-            throttle = self._airspeed_hold(ias_mps, dt_s)
+        stage = self.machine.advance(t_s, ax_mps2, theta_deg, ias_mps)
+        return self._laws[stage](t_s, dt_s, theta_deg, phi_deg, q_dps, p_dps, ias_mps)
+
+    def _standby_law(self, *_: float) -> tuple[float, float, float]:
+        return self._standby
+
+    def _rate_loops(self, t_s, dt_s, theta_deg, phi_deg, q_dps, p_dps, ias_mps):
+        """Stage 2: P loops on the pitch and roll rates, fixed throttle."""
+        q_cmd, p_cmd, throttle = self._prep
+        kq, kp = self._rate_kp
+        elevator = -kq * (q_cmd - q_dps)
+        aileron = kp * (p_cmd - p_dps)
+        return _clip(elevator, self._limit), _clip(aileron, self._limit), throttle
+
+    def _pullup_law(self, t_s, dt_s, theta_deg, phi_deg, q_dps, p_dps, ias_mps):
+        """Stage 3: the variable PID tracks the half-cosine command at constant throttle."""
+        t_cmd = t_s - self.machine.times[3]
+        cmd, cmd_rate = pitch_command(self.machine.theta0_deg, t_cmd, self.period_s)
+        elevator = self._track(cmd, cmd_rate, theta_deg, q_dps, ias_mps, dt_s)
+        return elevator, self._roll_hold(phi_deg, p_dps, dt_s), self._pullup_throttle
+
+    def _cruise_law(self, t_s, dt_s, theta_deg, phi_deg, q_dps, p_dps, ias_mps):
+        """Stage 4: climb-to-recover pitch command, airspeed held by throttle."""
+        elevator = self._track(self._cruise[0], 0.0, theta_deg, q_dps, ias_mps, dt_s)
+        return elevator, self._roll_hold(phi_deg, p_dps, dt_s), self._airspeed_hold(ias_mps, dt_s)
+
+    def _track(self, cmd, cmd_rate, theta_deg, q_dps, ias_mps, dt_s) -> float:
         self.theta_cmd_deg = cmd
         # de/dt = dθc/dt - dθ/dt, with the gyro's q standing for dθ/dt (wings level).
-        elevator = self.pid.update(cmd - theta_deg, cmd_rate - q_dps, ias_mps, dt_s)
-        return elevator, aileron, throttle
-
-    def _advance_stage(self, t_s: float, ax_mps2: float, theta_deg: float, ias_mps: float) -> None:
-        s = self.stages
-        if self.stage == Stage.RELEASE_STANDBY and ax_mps2 > s.release_ax_mps2:
-            self._enter(Stage.PULLUP_PREPARATION, t_s)
-        elif self.stage == Stage.PULLUP_PREPARATION and theta_deg > s.pullup_theta_deg:
-            self.theta0_deg = theta_deg
-            self._enter(Stage.PULLUP_CONTROL, t_s)
-        elif (
-            self.stage == Stage.PULLUP_CONTROL
-            and theta_deg > s.cruise_theta_deg
-            and ias_mps > s.cruise_ias_mps
-        ):
-            self._enter(Stage.MISSION_CRUISE, t_s)
-
-    def _enter(self, stage: Stage, t_s: float) -> None:
-        self.stage = stage
-        self.stage_times[int(stage)] = t_s
-
-    def _rate_loops(self, q_dps: float, p_dps: float) -> tuple[float, float, float]:
-        s, r = self.stages, self.study.rate_loop
-        elevator = -r.q_kp_deg_per_dps * (s.prep_q_cmd_dps - q_dps)
-        aileron = r.p_kp_deg_per_dps * (s.prep_p_cmd_dps - p_dps)
-        return self._clip(elevator), self._clip(aileron), s.prep_throttle
+        return self.pid.update(cmd - theta_deg, cmd_rate - q_dps, ias_mps, dt_s)
 
     def _roll_hold(self, phi_deg: float, p_dps: float, dt_s: float) -> float:
-        r = self.study.roll_hold
+        kp, ki, kd = self._roll_gains
         error = -phi_deg
         self._roll_integral += error * dt_s
-        return self._clip(r.kp * error + r.ki * self._roll_integral - r.kd * p_dps)
+        return _clip(kp * error + ki * self._roll_integral - kd * p_dps, self._limit)
 
     def _airspeed_hold(self, ias_mps: float, dt_s: float) -> float:
-        c = self.study.cruise
-        error = c.ias_cmd_mps - ias_mps
-        throttle = self.stages.pullup_throttle + c.throttle_kp_per_mps * error
-        throttle += c.throttle_ki_per_m * self._ias_integral
+        _, ias_cmd, kp, ki = self._cruise
+        error = ias_cmd - ias_mps
+        throttle = self._pullup_throttle + kp * error + ki * self._ias_integral
         if 0.0 < throttle < 1.0:
             self._ias_integral += error * dt_s
-        return min(1.0, max(0.0, throttle))
-
-    def _clip(self, deg: float) -> float:
-        limit = self.study.servo.elevon_limit_deg
-        return min(limit, max(-limit, deg))
+        return 1.0 if throttle > 1.0 else (0.0 if throttle < 0.0 else throttle)

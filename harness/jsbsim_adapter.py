@@ -87,16 +87,14 @@ TRUTH_NAMES = (
     "prop_rpm",
 )
 
-# The few true values the runner checks every step (metrics, divergence), in this order:
-# altitude m, IAS m/s, alpha deg, body-z specific force m/s², climb rate m/s, q and p deg/s.
+# The few true values the runner folds into the metrics every step, in this order:
+# altitude m, IAS m/s, alpha deg, body-z specific force m/s², climb rate m/s.
 WATCHED = (
     ("position/h-sl-ft", FT),
     ("velocities/vc-fps", FT),
     ("aero/alpha-deg", 1.0),
     ("accelerations/Nz", -G0),
     ("velocities/h-dot-fps", FT),
-    ("velocities/q-rad_sec", math.degrees(1.0)),
-    ("velocities/p-rad_sec", math.degrees(1.0)),
 )
 
 
@@ -165,12 +163,13 @@ class JSBSimAircraft:
             raise RuntimeError(f"JSBSim could not load aircraft {aircraft!r}")
         pm = self.fdm.get_property_manager()
         self._node = lambda name: pm.get_node(name, False)
-        self._sensed = [self._node(n) for n in SENSED]
-        self._truth = [(self._node(n), k) for n, k in TRUTH]
-        self._watched = [(self._node(n), k) for n, k in WATCHED]
-        self._elevator = self._node("fcs/elevator-cmd-norm")
-        self._aileron = self._node("fcs/aileron-cmd-norm")
-        self._throttle = self._node("fcs/throttle-cmd-norm")
+        self._sensed = [self._node(n).get_double_value for n in SENSED]
+        self._truth = [(self._node(n).get_double_value, k) for n, k in TRUTH]
+        self._run = self.fdm.run
+        self._watched = [(self._node(n).get_double_value, k) for n, k in WATCHED]
+        self._elevator = self._node("fcs/elevator-cmd-norm").set_double_value
+        self._aileron = self._node("fcs/aileron-cmd-norm").set_double_value
+        self._throttle = self._node("fcs/throttle-cmd-norm").set_double_value
         self._tether = self._node("pullup/tether/engaged")
         self._point_weights_lbs = [
             self.fdm[f"inertia/pointmass-weight-lbs[{i}]"] for i in range(POINT_MASSES)
@@ -244,15 +243,15 @@ class JSBSimAircraft:
     # -- stepping -----------------------------------------------------------------------------
     def step(self) -> bool:
         """Advance one time step; False when JSBSim itself stops."""
-        return self.fdm.run()
+        return self._run()
 
     def set_commands(self, elevator_deg: float, aileron_deg: float, throttle: float) -> None:
         """Elevator and aileron commands in degrees (JSBSim signs: + elevator = TE down,
         + aileron = roll right), throttle 0..1."""
         lim = self.surface_limit_deg
-        self._elevator.set_double_value(elevator_deg / lim)
-        self._aileron.set_double_value(aileron_deg / lim)
-        self._throttle.set_double_value(throttle)
+        self._elevator(elevator_deg / lim)
+        self._aileron(aileron_deg / lim)
+        self._throttle(throttle)
 
     def set_tether(self, engaged: bool) -> None:
         """Hold (True) or release (False) the aircraft by its propeller nut."""
@@ -318,15 +317,15 @@ class JSBSimAircraft:
         The FCS computes them at the start of each step from the state the previous step left,
         so after step k they describe the state after step k-1 (one step of sensor latency);
         they are valid only after the first step."""
-        return [node.get_double_value() for node in self._sensed]
+        return [get() for get in self._sensed]
 
     def truth(self) -> list[float]:
         """The true state, in the order of `TRUTH_NAMES` (SI and degrees)."""
-        return [node.get_double_value() * k for node, k in self._truth]
+        return [get() * k for get, k in self._truth]
 
     def watched(self) -> list[float]:
         """The values of `WATCHED` (SI and degrees)."""
-        return [node.get_double_value() * k for node, k in self._watched]
+        return [get() * k for get, k in self._watched]
 
     def get(self, name: str) -> float:
         """Any JSBSim property, raw (for tests and diagnostics; English units)."""

@@ -31,8 +31,10 @@ class DropMetrics:
     track_sq_sum_deg2: float = 0.0
     track_samples: int = 0
 
-    def update(self, t_s: float, alt_m: float, ias_mps: float, az_mps2: float) -> None:
-        """Fold in one sample of the always-watched quantities."""
+    def update(
+        self, t_s: float, alt_m: float, ias_mps: float, az_mps2: float, alpha_deg: float
+    ) -> None:
+        """Fold in one sample; pass α = 0 before stage 3 (α is meaningless near zero airspeed)."""
         if abs(az_mps2) > self.az_max_mps2:
             self.az_max_mps2, self.t_az_max_s = abs(az_mps2), t_s
         if ias_mps > self.vi_max_mps:
@@ -40,6 +42,8 @@ class DropMetrics:
         drop = self.release_alt_m - alt_m
         if drop > self.hd_max_m:
             self.hd_max_m, self.t_hd_max_s = drop, t_s
+        if abs(alpha_deg) > self.alpha_max_deg:
+            self.alpha_max_deg, self.t_alpha_max_s = abs(alpha_deg), t_s
 
     def update_tracking(self, error_deg: float) -> None:
         """Fold in one stage-3 sample of the pitch-command error θc − θ (deg)."""
@@ -52,11 +56,6 @@ class DropMetrics:
         if not self.track_samples:
             return math.nan
         return math.sqrt(self.track_sq_sum_deg2 / self.track_samples)
-
-    def update_alpha(self, t_s: float, alpha_deg: float) -> None:
-        """Fold in α (only called in stages 3–4: α is meaningless near zero airspeed)."""
-        if abs(alpha_deg) > self.alpha_max_deg:
-            self.alpha_max_deg, self.t_alpha_max_s = abs(alpha_deg), t_s
 
 
 def violated_criterion(m: DropMetrics, limits: SuccessConfig) -> str | None:

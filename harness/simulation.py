@@ -190,11 +190,15 @@ class DropSimulator:
         loop = _Loop(ac, ctrl, metrics, study, hang, setup.turbulence_start_s, stop_early, record)
         reason = loop.fly()
         success = not reason
-        result = DropResult(success, reason, metrics, loop.t, loop.steps)
+        steps = round((loop.t + hang) / study.simulation.dt_s)
+        result = DropResult(success, reason, metrics, loop.t, steps)
         metrics.stage_times_s = dict(ctrl.stage_times)
         if record:
             result.timeseries = pd.DataFrame(np.asarray(loop.rows), columns=list(RECORD_COLUMNS))
         return result
+
+
+PULLUP, CRUISE = Stage.PULLUP_CONTROL, Stage.MISSION_CRUISE
 
 
 class _Loop:
@@ -204,7 +208,7 @@ class _Loop:
         self.ac, self.ctrl, self.metrics, self.study = ac, ctrl, metrics, study
         self.hang_s, self.turb_at_s = hang_s, turb_start_s
         self.stop_early, self.record = stop_early, record
-        self.t, self.steps, self.rows = 0.0, 0, []
+        self.t, self.rows = 0.0, []
         self.commands = (0.0, 0.0, 0.0)  # until the first sensed sample
 
     def fly(self) -> str:
@@ -217,6 +221,8 @@ class _Loop:
         tethered, turbulence_on = True, False
         ground, max_rate = sim.ground_alt_m, sim.max_rate_dps
         limits = self.study.success
+        machine = ctrl.machine
+        record, commands = self.record, self.commands
         for step in range(first_step, last_step):
             t = step * dt
             if tethered and t >= 0.0:
@@ -227,29 +233,28 @@ class _Loop:
                 turbulence_on = True
             if step > first_step:  # the sensors are valid from the second step on
                 ax, _az, theta, phi, q, p, ias = ac.sensed()
-                self.commands = ctrl.update(t, dt, ax, theta, phi, q, p, ias)
-                ac.set_commands(*self.commands)
-                if ctrl.stage == Stage.PULLUP_CONTROL:
+                if not abs(q) < max_rate or not abs(p) < max_rate:  # NaN fails too
+                    return f"diverged: body rate {q:.4g}, {p:.4g} deg/s at t = {t:.2f} s"
+                commands = ctrl.update(t, dt, ax, theta, phi, q, p, ias)
+                ac.set_commands(*commands)
+                if machine.stage == PULLUP:
                     m.update_tracking(ctrl.theta_cmd_deg - theta)
-            if self.record:
-                self._record(t)
+            if record:
+                self._record(t, commands)
             ac.step()
-            self.t, self.steps = t + dt, self.steps + 1
-            alt, ias_true, alpha, az, climb, q_true, p_true = ac.watched()
-            if not math.isfinite(alt + ias_true + alpha + az + q_true + p_true):
+            self.t = t + dt
+            alt, ias_true, alpha, az, climb = ac.watched()
+            if not math.isfinite(alt + ias_true + alpha + az):
                 return f"diverged: non-finite state at t = {self.t:.2f} s"
-            if abs(q_true) > max_rate or abs(p_true) > max_rate:
-                return f"diverged: body rate above {max_rate:g} deg/s at t = {self.t:.2f} s"
             if tethered:
                 continue
-            m.update(self.t, alt, ias_true, az)
-            if ctrl.stage >= Stage.PULLUP_CONTROL:
-                m.update_alpha(self.t, alpha)
+            stage = machine.stage
+            m.update(self.t, alt, ias_true, az, alpha if stage >= PULLUP else 0.0)
             if alt <= ground:
-                return f"hit the ground at t = {self.t:.2f} s in stage {int(ctrl.stage)}"
+                return f"hit the ground at t = {self.t:.2f} s in stage {int(stage)}"
             if self.stop_early and (broken := violated_criterion(m, limits)):
                 return broken
-            if ctrl.stage == Stage.MISSION_CRUISE and self._cruise_done(climb):
+            if stage == CRUISE and self._cruise_done(climb):
                 break
         return self._verdict()
 
@@ -263,12 +268,12 @@ class _Loop:
             return f"never reached cruise: stage {int(self.ctrl.stage)} at the {limit:g} s limit"
         return violated_criterion(self.metrics, self.study.success) or ""
 
-    def _record(self, t: float) -> None:
+    def _record(self, t: float, commands: tuple[float, float, float]) -> None:
         """One row of the time series: the state at time t and the commands that follow it."""
         truth = self.ac.truth()
         truth[0] = t
         stage, theta_cmd = int(self.ctrl.stage), self.ctrl.theta_cmd_deg
-        self.rows.append([stage, *truth, theta_cmd, *self.commands])
+        self.rows.append([stage, *truth, theta_cmd, *commands])
 
 
 def with_overrides(setup: DropSetup, **changes: object) -> DropSetup:

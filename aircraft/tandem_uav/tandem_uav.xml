@@ -85,20 +85,20 @@
     <!-- The tether of the hang phase at the propeller nut, and the holding moments of the
          carrier's release fitting (computed in Systems/tether.xml; zero once released). -->
     <force name="tether" frame="LOCAL">
-      <function> <property>pullup/tether/force-lbs</property> </function>
+      <function> <product> <property>pullup/tether/engaged</property> <property>pullup/tether/force-lbs</property> </product> </function>
       <location unit="M"> <x> 0.86 </x> <y> 0 </y> <z> 0 </z> </location>
       <direction> <x> 0 </x> <y> 0 </y> <z> -1 </z> </direction>
     </force>
     <moment name="tether-hold-x" frame="BODY">
-      <function> <property>pullup/tether/moment-x-lbsft</property> </function>
+      <function> <product> <property>pullup/tether/engaged</property> <property>pullup/tether/moment-x-lbsft</property> </product> </function>
       <direction> <x> 1 </x> <y> 0 </y> <z> 0 </z> </direction>
     </moment>
     <moment name="tether-hold-y" frame="BODY">
-      <function> <property>pullup/tether/moment-y-lbsft</property> </function>
+      <function> <product> <property>pullup/tether/engaged</property> <property>pullup/tether/moment-y-lbsft</property> </product> </function>
       <direction> <x> 0 </x> <y> 1 </y> <z> 0 </z> </direction>
     </moment>
     <moment name="tether-hold-z" frame="BODY">
-      <function> <property>pullup/tether/moment-z-lbsft</property> </function>
+      <function> <product> <property>pullup/tether/engaged</property> <property>pullup/tether/moment-z-lbsft</property> </product> </function>
       <direction> <x> 0 </x> <y> 0 </y> <z> 1 </z> </direction>
     </moment>
     <!-- Thrust perturbation: adds (pullup/scale/thrust - 1) times the propeller thrust along

@@ -19,7 +19,7 @@
   <property value="-1.5707963267948966"> pullup/tether/theta-rad </property>
   <property value="0"> pullup/tether/phi-rad </property>
 
-  <channel name="release fitting">
+  <channel name="release fitting" execute="pullup/tether/engaged">
     <fcs_function name="pullup/tether/g-x">
       <function> <product> <value>-1</value> <sin><property>attitude/theta-rad</property></sin> </product> </function>
     </fcs_function>
