@@ -194,7 +194,8 @@ class JSBSimAircraft:
         self._set_scales(scales)
         self._set_noise(noise)
         fdm["ic/vw-mag-fps"] = atmosphere.wind_speed_mps / FT
-        fdm["ic/vw-dir-deg"] = atmosphere.wind_from_deg
+        # JSBSim's vw-dir-deg is where the wind blows TO (the NED wind vector's direction).
+        fdm["ic/vw-dir-deg"] = (atmosphere.wind_from_deg + 180.0) % 360.0
         fdm["atmosphere/turb-type"] = 0
         self._turbulence_mps = atmosphere.turbulence_mps
         fdm["simulation/randomseed"] = int(seed)

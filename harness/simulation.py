@@ -9,11 +9,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass, field, replace
+from typing import Protocol
 
 import numpy as np
 import pandas as pd
 
-from harness.controller import PullUpController, Stage
+from harness.controller import PullUpController, Stage, StageMachine
 from harness.errors import UserError
 from harness.gains import PitchGains
 from harness.jsbsim_adapter import (
@@ -40,6 +41,9 @@ class DropSetup:
     steady wind, from ahead (`wind_from='head'`) or behind relative to the release heading;
     turbulence_mps Dryden reference wind at 6 m, switched on `turbulence_start_s` after release;
     noise: sensor noise standard deviations; seed: JSBSim's random seeds.
+    initial: the whole release state (altitude, attitude, body velocity and rates), overriding
+    the study's release, `release_*` and the case's release pitch (flight-log replay);
+    wind_from_deg: the direction (deg true) the steady wind comes from, overriding `wind_from`.
     """
 
     factor: float = 0.0
@@ -54,6 +58,30 @@ class DropSetup:
     seed: int = 0
     period_s: float | None = None
     stop_when_decided: bool | None = None
+    initial: InitialState | None = None
+    wind_from_deg: float | None = None
+
+
+class CommandSource(Protocol):
+    """What flies the aircraft in a drop: the pull-up controller, or a log's command playback.
+
+    `update` maps the sensed signals of one step to (elevator deg, aileron deg, throttle 0..1);
+    `machine` is the four-stage logic that source advances; `theta_cmd_deg` the pitch command
+    (NaN when there is none)."""
+
+    machine: StageMachine
+    theta_cmd_deg: float
+
+    @property
+    def stage(self) -> Stage: ...
+
+    @property
+    def stage_times(self) -> dict[int, float]: ...
+
+    def update(
+        self, t_s: float, dt_s: float, ax_mps2: float, theta_deg: float, phi_deg: float,
+        q_dps: float, p_dps: float, ias_mps: float,
+    ) -> tuple[float, float, float]: ...
 
 
 @dataclass
@@ -132,16 +160,23 @@ class DropSimulator:
         self.aircraft = JSBSimAircraft(study.aircraft.name, study.simulation.dt_s)
 
     def run(
-        self, gains: PitchGains, setup: DropSetup = DropSetup(), record: bool = False
+        self,
+        gains: PitchGains,
+        setup: DropSetup = DropSetup(),
+        record: bool = False,
+        source: CommandSource | None = None,
     ) -> DropResult:
-        """Fly one drop; with `record`, the result carries the per-step time series."""
+        """Fly one drop; with `record`, the result carries the per-step time series. `source`
+        replaces the pull-up controller (built from `gains`) as what commands the aircraft."""
         try:
-            return self._run(gains, setup, record)
+            return self._run(gains, setup, record, source)
         except (ArithmeticError, ValueError) as exc:  # numerical trouble inside our loop
             metrics = DropMetrics(release_alt_m=self._release_alt(setup))
             return DropResult(False, f"diverged: {exc}", metrics, math.nan, 0)
 
     def _release_alt(self, setup: DropSetup) -> float:
+        if setup.initial is not None:
+            return setup.initial.altitude_m
         return (
             setup.release_alt_m
             if setup.release_alt_m is not None
@@ -150,6 +185,8 @@ class DropSimulator:
 
     def initial_state(self, setup: DropSetup) -> InitialState:
         """The release state of a setup: the study's, with the setup's overrides and case."""
+        if setup.initial is not None:
+            return setup.initial
         r = self.study.release
         theta = setup.release_theta_deg if setup.release_theta_deg is not None else r.theta_deg
         if self.study.perturbation.release_theta:
@@ -167,9 +204,13 @@ class DropSimulator:
             raise CaseError(f"wind_from must be 'head' or 'tail', not {setup.wind_from!r}")
         heading = self.study.release.psi_deg
         wind_from = heading if setup.wind_from == "head" else heading + 180.0
+        if setup.wind_from_deg is not None:
+            wind_from = setup.wind_from_deg
         return Atmosphere(setup.wind_speed_mps, wind_from % 360.0, setup.turbulence_mps)
 
-    def _run(self, gains: PitchGains, setup: DropSetup, record: bool) -> DropResult:
+    def _run(
+        self, gains: PitchGains, setup: DropSetup, record: bool, source: CommandSource | None
+    ) -> DropResult:
         study, sim = self.study, self.study.simulation
         ac = self.aircraft
         hang = setup.hang_time_s if setup.hang_time_s is not None else study.release.hang_time_s
@@ -182,7 +223,7 @@ class DropSimulator:
             setup.seed,
             tethered=True,
         )
-        ctrl = PullUpController(gains, study, setup.period_s)
+        ctrl = source if source is not None else PullUpController(gains, study, setup.period_s)
         metrics = DropMetrics(release_alt_m=initial.altitude_m)
         stop_early = (
             sim.stop_when_decided if setup.stop_when_decided is None else setup.stop_when_decided
