@@ -1,0 +1,223 @@
+"""The evaluation farm: drops flown on worker processes or a Dask cluster, cached and retried.
+
+`Farm.run(tasks)` returns one `CaseOutcome` per task, in order, whatever executor flies them
+(any `concurrent.futures.Executor`; a local process pool by default, `dask_pool(address)` for a
+Dask cluster). Outcomes are cached by (genes, case), so elites and clones are never flown twice.
+A task whose worker raises or dies is retried once, alone; a second failure becomes a failed
+outcome with the reason, and the run goes on. Results never depend on the worker count or the
+scheduling: each drop is a pure function of (study, genes, case).
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import threading
+from collections.abc import Callable, Sequence
+from concurrent.futures import BrokenExecutor, Executor, Future, ProcessPoolExecutor
+from dataclasses import asdict, dataclass
+from typing import Any
+
+from harness.errors import UserError
+from harness.problem import CaseOutcome, SimTask, gains_of
+from harness.simulation import DropSetup, DropSimulator
+from harness.study import Study
+
+REUSE_INSTANCE = False
+"""Reuse the worker's JSBSim instance between drops. Off: measured on jsbsim 1.3.3 with this
+model, a reset instance does not reproduce a fresh one (H_d differs by up to 3e-4 m depending on
+the previous drop), which would make results depend on scheduling. A fresh instance costs
+~7 ms, a drop 10–30 ms."""
+
+Fly = Callable[[Study, SimTask], CaseOutcome]
+Key = tuple[tuple[float, ...], str]
+
+_LOCAL = threading.local()
+
+
+class FarmError(UserError):
+    """A farm that cannot be set up as asked (Dask missing, scheduler unreachable)."""
+
+
+def init_worker(study: Study) -> None:
+    """Executor initializer: silence JSBSim's banner and build the worker's simulator."""
+    os.environ["JSBSIM_DEBUG"] = "0"
+    _LOCAL.simulator = DropSimulator(study)
+
+
+def _simulator(study: Study) -> DropSimulator:
+    held = getattr(_LOCAL, "simulator", None)
+    if REUSE_INSTANCE and held is not None and held.study == study:
+        return held
+    os.environ["JSBSIM_DEBUG"] = "0"
+    _LOCAL.simulator = DropSimulator(study)
+    return _LOCAL.simulator
+
+
+def fly(study: Study, task: SimTask) -> CaseOutcome:
+    """Worker side: one drop, stopped as soon as its pass/fail is decided (a passing drop runs
+    to its end, so its metrics are complete; a failed one only needs its reason)."""
+    setup = DropSetup(factor=task.factor, stop_when_decided=True)
+    return CaseOutcome.from_result(_simulator(study).run(gains_of(task.genes), setup))
+
+
+@dataclass
+class FarmStats:
+    """Counters since the farm was made: drops flown, cache hits, retries, failed tasks."""
+
+    simulations: int = 0
+    cache_hits: int = 0
+    retries: int = 0
+    failures: int = 0
+
+    def as_dict(self) -> dict[str, int]:
+        return asdict(self)
+
+
+class Farm:
+    """Flies `SimTask`s on executors made by `executor_factory` (rebuilt after a breakdown)."""
+
+    def __init__(
+        self, study: Study, executor_factory: Callable[[], Executor], fly: Fly = fly
+    ) -> None:
+        self.study, self._factory, self._fly = study, executor_factory, fly
+        self._executor: Executor | None = executor_factory()
+        self._broken = False
+        self.cache: dict[Key, CaseOutcome] = {}
+        self.stats = FarmStats()
+
+    def __enter__(self) -> Farm:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def close(self) -> None:
+        if self._executor is not None:
+            self._executor.shutdown(wait=True, cancel_futures=True)
+            self._executor = None
+
+    def run(self, tasks: Sequence[SimTask]) -> list[CaseOutcome]:
+        """Outcomes of `tasks` in order; cached ones (and repeats within the batch) are hits."""
+        keys = [(t.genes, t.case) for t in tasks]
+        todo: dict[Key, SimTask] = {}
+        for key, task in zip(keys, tasks):
+            if key not in self.cache:
+                todo.setdefault(key, task)
+        self.stats.cache_hits += len(tasks) - len(todo)
+        self.stats.simulations += len(todo)
+        self.cache.update(zip(todo, self._fly_all(list(todo.values()))))
+        return [self.cache[key] for key in keys]
+
+    def _fly_all(self, tasks: list[SimTask]) -> list[CaseOutcome]:
+        futures = [self._submit(task) for task in tasks]
+        outcomes = [self._result(future) for future in futures]
+        for i, outcome in enumerate(outcomes):
+            if outcome is None:
+                outcomes[i] = self._retry(tasks[i])
+        return outcomes  # type: ignore[return-value]
+
+    def _retry(self, task: SimTask) -> CaseOutcome:
+        """Second and last attempt, alone on a healthy executor: a failure is the task's own."""
+        self.stats.retries += 1
+        self._heal()
+        future = self._submit(task)
+        outcome = self._result(future)
+        self._heal()
+        if outcome is None:
+            self.stats.failures += 1
+            return CaseOutcome.failed(f"evaluation failed twice: {_describe(future.exception())}")
+        return outcome
+
+    def _result(self, future: Future[CaseOutcome]) -> CaseOutcome | None:
+        """The outcome, or None when the task raised or its worker died (noted for healing)."""
+        try:
+            return future.result()
+        except Exception as exc:
+            self._broken |= isinstance(exc, BrokenExecutor)
+            return None
+
+    def _submit(self, task: SimTask) -> Future[CaseOutcome]:
+        if self._executor is None:
+            self._executor = self._factory()
+        try:
+            return self._executor.submit(self._fly, self.study, task)
+        except Exception as exc:  # a pool broken while submitting
+            future: Future[CaseOutcome] = Future()
+            future.set_exception(exc)
+            return future
+
+    def _heal(self) -> None:
+        """Replace an executor that a dead worker has broken."""
+        if self._broken and self._executor is not None:
+            self._executor.shutdown(wait=False, cancel_futures=True)
+            self._executor = None
+        self._broken = False
+
+    def cache_entries(self) -> list[list[Any]]:
+        """The cache as plain data: [[genes...], case, outcome dict] per entry."""
+        return [[list(genes), case, o.to_dict()] for (genes, case), o in self.cache.items()]
+
+    def load_cache(self, entries: list[list[Any]]) -> None:
+        for genes, case, outcome in entries:
+            self.cache[(tuple(float(g) for g in genes), str(case))] = CaseOutcome.from_dict(
+                outcome
+            )
+
+
+def _describe(exc: BaseException | None) -> str:
+    kind = "worker died" if isinstance(exc, BrokenExecutor) else type(exc).__name__
+    return f"{kind}: {exc}" if str(exc) else kind
+
+
+def local_pool(study: Study, workers: int) -> Callable[[], Executor]:
+    """Factory of a process pool of `workers` processes (forkserver: safe beside threads)."""
+    context = multiprocessing.get_context("forkserver")
+    context.set_forkserver_preload(["harness.farm"])
+
+    def make() -> Executor:
+        return ProcessPoolExecutor(
+            max_workers=workers, mp_context=context, initializer=init_worker, initargs=(study,)
+        )
+
+    return make
+
+
+class _DaskPool(Executor):
+    """A Dask client as an Executor; shutting it down closes the client."""
+
+    def __init__(self, address: str) -> None:
+        try:
+            from distributed import Client
+        except ImportError:
+            raise FarmError(
+                "--scheduler needs Dask: pip install 'pullup-jsb[dask]'"
+            ) from None
+        try:
+            self._client = Client(address, timeout="10s")
+        except (OSError, TimeoutError) as exc:
+            raise FarmError(f"cannot reach the Dask scheduler at {address}: {exc}") from None
+        self._executor = self._client.get_executor(pure=False)
+
+    def submit(self, fn, /, *args, **kwargs):  # type: ignore[override]
+        return self._executor.submit(fn, *args, **kwargs)
+
+    def shutdown(self, wait: bool = True, *, cancel_futures: bool = False) -> None:
+        self._executor.shutdown(wait=wait)
+        self._client.close()
+
+
+def dask_pool(address: str) -> Callable[[], Executor]:
+    """Factory of an executor on the Dask scheduler at `address` (workers need harness)."""
+    return lambda: _DaskPool(address)
+
+
+def make_farm(study: Study, workers: int | None = None, scheduler: str | None = None) -> Farm:
+    """A farm on the Dask scheduler `scheduler`, else on `workers` local processes (default:
+    all cores)."""
+    if scheduler:
+        return Farm(study, dask_pool(scheduler))
+    n = workers if workers is not None else (os.cpu_count() or 1)
+    if n < 1:
+        raise FarmError(f"--workers must be at least 1, not {n}")
+    return Farm(study, local_pool(study, n))

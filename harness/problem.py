@@ -1,0 +1,165 @@
+"""The drop problem: six genes (Table 1) → five objectives over the perturbation cases (SPEC §4).
+
+An individual's objectives are f = (rp, a_z,max, V_I,max, H_d,max, α_max): rp = N_max / N_pass
+over the cases of its epoch, and the four metrics of the NOMINAL case. The nominal case runs
+first; the other cases only when it passes. A failed nominal case sets all five objectives to
+the study's `failed_value` (100). In the nominal-only epoch (the first fifth of the generations)
+N_max = 1, so rp ∈ {1, 100}; afterwards rp ∈ {1, 1.5, 3, 100}.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import numpy as np
+
+from harness.errors import UserError
+from harness.gains import PitchGains
+from harness.nsga2 import ModeSettings, NSGA2Settings
+from harness.simulation import DropResult
+from harness.study import GENE_NAMES, OBJECTIVE_NAMES, Study
+
+NOMINAL = "nominal"
+METRIC_NAMES = OBJECTIVE_NAMES[1:]
+"""The four metrics (a_z m/s², V_I m/s, H_d m, α deg) that follow rp in the objectives."""
+
+
+class ProblemError(UserError):
+    """A tuning request the study cannot serve (unknown priority, bad sizes)."""
+
+
+@dataclass(frozen=True)
+class CaseOutcome:
+    """One simulated case: pass/fail, the failure reason ('' on success) and the metrics
+    (a_z,max m/s², V_I,max m/s, H_d,max m, α_max deg; NaN when not simulated)."""
+
+    success: bool
+    reason: str
+    az_max_mps2: float = float("nan")
+    vi_max_mps: float = float("nan")
+    hd_max_m: float = float("nan")
+    alpha_max_deg: float = float("nan")
+
+    @classmethod
+    def from_result(cls, result: DropResult) -> CaseOutcome:
+        m = result.metrics
+        return cls(result.success, result.reason, m.az_max_mps2, m.vi_max_mps, m.hd_max_m,
+                   m.alpha_max_deg)
+
+    @classmethod
+    def failed(cls, reason: str) -> CaseOutcome:
+        """An evaluation that produced no simulation result (e.g. its worker died twice)."""
+        return cls(False, reason)
+
+    def metrics(self) -> tuple[float, ...]:
+        return tuple(getattr(self, name) for name in METRIC_NAMES)
+
+    def to_dict(self) -> dict[str, object]:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> CaseOutcome:
+        """Inverse of to_dict; None (a NaN in JSON) reads back as NaN."""
+        metrics = {k: float("nan") if data[k] is None else float(data[k]) for k in METRIC_NAMES}
+        return cls(bool(data["success"]), str(data["reason"]), **metrics)
+
+
+@dataclass(frozen=True)
+class SimTask:
+    """One drop to fly: decoded genes (kp … kc), the case name and its perturbation factor."""
+
+    genes: tuple[float, ...]
+    case: str
+    factor: float
+
+
+Runner = Callable[[Sequence[SimTask]], list[CaseOutcome]]
+"""Flies a batch of tasks, returning one outcome per task in order (the farm's `run`)."""
+
+
+@dataclass(frozen=True)
+class Schedule:
+    """Which cases run in which generation: nominal only before `n_nominal`, then all."""
+
+    n_nominal: int
+    cases: tuple[str, ...]
+
+    def epoch(self, generation: int) -> int:
+        """0 in the nominal-only phase, 1 afterwards (NSGA2 re-evaluates elites on a change)."""
+        return int(generation >= self.n_nominal)
+
+    def cases_of(self, generation: int) -> tuple[str, ...]:
+        return self.cases if self.epoch(generation) else self.cases[:1]
+
+
+class DropProblem:
+    """Genes → objectives of the pull-up drop for one study and one priority vector."""
+
+    def __init__(self, study: Study, priority: str = "paper") -> None:
+        if priority not in study.objectives.priorities:
+            names = ", ".join(study.objectives.priorities)
+            raise ProblemError(f"unknown priority {priority!r}; the study defines {names}")
+        self.study, self.priority = study, priority
+        self.lower = tuple(study.genes[name][0] for name in GENE_NAMES)
+        self.upper = tuple(study.genes[name][1] for name in GENE_NAMES)
+        cases = study.perturbation.cases
+        self.cases = (NOMINAL, *(name for name in cases if name != NOMINAL))
+
+    @property
+    def importance(self) -> tuple[float, ...]:
+        """Table 3 / 7 importance for (rp, a_z, V_I, H_d, α)."""
+        return self.study.objectives.priorities[self.priority]
+
+    def schedule(self, n_generations: int) -> Schedule:
+        """The paper's schedule: the first `nominal_only_fraction` of the generations (rounded;
+        18 of 90) fly the nominal case only."""
+        n_nominal = round(self.study.ga.nominal_only_fraction * n_generations)
+        return Schedule(n_nominal, self.cases)
+
+    def settings(self, strategy: str, pop_size: int, n_generations: int) -> NSGA2Settings:
+        """NSGA-II settings from the study's [ga] table (docs/nsga2.md), paper operators."""
+        if pop_size < 4 or pop_size % 2:
+            raise ProblemError(f"the population must be even and at least 4, not {pop_size}")
+        if n_generations < 1:
+            raise ProblemError(f"the number of generations must be at least 1, not {n_generations}")
+        ga = self.study.ga
+        return NSGA2Settings(
+            pop_size=pop_size, n_generations=n_generations, bits=ga.bits_per_gene,
+            strategy=strategy,  # type: ignore[arg-type]
+            normal=ModeSettings(ga.normal_crossover, ga.normal_mutation),
+            priority=ModeSettings(ga.priority_crossover, ga.priority_mutation),
+            importance=self.importance,
+            segment_scores=tuple(ga.segment_scores),  # type: ignore[arg-type]
+            tournament_fraction=ga.tournament_fraction, rp_index=0, rp_best=1.0,
+            crossover="single_point", mutation="one_bit",
+        )
+
+    def task(self, genes: Sequence[float], case: str) -> SimTask:
+        return SimTask(tuple(float(g) for g in genes), case, self.study.perturbation.cases[case])
+
+    def objectives(self, outcomes: Sequence[CaseOutcome], n_cases: int) -> np.ndarray:
+        """f = (rp, nominal metrics) from the outcomes flown (nominal first) of `n_cases`."""
+        nominal = outcomes[0]
+        if not nominal.success:
+            return np.full(len(OBJECTIVE_NAMES), self.study.objectives.failed_value)
+        n_pass = sum(o.success for o in outcomes)
+        return np.array([n_cases / n_pass, *nominal.metrics()])
+
+    def evaluate(self, X: np.ndarray, cases: Sequence[str], run: Runner) -> np.ndarray:
+        """Objectives (n, 5) of decoded genes X (n, 6): all nominal drops as one batch, then the
+        other cases of the individuals whose nominal drop passed as a second batch."""
+        nominal = run([self.task(x, cases[0]) for x in X])
+        passed = [i for i, o in enumerate(nominal) if o.success]
+        others = run([self.task(X[i], case) for i in passed for case in cases[1:]])
+        flown: list[list[CaseOutcome]] = [[o] for o in nominal]
+        per = len(cases) - 1
+        for k, i in enumerate(passed):
+            flown[i].extend(others[k * per:(k + 1) * per])
+        return np.array([self.objectives(f, len(cases)) for f in flown]).reshape(len(X), -1)
+
+
+def gains_of(genes: Sequence[float]) -> PitchGains:
+    """The pitch gains of decoded genes in GENE_NAMES order."""
+    return PitchGains(*(float(g) for g in genes))

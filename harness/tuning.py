@@ -1,0 +1,351 @@
+"""The tune job: the paper's NSGA-II on the drop problem, one checkpointed generation at a time.
+
+Writes into its folder after every generation (atomically): `history.csv` (every individual of
+every generation), `runtime.csv` (seconds per step, the paper's Table 5, plus farm counters) and
+`checkpoint.json` (the NSGA-II state with its random generator, the evaluation cache and the
+counters). At the end: `pareto.csv`, `best_gains.json` and the figures. A run resumed from its
+checkpoint writes byte-identical history rows to an uninterrupted one (see docs/tuning.md).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import json
+import time
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from harness.errors import UserError
+from harness.farm import Farm
+from harness.files import write_csv_atomic, write_text_atomic
+from harness.gains import PitchGains, save_gains
+from harness.nsga2 import NSGA2, TIMING_KEYS, NSGA2State, state_from_dict, state_to_dict
+from harness.problem import DropProblem, gains_of
+from harness.study import GENE_NAMES, OBJECTIVE_NAMES, Study
+from harness.tuning_plots import write_tuning_figures
+
+CHECKPOINT_FORMAT = "pullup-jsb tune checkpoint"
+CHECKPOINT_VERSION = 1
+HISTORY, RUNTIME, CHECKPOINT = "history.csv", "runtime.csv", "checkpoint.json"
+PARETO, BEST = "pareto.csv", "best_gains.json"
+HISTORY_COLUMNS = (
+    "generation", "individual", "mode", "ps_position", "rank", "crowding", "fc",
+    *GENE_NAMES, *OBJECTIVE_NAMES, "bits",
+)  # fmt: skip
+COUNTERS = ("simulations", "cache_hits", "retries", "failures")
+RUNTIME_COLUMNS = (
+    "generation", "mode", "n_evaluated", *COUNTERS, *(f"t_{k}_s" for k in TIMING_KEYS),
+    "elapsed_s",
+)  # fmt: skip
+
+
+class TuneError(UserError):
+    """A tuning folder or checkpoint that cannot be used as asked."""
+
+
+@dataclass(frozen=True)
+class TuneConfig:
+    """What decides a run's result (the worker count and scheduler do not)."""
+
+    strategy: str
+    priority: str
+    pop_size: int
+    n_generations: int
+    seed: int
+
+
+@dataclass(frozen=True)
+class GenerationReport:
+    """Progress after one generation: counters are totals since the run started."""
+
+    generation: int
+    n_generations: int
+    mode: str
+    simulations: int
+    cache_hits: int
+    n_rp1: int
+    best_fc: float
+    elapsed_s: float
+
+
+@dataclass
+class TuneResult:
+    out: Path
+    state: NSGA2State
+    best: PitchGains | None
+    best_objectives: tuple[float, ...] | None
+    elapsed_s: float
+    counters: dict[str, int]
+    resumed_from: int | None
+
+
+def study_digest(study: Study) -> str:
+    """SHA-256 of the study's values (not of its file name)."""
+    return hashlib.sha256(repr(replace(study, source="")).encode()).hexdigest()
+
+
+class TuneJob:
+    """One tuning run in folder `out`: start or resume, then step to the last generation."""
+
+    def __init__(self, study: Study, config: TuneConfig, farm: Farm, out: Path) -> None:
+        self.study, self.config, self.farm, self.out = study, config, farm, Path(out)
+        self.problem = DropProblem(study, config.priority)
+        settings = self.problem.settings(config.strategy, config.pop_size, config.n_generations)
+        self.schedule = self.problem.schedule(config.n_generations)
+        self.algorithm = NSGA2(
+            settings, self.problem.lower, self.problem.upper, self._evaluate,
+            epoch=self.schedule.epoch,
+        )
+        self._history: list[str] = []
+        self._runtime: list[str] = []
+        self._elapsed_before = 0.0
+
+    def _evaluate(self, X: np.ndarray, generation: int) -> np.ndarray:
+        return self.problem.evaluate(X, self.schedule.cases_of(generation), self.farm.run)
+
+    # -- the run ------------------------------------------------------------------------------
+    def run(
+        self, resume: bool = False, progress: Callable[[GenerationReport], None] | None = None
+    ) -> TuneResult:
+        """Run (or resume) to the last generation, writing every output; return the result."""
+        started = time.perf_counter()
+        state, resumed_from = self._start(resume, started, progress)
+        while state.generation < self.config.n_generations - 1:
+            state = self.algorithm.step(state)
+            self._commit(state, started, progress)
+        return self._finish(state, self._elapsed(started), resumed_from)
+
+    def _start(self, resume: bool, started: float, progress) -> tuple[NSGA2State, int | None]:
+        path = self.out / CHECKPOINT
+        if resume:
+            state = self._load(path)
+            if progress:
+                progress(self._report(state, started))
+            return state, state.generation
+        if path.exists():
+            raise TuneError(
+                f"{self.out} already holds a tuning run ({CHECKPOINT}); pass --resume to "
+                "continue it or choose another --out"
+            )
+        state = self.algorithm.initialize(self.config.seed)
+        self._commit(state, started, progress)
+        return state, None
+
+    def _elapsed(self, started: float) -> float:
+        return self._elapsed_before + time.perf_counter() - started
+
+    def _commit(self, state: NSGA2State, started: float, progress) -> None:
+        """Record one generation: history, runtime, then the checkpoint (in that order, so a
+        checkpoint never refers to rows that are not written)."""
+        self._history.extend(_csv_lines(self.history_frame(state)))
+        self._runtime.extend(_csv_lines(self._runtime_frame(state, self._elapsed(started))))
+        write_text_atomic(self.out / HISTORY, _csv_text(HISTORY_COLUMNS, self._history))
+        write_text_atomic(self.out / RUNTIME, _csv_text(RUNTIME_COLUMNS, self._runtime))
+        self._write_checkpoint(state, self._elapsed(started))
+        if progress:
+            progress(self._report(state, started))
+
+    def _report(self, state: NSGA2State, started: float) -> GenerationReport:
+        fc = state.fc[np.isfinite(state.fc)]
+        return GenerationReport(
+            state.generation, self.config.n_generations, state.mode,
+            self.farm.stats.simulations, self.farm.stats.cache_hits,
+            int(np.sum(state.F[:, 0] == 1.0)), float(fc.max()) if len(fc) else float("nan"),
+            self._elapsed(started),
+        )
+
+    # -- rows ---------------------------------------------------------------------------------
+    def history_frame(self, state: NSGA2State) -> pd.DataFrame:
+        """One row per individual of a generation, columns HISTORY_COLUMNS."""
+        frame = pd.DataFrame(self.algorithm.records(state))
+        names = {f"x{j}": n for j, n in enumerate(GENE_NAMES)}
+        names.update({f"f{j}": n for j, n in enumerate(OBJECTIVE_NAMES)})
+        return frame.rename(columns=names)[list(HISTORY_COLUMNS)]
+
+    def _runtime_frame(self, state: NSGA2State, elapsed_s: float) -> pd.DataFrame:
+        row: dict[str, Any] = {"generation": state.generation, "mode": state.mode,
+                               "n_evaluated": state.n_evaluated}
+        row.update(self.farm.stats.as_dict())
+        row.update({f"t_{k}_s": state.timings[k] for k in TIMING_KEYS})
+        row["elapsed_s"] = elapsed_s
+        return pd.DataFrame([row])[list(RUNTIME_COLUMNS)]
+
+    # -- checkpoint ---------------------------------------------------------------------------
+    def _identity(self) -> dict[str, Any]:
+        return {"config": asdict(self.config), "study_sha256": study_digest(self.study)}
+
+    def _write_checkpoint(self, state: NSGA2State, elapsed_s: float) -> None:
+        payload = {
+            "format": CHECKPOINT_FORMAT, "version": CHECKPOINT_VERSION, **self._identity(),
+            "state": state_to_dict(state), "cache": _nan_to_none(self.farm.cache_entries()),
+            "counters": self.farm.stats.as_dict(), "elapsed_s": elapsed_s,
+        }
+        write_text_atomic(self.out / CHECKPOINT, json.dumps(payload, allow_nan=False))
+
+    def _load(self, path: Path) -> NSGA2State:
+        """Restore state, cache, counters and the rows written up to the checkpoint."""
+        data = _read_checkpoint(path)
+        self._check_identity(data, path)
+        try:
+            state = state_from_dict(data["state"])
+            self.farm.load_cache(data["cache"])
+            counters = {k: int(data["counters"][k]) for k in COUNTERS}
+            self._elapsed_before = float(data["elapsed_s"])
+        except (KeyError, TypeError, ValueError) as exc:
+            raise TuneError(f"checkpoint {path} is corrupt ({_what(exc)})") from None
+        self._check_shape(state, path)
+        for key, value in counters.items():
+            setattr(self.farm.stats, key, value)
+        self._history = _rows_until(self.out / HISTORY, HISTORY_COLUMNS, state.generation)
+        self._runtime = _rows_until(self.out / RUNTIME, RUNTIME_COLUMNS, state.generation)
+        expected = (state.generation + 1) * self.config.pop_size
+        if len(self._history) != expected or len(self._runtime) != state.generation + 1:
+            raise TuneError(f"{self.out / HISTORY} or {RUNTIME} does not match the checkpoint")
+        return state
+
+    def _check_identity(self, data: dict[str, Any], path: Path) -> None:
+        if data.get("format") != CHECKPOINT_FORMAT or data.get("version") != CHECKPOINT_VERSION:
+            raise TuneError(f"{path} is not a version-{CHECKPOINT_VERSION} tune checkpoint")
+        mine = self._identity()
+        theirs = data.get("config")
+        if not isinstance(theirs, dict):
+            raise TuneError(f"checkpoint {path} is corrupt (no config)")
+        for key, value in mine["config"].items():
+            if theirs.get(key) != value:
+                raise TuneError(
+                    f"checkpoint {path} was made with {key} = {theirs.get(key)!r}, not "
+                    f"{value!r}; resume with the options of that run"
+                )
+        if data.get("study_sha256") != mine["study_sha256"]:
+            raise TuneError(f"checkpoint {path} was made with another study than {_src(self)}")
+
+    def _check_shape(self, state: NSGA2State, path: Path) -> None:
+        n_bits = self.algorithm.encoding.n_bits
+        ok = (
+            state.bits.shape == (self.config.pop_size, n_bits)
+            and state.F.shape == (self.config.pop_size, len(OBJECTIVE_NAMES))
+            and 0 <= state.generation < self.config.n_generations
+        )
+        if not ok:
+            raise TuneError(f"checkpoint {path} is corrupt (population of the wrong shape)")
+
+    # -- the end ------------------------------------------------------------------------------
+    def _finish(self, state: NSGA2State, elapsed_s: float, resumed_from: int | None):
+        self._write_checkpoint(state, elapsed_s)
+        front = self.pareto_frame(state)
+        write_csv_atomic(self.out / PARETO, front, float_format="%.10g")
+        best = choose_best(state.F, state.rank, self.problem.importance, self._limits(),
+                           self.study.objectives.failed_value)
+        gains = objectives = None
+        if best is not None:
+            gains = gains_of(self.algorithm.encoding.decode(state.bits)[best])
+            objectives = tuple(float(v) for v in state.F[best])
+            save_gains(gains, self.out / BEST, source=self._source(state, best),
+                       comment=_objective_text(objectives))
+        history = read_history(self.out / HISTORY)
+        write_tuning_figures(history, self.out, self.study.objectives.failed_value)
+        return TuneResult(self.out, state, gains, objectives, elapsed_s,
+                          self.farm.stats.as_dict(), resumed_from)
+
+    def pareto_frame(self, state: NSGA2State) -> pd.DataFrame:
+        """The final first front, one row per distinct chromosome."""
+        frame = self.history_frame(state)
+        return frame[frame["rank"] == 0].drop_duplicates("bits").reset_index(drop=True)
+
+    def _limits(self) -> tuple[float, ...]:
+        s = self.study.success
+        return (s.az_max_mps2, s.vi_max_mps, s.hd_max_m, s.alpha_max_deg)
+
+    def _source(self, state: NSGA2State, best: int) -> str:
+        c = self.config
+        return (
+            f"pullup-jsb tune --strategy {c.strategy} --priority {c.priority} --pop {c.pop_size}"
+            f" --gens {c.n_generations} --seed {c.seed} (generation {state.generation}, "
+            f"individual {best})"
+        )
+
+
+def choose_best(
+    F: np.ndarray, rank: np.ndarray, importance: tuple[float, ...], limits: tuple[float, ...],
+    failed_value: float,
+) -> int | None:
+    """The shipped individual: among first-front rows with the lowest rp (1: passes every
+    case), the lowest importance-weighted sum of a_z, V_I, H_d, α, each divided by its success
+    limit; ties go to the lower index. None when no individual passed its nominal case."""
+    rp = F[:, 0]
+    if rp.min() >= failed_value:
+        return None
+    candidates = np.flatnonzero((rank == 0) & (rp == rp.min()))
+    score = (F[candidates, 1:] / np.asarray(limits)) @ np.asarray(importance[1:])
+    return int(candidates[np.argmin(score)])
+
+
+def read_history(path: Path) -> pd.DataFrame:
+    """history.csv as a frame (bits kept as text)."""
+    return pd.read_csv(path, dtype={"bits": str, "mode": str})
+
+
+def _objective_text(objectives: tuple[float, ...]) -> str:
+    return ", ".join(f"{n} = {v:.4g}" for n, v in zip(OBJECTIVE_NAMES, objectives))
+
+
+def _src(job: TuneJob) -> str:
+    return job.study.source or "the given study"
+
+
+def _csv_lines(frame: pd.DataFrame) -> list[str]:
+    """Rows as CSV lines without header; floats in repr form (exact round trip)."""
+    buffer = io.StringIO()
+    frame.to_csv(buffer, index=False, header=False, lineterminator="\n")
+    return buffer.getvalue().splitlines()
+
+
+def _csv_text(columns: tuple[str, ...], lines: list[str]) -> str:
+    return "\n".join([",".join(columns), *lines]) + "\n"
+
+
+def _rows_until(path: Path, columns: tuple[str, ...], generation: int) -> list[str]:
+    """Lines of a CSV written by this job, for generations ≤ `generation` (later rows belong to
+    the generation in flight when the run stopped)."""
+    try:
+        lines = path.read_text(encoding="utf-8").splitlines()
+    except OSError:
+        raise TuneError(f"{path} is missing; it must sit beside the checkpoint") from None
+    if not lines or lines[0] != ",".join(columns):
+        raise TuneError(f"{path} is not a file of this tuning run (unexpected header)")
+    try:
+        return [line for line in lines[1:] if int(line.split(",", 1)[0]) <= generation]
+    except ValueError:
+        raise TuneError(f"{path} is corrupt (a row without a generation number)") from None
+
+
+def _read_checkpoint(path: Path) -> dict[str, Any]:
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise TuneError(f"nothing to resume: {path} does not exist") from None
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise TuneError(f"checkpoint {path} is corrupt ({_what(exc)})") from None
+    if not isinstance(data, dict):
+        raise TuneError(f"checkpoint {path} is corrupt (not a JSON object)")
+    return data
+
+
+def _what(exc: BaseException) -> str:
+    return f"{type(exc).__name__}: {exc}"
+
+
+def _nan_to_none(value: Any) -> Any:
+    if isinstance(value, float) and not np.isfinite(value):
+        return None
+    if isinstance(value, list):
+        return [_nan_to_none(v) for v in value]
+    if isinstance(value, dict):
+        return {k: _nan_to_none(v) for k, v in value.items()}
+    return value
