@@ -22,3 +22,4 @@ def main() -> None:
 
 
 from harness.cli import drop  # noqa: E402, F401  (registers run-drop)
+from harness.cli import tune  # noqa: E402, F401  (registers tune)
