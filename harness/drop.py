@@ -5,8 +5,10 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
-from harness.files import write_csv_atomic, write_json_atomic
+from harness.files import write_csv_atomic, write_json_atomic, write_text_atomic
 from harness.gains import PitchGains, load_gains
+from harness.logs import COLUMNS, LogMetadata
+from harness.logs.schema import sidecar_path
 from harness.paths import default_gains_path
 from harness.plots import Trace, drop_figure, save_figure
 from harness.simulation import DropResult, DropSetup, DropSimulator, case_factor
@@ -50,13 +52,32 @@ def run_drop_job(job: DropJob) -> DropOutcome:
     return DropOutcome(study, gains, result)
 
 
+def timeseries_metadata(outcome: DropOutcome) -> LogMetadata:
+    """The flight-log sidecar of timeseries.csv, so that a simulated run replays like a flight."""
+    study = outcome.study
+    return LogMetadata(
+        source_file="timeseries.csv",
+        source_format="csv",
+        aircraft=study.aircraft.name,
+        sample_rate_hz=1.0 / study.simulation.dt_s,
+        channel_sources={c: "pullup-jsb simulation (true state)" for c in COLUMNS},
+        notes=(
+            f"simulated by pullup-jsb run-drop with study {study.source}",
+            "t_s is the time since release: the tethered hang runs at negative times",
+        ),
+    )
+
+
 def write_drop_outputs(outcome: DropOutcome, out: Path, title: str) -> list[Path]:
-    """Write timeseries.csv, summary.json and drop.png into `out`; return their paths."""
+    """Write timeseries.csv (with its flight-log sidecar timeseries.meta.json), summary.json
+    and drop.png into `out`; return their paths."""
     out.mkdir(parents=True, exist_ok=True)
     frame = outcome.result.timeseries
     assert frame is not None
     paths = [out / "timeseries.csv", out / "summary.json", out / "drop.png"]
     write_csv_atomic(paths[0], frame[list(TIMESERIES_COLUMNS)])
-    write_json_atomic(paths[1], outcome.result.summary() | {"gains": outcome.gains.__dict__})
-    save_figure(drop_figure([Trace(frame)], title=title), paths[2])
+    paths.insert(1, sidecar_path(paths[0]))
+    write_text_atomic(paths[1], timeseries_metadata(outcome).to_json() + "\n")
+    write_json_atomic(paths[2], outcome.result.summary() | {"gains": outcome.gains.__dict__})
+    save_figure(drop_figure([Trace(frame)], title=title), paths[3])
     return paths

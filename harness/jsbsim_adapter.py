@@ -98,6 +98,14 @@ WATCHED = (
 )
 
 
+# The integrator switches of the equations of motion (0 = off freezes the state).
+INTEGRATORS = tuple(
+    f"simulation/integrator/{a}/{b}"
+    for a in ("rate", "position")
+    for b in ("rotational", "translational")
+)
+
+
 @dataclass(frozen=True)
 class InitialState:
     """Release state: position, attitude (deg), body velocity (m/s) and rates (deg/s).
@@ -266,6 +274,23 @@ class JSBSimAircraft:
         fdm["atmosphere/turb-type"] = 4
         fdm["atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps"] = self._turbulence_mps / FT
         fdm["atmosphere/turbulence/milspec/severity"] = milspec_severity(self._turbulence_mps)
+
+    def idle_frozen(self, throttle: float, duration_s: float) -> None:
+        """Idle the motor at `throttle` (0..1) for `duration_s` with the state frozen (the
+        integrators off), as it idles while the UAV hangs on the carrier: a release without a
+        hang then starts with the propeller turning (a JSBSim propeller at rest never starts
+        to windmill). Call it right after `reset`."""
+        fdm = self.fdm
+        saved = {k: fdm[k] for k in INTEGRATORS}
+        try:
+            for k in INTEGRATORS:
+                fdm[k] = 0
+            self._throttle(throttle)
+            for _ in range(round(duration_s / self.dt_s)):
+                fdm.run()
+        finally:
+            for k, v in saved.items():
+                fdm[k] = v
 
     # -- frozen state (trim, wind-tunnel style) -----------------------------------------------
     def frozen_accelerations(

@@ -41,6 +41,8 @@ class DropSetup:
     steady wind, from ahead (`wind_from='head'`) or behind relative to the release heading;
     turbulence_mps Dryden reference wind at 6 m, switched on `turbulence_start_s` after release;
     noise: sensor noise standard deviations; seed: JSBSim's random seeds.
+    hang_time_s 0 releases at once, after idling the motor on the frozen release state for the
+    study's hang time (so the propeller turns at release as after a hang).
     initial: the whole release state (altitude, attitude, body velocity and rates), overriding
     the study's release, `release_*` and the case's release pitch (flight-log replay);
     wind_from_deg: the direction (deg true) the steady wind comes from, overriding `wind_from`.
@@ -223,6 +225,8 @@ class DropSimulator:
             setup.seed,
             tethered=True,
         )
+        if hang <= 0.0:  # no hang: idle the motor on the frozen release state instead
+            ac.idle_frozen(study.stages.standby_throttle, study.release.hang_time_s)
         ctrl = source if source is not None else PullUpController(gains, study, setup.period_s)
         metrics = DropMetrics(release_alt_m=initial.altitude_m)
         stop_early = (
