@@ -274,11 +274,11 @@ class MetricRow:
 TABLE10 = (
     ("hd_max_m", "H_d,max", "m"),
     ("vi_max_mps", "V_I,max", "m/s"),
-    ("rq_dps", "R_q (span)", "°/s"),
+    ("rq_dps", "R_q span", "°/s"),
     ("q_min_dps", "R_q min", "°/s"),
     ("q_max_dps", "R_q max", "°/s"),
     ("az_max_mps2", "|a_z|max", "m/s²"),
-    ("rde_deg", "R_δe (span)", "°"),
+    ("rde_deg", "R_δe span", "°"),
     ("de_min_deg", "R_δe min", "°"),
     ("de_max_deg", "R_δe max", "°"),
     ("t_pullup_s", "t_pullup", "s"),
@@ -402,9 +402,9 @@ def replay(
 def overlay_figure(rp: Replay):
     """Fig. 16 panels a–g, the simulation against the log, each side's stage entries marked."""
     what = "our controller (closed loop)" if rp.mode == "closed" else "the log's commands (open)"
-    traces = [
+    traces = [  # the log wide and light underneath, so that a close fit stays visible
+        Trace(rp.log.frame, "flight log", "C3", alpha=0.55, linewidth=2.8, show_command=False),
         Trace(rp.sim.frame, f"simulation, {what}", "C0"),
-        Trace(rp.log.frame, "flight log", "C3", show_command=False),
     ]
     fig = drop_figure(traces, title=f"replay of {rp.name}: simulation from the log's release")
     for ax in fig.axes[: len(DROP_PANELS)]:

@@ -21,5 +21,9 @@ def main() -> None:
     """JSBSim study harness for air-dropped UAVs that pull up on their own."""
 
 
-from harness.cli import drop  # noqa: E402, F401  (registers run-drop)
-from harness.cli import tune  # noqa: E402, F401  (registers tune)
+# Each module registers its commands on `app`.
+from harness.cli import (  # noqa: E402
+    drop,  # noqa: F401  (run-drop)
+    replay,  # noqa: F401  (replay)
+    tune,  # noqa: F401  (tune)
+)

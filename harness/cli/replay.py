@@ -1,0 +1,88 @@
+"""`pullup-jsb replay`: a flight log against the simulation started from its release state."""
+
+from __future__ import annotations
+
+import math
+from enum import Enum
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.table import Table
+
+from harness.cli import app
+from harness.cli.common import console, user_errors
+from harness.gains import load_gains
+from harness.logs import read_log
+from harness.paths import default_gains_path
+from harness.replay import Replay, Wind, replay, write_outputs
+from harness.study import load_study
+
+
+class LogFormat(str, Enum):
+    auto = "auto"
+    csv = "csv"
+    ulog = "ulog"
+    dataflash = "dataflash"
+
+
+class Mode(str, Enum):
+    closed = "closed"
+    open = "open"
+
+
+@app.command("replay")
+@user_errors
+def replay_command(
+    log: Annotated[Path, typer.Argument(help="Flight log: PX4 .ulg, ArduPilot .bin or CSV.")],
+    format: Annotated[LogFormat, typer.Option(help="Log format.")] = LogFormat.auto,
+    mode: Annotated[
+        Mode, typer.Option(help="closed: our controller flies; open: the log's commands do.")
+    ] = Mode.closed,
+    gains: Annotated[
+        Path | None, typer.Option(help="Gains JSON {kp, ki, kd, ka, kb, kc} (default: shipped).")
+    ] = None,
+    study: Annotated[Path | None, typer.Option(help="Study TOML (default: the paper's).")] = None,
+    wind_speed: Annotated[float, typer.Option(help="Steady wind during the drop, m/s.")] = 0.0,
+    wind_from: Annotated[float, typer.Option(help="Direction the wind comes from, deg.")] = 0.0,
+    out: Annotated[Path, typer.Option(help="Output folder.")] = Path("runs/replay"),
+) -> None:
+    """Replay LOG against the simulation started from the log's own release state; print the
+    paper's Table 10 and write comparison.csv, fit.csv and overlay.png into OUT."""
+    the_study = load_study(study)
+    the_gains = load_gains(gains or default_gains_path())
+    the_gains.check_bounds(the_study.genes)
+    flight_log = read_log(log, format=format.value)
+    rp = replay(flight_log, the_study, the_gains, mode.value, Wind(wind_speed, wind_from), log.name)
+    console.print(table10(rp))
+    console.print(fit_table(rp))
+    for path in write_outputs(rp, out):
+        console.print(f"wrote {path}")
+
+
+def table10(rp: Replay) -> Table:
+    """The paper's Table 10: each metric of the simulation and the log, bias and times."""
+    verdict = "" if rp.result.success else f" (simulation: {rp.result.reason})"
+    table = Table(title=f"Table 10, {rp.name}, {rp.mode} loop{verdict}", title_justify="left")
+    for column in ("metric", "sim", "log", "bias", "t sim (s)", "t log (s)"):
+        table.add_column(column, justify="left" if column == "metric" else "right")
+    for r in rp.rows:
+        bias = "—" if math.isnan(r.bias_pct) else f"{r.bias_pct:+.1f} %"
+        table.add_row(r.label, _fmt(r.sim), _fmt(r.log), bias, _fmt(r.t_max_sim_s),
+                      _fmt(r.t_max_log_s))  # fmt: skip
+    return table
+
+
+def fit_table(rp: Replay) -> Table:
+    """Per-channel fit statistics on the log's time grid."""
+    table = Table(title="fit, simulation against log", title_justify="left")
+    for column in ("channel", "samples", "RMSE", "NRMSE", "Theil's U"):
+        table.add_column(column, justify="left" if column == "channel" else "right")
+    for row in rp.fit.itertuples(index=False):
+        table.add_row(row.channel, str(row.samples), _fmt(row.rmse, 3), _fmt(row.nrmse, 3),
+                      _fmt(row.theil_u, 3))  # fmt: skip
+    return table
+
+
+def _fmt(value: float, digits: int = 2) -> str:
+    return "—" if not math.isfinite(value) else f"{value:.{digits}f}"
