@@ -12,6 +12,8 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
+import pandas
+
 from harness.paths import jsbsim_root
 
 os.environ.setdefault("JSBSIM_DEBUG", "0")  # silence the constructor banner in every process
@@ -158,6 +160,26 @@ class SensorNoise:
     ias_mps: float = 0.0
 
 
+@dataclass(frozen=True)
+class FrozenFlight:
+    """One frozen-state evaluation: body accelerations (m/s², deg/s²), aerodynamic lift and
+    drag (N, wind axes), aerodynamic pitching and rolling moments about the CG (N·m, body
+    axes), elevon deflections (deg, + = trailing edge down), dynamic pressure (Pa), mass (kg)."""
+
+    udot_mps2: float
+    wdot_mps2: float
+    pdot_dps2: float
+    qdot_dps2: float
+    lift_n: float
+    drag_n: float
+    pitch_moment_nm: float
+    roll_moment_nm: float
+    elevon_left_deg: float
+    elevon_right_deg: float
+    qbar_pa: float
+    mass_kg: float
+
+
 class JSBSimAircraft:
     """A loaded aircraft in one reusable FGFDMExec, driven in SI units."""
 
@@ -213,6 +235,10 @@ class JSBSimAircraft:
         fdm["pullup/tether/anchor-alt-ft"] = initial.altitude_m / FT
         fdm["pullup/tether/theta-rad"] = math.radians(initial.theta_deg)
         fdm["pullup/tether/phi-rad"] = math.radians(initial.phi_deg)
+        # Twice: rescaled point masses move the CG by a rounding error against the previous
+        # run, and JSBSim's mass balance carries that step into the first pass of the IC; the
+        # second run_ic starts from a settled CG, so a reused instance flies as a fresh one.
+        fdm.run_ic()
         fdm.run_ic()
 
     def _set_initial(self, s: InitialState) -> None:
@@ -221,9 +247,12 @@ class JSBSimAircraft:
         fdm["ic/h-sl-ft"] = s.altitude_m / FT
         fdm["ic/lat-geod-deg"] = 0.0
         fdm["ic/long-gc-deg"] = 0.0
+        # The IC keeps one quaternion and each Euler setter re-reads the other two angles from
+        # it: level it first so that no angle is read at the ±90° pitch singularity.
+        fdm["ic/theta-deg"] = 0.0
         fdm["ic/phi-deg"] = s.phi_deg
-        fdm["ic/theta-deg"] = s.theta_deg
         fdm["ic/psi-true-deg"] = s.psi_deg
+        fdm["ic/theta-deg"] = s.theta_deg
         fdm["ic/u-fps"] = s.u_mps / FT
         fdm["ic/v-fps"] = s.v_mps / FT
         fdm["ic/w-fps"] = s.w_mps / FT
@@ -293,19 +322,19 @@ class JSBSimAircraft:
                 fdm[k] = v
 
     # -- frozen state (trim, wind-tunnel style) -----------------------------------------------
-    def frozen_accelerations(
+    def frozen_flight(
         self,
         tas_mps: float,
         alpha_deg: float,
         elevator_deg: float,
         throttle: float,
         altitude_m: float,
+        aileron_deg: float = 0.0,
         settle_s: float = 0.5,
-    ) -> tuple[float, float, float]:
-        """Body accelerations (u̇, ẇ m/s², q̇ deg/s²) in wings-level flight along the horizon
-        (θ = α, no rates) with the state frozen: the integrators are switched off while the
-        servos (without dead zone) and the propeller settle for `settle_s`. Reset the aircraft
-        before flying it again."""
+    ) -> FrozenFlight:
+        """Forces and accelerations in wings-level flight along the horizon (θ = α, no rates)
+        with the state frozen: the integrators are switched off while the servos (without dead
+        zone) and the propeller settle for `settle_s`. Reset the aircraft before flying again."""
         fdm = self.fdm
         keys = [f"simulation/integrator/{a}/{b}" for a in ("rate", "position")
                 for b in ("rotational", "translational")]  # fmt: skip
@@ -324,13 +353,22 @@ class JSBSimAircraft:
             self.reset(initial, Scales(deadzone_deg=0.0))  # trim the airframe, not the servo
             for k in keys:
                 fdm[k] = 0
-            self.set_commands(elevator_deg, 0.0, throttle)
+            self.set_commands(elevator_deg, aileron_deg, throttle)
             for _ in range(max(1, round(settle_s / self.dt_s))):
                 fdm.run()
-            return (
-                fdm["accelerations/udot-ft_sec2"] * FT,
-                fdm["accelerations/wdot-ft_sec2"] * FT,
-                math.degrees(fdm["accelerations/qdot-rad_sec2"]),
+            return FrozenFlight(
+                udot_mps2=fdm["accelerations/udot-ft_sec2"] * FT,
+                wdot_mps2=fdm["accelerations/wdot-ft_sec2"] * FT,
+                pdot_dps2=math.degrees(fdm["accelerations/pdot-rad_sec2"]),
+                qdot_dps2=math.degrees(fdm["accelerations/qdot-rad_sec2"]),
+                lift_n=fdm["forces/fwz-aero-lbs"] * LBF,
+                drag_n=fdm["forces/fwx-aero-lbs"] * LBF,
+                pitch_moment_nm=fdm["moments/m-aero-lbsft"] * LBF * FT,
+                roll_moment_nm=fdm["moments/l-aero-lbsft"] * LBF * FT,
+                elevon_left_deg=fdm["fcs/elevon-left-pos-deg"],
+                elevon_right_deg=fdm["fcs/elevon-right-pos-deg"],
+                qbar_pa=fdm["aero/qbar-psf"] * LBF / FT**2,
+                mass_kg=fdm["inertia/mass-slugs"] * SLUG,
             )
         finally:
             for k, v in saved.items():
@@ -371,3 +409,37 @@ _MILSPEC_BANDS = ((7.7, 3), (15.4, 4), (math.inf, 6))
 def milspec_severity(w20_mps: float) -> int:
     """JSBSim's milspec severity index consistent with a reference wind at 6 m (20 ft)."""
     return next(index for limit, index in _MILSPEC_BANDS if w20_mps <= limit)
+
+
+def release_properties(
+    initial: InitialState, scales: Scales = Scales(), tethered: bool = False
+) -> dict[str, float]:
+    """The non-`ic/` properties `JSBSimAircraft.reset` sets for a release state and case, in
+    JSBSim's units (for scripts that fly without Python; the mass scale needs the loaded point
+    masses and is not covered: only `mass_inertia = 1`)."""
+    if scales.mass_inertia != 1.0:
+        raise ValueError("release_properties covers mass_inertia = 1 only")
+    return {
+        "pullup/scale/aero": scales.aero,
+        "pullup/scale/thrust": scales.thrust,
+        "pullup/servo/deadzone-deg": scales.deadzone_deg,
+        "pullup/tether/engaged": 1.0 if tethered else 0.0,
+        "pullup/tether/anchor-alt-ft": initial.altitude_m / FT,
+        "pullup/tether/theta-rad": math.radians(initial.theta_deg),
+        "pullup/tether/phi-rad": math.radians(initial.phi_deg),
+    }
+
+
+def si_log_frame(raw: pandas.DataFrame, channels: dict[str, str]) -> pandas.DataFrame:
+    """A JSBSim CSV log (columns named by property, with or without JSBSim's `/fdm/jsbsim/`
+    prefix) in SI: the `TRUTH` properties become the `TRUTH_NAMES` columns, each property of
+    `channels` (already SI) is renamed to its value."""
+    raw = raw.rename(columns=lambda c: c.strip().removeprefix("/fdm/jsbsim/"))
+    out = pandas.DataFrame(index=raw.index)
+    for (prop, factor), name in zip(TRUTH, TRUTH_NAMES):
+        if prop in raw:
+            out[name] = raw[prop] * factor
+    for prop, name in channels.items():
+        if prop in raw:
+            out[name] = raw[prop]
+    return out

@@ -45,7 +45,8 @@ def trim_level(
     steps = np.array([0.05, 0.05, 0.005])
 
     def residual(v: np.ndarray) -> np.ndarray:
-        return np.array(aircraft.frozen_accelerations(tas_mps, v[0], v[1], v[2], altitude_m))
+        f = aircraft.frozen_flight(tas_mps, v[0], v[1], v[2], altitude_m)
+        return np.array([f.udot_mps2, f.wdot_mps2, f.qdot_dps2])
 
     r = residual(x)
     for _ in range(max_iterations):

@@ -89,6 +89,16 @@
       <location unit="M"> <x> 0.86 </x> <y> 0 </y> <z> 0 </z> </location>
       <direction> <x> 0 </x> <y> 0 </y> <z> -1 </z> </direction>
     </force>
+    <force name="tether-north" frame="LOCAL">
+      <function> <product> <property>pullup/tether/engaged</property> <property>pullup/tether/force-north-lbs</property> </product> </function>
+      <location unit="M"> <x> 0.86 </x> <y> 0 </y> <z> 0 </z> </location>
+      <direction> <x> 1 </x> <y> 0 </y> <z> 0 </z> </direction>
+    </force>
+    <force name="tether-east" frame="LOCAL">
+      <function> <product> <property>pullup/tether/engaged</property> <property>pullup/tether/force-east-lbs</property> </product> </function>
+      <location unit="M"> <x> 0.86 </x> <y> 0 </y> <z> 0 </z> </location>
+      <direction> <x> 0 </x> <y> 1 </y> <z> 0 </z> </direction>
+    </force>
     <moment name="tether-hold-x" frame="BODY">
       <function> <product> <property>pullup/tether/engaged</property> <property>pullup/tether/moment-x-lbsft</property> </product> </function>
       <direction> <x> 1 </x> <y> 0 </y> <z> 0 </z> </direction>

@@ -6,7 +6,7 @@
   fitting holds it at the release attitude pullup/tether/theta-rad, phi-rad, so that a perturbed
   release attitude (SPEC 4: -108 / -72 deg) is what the UAV has at release:
   - force: standard weight plus a critically damped vertical spring (omega 10 rad/s) to the
-    anchor altitude pullup/tether/anchor-alt-ft;
+    anchor altitude pullup/tether/anchor-alt-ft, and a horizontal damper against drift in wind;
   - moment: I * (omega^2 * (g_hold x g) - 2 omega * rate), omega = 20 rad/s, critically damped,
     where g and g_hold are the unit gravity vectors in body axes now and at the hold attitude,
     plus the exact cancellation of the tether force's moment about the CG (so the hold does
@@ -46,6 +46,18 @@
     </fcs_function>
     <fcs_function name="pullup/tether/arm-z">
       <function> <quotient> <difference> <property>inertia/cg-z-in</property> <property>external_reactions/tether/location-z-in</property> </difference> <value>12</value> </quotient> </function>
+    </fcs_function>
+    <!-- Horizontal hold of the fitting, lbf (LOCAL north and east): damps the drift of the
+         hanging UAV in a wind (20 /s, scaled by the mass). -->
+    <fcs_function name="pullup/tether/force-north-lbs">
+      <function>
+        <product> <value>-20</value> <property>inertia/mass-slugs</property> <property>velocities/v-north-fps</property> </product>
+      </function>
+    </fcs_function>
+    <fcs_function name="pullup/tether/force-east-lbs">
+      <function>
+        <product> <value>-20</value> <property>inertia/mass-slugs</property> <property>velocities/v-east-fps</property> </product>
+      </function>
     </fcs_function>
     <!-- Pull of the tether, lbf: the standard weight plus a critically damped spring
          (omega = 10 rad/s) that holds the CG at pullup/tether/anchor-alt-ft. -->

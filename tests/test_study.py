@@ -1,0 +1,67 @@
+"""The study file loads into typed, frozen dataclasses and rejects bad input by key."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import pytest
+
+from harness.paths import default_study_path
+from harness.study import StudyError, load_study
+
+
+def _edited(tmp_path: Path, old: str, new: str) -> Path:
+    text = default_study_path().read_text(encoding="utf-8")
+    assert old in text, old
+    path = tmp_path / "study.toml"
+    path.write_text(text.replace(old, new, 1), encoding="utf-8")
+    return path
+
+
+def test_paper_defaults_match_the_spec(study):
+    assert study.release.altitude_m == 620.0
+    assert study.release.theta_deg == -90.0
+    assert study.stages.release_ax_mps2 == -5.0
+    assert study.stages.prep_q_cmd_dps == 15.0
+    assert study.stages.pullup_theta_deg == -70.0
+    assert study.stages.pullup_throttle == 0.8
+    assert (study.success.az_max_mps2, study.success.vi_max_mps) == (40.0, 60.0)
+    assert (study.success.hd_max_m, study.success.alpha_max_deg) == (200.0, 10.0)
+    assert study.genes["ka"] == (-0.03, 0.1)
+    assert study.objectives.priorities["paper"] == (1000.0, 100.0, 10.0, 1.0, 100.0)
+    assert study.perturbation.cases == {"nominal": 0.0, "plus": 0.2, "minus": -0.2}
+    assert (study.ga.population, study.ga.generations, study.ga.bits_per_gene) == (40, 90, 9)
+
+
+def test_study_is_frozen(study):
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        study.release.altitude_m = 1.0  # type: ignore[misc]
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "names"),
+    [
+        ("dt_s = 0.005", "dt_s = 0.005\nbogus = 1", "simulation.bogus"),
+        ("altitude_m = 620.0", 'altitude_m = "high"', "release.altitude_m"),
+        ("population = 40", "population = 40.5", "ga.population"),
+        ("pullup_throttle = 0.8", "pullup_throttle = 1.8", "stages.pullup_throttle"),
+        ("hang_time_s = 0.5", "hang_time_s = 0.1", "release.hang_time_s"),
+        ("kp = [0.01, 5.0]", "kp = [5.0, 0.01]", "genes.kp"),
+        ("stop_when_decided = false", "stop_when_decided = 0", "simulation.stop_when_decided"),
+        ("time_limit_s = 40.0", "# removed", "simulation.time_limit_s"),
+    ],
+)
+def test_bad_values_name_their_key(tmp_path, old, new, names):
+    with pytest.raises(StudyError, match=names.replace(".", r"\.")) as info:
+        load_study(_edited(tmp_path, old, new))
+    assert "\n" not in str(info.value)
+
+
+def test_malformed_and_missing_files_are_one_sentence(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[simulation\n", encoding="utf-8")
+    with pytest.raises(StudyError, match="not valid TOML"):
+        load_study(bad)
+    with pytest.raises(StudyError, match="does not exist"):
+        load_study(tmp_path / "missing.toml")
