@@ -1,0 +1,81 @@
+"""`pullup-jsb run-drop` as a user runs it: outputs, --json, and one-sentence errors."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pandas as pd
+import pytest
+from typer.testing import CliRunner
+
+from harness.cli import app
+from harness.paths import default_study_path
+
+REQUIRED_COLUMNS = {
+    "t_s", "stage", "alt_m", "ias_mps", "theta_deg", "theta_cmd_deg", "q_dps", "alpha_deg",
+    "az_mps2", "elevator_cmd_deg", "elevon_left_deg", "elevon_right_deg", "throttle_cmd",
+}  # fmt: skip
+REQUIRED_KEYS = {
+    "az_max_mps2", "vi_max_mps", "hd_max_m", "alpha_max_deg", "success", "reason",
+    "t_prep_s", "t_pullup_s", "t_cruise_s",
+}  # fmt: skip
+
+runner = CliRunner()
+
+
+def test_run_drop_writes_its_files_and_prints_the_table(tmp_path):
+    result = runner.invoke(app, ["run-drop", "--out", str(tmp_path)])
+    assert result.exit_code == 0, result.output
+    assert "success" in result.output and "H_d,max" in result.output
+    frame = pd.read_csv(tmp_path / "timeseries.csv")
+    assert REQUIRED_COLUMNS <= set(frame.columns)
+    assert (tmp_path / "drop.png").stat().st_size > 10_000
+    assert json.loads((tmp_path / "summary.json").read_text())["success"] is True
+
+
+def test_json_prints_exactly_one_object(tmp_path):
+    result = runner.invoke(app, ["run-drop", "--json", "--case", "minus", "--out", str(tmp_path)])
+    assert result.exit_code == 0
+    summary = json.loads(result.stdout)
+    assert REQUIRED_KEYS <= set(summary)
+    assert summary["t_prep_s"] < summary["t_pullup_s"] < summary["t_cruise_s"]
+
+
+def test_hang_and_wind_options_reach_the_simulation(tmp_path):
+    args = ["run-drop", "--json", "--hang-time", "2", "--wind-speed", "4", "--out", str(tmp_path)]
+    assert runner.invoke(app, args).exit_code == 0
+    frame = pd.read_csv(tmp_path / "timeseries.csv")
+    assert frame.t_s.iloc[0] == pytest.approx(-2.0)
+    assert frame[frame.t_s < 0].tas_mps.iloc[-1] == pytest.approx(4.0, rel=0.03)
+
+
+def _error(args: list[str]) -> str:
+    result = runner.invoke(app, ["run-drop", *args])
+    assert result.exit_code == 2, result.output
+    message = result.stderr.strip()
+    assert message.startswith("error:") and "\n" not in message and "Traceback" not in message
+    return message
+
+
+def test_bad_input_is_one_sentence_and_exit_code_2(tmp_path):
+    assert "does not exist" in _error(["--gains", str(tmp_path / "none.json")])
+    bad = tmp_path / "bad.json"
+    bad.write_text("{oops")
+    assert "not valid JSON" in _error(["--gains", str(bad)])
+    far = tmp_path / "far.json"
+    far.write_text(json.dumps({"kp": 9, "ki": 0.001, "kd": 0.01, "ka": 0, "kb": 30, "kc": 1}))
+    assert "gain kp = 9 is outside" in _error(["--gains", str(far)])
+    assert "unknown case 'sideways'" in _error(["--case", "sideways"])
+    study = tmp_path / "study.toml"
+    study.write_text(default_study_path().read_text().replace("[genes]", "[genes]\nkq = [0, 1]"))
+    assert "unknown gene kq" in _error(["--study", str(study)])
+
+
+def test_the_installed_command_runs_from_any_directory(tmp_path):
+    cmd = [sys.executable, "-m", "harness.cli", "run-drop", "--json", "--out", "here"]
+    done = subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert json.loads(done.stdout)["success"] is True
+    assert (tmp_path / "here" / "timeseries.csv").exists()
