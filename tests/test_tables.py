@@ -97,6 +97,34 @@ def test_calibration_targets() -> None:
     assert abs(geo["trim_28_m_s"]["elevon_deg"]) <= 5.0
 
 
+def _static_columns() -> dict[str, np.ndarray]:
+    """Columns of the committed data/aero/static.csv."""
+    with (REPO / "data" / "aero" / "static.csv").open() as fh:
+        rows = list(csv.DictReader(fh))
+    return {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
+
+
+def test_documented_static_margin_is_that_of_the_tables() -> None:
+    """static_margin_mac = -dCm/dCL of static.csv, least squares over the documented alpha range.
+
+    The fit range is read from geometry.json; the margin is recomputed from the committed CSV
+    (Cm about the CG, elevons 0), so it is the one JSBSim flies. The local (breakpoint to
+    breakpoint) margin stays positive over that range (no NeuralFoil laminar-bubble wiggle).
+    """
+    geo = json.loads(GEOMETRY.read_text())
+    lo, hi = geo["static_margin_fit_alpha_deg"]
+    st = _static_columns()
+    sel = (st["alpha_deg"] >= lo) & (st["alpha_deg"] <= hi)
+    assert sel.sum() >= 5
+    margin = -np.polyfit(st["CL_1"][sel], st["Cm_1"][sel], 1)[0]
+    assert margin == pytest.approx(geo["static_margin_mac"], abs=1e-6)
+    assert margin == pytest.approx(0.10, abs=0.005)
+    local = -np.diff(st["Cm_1"][sel]) / np.diff(st["CL_1"][sel])
+    assert np.all(local > 0.0)
+    assert np.all(np.diff(st["CL_1"][sel]) > 0.0)
+    assert geo["x_np_m"] > geo["x_cg_m"]
+
+
 def _compare(committed: Path, fresh: Path) -> None:
     """Numeric tokens equal within REL_TOL/ABS_TOL; non-numeric text identical."""
     a, b = committed.read_text(), fresh.read_text()

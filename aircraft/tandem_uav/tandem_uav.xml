@@ -25,7 +25,7 @@
     <wingarea unit="M2"> 0.15142 </wingarea>
     <wingspan unit="M"> 1.357 </wingspan>
     <chord unit="M"> 0.0651552635 </chord>
-    <location name="AERORP" unit="M"> <x> 0.36194158 </x> <y> 0 </y> <z> 0.00403893805 </z> </location>
+    <location name="AERORP" unit="M"> <x> 0.354325258 </x> <y> 0 </y> <z> 0.00403893805 </z> </location>
     <location name="EYEPOINT" unit="M"> <x> 0.1 </x> <y> 0 </y> <z> 0 </z> </location>
     <location name="VRP" unit="M"> <x> 0 </x> <y> 0 </y> <z> 0 </z> </location>
   </metrics>
@@ -34,26 +34,26 @@
   <!-- BEGIN GENERATED mass_balance -->
   <mass_balance>
     <!-- Six equal point masses (+-a, +-b, +-c about the CG) carry ALL the mass and
-         reproduce Ixx=0.1487827, Iyy=0.249151521, Izz=0.391308038 kg m2 (Ixz = 0,
+         reproduce Ixx=0.1487827, Iyy=0.259230746, Izz=0.401387263 kg m2 (Ixz = 0,
          symmetric-distribution assumption). Scaling every
          inertia/pointmass-weight-lbs[i] by k scales mass and inertia by k. -->
     <ixx unit="KG*M2"> 0 </ixx>
     <iyy unit="KG*M2"> 0 </iyy>
     <izz unit="KG*M2"> 0 </izz>
     <emptywt unit="KG"> 0 </emptywt>
-    <location name="CG" unit="M"> <x> 0.36194158 </x> <y> 0 </y> <z> 0.00403893805 </z> </location>
+    <location name="CG" unit="M"> <x> 0.354325258 </x> <y> 0 </y> <z> 0.00403893805 </z> </location>
     <pointmass name="inertia-fwd"> <weight unit="KG"> 0.941666667 </weight>
-      <location unit="M"> <x> 0.000647130347 </x> <y> 0 </y> <z> 0.00403893805 </z> </location> </pointmass>
+      <location unit="M"> <x> -0.0143012205 </x> <y> 0 </y> <z> 0.00403893805 </z> </location> </pointmass>
     <pointmass name="inertia-aft"> <weight unit="KG"> 0.941666667 </weight>
-      <location unit="M"> <x> 0.723236029 </x> <y> 0 </y> <z> 0.00403893805 </z> </location> </pointmass>
+      <location unit="M"> <x> 0.722951736 </x> <y> 0 </y> <z> 0.00403893805 </z> </location> </pointmass>
     <pointmass name="inertia-left"> <weight unit="KG"> 0.941666667 </weight>
-      <location unit="M"> <x> 0.36194158 </x> <y> -0.277921752 </y> <z> 0.00403893805 </z> </location> </pointmass>
+      <location unit="M"> <x> 0.354325258 </x> <y> -0.277921752 </y> <z> 0.00403893805 </z> </location> </pointmass>
     <pointmass name="inertia-right"> <weight unit="KG"> 0.941666667 </weight>
-      <location unit="M"> <x> 0.36194158 </x> <y> 0.277921752 </y> <z> 0.00403893805 </z> </location> </pointmass>
+      <location unit="M"> <x> 0.354325258 </x> <y> 0.277921752 </y> <z> 0.00403893805 </z> </location> </pointmass>
     <pointmass name="inertia-down"> <weight unit="KG"> 0.941666667 </weight>
-      <location unit="M"> <x> 0.36194158 </x> <y> 0 </y> <z> -0.0379034462 </z> </location> </pointmass>
+      <location unit="M"> <x> 0.354325258 </x> <y> 0 </y> <z> -0.0379034462 </z> </location> </pointmass>
     <pointmass name="inertia-up"> <weight unit="KG"> 0.941666667 </weight>
-      <location unit="M"> <x> 0.36194158 </x> <y> 0 </y> <z> 0.0459813223 </z> </location> </pointmass>
+      <location unit="M"> <x> 0.354325258 </x> <y> 0 </y> <z> 0.0459813223 </z> </location> </pointmass>
   </mass_balance>
   <!-- END GENERATED mass_balance -->
 

@@ -4,7 +4,10 @@ Method (see aircraft/tandem_uav/README.md):
 
 * AeroSandbox ``AeroBuildup`` component models (NeuralFoil sections with AeroSandbox's own
   360-degree flat-plate blending) give full-range forces for the front wing, fuselage and fin at
-  the free-stream alpha, and for the rear wing at ``alpha - eps(alpha)``.
+  the free-stream alpha, and for the rear wing at ``alpha - eps(alpha)``. Both wings carry
+  turbulators: NeuralFoil forced transition at 30 % chord (see ``tripped_airfoil``).
+* The CG is placed so that the tables' static margin, -dCm/dCL least squares over alpha 0..6 deg
+  at the table speed, is STATIC_MARGIN_TARGET (``neutral_point_m``).
 * The front-wing downwash ``eps = kappa * CL_front(alpha) * fade(alpha)`` is calibrated with the
   vortex-lattice code AVL (``optvl``): ``kappa`` [rad per unit front-wing CL] follows from the rear
   wing's lift in the full configuration vs. the rear wing alone. ``fade`` takes eps smoothly to 0
@@ -44,6 +47,8 @@ BETA_CLAMP_RAD = 0.35  # beta used by the linear beta terms is clamped to +-this
 EPS_FADE_DEG = (18.0, 35.0)  # downwash faded from full (first) to zero (second) in |alpha| [deg]
 RATE_FADE_DEG = (15.0, 35.0)  # p and r damping faded from AVL value to POST_STALL_RATE_FACTOR
 POST_STALL_RATE_FACTOR = 0.4  # fraction of the AVL p/r damping kept in deep stall [-]
+WING_TRIP_XTR = 0.30  # wing turbulators: forced transition at 30 % chord, both surfaces [x/c]
+SM_FIT_ALPHA_DEG = (0.0, 6.0)  # static margin = -dCm/dCL, least squares over these breakpoints
 
 
 @dataclass(frozen=True)
@@ -123,6 +128,33 @@ def _asb():
     return asb
 
 
+_TRIPPED_AIRFOIL_CLASS = None
+
+
+def tripped_airfoil(name: str):
+    """Wing section with turbulators: NeuralFoil forced transition at WING_TRIP_XTR, both sides.
+
+    At the wings' Re ~ 1e5 free transition (n_crit 9) gives NeuralFoil's SD7037 a laminar
+    separation bubble whose growth and collapse make the lift slope swing from ~0.18/deg near
+    alpha = 0 to ~0.09/deg at 5 deg (and Cm_ac by 0.04); a trip ahead of the bubble is standard
+    practice on small low-Re wings and leaves a near-linear ~0.11/deg attached range with the
+    same CL_max (AeroBuildup passes no transition arguments, hence the subclass).
+    """
+    global _TRIPPED_AIRFOIL_CLASS
+    asb = _asb()
+    if _TRIPPED_AIRFOIL_CLASS is None:
+        class TrippedAirfoil(asb.Airfoil):
+            """asb.Airfoil whose NeuralFoil analysis defaults to forced transition."""
+
+            def get_aero_from_neuralfoil(self, *args, **kwargs):
+                kwargs.setdefault("xtr_upper", WING_TRIP_XTR)
+                kwargs.setdefault("xtr_lower", WING_TRIP_XTR)
+                return super().get_aero_from_neuralfoil(*args, **kwargs)
+
+        _TRIPPED_AIRFOIL_CLASS = TrippedAirfoil
+    return _TRIPPED_AIRFOIL_CLASS(name)
+
+
 def _elevon_surfaces(sym_deg: float, anti_deg: float) -> list:
     """Rear-wing control surfaces: symmetric and antisymmetric parts [deg, +TED on the right]."""
     asb = _asb()
@@ -137,7 +169,7 @@ def _elevon_surfaces(sym_deg: float, anti_deg: float) -> list:
 def build_front_wing():
     """Front wing (AeroSandbox Wing): straight, untapered, dihedral, incidence."""
     asb, g = _asb(), GEOM
-    af = asb.Airfoil(g.wing_airfoil)
+    af = tripped_airfoil(g.wing_airfoil)
     half = g.front_span / 2
     dz = half * math.tan(math.radians(g.front_dihedral_deg))
     return asb.Wing(name="front", symmetric=True, xsecs=[
@@ -154,7 +186,7 @@ def build_rear_wing(sym_deg: float = 0.0, anti_deg: float = 0.0):
     Right elevon deflection = sym + anti, left = sym - anti [deg, positive trailing edge down].
     """
     asb, g = _asb(), GEOM
-    af = asb.Airfoil(g.wing_airfoil)
+    af = tripped_airfoil(g.wing_airfoil)
     xs = [
         asb.WingXSec(xyz_le=[g.rear_x_le, y, g.rear_z], chord=g.rear_chord,
                      twist=g.rear_incidence_deg, airfoil=af)
@@ -427,12 +459,39 @@ def avl_derivatives(x_ref: float, alpha_deg: float) -> dict[str, float]:
 # ----------------------------------------------------------------------------------------------
 
 
-def neutral_point_m(kappa: float, alpha_lo: float, alpha_hi: float, speed: float) -> float:
-    """Stick-fixed neutral point x [m] from the buildup: x_np = -dCm_nose/dCL * c_ref."""
-    a = np.linspace(alpha_lo, alpha_hi, 9)
-    c = coefficients(buildup(a, 0.0, speed, kappa), a, 0.0, (0.0, 0.0, 0.0))
-    slope = np.polyfit(c["CL"], c["Cm"], 1)[0]
-    return float(-slope * GEOM.c_ref)
+def sm_fit_mask(alpha_deg: np.ndarray) -> np.ndarray:
+    """Breakpoints inside the static-margin fit range SM_FIT_ALPHA_DEG (inclusive) [-]."""
+    a = np.asarray(alpha_deg)
+    return (a >= SM_FIT_ALPHA_DEG[0] - 1e-9) & (a <= SM_FIT_ALPHA_DEG[1] + 1e-9)
+
+
+def static_margin(alpha_deg: np.ndarray, cl: np.ndarray, cm: np.ndarray) -> float:
+    """Static margin [-] = -dCm/dCL, least-squares slope over the SM_FIT_ALPHA_DEG breakpoints.
+
+    Cm about the CG, elevons 0, beta 0 (the committed static table); this is the arm
+    (x_np - x_cg) / c_ref JSBSim flies, as -dM/dL in a frozen-state run at fixed elevon.
+    """
+    m = sm_fit_mask(alpha_deg)
+    return float(-np.polyfit(np.asarray(cl)[m], np.asarray(cm)[m], 1)[0])
+
+
+def neutral_point_m(kappa: float, speed: float, z_ref: float,
+                    margin: float = 0.0) -> float:
+    """x [m] of the moment reference (at height z_ref) whose static margin is `margin` [-].
+
+    margin = 0 gives the stick-fixed neutral point. Cm about (x, 0, z_ref) is affine in x (the
+    transfer adds x/c * normal-force coefficient), so is its least-squares slope dCm/dCL over the
+    SM_FIT_ALPHA_DEG breakpoints; solve slope(x) = -margin exactly. Same speed (Reynolds number)
+    and same alpha points as the committed tables.
+    """
+    a = alpha_breakpoints_deg()
+    a = a[sm_fit_mask(a)]
+    bu = buildup(a, 0.0, speed, kappa)
+    c0 = coefficients(bu, a, 0.0, (0.0, 0.0, z_ref))
+    c1 = coefficients(bu, a, 0.0, (1.0, 0.0, z_ref))
+    s0 = -static_margin(a, c0["CL"], c0["Cm"])
+    s1 = -static_margin(a, c1["CL"], c1["Cm"])
+    return float((-margin - s0) / (s1 - s0))
 
 
 def _sym_grid(alpha: np.ndarray, speed: float, kappa: float, cg: tuple[float, float, float],
@@ -445,32 +504,39 @@ def _sym_grid(alpha: np.ndarray, speed: float, kappa: float, cg: tuple[float, fl
 
 def _trim_residual(x: np.ndarray, speed: float, kappa: float, cg: tuple[float, float, float],
                    cl_req: float) -> np.ndarray:
-    """Residual (CL - CL_req, Cm) at x = (alpha [deg], symmetric elevon [deg])."""
+    """Residual (CL - CL_req, Cm) at x = (alpha [deg], symmetric elevon [deg]).
+
+    `speed` [m/s] only sets the Reynolds number of the coefficients (pass TABLE_SPEED_M_S to
+    reproduce the JSBSim tables).
+    """
     a = np.array([x[0]])
     c = coefficients(buildup(a, 0.0, speed, kappa, sym_deg=float(x[1])), a, 0.0, cg)
     return np.array([c["CL"][0] - cl_req, c["Cm"][0]])
 
 
-def trim_level(speed: float, kappa: float, cg: tuple[float, float, float]) -> dict[str, float]:
+def trim_level(speed: float, kappa: float, cg: tuple[float, float, float],
+               re_speed: float = TABLE_SPEED_M_S) -> dict[str, float]:
     """Level 1-g trim with thrust along body x (T = D): alpha [deg], elevon [deg], drag [N].
 
-    Newton iteration with a forward-difference Jacobian on the full buildup.
+    Dynamic pressure at `speed`, coefficients at the Reynolds number of `re_speed` [m/s] (default
+    the table speed: the coefficients JSBSim flies). Newton iteration with a forward-difference
+    Jacobian on the full buildup.
     """
     q = 0.5 * RHO_SL * speed**2
     cl_req = MASS_KG * G0 / (q * GEOM.s_ref)
     x = np.array([2.0, 0.0])
     for _ in range(8):
-        r0 = _trim_residual(x, speed, kappa, cg, cl_req)
+        r0 = _trim_residual(x, re_speed, kappa, cg, cl_req)
         jac = np.empty((2, 2))
         for j, h in enumerate((0.1, 0.2)):
             dx = x.copy()
             dx[j] += h
-            jac[:, j] = (_trim_residual(dx, speed, kappa, cg, cl_req) - r0) / h
+            jac[:, j] = (_trim_residual(dx, re_speed, kappa, cg, cl_req) - r0) / h
         x = x - np.linalg.solve(jac, r0)
         if np.max(np.abs(r0)) < 1e-7:
             break
     a = np.array([x[0]])
-    chk = coefficients(buildup(a, 0.0, speed, kappa, sym_deg=float(x[1])), a, 0.0, cg)
+    chk = coefficients(buildup(a, 0.0, re_speed, kappa, sym_deg=float(x[1])), a, 0.0, cg)
     return {"speed_m_s": speed, "CL": float(chk["CL"][0]), "CL_required": cl_req,
             "alpha_deg": float(x[0]), "elevon_deg": float(x[1]),
             "Cm_residual": float(chk["Cm"][0]), "CD": float(chk["CD"][0]),
@@ -490,11 +556,9 @@ def trimmed_cl_max(speed: float, kappa: float, cg: tuple[float, float, float]) -
 
 
 def stall_speed(kappa: float, cg: tuple[float, float, float]) -> dict[str, float]:
-    """1-g sea-level stall speed [m/s] from the trimmed CL_max, iterated on Reynolds number."""
-    v = 22.0
-    for _ in range(3):
-        st = trimmed_cl_max(v, kappa, cg)
-        v = math.sqrt(2 * MASS_KG * G0 / (RHO_SL * GEOM.s_ref * st["CL_max_trimmed"]))
+    """1-g sea-level stall speed [m/s] from the trimmed CL_max of the tables (table-speed Re)."""
+    st = trimmed_cl_max(TABLE_SPEED_M_S, kappa, cg)
+    v = math.sqrt(2 * MASS_KG * G0 / (RHO_SL * GEOM.s_ref * st["CL_max_trimmed"]))
     return {"stall_speed_m_s": v, **st}
 
 
@@ -761,7 +825,8 @@ BETA_CLAMP_XML = (f"{IND}<max>\n{IND}  <value>{-BETA_CLAMP_RAD}</value>\n{IND}  
 def _axis_functions(key: str, tab: Tables) -> str:
     """All functions summed on the axis of coefficient `key`."""
     a, out = tab.alpha, []
-    src = "AeroSandbox AeroBuildup 4.2.10 (NeuralFoil 0.3.3), rear wing at alpha-eps"
+    src = ("AeroSandbox AeroBuildup 4.2.10 (NeuralFoil 0.3.3, wings tripped at "
+           f"{WING_TRIP_XTR:g} chord), rear wing at alpha-eps")
     out.append(_function(f"{key}_alpha", f"{key}(alpha), beta=0, elevons 0. Source: {src}, "
                          f"V={TABLE_SPEED_M_S:g} m/s sea level.", key, [],
                          _table_1d(a, tab.static[key])))
@@ -868,11 +933,18 @@ class Design:
 
 
 def design() -> Design:
-    """Place the CG STATIC_MARGIN_TARGET * c_ref ahead of the buildup neutral point; calibrate."""
+    """Place the CG so that the tables' static margin is STATIC_MARGIN_TARGET; calibrate.
+
+    Static margin and neutral point are those of the committed tables: -dCm/dCL about the CG,
+    least squares over SM_FIT_ALPHA_DEG, at the table speed's Reynolds number. z_cg does not
+    depend on the battery x, so it is known before the CG x is solved.
+    """
     dw = avl_downwash_kappa(0.35)
     kappa = dw["kappa_rad"]
-    x_np = neutral_point_m(kappa, 1.0, 5.0, TRIM_SPEED_M_S)
-    comps = mass_components(x_np - STATIC_MARGIN_TARGET * GEOM.c_ref)
+    z_cg = inertia(mass_components(0.0))["z_cg_m"]
+    x_np = neutral_point_m(kappa, TABLE_SPEED_M_S, z_cg)
+    x_target = neutral_point_m(kappa, TABLE_SPEED_M_S, z_cg, STATIC_MARGIN_TARGET)
+    comps = mass_components(x_target)
     mp = inertia(comps)
     cg = (mp["x_cg_m"], 0.0, mp["z_cg_m"])
     avl = avl_derivatives(cg[0], 2.0)
@@ -881,10 +953,11 @@ def design() -> Design:
                   mass=mp, components=comps)
 
 
-def geometry_json(des: Design) -> str:
+def geometry_json(des: Design, tab: Tables) -> str:
     """data/aero/geometry.json text: every dimension and derived figure."""
     g = GEOM
     mp = des.mass
+    st = tab.static
     doc = {
         "units": "SI: m, m^2, kg, kg*m^2, deg, N, m/s; frame x aft from nose tip, y right, z up",
         "geometry": asdict(g),
@@ -893,7 +966,13 @@ def geometry_json(des: Design) -> str:
         "fuselage_stations_x_r_m": [list(s) for s in fuselage_stations()],
         "x_cg_m": des.cg[0], "z_cg_m": des.cg[2], "aerorp_m": list(des.cg),
         "x_np_m": des.x_np_m, "x_np_avl_m": des.avl["x_np_m"],
-        "static_margin_mac": (des.x_np_m - des.cg[0]) / g.c_ref,
+        "static_margin_mac": static_margin(tab.alpha, st["CL"], st["Cm"]),
+        "static_margin_definition": (
+            f"-dCm/dCL of static.csv (Cm about the CG, elevons 0), least squares over alpha "
+            f"{SM_FIT_ALPHA_DEG[0]:g}..{SM_FIT_ALPHA_DEG[1]:g} deg; x_np_m: the x (at z_cg) "
+            "about which that slope is 0"),
+        "static_margin_fit_alpha_deg": list(SM_FIT_ALPHA_DEG),
+        "local_static_margin_mac": _local_margins(tab),
         "static_margin_avl_mac": (des.avl["x_np_m"] - des.cg[0]) / g.c_ref,
         "downwash": {"kappa_rad_per_CL_front": des.kappa, "deps_dalpha_avl": des.deps_dalpha,
                      "fade_abs_alpha_deg": list(EPS_FADE_DEG)},
@@ -907,9 +986,21 @@ def geometry_json(des: Design) -> str:
                                                         mp["izz"])),
         "mass_components": [asdict(c) for c in des.components],
         "table_speed_m_s": TABLE_SPEED_M_S,
+        "wing_trip_xtr": WING_TRIP_XTR,
         "tools": {"aerosandbox": "4.2.10", "neuralfoil": "0.3.3", "optvl": "2.5.0"},
     }
     return json.dumps(_rounded(doc), indent=2, sort_keys=False) + "\n"
+
+
+def _local_margins(tab: Tables) -> dict[str, float]:
+    """-dCm/dCL between consecutive breakpoints -2..10 deg, keyed by the mid alpha [deg]."""
+    a, st = tab.alpha, tab.static
+    out = {}
+    for i in range(a.size - 1):
+        if -2.0 <= a[i] < 10.0:
+            slope = (st["Cm"][i + 1] - st["Cm"][i]) / (st["CL"][i + 1] - st["CL"][i])
+            out[f"{0.5 * (a[i] + a[i + 1]):g}"] = float(-slope)
+    return out
 
 
 def _rounded(obj):
@@ -939,6 +1030,8 @@ about the CG (= AERORP); reference values S_ref, b_ref, c_ref are in geometry.js
   trailing edge down); dCD..dCn increments over the clean values. Right = mirror of left.
 - `damping.csv`: alpha_deg; CD_q, CL_q, Cm_q, CY_p, Cl_p, Cn_p, CY_r, Cl_r, Cn_r per hat-rate.
 - `geometry.json`: every dimension, reference value, CG, neutral point, stall, trim, inertia.
+  `static_margin_mac` is -dCm/dCL of `static.csv` (least squares over
+  `static_margin_fit_alpha_deg`); `local_static_margin_mac` the breakpoint-to-breakpoint value.
 """
 
 
@@ -954,7 +1047,7 @@ def generate(root: Path) -> list[Path]:
     des = design()
     tab = make_tables(des.kappa, des.cg, des.avl)
     written = write_csvs(root, tab)
-    written.append(_write(root / "data" / "aero" / "geometry.json", geometry_json(des)))
+    written.append(_write(root / "data" / "aero" / "geometry.json", geometry_json(des, tab)))
     written.append(_write(root / "data" / "aero" / "README.md", DATA_README))
     acdir = root / "aircraft" / "tandem_uav"
     written.append(_write(acdir / "aerodynamics.xml", aerodynamics_xml(tab)))
