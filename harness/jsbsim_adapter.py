@@ -443,3 +443,30 @@ def si_log_frame(raw: pandas.DataFrame, channels: dict[str, str]) -> pandas.Data
         if prop in raw:
             out[name] = raw[prop]
     return out
+
+
+@dataclass(frozen=True)
+class MassProperties:
+    """Total mass (kg), CG in the structural frame (m; x aft, y right, z up) and the inertia
+    tensor about the CG in body axes (kg·m², with the products' signs: J = [[Ixx, -Ixy, -Ixz],
+    [-Ixy, Iyy, -Iyz], [-Ixz, -Iyz, Izz]])."""
+
+    mass_kg: float
+    cg_m: tuple[float, float, float]
+    inertia_kg_m2: tuple[tuple[float, float, float], ...]
+
+
+SLUG_FT2 = SLUG * FT * FT  # kg·m² per slug·ft²
+INCH = FT / 12.0  # metres per inch
+
+
+def mass_properties(fdm: jsbsim.FGFDMExec) -> MassProperties:
+    """Mass properties of a loaded model (valid after `run_ic`: JSBSim sums them at run time)."""
+    i = {k: fdm[f"inertia/i{k}-slugs_ft2"] * SLUG_FT2 for k in ("xx", "yy", "zz", "xy", "xz", "yz")}
+    tensor = (
+        (i["xx"], -i["xy"], -i["xz"]),
+        (-i["xy"], i["yy"], -i["yz"]),
+        (-i["xz"], -i["yz"], i["zz"]),
+    )
+    cg = tuple(fdm[f"inertia/cg-{a}-in"] * INCH for a in "xyz")
+    return MassProperties(fdm["inertia/mass-slugs"] * SLUG, cg, tensor)
