@@ -23,12 +23,6 @@ from harness.problem import CaseOutcome, SimTask, gains_of
 from harness.simulation import DropSetup, DropSimulator
 from harness.study import Study
 
-REUSE_INSTANCE = False
-"""Reuse the worker's JSBSim instance between drops. Off: measured on jsbsim 1.3.3 with this
-model, a reset instance does not reproduce a fresh one (H_d differs by up to 3e-4 m depending on
-the previous drop), which would make results depend on scheduling. A fresh instance costs
-~7 ms, a drop 10–30 ms."""
-
 Fly = Callable[[Study, SimTask], CaseOutcome]
 Key = tuple[tuple[float, ...], str]
 
@@ -46,11 +40,12 @@ def init_worker(study: Study) -> None:
 
 
 def _simulator(study: Study) -> DropSimulator:
+    """The worker's reused simulator (built here on executors without an initializer, such as
+    Dask's). A reset instance flies bit-identically to a fresh one (tests/test_farm.py), so
+    results do not depend on which drops a worker flew before."""
     held = getattr(_LOCAL, "simulator", None)
-    if REUSE_INSTANCE and held is not None and held.study == study:
-        return held
-    os.environ["JSBSIM_DEBUG"] = "0"
-    _LOCAL.simulator = DropSimulator(study)
+    if held is None or held.study != study:
+        init_worker(study)
     return _LOCAL.simulator
 
 

@@ -23,7 +23,7 @@ import pandas as pd
 
 from harness.errors import UserError
 from harness.farm import Farm
-from harness.files import write_csv_atomic, write_text_atomic
+from harness.files import write_text_atomic
 from harness.gains import PitchGains, save_gains
 from harness.nsga2 import NSGA2, TIMING_KEYS, NSGA2State, state_from_dict, state_to_dict
 from harness.problem import DropProblem, gains_of
@@ -239,7 +239,7 @@ class TuneJob:
     def _finish(self, state: NSGA2State, elapsed_s: float, resumed_from: int | None):
         self._write_checkpoint(state, elapsed_s)
         front = self.pareto_frame(state)
-        write_csv_atomic(self.out / PARETO, front, float_format="%.10g")
+        write_text_atomic(self.out / PARETO, _csv_text(HISTORY_COLUMNS, _csv_lines(front)))
         best = choose_best(state.F, state.rank, self.problem.importance, self._limits(),
                            self.study.objectives.failed_value)
         gains = objectives = None

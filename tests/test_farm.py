@@ -75,15 +75,22 @@ def test_a_dying_worker_is_replaced_and_its_task_recorded_as_failed():
         assert farm.run([task(4)])[0].success  # the farm goes on on a fresh pool
 
 
-def test_farm_flies_what_run_drop_flies():
-    """The worker's early-stopping drop gives the metrics of a full, fresh run-drop drop."""
+def test_farm_flies_what_a_fresh_simulator_flies():
+    """The worker's reused instance gives a fresh instance's outcome; a passing early-stopping
+    drop has the metrics of the full drop run-drop flies."""
     gains = load_gains(default_gains_path())
     problem = DropProblem(STUDY)
     with make_farm(STUDY, workers=1) as farm:
         out = farm.run([problem.task(gains.as_tuple(), case) for case in problem.cases])
     for outcome, case in zip(out, problem.cases):
-        direct = DropSimulator(STUDY).run(gains, DropSetup(factor=STUDY.perturbation.cases[case]))
-        assert outcome == CaseOutcome.from_result(direct), case
+        factor = STUDY.perturbation.cases[case]
+        early = DropSimulator(STUDY).run(gains, DropSetup(factor=factor, stop_when_decided=True))
+        assert outcome == CaseOutcome.from_result(early), case
+        full = DropSimulator(STUDY).run(gains, DropSetup(factor=factor, stop_when_decided=False))
+        assert full.success == outcome.success
+        if outcome.success:
+            assert outcome == CaseOutcome.from_result(full), case
+    assert out[0].success
 
 
 def test_outcomes_do_not_depend_on_the_worker_count():

@@ -1,0 +1,210 @@
+"""The tune job: determinism over worker counts and Dask, SIGKILL + resume, checkpoint errors,
+elites never re-flown, outputs, the best-gains rule."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from typer.testing import CliRunner
+
+from harness.cli import app
+from harness.farm import make_farm
+from harness.gains import load_gains
+from harness.paths import default_study_path
+from harness.study import load_study
+from harness.tuning import TuneConfig, TuneError, TuneJob, choose_best, read_history
+
+CONFIG = TuneConfig("B", "paper", pop_size=8, n_generations=6, seed=3)
+KILL_CONFIG = TuneConfig("B", "paper", pop_size=8, n_generations=12, seed=4)
+
+
+@pytest.fixture(scope="module")
+def study_file(tmp_path_factory) -> Path:
+    """The paper's study with a 20 s time limit (a passing drop ends ~10 s after release)."""
+    text = default_study_path().read_text(encoding="utf-8")
+    path = tmp_path_factory.mktemp("study") / "short.toml"
+    path.write_text(text.replace("time_limit_s = 40.0", "time_limit_s = 20.0"), encoding="utf-8")
+    return path
+
+
+def tune(study_file: Path, out: Path, config=CONFIG, resume=False, **farm_options):
+    study = load_study(study_file)
+    with make_farm(study, **farm_options) as farm:
+        return TuneJob(study, config, farm, out).run(resume)
+
+
+@pytest.fixture(scope="module")
+def reference(study_file, tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("reference")
+    tune(study_file, out, workers=1)
+    return out
+
+
+def test_two_workers_give_the_history_of_one(study_file, reference, tmp_path):
+    passing = read_history(reference / "history.csv")["rp"] < 100
+    assert passing.sum() >= 5, "pick a seed whose run has passing drops (their metrics differ)"
+    tune(study_file, tmp_path, workers=2)
+    assert (tmp_path / "history.csv").read_bytes() == (reference / "history.csv").read_bytes()
+
+
+def test_dask_gives_the_history_of_one_worker(study_file, reference, tmp_path):
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address=None
+    ) as cluster:
+        tune(study_file, tmp_path, scheduler=cluster.scheduler_address)
+    assert (tmp_path / "history.csv").read_bytes() == (reference / "history.csv").read_bytes()
+
+
+def test_elites_and_clones_are_never_flown_twice(study_file, reference):
+    """Drops flown = distinct (chromosome, case) pairs the history calls for, counted here from
+    the rows alone: nominal for everyone, ±20 % for nominal passes once all cases run."""
+    history = read_history(reference / "history.csv")
+    n_nominal = round(load_study(study_file).ga.nominal_only_fraction * CONFIG.n_generations)
+    needed = {(b, "nominal") for b in history["bits"]}
+    late_passes = history[(history["generation"] >= n_nominal) & (history["rp"] < 100)]
+    needed |= {(b, c) for b in late_passes["bits"] for c in ("plus", "minus")}
+    runtime = pd.read_csv(reference / "runtime.csv")
+    assert runtime["simulations"].iloc[-1] == len(needed)
+    asked = runtime["simulations"].iloc[-1] + runtime["cache_hits"].iloc[-1]
+    assert runtime["cache_hits"].iloc[-1] > 0 and asked > len(needed)
+
+
+def test_outputs(reference):
+    history = read_history(reference / "history.csv")
+    assert len(history) == CONFIG.pop_size * CONFIG.n_generations
+    assert set(history["mode"]) <= {"normal", "priority"}
+    last = history[history["generation"] == CONFIG.n_generations - 1]
+    pareto = pd.read_csv(reference / "pareto.csv", dtype={"bits": str})
+    assert set(pareto["bits"]) == set(last.loc[last["rank"] == 0, "bits"])
+    runtime = pd.read_csv(reference / "runtime.csv")
+    assert list(runtime["generation"]) == list(range(CONFIG.n_generations))
+    assert (runtime[[c for c in runtime if c.startswith("t_")]] >= 0).all().all()
+    for name in ("fig7_rp_counts.png", "fig8_final_ps.png", "fig10_objectives.png"):
+        assert (reference / name).stat().st_size > 10_000
+    if (reference / "best_gains.json").exists():
+        gains = load_gains(reference / "best_gains.json")
+        assert gains.kp in set(pareto["kp"])
+
+
+def test_best_gains_rule():
+    F = np.array([
+        [1.0, 30.0, 40.0, 100.0, 5.0],
+        [1.0, 20.0, 40.0, 150.0, 5.0],   # lower a_z (I = 100) outweighs higher H_d (I = 1)
+        [1.5, 10.0, 30.0, 80.0, 2.0],    # better metrics, but fails a perturbed case
+        [1.0, 20.0, 40.0, 150.0, 5.0],   # tie with row 1: the lower index wins
+        [1.0, 15.0, 40.0, 100.0, 5.0],   # not on the first front
+    ])  # fmt: skip
+    rank = np.array([0, 0, 0, 0, 1])
+    limits, importance = (40.0, 60.0, 200.0, 10.0), (1000.0, 100.0, 10.0, 1.0, 100.0)
+    assert choose_best(F, rank, importance, limits, 100.0) == 1
+    assert choose_best(np.full((3, 5), 100.0), np.zeros(3, int), importance, limits, 100.0) is None
+
+
+def _checkpoint_generation(out: Path) -> int:
+    try:
+        return json.loads((out / "checkpoint.json").read_text())["state"]["generation"]
+    except (OSError, ValueError):
+        return -1
+
+
+def test_sigkill_mid_run_then_resume_ends_identical(study_file, tmp_path):
+    killed, whole = tmp_path / "killed", tmp_path / "whole"
+    c = KILL_CONFIG
+    command = [
+        sys.executable, "-c", "from harness.cli import app; app()", "tune",
+        "--study", str(study_file), "--pop", str(c.pop_size), "--gens", str(c.n_generations),
+        "--seed", str(c.seed), "--workers", "2", "--out", str(killed),
+    ]  # fmt: skip
+    process = subprocess.Popen(command, start_new_session=True, stdout=subprocess.DEVNULL)
+    deadline = time.monotonic() + 60
+    while _checkpoint_generation(killed) < 3 and process.poll() is None:
+        assert time.monotonic() < deadline
+        time.sleep(0.005)
+    seen = _checkpoint_generation(killed)
+    os.killpg(process.pid, signal.SIGKILL)  # the CLI and its worker processes
+    process.wait()
+    at_kill = _checkpoint_generation(killed)
+    assert 3 <= seen <= at_kill < c.n_generations - 1, "killed too late to test a resume"
+    written = read_history(killed / "history.csv")["generation"].max()
+    assert written in (at_kill, at_kill + 1)  # at most the generation in flight is lost
+
+    result = tune(study_file, killed, c, resume=True, workers=2)
+    assert result.resumed_from == at_kill
+    tune(study_file, whole, c, workers=1)
+    assert (killed / "history.csv").read_bytes() == (whole / "history.csv").read_bytes()
+    assert (killed / "pareto.csv").read_bytes() == (whole / "pareto.csv").read_bytes()
+    counters = ["generation", "simulations", "cache_hits"]
+    assert pd.read_csv(killed / "runtime.csv")[counters].equals(
+        pd.read_csv(whole / "runtime.csv")[counters]
+    )
+
+
+def test_resuming_a_finished_run_changes_nothing(study_file, reference, tmp_path):
+    for name in ("history.csv", "runtime.csv", "checkpoint.json"):
+        (tmp_path / name).write_bytes((reference / name).read_bytes())
+    result = tune(study_file, tmp_path, resume=True, workers=1)
+    assert result.resumed_from == CONFIG.n_generations - 1
+    assert result.counters["simulations"] == json.loads(
+        (reference / "checkpoint.json").read_text())["counters"]["simulations"]
+    assert (tmp_path / "history.csv").read_bytes() == (reference / "history.csv").read_bytes()
+
+
+def _copy_run(reference: Path, out: Path) -> Path:
+    for name in ("history.csv", "runtime.csv", "checkpoint.json"):
+        (out / name).write_bytes((reference / name).read_bytes())
+    return out
+
+
+def cli(*args: str):
+    return CliRunner().invoke(app, ["tune", *args])
+
+
+def test_corrupt_checkpoint_is_a_clear_error(study_file, reference, tmp_path):
+    out = _copy_run(reference, tmp_path)
+    text = (out / "checkpoint.json").read_text()
+    (out / "checkpoint.json").write_text(text[: len(text) // 2])
+    r = cli("--study", str(study_file), "--pop", "8", "--gens", "6", "--seed", "3",
+            "--out", str(out), "--resume", "--workers", "1")
+    assert r.exit_code == 2
+    assert "is corrupt" in r.output and "Traceback" not in r.output
+
+
+@pytest.mark.parametrize(
+    ("options", "message"),
+    [
+        (("--pop", "10", "--gens", "6", "--seed", "3"), "was made with pop_size = 8, not 10"),
+        (("--pop", "8", "--gens", "6", "--seed", "9"), "was made with seed = 3, not 9"),
+        (("--pop", "8", "--gens", "6", "--seed", "3", "--strategy", "A"), "strategy = 'B'"),
+    ],
+)
+def test_mismatched_checkpoint_is_a_clear_error(study_file, reference, tmp_path, options,
+                                                message):
+    out = _copy_run(reference, tmp_path)
+    r = cli("--study", str(study_file), *options, "--out", str(out), "--resume", "--workers", "1")
+    assert r.exit_code == 2 and message in r.output.replace("\n", " ")
+
+
+def test_checkpoint_of_another_study_is_a_clear_error(study_file, reference, tmp_path):
+    other = tmp_path / "other.toml"
+    other.write_text(study_file.read_text().replace("period_s = 6.0", "period_s = 5.0"))
+    out = _copy_run(reference, tmp_path)
+    with pytest.raises(TuneError, match="another study"):
+        tune(other, out, resume=True, workers=1)
+
+
+def test_existing_run_without_resume_and_resume_without_run_are_errors(reference, tmp_path,
+                                                                        study_file):
+    with pytest.raises(TuneError, match="already holds a tuning run"):
+        tune(study_file, reference, workers=1)
+    with pytest.raises(TuneError, match="nothing to resume"):
+        tune(study_file, tmp_path / "empty", resume=True, workers=1)
