@@ -9,9 +9,10 @@ nose-down). Two modes:
 - `open`: the log's surface and throttle commands drive the model (zero-order hold), a check of
   the aircraft model independent of the controller.
 
-Times are seconds since the release (the log's release sample, the simulation's start). Each
-side is compared over its own drop: from the release to the simulator's end rule (stage 4 held
-for `cruise_hold_s`, then no longer descending), else to the end of its data.
+Times are seconds since the release (the log's release sample, the simulation's start). Both
+sides are compared over the log's drop: from the release to the simulator's end rule applied to
+the log (stage 4 held for `cruise_hold_s`, then no longer descending), else to the end of the
+log, at most the study's time limit; the simulation flies exactly that long.
 """
 
 from __future__ import annotations
@@ -60,7 +61,8 @@ def check_channels(data: pd.DataFrame, mode: str) -> None:
     needed = NEEDED + (COMMANDS if mode == "open" else ())
     for name in needed:
         if name not in data or not np.isfinite(data[name].to_numpy(float)).any():
-            why = "to drive the model in open mode" if name in COMMANDS else "to replay a drop"
+            why = ("to drive the model in open mode" if name in COMMANDS
+                   else "for the release state, the stages and Table 10")  # fmt: skip
             raise ReplayError(f"the log has no '{name}' channel, which replay needs {why}.")
 
 
@@ -161,7 +163,8 @@ def drop_end(frame: pd.DataFrame, stage_times: dict[int, float], hold_s: float) 
 
 
 def log_flight(log: FlightLog, study: Study) -> Flight:
-    """The log as a Flight: times rebased to its release, from its first hanging sample."""
+    """The log as a Flight: times rebased to its release, from its first hanging sample to the
+    end of its drop (at most the study's time limit after the release)."""
     times = find_stages(log.data, study)
     release = times[int(Stage.PULLUP_PREPARATION)]
     frame = log.data.copy()
@@ -171,17 +174,17 @@ def log_flight(log: FlightLog, study: Study) -> Flight:
     frame = frame.iloc[first_hang[0] :].reset_index(drop=True)
     frame["stage"] = stage_column(frame["t_s"].to_numpy(float), times)
     end = drop_end(frame[frame["t_s"] >= 0.0], times, study.simulation.cruise_hold_s)
+    end = min(end, study.simulation.time_limit_s)
     return Flight(frame[frame["t_s"] <= end].reset_index(drop=True), times, end)
 
 
-def sim_flight(result: DropResult, study: Study) -> Flight:
-    """A recorded simulation as a Flight."""
+def sim_flight(result: DropResult, end_s: float) -> Flight:
+    """A recorded simulation as a Flight compared up to `end_s` (s since release)."""
     if result.timeseries is None:
         raise ReplayError(f"the simulation from the log's release state failed: {result.reason}.")
-    times = dict(result.metrics.stage_times_s)
-    end = drop_end(result.timeseries, times, study.simulation.cruise_hold_s)
     frame = result.timeseries
-    return Flight(frame[frame["t_s"] <= end].reset_index(drop=True), times, end)
+    frame = frame[frame["t_s"] <= end_s + 1e-9].reset_index(drop=True)
+    return Flight(frame, dict(result.metrics.stage_times_s), end_s)
 
 
 # -- the two modes ------------------------------------------------------------------------------
@@ -232,8 +235,17 @@ class Wind:
     from_deg: float = 0.0
 
 
+def flown_for(study: Study, duration_s: float) -> Study:
+    """The study with a simulation that flies exactly `duration_s` after the release: the time
+    limit just past it, and the cruise end rule held off until then."""
+    limit = duration_s + 1.5 * study.simulation.dt_s
+    sim = dataclasses.replace(study.simulation, time_limit_s=limit, cruise_hold_s=limit)
+    return dataclasses.replace(study, simulation=sim)
+
+
 def simulate(log: Flight, study: Study, gains: PitchGains, mode: str, wind: Wind) -> DropResult:
-    """Fly the model from the log's release state, by the controller or by the log's commands."""
+    """Fly the model from the log's release state for the log's drop, by the controller
+    (`closed`) or by the log's commands (`open`)."""
     setup = DropSetup(
         initial=release_state(log.frame[log.frame["t_s"] >= 0.0].iloc[0],
                               study.simulation.ground_alt_m),
@@ -241,12 +253,9 @@ def simulate(log: Flight, study: Study, gains: PitchGains, mode: str, wind: Wind
         wind_speed_mps=wind.speed_mps,
         wind_from_deg=wind.from_deg,
     )  # fmt: skip
-    if mode == "closed":
-        return DropSimulator(study).run(gains, setup, record=True)
-    limit = min(study.simulation.time_limit_s, float(log.frame["t_s"].iloc[-1]))
-    short = dataclasses.replace(study.simulation, time_limit_s=max(limit, study.simulation.dt_s))
-    study = dataclasses.replace(study, simulation=short)
-    return DropSimulator(study).run(gains, setup, record=True, source=playback(log, study))
+    study = flown_for(study, log.end_s)
+    source = playback(log, study) if mode == "open" else None
+    return DropSimulator(study).run(gains, setup, record=True, source=source)
 
 
 # -- Table 10 and the fit statistics ------------------------------------------------------------
@@ -346,7 +355,7 @@ def fit_statistics(sim: Flight, log: Flight) -> pd.DataFrame:
     rmse: root-mean-square of sim − log (channel unit); nrmse: rmse over the log's range
     (max − min); theil_u: Theil's inequality coefficient U = rmse / (rms(sim) + rms(log)),
     0 for a perfect fit, 1 for the worst."""
-    end = min(sim.end_s, log.end_s)
+    end = min(sim.end_s, log.end_s, float(sim.frame["t_s"].iloc[-1]))
     grid = log.frame[(log.frame["t_s"] >= 0.0) & (log.frame["t_s"] <= end)]
     t = grid["t_s"].to_numpy(float)
     rows = []
@@ -393,7 +402,7 @@ def replay(
     check_channels(log.data, mode)
     logged = log_flight(log, study)
     result = simulate(logged, study, gains, mode, wind)
-    sim = sim_flight(result, study)
+    sim = sim_flight(result, logged.end_s)
     name = name or log.metadata.source_file or "flight log"
     rows, fit = table10(sim, logged), fit_statistics(sim, logged)
     return Replay(mode, name, sim, logged, result, rows, fit)
