@@ -1,0 +1,80 @@
+"""Benchmark of the paper-scale tuning: pop 40 × 90 generations, Strategy B, paper schedule.
+
+Runs the same tune job with 1 and with 2 local workers (this machine has 2 cores) and prints,
+side by side: wall time, drops flown, drops per second, cache hit rate, the speed-up from 1 to 2
+workers, and the mean seconds per generation of each step of the paper's Table 5 beside the
+paper's (MATLAB + Simulink: 1221 s of fitness evaluation in total). Both runs must write the same
+history (determinism). Targets: under 60 s wall with 2 workers, at least 1.8× speed-up.
+
+    python scripts/bench_tune.py [--seed 1] [--pop 40] [--gens 90] [--out runs/bench_tune]
+"""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+import time
+from pathlib import Path
+
+import pandas as pd
+
+from harness.farm import make_farm
+from harness.nsga2 import TIMING_KEYS
+from harness.study import load_study
+from harness.tuning import RUNTIME, TuneConfig, TuneJob
+
+# Paper Table 5: average seconds per generation of each step.
+PAPER_STEP_S = {
+    "evaluation": 13.57, "non_dominated_sort": 0.0062, "crowding": 0.0036,
+    "comprehensive_fitness": 0.00039, "crossover_mutation": 0.0016,
+}  # fmt: skip
+PAPER_EVALUATION_TOTAL_S = 1221.0
+
+
+def run(config: TuneConfig, workers: int, out: Path) -> dict[str, float]:
+    """One tune job; wall time includes starting the workers."""
+    shutil.rmtree(out, ignore_errors=True)
+    study = load_study()
+    start = time.perf_counter()
+    with make_farm(study, workers=workers) as farm:
+        result = TuneJob(study, config, farm, out).run()
+    wall = time.perf_counter() - start
+    c = result.counters
+    runtime = pd.read_csv(out / RUNTIME)
+    row = {"wall_s": wall, "simulations": c["simulations"], "sims_per_s": c["simulations"] / wall,
+           "cache_hit_rate": c["cache_hits"] / (c["cache_hits"] + c["simulations"]),
+           "evaluation_total_s": runtime["t_evaluation_s"].sum()}
+    row.update({k: runtime[f"t_{k}_s"].mean() for k in TIMING_KEYS})
+    return row
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--pop", type=int, default=40)
+    parser.add_argument("--gens", type=int, default=90)
+    parser.add_argument("--out", type=Path, default=Path("runs/bench_tune"))
+    args = parser.parse_args()
+    config = TuneConfig("B", "paper", args.pop, args.gens, args.seed)
+    rows = {w: run(config, w, args.out / f"workers{w}") for w in (1, 2)}
+    same = (args.out / "workers1" / "history.csv").read_bytes() == (
+        args.out / "workers2" / "history.csv"
+    ).read_bytes()
+    one, two = rows[1], rows[2]
+    print(f"paper-scale tune: pop {args.pop} × {args.gens} generations, Strategy B, "
+          f"seed {args.seed}")
+    print(f"{'':28}{'1 worker':>12}{'2 workers':>12}{'paper':>12}")
+    for key, fmt in (("wall_s", ".1f"), ("simulations", ".0f"), ("sims_per_s", ".1f"),
+                     ("cache_hit_rate", ".1%"), ("evaluation_total_s", ".1f")):
+        paper = f"{PAPER_EVALUATION_TOTAL_S:.0f}" if key == "evaluation_total_s" else ""
+        print(f"{key:28}{one[key]:>12{fmt}}{two[key]:>12{fmt}}{paper:>12}")
+    for key in TIMING_KEYS:
+        print(f"{'s/gen ' + key:28}{one[key]:>12.5f}{two[key]:>12.5f}{PAPER_STEP_S[key]:>12.5f}")
+    print(f"speed-up 1 → 2 workers: {one['wall_s'] / two['wall_s']:.2f}× (target ≥ 1.8×); "
+          f"2-worker wall {two['wall_s']:.1f} s (target < 60 s); "
+          f"{PAPER_EVALUATION_TOTAL_S / two['evaluation_total_s']:.0f}× faster evaluation than "
+          f"the paper; identical histories: {same}")
+
+
+if __name__ == "__main__":
+    main()
