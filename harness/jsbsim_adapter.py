@@ -470,3 +470,24 @@ def mass_properties(fdm: jsbsim.FGFDMExec) -> MassProperties:
     )
     cg = tuple(fdm[f"inertia/cg-{a}-in"] * INCH for a in "xyz")
     return MassProperties(fdm["inertia/mass-slugs"] * SLUG, cg, tensor)
+
+
+@dataclass(frozen=True)
+class ReferenceGeometry:
+    """The model's aerodynamic reference: wing area m², span m, mean chord m, and the
+    aerodynamic reference point (m, structural frame)."""
+
+    wing_area_m2: float
+    span_m: float
+    chord_m: float
+    aero_rp_m: tuple[float, float, float]
+
+
+def reference_geometry(fdm: jsbsim.FGFDMExec) -> ReferenceGeometry:
+    """The `<metrics>` of a loaded model, in SI."""
+    return ReferenceGeometry(
+        fdm["metrics/Sw-sqft"] * FT * FT,
+        fdm["metrics/bw-ft"] * FT,
+        fdm["metrics/cbarw-ft"] * FT,
+        tuple(fdm[f"metrics/aero-rp-{a}-in"] * INCH for a in "xyz"),
+    )

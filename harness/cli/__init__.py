@@ -23,6 +23,7 @@ def main() -> None:
 
 # Each module registers its commands on `app`.
 from harness.cli import (  # noqa: E402
+    aircraft,  # noqa: F401  (aircraft check/info, export-fcs)
     drop,  # noqa: F401  (run-drop)
     replay,  # noqa: F401  (replay)
     tune,  # noqa: F401  (tune)

@@ -1,0 +1,134 @@
+"""`pullup-jsb aircraft check|info` and `pullup-jsb export-fcs`: the model in JSBSim's own tools."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.table import Table
+
+from harness.aircraft_check import check_aircraft
+from harness.aircraft_info import AircraftInfo, aircraft_info, write_aero_figure
+from harness.cli import app
+from harness.cli.common import console, user_errors
+from harness.export_fcs import export_fcs
+from harness.gains import load_gains
+from harness.paths import aircraft_dir, default_gains_path
+from harness.study import load_study
+
+aircraft_app = typer.Typer(help="Check and describe the aircraft model.", no_args_is_help=True)
+app.add_typer(aircraft_app, name="aircraft")
+
+StudyOption = Annotated[Path | None, typer.Option(help="Study TOML (default: the paper's).")]
+PathArg = Annotated[
+    Path | None, typer.Argument(help="Aircraft folder (default: the study's aircraft).")
+]
+
+
+def _folder(path: Path | None, study: Path | None) -> Path:
+    return path if path is not None else aircraft_dir(load_study(study).aircraft.name)
+
+
+@aircraft_app.command("check")
+@user_errors
+def check(
+    path: PathArg = None,
+    schema: Annotated[
+        Path | None, typer.Option(help="JSBSim schema folder (JSBSim.xsd, JSBSimSystem.xsd).")
+    ] = None,
+    study: StudyOption = None,
+) -> None:
+    """Validate every XML file of an aircraft folder; exit 1 when anything is wrong."""
+    report = check_aircraft(_folder(path, study), schema)
+    for finding in report.findings:
+        console.print(str(finding), highlight=False, markup=False)
+    for note in report.notes:
+        console.print(f"note: {note}", highlight=False, markup=False)
+    schema_text = " and the schema" if schema is not None else ""
+    verdict = "clean" if report.ok else f"{len(report.findings)} finding(s)"
+    console.print(f"{report.folder}: {len(report.files)} files checked{schema_text}: {verdict}")
+    if not report.ok:
+        raise typer.Exit(1)
+
+
+@aircraft_app.command("info")
+@user_errors
+def info(
+    path: PathArg = None,
+    study: StudyOption = None,
+    out: Annotated[Path, typer.Option(help="Folder for aero.png.")] = Path("runs/aircraft"),
+    altitude: Annotated[float, typer.Option(help="Trim-table altitude, m.")] = 0.0,
+) -> None:
+    """Mass properties, reference geometry, stall speed, neutral point, static margin, a
+    level-flight trim table over 22–45 m/s, and OUT/aero.png."""
+    s = load_study(study)
+    folder = path if path is not None else aircraft_dir(s.aircraft.name)
+    result = aircraft_info(folder, s.simulation.dt_s, s.servo.elevon_limit_deg, altitude_m=altitude)
+    console.print(summary_table(result))
+    console.print(trim_table(result, altitude))
+    console.print(f"wrote {write_aero_figure(result, out)}")
+
+
+def summary_table(i: AircraftInfo) -> Table:
+    """Mass, geometry, stall and stability figures."""
+    j = i.mass.inertia_kg_m2
+    rows = (
+        ("mass", f"{i.mass.mass_kg:.3f} kg"),
+        ("CG (x aft, y, z up)", ", ".join(f"{c:.4f}" for c in i.mass.cg_m) + " m"),
+        ("Ixx, Iyy, Izz", f"{j[0][0]:.4f}, {j[1][1]:.4f}, {j[2][2]:.4f} kg·m²"),
+        ("Ixz", f"{-j[0][2]:.4f} kg·m²"),
+        ("wing area S", f"{i.geometry.wing_area_m2:.5f} m²"),
+        ("span b", f"{i.geometry.span_m:.4f} m"),
+        ("mean chord c", f"{i.geometry.chord_m:.5f} m"),
+        ("trimmed CL_max", f"{i.cl_max_trimmed:.3f} at α {i.alpha_stall_deg:.2f}°"),
+        ("1-g stall speed (sea level)", f"{i.stall_speed_mps:.2f} m/s"),
+        ("neutral point x", f"{i.neutral_point_x_m:.4f} m"),
+        ("static margin", f"{100 * i.static_margin_mac:.1f} % MAC"),
+    )
+    table = Table(title=f"{i.name}: the JSBSim model", title_justify="left")
+    table.add_column("quantity")
+    table.add_column("value", justify="right")
+    for row in rows:
+        table.add_row(*row)
+    return table
+
+
+def trim_table(i: AircraftInfo, altitude_m: float) -> Table:
+    """The level-flight trim table."""
+    table = Table(title=f"level-flight trim at {altitude_m:g} m", title_justify="left")
+    for column in ("TAS (m/s)", "α (°)", "elevon (°)", "throttle"):
+        table.add_column(column, justify="right")
+    for r in i.trim:
+        if math.isnan(r.alpha_deg):
+            table.add_row(f"{r.tas_mps:g}", r.note, "", "")
+        else:
+            table.add_row(
+                f"{r.tas_mps:g}", f"{r.alpha_deg:.2f}", f"{r.elevator_deg:.2f}", f"{r.throttle:.3f}"
+            )
+    return table
+
+
+@app.command("export-fcs")
+@user_errors
+def export(
+    out: Annotated[Path, typer.Option(help="Folder for the standalone JSBSim root.")],
+    gains: Annotated[
+        Path | None, typer.Option(help="Gains JSON {kp, ki, kd, ka, kb, kc} (default: shipped).")
+    ] = None,
+    study: StudyOption = None,
+) -> None:
+    """Write a self-contained JSBSim root at OUT: the aircraft flown by the pull-up controller
+    as a JSBSim system, and a script of the nominal drop that logs CSV."""
+    s = load_study(study)
+    g = load_gains(gains or default_gains_path())
+    g.check_bounds(s.genes)
+    result = export_fcs(s, g, out)
+    console.print(f"wrote {len(result.files)} files under {result.root}")
+    rate = round(1.0 / s.simulation.dt_s)
+    console.print(
+        f"fly it: jsbsim --root={result.root} --script={result.script} --simulation-rate={rate}",
+        highlight=False,
+        markup=False,
+    )
