@@ -150,6 +150,45 @@ class GaConfig:
 
 
 @dataclass(frozen=True)
+class MemsNoiseConfig:
+    """Realistic MEMS sensor noise, standard deviations in physical units."""
+
+    theta_deg: float = _range(0.0, 90.0)
+    q_dps: float = _range(0.0, 1000.0)
+    ias_mps: float = _range(0.0, 100.0)
+
+
+@dataclass(frozen=True)
+class Table9Config:
+    """The paper's Monte Carlo result (Table 9): runs, extremes over them, success rate."""
+
+    runs: int = _range(1, 1_000_000)
+    az_max_mps2: float = _range(0.0, None)
+    vi_max_mps: float = _range(0.0, None)
+    hd_max_m: float = _range(0.0, None)
+    alpha_max_deg: float = _range(0.0, None)
+    success_rate: float = _range(0.0, 1.0)
+
+
+@dataclass(frozen=True)
+class MonteCarloConfig:
+    """SPEC §6: each factor's [min, max], drawn uniformly and independently per sample.
+
+    factor: perturbation factor of each quantity of [perturbation] (scale 1 + factor); wind_mps
+    steady wind (from ahead or behind, equally likely); turbulence_mps Dryden reference wind at
+    6 m; turbulence_start_s its start after release; snr_db the paper's noise level."""
+
+    runs: int = _range(1, 1_000_000)
+    factor: tuple[float, ...]
+    wind_mps: tuple[float, ...]
+    turbulence_mps: tuple[float, ...]
+    turbulence_start_s: tuple[float, ...]
+    snr_db: float = _range(-100.0, 200.0)
+    mems: MemsNoiseConfig
+    paper: Table9Config
+
+
+@dataclass(frozen=True)
 class Study:
     """A whole study; `source` is the file it came from."""
 
@@ -168,6 +207,7 @@ class Study:
     genes: dict[str, tuple[float, ...]]
     objectives: ObjectivesConfig
     ga: GaConfig
+    monte_carlo: MonteCarloConfig
     source: str = ""
 
 
@@ -287,6 +327,25 @@ def _check_consistency(study: Study) -> None:
         raise StudyError("pitch_pid.ias_max_mps must exceed pitch_pid.ias_min_mps")
     if study.ga.population % 2:
         raise StudyError(f"ga.population = {study.ga.population} must be even")
+    _check_monte_carlo(study.monte_carlo)
+
+
+# [min, max] ranges of the Monte Carlo factors and the interval each must lie in.
+_MC_RANGES = {
+    "factor": (-0.999, 0.999),
+    "wind_mps": (0.0, 100.0),
+    "turbulence_mps": (0.0, 100.0),
+    "turbulence_start_s": (0.0, 600.0),
+}
+
+
+def _check_monte_carlo(mc: MonteCarloConfig) -> None:
+    for name, (lo, hi) in _MC_RANGES.items():
+        bounds = getattr(mc, name)
+        if len(bounds) != 2 or not lo <= bounds[0] <= bounds[1] <= hi:
+            raise StudyError(
+                f"monte_carlo.{name} must be [min, max] with {lo:g} <= min <= max <= {hi:g}"
+            )
 
 
 def _key(where: str, name: str) -> str:

@@ -34,6 +34,19 @@ def test_paper_defaults_match_the_spec(study):
     assert (study.ga.population, study.ga.generations, study.ga.bits_per_gene) == (40, 90, 9)
 
 
+def test_monte_carlo_defaults_match_spec_section_6(study):
+    mc = study.monte_carlo
+    assert mc.runs == 100
+    assert mc.factor == (-0.2, 0.2)
+    assert mc.wind_mps == (0.0, 10.0)
+    assert mc.turbulence_mps == (0.0, 10.0)
+    assert mc.turbulence_start_s == (0.0, 15.0)
+    assert mc.snr_db == 1.0
+    paper = mc.paper
+    assert (paper.az_max_mps2, paper.vi_max_mps, paper.hd_max_m) == (37.3, 49.8, 151.3)
+    assert (paper.alpha_max_deg, paper.success_rate, paper.runs) == (5.77, 1.0, 100)
+
+
 def test_study_is_frozen(study):
     with pytest.raises(dataclasses.FrozenInstanceError):
         study.release.altitude_m = 1.0  # type: ignore[misc]
@@ -50,6 +63,9 @@ def test_study_is_frozen(study):
         ("kp = [0.01, 5.0]", "kp = [5.0, 0.01]", "genes.kp"),
         ("stop_when_decided = false", "stop_when_decided = 0", "simulation.stop_when_decided"),
         ("time_limit_s = 40.0", "# removed", "simulation.time_limit_s"),
+        ("wind_mps = [0.0, 10.0]", "wind_mps = [10.0, 0.0]", "monte_carlo.wind_mps"),
+        ("factor = [-0.2, 0.2]", "factor = [-1.5, 0.2]", "monte_carlo.factor"),
+        ("q_dps = 0.3", "q_dps = -0.3", "monte_carlo.mems.q_dps"),
     ],
 )
 def test_bad_values_name_their_key(tmp_path, old, new, names):
