@@ -149,12 +149,19 @@ def test_windmilling_prop_drags(root: Path) -> None:
     assert s["thrust"] == pytest.approx(hand_thrust(s), rel=0.02)
 
 
-def test_shorted_coil_brakes_at_high_j(root: Path) -> None:
-    """JSBSim's throttle 0 (coil shorted): slow prop, J far past zero thrust, large drag."""
-    s = tunnel(root, 50.0, 0.0, seconds=3.0, spin=0.04)
-    assert s["J"] > 5.0
-    assert s["thrust"] < -5.0
-    assert s["thrust"] == pytest.approx(hand_thrust(s), rel=0.02)
+def test_zero_throttle_freewheels_then_the_esc_diodes_brake(root: Path) -> None:
+    """Throttle 0 through the model's ESC (Systems/esc.xml): below the pack's back-EMF speed
+    (Kv·Vmax = 7992 rpm) the propeller windmills freely at C_P = 0 (J = 0.80 in the table);
+    faster, the diodes clamp the motor voltage and brake: J rises and the drag grows."""
+    j, _, cp = table()
+    free = tunnel(root, 30.0, 0.0, seconds=3.0, spin=0.04)
+    assert free["rpm"] < KV * VMAX
+    assert free["J"] == pytest.approx(zero_j(j, cp), abs=0.02)
+    braked = tunnel(root, 50.0, 0.0, seconds=3.0, spin=0.04)
+    assert braked["rpm"] > KV * VMAX
+    assert braked["J"] > zero_j(j, cp) + 0.1
+    assert braked["thrust"] < free["thrust"] - 5.0
+    assert braked["thrust"] == pytest.approx(hand_thrust(braked), rel=0.02)
 
 
 def test_stopped_prop_does_not_start_windmilling(root: Path) -> None:
