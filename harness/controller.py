@@ -114,7 +114,21 @@ class StageMachine:
         return theta_deg > self._cruise_theta and ias_mps > self._cruise_ias
 
 
-class PullUpController:
+class StagedSource:
+    """A command source's view of its stage machine (the controller's, a log playback's)."""
+
+    machine: StageMachine
+
+    @property
+    def stage(self) -> Stage:
+        return self.machine.stage
+
+    @property
+    def stage_times(self) -> dict[int, float]:
+        return self.machine.times
+
+
+class PullUpController(StagedSource):
     """The stage machine and its control laws; `update` maps sensed signals to commands."""
 
     def __init__(self, gains: PitchGains, study: Study, period_s: float | None = None) -> None:
@@ -133,14 +147,6 @@ class PullUpController:
         self._roll_integral = 0.0
         self._ias_integral = 0.0
         self._laws = (None, self._standby_law, self._rate_loops, self._pullup_law, self._cruise_law)
-
-    @property
-    def stage(self) -> Stage:
-        return self.machine.stage
-
-    @property
-    def stage_times(self) -> dict[int, float]:
-        return self.machine.times
 
     def update(
         self,

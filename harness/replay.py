@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from harness.controller import Stage, StageMachine
+from harness.controller import Stage, StagedSource, StageMachine
 from harness.errors import UserError
 from harness.files import write_csv_atomic
 from harness.gains import PitchGains
@@ -188,7 +188,7 @@ def sim_flight(result: DropResult, end_s: float) -> Flight:
 
 
 # -- the two modes ------------------------------------------------------------------------------
-class CommandPlayback:
+class CommandPlayback(StagedSource):
     """A log's commands as a command source (zero-order hold: the latest sample at or before
     each time), with the stage machine still advanced on the sensed signals for the metrics.
 
@@ -200,14 +200,6 @@ class CommandPlayback:
         self.theta_cmd_deg = math.nan
         self._t = np.asarray(t_s, dtype=float)
         self._commands = [tuple(float(x) for x in row) for row in commands]
-
-    @property
-    def stage(self) -> Stage:
-        return self.machine.stage
-
-    @property
-    def stage_times(self) -> dict[int, float]:
-        return self.machine.times
 
     def update(self, t_s, dt_s, ax_mps2, theta_deg, phi_deg, q_dps, p_dps, ias_mps):
         """Advance the stage machine; return the held log command at t_s."""

@@ -169,7 +169,8 @@ def uniform_grid(t_start: float, t_end: float, rate_hz: float) -> np.ndarray:
     if rate_hz <= 0:
         raise LogError(f"the sample rate must be positive, not {rate_hz} Hz.")
     n = int(np.floor((t_end - t_start) * rate_hz + 1e-9)) + 1
-    return t_start + np.arange(n) / rate_hz
+    # t_start + k / rate may round past t_end by an ulp: clip, or the last sample reads NaN
+    return np.minimum(t_start + np.arange(n) / rate_hz, t_end)
 
 
 def resample(log: FlightLog, rate_hz: float) -> FlightLog:

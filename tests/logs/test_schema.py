@@ -18,7 +18,7 @@ from harness.logs import (
     validate,
     write_csv,
 )
-from harness.logs.schema import sidecar_path
+from harness.logs.schema import sidecar_path, uniform_grid
 
 
 def _minimal(n: int = 5) -> pd.DataFrame:
@@ -89,3 +89,10 @@ def test_csv_missing_required_column(tmp_path):
     _minimal().drop(columns="alt_m").to_csv(tmp_path / "a.csv", index=False)
     with pytest.raises(LogError, match="no 'alt_m' column"):
         read_log(tmp_path / "a.csv")
+
+
+def test_uniform_grid_never_rounds_past_its_end():
+    # 1.0 + 457 / 50 = 10.140000000000001 > 10.14: the last point would fall outside the data
+    grid = uniform_grid(1.0, 10.14, 50.0)
+    assert len(grid) == 458 and grid[-1] == 10.14
+    assert np.allclose(np.diff(grid), 0.02)
