@@ -154,13 +154,16 @@ def check_aircraft(path: Path, schema_dir: Path | None = None) -> CheckReport:
             report.findings.append(_parse_finding(file, exc))
     if schema_dir is not None:
         report.findings += check_schema(report.files, Path(schema_dir), report.notes)
-    fdm, load_findings = load_model(folder)
+    fdm, ran, load_findings = load_model(folder)
     report.findings += load_findings
     if fdm is not None:
         report.findings += check_properties(trees, fdm)
+    else:
+        report.notes.append("the property check needs a model that loads")
+    if ran:
         report.findings += check_mass_totals(main, main_root, fdm)
     else:
-        report.notes.append("the property and mass-total checks need a model that loads")
+        report.notes.append("the mass-total check needs a model that runs its initial conditions")
     for file, tree in trees.items():
         report.findings += check_tables(file, tree)
     report.findings += check_mass_values(main, main_root)
@@ -172,7 +175,9 @@ def check_aircraft(path: Path, schema_dir: Path | None = None) -> CheckReport:
 def _parse_finding(path: Path, exc: Exception) -> Finding:
     if isinstance(exc, ParseError):
         return Finding(path, exc.position[0], "xml", str(exc))
-    return Finding(path, None, "xml", f"refused: {exc}")
+    return Finding(
+        path, None, "xml", f"refused ({type(exc).__name__}): DTDs and entities are not read"
+    )
 
 
 # schema
@@ -266,21 +271,23 @@ class _CaptureLogger(jsbsim.FGLogger):
             self._current = None
 
 
-def load_model(folder: Path) -> tuple[jsbsim.FGFDMExec | None, list[Finding]]:
-    """Load the model from its JSBSim root and run its initial conditions; the FDM on success,
-    JSBSim's own errors as findings."""
+def load_model(folder: Path) -> tuple[jsbsim.FGFDMExec | None, bool, list[Finding]]:
+    """Load the model from its JSBSim root and run its initial conditions: (the FDM if it
+    loaded, whether the initial conditions ran, JSBSim's errors as findings)."""
     logger, previous = _CaptureLogger(), jsbsim.get_logger()
     jsbsim.set_logger(logger)
     main = folder / f"{folder.name}.xml"
+    fdm, ran, error = None, False, None
     try:
         fdm = jsbsim.FGFDMExec(str(folder.parents[1]), None)
         fdm.set_debug_level(0)
-        loaded = fdm.load_model(folder.name)
-        error = None if loaded else "JSBSim could not load the model"
-        if loaded:
+        if not fdm.load_model(folder.name):
+            fdm, error = None, "JSBSim could not load the model"
+        else:
             fdm.run_ic()
+            ran = True
     except jsbsim.BaseError as exc:
-        loaded, error = False, " ".join(str(exc).split()) or "JSBSim raised an error"
+        error = " ".join(str(exc).split()) or "JSBSim raised an error"
     finally:
         jsbsim.set_logger(previous)
     findings = [
@@ -288,10 +295,9 @@ def load_model(folder: Path) -> tuple[jsbsim.FGFDMExec | None, list[Finding]]:
         for level, f, ln, text in logger.records
         if level >= int(jsbsim.LogLevel.ERROR) and text.strip()
     ]
-    if error:
+    if error and not any(error in f.message for f in findings):
         findings.append(Finding(main, None, "loads", error))
-        return None, findings
-    return fdm, findings
+    return fdm, ran, findings
 
 
 # properties
@@ -390,8 +396,9 @@ def _rows(block: Element) -> list[tuple[list[float], int]]:
 def check_tables(path: Path, root: Element) -> list[Finding]:
     """Breakpoints strictly increasing; α axes spanning ±180°."""
     findings = []
+    parents = {child: parent for parent in root.iter() for child in parent}
     for table in root.iter("table"):
-        name = table.get("name") or "table"
+        name = _table_name(table, parents)
         for variable, points in table_axes(table):
             findings += _increasing(path, name, variable, points)
             span = ALPHA_SPAN.get(variable)
@@ -404,6 +411,16 @@ def check_tables(path: Path, root: Element) -> list[Finding]:
                                 f"{name}: {variable} spans [{lo:g}, {hi:g}] {unit}, not ±180°")
                     )  # fmt: skip
     return findings
+
+
+def _table_name(table: Element, parents: dict[Element, Element]) -> str:
+    """The table's own name, else that of the function holding it."""
+    element: Element | None = table
+    while element is not None:
+        if element.get("name"):
+            return element.get("name")
+        element = parents.get(element)
+    return "table"
 
 
 def _increasing(path: Path, name: str, variable: str, points) -> list[Finding]:
