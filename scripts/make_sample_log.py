@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from harness.gains import load_gains
+from harness.gains import PitchGains, load_gains
 from harness.jsbsim_adapter import SensorNoise
 from harness.logs import COLUMNS, COMMANDS, FlightLog, LogMetadata, write_csv
 from harness.paths import default_gains_path
@@ -59,7 +59,7 @@ def aero_only(study: Study) -> Study:
     return dataclasses.replace(study, perturbation=p)
 
 
-def fly(args: argparse.Namespace) -> tuple[Study, pd.DataFrame]:
+def fly(args: argparse.Namespace, gains: PitchGains) -> tuple[Study, pd.DataFrame]:
     """The perturbed drop's recorded time series (true state and commands, 1/dt Hz)."""
     study = aero_only(load_study())
     setup = DropSetup(
@@ -72,7 +72,7 @@ def fly(args: argparse.Namespace) -> tuple[Study, pd.DataFrame]:
         noise=SENSOR_NOISE,
         seed=args.seed,
     )
-    result = DropSimulator(study).run(load_gains(default_gains_path()), setup, record=True)
+    result = DropSimulator(study).run(gains, setup, record=True)
     print(f"simulated flight: {'success' if result.success else result.reason}, "
           f"{result.summary()}")  # fmt: skip
     assert result.timeseries is not None
@@ -92,7 +92,9 @@ def as_log(frame: pd.DataFrame, dt_s: float, rate_hz: float, seed: int) -> pd.Da
     return log
 
 
-def metadata(args: argparse.Namespace, study: Study, rate_hz: float) -> LogMetadata:
+def metadata(
+    args: argparse.Namespace, study: Study, gains: PitchGains, rate_hz: float
+) -> LogMetadata:
     """The sidecar: labelled synthetic, with the generating command and the hidden truth."""
     command = "python scripts/make_sample_log.py " + shlex.join(sys.argv[1:])
     return LogMetadata(
@@ -107,6 +109,8 @@ def metadata(args: argparse.Namespace, study: Study, rate_hz: float) -> LogMetad
             f"truth: aero coefficients x{args.aero_scale:g}, wind {args.wind_speed:g} m/s from "
             f"{args.wind_from:g} deg, Dryden turbulence {args.turbulence:g} m/s at 6 m, release "
             f"theta {args.release_theta:g} deg after a {args.hang:g} s hang, seed {args.seed}",
+            "flown by the pull-up controller with the shipped gains "
+            + ", ".join(f"{k} {v:.6g}" for k, v in dataclasses.asdict(gains).items()),
             "noise: controller sensors and logged channels (sd) "
             + ", ".join(f"{k} {v:g}" for k, v in LOG_NOISE.items()),
         ),
@@ -115,9 +119,10 @@ def metadata(args: argparse.Namespace, study: Study, rate_hz: float) -> LogMetad
 
 def main(argv: list[str] | None = None) -> None:
     args = parse_args(sys.argv[1:] if argv is None else argv)
-    study, frame = fly(args)
+    gains = load_gains(default_gains_path())
+    study, frame = fly(args, gains)
     log = FlightLog(as_log(frame, study.simulation.dt_s, args.rate, args.seed),
-                    metadata(args, study, args.rate))  # fmt: skip
+                    metadata(args, study, gains, args.rate))  # fmt: skip
     args.out.parent.mkdir(parents=True, exist_ok=True)
     path = write_csv(log, args.out)
     print(f"wrote {path} ({path.stat().st_size / 1024:.0f} KiB) and its sidecar")
