@@ -54,6 +54,9 @@ def write_json_atomic(path: Path, payload: object) -> None:
     write_text_atomic(path, json.dumps(clean(payload), indent=2, allow_nan=False) + "\n")
 
 
-def write_csv_atomic(path: Path, frame: pandas.DataFrame, float_format: str = "%.6g") -> None:
-    """Write a DataFrame as CSV (no index) atomically."""
+def write_csv_atomic(
+    path: Path, frame: pandas.DataFrame, float_format: str | None = "%.6g"
+) -> None:
+    """Write a DataFrame as CSV (no index) atomically; `float_format` None writes the shortest
+    text that reads back to the same float."""
     write_atomic(path, lambda tmp: frame.to_csv(tmp, index=False, float_format=float_format))

@@ -45,7 +45,9 @@ class DropSetup:
     study's hang time (so the propeller turns at release as after a hang).
     initial: the whole release state (altitude, attitude, body velocity and rates), overriding
     the study's release, `release_*` and the case's release pitch (flight-log replay);
-    wind_from_deg: the direction (deg true) the steady wind comes from, overriding `wind_from`.
+    wind_from_deg: the direction (deg true) the steady wind comes from, overriding `wind_from`;
+    scales: the perturbation multipliers, each drawn on its own (Monte Carlo), overriding the
+    ones the case's `factor` scales together.
     """
 
     factor: float = 0.0
@@ -62,6 +64,7 @@ class DropSetup:
     stop_when_decided: bool | None = None
     initial: InitialState | None = None
     wind_from_deg: float | None = None
+    scales: Scales | None = None
 
 
 class CommandSource(Protocol):
@@ -219,7 +222,7 @@ class DropSimulator:
         initial = self.initial_state(setup)
         ac.reset(
             initial,
-            case_scales(study, setup.factor),
+            setup.scales if setup.scales is not None else case_scales(study, setup.factor),
             self._atmosphere(setup),
             setup.noise,
             setup.seed,

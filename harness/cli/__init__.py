@@ -25,6 +25,7 @@ def main() -> None:
 from harness.cli import (  # noqa: E402
     aircraft,  # noqa: F401  (aircraft check/info, export-fcs)
     drop,  # noqa: F401  (run-drop)
+    monte_carlo,  # noqa: F401  (monte-carlo)
     replay,  # noqa: F401  (replay)
     tune,  # noqa: F401  (tune)
 )

@@ -1,0 +1,117 @@
+"""`pullup-jsb monte-carlo`: robustness runs (SPEC §6), samples.csv, envelope.png, Table 9."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
+from rich.table import Table
+
+from harness.cli import app
+from harness.cli.common import console, user_errors
+from harness.monte_carlo import (
+    MonteCarloJob,
+    MonteCarloResult,
+    NoiseMode,
+    run_monte_carlo,
+    write_outputs,
+)
+
+# (metric key, Table 9 label, key of the paper's value in [monte_carlo.paper])
+TABLE9_ROWS = (
+    ("az_max_mps2", "a_z,max (m/s²)", "az_max_mps2"),
+    ("vi_max_mps", "V_I,max (m/s)", "vi_max_mps"),
+    ("hd_max_m", "H_d,max (m)", "hd_max_m"),
+    ("alpha_max_deg", "α_max (°)", "alpha_max_deg"),
+)
+WORST_SHOWN = 10  # failed runs listed at most
+
+
+@app.command("monte-carlo")
+@user_errors
+def monte_carlo(
+    gains: Annotated[
+        Path | None, typer.Option(help="Gains JSON {kp, ki, kd, ka, kb, kc} (default: shipped).")
+    ] = None,
+    runs: Annotated[
+        int | None, typer.Option("-n", "--runs", help="Number of runs (default: the study's).")
+    ] = None,
+    workers: Annotated[
+        int | None, typer.Option(help="Local worker processes (default: all cores).")
+    ] = None,
+    scheduler: Annotated[
+        str | None, typer.Option(help="Dask scheduler address (instead of local workers).")
+    ] = None,
+    seed: Annotated[
+        int, typer.Option(help="Monte Carlo seed: sample i is drawn from (seed, i).")
+    ] = 0,
+    noise: Annotated[
+        NoiseMode, typer.Option(help="Sensor noise: the paper's SNR, MEMS levels, or none.")
+    ] = NoiseMode.snr,
+    study: Annotated[Path | None, typer.Option(help="Study TOML (default: the paper's).")] = None,
+    out: Annotated[Path, typer.Option(help="Output folder.")] = Path("runs/monte-carlo"),
+) -> None:
+    """Fly N drops with every factor of SPEC §6 drawn at random (parameter spread, wind,
+    Dryden turbulence, sensor noise); write samples.csv, summary.json and envelope.png (the
+    paper's Fig. 15) into OUT and print Table 9 beside the paper's. Re-fly sample I alone with
+    `pullup-jsb run-drop --mc-seed SEED --mc-index I --mc-noise NOISE`."""
+    job = MonteCarloJob(study, gains, runs, seed, noise, workers, scheduler)
+    with _progress() as progress:
+        task = progress.add_task("drops", total=None)
+        result = run_monte_carlo(
+            job,
+            on_start=lambda total: progress.update(task, total=total),
+            on_done=lambda n: progress.advance(task, n),
+        )
+    paths = write_outputs(result, out)
+    console.print(table9(result))
+    console.print(worst_runs(result))
+    console.print(f"wall time {result.wall_s:.1f} s")
+    for path in paths:
+        console.print(f"wrote {path}")
+
+
+def _progress() -> Progress:
+    return Progress(
+        "[progress.description]{task.description}",
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        console=console,
+        transient=True,
+    )
+
+
+def table9(result: MonteCarloResult) -> Table:
+    """The extremes over all runs beside the paper's, and the success rate with its interval."""
+    s, paper = result.summary, result.study.monte_carlo.paper
+    extremes = {e.metric: e for e in s.extremes}
+    table = Table(
+        title=f"Table 9: {s.runs} runs, noise {result.job.noise.value}", title_justify="left"
+    )
+    for column in ("metric", "this run: max", "of run", f"paper ({paper.runs} runs)"):
+        table.add_column(column, justify="left" if column == "metric" else "right")
+    for key, label, paper_key in TABLE9_ROWS:
+        e = extremes.get(key)
+        value, index = (f"{e.value:.2f}", str(e.index)) if e else ("—", "—")
+        table.add_row(label, value, index, f"{getattr(paper, paper_key):g}")
+    rate = f"{s.successes}/{s.runs} = {s.rate:.0%} (95 % CI {s.rate_low:.0%}–{s.rate_high:.0%})"
+    table.add_row("success", rate, "", f"{paper.success_rate:.0%}")
+    return table
+
+
+def worst_runs(result: MonteCarloResult) -> Table:
+    """The failed runs with their reasons (the first few), else the run of each extreme."""
+    table = Table(title="worst runs", title_justify="left")
+    table.add_column("index", justify="right")
+    table.add_column("why")
+    failures = result.summary.failures
+    for index, reason in failures[:WORST_SHOWN]:
+        table.add_row(str(index), f"[red]failed[/]: {reason}")
+    if len(failures) > WORST_SHOWN:
+        table.add_row("…", f"{len(failures) - WORST_SHOWN} more failed runs in samples.csv")
+    for e in result.summary.extremes:
+        table.add_row(str(e.index), f"largest {e.metric} = {e.value:.2f}")
+    return table

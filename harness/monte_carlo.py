@@ -1,0 +1,453 @@
+"""Monte Carlo robustness (SPEC §6, paper §4.2, Fig. 15, Table 9).
+
+Each sample draws, independently and uniformly within the study's `[monte_carlo]` ranges: one
+perturbation factor per quantity of `[perturbation]` (aerodynamics, mass and inertia, thrust,
+servo dead zone, release pitch; scale 1 + factor), the steady wind speed and whether it blows
+from ahead or behind the release heading (equally likely), the Dryden reference wind at 6 m
+and the time after release at which the turbulence starts, and JSBSim's random seed (sensor
+noise and turbulence draws). Sample i is a pure function of (study, seed, i) — and of the gains
+in the SNR noise mode — through `numpy.random.default_rng([seed, i])`, so it does not depend on
+the number of samples, the worker count or the order in which the workers fly them.
+
+Sensor noise (zero-mean Gaussian, white at the 200 Hz controller rate, added by the JSBSim
+sensor channels of `Systems/sensors.xml`) acts on the controller's θ, q and V_I inputs:
+- `snr`: the paper's signal-to-noise ratio. σ of a channel = RMS of that channel's true signal
+  over the nominal drop (release to end, same gains) / 10^(SNR/20); at 1 dB σ ≈ 0.89 RMS.
+- `mems`: realistic MEMS sensor levels in physical units (`[monte_carlo.mems]`).
+- `off`: no noise.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Callable, Sequence
+from concurrent.futures import Executor, Future, as_completed
+from dataclasses import asdict, dataclass, field
+from enum import Enum
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from harness.errors import UserError
+from harness.farm import _simulator as worker_simulator  # the farm's per-worker simulator
+from harness.farm import dask_pool, local_pool
+from harness.files import write_csv_atomic, write_json_atomic
+from harness.gains import PitchGains, load_gains
+from harness.jsbsim_adapter import Scales, SensorNoise
+from harness.paths import default_gains_path
+from harness.plots import DROP_PANELS, Trace, drop_figure, save_figure
+from harness.simulation import DropResult, DropSetup, DropSimulator
+from harness.study import Study, load_study
+
+METRICS = ("az_max_mps2", "vi_max_mps", "hd_max_m", "alpha_max_deg")
+"""The four Table 9 metrics (m/s², m/s, m, deg), named as in `run-drop --json`."""
+
+NOISE_CHANNELS = ("theta_deg", "q_dps", "ias_mps")
+"""The controller inputs that carry noise (θ deg, q deg/s, V_I m/s)."""
+
+WILSON_Z = 1.959963984540054  # two-sided 95 % normal quantile
+FIGURE_EVERY = 4  # envelope traces keep every 4th step (50 Hz at dt = 5 ms)
+FIGURE_COLUMNS = ("t_s", "stage", *(column for column, _ in DROP_PANELS))
+
+
+class MonteCarloError(UserError):
+    """A Monte Carlo request that cannot be carried out (bad seed, count or worker count)."""
+
+
+class NoiseMode(str, Enum):
+    """How the sensor noise of every sample is set."""
+
+    snr = "snr"
+    mems = "mems"
+    off = "off"
+
+
+@dataclass(frozen=True)
+class SampleRef:
+    """Names one sample: the Monte Carlo seed, its index and the noise mode."""
+
+    seed: int
+    index: int
+    noise: NoiseMode = NoiseMode.snr
+
+
+@dataclass(frozen=True)
+class Sample:
+    """One draw. Scales are dimensionless multipliers (1 = nominal), release pitch in deg,
+    wind and turbulence reference wind in m/s, turbulence start in s after release, noise σ in
+    deg, deg/s and m/s; `jsbsim_seed` seeds JSBSim's noise and turbulence."""
+
+    index: int
+    aero_scale: float
+    mass_inertia_scale: float
+    thrust_scale: float
+    deadzone_scale: float
+    release_theta_deg: float
+    wind_mps: float
+    wind_from: str
+    turbulence_mps: float
+    turbulence_start_s: float
+    noise_theta_deg: float
+    noise_q_dps: float
+    noise_ias_mps: float
+    jsbsim_seed: int
+
+    def setup(self, study: Study) -> DropSetup:
+        """The drop this sample flies (the study's release otherwise)."""
+        scales = Scales(
+            aero=self.aero_scale,
+            mass_inertia=self.mass_inertia_scale,
+            thrust=self.thrust_scale,
+            deadzone_deg=study.servo.deadzone_deg * self.deadzone_scale,
+        )
+        noise = SensorNoise(
+            theta_deg=self.noise_theta_deg, q_dps=self.noise_q_dps, ias_mps=self.noise_ias_mps
+        )
+        return DropSetup(
+            scales=scales,
+            release_theta_deg=self.release_theta_deg,
+            wind_speed_mps=self.wind_mps,
+            wind_from=self.wind_from,
+            turbulence_mps=self.turbulence_mps,
+            turbulence_start_s=self.turbulence_start_s,
+            noise=noise,
+            seed=self.jsbsim_seed,
+            stop_when_decided=False,  # complete metrics: Table 9 reports every run's extremes
+        )
+
+
+def check_seed(seed: int) -> None:
+    """Reject a Monte Carlo seed numpy cannot take (negative)."""
+    if seed < 0:
+        raise MonteCarloError(f"the Monte Carlo seed must be >= 0, not {seed}")
+
+
+def draw_sample(study: Study, noise: SensorNoise, seed: int, index: int) -> Sample:
+    """Sample `index` of Monte Carlo `seed`: a pure function of (study, noise, seed, index).
+
+    The five factors are always drawn, in a fixed order, so that switching a quantity off in
+    `[perturbation]` (scale 1) leaves every other draw unchanged."""
+    check_seed(seed)
+    if index < 0:
+        raise MonteCarloError(f"the sample index must be >= 0, not {index}")
+    mc, on = study.monte_carlo, study.perturbation
+    rng = np.random.default_rng([seed, index])
+    aero, mass, thrust, deadzone, theta = (float(f) for f in rng.uniform(*mc.factor, size=5))
+    wind = rng.uniform(*mc.wind_mps)
+    from_ahead = rng.random() < 0.5
+    turbulence = rng.uniform(*mc.turbulence_mps)
+    turbulence_start = rng.uniform(*mc.turbulence_start_s)
+    jsbsim_seed = int(rng.integers(0, 2**30))
+    return Sample(
+        index=index,
+        aero_scale=1.0 + aero if on.aero else 1.0,
+        mass_inertia_scale=1.0 + mass if on.mass_inertia else 1.0,
+        thrust_scale=1.0 + thrust if on.thrust else 1.0,
+        deadzone_scale=1.0 + deadzone if on.deadzone else 1.0,
+        release_theta_deg=study.release.theta_deg * (1.0 + theta if on.release_theta else 1.0),
+        wind_mps=float(wind),
+        wind_from="head" if from_ahead else "tail",
+        turbulence_mps=float(turbulence),
+        turbulence_start_s=float(turbulence_start),
+        noise_theta_deg=noise.theta_deg,
+        noise_q_dps=noise.q_dps,
+        noise_ias_mps=noise.ias_mps,
+        jsbsim_seed=jsbsim_seed,
+    )
+
+
+def nominal_rms(study: Study, gains: PitchGains) -> dict[str, float]:
+    """RMS of each noisy channel's true signal over the calm, noiseless nominal drop, from
+    release to its end (θ deg, q deg/s, V_I m/s)."""
+    frame = DropSimulator(study).run(gains, DropSetup(), record=True).timeseries
+    assert frame is not None
+    after = frame[frame["t_s"] >= 0.0]
+    return {c: float(np.sqrt(np.mean(after[c].to_numpy() ** 2))) for c in NOISE_CHANNELS}
+
+
+def noise_levels(study: Study, gains: PitchGains, mode: NoiseMode) -> SensorNoise:
+    """The sensor noise σ of a noise mode (see the module docstring)."""
+    if mode == NoiseMode.off:
+        return SensorNoise()
+    if mode == NoiseMode.mems:
+        mems = study.monte_carlo.mems
+        return SensorNoise(theta_deg=mems.theta_deg, q_dps=mems.q_dps, ias_mps=mems.ias_mps)
+    ratio = 10.0 ** (study.monte_carlo.snr_db / 20.0)  # amplitude ratio of the SNR in dB
+    return SensorNoise(**{c: rms / ratio for c, rms in nominal_rms(study, gains).items()})
+
+
+def draw_samples(
+    study: Study, gains: PitchGains, seed: int, count: int, mode: NoiseMode
+) -> list[Sample]:
+    """Samples 0 .. count-1 of Monte Carlo `seed`."""
+    if count < 1:
+        raise MonteCarloError(f"the number of runs must be at least 1, not {count}")
+    check_seed(seed)
+    noise = noise_levels(study, gains, mode)
+    return [draw_sample(study, noise, seed, i) for i in range(count)]
+
+
+def sample_setup(study: Study, gains: PitchGains, ref: SampleRef) -> DropSetup:
+    """The drop of one named sample, for re-flying it alone (`run-drop --mc-seed/--mc-index`)."""
+    return draw_sample(study, noise_levels(study, gains, ref.noise), ref.seed, ref.index).setup(
+        study
+    )
+
+
+# -- flying ---------------------------------------------------------------------------------
+
+
+@dataclass
+class SampleOutcome:
+    """A flown sample: its samples.csv row (draws, `run-drop --json` metrics, success, reason)
+    and its decimated time series for the envelope figure (None when it could not fly)."""
+
+    row: dict[str, object]
+    frame: pd.DataFrame | None = None
+
+    @property
+    def success(self) -> bool:
+        return bool(self.row["success"])
+
+
+def outcome_of(sample: Sample, result: DropResult) -> SampleOutcome:
+    """The row and the figure trace of a flown sample."""
+    frame = result.timeseries
+    if frame is not None:
+        frame = frame.loc[:: FIGURE_EVERY, list(FIGURE_COLUMNS)].reset_index(drop=True)
+    return SampleOutcome(asdict(sample) | result.summary(), frame)
+
+
+def failed_outcome(sample: Sample, reason: str) -> SampleOutcome:
+    """A sample whose evaluation itself broke (worker error): failed, metrics empty."""
+    row: dict[str, object] = asdict(sample) | {"success": False, "reason": reason}
+    row.update({metric: None for metric in METRICS})
+    return SampleOutcome(row)
+
+
+def fly_sample(simulator: DropSimulator, gains: PitchGains, sample: Sample) -> SampleOutcome:
+    """Fly one sample (recorded, as `run-drop` flies it); an exception fails the sample."""
+    try:
+        result = simulator.run(gains, sample.setup(simulator.study), record=True)
+    except Exception as exc:  # a broken evaluation is a failed sample, not a crashed run
+        return failed_outcome(sample, f"evaluation error: {type(exc).__name__}: {exc}")
+    return outcome_of(sample, result)
+
+
+def fly_chunk(study: Study, gains: PitchGains, samples: Sequence[Sample]) -> list[SampleOutcome]:
+    """Worker side: fly a chunk of samples on the worker's reused simulator."""
+    simulator = worker_simulator(study)
+    return [fly_sample(simulator, gains, sample) for sample in samples]
+
+
+def executor_factory(
+    study: Study, workers: int | None, scheduler: str | None
+) -> Callable[[], Executor]:
+    """The farm's executors: the Dask scheduler at `scheduler`, else `workers` local processes
+    (default: all cores)."""
+    if scheduler:
+        return dask_pool(scheduler)
+    n = workers if workers is not None else (os.cpu_count() or 1)
+    if n < 1:
+        raise MonteCarloError(f"--workers must be at least 1, not {n}")
+    return local_pool(study, n)
+
+
+def chunks(samples: Sequence[Sample], size: int) -> list[list[Sample]]:
+    """Consecutive chunks of at most `size` samples."""
+    return [list(samples[i : i + size]) for i in range(0, len(samples), size)]
+
+
+def run_samples(
+    study: Study,
+    gains: PitchGains,
+    samples: Sequence[Sample],
+    make_executor: Callable[[], Executor],
+    chunk_size: int = 4,
+    on_done: Callable[[int], None] = lambda n: None,
+) -> list[SampleOutcome]:
+    """Fly `samples` in chunks on one executor; outcomes in sample order. `on_done(k)` reports
+    k more samples finished. A chunk whose worker raises or dies fails its samples with the
+    reason; the others go on."""
+    executor = make_executor()
+    try:
+        futures: dict[Future[list[SampleOutcome]], list[Sample]] = {
+            executor.submit(fly_chunk, study, gains, chunk): chunk
+            for chunk in chunks(samples, chunk_size)
+        }
+        by_index: dict[int, SampleOutcome] = {}
+        for future in as_completed(futures):
+            for outcome in _chunk_outcomes(future, futures[future]):
+                by_index[int(outcome.row["index"])] = outcome  # type: ignore[call-overload]
+            on_done(len(futures[future]))
+    finally:
+        executor.shutdown(wait=True, cancel_futures=True)
+    return [by_index[s.index] for s in samples]
+
+
+def _chunk_outcomes(
+    future: Future[list[SampleOutcome]], chunk: list[Sample]
+) -> list[SampleOutcome]:
+    try:
+        return future.result()
+    except Exception as exc:  # the worker died or could not run the chunk
+        reason = f"worker failed: {type(exc).__name__}: {exc}".rstrip(": ")
+        return [failed_outcome(sample, reason) for sample in chunk]
+
+
+# -- Table 9 ----------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Extreme:
+    """The largest value of one metric over the runs and the index of the run it came from."""
+
+    metric: str
+    value: float
+    index: int
+
+
+@dataclass(frozen=True)
+class Summary:
+    """The Table 9 summary: runs, successes, success rate with its 95 % Wilson interval, the
+    extreme of each metric (over all runs that flew) and the failed runs (index, reason)."""
+
+    runs: int
+    successes: int
+    rate: float
+    rate_low: float
+    rate_high: float
+    extremes: tuple[Extreme, ...]
+    failures: tuple[tuple[int, str], ...] = field(default=())
+
+    def as_dict(self) -> dict[str, object]:
+        return asdict(self)
+
+
+def wilson_interval(successes: int, runs: int, z: float = WILSON_Z) -> tuple[float, float]:
+    """Wilson score interval of a binomial proportion (95 % for the default z)."""
+    if runs < 1:
+        return (0.0, 1.0)
+    p, n = successes / runs, runs
+    denominator = 1.0 + z * z / n
+    centre = (p + z * z / (2 * n)) / denominator
+    half = z / denominator * math.sqrt(p * (1.0 - p) / n + z * z / (4 * n * n))
+    return (max(0.0, centre - half), min(1.0, centre + half))
+
+
+def summarise(table: pd.DataFrame) -> Summary:
+    """Table 9 of a samples table (one row per run, the samples.csv columns)."""
+    runs, successes = len(table), int(table["success"].astype(bool).sum())
+    extremes = []
+    for metric in METRICS:
+        values = pd.to_numeric(table[metric], errors="coerce")
+        if values.notna().any():
+            at = int(values.idxmax())
+            extremes.append(Extreme(metric, float(values[at]), int(table["index"][at])))
+    failed = table[~table["success"].astype(bool)]
+    failures = tuple((int(i), str(r)) for i, r in zip(failed["index"], failed["reason"]))
+    low, high = wilson_interval(successes, runs)
+    return Summary(runs, successes, successes / runs, low, high, tuple(extremes), failures)
+
+
+def samples_table(outcomes: Sequence[SampleOutcome]) -> pd.DataFrame:
+    """samples.csv: one row per sample, in index order."""
+    return pd.DataFrame([o.row for o in outcomes])
+
+
+def envelope_figure(outcomes: Sequence[SampleOutcome], title: str):
+    """The paper's Fig. 15: every run overlaid on the drop panels a–g; failures in red, drawn
+    last so that they show."""
+    flown = [o for o in outcomes if o.frame is not None]
+    ok = [o.frame for o in flown if o.success]
+    bad = [o.frame for o in flown if not o.success]
+    traces = _group(ok, "successful", "C0", 0.3) + _group(bad, "failed", "C3", 0.8)
+    return drop_figure(traces, title=title)
+
+
+def _group(frames: list[pd.DataFrame], label: str, color: str, alpha: float) -> list[Trace]:
+    """Traces of one colour; only the first is labelled (one legend entry per group)."""
+    return [
+        Trace(frame, f"{label} ({len(frames)})" if i == 0 else "", color, alpha, 0.8, False)
+        for i, frame in enumerate(frames)
+    ]
+
+
+# -- the job ----------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class MonteCarloJob:
+    """A `monte-carlo` request as the user gave it; `runs` None = the study's default."""
+
+    study_path: Path | None = None
+    gains_path: Path | None = None
+    runs: int | None = None
+    seed: int = 0
+    noise: NoiseMode = NoiseMode.snr
+    workers: int | None = None
+    scheduler: str | None = None
+
+
+@dataclass
+class MonteCarloResult:
+    """The flown samples, their table and Table 9 summary, and the wall time (s)."""
+
+    study: Study
+    gains: PitchGains
+    job: MonteCarloJob
+    outcomes: list[SampleOutcome]
+    table: pd.DataFrame
+    summary: Summary
+    wall_s: float
+
+
+def load_inputs(study_path: Path | None, gains_path: Path | None) -> tuple[Study, PitchGains]:
+    """The study and the gains (checked against the study's bounds)."""
+    study = load_study(study_path)
+    gains = load_gains(gains_path or default_gains_path())
+    gains.check_bounds(study.genes)
+    return study, gains
+
+
+def run_monte_carlo(
+    job: MonteCarloJob,
+    on_start: Callable[[int], None] = lambda total: None,
+    on_done: Callable[[int], None] = lambda n: None,
+) -> MonteCarloResult:
+    """Draw and fly the job's samples; `on_start(total)` once, then `on_done(k)` per chunk."""
+    import time
+
+    started = time.perf_counter()
+    study, gains = load_inputs(job.study_path, job.gains_path)
+    runs = job.runs if job.runs is not None else study.monte_carlo.runs
+    samples = draw_samples(study, gains, job.seed, runs, job.noise)
+    make_executor = executor_factory(study, job.workers, job.scheduler)
+    on_start(len(samples))
+    outcomes = run_samples(study, gains, samples, make_executor, on_done=on_done)
+    table = samples_table(outcomes)
+    wall = time.perf_counter() - started
+    return MonteCarloResult(study, gains, job, outcomes, table, summarise(table), wall)
+
+
+def write_outputs(result: MonteCarloResult, out: Path) -> list[Path]:
+    """Write samples.csv (floats round-trip exactly), summary.json and envelope.png into
+    `out`; return their paths."""
+    paths = [out / "samples.csv", out / "summary.json", out / "envelope.png"]
+    write_csv_atomic(paths[0], result.table, float_format=None)
+    job = result.job
+    write_json_atomic(
+        paths[1],
+        result.summary.as_dict()
+        | {"seed": job.seed, "noise": job.noise.value, "wall_s": result.wall_s,
+           "study": result.study.source, "gains": asdict(result.gains)},
+    )  # fmt: skip
+    s = result.summary
+    title = (
+        f"Monte Carlo envelope: {s.runs} runs, seed {job.seed}, noise {job.noise.value}, "
+        f"{s.successes} successful"
+    )
+    save_figure(envelope_figure(result.outcomes, title), paths[2])
+    return paths
