@@ -40,7 +40,6 @@ CONTROLLER = "pullup_controller"
 SCRIPT = "pullup_drop"
 INITIAL = "reset_drop"
 CSV_DIRECTIVE = "output/csv.xml"
-CSV_NAME = "pullup_drop.csv"  # written by JSBSim into its working directory
 
 # Controller channels of the CSV directive (already SI) and their column names.
 LOG_CHANNELS = {
@@ -60,10 +59,12 @@ class ExportError(UserError):
 
 @dataclass(frozen=True)
 class Export:
-    """Paths of an exported root: the root, its script (relative to the root) and the files."""
+    """An exported root: the root, its script (relative to the root), the CSV log the script
+    writes (where the jsbsim program of the Python package puts it) and the files written."""
 
     root: Path
     script: str
+    log: Path
     files: tuple[Path, ...]
 
 
@@ -529,9 +530,13 @@ def initial_xml(state: InitialState) -> str:
     )
 
 
-def script_xml(study: Study, state: InitialState) -> str:
-    """The JSBSim script of the nominal drop: hang on the release fitting, release, end."""
+def script_xml(study: Study, state: InitialState, directive: dict[str, str]) -> str:
+    """The JSBSim script of the nominal drop: hang on the release fitting, release, end.
+    `directive` holds the CSV directive's name, type and rate (JSBSimScript.xsd wants them on
+    the script's `<output>` too; JSBSim lets them override the file's, so they are the same)."""
     sim, name = study.simulation, study.aircraft.name
+    attrs = " ".join(f'{k}="{directive[k]}"' for k in ("name", "type", "rate"))
+    log_name = directive["name"]
     hang, dt = study.release.hang_time_s, sim.dt_s
     props = release_properties(state, Scales(deadzone_deg=study.servo.deadzone_deg), tethered=True)
     declared = "".join(
@@ -546,11 +551,11 @@ def script_xml(study: Study, state: InitialState) -> str:
   hang on the release fitting for {hang:g} s, release, four stages, stop a few seconds into
   cruise once no longer descending, on a ground strike or after {sim.time_limit_s:g} s.
   Run it with the jsbsim program, root ROOT, script scripts/{SCRIPT}.xml (README.md).
-  It logs {CSV_NAME} (aircraft/{name}/{CSV_DIRECTIVE}) into the working folder.
+  It logs {log_name} (aircraft/{name}/{CSV_DIRECTIVE}) into JSBSim's output folder
+  (ROOT for the jsbsim program of the Python package; its outputpath option moves it).
 -->
 <runscript name="{SCRIPT}">
   <use aircraft="{name}" initialize="{INITIAL}"/>
-  <output file="../aircraft/{name}/{CSV_DIRECTIVE}"/>
   <run start="0" end="{_num(hang + sim.time_limit_s - dt)}" dt="{_num(dt)}">
 {declared}
     <event name="release">
@@ -569,6 +574,7 @@ def script_xml(study: Study, state: InitialState) -> str:
       <notify> <property>pullup/stage</property> </notify>
     </event>
   </run>
+  <output file="../aircraft/{name}/{CSV_DIRECTIVE}" {attrs}/>
 </runscript>
 """
 
@@ -597,6 +603,18 @@ def elevon_norm_deg(systems: Path) -> float:
     raise ExportError(f"{path} has no pure_gain fcs/elevator-cmd-deg")
 
 
+def csv_directive(folder: Path) -> dict[str, str]:
+    """The attributes of the aircraft's CSV output directive."""
+    path = folder / CSV_DIRECTIVE
+    if not path.is_file():
+        raise ExportError(f"aircraft folder {folder} has no CSV output directive {CSV_DIRECTIVE}")
+    root = SafeET.parse(path).getroot()
+    missing = [k for k in ("name", "type", "rate") if not root.get(k)]
+    if root.tag != "output" or missing:
+        raise ExportError(f"{path} is not an <output> directive with name, type and rate")
+    return dict(root.attrib)
+
+
 def _copy(src: Path, dst: Path) -> None:
     write_atomic(dst, lambda tmp: shutil.copyfile(src, tmp))
 
@@ -620,18 +638,18 @@ def export_fcs(study: Study, gains: PitchGains, out: Path) -> Export:
         else:
             _copy(path, target)
         written.append(target)
-    state = release_state(study)
+    state, directive = release_state(study), csv_directive(src)
     generated = {
         dst / "Systems" / f"{CONTROLLER}.xml": controller_xml(
             study, gains, elevon_norm_deg(src / "Systems")
         ),
         dst / f"{INITIAL}.xml": initial_xml(state),
-        out / "scripts" / f"{SCRIPT}.xml": script_xml(study, state),
+        out / "scripts" / f"{SCRIPT}.xml": script_xml(study, state, directive),
     }
     for path, text in generated.items():
         write_text_atomic(path, text)
         written.append(path)
-    return Export(out, f"scripts/{SCRIPT}.xml", tuple(written))
+    return Export(out, f"scripts/{SCRIPT}.xml", out / directive["name"], tuple(written))
 
 
 # -- reading a standalone run back --------------------------------------------------------------
