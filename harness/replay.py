@@ -18,6 +18,7 @@ log, at most the study's time limit; the simulation flies exactly that long.
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -30,7 +31,7 @@ from harness.errors import UserError
 from harness.files import write_csv_atomic
 from harness.gains import PitchGains
 from harness.jsbsim_adapter import InitialState
-from harness.logs import COMMANDS, FlightLog
+from harness.logs import COMMANDS, FlightLog, SurfaceMapping, detect_format, read_log
 from harness.plots import DROP_PANELS, Trace, drop_figure, save_figure
 from harness.simulation import DropResult, DropSetup, DropSimulator
 from harness.study import Study
@@ -51,6 +52,31 @@ COMPARISON_COLUMNS = ("metric", "sim", "log", "bias_pct", "t_max_sim_s", "t_max_
 
 class ReplayError(UserError):
     """A log that cannot be replayed as asked; the message names what is missing."""
+
+
+# -- reading ------------------------------------------------------------------------------------
+def read_replay_log(path: Path, format: str = "auto", mapping: Path | None = None) -> FlightLog:
+    """Read a log for replay; `mapping` is a JSON file: for ULog and DataFlash a surface
+    mapping ({"elevator": {"source": "RCOU.C2", "kind": "pwm", "sign": -1, ...}, ...}, see
+    `harness.logs.SurfaceMapping`), for a CSV a {canonical column: CSV column} object."""
+    if mapping is None:
+        return read_log(path, format=format)
+    fmt = detect_format(path) if format == "auto" else format
+    try:
+        raw = json.loads(Path(mapping).read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise ReplayError(f"the mapping file {mapping} cannot be read ({exc.strerror}).") from None
+    except ValueError as exc:
+        raise ReplayError(f"the mapping file {mapping} is not valid JSON ({exc}).") from None
+    if not isinstance(raw, dict):
+        raise ReplayError(f"the mapping file {mapping} must hold one JSON object.")
+    if fmt == "csv":
+        return read_log(path, format=fmt, mapping=raw)
+    try:
+        surfaces = SurfaceMapping.from_dict(raw)
+    except TypeError as exc:
+        raise ReplayError(f"the mapping file {mapping} is not a surface mapping ({exc}).") from None
+    return read_log(path, format=fmt, mapping=surfaces)
 
 
 # -- the log's release and stages ---------------------------------------------------------------

@@ -32,6 +32,7 @@ from harness.replay import (
     fit_statistics,
     flight_metrics,
     ned_to_body,
+    read_replay_log,
     replay,
     stage_column,
 )
@@ -216,6 +217,37 @@ def test_a_dataflash_drop_replays_in_open_loop(simulated_run, tmp_path, study, d
     assert log.metadata.source_format == "dataflash"
     rp = replay(log, study, default_gains, "open")
     _close(rp, 3.0)  # the same model flown by the logged commands
+
+
+RCOU_30_DEG = {
+    "elevator": {"source": "RCOU.C2", "kind": "pwm", "deflection_deg": [-30, 30]},
+    "aileron": {"source": "RCOU.C1", "kind": "pwm", "deflection_deg": [-30, 30]},
+    "throttle": {"source": "RCOU.C3", "kind": "pwm", "pwm_min": 1000, "pwm_max": 2000},
+}
+
+
+def test_a_surface_mapping_file_reaches_the_reader(simulated_run, tmp_path, study, default_gains):
+    messages = ("ATT", "IMU", "ARSP", "BARO", "XKF1", "RCOU")  # servo PWM only, ±30° full scale
+    frame = _at_50hz(simulated_run[0])
+    path = write_dataflash(frame, tmp_path / "drop.bin", messages=messages, deflection_deg=30.0)
+    mapping = tmp_path / "mapping.json"
+    mapping.write_text(json.dumps(RCOU_30_DEG))
+    logged = {}
+    for name, file in (("mapped", mapping), ("default", None)):
+        rp = replay(read_replay_log(path, "auto", file), study, default_gains, "open")
+        logged[name] = next(r.log for r in rp.rows if r.metric == "de_min_deg")
+    lowest = frame.elevator_cmd_deg.min()  # PWM steps are 30/400 deg
+    assert logged["mapped"] == pytest.approx(lowest, abs=0.08)
+    assert logged["default"] == pytest.approx(lowest * 20 / 30, abs=0.08)
+
+
+def test_a_bad_mapping_file_is_one_sentence(simulated_run, tmp_path):
+    path = write_ulog(_at_50hz(simulated_run[0]).iloc[:60], tmp_path / "drop.ulg")
+    mapping = tmp_path / "mapping.json"
+    mapping.write_text("{not json")
+    assert "not valid JSON" in _error([str(path), "--mapping", str(mapping)])
+    mapping.write_text(json.dumps({"elevator": {"source": "x", "gain": 2}}))
+    assert "not a surface mapping" in _error([str(path), "--mapping", str(mapping)])
 
 
 # -- the shipped sample -------------------------------------------------------------------------

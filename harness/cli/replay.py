@@ -13,9 +13,8 @@ from rich.table import Table
 from harness.cli import app
 from harness.cli.common import console, user_errors
 from harness.gains import load_gains
-from harness.logs import read_log
 from harness.paths import default_gains_path
-from harness.replay import Replay, Wind, replay, write_outputs
+from harness.replay import Replay, Wind, read_replay_log, replay, write_outputs
 from harness.study import load_study
 
 
@@ -43,6 +42,10 @@ def replay_command(
         Path | None, typer.Option(help="Gains JSON {kp, ki, kd, ka, kb, kc} (default: shipped).")
     ] = None,
     study: Annotated[Path | None, typer.Option(help="Study TOML (default: the paper's).")] = None,
+    mapping: Annotated[
+        Path | None,
+        typer.Option(help="JSON surface mapping (ULog, DataFlash) or column mapping (CSV)."),
+    ] = None,
     wind_speed: Annotated[float, typer.Option(help="Steady wind during the drop, m/s.")] = 0.0,
     wind_from: Annotated[float, typer.Option(help="Direction the wind comes from, deg.")] = 0.0,
     out: Annotated[Path, typer.Option(help="Output folder.")] = Path("runs/replay"),
@@ -52,7 +55,7 @@ def replay_command(
     the_study = load_study(study)
     the_gains = load_gains(gains or default_gains_path())
     the_gains.check_bounds(the_study.genes)
-    flight_log = read_log(log, format=format.value)
+    flight_log = read_replay_log(log, format.value, mapping)
     rp = replay(flight_log, the_study, the_gains, mode.value, Wind(wind_speed, wind_from), log.name)
     console.print(table10(rp))
     console.print(fit_table(rp))
