@@ -23,6 +23,7 @@ import numpy as np
 import pandas as pd
 
 from harness.aircraft_check import model_folder, parse
+from harness.errors import UserError
 from harness.jsbsim_adapter import (
     G0,
     InitialState,
@@ -42,6 +43,19 @@ STALL_ALPHA_DEG = np.arange(0.0, 20.01, 0.25)
 SM_ALPHA_DEG = (0.0, 6.0)  # the static margin's least-squares window
 CONTROL_STEP_DEG = 2.0
 TRIM_SPEEDS_MPS = tuple(float(v) for v in range(22, 46))
+
+
+class InfoError(UserError):
+    """A request `aircraft info` cannot carry out as given."""
+
+
+def trim_speeds(v_min: float, v_max: float, step: float) -> tuple[float, ...]:
+    """The trim-table speeds v_min, v_min + step, ... up to v_max (m/s)."""
+    if not (0.0 < v_min <= v_max and step > 0.0):
+        raise InfoError(f"trim speeds need 0 < v_min <= v_max and step > 0, not {v_min:g}, "
+                        f"{v_max:g}, {step:g}")  # fmt: skip
+    count = math.floor((v_max - v_min) / step + 1e-9) + 1
+    return tuple(v_min + i * step for i in range(count))
 
 
 @dataclass(frozen=True)

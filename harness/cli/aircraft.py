@@ -10,7 +10,7 @@ import typer
 from rich.table import Table
 
 from harness.aircraft_check import check_aircraft
-from harness.aircraft_info import AircraftInfo, aircraft_info, write_aero_figure
+from harness.aircraft_info import AircraftInfo, aircraft_info, trim_speeds, write_aero_figure
 from harness.cli import app
 from harness.cli.common import console, user_errors
 from harness.export_fcs import export_fcs
@@ -60,12 +60,16 @@ def info(
     study: StudyOption = None,
     out: Annotated[Path, typer.Option(help="Folder for aero.png.")] = Path("runs/aircraft"),
     altitude: Annotated[float, typer.Option(help="Trim-table altitude, m.")] = 0.0,
+    v_min: Annotated[float, typer.Option(help="Lowest trim-table speed, m/s.")] = 22.0,
+    v_max: Annotated[float, typer.Option(help="Highest trim-table speed, m/s.")] = 45.0,
+    v_step: Annotated[float, typer.Option(help="Trim-table speed step, m/s.")] = 1.0,
 ) -> None:
     """Mass properties, reference geometry, stall speed, neutral point, static margin, a
-    level-flight trim table over 22–45 m/s, and OUT/aero.png."""
+    level-flight trim table (default 22–45 m/s), and OUT/aero.png."""
     s = load_study(study)
     folder = path if path is not None else aircraft_dir(s.aircraft.name)
-    result = aircraft_info(folder, s.simulation.dt_s, s.servo.elevon_limit_deg, altitude_m=altitude)
+    speeds = trim_speeds(v_min, v_max, v_step)
+    result = aircraft_info(folder, s.simulation.dt_s, s.servo.elevon_limit_deg, speeds, altitude)
     console.print(summary_table(result))
     console.print(trim_table(result, altitude))
     console.print(f"wrote {write_aero_figure(result, out)}")
