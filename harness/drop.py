@@ -9,6 +9,7 @@ from harness.files import write_csv_atomic, write_json_atomic, write_text_atomic
 from harness.gains import PitchGains, load_gains
 from harness.logs import COLUMNS, LogMetadata
 from harness.logs.schema import sidecar_path
+from harness.monte_carlo import SampleRef, sample_setup
 from harness.paths import default_gains_path
 from harness.plots import Trace, drop_figure, save_figure
 from harness.simulation import DropResult, DropSetup, DropSimulator, case_factor
@@ -33,6 +34,7 @@ class DropJob:
     gains_path: Path | None = None
     case: str = "nominal"
     setup: DropSetup = field(default_factory=DropSetup)
+    mc_sample: SampleRef | None = None  # fly this Monte Carlo sample instead of case and setup
 
 
 @dataclass
@@ -43,11 +45,15 @@ class DropOutcome:
 
 
 def run_drop_job(job: DropJob) -> DropOutcome:
-    """Load, validate and fly one drop, recording its time series."""
+    """Load, validate and fly one drop, recording its time series: the job's case and setup,
+    or the Monte Carlo sample it names (flown exactly as `monte-carlo` flew it)."""
     study = load_study(job.study_path)
     gains = load_gains(job.gains_path or default_gains_path())
     gains.check_bounds(study.genes)
-    setup = replace(job.setup, factor=case_factor(study, job.case))
+    if job.mc_sample is not None:
+        setup = sample_setup(study, gains, job.mc_sample)
+    else:
+        setup = replace(job.setup, factor=case_factor(study, job.case))
     result = DropSimulator(study).run(gains, setup, record=True)
     return DropOutcome(study, gains, result)
 

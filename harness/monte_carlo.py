@@ -31,7 +31,6 @@ import numpy as np
 import pandas as pd
 
 from harness.errors import UserError
-from harness.farm import _simulator as worker_simulator  # the farm's per-worker simulator
 from harness.farm import dask_pool, local_pool
 from harness.files import write_csv_atomic, write_json_atomic
 from harness.gains import PitchGains, load_gains
@@ -227,19 +226,21 @@ def failed_outcome(sample: Sample, reason: str) -> SampleOutcome:
     return SampleOutcome(row)
 
 
-def fly_sample(simulator: DropSimulator, gains: PitchGains, sample: Sample) -> SampleOutcome:
-    """Fly one sample (recorded, as `run-drop` flies it); an exception fails the sample."""
+def fly_sample(study: Study, gains: PitchGains, sample: Sample) -> SampleOutcome:
+    """Fly one sample as `run-drop` flies it: recorded, on a fresh simulator (~10 ms to make).
+    A reused JSBSim instance that has flown in a steady wind differs from a fresh one in the
+    last bits (1e-14 relative), and a sample re-flown alone must give exactly its metrics.
+    An exception fails the sample."""
     try:
-        result = simulator.run(gains, sample.setup(simulator.study), record=True)
+        result = DropSimulator(study).run(gains, sample.setup(study), record=True)
     except Exception as exc:  # a broken evaluation is a failed sample, not a crashed run
         return failed_outcome(sample, f"evaluation error: {type(exc).__name__}: {exc}")
     return outcome_of(sample, result)
 
 
 def fly_chunk(study: Study, gains: PitchGains, samples: Sequence[Sample]) -> list[SampleOutcome]:
-    """Worker side: fly a chunk of samples on the worker's reused simulator."""
-    simulator = worker_simulator(study)
-    return [fly_sample(simulator, gains, sample) for sample in samples]
+    """Worker side: fly a chunk of samples."""
+    return [fly_sample(study, gains, sample) for sample in samples]
 
 
 def executor_factory(

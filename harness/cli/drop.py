@@ -13,6 +13,7 @@ from rich.table import Table
 from harness.cli import app
 from harness.cli.common import console, user_errors
 from harness.drop import DropJob, DropOutcome, run_drop_job, write_drop_outputs
+from harness.monte_carlo import MonteCarloError, NoiseMode, SampleRef
 from harness.simulation import DropSetup
 
 
@@ -39,11 +40,19 @@ def run_drop(
     wind_from: Annotated[WindFrom, typer.Option(help="Wind from ahead or behind.")] = WindFrom.head,
     turbulence: Annotated[float, typer.Option(help="Dryden reference wind at 6 m, m/s.")] = 0.0,
     seed: Annotated[int, typer.Option(help="JSBSim random seed (noise, turbulence).")] = 0,
+    mc_seed: Annotated[
+        int | None, typer.Option(help="Fly sample --mc-index of this Monte Carlo seed.")
+    ] = None,
+    mc_index: Annotated[int | None, typer.Option(help="Monte Carlo sample index.")] = None,
+    mc_noise: Annotated[
+        NoiseMode, typer.Option(help="Noise mode of that Monte Carlo run.")
+    ] = NoiseMode.snr,
     out: Annotated[Path, typer.Option(help="Output folder.")] = Path("runs/drop"),
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object only.")] = False,
 ) -> None:
     """Simulate one airdrop and the four-stage pull-up; write timeseries.csv, summary.json and
-    drop.png (the paper's Fig. 16 panels) into OUT."""
+    drop.png (the paper's Fig. 16 panels) into OUT. With --mc-seed and --mc-index, fly that
+    `monte-carlo` sample (its draws replace the case, wind, turbulence and seed options)."""
     setup = DropSetup(
         release_alt_m=release_alt,
         hang_time_s=hang_time,
@@ -52,7 +61,10 @@ def run_drop(
         turbulence_mps=turbulence,
         seed=seed,
     )
-    outcome = run_drop_job(DropJob(study, gains, case, setup))
+    mc = _sample_ref(mc_seed, mc_index, mc_noise)
+    if mc is not None:
+        case = f"Monte Carlo seed {mc.seed} sample {mc.index}"
+    outcome = run_drop_job(DropJob(study, gains, case, setup, mc))
     paths = write_drop_outputs(outcome, out, title=f"pull-up drop, {case} case")
     if as_json:
         typer.echo(json.dumps(outcome.result.summary()))
@@ -62,6 +74,14 @@ def run_drop(
             console.print(f"wrote {path}")
     if not outcome.result.success:
         raise typer.Exit(1)
+
+
+def _sample_ref(seed: int | None, index: int | None, noise: NoiseMode) -> SampleRef | None:
+    if seed is None and index is None:
+        return None
+    if seed is None or index is None:
+        raise MonteCarloError("--mc-seed and --mc-index go together: give both or neither")
+    return SampleRef(seed, index, noise)
 
 
 def metrics_table(outcome: DropOutcome, case: str) -> Table:
