@@ -14,12 +14,19 @@ import multiprocessing
 import os
 import threading
 from collections.abc import Callable, Sequence
-from concurrent.futures import BrokenExecutor, Executor, Future, ProcessPoolExecutor
+from concurrent.futures import (
+    FIRST_COMPLETED,
+    BrokenExecutor,
+    Executor,
+    Future,
+    ProcessPoolExecutor,
+    wait,
+)
 from dataclasses import asdict, dataclass
 from typing import Any
 
 from harness.errors import UserError
-from harness.problem import CaseOutcome, SimTask, gains_of
+from harness.problem import CaseOutcome, FollowUp, SimTask, gains_of
 from harness.simulation import DropSetup, DropSimulator
 from harness.study import Study
 
@@ -94,23 +101,55 @@ class Farm:
 
     def run(self, tasks: Sequence[SimTask]) -> list[CaseOutcome]:
         """Outcomes of `tasks` in order; cached ones (and repeats within the batch) are hits."""
-        keys = [(t.genes, t.case) for t in tasks]
-        todo: dict[Key, SimTask] = {}
-        for key, task in zip(keys, tasks):
-            if key not in self.cache:
-                todo.setdefault(key, task)
-        self.stats.cache_hits += len(tasks) - len(todo)
-        self.stats.simulations += len(todo)
-        self.cache.update(zip(todo, self._fly_all(list(todo.values()))))
-        return [self.cache[key] for key in keys]
+        return [chain[0] for chain in self.run_staged(tasks, _no_follow_up)]
 
-    def _fly_all(self, tasks: list[SimTask]) -> list[CaseOutcome]:
-        futures = [self._submit(task) for task in tasks]
-        outcomes = [self._result(future) for future in futures]
-        for i, outcome in enumerate(outcomes):
-            if outcome is None:
-                outcomes[i] = self._retry(tasks[i])
-        return outcomes  # type: ignore[return-value]
+    def run_staged(self, first: Sequence[SimTask], follow: FollowUp) -> list[list[CaseOutcome]]:
+        """Per first task, its outcome and then those of the tasks `follow(task, outcome)` asks
+        for. A follow-up is submitted as soon as its first task is done (no barrier between the
+        stages). Each distinct (genes, case) flies at most once; everything else is a cache hit,
+        counted from the chains, so the counters do not depend on the timing."""
+        flown_before = len(self.cache)
+        inflight: dict[Future[CaseOutcome], tuple[SimTask, int]] = {}  # task, stage 0 or 1
+        queued: set[Key] = set()  # submitted in this call (in flight, failed or cached)
+        failed: list[tuple[SimTask, int]] = []
+
+        def want(task: SimTask, stage: int) -> None:
+            key = _key(task)
+            if key in self.cache:
+                if stage == 0:
+                    for t in follow(task, self.cache[key]):
+                        want(t, 1)
+            elif key not in queued:
+                queued.add(key)
+                inflight[self._submit(task)] = (task, stage)
+
+        for task in first:
+            want(task, 0)
+        while inflight or failed:
+            if not inflight:  # retries run alone: a second failure is the task's own
+                task, stage = failed.pop(0)
+                self.cache[_key(task)] = self._retry(task)
+                want(task, stage)
+                continue
+            done, _ = wait(inflight, return_when=FIRST_COMPLETED)
+            for future in sorted(done, key=lambda f: _key(inflight[f][0])):
+                task, stage = inflight.pop(future)
+                outcome = self._result(future)
+                if outcome is None:
+                    failed.append((task, stage))
+                    continue
+                self.cache[_key(task)] = outcome
+                want(task, stage)
+        return self._chains(first, follow, len(self.cache) - flown_before)
+
+    def _chains(self, first: Sequence[SimTask], follow: FollowUp, n_flown: int):
+        chains = []
+        for task in first:
+            outcome = self.cache[_key(task)]
+            chains.append([outcome, *(self.cache[_key(t)] for t in follow(task, outcome))])
+        self.stats.simulations += n_flown
+        self.stats.cache_hits += sum(map(len, chains)) - n_flown
+        return chains
 
     def _retry(self, task: SimTask) -> CaseOutcome:
         """Second and last attempt, alone on a healthy executor: a failure is the task's own."""
@@ -158,6 +197,14 @@ class Farm:
             self.cache[(tuple(float(g) for g in genes), str(case))] = CaseOutcome.from_dict(
                 outcome
             )
+
+
+def _key(task: SimTask) -> Key:
+    return (task.genes, task.case)
+
+
+def _no_follow_up(task: SimTask, outcome: CaseOutcome) -> tuple[SimTask, ...]:
+    return ()
 
 
 def _describe(exc: BaseException | None) -> str:

@@ -75,8 +75,10 @@ class SimTask:
     factor: float
 
 
-Runner = Callable[[Sequence[SimTask]], list[CaseOutcome]]
-"""Flies a batch of tasks, returning one outcome per task in order (the farm's `run`)."""
+FollowUp = Callable[[SimTask, CaseOutcome], Sequence[SimTask]]
+Runner = Callable[[Sequence[SimTask], FollowUp], list[list[CaseOutcome]]]
+"""Flies first tasks and the follow-ups each asks for once its outcome is known; returns one
+chain of outcomes per first task (the farm's `run_staged`)."""
 
 
 @dataclass(frozen=True)
@@ -148,15 +150,13 @@ class DropProblem:
         return np.array([n_cases / n_pass, *nominal.metrics()])
 
     def evaluate(self, X: np.ndarray, cases: Sequence[str], run: Runner) -> np.ndarray:
-        """Objectives (n, 5) of decoded genes X (n, 6): all nominal drops as one batch, then the
-        other cases of the individuals whose nominal drop passed as a second batch."""
-        nominal = run([self.task(x, cases[0]) for x in X])
-        passed = [i for i, o in enumerate(nominal) if o.success]
-        others = run([self.task(X[i], case) for i in passed for case in cases[1:]])
-        flown: list[list[CaseOutcome]] = [[o] for o in nominal]
-        per = len(cases) - 1
-        for k, i in enumerate(passed):
-            flown[i].extend(others[k * per:(k + 1) * per])
+        """Objectives (n, 5) of decoded genes X (n, 6): every nominal drop, and the other cases
+        of each individual as soon as its nominal drop has passed."""
+
+        def follow(task: SimTask, outcome: CaseOutcome) -> list[SimTask]:
+            return [self.task(task.genes, c) for c in cases[1:]] if outcome.success else []
+
+        flown = run([self.task(x, cases[0]) for x in X], follow)
         return np.array([self.objectives(f, len(cases)) for f in flown]).reshape(len(X), -1)
 
 

@@ -107,7 +107,7 @@ class TuneJob:
         self._elapsed_before = 0.0
 
     def _evaluate(self, X: np.ndarray, generation: int) -> np.ndarray:
-        return self.problem.evaluate(X, self.schedule.cases_of(generation), self.farm.run)
+        return self.problem.evaluate(X, self.schedule.cases_of(generation), self.farm.run_staged)
 
     # -- the run ------------------------------------------------------------------------------
     def run(

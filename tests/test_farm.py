@@ -55,6 +55,20 @@ def test_cache_hits_for_repeats_and_elites():
         assert [o.az_max_mps2 for o in first] == [1, 2, 1, 1]
 
 
+def test_staged_follow_ups_only_after_a_pass_and_counted_independently_of_timing():
+    def follow(t: SimTask, outcome: CaseOutcome) -> list[SimTask]:
+        return [task(t.genes[0], "plus")] if outcome.success else []
+
+    _ATTEMPTS.clear()
+    with thread_farm() as farm:
+        chains = farm.run_staged([task(1), task(RAISE), task(1), task(2)], follow)
+    assert [[o.success for o in chain] for chain in chains] == [[True, True], [False],
+                                                                  [True, True], [True, True]]
+    assert set(_ATTEMPTS) == {task(k).genes for k in (1, RAISE, 2)}  # plus shares the genes
+    # flown: 1, 777, 2 nominal + 1, 2 plus; asked: 4 first + 3 follow-ups
+    assert (farm.stats.simulations, farm.stats.cache_hits) == (5, 2)
+
+
 def test_a_raising_task_is_retried_once_then_recorded_as_failed():
     _ATTEMPTS.clear()
     with thread_farm() as farm:

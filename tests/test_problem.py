@@ -59,28 +59,31 @@ def test_nominal_only_epoch_gives_rp_1(problem):
 
 
 def test_evaluate_flies_other_cases_only_after_a_passing_nominal(problem):
-    batches: list[list[SimTask]] = []
+    asked: list[SimTask] = []
 
-    def runner(tasks):  # kp < 1 passes nominal; 'minus' fails when kc > 2.5
-        batches.append(list(tasks))
-        return [
-            passed(10 + t.genes[0], 40, 100, 5)
-            if t.genes[0] < 1 and not (t.case == "minus" and t.genes[5] > 2.5)
-            else FAILED
-            for t in tasks
-        ]
+    def fake_fly(t: SimTask) -> CaseOutcome:  # kp < 1 passes nominal; 'minus' fails if kc > 2.5
+        asked.append(t)
+        ok = t.genes[0] < 1 and not (t.case == "minus" and t.genes[5] > 2.5)
+        return passed(10 + t.genes[0], 40, 100, 5) if ok else FAILED
+
+    def runner(first, follow):
+        chains = []
+        for task in first:
+            outcome = fake_fly(task)
+            chains.append([outcome, *(fake_fly(t) for t in follow(task, outcome))])
+        return chains
 
     X = np.array([[0.5, 0.01, 0.01, 0, 30, 1], [2.0, 0.01, 0.01, 0, 30, 1],
                   [0.2, 0.01, 0.01, 0, 30, 4]])  # fmt: skip
     F = problem.evaluate(X, ("nominal", "plus", "minus"), runner)
-    assert [t.case for t in batches[0]] == ["nominal"] * 3
-    assert [(t.genes[0], t.case) for t in batches[1]] == [
-        (0.5, "plus"), (0.5, "minus"), (0.2, "plus"), (0.2, "minus"),
-    ]
-    assert [t.factor for t in batches[1]] == [0.2, -0.2, 0.2, -0.2]
+    assert [(t.genes[0], t.case, t.factor) for t in asked] == [
+        (0.5, "nominal", 0.0), (0.5, "plus", 0.2), (0.5, "minus", -0.2), (2.0, "nominal", 0.0),
+        (0.2, "nominal", 0.0), (0.2, "plus", 0.2), (0.2, "minus", -0.2),
+    ]  # fmt: skip
     np.testing.assert_array_equal(
         F, [[1.0, 10.5, 40, 100, 5], [100.0] * 5, [1.5, 10.2, 40, 100, 5]]
     )
+    assert problem.evaluate(X[:1], ("nominal",), runner)[0, 0] == 1.0  # nominal-only phase
 
 
 def test_settings_come_from_the_study_file(problem):
