@@ -20,7 +20,7 @@ from __future__ import annotations
 import math
 import re
 import shutil
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
@@ -76,44 +76,47 @@ def _num(x: float) -> str:
     return repr(float(x))
 
 
+# The study's numbers the controller uses, as (section, key); each becomes the declared property
+# pullup/param/<section>/<key with dashes>.
+PARAMETERS = (
+    ("stages", "release_ax_mps2"),
+    ("stages", "pullup_theta_deg"),
+    ("stages", "cruise_theta_deg"),
+    ("stages", "cruise_ias_mps"),
+    ("stages", "standby_throttle"),
+    ("stages", "prep_throttle"),
+    ("stages", "pullup_throttle"),
+    ("stages", "prep_q_cmd_dps"),
+    ("stages", "prep_p_cmd_dps"),
+    ("rate_loop", "q_kp_deg_per_dps"),
+    ("rate_loop", "p_kp_deg_per_dps"),
+    ("pitch_command", "period_s"),
+    ("pitch_pid", "ias_min_mps"),
+    ("pitch_pid", "ias_max_mps"),
+    ("roll_hold", "kp"),
+    ("roll_hold", "ki"),
+    ("roll_hold", "kd"),
+    ("cruise", "theta_cmd_deg"),
+    ("cruise", "ias_cmd_mps"),
+    ("cruise", "throttle_kp_per_mps"),
+    ("cruise", "throttle_ki_per_m"),
+    ("servo", "elevon_limit_deg"),
+    ("simulation", "cruise_hold_s"),
+)
+
+
+def param(section: str, key: str) -> str:
+    """The controller property holding the study's `[section] key`."""
+    return f"pullup/param/{section}/{key.replace('_', '-')}"
+
+
 def _parameters(study: Study, gains: PitchGains) -> list[tuple[str, float, str]]:
     """(property, value, comment) of every number the controller uses."""
-    s, r, pid, roll, cr = (
-        study.stages,
-        study.rate_loop,
-        study.pitch_pid,
-        study.roll_hold,
-        study.cruise,
-    )
-    return [
-        ("pullup/param/release-ax-mps2", s.release_ax_mps2, "stages.release_ax_mps2"),
-        ("pullup/param/pullup-theta-deg", s.pullup_theta_deg, "stages.pullup_theta_deg"),
-        ("pullup/param/cruise-theta-deg", s.cruise_theta_deg, "stages.cruise_theta_deg"),
-        ("pullup/param/cruise-ias-mps", s.cruise_ias_mps, "stages.cruise_ias_mps"),
-        ("pullup/param/standby-throttle", s.standby_throttle, "stages.standby_throttle"),
-        ("pullup/param/prep-throttle", s.prep_throttle, "stages.prep_throttle"),
-        ("pullup/param/pullup-throttle", s.pullup_throttle, "stages.pullup_throttle"),
-        ("pullup/param/prep-q-cmd-dps", s.prep_q_cmd_dps, "stages.prep_q_cmd_dps"),
-        ("pullup/param/prep-p-cmd-dps", s.prep_p_cmd_dps, "stages.prep_p_cmd_dps"),
-        ("pullup/param/q-kp", r.q_kp_deg_per_dps, "rate_loop.q_kp_deg_per_dps"),
-        ("pullup/param/p-kp", r.p_kp_deg_per_dps, "rate_loop.p_kp_deg_per_dps"),
-        ("pullup/param/period-s", study.pitch_command.period_s, "pitch_command.period_s"),
-        ("pullup/param/ias-min-mps", pid.ias_min_mps, "pitch_pid.ias_min_mps"),
-        ("pullup/param/ias-max-mps", pid.ias_max_mps, "pitch_pid.ias_max_mps"),
-        ("pullup/param/roll-kp", roll.kp, "roll_hold.kp"),
-        ("pullup/param/roll-ki", roll.ki, "roll_hold.ki"),
-        ("pullup/param/roll-kd", roll.kd, "roll_hold.kd"),
-        ("pullup/param/cruise-theta-cmd-deg", cr.theta_cmd_deg, "cruise.theta_cmd_deg"),
-        ("pullup/param/cruise-ias-cmd-mps", cr.ias_cmd_mps, "cruise.ias_cmd_mps"),
-        ("pullup/param/throttle-kp", cr.throttle_kp_per_mps, "cruise.throttle_kp_per_mps"),
-        ("pullup/param/throttle-ki", cr.throttle_ki_per_m, "cruise.throttle_ki_per_m"),
-        ("pullup/param/elevon-limit-deg", study.servo.elevon_limit_deg, "servo.elevon_limit_deg"),
-        ("pullup/param/cruise-hold-s", study.simulation.cruise_hold_s, "simulation.cruise_hold_s"),
-        *(
-            (f"pullup/gains/{k}", getattr(gains, k), f"gain {k}")
-            for k in gains.__dataclass_fields__
-        ),
+    rows = [
+        (param(section, key), getattr(getattr(study, section), key), f"{section}.{key}")
+        for section, key in PARAMETERS
     ]
+    return rows + [(f"pullup/gains/{k}", v, f"gain {k}") for k, v in asdict(gains).items()]
 
 
 def _p(name: str) -> str:
@@ -171,14 +174,14 @@ def _stage_channel() -> str:
         '      <default value="pullup/stage-prev"/>\n'
         '      <test logic="AND" value="2">\n'
         "        pullup/active eq 1\n        pullup/stage-prev eq 1\n"
-        "        sensors/ax-mps2 gt pullup/param/release-ax-mps2\n      </test>\n"
+        "        sensors/ax-mps2 gt pullup/param/stages/release-ax-mps2\n      </test>\n"
         '      <test logic="AND" value="3">\n'
         "        pullup/active eq 1\n        pullup/stage-prev eq 2\n"
-        "        sensors/theta-deg gt pullup/param/pullup-theta-deg\n      </test>\n"
+        "        sensors/theta-deg gt pullup/param/stages/pullup-theta-deg\n      </test>\n"
         '      <test logic="AND" value="4">\n'
         "        pullup/active eq 1\n        pullup/stage-prev eq 3\n"
-        "        sensors/theta-deg gt pullup/param/cruise-theta-deg\n"
-        "        sensors/ias-mps gt pullup/param/cruise-ias-mps\n      </test>\n"
+        "        sensors/theta-deg gt pullup/param/stages/cruise-theta-deg\n"
+        "        sensors/ias-mps gt pullup/param/stages/cruise-ias-mps\n      </test>\n"
         "    </switch>\n"
         + _latch(
             "pullup/theta0-deg",
@@ -203,7 +206,7 @@ def _stage_channel() -> str:
             "<and> <eq> <property>pullup/stage</property> <value>4</value> </eq>"
             " <ge> <sum> <difference> <property>simulation/sim-time-sec</property>"
             " <property>pullup/t4-s</property> </difference> <property>simulation/dt</property>"
-            " </sum> <property>pullup/param/cruise-hold-s</property> </ge>"
+            " </sum> <property>pullup/param/simulation/cruise-hold-s</property> </ge>"
             " <ge> <property>velocities/h-dot-fps</property> <value>0</value> </ge> </and>",
             "1 once cruise has lasted simulation.cruise_hold_s and the climb rate is >= 0"
             " (the end of a run; the script stops on it)",
@@ -218,17 +221,18 @@ def _rate_channel(limit: float) -> str:
         '  <channel name="stage 2 rate loops">\n'
         + _fn(
             "pullup/rate/elevator-deg",
-            "<product> <value>-1</value> <property>pullup/param/q-kp</property> <difference>"
-            " <property>pullup/param/prep-q-cmd-dps</property> <property>sensors/q-dps</property>"
-            " </difference> </product>",
+            "<product> <value>-1</value>"
+            " <property>pullup/param/rate_loop/q-kp-deg-per-dps</property> <difference>"
+            " <property>pullup/param/stages/prep-q-cmd-dps</property>"
+            " <property>sensors/q-dps</property> </difference> </product>",
             "pitch-rate P loop: nose-up rate demand gives trailing-edge-up (negative) elevator",
             lim,
         )
         + _fn(
             "pullup/rate/aileron-deg",
-            "<product> <property>pullup/param/p-kp</property> <difference>"
-            " <property>pullup/param/prep-p-cmd-dps</property> <property>sensors/p-dps</property>"
-            " </difference> </product>",
+            "<product> <property>pullup/param/rate_loop/p-kp-deg-per-dps</property> <difference>"
+            " <property>pullup/param/stages/prep-p-cmd-dps</property>"
+            " <property>sensors/p-dps</property> </difference> </product>",
             "roll-rate P loop, aileron deg (+ = roll right)",
             lim,
         )
@@ -238,11 +242,9 @@ def _rate_channel(limit: float) -> str:
 
 def _command_channel() -> str:
     tau = "<property>pullup/cmd/tau-s</property>"
-    half = "<product> <value>0.5</value> <property>pullup/param/period-s</property> </product>"
-    w = (
-        "<quotient> <product> <value>2</value> <pi/> </product>"
-        " <property>pullup/param/period-s</property> </quotient>"
-    )
+    period = "<property>pullup/param/pitch_command/period-s</property>"
+    half = f"<product> <value>0.5</value> {period} </product>"
+    w = f"<quotient> <product> <value>2</value> <pi/> </product> {period} </quotient>"
     in_stage3 = "<eq> <property>pullup/stage</property> <value>3</value> </eq>"
     cosine = (
         f"<product> <value>0.5</value> {_p('pullup/theta0-deg')}"
@@ -263,7 +265,7 @@ def _command_channel() -> str:
         + _fn(
             "pullup/cmd/theta-deg",
             f"<ifthen> {in_stage3} <ifthen> <lt> {tau} {half} </lt> {cosine} <value>0</value>"
-            f" </ifthen> {_p('pullup/param/cruise-theta-cmd-deg')} </ifthen>",
+            f" </ifthen> {_p('pullup/param/cruise/theta-cmd-deg')} </ifthen>",
             "Eq. 12 half-cosine from theta0 to 0 over T/2 in stage 3; the cruise pitch in stage 4",
         )
         + _fn(
@@ -278,7 +280,7 @@ def _command_channel() -> str:
 
 def _pid_channel(limit: float) -> str:
     ias = _p("sensors/ias-mps")
-    vmin, vmax = _p("pullup/param/ias-min-mps"), _p("pullup/param/ias-max-mps")
+    vmin, vmax = _p("pullup/param/pitch_pid/ias-min-mps"), _p("pullup/param/pitch_pid/ias-max-mps")
     ka, kb, kc = (_p(f"pullup/gains/{k}") for k in ("ka", "kb", "kc"))
     raw, err = _p("pullup/pid/raw-deg"), _p("pullup/pid/error-deg")
     allowed = (
@@ -354,9 +356,9 @@ def _roll_channel(limit: float) -> str:
         )
         + _fn(
             "pullup/roll/aileron-deg",
-            f"<sum> <product> {_p('pullup/param/roll-kp')} {err} </product>"
-            f" <product> {_p('pullup/param/roll-ki')} {_p('pullup/roll/integral')} </product>"
-            f" <product> <value>-1</value> {_p('pullup/param/roll-kd')}"
+            f"<sum> <product> {_p('pullup/param/roll_hold/kp')} {err} </product>"
+            f" <product> {_p('pullup/param/roll_hold/ki')} {_p('pullup/roll/integral')} </product>"
+            f" <product> <value>-1</value> {_p('pullup/param/roll_hold/kd')}"
             f" {_p('sensors/p-dps')} </product> </sum>",
             "wings-level roll PID, aileron deg",
             _clip(_num(-limit), _num(limit)),
@@ -368,16 +370,17 @@ def _roll_channel(limit: float) -> str:
 def _speed_channel() -> str:
     raw = _p("pullup/speed/throttle-raw")
     err = (
-        "<difference> <property>pullup/param/cruise-ias-cmd-mps</property>"
+        "<difference> <property>pullup/param/cruise/ias-cmd-mps</property>"
         " <property>sensors/ias-mps</property> </difference>"
     )
     return (
         '  <channel name="cruise airspeed hold">\n'
         + _fn(
             "pullup/speed/throttle-raw",
-            f"<sum> {_p('pullup/param/pullup-throttle')} <product>"
-            f" {_p('pullup/param/throttle-kp')} {err} </product> <product>"
-            f" {_p('pullup/param/throttle-ki')} {_p('pullup/speed/integral')} </product> </sum>",
+            f"<sum> {_p('pullup/param/stages/pullup-throttle')} <product>"
+            f" {_p('pullup/param/cruise/throttle-kp-per-mps')} {err} </product> <product>"
+            f" {_p('pullup/param/cruise/throttle-ki-per-m')} {_p('pullup/speed/integral')}"
+            " </product> </sum>",
             "throttle PI around the pull-up throttle, on the integral of the previous steps",
         )
         + _fn(
@@ -436,9 +439,9 @@ def _output_channel(norm_deg: float) -> str:
         "pullup/throttle-cmd",
         "0",
         [
-            (f"{active}; pullup/stage eq 1", "pullup/param/standby-throttle"),
-            (f"{active}; pullup/stage eq 2", "pullup/param/prep-throttle"),
-            (f"{active}; pullup/stage eq 3", "pullup/param/pullup-throttle"),
+            (f"{active}; pullup/stage eq 1", "pullup/param/stages/standby-throttle"),
+            (f"{active}; pullup/stage eq 2", "pullup/param/stages/prep-throttle"),
+            (f"{active}; pullup/stage eq 3", "pullup/param/stages/pullup-throttle"),
             (f"{active}; pullup/stage eq 4", "pullup/speed/throttle"),
         ],
         "throttle by stage (stage 1 idles the motor so the propeller windmills later)",

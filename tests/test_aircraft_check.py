@@ -60,6 +60,15 @@ def insert_before(path: Path, needle: str, text: str) -> int:
     return i + 1
 
 
+def replace_line(path: Path, needle: str, text: str) -> tuple[int, list[str]]:
+    """Replace the first line containing `needle`; return its 1-based number and the lines."""
+    lines = lines_of(path)
+    i = line_after(lines, 0, needle)
+    lines[i] = text
+    write_lines(path, lines)
+    return i + 1, lines
+
+
 def found(findings: list[Finding], check: str, path: Path, line: int | None) -> list[Finding]:
     return [f for f in findings if f.check == check and f.path == path and f.line == line]
 
@@ -100,12 +109,10 @@ def test_planted_missing_system_file(copy: Path):
 
 def test_planted_unknown_property(copy: Path):
     esc = copy / "Systems" / "esc.xml"
-    lines = lines_of(esc)
-    i = line_after(lines, 0, "<property>propulsion/engine[0]/propeller-rpm</property>")
-    lines[i] = lines[i].replace("propulsion/engine[0]/propeller-rpm", "pullup/no-such-property")
-    write_lines(esc, lines)
+    needle = "<property>propulsion/engine[0]/propeller-rpm</property>"
+    line, _ = replace_line(esc, needle, "<property>pullup/no-such-property</property>")
     report = check_aircraft(copy)
-    hits = found(report.findings, "properties", esc, i + 1)
+    hits = found(report.findings, "properties", esc, line)
     assert hits and "pullup/no-such-property" in hits[0].message
 
 
@@ -137,12 +144,9 @@ def test_planted_short_alpha_table(copy: Path):
 
 def test_planted_negative_inertia(copy: Path):
     main = copy / f"{NAME}.xml"
-    lines = lines_of(main)
-    i = line_after(lines, 0, "<iyy ")
-    lines[i] = '    <iyy unit="KG*M2"> -0.5 </iyy>'
-    write_lines(main, lines)
+    line, lines = replace_line(main, "<iyy ", '    <iyy unit="KG*M2"> -0.5 </iyy>')
     report = check_aircraft(copy)
-    assert found(report.findings, "mass", main, i + 1)
+    assert found(report.findings, "mass", main, line)
     # The total Iyy is then negative: the loaded tensor is not positive definite.
     balance = line_after(lines, 0, "<mass_balance>") + 1
     assert any(
@@ -153,10 +157,7 @@ def test_planted_negative_inertia(copy: Path):
 def test_planted_impossible_inertia(copy: Path):
     """Ixx larger than Iyy + Izz: no mass distribution has it (the triangle inequality)."""
     main = copy / f"{NAME}.xml"
-    lines = lines_of(main)
-    i = line_after(lines, 0, "<ixx ")
-    lines[i] = '    <ixx unit="KG*M2"> 2.0 </ixx>'
-    write_lines(main, lines)
+    _, lines = replace_line(main, "<ixx ", '    <ixx unit="KG*M2"> 2.0 </ixx>')
     report = check_aircraft(copy)
     balance = line_after(lines, 0, "<mass_balance>") + 1
     hits = found(report.findings, "mass", main, balance)

@@ -21,11 +21,13 @@ from harness.aircraft_check import check_aircraft
 from harness.cli import app
 from harness.export_fcs import (
     CONTROLLER,
+    PARAMETERS,
     ExportError,
     export_fcs,
     include_controller,
     log_metrics,
     metric_values,
+    param,
     read_drop_log,
 )
 from harness.gains import PitchGains
@@ -121,10 +123,14 @@ def test_controller_numbers_come_from_the_study_and_the_gains(tmp_path, study):
     export = export_fcs(other, gains, tmp_path / "root")
     params = _parameters(export.root / "aircraft" / study.aircraft.name / "Systems"
                          / f"{CONTROLLER}.xml")  # fmt: skip
-    assert params["pullup/param/prep-q-cmd-dps"] == 12.5
-    assert params["pullup/param/pullup-theta-deg"] == -65.0
-    assert params["pullup/param/ias-min-mps"] == 21.0
-    assert params["pullup/param/period-s"] == study.pitch_command.period_s
+    assert params["pullup/param/stages/prep-q-cmd-dps"] == 12.5
+    assert params["pullup/param/stages/pullup-theta-deg"] == -65.0
+    assert params["pullup/param/pitch_pid/ias-min-mps"] == 21.0
+    assert params["pullup/param/pitch_command/period-s"] == study.pitch_command.period_s
+    for section, key in PARAMETERS:  # and every other number is the study's
+        if (section, key) not in {("stages", "prep_q_cmd_dps"), ("stages", "pullup_theta_deg"),
+                                  ("pitch_pid", "ias_min_mps")}:  # fmt: skip
+            assert params[param(section, key)] == getattr(getattr(study, section), key)
     for name, value in dataclasses.asdict(gains).items():
         assert params[f"pullup/gains/{name}"] == value
 
