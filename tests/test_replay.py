@@ -36,7 +36,7 @@ from harness.replay import (
     replay,
     stage_column,
 )
-from harness.simulation import DropSetup
+from harness.simulation import DropSetup, DropSimulator
 from tests.logs.conftest import FIXTURE_DIR
 from tests.logs.writers import synthetic_drop, write_dataflash, write_ulog
 
@@ -153,9 +153,12 @@ def test_a_steady_wind_comes_from_its_direction():
     assert ac.get("atmosphere/total-wind-east-fps") * 0.3048 == pytest.approx(-5.0)
 
 
-def test_a_release_without_hang_starts_with_the_propeller_idling(simulator, default_gains):
+def test_a_release_without_hang_starts_with_the_propeller_idling(study, default_gains):
+    # its own simulator: a reset after a release with a velocity keeps ~1e-15 m/s of it, and
+    # the session's simulator must fly bit-identically to a fresh one (test_simulation.py)
     initial = InitialState(620.0, 0.0, -75.0, 90.0, u_mps=2.0, q_dps=3.0)
-    result = simulator.run(default_gains, DropSetup(initial=initial, hang_time_s=0.0), record=True)
+    setup = DropSetup(initial=initial, hang_time_s=0.0)
+    result = DropSimulator(study).run(default_gains, setup, record=True)
     first = result.timeseries.iloc[0]
     assert first.prop_rpm > 100.0  # idled on the frozen state, as on the tether
     assert (first.t_s, first.alt_m, first.theta_deg) == pytest.approx((0.0, 620.0, -75.0))
