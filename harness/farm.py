@@ -10,6 +10,7 @@ scheduling: each drop is a pure function of (study, genes, case).
 
 from __future__ import annotations
 
+import itertools
 import multiprocessing
 import os
 import threading
@@ -188,9 +189,11 @@ class Farm:
             self._executor = None
         self._broken = False
 
-    def cache_entries(self) -> list[list[Any]]:
-        """The cache as plain data: [[genes...], case, outcome dict] per entry."""
-        return [[list(genes), case, o.to_dict()] for (genes, case), o in self.cache.items()]
+    def cache_entries(self, start: int = 0) -> list[list[Any]]:
+        """The cache as plain data, [[genes...], case, outcome dict] per entry, from entry
+        `start` on (entries are only ever appended, in a stable order)."""
+        items = itertools.islice(self.cache.items(), start, None)
+        return [[list(genes), case, o.to_dict()] for (genes, case), o in items]
 
     def load_cache(self, entries: list[list[Any]]) -> None:
         for genes, case, outcome in entries:

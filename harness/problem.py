@@ -10,7 +10,7 @@ N_max = 1, so rp ∈ {1, 100}; afterwards rp ∈ {1, 1.5, 3, 100}.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -57,7 +57,8 @@ class CaseOutcome:
         return tuple(getattr(self, name) for name in METRIC_NAMES)
 
     def to_dict(self) -> dict[str, object]:
-        return asdict(self)
+        return {"success": self.success, "reason": self.reason,
+                **{name: getattr(self, name) for name in METRIC_NAMES}}
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> CaseOutcome:

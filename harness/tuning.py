@@ -104,6 +104,7 @@ class TuneJob:
         )
         self._history: list[str] = []
         self._runtime: list[str] = []
+        self._cache_json: list[str] = []
         self._elapsed_before = 0.0
 
     def _evaluate(self, X: np.ndarray, generation: int) -> np.ndarray:
@@ -181,12 +182,17 @@ class TuneJob:
         return {"config": asdict(self.config), "study_sha256": study_digest(self.study)}
 
     def _write_checkpoint(self, state: NSGA2State, elapsed_s: float) -> None:
+        """Strict JSON; the cache's entries are serialised once each and then reused."""
+        new = self.farm.cache_entries(len(self._cache_json))
+        self._cache_json.extend(json.dumps(_nan_to_none(e), allow_nan=False) for e in new)
         payload = {
             "format": CHECKPOINT_FORMAT, "version": CHECKPOINT_VERSION, **self._identity(),
-            "state": state_to_dict(state), "cache": _nan_to_none(self.farm.cache_entries()),
-            "counters": self.farm.stats.as_dict(), "elapsed_s": elapsed_s,
+            "state": state_to_dict(state), "counters": self.farm.stats.as_dict(),
+            "elapsed_s": elapsed_s,
         }
-        write_text_atomic(self.out / CHECKPOINT, json.dumps(payload, allow_nan=False))
+        head = json.dumps(payload, allow_nan=False)
+        cache = ", ".join(self._cache_json)
+        write_text_atomic(self.out / CHECKPOINT, f'{head[:-1]}, "cache": [{cache}]}}')
 
     def _load(self, path: Path) -> NSGA2State:
         """Restore state, cache, counters and the rows written up to the checkpoint."""
