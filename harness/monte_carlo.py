@@ -424,8 +424,8 @@ def run_monte_carlo(
     started = time.perf_counter()
     study, gains = load_inputs(job.study_path, job.gains_path)
     runs = job.runs if job.runs is not None else study.monte_carlo.runs
-    samples = draw_samples(study, gains, job.seed, runs, job.noise)
     make_executor = executor_factory(study, job.workers, job.scheduler)
+    samples = draw_samples(study, gains, job.seed, runs, job.noise)
     on_start(len(samples))
     outcomes = run_samples(study, gains, samples, make_executor, on_done=on_done)
     table = samples_table(outcomes)
