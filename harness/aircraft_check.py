@@ -175,9 +175,12 @@ def check_aircraft(path: Path, schema_dir: Path | None = None) -> CheckReport:
 def _parse_finding(path: Path, exc: Exception) -> Finding:
     if isinstance(exc, ParseError):
         return Finding(path, exc.position[0], "xml", str(exc))
-    return Finding(
-        path, None, "xml", f"refused ({type(exc).__name__}): DTDs and entities are not read"
+    text = path.read_text(encoding="utf-8", errors="replace").split("\n")
+    where = next(
+        (i + 1 for i, row in enumerate(text) if "<!DOCTYPE" in row or "<!ENTITY" in row), None
     )
+    what = f"refused ({type(exc).__name__}): DTDs and entities are not read"
+    return Finding(path, where, "xml", what)
 
 
 # schema
@@ -290,12 +293,13 @@ def load_model(folder: Path) -> tuple[jsbsim.FGFDMExec | None, bool, list[Findin
         error = " ".join(str(exc).split()) or "JSBSim raised an error"
     finally:
         jsbsim.set_logger(previous)
+    errors = [r for r in logger.records if r[0] >= int(jsbsim.LogLevel.ERROR) and r[3].strip()]
+    located = [r for r in errors if r[1]]  # JSBSim's unlocated errors only echo these
     findings = [
         Finding(Path(f) if f else main, ln, "loads", " ".join(text.split()))
-        for level, f, ln, text in logger.records
-        if level >= int(jsbsim.LogLevel.ERROR) and text.strip()
+        for _, f, ln, text in (located or errors)
     ]
-    if error and not any(error in f.message for f in findings):
+    if error and not located and not any(error in f.message for f in findings):
         findings.append(Finding(main, None, "loads", error))
     return fdm, ran, findings
 

@@ -179,7 +179,7 @@ def test_planted_entity_is_refused(copy: Path):
     head, rest = text.split("\n", 1)
     esc.write_text(f'{head}\n<!DOCTYPE system [<!ENTITY x "1">]>\n{rest}', encoding="utf-8")
     report = check_aircraft(copy)
-    assert any(f.check == "xml" and f.path == esc for f in report.findings)
+    assert found(report.findings, "xml", esc, 2)
 
 
 def test_cli_reports_file_and_line_and_exits_1(copy: Path):
