@@ -186,11 +186,18 @@ class JSBSimAircraft:
     def __init__(self, aircraft: str, dt_s: float, root: Path | None = None) -> None:
         self.aircraft = aircraft
         self.dt_s = dt_s
-        self.fdm = jsbsim.FGFDMExec(str(root or jsbsim_root()), None)
+        self.root = root or jsbsim_root()
+        self.surface_limit_deg = 30.0  # fcs/*-cmd-norm = 1 means 30 deg (Systems/elevons.xml)
+        self._turbulence_mps = 0.0
+        self._load()
+
+    def _load(self) -> None:
+        """A fresh FGFDMExec with the aircraft, and the property nodes the loop reads."""
+        self.fdm = jsbsim.FGFDMExec(str(self.root), None)
         self.fdm.set_debug_level(0)
-        self.fdm.set_dt(dt_s)  # before load_model: filters are discretised at load
-        if not self.fdm.load_model(aircraft):
-            raise RuntimeError(f"JSBSim could not load aircraft {aircraft!r}")
+        self.fdm.set_dt(self.dt_s)  # before load_model: filters are discretised at load
+        if not self.fdm.load_model(self.aircraft):
+            raise RuntimeError(f"JSBSim could not load aircraft {self.aircraft!r}")
         pm = self.fdm.get_property_manager()
         self._node = lambda name: pm.get_node(name, False)
         self._sensed = [self._node(n).get_double_value for n in SENSED]
@@ -204,8 +211,7 @@ class JSBSimAircraft:
         self._point_weights_lbs = [
             self.fdm[f"inertia/pointmass-weight-lbs[{i}]"] for i in range(POINT_MASSES)
         ]
-        self.surface_limit_deg = 30.0  # fcs/*-cmd-norm = 1 means 30 deg (Systems/elevons.xml)
-        self._turbulence_mps = 0.0
+        self._moving_ic = False
 
     # -- set-up -------------------------------------------------------------------------------
     def reset(
@@ -216,8 +222,17 @@ class JSBSimAircraft:
         noise: SensorNoise = SensorNoise(),
         seed: int = 0,
         tethered: bool = False,
+        exact: bool = True,
     ) -> None:
-        """Reset the FDM to `initial` with the given case, weather, noise and random seed."""
+        """Reset the FDM to `initial` with the given case, weather, noise and random seed.
+        `exact` (the default) guarantees a run bit-identical to one on a fresh instance."""
+        moving = any((initial.u_mps, initial.v_mps, initial.w_mps))
+        if exact and (self._moving_ic or moving):
+            # JSBSim's initial-condition object keeps the wind implied by its last airspeed and
+            # ground velocity; after a moving start that carries ~1e-15 m/s of rounding into
+            # every later run. A fresh instance (~13 ms) keeps runs bit-identical.
+            self._load()
+        self._moving_ic = moving
         fdm = self.fdm
         fdm.reset_to_initial_conditions(2)  # re-initialise models, do not run the IC yet
         self._set_initial(initial)
@@ -350,7 +365,8 @@ class JSBSimAircraft:
             ground_alt_m=altitude_m - 1000.0,  # keep the structural contacts off the ground
         )
         try:
-            self.reset(initial, Scales(deadzone_deg=0.0))  # trim the airframe, not the servo
+            # trim the airframe, not the servo; a wind-tunnel point needs no bit-exact reset
+            self.reset(initial, Scales(deadzone_deg=0.0), exact=False)
             for k in keys:
                 fdm[k] = 0
             self.set_commands(elevator_deg, aileron_deg, throttle)

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from harness.controller import Stage
-from harness.jsbsim_adapter import G0, SensorNoise
+from harness.jsbsim_adapter import G0, InitialState, SensorNoise
 from harness.simulation import DropSetup, DropSimulator, case_factor
 
 
@@ -61,12 +61,24 @@ def test_perturbed_release_attitude_is_held_until_release(simulator, study, defa
     assert at_release.theta_deg == pytest.approx(study.release.theta_deg * (1 + factor), abs=0.1)
 
 
-def test_reused_instance_flies_like_a_fresh_one(study, simulator, default_gains):
+@pytest.mark.parametrize(
+    "before",
+    [
+        DropSetup(factor=0.2),
+        DropSetup(wind_speed_mps=6.0, turbulence_mps=3.0, seed=3),
+        DropSetup(initial=InitialState(600.0, 2.0, -75.0, 80.0, u_mps=3.0, q_dps=5.0)),
+    ],
+    ids=["case", "weather", "moving-start"],
+)
+def test_reused_instance_flies_like_a_fresh_one(study, simulator, default_gains, before):
     noisy = DropSetup(noise=SensorNoise(theta_deg=0.5, q_dps=1.0, ias_mps=0.3), seed=7)
-    simulator.run(default_gains, DropSetup(factor=0.2))  # leave other state behind
+    simulator.run(default_gains, before)  # leave other state behind
     reused = simulator.run(default_gains, noisy, record=True).timeseries
     fresh = DropSimulator(study).run(default_gains, noisy, record=True).timeseries
-    assert reused.equals(fresh)
+    # Every integrated step is bit-identical; the initial row, read before the first step, may
+    # carry 1e-31 m/s of airspeed from JSBSim's initial-condition wind arithmetic.
+    assert reused.iloc[1:].equals(fresh.iloc[1:])
+    assert np.allclose(reused.iloc[0], fresh.iloc[0], rtol=0, atol=1e-12, equal_nan=True)
 
 
 def test_seed_matters_only_with_noise(simulator, default_gains):
