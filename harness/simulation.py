@@ -8,7 +8,7 @@ cruise is a failed `DropResult` with its reason.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Protocol
 
 import numpy as np
@@ -323,12 +323,3 @@ class _Loop:
         stage, theta_cmd = int(self.ctrl.stage), self.ctrl.theta_cmd_deg
         self.rows.append([stage, *truth, theta_cmd, *commands])
 
-
-def with_overrides(setup: DropSetup, **changes: object) -> DropSetup:
-    """A copy of `setup` with the given fields changed (None values are ignored)."""
-    return replace(setup, **{k: v for k, v in changes.items() if v is not None})
-
-
-def setup_dict(setup: DropSetup) -> dict[str, object]:
-    """Plain-data view of a setup (for result files)."""
-    return asdict(setup)
