@@ -215,7 +215,7 @@ def outcome_of(sample: Sample, result: DropResult) -> SampleOutcome:
     """The row and the figure trace of a flown sample."""
     frame = result.timeseries
     if frame is not None:
-        frame = frame.loc[:: FIGURE_EVERY, list(FIGURE_COLUMNS)].reset_index(drop=True)
+        frame = frame.loc[::FIGURE_EVERY, list(FIGURE_COLUMNS)].reset_index(drop=True)
     return SampleOutcome(asdict(sample) | result.summary(), frame)
 
 
@@ -313,7 +313,8 @@ class Extreme:
 @dataclass(frozen=True)
 class Summary:
     """The Table 9 summary: runs, successes, success rate with its 95 % Wilson interval, the
-    extreme of each metric (over all runs that flew) and the failed runs (index, reason)."""
+    extreme of each metric over all runs that flew and over the successful ones, and the failed
+    runs (index, reason)."""
 
     runs: int
     successes: int
@@ -321,6 +322,7 @@ class Summary:
     rate_low: float
     rate_high: float
     extremes: tuple[Extreme, ...]
+    extremes_successful: tuple[Extreme, ...] = field(default=())
     failures: tuple[tuple[int, str], ...] = field(default=())
 
     def as_dict(self) -> dict[str, object]:
@@ -340,17 +342,26 @@ def wilson_interval(successes: int, runs: int, z: float = WILSON_Z) -> tuple[flo
 
 def summarise(table: pd.DataFrame) -> Summary:
     """Table 9 of a samples table (one row per run, the samples.csv columns)."""
-    runs, successes = len(table), int(table["success"].astype(bool).sum())
+    ok = table["success"].astype(bool)
+    runs, successes = len(table), int(ok.sum())
+    failed = table[~ok]
+    failures = tuple((int(i), str(r)) for i, r in zip(failed["index"], failed["reason"]))
+    low, high = wilson_interval(successes, runs)
+    return Summary(
+        runs, successes, successes / runs, low, high,
+        _extremes(table), _extremes(table[ok]), failures,
+    )  # fmt: skip
+
+
+def _extremes(table: pd.DataFrame) -> tuple[Extreme, ...]:
+    """The largest value of each metric and its run (metrics no run has are left out)."""
     extremes = []
     for metric in METRICS:
         values = pd.to_numeric(table[metric], errors="coerce")
         if values.notna().any():
-            at = int(values.idxmax())
+            at = values.idxmax()
             extremes.append(Extreme(metric, float(values[at]), int(table["index"][at])))
-    failed = table[~table["success"].astype(bool)]
-    failures = tuple((int(i), str(r)) for i, r in zip(failed["index"], failed["reason"]))
-    low, high = wilson_interval(successes, runs)
-    return Summary(runs, successes, successes / runs, low, high, tuple(extremes), failures)
+    return tuple(extremes)
 
 
 def samples_table(outcomes: Sequence[SampleOutcome]) -> pd.DataFrame:

@@ -73,8 +73,7 @@ def test_a_sample_sets_every_factor_of_its_drop(study):
     assert setup.noise.ax_mps2 == setup.noise.az_mps2 == 0.0
 
 
-def test_snr_noise_is_the_nominal_rms_over_the_snr_amplitude_ratio(study, simulator,
-                                                                   default_gains):
+def test_snr_noise_is_the_nominal_rms_over_the_snr_amplitude_ratio(study, simulator, default_gains):
     frame = simulator.run(default_gains, DropSetup(), record=True).timeseries
     after = frame[frame.t_s >= 0.0]
     noise = noise_levels(study, default_gains, NoiseMode.snr)
@@ -97,8 +96,7 @@ def _q(simulator, gains, turbulence_mps: float) -> np.ndarray:
     return frame.q_dps.to_numpy()[frame.t_s.to_numpy() >= 0.0]
 
 
-def test_turbulence_shakes_the_pitch_rate_and_more_with_a_stronger_wind(simulator,
-                                                                        default_gains):
+def test_turbulence_shakes_the_pitch_rate_and_more_with_a_stronger_wind(simulator, default_gains):
     calm, calm_again = _q(simulator, default_gains, 0.0), _q(simulator, default_gains, 0.0)
     light, strong = _q(simulator, default_gains, 3.0), _q(simulator, default_gains, 9.0)
     n = min(len(light), len(strong), len(calm))
@@ -258,6 +256,8 @@ def test_summary_finds_each_extreme_its_run_and_the_failures():
         "az_max_mps2": (31.0, 2), "vi_max_mps": (45.5, 3),
         "hd_max_m": (120.0, 0), "alpha_max_deg": (12.0, 1),
     }  # fmt: skip
+    successful = {e.metric: (e.value, e.index) for e in s.extremes_successful}
+    assert successful["alpha_max_deg"] == (7.0, 3) and successful["hd_max_m"] == (120.0, 0)
     assert (s.runs, s.successes, s.rate) == (4, 3, 0.75)
     assert s.failures == ((1, "α_max 12.0 ° reached the limit 10 °"),)
     assert s.rate_low < 0.75 < s.rate_high

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Annotated
 
@@ -12,6 +13,7 @@ from rich.table import Table
 from harness.cli import app
 from harness.cli.common import console, user_errors
 from harness.monte_carlo import (
+    Extreme,
     MonteCarloJob,
     MonteCarloResult,
     NoiseMode,
@@ -85,21 +87,30 @@ def _progress() -> Progress:
 
 
 def table9(result: MonteCarloResult) -> Table:
-    """The extremes over all runs beside the paper's, and the success rate with its interval."""
+    """The extremes over all runs and over the successful ones beside the paper's (all of its
+    runs succeeded), and the success rate with its 95 % Wilson interval."""
     s, paper = result.summary, result.study.monte_carlo.paper
-    extremes = {e.metric: e for e in s.extremes}
     table = Table(
         title=f"Table 9: {s.runs} runs, noise {result.job.noise.value}", title_justify="left"
     )
-    for column in ("metric", "this run: max", "of run", f"paper ({paper.runs} runs)"):
+    columns = ("metric", "max, all runs", "run", "max, successful", "run", f"paper ({paper.runs})")
+    for column in columns:
         table.add_column(column, justify="left" if column == "metric" else "right")
+    every, ok = _by_metric(s.extremes), _by_metric(s.extremes_successful)
     for key, label, paper_key in TABLE9_ROWS:
-        e = extremes.get(key)
-        value, index = (f"{e.value:.2f}", str(e.index)) if e else ("—", "—")
-        table.add_row(label, value, index, f"{getattr(paper, paper_key):g}")
+        table.add_row(
+            label, *every.get(key, NONE), *ok.get(key, NONE), f"{getattr(paper, paper_key):g}"
+        )
     rate = f"{s.successes}/{s.runs} = {s.rate:.0%} (95 % CI {s.rate_low:.0%}–{s.rate_high:.0%})"
-    table.add_row("success", rate, "", f"{paper.success_rate:.0%}")
+    table.add_row("success", rate, "", "", "", f"{paper.success_rate:.0%}")
     return table
+
+
+NONE = ("—", "—")
+
+
+def _by_metric(extremes: Sequence[Extreme]) -> dict[str, tuple[str, str]]:
+    return {e.metric: (f"{e.value:.2f}", str(e.index)) for e in extremes}
 
 
 def worst_runs(result: MonteCarloResult) -> Table:
