@@ -28,6 +28,18 @@ def write_atomic(path: Path, write: Callable[[Path], None]) -> None:
         raise
 
 
+def read_user_file(path: Path, what: str, error: type[Exception]) -> str:
+    """The text of a file a user named, or `error` with one sentence saying why not."""
+    try:
+        return Path(path).read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise error(f"{what} {path} does not exist") from None
+    except UnicodeDecodeError:
+        raise error(f"{what} {path} is not UTF-8 text") from None
+    except OSError as exc:
+        raise error(f"{what} {path} cannot be read: {exc.strerror}") from None
+
+
 def _umask() -> int:
     mask = os.umask(0)
     os.umask(mask)

@@ -8,7 +8,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 from harness.errors import UserError
-from harness.files import write_text_atomic
+from harness.files import read_user_file, write_text_atomic
 from harness.study import GENE_NAMES
 
 
@@ -64,13 +64,10 @@ def gains_from_mapping(data: object, source: str) -> PitchGains:
 def load_gains(path: str | Path) -> PitchGains:
     """Read a gains JSON file: {"kp": .., "ki": .., "kd": .., "ka": .., "kb": .., "kc": ..}."""
     path = Path(path)
+    text = read_user_file(path, "gains file", GainsError)
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise GainsError(f"gains file {path} does not exist") from None
-    except OSError as exc:
-        raise GainsError(f"gains file {path} cannot be read: {exc.strerror}") from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
         raise GainsError(f"gains file {path} is not valid JSON: {exc}") from None
     return gains_from_mapping(data, f"gains file {path}")
 

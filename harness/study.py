@@ -21,6 +21,7 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
+from harness.files import read_user_file
 from harness.paths import default_study_path
 
 GENE_NAMES = ("kp", "ki", "kd", "ka", "kb", "kc")
@@ -214,13 +215,10 @@ class Study:
 def load_study(path: str | Path | None = None) -> Study:
     """Read and validate a study file (the paper's defaults when `path` is None)."""
     path = Path(path) if path is not None else default_study_path()
+    text = read_user_file(path, "study file", StudyError)
     try:
-        raw = tomllib.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise StudyError(f"study file {path} does not exist") from None
-    except OSError as exc:
-        raise StudyError(f"study file {path} cannot be read: {exc.strerror}") from None
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raw = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
         raise StudyError(f"study file {path} is not valid TOML: {exc}") from None
     try:
         study = _build(Study, raw, "", skip={"source"})
