@@ -226,7 +226,7 @@ class DropSimulator:
             self._atmosphere(setup),
             setup.noise,
             setup.seed,
-            tethered=True,
+            tethered=hang > 0.0,  # a release without a hang flies free from the start
         )
         if hang <= 0.0:  # no hang: idle the motor on the frozen release state instead
             ac.idle_frozen(study.stages.standby_throttle, study.release.hang_time_s)

@@ -27,6 +27,7 @@ from harness.replay import (
     Flight,
     MetricRow,
     ReplayError,
+    Wind,
     drop_end,
     find_stages,
     fit_statistics,
@@ -185,6 +186,18 @@ def test_a_simulated_run_replays_within_2_percent(simulated_run, study, default_
         assert abs(row.bias_pct) < 2.0, row
     fit = rp.fit.set_index("channel")
     assert (fit.loc[["alt_m", "ias_mps", "theta_deg", "q_dps", "az_mps2"], "theil_u"] < 0.02).all()
+
+
+def test_a_windy_run_replays_with_its_wind(tmp_path, study, default_gains):
+    setup = DropSetup(wind_speed_mps=4.0, wind_from="head", hang_time_s=1.0)
+    outcome = run_drop_job(DropJob(setup=setup))
+    write_drop_outputs(outcome, tmp_path, title="windy")
+    log = read_log(tmp_path / "timeseries.csv")
+    head = Wind(4.0, study.release.psi_deg)  # "head": from the release heading
+    rp = replay(log, study, default_gains, "closed", head)
+    assert max(abs(r.bias_pct) for r in rp.rows) < 2.0
+    tail = replay(log, study, default_gains, "closed", Wind(4.0, study.release.psi_deg + 180))
+    assert next(r for r in tail.rows if r.metric == "vi_max_mps").bias_pct < -5.0
 
 
 def _at_50hz(path) -> pd.DataFrame:
