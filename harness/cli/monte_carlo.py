@@ -101,8 +101,8 @@ def table9(result: MonteCarloResult) -> Table:
         table.add_row(
             label, *every.get(key, NONE), *ok.get(key, NONE), f"{getattr(paper, paper_key):g}"
         )
-    rate = f"{s.successes}/{s.runs} = {s.rate:.0%} (95 % CI {s.rate_low:.0%}–{s.rate_high:.0%})"
-    table.add_row("success", rate, "", "", "", f"{paper.success_rate:.0%}")
+    rate, interval = f"{s.successes}/{s.runs} = {s.rate:.0%}", f"{s.rate_low:.0%}–{s.rate_high:.0%}"
+    table.add_row("success", rate, "", f"95 % CI {interval}", "", f"{paper.success_rate:.0%}")
     return table
 
 
