@@ -21,7 +21,7 @@ import numpy as np
 import pandas as pd
 
 from harness.gains import PitchGains, load_gains
-from harness.jsbsim_adapter import SensorNoise
+from harness.jsbsim_adapter import Scales, SensorNoise
 from harness.logs import COLUMNS, COMMANDS, FlightLog, LogMetadata, write_csv
 from harness.paths import default_gains_path
 from harness.simulation import DropSetup, DropSimulator
@@ -52,18 +52,11 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     return p.parse_args(argv)
 
 
-def aero_only(study: Study) -> Study:
-    """The study with only the aerodynamic coefficients perturbed by a case factor."""
-    p = dataclasses.replace(study.perturbation, mass_inertia=False, thrust=False,
-                            deadzone=False, release_theta=False)  # fmt: skip
-    return dataclasses.replace(study, perturbation=p)
-
-
 def fly(args: argparse.Namespace, gains: PitchGains) -> tuple[Study, pd.DataFrame]:
     """The perturbed drop's recorded time series (true state and commands, 1/dt Hz)."""
-    study = aero_only(load_study())
+    study = load_study()
     setup = DropSetup(
-        factor=args.aero_scale - 1.0,
+        scales=Scales(aero=args.aero_scale, deadzone_deg=study.servo.deadzone_deg),
         release_theta_deg=args.release_theta,
         hang_time_s=args.hang,
         wind_speed_mps=args.wind_speed,
