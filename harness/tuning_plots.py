@@ -54,7 +54,10 @@ def final_ps_figure(history: pd.DataFrame) -> plt.Figure:
     fig, axes = plt.subplots(1, 4, figsize=(12, 3.6))
     for ax, (column, label) in zip(axes, METRIC_PANELS):
         values = ps[column].to_numpy()
-        ax.plot(ps["ps_position"], values, "o", color=MEAN_COLOR, ms=4)
+        robust = ps["rp"].to_numpy() == 1.0
+        for mask, color, label in ((robust, MEAN_COLOR, "rp = 1"), (~robust, "tab:orange",
+                                                                      "rp > 1")):
+            ax.plot(ps["ps_position"][mask], values[mask], "o", color=color, ms=4, label=label)
         ax.axhline(values.mean(), color=MIN_COLOR, lw=1.0, ls="--", label="mean")
         ax.set_title(f"{label}\nmean {values.mean():.3f}, min {values.min():.3f}", fontsize=9)
         ax.set_xlabel("Ps member")
@@ -88,9 +91,12 @@ def evolution_figure(history: pd.DataFrame, failed_value: float) -> plt.Figure:
 
 
 def _shade(ax: plt.Axes, modes: pd.Series) -> None:
-    for generation, mode in modes.items():
-        if mode == "priority":
-            ax.axvspan(generation - 0.5, generation + 0.5, color=SHADE, lw=0)
+    """One span per run of consecutive priority-mode generations."""
+    priority = (modes == "priority").to_numpy()
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], priority.astype(int), [0]])))
+    generations = modes.index.to_numpy()
+    for start, stop in zip(edges[::2], edges[1::2]):
+        ax.axvspan(generations[start] - 0.5, generations[stop - 1] + 0.5, color=SHADE, lw=0)
 
 
 def write_tuning_figures(history: pd.DataFrame, out: Path, failed_value: float) -> list[Path]:
