@@ -34,8 +34,11 @@ def rp_counts_figure(history: pd.DataFrame, failed_value: float) -> plt.Figure:
     bottom = np.zeros(len(gens))
     for value in (*RP_VALUES, failed_value):
         counts = (
-            history[history["rp"] == value].groupby("generation").size()
-            .reindex(gens, fill_value=0).to_numpy()
+            history[history["rp"] == value]
+            .groupby("generation")
+            .size()
+            .reindex(gens, fill_value=0)
+            .to_numpy()
         )
         ax.bar(gens, counts, bottom=bottom, width=0.85, label=f"rp = {value:g}")
         bottom += counts
@@ -55,8 +58,10 @@ def final_ps_figure(history: pd.DataFrame) -> plt.Figure:
     for ax, (column, label) in zip(axes, METRIC_PANELS):
         values = ps[column].to_numpy()
         robust = ps["rp"].to_numpy() == 1.0
-        for mask, color, label in ((robust, MEAN_COLOR, "rp = 1"), (~robust, "tab:orange",
-                                                                      "rp > 1")):
+        for mask, color, label in (
+            (robust, MEAN_COLOR, "rp = 1"),
+            (~robust, "tab:orange", "rp > 1"),
+        ):
             ax.plot(ps["ps_position"][mask], values[mask], "o", color=color, ms=4, label=label)
         ax.axhline(values.mean(), color=MIN_COLOR, lw=1.0, ls="--", label="mean")
         ax.set_title(f"{label}\nmean {values.mean():.3f}, min {values.min():.3f}", fontsize=9)
