@@ -197,9 +197,7 @@ class Farm:
 
     def load_cache(self, entries: list[list[Any]]) -> None:
         for genes, case, outcome in entries:
-            self.cache[(tuple(float(g) for g in genes), str(case))] = CaseOutcome.from_dict(
-                outcome
-            )
+            self.cache[(tuple(float(g) for g in genes), str(case))] = CaseOutcome.from_dict(outcome)
 
 
 def _key(task: SimTask) -> Key:
@@ -235,9 +233,7 @@ class _DaskPool(Executor):
         try:
             from distributed import Client
         except ImportError:
-            raise FarmError(
-                "--scheduler needs Dask: pip install 'pullup-jsb[dask]'"
-            ) from None
+            raise FarmError("--scheduler needs Dask: pip install 'pullup-jsb[dask]'") from None
         try:
             self._client = Client(address, timeout="10s")
         except (OSError, TimeoutError) as exc:

@@ -45,8 +45,9 @@ class CaseOutcome:
     @classmethod
     def from_result(cls, result: DropResult) -> CaseOutcome:
         m = result.metrics
-        return cls(result.success, result.reason, m.az_max_mps2, m.vi_max_mps, m.hd_max_m,
-                   m.alpha_max_deg)
+        return cls(
+            result.success, result.reason, m.az_max_mps2, m.vi_max_mps, m.hd_max_m, m.alpha_max_deg
+        )
 
     @classmethod
     def failed(cls, reason: str) -> CaseOutcome:
@@ -57,8 +58,11 @@ class CaseOutcome:
         return tuple(getattr(self, name) for name in METRIC_NAMES)
 
     def to_dict(self) -> dict[str, object]:
-        return {"success": self.success, "reason": self.reason,
-                **{name: getattr(self, name) for name in METRIC_NAMES}}
+        return {
+            "success": self.success,
+            "reason": self.reason,
+            **{name: getattr(self, name) for name in METRIC_NAMES},
+        }
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> CaseOutcome:
@@ -129,14 +133,19 @@ class DropProblem:
             raise ProblemError(f"the number of generations must be at least 1, not {n_generations}")
         ga = self.study.ga
         return NSGA2Settings(
-            pop_size=pop_size, n_generations=n_generations, bits=ga.bits_per_gene,
+            pop_size=pop_size,
+            n_generations=n_generations,
+            bits=ga.bits_per_gene,
             strategy=strategy,  # type: ignore[arg-type]
             normal=ModeSettings(ga.normal_crossover, ga.normal_mutation),
             priority=ModeSettings(ga.priority_crossover, ga.priority_mutation),
             importance=self.importance,
             segment_scores=tuple(ga.segment_scores),  # type: ignore[arg-type]
-            tournament_fraction=ga.tournament_fraction, rp_index=0, rp_best=1.0,
-            crossover="single_point", mutation="one_bit",
+            tournament_fraction=ga.tournament_fraction,
+            rp_index=0,
+            rp_best=1.0,
+            crossover="single_point",
+            mutation="one_bit",
         )
 
     def task(self, genes: Sequence[float], case: str) -> SimTask:

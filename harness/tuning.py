@@ -99,7 +99,10 @@ class TuneJob:
         settings = self.problem.settings(config.strategy, config.pop_size, config.n_generations)
         self.schedule = self.problem.schedule(config.n_generations)
         self.algorithm = NSGA2(
-            settings, self.problem.lower, self.problem.upper, self._evaluate,
+            settings,
+            self.problem.lower,
+            self.problem.upper,
+            self._evaluate,
             epoch=self.schedule.epoch,
         )
         self._history: list[str] = []
@@ -155,9 +158,13 @@ class TuneJob:
     def _report(self, state: NSGA2State, started: float) -> GenerationReport:
         fc = state.fc[np.isfinite(state.fc)]
         return GenerationReport(
-            state.generation, self.config.n_generations, state.mode,
-            self.farm.stats.simulations, self.farm.stats.cache_hits,
-            int(np.sum(state.F[:, 0] == 1.0)), float(fc.max()) if len(fc) else float("nan"),
+            state.generation,
+            self.config.n_generations,
+            state.mode,
+            self.farm.stats.simulations,
+            self.farm.stats.cache_hits,
+            int(np.sum(state.F[:, 0] == 1.0)),
+            float(fc.max()) if len(fc) else float("nan"),
             self._elapsed(started),
         )
 
@@ -170,8 +177,11 @@ class TuneJob:
         return frame.rename(columns=names)[list(HISTORY_COLUMNS)]
 
     def _runtime_frame(self, state: NSGA2State, elapsed_s: float) -> pd.DataFrame:
-        row: dict[str, Any] = {"generation": state.generation, "mode": state.mode,
-                               "n_evaluated": state.n_evaluated}
+        row: dict[str, Any] = {
+            "generation": state.generation,
+            "mode": state.mode,
+            "n_evaluated": state.n_evaluated,
+        }
         row.update(self.farm.stats.as_dict())
         row.update({f"t_{k}_s": state.timings[k] for k in TIMING_KEYS})
         row["elapsed_s"] = elapsed_s
@@ -186,8 +196,11 @@ class TuneJob:
         new = self.farm.cache_entries(len(self._cache_json))
         self._cache_json.extend(json.dumps(_nan_to_none(e), allow_nan=False) for e in new)
         payload = {
-            "format": CHECKPOINT_FORMAT, "version": CHECKPOINT_VERSION, **self._identity(),
-            "state": state_to_dict(state), "counters": self.farm.stats.as_dict(),
+            "format": CHECKPOINT_FORMAT,
+            "version": CHECKPOINT_VERSION,
+            **self._identity(),
+            "state": state_to_dict(state),
+            "counters": self.farm.stats.as_dict(),
             "elapsed_s": elapsed_s,
         }
         head = json.dumps(payload, allow_nan=False)
@@ -246,18 +259,28 @@ class TuneJob:
         self._write_checkpoint(state, elapsed_s)
         front = self.pareto_frame(state)
         write_text_atomic(self.out / PARETO, _csv_text(HISTORY_COLUMNS, _csv_lines(front)))
-        best = choose_best(state.F, state.rank, self.problem.importance, self._limits(),
-                           self.study.objectives.failed_value)
+        best = choose_best(
+            state.F,
+            state.rank,
+            self.problem.importance,
+            self._limits(),
+            self.study.objectives.failed_value,
+        )
         gains = objectives = None
         if best is not None:
             gains = gains_of(self.algorithm.encoding.decode(state.bits)[best])
             objectives = tuple(float(v) for v in state.F[best])
-            save_gains(gains, self.out / BEST, source=self._source(state, best),
-                       comment=_objective_text(objectives))
+            save_gains(
+                gains,
+                self.out / BEST,
+                source=self._source(state, best),
+                comment=_objective_text(objectives),
+            )
         history = read_history(self.out / HISTORY)
         write_tuning_figures(history, self.out, self.study.objectives.failed_value)
-        return TuneResult(self.out, state, gains, objectives, elapsed_s,
-                          self.farm.stats.as_dict(), resumed_from)
+        return TuneResult(
+            self.out, state, gains, objectives, elapsed_s, self.farm.stats.as_dict(), resumed_from
+        )
 
     def pareto_frame(self, state: NSGA2State) -> pd.DataFrame:
         """The final first front, one row per distinct chromosome."""
@@ -278,7 +301,10 @@ class TuneJob:
 
 
 def choose_best(
-    F: np.ndarray, rank: np.ndarray, importance: tuple[float, ...], limits: tuple[float, ...],
+    F: np.ndarray,
+    rank: np.ndarray,
+    importance: tuple[float, ...],
+    limits: tuple[float, ...],
     failed_value: float,
 ) -> int | None:
     """The shipped individual: among first-front rows with the lowest rp (1: passes every

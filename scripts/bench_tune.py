@@ -4,7 +4,9 @@ Runs the same tune job with 1 and with 2 local workers (this machine has 2 cores
 side by side: wall time, drops flown, drops per second, cache hit rate, the speed-up from 1 to 2
 workers, and the mean seconds per generation of each step of the paper's Table 5 beside the
 paper's (MATLAB + Simulink: 1221 s of fitness evaluation in total). Both runs must write the same
-history (determinism). Targets: under 60 s wall with 2 workers, at least 1.8× speed-up.
+history (determinism). The 1-minute load average after each run is printed: the machine may be
+shared, and a busy core caps the speed-up. Targets: under 60 s wall with 2 workers, at least
+1.8× speed-up.
 
     python scripts/bench_tune.py [--seed 1] [--pop 40] [--gens 90] [--out runs/bench_tune]
 """
@@ -12,6 +14,7 @@ history (determinism). Targets: under 60 s wall with 2 workers, at least 1.8× s
 from __future__ import annotations
 
 import argparse
+import os
 import shutil
 import time
 from pathlib import Path
@@ -41,9 +44,14 @@ def run(config: TuneConfig, workers: int, out: Path) -> dict[str, float]:
     wall = time.perf_counter() - start
     c = result.counters
     runtime = pd.read_csv(out / RUNTIME)
-    row = {"wall_s": wall, "simulations": c["simulations"], "sims_per_s": c["simulations"] / wall,
-           "cache_hit_rate": c["cache_hits"] / (c["cache_hits"] + c["simulations"]),
-           "evaluation_total_s": runtime["t_evaluation_s"].sum()}
+    row = {
+        "load_avg_1min": os.getloadavg()[0],
+        "wall_s": wall,
+        "simulations": c["simulations"],
+        "sims_per_s": c["simulations"] / wall,
+        "cache_hit_rate": c["cache_hits"] / (c["cache_hits"] + c["simulations"]),
+        "evaluation_total_s": runtime["t_evaluation_s"].sum(),
+    }
     row.update({k: runtime[f"t_{k}_s"].mean() for k in TIMING_KEYS})
     return row
 
@@ -61,19 +69,28 @@ def main() -> None:
         args.out / "workers2" / "history.csv"
     ).read_bytes()
     one, two = rows[1], rows[2]
-    print(f"paper-scale tune: pop {args.pop} × {args.gens} generations, Strategy B, "
-          f"seed {args.seed}")
+    print(
+        f"paper-scale tune: pop {args.pop} × {args.gens} generations, Strategy B, seed {args.seed}"
+    )
     print(f"{'':28}{'1 worker':>12}{'2 workers':>12}{'paper':>12}")
-    for key, fmt in (("wall_s", ".1f"), ("simulations", ".0f"), ("sims_per_s", ".1f"),
-                     ("cache_hit_rate", ".1%"), ("evaluation_total_s", ".1f")):
+    for key, fmt in (
+        ("load_avg_1min", ".2f"),
+        ("wall_s", ".1f"),
+        ("simulations", ".0f"),
+        ("sims_per_s", ".1f"),
+        ("cache_hit_rate", ".1%"),
+        ("evaluation_total_s", ".1f"),
+    ):
         paper = f"{PAPER_EVALUATION_TOTAL_S:.0f}" if key == "evaluation_total_s" else ""
         print(f"{key:28}{one[key]:>12{fmt}}{two[key]:>12{fmt}}{paper:>12}")
     for key in TIMING_KEYS:
         print(f"{'s/gen ' + key:28}{one[key]:>12.5f}{two[key]:>12.5f}{PAPER_STEP_S[key]:>12.5f}")
-    print(f"speed-up 1 → 2 workers: {one['wall_s'] / two['wall_s']:.2f}× (target ≥ 1.8×); "
-          f"2-worker wall {two['wall_s']:.1f} s (target < 60 s); "
-          f"{PAPER_EVALUATION_TOTAL_S / two['evaluation_total_s']:.0f}× faster evaluation than "
-          f"the paper; identical histories: {same}")
+    print(
+        f"speed-up 1 → 2 workers: {one['wall_s'] / two['wall_s']:.2f}× (target ≥ 1.8×); "
+        f"2-worker wall {two['wall_s']:.1f} s (target < 60 s); "
+        f"{PAPER_EVALUATION_TOTAL_S / two['evaluation_total_s']:.0f}× faster evaluation than "
+        f"the paper; identical histories: {same}"
+    )
 
 
 if __name__ == "__main__":

@@ -62,8 +62,12 @@ def test_staged_follow_ups_only_after_a_pass_and_counted_independently_of_timing
     _ATTEMPTS.clear()
     with thread_farm() as farm:
         chains = farm.run_staged([task(1), task(RAISE), task(1), task(2)], follow)
-    assert [[o.success for o in chain] for chain in chains] == [[True, True], [False],
-                                                                  [True, True], [True, True]]
+    assert [[o.success for o in chain] for chain in chains] == [
+        [True, True],
+        [False],
+        [True, True],
+        [True, True],
+    ]
     assert set(_ATTEMPTS) == {task(k).genes for k in (1, RAISE, 2)}  # plus shares the genes
     # flown: 1, 777, 2 nominal + 1, 2 plus; asked: 4 first + 3 follow-ups
     assert (farm.stats.simulations, farm.stats.cache_hits) == (5, 2)

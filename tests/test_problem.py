@@ -117,8 +117,13 @@ def test_bad_population_is_a_user_error(problem, pop):
 
 def test_case_outcome_round_trips_through_strict_json():
     failed = CaseOutcome.failed("evaluation failed twice: worker died")
-    text = json.dumps({k: None if isinstance(v, float) and math.isnan(v) else v
-                       for k, v in failed.to_dict().items()}, allow_nan=False)
+    text = json.dumps(
+        {
+            k: None if isinstance(v, float) and math.isnan(v) else v
+            for k, v in failed.to_dict().items()
+        },
+        allow_nan=False,
+    )
     back = CaseOutcome.from_dict(json.loads(text))
     assert back.reason == failed.reason and not back.success
     assert all(math.isnan(v) for v in back.metrics())

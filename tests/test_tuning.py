@@ -154,8 +154,10 @@ def test_resuming_a_finished_run_changes_nothing(study_file, reference, tmp_path
         (tmp_path / name).write_bytes((reference / name).read_bytes())
     result = tune(study_file, tmp_path, resume=True, workers=1)
     assert result.resumed_from == CONFIG.n_generations - 1
-    assert result.counters["simulations"] == json.loads(
-        (reference / "checkpoint.json").read_text())["counters"]["simulations"]
+    assert (
+        result.counters["simulations"]
+        == json.loads((reference / "checkpoint.json").read_text())["counters"]["simulations"]
+    )
     assert (tmp_path / "history.csv").read_bytes() == (reference / "history.csv").read_bytes()
 
 
@@ -173,8 +175,21 @@ def test_corrupt_checkpoint_is_a_clear_error(study_file, reference, tmp_path):
     out = _copy_run(reference, tmp_path)
     text = (out / "checkpoint.json").read_text()
     (out / "checkpoint.json").write_text(text[: len(text) // 2])
-    r = cli("--study", str(study_file), "--pop", "8", "--gens", "6", "--seed", "3",
-            "--out", str(out), "--resume", "--workers", "1")
+    r = cli(
+        "--study",
+        str(study_file),
+        "--pop",
+        "8",
+        "--gens",
+        "6",
+        "--seed",
+        "3",
+        "--out",
+        str(out),
+        "--resume",
+        "--workers",
+        "1",
+    )
     assert r.exit_code == 2
     assert "is corrupt" in r.output and "Traceback" not in r.output
 
@@ -187,8 +202,7 @@ def test_corrupt_checkpoint_is_a_clear_error(study_file, reference, tmp_path):
         (("--pop", "8", "--gens", "6", "--seed", "3", "--strategy", "A"), "strategy = 'B'"),
     ],
 )
-def test_mismatched_checkpoint_is_a_clear_error(study_file, reference, tmp_path, options,
-                                                message):
+def test_mismatched_checkpoint_is_a_clear_error(study_file, reference, tmp_path, options, message):
     out = _copy_run(reference, tmp_path)
     r = cli("--study", str(study_file), *options, "--out", str(out), "--resume", "--workers", "1")
     assert r.exit_code == 2 and message in r.output.replace("\n", " ")
@@ -202,8 +216,9 @@ def test_checkpoint_of_another_study_is_a_clear_error(study_file, reference, tmp
         tune(other, out, resume=True, workers=1)
 
 
-def test_existing_run_without_resume_and_resume_without_run_are_errors(reference, tmp_path,
-                                                                        study_file):
+def test_existing_run_without_resume_and_resume_without_run_are_errors(
+    reference, tmp_path, study_file
+):
     with pytest.raises(TuneError, match="already holds a tuning run"):
         tune(study_file, reference, workers=1)
     with pytest.raises(TuneError, match="nothing to resume"):

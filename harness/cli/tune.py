@@ -78,8 +78,9 @@ def _advance(bar: Progress, task: int, r: GenerationReport) -> None:
         f"evaluations {r.simulations}  cache hits {r.cache_hits}  n(rp=1) {r.n_rp1}  "
         f"best fc {fc}  {r.mode}"
     )
-    bar.update(task, completed=r.generation + 1, gen=f"{r.generation}/{r.n_generations - 1}",
-               stats=stats)
+    bar.update(
+        task, completed=r.generation + 1, gen=f"{r.generation}/{r.n_generations - 1}", stats=stats
+    )
 
 
 def _render(result: TuneResult) -> None:
