@@ -50,7 +50,11 @@ def tune(
     best_gains.json, checkpoint.json and the Fig. 7, 8, 10 plots into OUT."""
     loaded = load_study(study)
     config = TuneConfig(
-        strategy.value, priority, pop or loaded.ga.population, gens or loaded.ga.generations, seed
+        strategy.value,
+        priority,
+        loaded.ga.population if pop is None else pop,
+        loaded.ga.generations if gens is None else gens,
+        seed,
     )
     with make_farm(loaded, workers, scheduler) as farm:
         job = TuneJob(loaded, config, farm, out)
