@@ -5,7 +5,6 @@ from __future__ import annotations
 import dataclasses
 import json
 import os
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -14,6 +13,7 @@ import numpy as np
 import pandas as pd
 
 from harness.errors import UserError
+from harness.files import write_csv_atomic, write_text_atomic
 
 
 class LogError(UserError):
@@ -188,23 +188,11 @@ def sidecar_path(csv_path: str | os.PathLike[str]) -> Path:
     return p.with_name(p.stem + ".meta.json")
 
 
-def _atomic_write(path: Path, text: str) -> None:
-    """Write text to path via a temporary file in the same folder and os.replace."""
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 def write_csv(log: FlightLog, path: str | os.PathLike[str]) -> Path:
     """Write the canonical CSV and its `.meta.json` sidecar atomically; return the CSV path."""
     p = Path(path)
-    _atomic_write(p, log.data.to_csv(index=False, float_format="%.9g"))
-    _atomic_write(sidecar_path(p), log.metadata.to_json() + "\n")
+    write_csv_atomic(p, log.data, float_format="%.9g")
+    write_text_atomic(sidecar_path(p), log.metadata.to_json() + "\n")
     return p
 
 
