@@ -133,7 +133,7 @@ class Farm:
                 want(task, stage)
                 continue
             done, _ = wait(inflight, return_when=FIRST_COMPLETED)
-            for future in sorted(done, key=lambda f: _key(inflight[f][0])):
+            for future in done:
                 task, stage = inflight.pop(future)
                 outcome = self._result(future)
                 if outcome is None:
