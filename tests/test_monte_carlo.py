@@ -15,7 +15,14 @@ from typer.testing import CliRunner
 
 import harness.monte_carlo as mc
 from harness.cli import app
-from harness.jsbsim_adapter import SENSED, TRUTH_NAMES, InitialState, JSBSimAircraft, SensorNoise
+from harness.jsbsim_adapter import (
+    SENSED,
+    TRUTH_NAMES,
+    InitialState,
+    JSBSimAircraft,
+    Scales,
+    SensorNoise,
+)
 from harness.monte_carlo import (
     MonteCarloJob,
     NoiseMode,
@@ -26,7 +33,7 @@ from harness.monte_carlo import (
     summarise,
     wilson_interval,
 )
-from harness.simulation import DropSetup
+from harness.simulation import DropSetup, case_scales
 
 runner = CliRunner()
 
@@ -71,6 +78,18 @@ def test_a_sample_sets_every_factor_of_its_drop(study):
     assert setup.turbulence_start_s == sample.turbulence_start_s
     assert (setup.noise.theta_deg, setup.noise.q_dps, setup.noise.ias_mps) == (0.2, 0.3, 0.5)
     assert setup.noise.ax_mps2 == setup.noise.az_mps2 == 0.0
+
+
+def test_drawn_scales_fly_like_the_case_that_scales_them_together(study, simulator,
+                                                                   default_gains):
+    together = simulator.run(default_gains, DropSetup(factor=0.2)).summary()
+    drawn = DropSetup(scales=case_scales(study, 0.2), release_theta_deg=-108.0)
+    assert simulator.run(default_gains, drawn).summary() == together
+    heavy = dataclasses.replace(drawn, scales=Scales(mass_inertia=1.2))
+    simulator.run(default_gains, heavy)
+    nominal_mass = simulator.aircraft.mass_kg()
+    simulator.run(default_gains, DropSetup())
+    assert nominal_mass == pytest.approx(1.2 * simulator.aircraft.mass_kg(), rel=1e-9)
 
 
 def test_snr_noise_is_the_nominal_rms_over_the_snr_amplitude_ratio(study, simulator, default_gains):
