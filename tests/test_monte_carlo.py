@@ -80,8 +80,7 @@ def test_a_sample_sets_every_factor_of_its_drop(study):
     assert setup.noise.ax_mps2 == setup.noise.az_mps2 == 0.0
 
 
-def test_drawn_scales_fly_like_the_case_that_scales_them_together(study, simulator,
-                                                                   default_gains):
+def test_drawn_scales_fly_like_the_case_that_scales_them_together(study, simulator, default_gains):
     together = simulator.run(default_gains, DropSetup(factor=0.2)).summary()
     drawn = DropSetup(scales=case_scales(study, 0.2), release_theta_deg=-108.0)
     assert simulator.run(default_gains, drawn).summary() == together
