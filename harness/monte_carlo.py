@@ -22,7 +22,7 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Callable, Sequence
-from concurrent.futures import Executor, Future, as_completed
+from concurrent.futures import Executor, as_completed
 from dataclasses import asdict, dataclass, field
 from enum import Enum
 from pathlib import Path
@@ -269,33 +269,49 @@ def run_samples(
     chunk_size: int = 4,
     on_done: Callable[[int], None] = lambda n: None,
 ) -> list[SampleOutcome]:
-    """Fly `samples` in chunks on one executor; outcomes in sample order. `on_done(k)` reports
-    k more samples finished. A chunk whose worker raises or dies fails its samples with the
-    reason; the others go on."""
-    executor = make_executor()
-    try:
-        futures: dict[Future[list[SampleOutcome]], list[Sample]] = {
-            executor.submit(fly_chunk, study, gains, chunk): chunk
-            for chunk in chunks(samples, chunk_size)
-        }
-        by_index: dict[int, SampleOutcome] = {}
-        for future in as_completed(futures):
-            for outcome in _chunk_outcomes(future, futures[future]):
-                by_index[int(outcome.row["index"])] = outcome  # type: ignore[call-overload]
-            on_done(len(futures[future]))
-    finally:
-        executor.shutdown(wait=True, cancel_futures=True)
+    """Fly `samples` in chunks; outcomes in sample order. `on_done(k)` reports k more samples
+    finished. A chunk whose worker raises or dies (which breaks a process pool for every chunk
+    still pending) is flown again, sample by sample, on a fresh executor; a sample that fails
+    there too is a failed sample with the reason, and the others go on."""
+    by_index: dict[int, SampleOutcome] = {}
+    first = chunks(samples, chunk_size)
+    retry = _fly_round(study, gains, first, make_executor, by_index, on_done)
+    _fly_round(study, gains, chunks(retry, 1), make_executor, by_index, on_done, final=True)
     return [by_index[s.index] for s in samples]
 
 
-def _chunk_outcomes(
-    future: Future[list[SampleOutcome]], chunk: list[Sample]
-) -> list[SampleOutcome]:
+def _fly_round(
+    study: Study,
+    gains: PitchGains,
+    work: list[list[Sample]],
+    make_executor: Callable[[], Executor],
+    by_index: dict[int, SampleOutcome],
+    on_done: Callable[[int], None],
+    final: bool = False,
+) -> list[Sample]:
+    """Fly `work` on one executor into `by_index`; return the samples of the chunks whose
+    worker failed (or, when `final`, record them as failed samples)."""
+    if not work:
+        return []
+    failed: list[Sample] = []
+    executor = make_executor()
     try:
-        return future.result()
-    except Exception as exc:  # the worker died or could not run the chunk
-        reason = f"worker failed: {type(exc).__name__}: {exc}".rstrip(": ")
-        return [failed_outcome(sample, reason) for sample in chunk]
+        futures = {executor.submit(fly_chunk, study, gains, chunk): chunk for chunk in work}
+        for future in as_completed(futures):
+            chunk = futures[future]
+            try:
+                outcomes = future.result()
+            except Exception as exc:  # the worker died or could not run the chunk
+                if not final:
+                    failed += chunk
+                    continue
+                reason = f"worker failed twice: {type(exc).__name__}: {exc}".rstrip(": ")
+                outcomes = [failed_outcome(sample, reason) for sample in chunk]
+            by_index.update((o.row["index"], o) for o in outcomes)  # type: ignore[misc]
+            on_done(len(chunk))
+    finally:
+        executor.shutdown(wait=True, cancel_futures=True)
+    return failed
 
 
 # -- Table 9 ----------------------------------------------------------------------------------

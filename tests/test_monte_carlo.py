@@ -239,22 +239,44 @@ def test_a_sample_whose_evaluation_raises_is_a_failed_sample(study, default_gain
     assert outcomes[0].row["hd_max_m"] > 0.0 and outcomes[2].row["hd_max_m"] > 0.0
 
 
-def test_a_chunk_whose_worker_dies_fails_its_samples_only(study, default_gains, monkeypatch):
-    samples = [draw_sample(study, SensorNoise(), 0, i) for i in range(4)]
-    real = mc.fly_chunk
+def _dying_on(monkeypatch, index: int, times: int) -> list[int]:
+    """Make the worker of any chunk holding sample `index` raise its first `times` times;
+    return the list of the chunk sizes flown."""
+    real, calls, sizes = mc.fly_chunk, [0], []
 
     def dying(study, gains, chunk):
-        if chunk[0].index == 2:
+        sizes.append(len(chunk))
+        if any(s.index == index for s in chunk) and calls[0] < times:
+            calls[0] += 1
             raise OSError("worker killed")
         return real(study, gains, chunk)
 
     monkeypatch.setattr(mc, "fly_chunk", dying)
+    return sizes
+
+
+def test_a_chunk_whose_worker_died_is_flown_again_sample_by_sample(
+    study, default_gains, monkeypatch
+):
+    samples = [draw_sample(study, SensorNoise(), 0, i) for i in range(4)]
+    sizes = _dying_on(monkeypatch, 2, times=1)
+    done = []
+    outcomes = run_samples(study, default_gains, samples, _threads, 2, done.append)
+    assert sum(done) == 4 and sorted(sizes) == [1, 1, 2, 2]
+    assert all("worker" not in str(o.row["reason"]) for o in outcomes)
+    assert [o.row["index"] for o in outcomes] == [0, 1, 2, 3]
+
+
+def test_a_sample_whose_worker_dies_twice_fails_alone(study, default_gains, monkeypatch):
+    samples = [draw_sample(study, SensorNoise(), 0, i) for i in range(4)]
+    _dying_on(monkeypatch, 2, times=2)
     done = []
     outcomes = run_samples(study, default_gains, samples, _threads, 2, done.append)
     assert sum(done) == 4
-    reasons = [o.row["reason"] for o in outcomes]
-    assert all("worker failed: OSError: worker killed" in r for r in reasons[2:])
-    assert not any("worker" in str(r) for r in reasons[:2])
+    reasons = [str(o.row["reason"]) for o in outcomes]
+    assert reasons[2] == "worker failed twice: OSError: worker killed"
+    assert outcomes[2].row["success"] is False
+    assert all("worker" not in r for i, r in enumerate(reasons) if i != 2)
 
 
 # -- Table 9 ----------------------------------------------------------------------------------
