@@ -8,7 +8,11 @@ history (determinism). The 1-minute load average after each run is printed: the 
 shared, and a busy core caps the speed-up. Targets: under 60 s wall with 2 workers, at least
 1.8× speed-up.
 
-    python scripts/bench_tune.py [--seed 1] [--pop 40] [--gens 90] [--out runs/bench_tune]
+A control measures this machine's own 1 → 2 process speed-up on pure Python work before each
+pair of runs; with `--repeats N` the 1- and 2-worker runs alternate and the fastest of each is
+reported.
+
+    python scripts/bench_tune.py [--seed 1] [--repeats 3] [--out runs/bench_tune]
 """
 
 from __future__ import annotations
@@ -17,6 +21,7 @@ import argparse
 import os
 import shutil
 import time
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import pandas as pd
@@ -56,21 +61,53 @@ def run(config: TuneConfig, workers: int, out: Path) -> dict[str, float]:
     return row
 
 
+def _spin(n: int) -> int:
+    total = 0
+    for i in range(n):
+        total += i * i
+    return total
+
+
+def machine_speedup(n_tasks: int = 8, size: int = 2_000_000) -> float:
+    """The machine's own 1 → 2 process speed-up on pure Python work, measured now (a core busy
+    with someone else's job shows here as well)."""
+    walls = []
+    for workers in (1, 2):
+        with ProcessPoolExecutor(workers) as pool:
+            list(pool.map(_spin, [1] * workers))
+            start = time.perf_counter()
+            list(pool.map(_spin, [size] * n_tasks))
+            walls.append(time.perf_counter() - start)
+    return walls[0] / walls[1]
+
+
+def best(rows: list[dict[str, float]]) -> dict[str, float]:
+    """The repeat with the shortest wall time (the least disturbed by other jobs)."""
+    return min(rows, key=lambda row: row["wall_s"])
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--pop", type=int, default=40)
     parser.add_argument("--gens", type=int, default=90)
+    parser.add_argument("--repeats", type=int, default=1, help="interleaved 1/2-worker pairs")
     parser.add_argument("--out", type=Path, default=Path("runs/bench_tune"))
     args = parser.parse_args()
     config = TuneConfig("B", "paper", args.pop, args.gens, args.seed)
-    rows = {w: run(config, w, args.out / f"workers{w}") for w in (1, 2)}
+    runs: dict[int, list[dict[str, float]]] = {1: [], 2: []}
+    controls = []
+    for _ in range(args.repeats):
+        controls.append(machine_speedup())
+        for workers in (1, 2):
+            runs[workers].append(run(config, workers, args.out / f"workers{workers}"))
     same = (args.out / "workers1" / "history.csv").read_bytes() == (
         args.out / "workers2" / "history.csv"
     ).read_bytes()
-    one, two = rows[1], rows[2]
+    one, two = best(runs[1]), best(runs[2])
     print(
         f"paper-scale tune: pop {args.pop} × {args.gens} generations, Strategy B, seed {args.seed}"
+        f" (best of {args.repeats})"
     )
     print(f"{'':28}{'1 worker':>12}{'2 workers':>12}{'paper':>12}")
     for key, fmt in (
@@ -86,7 +123,9 @@ def main() -> None:
     for key in TIMING_KEYS:
         print(f"{'s/gen ' + key:28}{one[key]:>12.5f}{two[key]:>12.5f}{PAPER_STEP_S[key]:>12.5f}")
     print(
-        f"speed-up 1 → 2 workers: {one['wall_s'] / two['wall_s']:.2f}× (target ≥ 1.8×); "
+        f"speed-up 1 → 2 workers: {one['wall_s'] / two['wall_s']:.2f}× (target ≥ 1.8×; this "
+        f"machine's own pure-Python speed-up meanwhile: "
+        f"{', '.join(f'{c:.2f}×' for c in controls)}); "
         f"2-worker wall {two['wall_s']:.1f} s (target < 60 s); "
         f"{PAPER_EVALUATION_TOTAL_S / two['evaluation_total_s']:.0f}× faster evaluation than "
         f"the paper; identical histories: {same}"
