@@ -26,6 +26,7 @@ from harness.farm import Farm
 from harness.files import write_text_atomic
 from harness.gains import PitchGains, save_gains
 from harness.nsga2 import NSGA2, TIMING_KEYS, NSGA2State, state_from_dict, state_to_dict
+from harness.paths import default_study_path
 from harness.problem import DropProblem, gains_of
 from harness.study import GENE_NAMES, OBJECTIVE_NAMES, Study
 from harness.tuning_plots import write_tuning_figures
@@ -293,10 +294,12 @@ class TuneJob:
 
     def _source(self, state: NSGA2State, best: int) -> str:
         c = self.config
+        source = Path(self.study.source) if self.study.source else default_study_path()
+        study = "" if source == default_study_path() else f" --study {source}"
         return (
-            f"pullup-jsb tune --strategy {c.strategy} --priority {c.priority} --pop {c.pop_size}"
-            f" --gens {c.n_generations} --seed {c.seed} (generation {state.generation}, "
-            f"individual {best})"
+            f"pullup-jsb tune{study} --strategy {c.strategy} --priority {c.priority} --pop "
+            f"{c.pop_size} --gens {c.n_generations} --seed {c.seed} (generation "
+            f"{state.generation}, individual {best})"
         )
 
 

@@ -99,5 +99,7 @@ def _render(result: TuneResult) -> None:
     if result.best is None:
         console.print("[red]no individual pulled up in its nominal case[/]")
     else:
-        console.print(f"best gains {result.best} → {result.out / 'best_gains.json'}")
+        objectives = ", ".join(f"{v:.4g}" for v in result.best_objectives or ())
+        console.print(f"best gains {result.best}, objectives (rp, a_z, V_I, H_d, α) {objectives}")
+        console.print(f"→ {result.out / 'best_gains.json'}")
     console.print(f"wrote {result.out}")
