@@ -227,9 +227,13 @@ def test_a_ulog_drop_replays_end_to_end_through_the_cli(simulated_run, tmp_path)
 
 
 def test_a_dataflash_drop_replays_in_open_loop(simulated_run, tmp_path, study, default_gains):
+    # Logged at the simulation's own 200 Hz: the commands are then exactly those flown (a 50 Hz
+    # log's 20 ms hold of the commands is an error of its own, of several % on the q range).
     messages = ("ATT", "IMU", "ARSP", "BARO", "XKF1", "AETR")
-    path = write_dataflash(_at_50hz(simulated_run[0]), tmp_path / "drop.bin", messages=messages)
-    log = read_log(path)
+    frame = pd.read_csv(simulated_run[0])[list(COLUMNS)]
+    frame = frame.assign(t_s=frame.t_s - frame.t_s.iloc[0])
+    path = write_dataflash(frame, tmp_path / "drop.bin", messages=messages)
+    log = read_log(path, rate_hz=200.0)
     assert log.metadata.source_format == "dataflash"
     rp = replay(log, study, default_gains, "open")
     _close(rp, 3.0)  # the same model flown by the logged commands
