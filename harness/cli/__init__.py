@@ -27,5 +27,6 @@ from harness.cli import (  # noqa: E402
     drop,  # noqa: F401  (run-drop)
     monte_carlo,  # noqa: F401  (monte-carlo)
     replay,  # noqa: F401  (replay)
+    study,  # noqa: F401  (study paper)
     tune,  # noqa: F401  (tune)
 )

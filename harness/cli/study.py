@@ -1,0 +1,97 @@
+"""`pullup-jsb study paper`: the paper's studies in one resumable run, and the report."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.progress import (
+    BarColumn,
+    MofNCompleteColumn,
+    Progress,
+    TaskID,
+    TextColumn,
+    TimeElapsedColumn,
+)
+
+from harness.cli import app
+from harness.cli.common import console, user_errors
+from harness.report import write_report
+from harness.reproduction import load_plan, run_study
+
+study_app = typer.Typer(help="Reproduce a paper's studies in one command.", no_args_is_help=True)
+app.add_typer(study_app, name="study")
+
+
+@study_app.command("paper")
+@user_errors
+def paper(
+    out: Annotated[
+        Path,
+        typer.Option(help="Study folder: REPORT.md, figures, tables; the sub-runs under OUT/runs."),
+    ] = Path("docs/reproduction"),
+    workers: Annotated[
+        int | None, typer.Option(help="Local worker processes (default: all cores).")
+    ] = None,
+    seeds: Annotated[
+        int | None, typer.Option(help="Seeds 1..N of Strategies A and B (default: the plan's).")
+    ] = None,
+    quick: Annotated[bool, typer.Option("--quick", help="The plan's tiny [quick] sizes.")] = False,
+    plan: Annotated[
+        Path | None, typer.Option(help="Plan TOML (default: data/studies/reproduction.toml).")
+    ] = None,
+) -> None:
+    """Run Zhang et al. (Drones 2025)'s studies — Strategies A and B over seeds (Table 6), the
+    priority variants C-F (Table 8), the run times (Table 5), the Monte Carlo (Table 9), the
+    replay of the sample log (Table 10) — and write OUT/REPORT.md beside the paper's numbers.
+    Killed and run again, it continues: finished sub-runs are skipped, a tuning run resumes."""
+    the_plan = load_plan(plan, quick=quick, seeds=seeds)
+    with SubRunBar() as bar:
+        study_run = run_study(the_plan, out, workers, bar)
+    report = write_report(study_run)
+    console.print(
+        f"{len(study_run.skipped)} sub-runs already finished, "
+        f"{len(study_run.markers) - len(study_run.skipped)} run now"
+    )
+    console.print(f"wrote {report}")
+
+
+class SubRunBar:
+    """Two bars: the sub-runs of the study, and the steps of the current one."""
+
+    def __init__(self) -> None:
+        self.progress = Progress(
+            TextColumn("[bold]{task.description}"),
+            BarColumn(),
+            MofNCompleteColumn(),
+            TimeElapsedColumn(),
+            console=console,
+        )
+        self.overall: TaskID | None = None
+        self.current: TaskID | None = None
+
+    def __enter__(self) -> SubRunBar:
+        self.progress.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.progress.stop()
+
+    def begin(self, name: str, total: int, index: int, count: int) -> None:
+        if self.overall is None:
+            self.overall = self.progress.add_task("study paper: sub-runs", total=count)
+        self.current = self.progress.add_task(name, total=total)
+
+    def step(self, completed: int) -> None:
+        if self.current is not None:
+            self.progress.update(self.current, completed=completed)
+
+    def end(self, name: str, skipped: bool) -> None:
+        if self.current is not None:
+            self.progress.remove_task(self.current)
+            self.current = None
+        if self.overall is not None:
+            self.progress.advance(self.overall)
+        verdict = "[dim]skipped (finished)[/]" if skipped else "[green]done[/]"
+        self.progress.console.print(f"{name}: {verdict}")

@@ -1,0 +1,315 @@
+"""`pullup-jsb study paper`: the quick plan end to end, resume, the plan file, the findings."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import re
+from pathlib import Path
+
+import pandas as pd
+import pytest
+from typer.testing import CliRunner
+
+from harness.cli import app
+from harness.problem import METRIC_NAMES
+from harness.report import (
+    REPORT,
+    Value,
+    close,
+    extreme,
+    findings,
+    groups_lower,
+    lower,
+    write_report,
+)
+from harness.reproduction import (
+    DONE,
+    RUNS_DIR,
+    PlanError,
+    Tables,
+    load_plan,
+    paper_table10,
+    run_study,
+    stable_generation,
+    sub_runs,
+)
+
+
+# -- the quick plan end to end ------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def quick_out(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The quick study, run once through the CLI."""
+    out = tmp_path_factory.mktemp("study") / "reproduction"
+    result = CliRunner().invoke(
+        app, ["study", "paper", "--quick", "--workers", "2", "--out", str(out)]
+    )
+    assert result.exit_code == 0, result.output
+    return out
+
+
+def test_quick_study_writes_tables_figures_and_report(quick_out: Path):
+    text = (quick_out / REPORT).read_text(encoding="utf-8")
+    for heading in (
+        "## Findings",
+        "## Table 6",
+        "## Table 8",
+        "## Table 5",
+        "## Table 9",
+        "## Table 10",
+        "## Commands, seeds and wall time",
+    ):
+        assert heading in text
+    assert "QUICK PLAN" in text and "Wall time of the whole study" in text
+    links = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", text)
+    assert len(links) >= 10
+    for link in links:  # relative links to PNGs next to the report
+        assert not link.startswith("/") and (quick_out / link).is_file(), link
+    for name in (
+        "table5.csv",
+        "table6.csv",
+        "table8.csv",
+        "table9_snr.csv",
+        "table9_mems.csv",
+        "table10_closed.csv",
+        "table10_open.csv",
+        "findings.csv",
+        "convergence.csv",
+    ):
+        assert (quick_out / name).is_file(), name
+    table6 = pd.read_csv(quick_out / "table6.csv")
+    assert set(table6["strategy"]) == {"A", "B"} and set(table6["metric"]) == set(METRIC_NAMES)
+    verdicts = set(pd.read_csv(quick_out / "findings.csv", keep_default_na=False)["verdict"])
+    assert verdicts <= {"yes", "partly", "no", "n/a"}
+
+
+def test_every_sub_run_has_its_folder_and_marker(quick_out: Path):
+    plan = load_plan(quick=True)
+    names = [run.name for run in sub_runs(plan)]
+    assert len(names) == 2 + 4 + 2 + 2  # A, B; C-F; Monte Carlo snr and mems; replay x2
+    for name in names:
+        assert (quick_out / RUNS_DIR / name / DONE).is_file(), name
+
+
+def test_resume_skips_finished_sub_runs(quick_out: Path):
+    plan = load_plan(quick=True)
+    markers = {p: p.stat().st_mtime_ns for p in (quick_out / RUNS_DIR).glob(f"*/{DONE}")}
+    history = quick_out / RUNS_DIR / "tune-B-F-seed1" / "history.csv"
+    before = history.read_bytes()
+    again = run_study(plan, quick_out, workers=1)
+    assert again.skipped == [run.name for run in sub_runs(plan)]
+    assert {p: p.stat().st_mtime_ns for p in markers} == markers
+    # a tuning run without its marker (killed after its last checkpoint) resumes, flies
+    # nothing new and gives the same history; the others are still skipped
+    (history.parent / DONE).unlink()
+    third = run_study(plan, quick_out, workers=1)
+    assert "tune-B-F-seed1" not in third.skipped and len(third.skipped) == len(markers) - 1
+    assert history.read_bytes() == before
+    assert write_report(third).is_file()
+
+
+def test_a_folder_of_another_plan_is_refused(quick_out: Path):
+    plan = load_plan(quick=True)
+    bigger = dataclasses.replace(plan, sizes=dataclasses.replace(plan.sizes, generations=6))
+    with pytest.raises(PlanError, match="another plan"):
+        run_study(bigger, quick_out, workers=1)
+
+
+# -- the plan file ------------------------------------------------------------------------------
+def test_the_shipped_plan_is_paper_scale():
+    plan = load_plan()
+    assert len(plan.sizes.seeds) >= 3 and plan.sizes.mc_runs == 100
+    assert plan.sizes.population == plan.study.ga.population == 40
+    assert plan.sizes.generations == plan.study.ga.generations == 90
+    assert plan.runs.variants == ("C", "D", "E", "F")
+    assert load_plan(seeds=3).sizes.seeds == (1, 2, 3)
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "message"),
+    [
+        ("mc_runs = 100", "mc_runs = 100\nextra = 1", "unknown key full.extra"),
+        ("mc_runs = 100", "mc_runs = 0", "full.mc_runs"),
+        ('variant_strategy = "B"', 'variant_strategy = "Z"', "runs.variant_strategy"),
+        ('variants = ["C", "D", "E", "F"]', 'variants = ["C", "X"]', "X is not in the study"),
+        ("A_mean = [29.217, 41.885, 116.504, 4.052]", "A_mean = [29.217]", "needs 4 values"),
+        ("seeds = [1, 2, 3, 4, 5]", "seeds = [1, 1]", "lists a value twice"),
+    ],
+)
+def test_a_bad_plan_names_its_key(tmp_path: Path, old: str, new: str, message: str):
+    plan = load_plan()
+    text = plan.source.read_text(encoding="utf-8")
+    assert old in text
+    path = tmp_path / "plan.toml"
+    text = text.replace(old, new, 1).replace(
+        'study = "paper.toml"', f'study = "{plan.study_path.as_posix()}"'
+    )
+    text = text.replace('replay_log = "../logs/', f'replay_log = "{plan.source.parent}/../logs/')
+    path.write_text(text, encoding="utf-8")
+    with pytest.raises(PlanError, match=re.escape(message)):
+        load_plan(path)
+
+
+# -- the findings logic -------------------------------------------------------------------------
+def test_verdict_rules():
+    assert lower(Value(1.0), Value(2.0)) == "yes"
+    assert lower(Value(1.0, 0.8), Value(1.5, 0.2)) == "partly"
+    assert lower(Value(2.0), Value(1.0)) == "no"
+    assert lower(Value(math.nan), Value(1.0)) == "n/a"
+    crit = load_plan().criteria
+    assert close(105.0, 100.0, crit) == "yes"
+    assert close(120.0, 100.0, crit) == "partly"
+    assert close(200.0, 100.0, crit) == "no"
+    values = {"C": Value(3.0), "D": Value(1.0), "E": Value(2.0)}
+    assert extreme(values, "D", lowest=True) == "yes"
+    assert extreme(values, "C", lowest=False) == "yes"
+    assert extreme(values, "E", lowest=True) == "no"
+    assert extreme({"C": Value(1.0, 0.5), "D": Value(1.2, 0.5)}, "C", lowest=True) == "partly"
+    assert extreme({"C": Value(1.0), "D": Value(1.0)}, "C", lowest=True) == "no"  # a tie
+    assert groups_lower(values, ["D", "E"], ["C"]) == "yes"
+    assert (
+        groups_lower(
+            {"C": Value(1), "F": Value(4), "D": Value(3), "E": Value(3)}, ["C", "F"], ["D", "E"]
+        )
+        == "partly"
+    )
+    assert groups_lower(values, ["C"], ["D", "E"]) == "no"
+    assert groups_lower({"C": Value(1.0, 5.0), "D": Value(2.0, 5.0)}, ["C"], ["D"]) == "partly"
+
+
+def _aggregated(
+    group: str, stats: tuple[str, ...], values: dict[str, dict[str, tuple]], sd: float
+) -> pd.DataFrame:
+    """An aggregated Table 6/8 frame with ours = the given values (and the paper's too)."""
+    rows = [
+        {
+            group: key,
+            "statistic": stat,
+            "metric": metric,
+            "ours_mean": v[stat][i],
+            "ours_sd": sd,
+            "n_seeds": 3,
+            "paper": v[stat][i],
+        }
+        for key, v in values.items()
+        for stat in stats
+        for i, metric in enumerate(METRIC_NAMES)
+    ]
+    return pd.DataFrame(rows)
+
+
+def paper_tables(sd: float = 0.0, swap_ab: bool = False) -> Tables:
+    """Hand-made tables whose 'ours' are the paper's own numbers."""
+    paper = load_plan().paper
+    t6, t8, t5, t10 = (paper[k] for k in ("table6", "table8", "table5", "table10"))
+    ab = {s: {"mean": t6[f"{s}_mean"], "min": t6[f"{s}_min"]} for s in "AB"}
+    if swap_ab:
+        ab = {"A": ab["B"], "B": ab["A"]}
+    seeds = pd.DataFrame(
+        [
+            {
+                "strategy": "A",
+                "seed": 1,
+                "n_ps_distinct": 1,
+                "final_rp1_share": 0.9,
+                "stable_generation": 27,
+            },
+            {
+                "strategy": "B",
+                "seed": 1,
+                "n_ps_distinct": 18,
+                "final_rp1_share": 0.8,
+                "stable_generation": 62,
+            },
+        ]
+    )
+    convergence = pd.DataFrame(
+        [
+            {"strategy": s, "ours_mean": g, "ours_sd": 0.0, "per_seed": str(g), "paper": g}
+            for s, g in (("A", 27), ("B", 62))
+        ]
+    )
+    variants = {v: {"mean": t8[f"{v}_mean"], "range": t8[f"{v}_range"]} for v in "CDEF"}
+    table5 = pd.DataFrame(
+        [{"step": k, "ours_mean_s": v, "ours_sd_s": 0.0, "paper_s": v} for k, v in t5.items()]
+    )
+    mc = load_plan().study.monte_carlo.paper
+    table9 = pd.DataFrame(
+        [
+            {
+                "metric": m,
+                "max_all": getattr(mc, m),
+                "max_successful": getattr(mc, m),
+                "run_all": 0,
+                "paper": getattr(mc, m),
+            }
+            for m in METRIC_NAMES
+        ]
+        + [
+            {
+                "metric": "success_rate",
+                "max_all": 1.0,
+                "run_all": 100,
+                "paper": 1.0,
+                "runs": 100,
+                "rate_low": 0.963,
+                "rate_high": 1.0,
+            }
+        ]
+    )
+    ref = paper_table10(t10)
+    sim_log = {k: (s, g) for k, (s, g, _) in ref.items()}
+    sim_log["hd_max_m"] = (150.0, 150.0 * (1 + t10["hd_bias_pct"] / 100))
+    sim_log["t_pullup_s"] = (2.7, 1.0)
+    table10 = pd.DataFrame(
+        [
+            {
+                "metric": k,
+                "sim": s,
+                "log": g,
+                "paper_sim": ref[k][0],
+                "paper_log": ref[k][1],
+                "paper_bias_pct": ref[k][2],
+            }
+            for k, (s, g) in sim_log.items()
+        ]
+    )
+    return Tables(
+        seeds,
+        _aggregated("strategy", ("mean", "min"), ab, sd),
+        convergence,
+        pd.DataFrame(),
+        _aggregated("priority", ("mean", "range"), variants, sd),
+        table5,
+        {"snr": table9, "mems": table9},
+        {"closed": table10},
+        {},
+    )
+
+
+def test_the_papers_own_tables_reproduce_every_finding():
+    items = findings(paper_tables(), load_plan().criteria)
+    assert len(items) >= 25
+    assert [f.claim for f in items if f.verdict != "yes"] == []
+
+
+def test_swapped_strategies_do_not_reproduce():
+    items = findings(paper_tables(swap_ab=True), load_plan().criteria)
+    direction = [
+        f for f in items if f.claim.startswith("B ends with a lower") and "rp" not in f.claim
+    ]
+    assert len(direction) == 4 and all(f.verdict == "no" and f.reason for f in direction)
+
+
+def test_directions_inside_the_scatter_are_partly():
+    items = findings(paper_tables(sd=50.0), load_plan().criteria)
+    by_claim = {f.claim: f.verdict for f in items}
+    assert by_claim["B ends with a lower α_max (°) than A (final Ps mean)"] == "partly"
+    assert by_claim["D gives the lowest V_I,max"] == "partly"
+    assert by_claim["C and F: larger H_d,max than D and E"] == "partly"
+
+
+def test_stable_generation():
+    share = pd.Series([0.0, 1.0, 0.3, 0.9, 0.5, 0.9, 0.85, 0.9, 0.88, 0.9])
+    assert stable_generation(share, start=2, band=0.1, window=0.2) == 5
+    assert stable_generation(pd.Series([0.0, 1.0] * 5), start=2, band=0.1, window=0.2) is None
