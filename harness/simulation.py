@@ -271,6 +271,9 @@ class _Loop:
         limits = self.study.success
         machine = ctrl.machine
         record, commands = self.record, self.commands
+        stop_early, pullup, cruise = self.stop_early, PULLUP, CRUISE
+        sensed, watched, set_commands, advance = ac.sensed, ac.watched, ac.set_commands, ac.step
+        update, fold, track = ctrl.update, m.update, m.update_tracking
         for step in range(first_step, last_step):
             t = step * dt
             if tethered and t >= 0.0:
@@ -280,29 +283,29 @@ class _Loop:
                 ac.start_turbulence()
                 turbulence_on = True
             if step > first_step:  # the sensors are valid from the second step on
-                ax, _az, theta, phi, q, p, ias = ac.sensed()
+                ax, _az, theta, phi, q, p, ias = sensed()
                 if not abs(q) < max_rate or not abs(p) < max_rate:  # NaN fails too
                     return f"diverged: body rate {q:.4g}, {p:.4g} deg/s at t = {t:.2f} s"
-                commands = ctrl.update(t, dt, ax, theta, phi, q, p, ias)
-                ac.set_commands(*commands)
-                if machine.stage == PULLUP:
-                    m.update_tracking(ctrl.theta_cmd_deg - theta)
+                commands = update(t, dt, ax, theta, phi, q, p, ias)
+                set_commands(*commands)
+                if machine.stage == pullup:
+                    track(ctrl.theta_cmd_deg - theta)
             if record:
                 self._record(t, commands)
-            ac.step()
+            advance()
             self.t = t + dt
-            alt, ias_true, alpha, az, climb = ac.watched()
+            alt, ias_true, alpha, az, climb = watched()
             if not math.isfinite(alt + ias_true + alpha + az):
                 return f"diverged: non-finite state at t = {self.t:.2f} s"
             if tethered:
                 continue
             stage = machine.stage
-            m.update(self.t, alt, ias_true, az, alpha if stage >= PULLUP else 0.0)
+            fold(self.t, alt, ias_true, az, alpha if stage >= pullup else 0.0)
             if alt <= ground:
                 return f"hit the ground at t = {self.t:.2f} s in stage {int(stage)}"
-            if self.stop_early and (broken := violated_criterion(m, limits)):
+            if stop_early and (broken := violated_criterion(m, limits)):
                 return broken
-            if stage == CRUISE and self._cruise_done(climb):
+            if stage == cruise and self._cruise_done(climb):
                 break
         return self._verdict()
 

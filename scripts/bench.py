@@ -1,9 +1,14 @@
 """Benchmark of the drop simulation: JSBSim bare against the closed loop, side by side.
 
-Prints µs per JSBSim step bare (`fdm.run()` alone) and inside the closed loop (sensors, stage
-machine, PID, commands, metrics), their ratio, the CPU time of one 30 s drop and simulations per
-CPU-second. The two are measured interleaved in one run (this machine is shared and noisy), and
-the median of the repeats is reported.
+Prints µs per JSBSim step bare and inside the closed loop (sensors, stage machine, PID,
+commands, metrics), their ratio, the CPU time of one 30 s drop and simulations per CPU-second.
+"Bare" is measured two ways, interleaved with the closed loop in one run (this machine is shared
+and noisy), medians of the repeats:
+- in flight: the CPU time spent inside `fdm.run()` during a closed-loop drop itself (the same
+  flight, so the same JSBSim work), less the timer's own cost; the closed loop is timed on an
+  untimed drop;
+- from rest: `fdm.run()` alone from the release state with fixed zero commands (another flight:
+  no thrust, no surface motion).
 
     python scripts/bench.py [--repeats 7]
 """
@@ -33,11 +38,36 @@ def bare_step_us(sim: DropSimulator, steps: int) -> float:
     return (time.process_time() - start) / steps * 1e6
 
 
-def loop_drop(sim: DropSimulator, gains) -> tuple[float, int]:
-    """CPU seconds and steps of one closed-loop drop flown for the whole time limit."""
+def loop_drop(sim: DropSimulator, gains, timed: bool = False) -> tuple[float, int, float]:
+    """CPU seconds and steps of one closed-loop drop flown for the whole time limit, and, when
+    `timed`, the CPU seconds spent inside `fdm.run()` during it (else 0)."""
+    ac, inside = sim.aircraft, [0]
+    if timed:
+        run, clock = ac.fdm.run, time.process_time_ns
+
+        def timed_step() -> bool:
+            t0 = clock()
+            ok = run()
+            inside[0] += clock() - t0
+            return ok
+
+        ac.step = timed_step  # type: ignore[method-assign]
     start = time.process_time()
     result = sim.run(gains, DropSetup(stop_when_decided=False))
-    return time.process_time() - start, result.steps
+    cpu = time.process_time() - start
+    if timed:
+        del ac.step
+    return cpu, result.steps, inside[0] * 1e-9
+
+
+def clock_pair_us(n: int = 200_000) -> float:
+    """CPU µs of two back-to-back `process_time_ns` calls (the timer's own cost)."""
+    clock = time.process_time_ns
+    start = time.process_time()
+    for _ in range(n):
+        clock()
+        clock()
+    return (time.process_time() - start) / n * 1e6
 
 
 def main() -> int:
@@ -53,16 +83,21 @@ def main() -> int:
     sim = DropSimulator(study)
     gains = load_gains(default_gains_path())
     loop_drop(sim, gains)  # warm-up
-    bare, loop, drop_cpu = [], [], []
+    inside, rest, loop, drop_cpu = [], [], [], []
     for _ in range(args.repeats):
-        cpu, steps = loop_drop(sim, gains)
+        cpu, steps, _ = loop_drop(sim, gains)
         drop_cpu.append(cpu)
         loop.append(cpu / steps * 1e6)
-        bare.append(bare_step_us(sim, steps))
-    b, lp, d = (statistics.median(x) for x in (bare, loop, drop_cpu))
-    print(f"JSBSim step, bare:           {b:7.2f} µs")
+        _, steps, in_run = loop_drop(sim, gains, timed=True)
+        # about one timer call falls inside each timed interval
+        inside.append(in_run / steps * 1e6 - clock_pair_us(20_000) / 2)
+        rest.append(bare_step_us(sim, steps))
+    b, r, lp, d = (statistics.median(x) for x in (inside, rest, loop, drop_cpu))
+    print(f"JSBSim step, bare in flight: {b:7.2f} µs")
+    print(f"JSBSim step, bare from rest: {r:7.2f} µs")
     print(f"JSBSim step, closed loop:    {lp:7.2f} µs")
-    print(f"loop / bare:                 {lp / b:7.2f} x   (target < 1.5)")
+    print(f"loop / bare in flight:       {lp / b:7.2f} x   (target < 1.5)")
+    print(f"loop / bare from rest:       {lp / r:7.2f} x")
     print(f"one {DROP_S:g} s drop:              {d * 1e3:7.1f} ms CPU (target < 100 ms)")
     print(f"drops per CPU-second:        {1.0 / d:7.1f}")
     return 0
