@@ -253,12 +253,19 @@ def dask_pool(address: str) -> Callable[[], Executor]:
     return lambda: _DaskPool(address)
 
 
-def make_farm(study: Study, workers: int | None = None, scheduler: str | None = None) -> Farm:
-    """A farm on the Dask scheduler `scheduler`, else on `workers` local processes (default:
+def executor_factory(
+    study: Study, workers: int | None = None, scheduler: str | None = None
+) -> Callable[[], Executor]:
+    """Executors on the Dask scheduler `scheduler`, else on `workers` local processes (default:
     all cores)."""
     if scheduler:
-        return Farm(study, dask_pool(scheduler))
+        return dask_pool(scheduler)
     n = workers if workers is not None else (os.cpu_count() or 1)
     if n < 1:
         raise FarmError(f"--workers must be at least 1, not {n}")
-    return Farm(study, local_pool(study, n))
+    return local_pool(study, n)
+
+
+def make_farm(study: Study, workers: int | None = None, scheduler: str | None = None) -> Farm:
+    """A farm on the executors of `executor_factory`."""
+    return Farm(study, executor_factory(study, workers, scheduler))

@@ -20,7 +20,6 @@ sensor channels of `Systems/sensors.xml`) acts on the controller's θ, q and V_I
 from __future__ import annotations
 
 import math
-import os
 from collections.abc import Callable, Sequence
 from concurrent.futures import Executor, as_completed
 from dataclasses import asdict, dataclass, field
@@ -31,7 +30,7 @@ import numpy as np
 import pandas as pd
 
 from harness.errors import UserError
-from harness.farm import dask_pool, local_pool
+from harness.farm import executor_factory
 from harness.files import write_csv_atomic, write_json_atomic
 from harness.gains import PitchGains, load_gains
 from harness.jsbsim_adapter import Scales, SensorNoise
@@ -52,7 +51,7 @@ FIGURE_COLUMNS = ("t_s", "stage", *(column for column, _ in DROP_PANELS))
 
 
 class MonteCarloError(UserError):
-    """A Monte Carlo request that cannot be carried out (bad seed, count or worker count)."""
+    """A Monte Carlo request that cannot be carried out (bad seed, index or count)."""
 
 
 class NoiseMode(str, Enum):
@@ -241,19 +240,6 @@ def fly_sample(study: Study, gains: PitchGains, sample: Sample) -> SampleOutcome
 def fly_chunk(study: Study, gains: PitchGains, samples: Sequence[Sample]) -> list[SampleOutcome]:
     """Worker side: fly a chunk of samples."""
     return [fly_sample(study, gains, sample) for sample in samples]
-
-
-def executor_factory(
-    study: Study, workers: int | None, scheduler: str | None
-) -> Callable[[], Executor]:
-    """The farm's executors: the Dask scheduler at `scheduler`, else `workers` local processes
-    (default: all cores)."""
-    if scheduler:
-        return dask_pool(scheduler)
-    n = workers if workers is not None else (os.cpu_count() or 1)
-    if n < 1:
-        raise MonteCarloError(f"--workers must be at least 1, not {n}")
-    return local_pool(study, n)
 
 
 def chunks(samples: Sequence[Sample], size: int) -> list[list[Sample]]:
