@@ -47,7 +47,7 @@ def init_worker(study: Study) -> None:
     _LOCAL.simulator = DropSimulator(study)
 
 
-def _simulator(study: Study) -> DropSimulator:
+def worker_simulator(study: Study) -> DropSimulator:
     """The worker's reused simulator (built here on executors without an initializer, such as
     Dask's). A reset instance flies bit-identically to a fresh one (tests/test_farm.py), so
     results do not depend on which drops a worker flew before."""
@@ -61,7 +61,7 @@ def fly(study: Study, task: SimTask) -> CaseOutcome:
     """Worker side: one drop, stopped as soon as its pass/fail is decided (a passing drop runs
     to its end, so its metrics are complete; a failed one only needs its reason)."""
     setup = DropSetup(factor=task.factor, stop_when_decided=True)
-    return CaseOutcome.from_result(_simulator(study).run(gains_of(task.genes), setup))
+    return CaseOutcome.from_result(worker_simulator(study).run(gains_of(task.genes), setup))
 
 
 @dataclass

@@ -226,11 +226,12 @@ class JSBSimAircraft:
     ) -> None:
         """Reset the FDM to `initial` with the given case, weather, noise and random seed.
         `exact` (the default) guarantees a run bit-identical to one on a fresh instance."""
-        moving = any((initial.u_mps, initial.v_mps, initial.w_mps))
+        moving = any((initial.u_mps, initial.v_mps, initial.w_mps, atmosphere.wind_speed_mps))
         if exact and (self._moving_ic or moving):
-            # JSBSim's initial-condition object keeps the wind implied by its last airspeed and
-            # ground velocity; after a moving start that carries ~1e-15 m/s of rounding into
-            # every later run. A fresh instance (~13 ms) keeps runs bit-identical.
+            # JSBSim's initial-condition object re-derives the wind from its last airspeed and
+            # ground velocity in every setter; after a moving start or a steady wind that
+            # carries ~1e-15 m/s of rounding into later runs. A fresh instance (~13 ms) keeps
+            # every run bit-identical to one on a fresh instance.
             self._load()
         self._moving_ic = moving
         fdm = self.fdm

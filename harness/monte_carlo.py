@@ -30,7 +30,7 @@ import numpy as np
 import pandas as pd
 
 from harness.errors import UserError
-from harness.farm import executor_factory
+from harness.farm import executor_factory, worker_simulator
 from harness.files import write_csv_atomic, write_json_atomic
 from harness.gains import PitchGains, load_gains
 from harness.jsbsim_adapter import Scales, SensorNoise
@@ -226,12 +226,11 @@ def failed_outcome(sample: Sample, reason: str) -> SampleOutcome:
 
 
 def fly_sample(study: Study, gains: PitchGains, sample: Sample) -> SampleOutcome:
-    """Fly one sample as `run-drop` flies it: recorded, on a fresh simulator (~10 ms to make).
-    A reused JSBSim instance that has flown in a steady wind differs from a fresh one in the
-    last bits (1e-14 relative), and a sample re-flown alone must give exactly its metrics.
-    An exception fails the sample."""
+    """Fly one sample as `run-drop` flies it: recorded, on the worker's simulator (a reset
+    instance flies bit-identically to a fresh one, so a sample re-flown alone gives exactly its
+    metrics). An exception fails the sample."""
     try:
-        result = DropSimulator(study).run(gains, sample.setup(study), record=True)
+        result = worker_simulator(study).run(gains, sample.setup(study), record=True)
     except Exception as exc:  # a broken evaluation is a failed sample, not a crashed run
         return failed_outcome(sample, f"evaluation error: {type(exc).__name__}: {exc}")
     return outcome_of(sample, result)

@@ -222,15 +222,14 @@ def _threads():
 
 def test_a_sample_whose_evaluation_raises_is_a_failed_sample(study, default_gains, monkeypatch):
     samples = [draw_sample(study, SensorNoise(), 0, i) for i in range(3)]
-    real = mc.DropSimulator
 
-    class Flaky(real):
+    class Flaky(mc.DropSimulator):
         def run(self, gains, setup, record=False, source=None):
             if setup.seed == samples[1].jsbsim_seed:
                 raise RuntimeError("JSBSim exploded")
             return super().run(gains, setup, record, source)
 
-    monkeypatch.setattr(mc, "DropSimulator", Flaky)
+    monkeypatch.setattr(mc, "worker_simulator", Flaky)  # a fresh one per sample (threads)
     outcomes = run_samples(study, default_gains, samples, _threads, chunk_size=1)
     assert [o.row["index"] for o in outcomes] == [0, 1, 2]
     assert outcomes[1].row["success"] is False

@@ -70,8 +70,10 @@ def test_perturbed_release_attitude_is_held_until_release(simulator, study, defa
     ],
     ids=["case", "weather", "moving-start"],
 )
-def test_reused_instance_flies_like_a_fresh_one(study, simulator, default_gains, before):
-    noisy = DropSetup(noise=SensorNoise(theta_deg=0.5, q_dps=1.0, ias_mps=0.3), seed=7)
+@pytest.mark.parametrize("wind_mps", [0.0, 4.0], ids=["calm", "windy"])
+def test_reused_instance_flies_like_a_fresh_one(study, simulator, default_gains, before, wind_mps):
+    noise = SensorNoise(theta_deg=0.5, q_dps=1.0, ias_mps=0.3)
+    noisy = DropSetup(noise=noise, seed=7, wind_speed_mps=wind_mps, wind_from="tail")
     simulator.run(default_gains, before)  # leave other state behind
     reused = simulator.run(default_gains, noisy, record=True).timeseries
     fresh = DropSimulator(study).run(default_gains, noisy, record=True).timeseries
