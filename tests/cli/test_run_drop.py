@@ -30,7 +30,7 @@ def test_run_drop_writes_its_files_and_prints_the_table(tmp_path):
     assert result.exit_code == 0, result.output
     assert "success" in result.output and "H_d,max" in result.output
     frame = pd.read_csv(tmp_path / "timeseries.csv")
-    assert REQUIRED_COLUMNS <= set(frame.columns)
+    assert set(frame.columns) >= REQUIRED_COLUMNS
     assert (tmp_path / "drop.png").stat().st_size > 10_000
     assert json.loads((tmp_path / "summary.json").read_text())["success"] is True
 
@@ -39,7 +39,7 @@ def test_json_prints_exactly_one_object(tmp_path):
     result = runner.invoke(app, ["run-drop", "--json", "--case", "minus", "--out", str(tmp_path)])
     assert result.exit_code == 0
     summary = json.loads(result.stdout)
-    assert REQUIRED_KEYS <= set(summary)
+    assert set(summary) >= REQUIRED_KEYS
     assert summary["t_prep_s"] < summary["t_pullup_s"] < summary["t_cruise_s"]
 
 
