@@ -12,7 +12,7 @@ from rich.table import Table
 from harness.aircraft_check import check_aircraft
 from harness.aircraft_info import AircraftInfo, aircraft_info, trim_speeds, write_aero_figure
 from harness.cli import app
-from harness.cli.common import console, user_errors
+from harness.cli.common import GainsOption, StudyOption, console, user_errors
 from harness.export_fcs import export_fcs
 from harness.gains import load_gains
 from harness.paths import aircraft_dir, default_gains_path
@@ -21,7 +21,6 @@ from harness.study import load_study
 aircraft_app = typer.Typer(help="Check and describe the aircraft model.", no_args_is_help=True)
 app.add_typer(aircraft_app, name="aircraft")
 
-StudyOption = Annotated[Path | None, typer.Option(help="Study TOML (default: the paper's).")]
 PathArg = Annotated[
     Path | None, typer.Argument(help="Aircraft folder (default: the study's aircraft).")
 ]
@@ -118,9 +117,7 @@ def trim_table(i: AircraftInfo, altitude_m: float) -> Table:
 @user_errors
 def export(
     out: Annotated[Path, typer.Option(help="Folder for the standalone JSBSim root.")],
-    gains: Annotated[
-        Path | None, typer.Option(help="Gains JSON {kp, ki, kd, ka, kb, kc} (default: shipped).")
-    ] = None,
+    gains: GainsOption = None,
     study: StudyOption = None,
 ) -> None:
     """Write a self-contained JSBSim root at OUT: the aircraft flown by the pull-up controller

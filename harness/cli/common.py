@@ -5,7 +5,8 @@ from __future__ import annotations
 import functools
 import sys
 from collections.abc import Callable
-from typing import TypeVar
+from pathlib import Path
+from typing import Annotated, TypeVar
 
 import typer
 from rich.console import Console
@@ -16,6 +17,19 @@ console = Console()
 err_console = Console(stderr=True)
 
 F = TypeVar("F", bound=Callable[..., object])
+
+# Options several commands share.
+StudyOption = Annotated[Path | None, typer.Option(help="Study TOML (default: the paper's).")]
+GainsOption = Annotated[
+    Path | None, typer.Option(help="Gains JSON {kp, ki, kd, ka, kb, kc} (default: shipped).")
+]
+WorkersOption = Annotated[
+    int | None, typer.Option(help="Local worker processes (default: all cores).")
+]
+SchedulerOption = Annotated[
+    str | None,
+    typer.Option(help="Dask scheduler address, e.g. tcp://host:8786 (instead of local workers)."),
+]
 
 
 def user_errors(func: F) -> F:

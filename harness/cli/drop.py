@@ -11,7 +11,7 @@ import typer
 from rich.table import Table
 
 from harness.cli import app
-from harness.cli.common import console, user_errors
+from harness.cli.common import GainsOption, StudyOption, console, user_errors
 from harness.drop import DropJob, DropOutcome, run_drop_job, write_drop_outputs
 from harness.monte_carlo import MonteCarloError, NoiseMode, SampleRef
 from harness.simulation import DropSetup
@@ -25,10 +25,8 @@ class WindFrom(str, Enum):
 @app.command("run-drop")
 @user_errors
 def run_drop(
-    study: Annotated[Path | None, typer.Option(help="Study TOML (default: the paper's).")] = None,
-    gains: Annotated[
-        Path | None, typer.Option(help="Gains JSON {kp, ki, kd, ka, kb, kc} (default: shipped).")
-    ] = None,
+    study: StudyOption = None,
+    gains: GainsOption = None,
     case: Annotated[
         str, typer.Option(help="Perturbation case: nominal, plus or minus.")
     ] = "nominal",

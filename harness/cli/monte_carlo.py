@@ -11,7 +11,14 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedCo
 from rich.table import Table
 
 from harness.cli import app
-from harness.cli.common import console, user_errors
+from harness.cli.common import (
+    GainsOption,
+    SchedulerOption,
+    StudyOption,
+    WorkersOption,
+    console,
+    user_errors,
+)
 from harness.monte_carlo import (
     Extreme,
     MonteCarloJob,
@@ -34,25 +41,19 @@ WORST_SHOWN = 10  # failed runs listed at most
 @app.command("monte-carlo")
 @user_errors
 def monte_carlo(
-    gains: Annotated[
-        Path | None, typer.Option(help="Gains JSON {kp, ki, kd, ka, kb, kc} (default: shipped).")
-    ] = None,
+    gains: GainsOption = None,
     runs: Annotated[
         int | None, typer.Option("-n", "--runs", help="Number of runs (default: the study's).")
     ] = None,
-    workers: Annotated[
-        int | None, typer.Option(help="Local worker processes (default: all cores).")
-    ] = None,
-    scheduler: Annotated[
-        str | None, typer.Option(help="Dask scheduler address (instead of local workers).")
-    ] = None,
+    workers: WorkersOption = None,
+    scheduler: SchedulerOption = None,
     seed: Annotated[
         int, typer.Option(help="Monte Carlo seed: sample i is drawn from (seed, i).")
     ] = 0,
     noise: Annotated[
         NoiseMode, typer.Option(help="Sensor noise: the paper's SNR, MEMS levels, or none.")
     ] = NoiseMode.snr,
-    study: Annotated[Path | None, typer.Option(help="Study TOML (default: the paper's).")] = None,
+    study: StudyOption = None,
     out: Annotated[Path, typer.Option(help="Output folder.")] = Path("runs/monte-carlo"),
 ) -> None:
     """Fly N drops with every factor of SPEC §6 drawn at random (parameter spread, wind,

@@ -11,7 +11,7 @@ import typer
 from rich.table import Table
 
 from harness.cli import app
-from harness.cli.common import console, user_errors
+from harness.cli.common import GainsOption, StudyOption, console, user_errors
 from harness.gains import load_gains
 from harness.paths import default_gains_path
 from harness.replay import Replay, Wind, read_replay_log, replay, write_outputs
@@ -38,10 +38,8 @@ def replay_command(
     mode: Annotated[
         Mode, typer.Option(help="closed: our controller flies; open: the log's commands do.")
     ] = Mode.closed,
-    gains: Annotated[
-        Path | None, typer.Option(help="Gains JSON {kp, ki, kd, ka, kb, kc} (default: shipped).")
-    ] = None,
-    study: Annotated[Path | None, typer.Option(help="Study TOML (default: the paper's).")] = None,
+    gains: GainsOption = None,
+    study: StudyOption = None,
     mapping: Annotated[
         Path | None,
         typer.Option(help="JSON surface mapping (ULog, DataFlash) or column mapping (CSV)."),

@@ -16,7 +16,7 @@ from rich.progress import (
 )
 
 from harness.cli import app
-from harness.cli.common import console, user_errors
+from harness.cli.common import WorkersOption, console, user_errors
 from harness.report import write_report
 from harness.reproduction import load_plan, run_study
 
@@ -31,9 +31,7 @@ def paper(
         Path,
         typer.Option(help="Study folder: REPORT.md, figures, tables; the sub-runs under OUT/runs."),
     ] = Path("docs/reproduction"),
-    workers: Annotated[
-        int | None, typer.Option(help="Local worker processes (default: all cores).")
-    ] = None,
+    workers: WorkersOption = None,
     seeds: Annotated[
         int | None, typer.Option(help="Seeds 1..N of Strategies A and B (default: the plan's).")
     ] = None,

@@ -11,7 +11,7 @@ import typer
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
 from harness.cli import app
-from harness.cli.common import console, user_errors
+from harness.cli.common import SchedulerOption, StudyOption, WorkersOption, console, user_errors
 from harness.farm import make_farm
 from harness.study import load_study
 from harness.tuning import GenerationReport, TuneConfig, TuneJob, TuneResult
@@ -25,7 +25,7 @@ class StrategyName(str, Enum):
 @app.command("tune")
 @user_errors
 def tune(
-    study: Annotated[Path | None, typer.Option(help="Study TOML (default: the paper's).")] = None,
+    study: StudyOption = None,
     strategy: Annotated[
         StrategyName, typer.Option(help="A: standard NSGA-II; B: the paper's adaptive one.")
     ] = StrategyName.B,
@@ -34,12 +34,8 @@ def tune(
     ] = "paper",
     pop: Annotated[int | None, typer.Option(help="Population (default: the study's).")] = None,
     gens: Annotated[int | None, typer.Option(help="Generations (default: the study's).")] = None,
-    workers: Annotated[
-        int | None, typer.Option(help="Local worker processes (default: all cores).")
-    ] = None,
-    scheduler: Annotated[
-        str | None, typer.Option(help="Dask scheduler address, e.g. tcp://host:8786.")
-    ] = None,
+    workers: WorkersOption = None,
+    scheduler: SchedulerOption = None,
     seed: Annotated[int, typer.Option(help="Random seed of the run.")] = 1,
     out: Annotated[Path, typer.Option(help="Output folder.")] = Path("runs/tune"),
     resume: Annotated[
