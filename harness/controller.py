@@ -21,6 +21,8 @@ TWO_PI = 2.0 * math.pi
 
 
 class Stage(IntEnum):
+    """The four stages of §2.2, numbered as in the paper."""
+
     RELEASE_STANDBY = 1
     PULLUP_PREPARATION = 2
     PULLUP_CONTROL = 3

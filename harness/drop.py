@@ -39,6 +39,8 @@ class DropJob:
 
 @dataclass
 class DropOutcome:
+    """A flown `run-drop` job: the loaded study and gains, and the result."""
+
     study: Study
     gains: PitchGains
     result: DropResult

@@ -39,11 +39,15 @@ def _range(lo: float | None = None, hi: float | None = None, *, open_lo: bool = 
 
 @dataclass(frozen=True)
 class AircraftConfig:
+    """[aircraft]: the JSBSim aircraft folder under aircraft/."""
+
     name: str
 
 
 @dataclass(frozen=True)
 class SimulationConfig:
+    """[simulation]: step, time limit, end of run, ground, divergence, early stop."""
+
     dt_s: float = _range(0.0, 0.05, open_lo=True)
     time_limit_s: float = _range(1.0, 600.0)
     cruise_hold_s: float = _range(0.0, 60.0)
@@ -54,6 +58,8 @@ class SimulationConfig:
 
 @dataclass(frozen=True)
 class ReleaseConfig:
+    """[release]: the nominal release state (SPEC §2) and the tethered hang."""
+
     altitude_m: float = _range(1.0, 20000.0)
     phi_deg: float = _range(-180.0, 180.0)
     theta_deg: float = _range(-180.0, 180.0)
@@ -63,6 +69,8 @@ class ReleaseConfig:
 
 @dataclass(frozen=True)
 class StagesConfig:
+    """[stages]: thresholds, commands and throttles of the four stages (SPEC §2)."""
+
     standby_throttle: float = _range(0.0, 1.0)
     release_ax_mps2: float = _range(-9.8, 9.8)
     prep_q_cmd_dps: float = _range(-200.0, 200.0)
@@ -76,23 +84,31 @@ class StagesConfig:
 
 @dataclass(frozen=True)
 class RateLoopConfig:
+    """[rate_loop]: stage-2 pitch- and roll-rate P gains."""
+
     q_kp_deg_per_dps: float = _range(0.0, 10.0)
     p_kp_deg_per_dps: float = _range(0.0, 10.0)
 
 
 @dataclass(frozen=True)
 class PitchCommandConfig:
+    """[pitch_command]: the period T of the half-cosine command (Eq. 12)."""
+
     period_s: float = _range(0.1, 120.0)
 
 
 @dataclass(frozen=True)
 class PitchPidConfig:
+    """[pitch_pid]: the IAS clamp of the gain schedule K(V) (Eq. 11)."""
+
     ias_min_mps: float = _range(0.0, 200.0)
     ias_max_mps: float = _range(0.0, 200.0)
 
 
 @dataclass(frozen=True)
 class RollHoldConfig:
+    """[roll_hold]: the fixed-gain roll-angle PID (aileron deg per deg)."""
+
     kp: float = _range(0.0, 100.0)
     ki: float = _range(0.0, 100.0)
     kd: float = _range(0.0, 100.0)
@@ -100,6 +116,8 @@ class RollHoldConfig:
 
 @dataclass(frozen=True)
 class CruiseConfig:
+    """[cruise]: stage 4's pitch command and airspeed-hold throttle gains."""
+
     theta_cmd_deg: float = _range(-30.0, 45.0)
     ias_cmd_mps: float = _range(0.0, 100.0)
     throttle_kp_per_mps: float = _range(0.0, 10.0)
@@ -108,12 +126,16 @@ class CruiseConfig:
 
 @dataclass(frozen=True)
 class ServoConfig:
+    """[servo]: nominal dead-zone width and elevon travel."""
+
     deadzone_deg: float = _range(0.0, 30.0)
     elevon_limit_deg: float = _range(0.0, 90.0, open_lo=True)
 
 
 @dataclass(frozen=True)
 class SuccessConfig:
+    """[success]: the success limits of Table 2."""
+
     az_max_mps2: float = _range(0.0, None, open_lo=True)
     vi_max_mps: float = _range(0.0, None, open_lo=True)
     hd_max_m: float = _range(0.0, None, open_lo=True)
@@ -122,6 +144,8 @@ class SuccessConfig:
 
 @dataclass(frozen=True)
 class PerturbationConfig:
+    """[perturbation]: what a case scales, and the cases' factors (SPEC §4)."""
+
     aero: bool
     mass_inertia: bool
     thrust: bool
@@ -132,12 +156,16 @@ class PerturbationConfig:
 
 @dataclass(frozen=True)
 class ObjectivesConfig:
+    """[objectives]: the failed value and the importance vectors (Tables 3, 7)."""
+
     failed_value: float = _range(0.0, None, open_lo=True)
     priorities: dict[str, tuple[float, ...]]
 
 
 @dataclass(frozen=True)
 class GaConfig:
+    """[ga]: the NSGA-II settings (§3, Table 4)."""
+
     population: int = _range(4, 100000)
     generations: int = _range(1, 100000)
     bits_per_gene: int = _range(2, 30)
