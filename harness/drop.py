@@ -5,14 +5,14 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
-from harness.files import write_csv_atomic, write_json_atomic, write_text_atomic
+from harness.files import output_dir, write_csv_atomic, write_json_atomic, write_text_atomic
 from harness.gains import PitchGains, load_gains
 from harness.logs import COLUMNS, LogMetadata
 from harness.logs.schema import sidecar_path
 from harness.monte_carlo import SampleRef, sample_setup
 from harness.paths import default_gains_path
 from harness.plots import Trace, drop_figure, save_figure
-from harness.simulation import DropResult, DropSetup, DropSimulator, case_factor
+from harness.simulation import DropResult, DropSetup, DropSimulator, case_factor, check_setup
 from harness.study import Study, load_study
 
 # Columns of timeseries.csv, in order: the canonical flight-log channels first (docs/log-schema.md),
@@ -55,6 +55,7 @@ def run_drop_job(job: DropJob) -> DropOutcome:
     if job.mc_sample is not None:
         setup = sample_setup(study, gains, job.mc_sample)
     else:
+        check_setup(study, job.setup)
         setup = replace(job.setup, factor=case_factor(study, job.case))
     result = DropSimulator(study).run(gains, setup, record=True)
     return DropOutcome(study, gains, result)
@@ -79,7 +80,7 @@ def timeseries_metadata(outcome: DropOutcome) -> LogMetadata:
 def write_drop_outputs(outcome: DropOutcome, out: Path, title: str) -> list[Path]:
     """Write timeseries.csv (with its flight-log sidecar timeseries.meta.json), summary.json
     and drop.png into `out`; return their paths."""
-    out.mkdir(parents=True, exist_ok=True)
+    output_dir(out)
     frame = outcome.result.timeseries
     assert frame is not None
     paths = [out / "timeseries.csv", out / "summary.json", out / "drop.png"]

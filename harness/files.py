@@ -11,11 +11,29 @@ from pathlib import Path
 
 import pandas
 
+from harness.errors import UserError
+
+
+class OutputError(UserError):
+    """An output path that cannot be written (a file where a folder should be, no permission)."""
+
+
+def output_dir(path: Path) -> Path:
+    """Create the folder `path` (and its parents) or say in one sentence why it cannot be."""
+    path = Path(path)
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise OutputError(f"cannot use {path} as an output folder: {exc.strerror}") from None
+    return path
+
 
 def write_atomic(path: Path, write: Callable[[Path], None]) -> None:
     """Call `write(tmp)` on a temporary file beside `path`, then rename it over `path`."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
+    output_dir(path.parent)
+    if path.is_dir():
+        raise OutputError(f"cannot write {path}: it is a folder")
     fd, tmp_name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     os.close(fd)
     tmp = Path(tmp_name)

@@ -28,7 +28,7 @@ import pandas as pd
 
 from harness.controller import Stage, StagedSource, StageMachine
 from harness.errors import UserError
-from harness.files import write_csv_atomic
+from harness.files import output_dir, write_csv_atomic
 from harness.gains import PitchGains
 from harness.jsbsim_adapter import InitialState
 from harness.logs import COMMANDS, FlightLog, SurfaceMapping, detect_format, read_log
@@ -443,7 +443,7 @@ def overlay_figure(rp: Replay):
 
 def write_outputs(rp: Replay, out: Path) -> list[Path]:
     """Write comparison.csv, fit.csv and overlay.png into `out`; return their paths."""
-    out.mkdir(parents=True, exist_ok=True)
+    output_dir(out)
     paths = [out / "comparison.csv", out / "fit.csv", out / "overlay.png"]
     write_csv_atomic(paths[0], comparison_frame(rp.rows))
     write_csv_atomic(paths[1], rp.fit)

@@ -26,7 +26,7 @@ from harness.jsbsim_adapter import (
     SensorNoise,
 )
 from harness.metrics import DropMetrics, violated_criterion
-from harness.study import Study
+from harness.study import MIN_HANG_S, Study
 
 
 class CaseError(UserError):
@@ -84,8 +84,15 @@ class CommandSource(Protocol):
     def stage_times(self) -> dict[int, float]: ...
 
     def update(
-        self, t_s: float, dt_s: float, ax_mps2: float, theta_deg: float, phi_deg: float,
-        q_dps: float, p_dps: float, ias_mps: float,
+        self,
+        t_s: float,
+        dt_s: float,
+        ax_mps2: float,
+        theta_deg: float,
+        phi_deg: float,
+        q_dps: float,
+        p_dps: float,
+        ias_mps: float,
     ) -> tuple[float, float, float]: ...
 
 
@@ -125,6 +132,22 @@ class DropResult:
             t_end_s=self.end_s,
         )
         return {k: (None if isinstance(v, float) and math.isnan(v) else v) for k, v in out.items()}
+
+
+def check_setup(study: Study, setup: DropSetup) -> None:
+    """Raise CaseError naming the first value of a user's setup that cannot be flown."""
+    hang = setup.hang_time_s
+    if hang is not None and hang != 0.0 and not hang >= MIN_HANG_S:
+        raise CaseError(f"hang time {hang:g} s must be 0 or at least {MIN_HANG_S:g} s")
+    for label, value in (
+        ("wind speed", setup.wind_speed_mps),
+        ("turbulence", setup.turbulence_mps),
+    ):
+        if not value >= 0.0:
+            raise CaseError(f"{label} {value:g} m/s must be zero or positive")
+    alt = setup.release_alt_m
+    if alt is not None and not (math.isfinite(alt) and alt > study.simulation.ground_alt_m):
+        raise CaseError(f"release altitude {alt:g} m must be above the ground")
 
 
 def case_factor(study: Study, case: str) -> float:
@@ -325,4 +348,3 @@ class _Loop:
         truth[0] = t
         stage, theta_cmd = int(self.ctrl.stage), self.ctrl.theta_cmd_deg
         self.rows.append([stage, *truth, theta_cmd, *commands])
-

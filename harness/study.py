@@ -22,9 +22,10 @@ else:  # pragma: no cover
     import tomli as tomllib
 
 from harness.files import read_user_file
-from harness.paths import default_study_path
+from harness.paths import aircraft_dir, default_study_path
 
 GENE_NAMES = ("kp", "ki", "kd", "ka", "kb", "kc")
+MIN_HANG_S = 0.25  # s: the idling motor needs this long to spin the propeller up on the tether
 OBJECTIVE_NAMES = ("rp", "az_max_mps2", "vi_max_mps", "hd_max_m", "alpha_max_deg")
 
 
@@ -64,7 +65,7 @@ class ReleaseConfig:
     phi_deg: float = _range(-180.0, 180.0)
     theta_deg: float = _range(-180.0, 180.0)
     psi_deg: float = _range(-360.0, 360.0)
-    hang_time_s: float = _range(0.25, 600.0)
+    hang_time_s: float = _range(MIN_HANG_S, 600.0)
 
 
 @dataclass(frozen=True)
@@ -326,6 +327,9 @@ def _check_range(fld: dataclasses.Field, value: object, key: str) -> None:
 
 def _check_consistency(study: Study) -> None:
     """Rules that span several keys."""
+    name = study.aircraft.name
+    if Path(name).name != name or not (aircraft_dir(name) / f"{name}.xml").is_file():
+        raise StudyError(f"aircraft.name = {name!r} is not an aircraft folder under aircraft/")
     if set(study.genes) != set(GENE_NAMES):
         missing = sorted(set(GENE_NAMES) - set(study.genes))
         extra = sorted(set(study.genes) - set(GENE_NAMES))

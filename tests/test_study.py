@@ -63,6 +63,8 @@ def test_study_is_frozen(study):
         ("kp = [0.01, 5.0]", "kp = [5.0, 0.01]", "genes.kp"),
         ("stop_when_decided = false", "stop_when_decided = 0", "simulation.stop_when_decided"),
         ("time_limit_s = 40.0", "# removed", "simulation.time_limit_s"),
+        ('name = "tandem_uav"', 'name = "../../etc"', "aircraft.name"),
+        ('name = "tandem_uav"', 'name = "no_such_uav"', "aircraft.name"),
         ("wind_mps = [0.0, 10.0]", "wind_mps = [10.0, 0.0]", "monte_carlo.wind_mps"),
         ("factor = [-0.2, 0.2]", "factor = [-1.5, 0.2]", "monte_carlo.factor"),
         ("q_dps = 0.3", "q_dps = -0.3", "monte_carlo.mems.q_dps"),

@@ -71,6 +71,15 @@ def test_bad_input_is_one_sentence_and_exit_code_2(tmp_path):
     study = tmp_path / "study.toml"
     study.write_text(default_study_path().read_text().replace("[genes]", "[genes]\nkq = [0, 1]"))
     assert "unknown gene kq" in _error(["--study", str(study)])
+    bounds = tmp_path / "bounds.toml"
+    bounds.write_text(default_study_path().read_text().replace("kp = [0.01, 5.0]", "kp = [5, 1]"))
+    assert _error(["--study", str(bounds)]).endswith("genes.kp must be [min, max] with min < max")
+    assert "hang time -1 s must be 0 or at least 0.25 s" in _error(["--hang-time", "-1"])
+    assert "wind speed -5 m/s must be zero or positive" in _error(["--wind-speed", "-5"])
+    assert "release altitude nan m must be above the ground" in _error(["--release-alt", "nan"])
+    a_file = tmp_path / "a_file"
+    a_file.write_text("")
+    assert "cannot use" in _error(["--out", str(a_file)])
 
 
 def test_the_installed_command_runs_from_any_directory(tmp_path):
