@@ -18,6 +18,7 @@ import numpy as np
 from harness.errors import UserError
 from harness.gains import PitchGains
 from harness.nsga2 import ModeSettings, NSGA2Settings
+from harness.nsga2.selection import round_half_up
 from harness.simulation import DropResult
 from harness.study import GENE_NAMES, OBJECTIVE_NAMES, Study
 
@@ -122,7 +123,7 @@ class DropProblem:
     def schedule(self, n_generations: int) -> Schedule:
         """The paper's schedule: the first `nominal_only_fraction` of the generations (rounded;
         18 of 90) fly the nominal case only."""
-        n_nominal = round(self.study.ga.nominal_only_fraction * n_generations)
+        n_nominal = round_half_up(self.study.ga.nominal_only_fraction * n_generations)
         return Schedule(n_nominal, self.cases)
 
     def settings(self, strategy: str, pop_size: int, n_generations: int) -> NSGA2Settings:

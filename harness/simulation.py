@@ -100,7 +100,9 @@ class CommandSource(Protocol):
 class DropResult:
     """Outcome of one drop: metrics, success and the reason of a failure (empty on success).
 
-    Times are seconds since the release (the tether letting go); the hang runs before 0."""
+    Times are seconds since the release (the tether letting go); the hang runs before 0. A
+    stage entry time is that of the step whose sensed sample triggered it (the sensors lag the
+    state by one step); the time of a maximum is that of the state it was read from."""
 
     success: bool
     reason: str

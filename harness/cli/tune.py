@@ -94,6 +94,7 @@ def _render(result: TuneResult) -> None:
     )
     if result.best is None:
         console.print("[red]no individual pulled up in its nominal case[/]")
+        raise typer.Exit(1)
     else:
         objectives = ", ".join(f"{v:.4g}" for v in result.best_objectives or ())
         console.print(f"best gains {result.best}, objectives (rp, a_z, V_I, H_d, α) {objectives}")

@@ -37,11 +37,6 @@ def wrap_heading_deg(psi: np.ndarray) -> np.ndarray:
     return np.mod(np.asarray(psi, dtype=float), 360.0)
 
 
-def rad_to_deg(x: np.ndarray) -> np.ndarray:
-    """Radians (or rad/s) to degrees (or deg/s)."""
-    return np.rad2deg(np.asarray(x, dtype=float))
-
-
 def ground_track_to_ned(speed: np.ndarray, course_deg: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Horizontal ground speed (m/s) and course over ground (deg from north) to (vn, ve) m/s."""
     c = np.deg2rad(np.asarray(course_deg, dtype=float))

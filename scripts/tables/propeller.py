@@ -173,14 +173,6 @@ def build_table() -> tuple[Table, tuple[float, float, float]]:
     return table, params
 
 
-def zero_crossing(j: np.ndarray, c: np.ndarray) -> float:
-    """First J (linear interpolation) at which ``c`` goes from positive to <= 0."""
-    k = int(np.argmax(c <= 0))
-    if k == 0:
-        return float(j[0])
-    return float(j[k - 1] + (j[k] - j[k - 1]) * c[k - 1] / (c[k - 1] - c[k]))
-
-
 def write_csv(path: Path, table: Table) -> None:
     """Write J, C_T, C_P, source as CSV."""
     lines = ["J,C_T,C_P,source"]

@@ -42,9 +42,8 @@ def test_quaternion_euler_round_trip_and_normalisation():
     np.testing.assert_allclose(back[2], psi, atol=1e-9)
 
 
-def test_heading_wrap_and_radians():
+def test_heading_wrap():
     np.testing.assert_allclose(convert.wrap_heading_deg([-10.0, 360.0, 725.0]), [350, 0, 5])
-    assert convert.rad_to_deg(np.pi / 2) == pytest.approx(90.0)
 
 
 def test_ground_track_to_ned():
