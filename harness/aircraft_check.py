@@ -96,7 +96,7 @@ def line(element: Element) -> int | None:
 
 def model_folder(path: Path) -> tuple[Path, Path]:
     """(aircraft folder, main file) of `path` (a folder `<name>/` holding `<name>.xml`)."""
-    path = Path(path)
+    path = Path(path).resolve()
     if path.is_file():
         path = path.parent
     main = path / f"{path.name}.xml"
@@ -282,9 +282,11 @@ def load_model(folder: Path) -> tuple[jsbsim.FGFDMExec | None, bool, list[Findin
     main = folder / f"{folder.name}.xml"
     fdm, ran, error = None, False, None
     try:
-        fdm = jsbsim.FGFDMExec(str(folder.parents[1]), None)
+        fdm = jsbsim.FGFDMExec(str(folder.parent), None)
         fdm.set_debug_level(0)
-        if not fdm.load_model(folder.name):
+        # the folder may sit anywhere: JSBSim is told where the aircraft, engines, systems are
+        paths = (str(folder.parent), str(folder / "Engines"), str(folder / "Systems"))
+        if not fdm.load_model_with_paths(folder.name, *paths):
             fdm, error = None, "JSBSim could not load the model"
         else:
             fdm.run_ic()

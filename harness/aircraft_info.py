@@ -192,7 +192,7 @@ def aircraft_info(
 ) -> AircraftInfo:
     """Measure an aircraft folder's model (dt_s the JSBSim step, limit_deg the elevon travel)."""
     folder, _ = model_folder(path)
-    aircraft = JSBSimAircraft(folder.name, dt_s, root=folder.parents[1])
+    aircraft = JSBSimAircraft(folder.name, dt_s, root=folder.resolve().parents[1])
     aircraft.reset(InitialState(altitude_m=1000.0, phi_deg=0.0, theta_deg=0.0, psi_deg=0.0))
     mass, geometry = mass_properties(aircraft.fdm), reference_geometry(aircraft.fdm)
     tunnel = _Tunnel(aircraft, geometry)
