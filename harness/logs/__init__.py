@@ -38,11 +38,17 @@ FORMATS = ("ulog", "dataflash", "csv")
 _EXTENSIONS = {".ulg": "ulog", ".bin": "dataflash", ".csv": "csv"}
 
 
+def _require_file(path: Path) -> None:
+    if path.is_dir():
+        raise LogError(f"the log {path} is a folder, not a file.")
+    if not path.is_file():
+        raise LogError(f"the log file {path} does not exist.")
+
+
 def detect_format(path: str | Path) -> str:
     """'ulog', 'dataflash' or 'csv' from the magic bytes, else from the extension."""
     path = Path(path)
-    if not path.is_file():
-        raise LogError(f"the log file {path} does not exist.")
+    _require_file(path)
     with path.open("rb") as fh:
         head = fh.read(len(ulog.MAGIC))
     if head.startswith(ulog.MAGIC):
@@ -68,8 +74,7 @@ def read_log(path: str | Path, format: str = "auto",
     fmt = detect_format(path) if format == "auto" else format
     if fmt not in FORMATS:
         raise LogError(f"the log format '{format}' is unknown: use one of {FORMATS} or 'auto'.")
-    if not Path(path).is_file():
-        raise LogError(f"the log file {path} does not exist.")
+    _require_file(Path(path))
     if fmt == "csv":
         if mapping is not None and not isinstance(mapping, dict):
             raise LogError("a CSV log takes a {canonical: column} dict as mapping.")
