@@ -32,6 +32,7 @@ import numpy as np
 import pandas as pd
 
 from harness.controller import gain_schedule
+from harness.files import write_csv_atomic
 from harness.gains import PitchGains, save_gains
 from harness.simulation import DropSetup, DropSimulator
 from harness.study import GENE_NAMES, Study, load_study
@@ -157,7 +158,7 @@ def main() -> int:
     table["k_positive"] = [active_everywhere(r, study) for r in rows]
     table["score"] = [score(r, study) for r in rows]
     args.out.mkdir(parents=True, exist_ok=True)
-    table.to_csv(args.out / "search.csv", index=False, float_format="%.6g")
+    write_csv_atomic(args.out / "search.csv", table)
     n_pass = int(table.loc[table.phase == "random", "passes_all"].sum())
     if not math.isfinite(score(best, study)):
         raise SystemExit(f"no sampled gain set qualified (see {args.out}/search.csv)")

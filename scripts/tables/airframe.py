@@ -31,6 +31,8 @@ from pathlib import Path
 
 import numpy as np
 
+from harness.files import write_text_atomic
+
 # ----------------------------------------------------------------------------------------------
 # Assumed geometry (every dimension not given by the paper is an assumption; see README.md)
 # ----------------------------------------------------------------------------------------------
@@ -732,9 +734,8 @@ def fmt(v: float) -> str:
 
 
 def _write(path: Path, text: str) -> Path:
-    """Write text with LF line endings, creating parent directories."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(text, encoding="utf-8", newline="\n")
+    """Write text atomically (LF line endings), creating parent directories."""
+    write_text_atomic(path, text)
     return path
 
 

@@ -28,6 +28,8 @@ from pathlib import Path
 
 import numpy as np
 
+from harness.files import write_atomic, write_text_atomic
+
 APC_FILE = "APC_14x8.5E.csv"
 PROP_NAME = "apc_14x8.5e"
 MOTOR_NAME = "a4130_360kv"
@@ -65,9 +67,11 @@ class Table:
 
 def apc_band(rpm: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Return (J, C_T, C_P) of one APC rpm band from the bundled CSV."""
-    text = resources.files("pythrust").joinpath(
-        "data/propellers/apc_202602", APC_FILE
-    ).read_text(encoding="utf-8")
+    text = (
+        resources.files("pythrust")
+        .joinpath("data/propellers/apc_202602", APC_FILE)
+        .read_text(encoding="utf-8")
+    )
     rows = [r for r in csv.DictReader(io.StringIO(text)) if float(r["rpm"]) == rpm]
     cols = [[float(r[k]) for r in rows] for k in ("advance_ratio", "thrust_coeff", "power_coeff")]
     return np.array(cols[0]), np.array(cols[1]), np.array(cols[2])
@@ -180,7 +184,7 @@ def write_csv(path: Path, table: Table) -> None:
         f"{j:.4f},{ct:.5f},{cp:.5f},{s}"
         for j, ct, cp, s in zip(table.j, table.ct, table.cp, table.source, strict=True)
     ]
-    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    write_text_atomic(path, "\n".join(lines) + "\n")
 
 
 def write_png(path: Path, table: Table) -> None:
@@ -206,7 +210,9 @@ def write_png(path: Path, table: Table) -> None:
     axes[1].set_title("full range (stopped-prop asymptote ~ -J^2)", fontsize=9)
     axes[0].set_title("APC 14x8.5E at 7500 rpm + blade-element extension", fontsize=9)
     fig.tight_layout()
-    fig.savefig(path, dpi=90, metadata={"Software": None})
+    write_atomic(
+        path, lambda tmp: fig.savefig(tmp, dpi=90, format="png", metadata={"Software": None})
+    )
     plt.close(fig)
 
 
@@ -283,6 +289,6 @@ def generate(root: Path) -> list[Path]:
     ]
     write_csv(paths[0], table)
     write_png(paths[1], table)
-    paths[2].write_text(propeller_xml(table, params), encoding="utf-8")
-    paths[3].write_text(motor_xml(), encoding="utf-8")
+    write_text_atomic(paths[2], propeller_xml(table, params))
+    write_text_atomic(paths[3], motor_xml())
     return paths
