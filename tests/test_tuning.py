@@ -91,9 +91,14 @@ def test_outputs(reference):
     assert (runtime[[c for c in runtime if c.startswith("t_")]] >= 0).all().all()
     for name in ("fig7_rp_counts.png", "fig8_final_ps.png", "fig10_objectives.png"):
         assert (reference / name).stat().st_size > 10_000
-    if (reference / "best_gains.json").exists():
+    if last["rp"].min() < 100:  # someone passed its nominal drop: the gains must be written
         gains = load_gains(reference / "best_gains.json")
-        assert gains.kp in set(pareto["kp"])
+        genes = ["kp", "ki", "kd", "ka", "kb", "kc"]
+        rows = {tuple(r) for r in pareto[genes].itertuples(index=False)}
+        assert any(all(abs(a - b) <= 1e-9 * max(1.0, abs(b)) for a, b in zip(gains.as_tuple(), r))
+                   for r in rows)
+    else:
+        assert not (reference / "best_gains.json").exists()
 
 
 def test_best_gains_rule():
