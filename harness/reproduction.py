@@ -267,6 +267,8 @@ def _build_plan(path: Path, raw: dict[str, Any], quick: bool, seeds: int | None)
         sizes = replace(sizes, seeds=tuple(range(1, seeds + 1)))
     runs = _section(top["runs"], "runs", _RUNS)
     runs["replay_log"] = path.parent / runs["replay_log"]
+    if not runs["replay_log"].is_file():
+        raise PlanError(f"runs.replay_log: {runs['replay_log']} is not a file")
     paper_raw = _section(top["paper"], "paper", dict.fromkeys(_PAPER, lambda v, k: v))
     paper = {
         name: _section(paper_raw[name], f"paper.{name}", schema) for name, schema in _PAPER.items()
