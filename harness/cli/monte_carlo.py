@@ -19,6 +19,7 @@ from harness.cli.common import (
     console,
     user_errors,
 )
+from harness.files import output_dir
 from harness.monte_carlo import (
     Extreme,
     MonteCarloJob,
@@ -61,6 +62,7 @@ def monte_carlo(
     paper's Fig. 15) into OUT and print Table 9 beside the paper's. Re-fly sample I alone with
     `pullup-jsb run-drop --mc-seed SEED --mc-index I --mc-noise NOISE`."""
     job = MonteCarloJob(study, gains, runs, seed, noise, workers, scheduler)
+    output_dir(out)  # a bad OUT is said before the drops, not after
     with _progress() as progress:
         task = progress.add_task("drops", total=None)
         result = run_monte_carlo(
