@@ -69,19 +69,20 @@ def write_text_atomic(path: Path, text: str) -> None:
     write_atomic(path, lambda tmp: tmp.write_text(text, encoding="utf-8"))
 
 
+def finite_or_none(value: object) -> object:
+    """Plain data with every non-finite float (NaN, ±inf) replaced by None, for strict JSON."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {str(k): finite_or_none(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [finite_or_none(v) for v in value]
+    return value
+
+
 def write_json_atomic(path: Path, payload: object) -> None:
     """Write plain data as indented JSON atomically (NaN becomes null)."""
-
-    def clean(value: object) -> object:
-        if isinstance(value, float) and not math.isfinite(value):
-            return None
-        if isinstance(value, dict):
-            return {str(k): clean(v) for k, v in value.items()}
-        if isinstance(value, (list, tuple)):
-            return [clean(v) for v in value]
-        return value
-
-    write_text_atomic(path, json.dumps(clean(payload), indent=2, allow_nan=False) + "\n")
+    write_text_atomic(path, json.dumps(finite_or_none(payload), indent=2, allow_nan=False) + "\n")
 
 
 def write_csv_atomic(

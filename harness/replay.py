@@ -167,6 +167,13 @@ def release_state(row: pd.Series, ground_alt_m: float) -> InitialState:
 
 
 # -- one side of the comparison -----------------------------------------------------------------
+def bias_pct(sim: float, log: float) -> float:
+    """The paper's bias (log − sim) / sim in percent; NaN when sim is 0 or missing."""
+    if not sim or not math.isfinite(sim):
+        return math.nan
+    return 100.0 * (log - sim) / sim
+
+
 @dataclass(frozen=True)
 class Flight:
     """One side of a comparison: canonical columns plus `stage`, `t_s` since the release;
@@ -291,10 +298,8 @@ class MetricRow:
 
     @property
     def bias_pct(self) -> float:
-        """(log − sim) / sim in percent; NaN when the simulation's value is 0 or missing."""
-        if not self.sim or not math.isfinite(self.sim):
-            return math.nan
-        return 100.0 * (self.log - self.sim) / self.sim
+        """(log − sim) / sim in percent (see `bias_pct`)."""
+        return bias_pct(self.sim, self.log)
 
 
 #: (metric, label, unit) of the Table 10 rows, in order.

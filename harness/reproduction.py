@@ -37,7 +37,7 @@ from harness.monte_carlo import write_outputs as write_mc_outputs
 from harness.nsga2 import TIMING_KEYS
 from harness.paths import data_dir, default_gains_path
 from harness.problem import METRIC_NAMES
-from harness.replay import MODES, read_replay_log, replay
+from harness.replay import MODES, bias_pct, read_replay_log, replay
 from harness.replay import write_outputs as write_replay_outputs
 from harness.study import Study, load_study
 from harness.tuning import CHECKPOINT, HISTORY, RUNTIME, TuneConfig, TuneJob, read_history
@@ -841,10 +841,6 @@ def _median(values: pd.Series) -> float:
 def paper_table10(paper: dict[str, Any]) -> dict[str, tuple[float, float, float]]:
     """The paper's Table 10 as (simulation, test, bias %) per replay metric (NaN: not given)."""
     nan = math.nan
-
-    def bias(sim: float, log: float) -> float:
-        return 100.0 * (log - sim) / sim if sim else nan
-
     q_s, q_l, d_s, d_l = (paper[k] for k in ("q_sim_dps", "q_log_dps", "de_sim_deg", "de_log_deg"))
     span = {
         "rq_dps": (q_s[1] - q_s[0], q_l[1] - q_l[0]),
@@ -857,7 +853,7 @@ def paper_table10(paper: dict[str, Any]) -> dict[str, tuple[float, float, float]
         "az_max_mps2": tuple(paper["az_max_mps2"]),
         "d_pullup_s": tuple(paper["d_pullup_s"]),
     }
-    table = {k: (s, g, bias(s, g)) for k, (s, g) in span.items()}
+    table = {k: (s, g, bias_pct(s, g)) for k, (s, g) in span.items()}
     table["hd_max_m"] = (nan, nan, paper["hd_bias_pct"])
     table["t_pullup_s"] = (nan, nan, nan)
     return table

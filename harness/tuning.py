@@ -23,7 +23,7 @@ import pandas as pd
 
 from harness.errors import UserError
 from harness.farm import Farm
-from harness.files import write_text_atomic
+from harness.files import finite_or_none, write_text_atomic
 from harness.gains import PitchGains, save_gains
 from harness.nsga2 import NSGA2, TIMING_KEYS, NSGA2State, state_from_dict, state_to_dict
 from harness.paths import default_study_path
@@ -195,7 +195,7 @@ class TuneJob:
     def _write_checkpoint(self, state: NSGA2State, elapsed_s: float) -> None:
         """Strict JSON; the cache's entries are serialised once each and then reused."""
         new = self.farm.cache_entries(len(self._cache_json))
-        self._cache_json.extend(json.dumps(_nan_to_none(e), allow_nan=False) for e in new)
+        self._cache_json.extend(json.dumps(finite_or_none(e), allow_nan=False) for e in new)
         payload = {
             "format": CHECKPOINT_FORMAT,
             "version": CHECKPOINT_VERSION,
@@ -374,13 +374,3 @@ def _read_checkpoint(path: Path) -> dict[str, Any]:
 
 def _what(exc: BaseException) -> str:
     return f"{type(exc).__name__}: {exc}"
-
-
-def _nan_to_none(value: Any) -> Any:
-    if isinstance(value, float) and not np.isfinite(value):
-        return None
-    if isinstance(value, list):
-        return [_nan_to_none(v) for v in value]
-    if isinstance(value, dict):
-        return {k: _nan_to_none(v) for k, v in value.items()}
-    return value
