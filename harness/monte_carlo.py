@@ -134,7 +134,7 @@ def draw_sample(study: Study, noise: SensorNoise, seed: int, index: int) -> Samp
     rng = np.random.default_rng([seed, index])
     aero, mass, thrust, deadzone, theta = (float(f) for f in rng.uniform(*mc.factor, size=5))
     wind = rng.uniform(*mc.wind_mps)
-    from_ahead = rng.random() < 0.5
+    from_ahead = rng.random() < mc.headwind_probability
     turbulence = rng.uniform(*mc.turbulence_mps)
     turbulence_start = rng.uniform(*mc.turbulence_start_s)
     jsbsim_seed = int(rng.integers(0, 2**30))

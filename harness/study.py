@@ -205,12 +205,14 @@ class MonteCarloConfig:
     """SPEC §6: each factor's [min, max], drawn uniformly and independently per sample.
 
     factor: perturbation factor of each quantity of [perturbation] (scale 1 + factor); wind_mps
-    steady wind (from ahead or behind, equally likely); turbulence_mps Dryden reference wind at
-    6 m; turbulence_start_s its start after release; snr_db the paper's noise level."""
+    steady wind (from ahead with `headwind_probability`, else from behind); turbulence_mps
+    Dryden reference wind at 6 m; turbulence_start_s its start after release; snr_db the
+    paper's noise level."""
 
     runs: int = _range(1, 1_000_000)
     factor: tuple[float, ...]
     wind_mps: tuple[float, ...]
+    headwind_probability: float = _range(0.0, 1.0)
     turbulence_mps: tuple[float, ...]
     turbulence_start_s: tuple[float, ...]
     snr_db: float = _range(-100.0, 200.0)
