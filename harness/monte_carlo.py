@@ -3,11 +3,12 @@
 Each sample draws, independently and uniformly within the study's `[monte_carlo]` ranges: one
 perturbation factor per quantity of `[perturbation]` (aerodynamics, mass and inertia, thrust,
 servo dead zone, release pitch; scale 1 + factor), the steady wind speed and whether it blows
-from ahead or behind the release heading (equally likely), the Dryden reference wind at 6 m
-and the time after release at which the turbulence starts, and JSBSim's random seed (sensor
-noise and turbulence draws). Sample i is a pure function of (study, seed, i) — and of the gains
-in the SNR noise mode — through `numpy.random.default_rng([seed, i])`, so it does not depend on
-the number of samples, the worker count or the order in which the workers fly them.
+from ahead (probability `headwind_probability`) or behind the release heading, the Dryden
+reference wind at 6 m and the time after release at which the turbulence starts, and JSBSim's
+random seed (sensor noise and turbulence draws). Sample i is a pure function of (study, seed,
+i) — and of the gains in the `snr-measured` noise mode — through
+`numpy.random.default_rng([seed, i])`, so it does not depend on the number of samples, the
+worker count or the order in which the workers fly them.
 
 Sensor noise (zero-mean Gaussian, white at the 200 Hz controller rate, added by the JSBSim
 sensor channels of `Systems/sensors.xml`) acts on the controller's θ, q and V_I inputs:
@@ -23,7 +24,6 @@ import math
 from collections.abc import Callable, Sequence
 from concurrent.futures import Executor, as_completed
 from dataclasses import asdict, dataclass, field
-from enum import Enum
 from pathlib import Path
 
 import numpy as np
@@ -37,7 +37,7 @@ from harness.jsbsim_adapter import Scales, SensorNoise
 from harness.paths import default_gains_path
 from harness.plots import DROP_PANELS, Trace, drop_figure, save_figure
 from harness.simulation import DropResult, DropSetup, DropSimulator
-from harness.study import Study, load_study
+from harness.study import NoiseMode, Study, load_study
 
 METRICS = ("az_max_mps2", "vi_max_mps", "hd_max_m", "alpha_max_deg")
 """The four Table 9 metrics (m/s², m/s, m, deg), named as in `run-drop --json`."""
@@ -54,21 +54,13 @@ class MonteCarloError(UserError):
     """A Monte Carlo request that cannot be carried out (bad seed, index or count)."""
 
 
-class NoiseMode(str, Enum):
-    """How the sensor noise of every sample is set."""
-
-    snr = "snr"
-    mems = "mems"
-    off = "off"
-
-
 @dataclass(frozen=True)
 class SampleRef:
     """Names one sample: the Monte Carlo seed, its index and the noise mode."""
 
     seed: int
     index: int
-    noise: NoiseMode = NoiseMode.snr
+    noise: NoiseMode = NoiseMode.awgn
 
 
 @dataclass(frozen=True)
@@ -173,6 +165,8 @@ def noise_levels(study: Study, gains: PitchGains, mode: NoiseMode) -> SensorNois
         mems = study.monte_carlo.mems
         return SensorNoise(theta_deg=mems.theta_deg, q_dps=mems.q_dps, ias_mps=mems.ias_mps)
     ratio = 10.0 ** (study.monte_carlo.snr_db / 20.0)  # amplitude ratio of the SNR in dB
+    if mode == NoiseMode.awgn:  # signal power 0 dBW: unit RMS in the signal's own unit
+        return SensorNoise(**{c: 1.0 / ratio for c in NOISE_CHANNELS})
     return SensorNoise(**{c: rms / ratio for c, rms in nominal_rms(study, gains).items()})
 
 
@@ -399,7 +393,7 @@ class MonteCarloJob:
     gains_path: Path | None = None
     runs: int | None = None
     seed: int = 0
-    noise: NoiseMode = NoiseMode.snr
+    noise: NoiseMode = NoiseMode.awgn
     workers: int | None = None
     scheduler: str | None = None
 
@@ -445,6 +439,13 @@ def run_monte_carlo(
     return MonteCarloResult(study, gains, job, outcomes, table, summarise(table), wall)
 
 
+def noise_sd(outcomes: Sequence[SampleOutcome]) -> dict[str, float]:
+    """The sensor-noise σ of each noisy channel (θ deg, q deg/s, V_I m/s; the same for every
+    sample of a run)."""
+    row = outcomes[0].row
+    return {c: float(row[f"noise_{c}"]) for c in NOISE_CHANNELS}  # type: ignore[arg-type]
+
+
 def write_outputs(result: MonteCarloResult, out: Path) -> list[Path]:
     """Write samples.csv (floats round-trip exactly), summary.json and envelope.png into
     `out`; return their paths."""
@@ -454,8 +455,9 @@ def write_outputs(result: MonteCarloResult, out: Path) -> list[Path]:
     write_json_atomic(
         paths[1],
         result.summary.as_dict()
-        | {"seed": job.seed, "noise": job.noise.value, "wall_s": result.wall_s,
-           "study": result.study.source, "gains": asdict(result.gains)},
+        | {"seed": job.seed, "noise": job.noise.value, "noise_sd": noise_sd(result.outcomes),
+           "wall_s": result.wall_s, "study": result.study.source,
+           "gains": asdict(result.gains)},
     )  # fmt: skip
     s = result.summary
     title = (

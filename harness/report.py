@@ -484,9 +484,10 @@ def _mc_reason(info: dict[str, Any], noise: str) -> str:
     kinds = info.get("kinds", {})
     text = "failed runs (samples.csv): " + ", ".join(f"{n} by {k}" for k, n in kinds.items())
     t_bad, t_ok = info.get("t_pullup_failed_s", math.nan), info.get("t_pullup_ok_s", math.nan)
-    if noise == "snr":
+    if noise == "snr-measured":
         return (
-            f"{text}. Read literally, 1 dB white noise has σ_θ = {info['theta_sd_deg']:.0f}° and "
+            f"{text}. Relative to the signal's RMS, 1 dB white noise has σ_θ = "
+            f"{info['theta_sd_deg']:.0f}° and "
             f"σ_V = {info['ias_sd_mps']:.0f} m/s: the sensed θ trips the stage-3 threshold "
             f"right after release (median {t_bad:.2f} s), the pull-up starts at almost zero "
             "airspeed and α runs away; the paper's noise was presumably band-limited"
@@ -831,8 +832,10 @@ def table5_section(t: Tables) -> str:
 def table9_section(t: Tables, figures: dict[str, Path]) -> str:
     parts = [
         "## Table 9: Monte Carlo",
-        "The same 100 draws (seed and sample index fix every draw) flown with the paper's 1 dB "
-        "SNR noise read literally (`snr`) and with realistic MEMS sensor noise (`mems`).",
+        "The same draws (seed and sample index fix every draw) flown with the paper's 1 dB SNR "
+        "white noise read as MATLAB's `awgn` reads it (`awgn`: signal power 0 dBW, σ = 0.891 in "
+        "deg, deg/s, m/s), with realistic MEMS sensor noise (`mems`) and with the SNR relative "
+        "to each signal's RMS (`snr-measured`, σ_θ ≈ 42°).",
     ]
     for noise, frame in t.table9.items():
         rows = frame.set_index("metric")

@@ -12,6 +12,7 @@ import math
 import sys
 import typing
 from dataclasses import dataclass, field
+from enum import Enum
 from pathlib import Path
 
 from harness.errors import UserError
@@ -31,6 +32,15 @@ OBJECTIVE_NAMES = ("rp", "az_max_mps2", "vi_max_mps", "hd_max_m", "alpha_max_deg
 
 class StudyError(UserError):
     """A study file that cannot be used; the message names the file and the key."""
+
+
+class NoiseMode(str, Enum):
+    """How the Monte Carlo sensor noise on θ, q and V_I is set (docs/monte-carlo.md)."""
+
+    awgn = "awgn"  # MATLAB awgn(x, snr): signal power 0 dBW, σ = 10^(-SNR/20) in signal units
+    snr_measured = "snr-measured"  # awgn(x, snr, 'measured'): σ relative to the signal's RMS
+    mems = "mems"
+    off = "off"
 
 
 def _range(lo: float | None = None, hi: float | None = None, *, open_lo: bool = False):

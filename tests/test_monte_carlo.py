@@ -15,6 +15,7 @@ from typer.testing import CliRunner
 
 import harness.monte_carlo as mc
 from harness.cli import app
+from harness.gains import PitchGains
 from harness.jsbsim_adapter import (
     SENSED,
     TRUTH_NAMES,
@@ -91,16 +92,39 @@ def test_drawn_scales_fly_like_the_case_that_scales_them_together(study, simulat
     assert nominal_mass == pytest.approx(1.2 * simulator.aircraft.mass_kg(), rel=1e-9)
 
 
-def test_snr_noise_is_the_nominal_rms_over_the_snr_amplitude_ratio(study, simulator, default_gains):
+def test_measured_snr_noise_is_the_nominal_rms_over_the_snr_amplitude_ratio(
+    study, simulator, default_gains
+):
     frame = simulator.run(default_gains, DropSetup(), record=True).timeseries
     after = frame[frame.t_s >= 0.0]
-    noise = noise_levels(study, default_gains, NoiseMode.snr)
+    noise = noise_levels(study, default_gains, NoiseMode.snr_measured)
     for channel in ("theta_deg", "q_dps", "ias_mps"):
         rms = math.sqrt((after[channel] ** 2).mean())
         assert getattr(noise, channel) == pytest.approx(rms / 10 ** (1.0 / 20.0), rel=1e-9)
     mems = noise_levels(study, default_gains, NoiseMode.mems)
     assert (mems.theta_deg, mems.q_dps, mems.ias_mps) == (0.2, 0.3, 0.5)
     assert noise_levels(study, default_gains, NoiseMode.off) == SensorNoise()
+
+
+def test_awgn_noise_is_matlabs_awgn_of_a_0_dbw_signal(study, default_gains):
+    """MATLAB awgn(x, 1) without 'measured' takes the signal power as 0 dBW (1 W = unit RMS),
+    so the noise power is 10^(-1/10) = 0.794 and σ = 0.891 in the signal's unit; it does not
+    depend on the gains (hand calculation)."""
+    noise = noise_levels(study, default_gains, NoiseMode.awgn)
+    assert (noise.theta_deg, noise.q_dps, noise.ias_mps) == pytest.approx((0.8913,) * 3, abs=1e-4)
+    assert noise.theta_deg**2 == pytest.approx(10 ** (-study.monte_carlo.snr_db / 10), rel=1e-12)
+    assert noise == noise_levels(study, PitchGains(1.0, 0.01, 0.01, 0.0, 30.0, 1.0), NoiseMode.awgn)
+    assert noise.ax_mps2 == noise.az_mps2 == noise.phi_deg == noise.p_dps == 0.0
+
+
+def test_awgn_sample_noise_reaches_the_sensors_at_0891_per_channel(study, default_gains):
+    """Sensed − true on θ (deg), q (deg/s) and V_I (m/s) has σ within 5 % of 0.891."""
+    noise = noise_levels(study, default_gains, NoiseMode.awgn)
+    setup = draw_sample(study, noise, 0, 0).setup(study)
+    residuals = _sensed_minus_true(study, setup.noise, steps=6000)
+    for channel in ("theta_deg", "q_dps", "ias_mps"):
+        assert np.std(residuals[channel]) == pytest.approx(0.891, rel=0.05), channel
+        assert abs(np.mean(residuals[channel])) < 0.05, channel
 
 
 # -- the factors act --------------------------------------------------------------------------
@@ -182,8 +206,8 @@ def test_sensor_noise_has_the_configured_sigma_on_every_channel(study):
         assert abs(np.mean(residual)) < 0.1 * getattr(noise, channel), channel
 
 
-def test_snr_sample_noise_reaches_the_sensors(study, default_gains):
-    noise = noise_levels(study, default_gains, NoiseMode.snr)
+def test_measured_snr_sample_noise_reaches_the_sensors(study, default_gains):
+    noise = noise_levels(study, default_gains, NoiseMode.snr_measured)
     setup = draw_sample(study, noise, 0, 0).setup(study)
     residuals = _sensed_minus_true(study, setup.noise)
     for channel in ("theta_deg", "q_dps", "ias_mps"):
@@ -328,6 +352,7 @@ def test_monte_carlo_command_and_run_drop_reflies_a_sample_exactly(tmp_path):
     assert (out / "envelope.png").stat().st_size > 20_000
     summary = json.loads((out / "summary.json").read_text())
     assert summary["runs"] == 3 and summary["noise"] == "mems"
+    assert summary["noise_sd"] == {"theta_deg": 0.2, "q_dps": 0.3, "ias_mps": 0.5}
     flown = runner.invoke(
         app, ["run-drop", "--mc-seed", "9", "--mc-index", "2", "--mc-noise", "mems", "--json",
               "--out", str(tmp_path / "drop")],

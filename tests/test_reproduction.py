@@ -69,8 +69,9 @@ def test_quick_study_writes_tables_figures_and_report(quick_out: Path):
         "table5.csv",
         "table6.csv",
         "table8.csv",
-        "table9_snr.csv",
+        "table9_awgn.csv",
         "table9_mems.csv",
+        "table9_snr-measured.csv",
         "table10_closed.csv",
         "table10_open.csv",
         "findings.csv",
@@ -86,7 +87,7 @@ def test_quick_study_writes_tables_figures_and_report(quick_out: Path):
 def test_every_sub_run_has_its_folder_and_marker(quick_out: Path):
     plan = load_plan(quick=True)
     names = [run.name for run in sub_runs(plan)]
-    assert len(names) == 2 + 4 + 2 + 2  # A, B; C-F; Monte Carlo snr and mems; replay x2
+    assert len(names) == 2 + 4 + 3 + 2  # A, B; C-F; Monte Carlo awgn, mems, snr-measured; replay
     for name in names:
         assert (quick_out / RUNS_DIR / name / DONE).is_file(), name
 
@@ -281,7 +282,7 @@ def paper_tables(sd: float = 0.0, swap_ab: bool = False) -> Tables:
         pd.DataFrame(),
         _aggregated("priority", ("mean", "range"), variants, sd),
         table5,
-        {"snr": table9, "mems": table9},
+        {"awgn": table9, "snr-measured": table9, "mems": table9},
         {"closed": table10},
         {},
     )

@@ -44,7 +44,7 @@ def run_drop(
     mc_index: Annotated[int | None, typer.Option(help="Monte Carlo sample index.")] = None,
     mc_noise: Annotated[
         NoiseMode, typer.Option(help="Noise mode of that Monte Carlo run.")
-    ] = NoiseMode.snr,
+    ] = NoiseMode.awgn,
     out: Annotated[Path, typer.Option(help="Output folder.")] = Path("runs/drop"),
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object only.")] = False,
 ) -> None:

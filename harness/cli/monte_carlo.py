@@ -52,8 +52,11 @@ def monte_carlo(
         int, typer.Option(help="Monte Carlo seed: sample i is drawn from (seed, i).")
     ] = 0,
     noise: Annotated[
-        NoiseMode, typer.Option(help="Sensor noise: the paper's SNR, MEMS levels, or none.")
-    ] = NoiseMode.snr,
+        NoiseMode,
+        typer.Option(
+            help="Sensor noise: awgn (the paper's SNR as MATLAB awgn), snr-measured, mems, off."
+        ),
+    ] = NoiseMode.awgn,
     study: StudyOption = None,
     out: Annotated[Path, typer.Option(help="Output folder.")] = Path("runs/monte-carlo"),
 ) -> None:
