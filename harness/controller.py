@@ -89,6 +89,7 @@ class StageMachine:
         s = study.stages
         self._release_ax = s.release_ax_mps2
         self._pullup_theta = s.pullup_theta_deg
+        self._pullup_ias = s.pullup_min_ias_mps if s.pullup_min_ias_mps > 0.0 else -math.inf
         self._cruise_theta = s.cruise_theta_deg
         self._cruise_ias = s.cruise_ias_mps
         self.stage = Stage.RELEASE_STANDBY
@@ -110,7 +111,9 @@ class StageMachine:
         return ax_mps2 > self._release_ax
 
     def _pullup_begins(self, ax_mps2: float, theta_deg: float, ias_mps: float) -> bool:
-        return theta_deg > self._pullup_theta
+        """θ above the threshold (the paper) and, when the study sets a minimum, the sensed
+        airspeed at least `pullup_min_ias_mps` (not in the paper; 0 = no minimum)."""
+        return theta_deg > self._pullup_theta and ias_mps >= self._pullup_ias
 
     def _pullup_complete(self, ax_mps2: float, theta_deg: float, ias_mps: float) -> bool:
         return theta_deg > self._cruise_theta and ias_mps > self._cruise_ias

@@ -153,8 +153,11 @@ def _latch(name: str, when: str, value: str, comment: str) -> str:
     )
 
 
-def _stage_channel() -> str:
+def _stage_channel(min_ias_mps: float) -> str:
+    """The stage switch; a stage-3 airspeed minimum (study key, 0 = the paper's logic without
+    one) adds its test."""
     entering = "pullup/stage eq {new}; pullup/stage-prev eq {old}"
+    min_ias = f"        sensors/ias-mps ge {_num(min_ias_mps)}\n" if min_ias_mps > 0.0 else ""
     return (
         '  <channel name="stage logic">\n'
         + _fn(
@@ -177,7 +180,9 @@ def _stage_channel() -> str:
         "        sensors/ax-mps2 gt pullup/param/stages/release-ax-mps2\n      </test>\n"
         '      <test logic="AND" value="3">\n'
         "        pullup/active eq 1\n        pullup/stage-prev eq 2\n"
-        "        sensors/theta-deg gt pullup/param/stages/pullup-theta-deg\n      </test>\n"
+        "        sensors/theta-deg gt pullup/param/stages/pullup-theta-deg\n"
+        + min_ias
+        + "      </test>\n"
         '      <test logic="AND" value="4">\n'
         "        pullup/active eq 1\n        pullup/stage-prev eq 3\n"
         "        sensors/theta-deg gt pullup/param/stages/cruise-theta-deg\n"
@@ -485,7 +490,7 @@ def controller_xml(study: Study, gains: PitchGains, norm_deg: float = 30.0) -> s
         + f'<system name="{CONTROLLER}">\n'
         + params
         + '  <property value="1"> pullup/stage </property>\n'
-        + _stage_channel()
+        + _stage_channel(study.stages.pullup_min_ias_mps)
         + _rate_channel(limit)
         + _command_channel()
         + _pid_channel(limit)

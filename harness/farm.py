@@ -23,7 +23,7 @@ from concurrent.futures import (
     ProcessPoolExecutor,
     wait,
 )
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from typing import Any
 
 from harness.errors import UserError
@@ -60,7 +60,8 @@ def worker_simulator(study: Study) -> DropSimulator:
 def fly(study: Study, task: SimTask) -> CaseOutcome:
     """Worker side: one drop, stopped as soon as its pass/fail is decided (a passing drop runs
     to its end, so its metrics are complete; a failed one only needs its reason)."""
-    setup = DropSetup(factor=task.factor, stop_when_decided=True)
+    setup = task.setup if task.setup is not None else DropSetup(factor=task.factor)
+    setup = replace(setup, stop_when_decided=True)
     return CaseOutcome.from_result(worker_simulator(study).run(gains_of(task.genes), setup))
 
 

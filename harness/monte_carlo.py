@@ -37,10 +37,14 @@ from harness.jsbsim_adapter import Scales, SensorNoise
 from harness.paths import default_gains_path
 from harness.plots import DROP_PANELS, Trace, drop_figure, save_figure
 from harness.simulation import DropResult, DropSetup, DropSimulator
-from harness.study import NoiseMode, Study, load_study
+from harness.study import NoiseMode, RobustConfig, Study, load_study
 
 METRICS = ("az_max_mps2", "vi_max_mps", "hd_max_m", "alpha_max_deg")
 """The four Table 9 metrics (m/s², m/s, m, deg), named as in `run-drop --json`."""
+
+ENTRY_STATE = ("ias_mps", "alpha_deg", "theta_deg", "q_dps")
+ENTRY_COLUMNS = tuple(f"pullup_{c}" for c in ENTRY_STATE)
+"""samples.csv columns of the true state at stage-3 entry (m/s, deg, deg, deg/s)."""
 
 NOISE_CHANNELS = ("theta_deg", "q_dps", "ias_mps")
 """The controller inputs that carry noise (θ deg, q deg/s, V_I m/s)."""
@@ -157,8 +161,9 @@ def nominal_rms(study: Study, gains: PitchGains) -> dict[str, float]:
     return {c: float(np.sqrt(np.mean(after[c].to_numpy() ** 2))) for c in NOISE_CHANNELS}
 
 
-def noise_levels(study: Study, gains: PitchGains, mode: NoiseMode) -> SensorNoise:
-    """The sensor noise σ of a noise mode (see the module docstring)."""
+def noise_levels(study: Study, gains: PitchGains | None, mode: NoiseMode) -> SensorNoise:
+    """The sensor noise σ of a noise mode (see the module docstring); only `snr-measured`
+    needs the gains."""
     if mode == NoiseMode.off:
         return SensorNoise()
     if mode == NoiseMode.mems:
@@ -167,18 +172,29 @@ def noise_levels(study: Study, gains: PitchGains, mode: NoiseMode) -> SensorNois
     ratio = 10.0 ** (study.monte_carlo.snr_db / 20.0)  # amplitude ratio of the SNR in dB
     if mode == NoiseMode.awgn:  # signal power 0 dBW: unit RMS in the signal's own unit
         return SensorNoise(**{c: 1.0 / ratio for c in NOISE_CHANNELS})
+    if gains is None:
+        raise MonteCarloError("snr-measured noise depends on the gains; give them")
     return SensorNoise(**{c: rms / ratio for c, rms in nominal_rms(study, gains).items()})
 
 
 def draw_samples(
-    study: Study, gains: PitchGains, seed: int, count: int, mode: NoiseMode
+    study: Study, gains: PitchGains | None, seed: int, count: int, mode: NoiseMode
 ) -> list[Sample]:
-    """Samples 0 .. count-1 of Monte Carlo `seed`."""
+    """Samples 0 .. count-1 of Monte Carlo `seed` (gains: see `noise_levels`)."""
     if count < 1:
         raise MonteCarloError(f"the number of runs must be at least 1, not {count}")
     check_seed(seed)
     noise = noise_levels(study, gains, mode)
     return [draw_sample(study, noise, seed, i) for i in range(count)]
+
+
+def scenario_setups(study: Study, robust: RobustConfig) -> list[DropSetup]:
+    """The drops of robust tuning's scenarios: samples 0 .. scenarios-1 of Monte Carlo seed
+    `scenario_seed` with the noise mode of `robust` (the same for every individual)."""
+    samples = draw_samples(
+        study, None, robust.scenario_seed, robust.scenarios, NoiseMode(robust.noise)
+    )
+    return [sample.setup(study) for sample in samples]
 
 
 def sample_setup(study: Study, gains: PitchGains, ref: SampleRef) -> DropSetup:
@@ -205,17 +221,32 @@ class SampleOutcome:
 
 
 def outcome_of(sample: Sample, result: DropResult) -> SampleOutcome:
-    """The row and the figure trace of a flown sample."""
+    """The row and the figure trace of a flown sample; the row also holds the true state at
+    stage-3 entry (`pullup_*`, see `pullup_entry`)."""
+    summary = result.summary()
     frame = result.timeseries
+    entry = pullup_entry(frame, summary["t_pullup_s"])  # type: ignore[arg-type]
     if frame is not None:
         frame = frame.loc[::FIGURE_EVERY, list(FIGURE_COLUMNS)].reset_index(drop=True)
-    return SampleOutcome(asdict(sample) | result.summary(), frame)
+    return SampleOutcome(asdict(sample) | summary | entry, frame)
+
+
+def pullup_entry(frame: pd.DataFrame | None, t_pullup_s: float | None) -> dict[str, float]:
+    """The true state at stage-3 entry (the recorded step of the entry time): IAS m/s, α deg,
+    θ deg, q deg/s; NaN when the drop never entered stage 3."""
+    values = dict.fromkeys(ENTRY_COLUMNS, math.nan)
+    if frame is not None and t_pullup_s is not None:
+        at = int(np.searchsorted(frame["t_s"].to_numpy(), t_pullup_s - 1e-9))
+        if at < len(frame):
+            row = frame.iloc[at]
+            values = {f"pullup_{c}": float(row[c]) for c in ENTRY_STATE}
+    return values
 
 
 def failed_outcome(sample: Sample, reason: str) -> SampleOutcome:
     """A sample whose evaluation itself broke (worker error): failed, metrics empty."""
     row: dict[str, object] = asdict(sample) | {"success": False, "reason": reason}
-    row.update({metric: None for metric in METRICS})
+    row.update({metric: None for metric in (*METRICS, *ENTRY_COLUMNS)})
     return SampleOutcome(row)
 
 
@@ -374,6 +405,58 @@ def envelope_figure(outcomes: Sequence[SampleOutcome], title: str):
     return drop_figure(traces, title=title)
 
 
+MAP_WIND_BINS = 5  # success-map cells per wind direction (head, tail) ...
+MAP_TURBULENCE_BINS = 4  # ... and over the turbulence reference wind
+
+
+def signed_wind(table: pd.DataFrame) -> np.ndarray:
+    """Steady wind, m/s: positive from ahead (headwind), negative from behind (tailwind)."""
+    speed = table["wind_mps"].to_numpy(dtype=float)
+    return np.where(table["wind_from"].to_numpy() == "head", speed, -speed)
+
+
+def success_map_figure(table: pd.DataFrame, study: Study, title: str):
+    """Success and α_max over the steady wind (speed and direction) × the turbulence reference
+    wind: left, the success rate per cell with its runs; right, every run's α_max (the
+    Table 2 limit marked; failures as crosses)."""
+    import matplotlib.pyplot as plt
+
+    wind, turbulence = signed_wind(table), table["turbulence_mps"].to_numpy(dtype=float)
+    ok = table["success"].astype(bool).to_numpy()
+    w_hi, t_lo, t_hi = study.monte_carlo.wind_mps[1], *study.monte_carlo.turbulence_mps
+    w_edges = np.linspace(-w_hi, w_hi, 2 * MAP_WIND_BINS + 1)
+    t_edges = np.linspace(t_lo, t_hi, MAP_TURBULENCE_BINS + 1)
+    runs, _, _ = np.histogram2d(wind, turbulence, (w_edges, t_edges))
+    passed, _, _ = np.histogram2d(wind[ok], turbulence[ok], (w_edges, t_edges))
+    rate = np.divide(passed, runs, out=np.full_like(runs, np.nan), where=runs > 0)
+    fig, (left, right) = plt.subplots(1, 2, figsize=(13, 5), constrained_layout=True)
+    mesh = left.pcolormesh(w_edges, t_edges, rate.T, cmap="RdYlGn", vmin=0.0, vmax=1.0)
+    for i, j in np.ndindex(runs.shape):
+        if runs[i, j]:
+            x, y = (w_edges[i] + w_edges[i + 1]) / 2, (t_edges[j] + t_edges[j + 1]) / 2
+            text = f"{rate[i, j]:.0%}\n{int(runs[i, j])}"
+            left.text(x, y, text, ha="center", va="center", fontsize=7)
+    fig.colorbar(mesh, ax=left, label="success rate (runs in the cell below it)")
+    left.set_title("success rate")
+    alpha = pd.to_numeric(table["alpha_max_deg"], errors="coerce").to_numpy(dtype=float)
+    limit = study.success.alpha_max_deg
+    norm = plt.Normalize(0.0, 2.0 * limit)
+    for mask, marker, label in ((ok, "o", "successful"), (~ok, "x", "failed")):
+        shown = np.minimum(alpha[mask], 2 * limit)
+        points = right.scatter(
+            wind[mask], turbulence[mask], c=shown, cmap="coolwarm", norm=norm, marker=marker,
+            s=14, label=label,
+        )  # fmt: skip
+    fig.colorbar(points, ax=right, label=f"α_max (°), limit {limit:g}°, clipped at {2 * limit:g}°")
+    right.set_title("α_max of every run")
+    right.legend(loc="upper right", fontsize=8)
+    for ax in (left, right):
+        ax.set_xlabel("steady wind (m/s): < 0 from behind (tail), > 0 from ahead (head)")
+        ax.set_ylabel("turbulence reference wind at 6 m (m/s)")
+    fig.suptitle(title)
+    return fig
+
+
 def _group(frames: list[pd.DataFrame], label: str, color: str, alpha: float) -> list[Trace]:
     """Traces of one colour; only the first is labelled (one legend entry per group)."""
     return [
@@ -449,7 +532,7 @@ def noise_sd(outcomes: Sequence[SampleOutcome]) -> dict[str, float]:
 def write_outputs(result: MonteCarloResult, out: Path) -> list[Path]:
     """Write samples.csv (floats round-trip exactly), summary.json and envelope.png into
     `out`; return their paths."""
-    paths = [out / "samples.csv", out / "summary.json", out / "envelope.png"]
+    paths = [out / f for f in ("samples.csv", "summary.json", "envelope.png", "success_map.png")]
     write_csv_atomic(paths[0], result.table, float_format=None)
     job = result.job
     write_json_atomic(
@@ -465,4 +548,6 @@ def write_outputs(result: MonteCarloResult, out: Path) -> list[Path]:
         f"{s.successes} successful"
     )
     save_figure(envelope_figure(result.outcomes, title), paths[2])
+    map_title = title.replace("envelope", "success map")
+    save_figure(success_map_figure(result.table, result.study, map_title), paths[3])
     return paths

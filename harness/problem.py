@@ -5,6 +5,11 @@ over the cases of its epoch, and the four metrics of the NOMINAL case. The nomin
 first; the other cases only when it passes. A failed nominal case sets all five objectives to
 the study's `failed_value` (100). In the nominal-only epoch (the first fifth of the generations)
 N_max = 1, so rp ∈ {1, 100}; afterwards rp ∈ {1, 1.5, 3, 100}.
+
+Robust tuning (`tune --robust`, [robust] of the study) appends K scenario cases, fixed drops
+drawn from the Monte Carlo distribution (the same for every individual): N_max = 3 + K after
+the nominal-only epoch, and with `metrics = "worst"` each metric is the largest over the cases
+that passed instead of the nominal one.
 """
 
 from __future__ import annotations
@@ -19,7 +24,7 @@ from harness.errors import UserError
 from harness.gains import PitchGains
 from harness.nsga2 import ModeSettings, NSGA2Settings
 from harness.nsga2.selection import round_half_up
-from harness.simulation import DropResult
+from harness.simulation import DropResult, DropSetup
 from harness.study import GENE_NAMES, OBJECTIVE_NAMES, Study
 
 NOMINAL = "nominal"
@@ -74,11 +79,13 @@ class CaseOutcome:
 
 @dataclass(frozen=True)
 class SimTask:
-    """One drop to fly: decoded genes (kp … kc), the case name and its perturbation factor."""
+    """One drop to fly: decoded genes (kp … kc), the case name and its perturbation factor;
+    `setup` the whole drop of a robust scenario (None: the case's factor alone)."""
 
     genes: tuple[float, ...]
     case: str
     factor: float
+    setup: DropSetup | None = None
 
 
 FollowUp = Callable[[SimTask, CaseOutcome], Sequence[SimTask]]
@@ -105,15 +112,24 @@ class Schedule:
 class DropProblem:
     """Genes → objectives of the pull-up drop for one study and one priority vector."""
 
-    def __init__(self, study: Study, priority: str = "paper") -> None:
+    def __init__(
+        self,
+        study: Study,
+        priority: str = "paper",
+        scenarios: Sequence[DropSetup] = (),
+        worst_metrics: bool = False,
+    ) -> None:
+        """`scenarios`: the drops of the robust scenario cases (none: the paper's problem);
+        `worst_metrics`: objectives 2-5 are the worst over the passed cases."""
         if priority not in study.objectives.priorities:
             names = ", ".join(study.objectives.priorities)
             raise ProblemError(f"unknown priority {priority!r}; the study defines {names}")
-        self.study, self.priority = study, priority
+        self.study, self.priority, self.worst_metrics = study, priority, worst_metrics
         self.lower = tuple(study.genes[name][0] for name in GENE_NAMES)
         self.upper = tuple(study.genes[name][1] for name in GENE_NAMES)
         cases = study.perturbation.cases
-        self.cases = (NOMINAL, *(name for name in cases if name != NOMINAL))
+        self.scenarios = {f"scenario-{k}": setup for k, setup in enumerate(scenarios)}
+        self.cases = (NOMINAL, *(name for name in cases if name != NOMINAL), *self.scenarios)
 
     @property
     def importance(self) -> tuple[float, ...]:
@@ -150,15 +166,22 @@ class DropProblem:
         )
 
     def task(self, genes: Sequence[float], case: str) -> SimTask:
-        return SimTask(tuple(float(g) for g in genes), case, self.study.perturbation.cases[case])
+        genes = tuple(float(g) for g in genes)
+        if case in self.scenarios:
+            return SimTask(genes, case, 0.0, self.scenarios[case])
+        return SimTask(genes, case, self.study.perturbation.cases[case])
 
     def objectives(self, outcomes: Sequence[CaseOutcome], n_cases: int) -> np.ndarray:
-        """f = (rp, nominal metrics) from the outcomes flown (nominal first) of `n_cases`."""
+        """f = (rp, metrics) from the outcomes flown (nominal first) of `n_cases`: the nominal
+        metrics, or with `worst_metrics` each metric's largest value over the passed cases."""
         nominal = outcomes[0]
         if not nominal.success:
             return np.full(len(OBJECTIVE_NAMES), self.study.objectives.failed_value)
-        n_pass = sum(o.success for o in outcomes)
-        return np.array([n_cases / n_pass, *nominal.metrics()])
+        passed = [o for o in outcomes if o.success]
+        metrics = nominal.metrics()
+        if self.worst_metrics:
+            metrics = tuple(np.array([o.metrics() for o in passed]).max(axis=0))
+        return np.array([n_cases / len(passed), *metrics])
 
     def evaluate(self, X: np.ndarray, cases: Sequence[str], run: Runner) -> np.ndarray:
         """Objectives (n, 5) of decoded genes X (n, 6): every nominal drop, and the other cases

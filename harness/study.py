@@ -48,6 +48,11 @@ def _range(lo: float | None = None, hi: float | None = None, *, open_lo: bool = 
     return field(metadata={"range": (lo, hi, open_lo)})
 
 
+def _choice(*values: str):
+    """Field metadata: the words a text value may take."""
+    return field(metadata={"choices": values})
+
+
 @dataclass(frozen=True)
 class AircraftConfig:
     """[aircraft]: the JSBSim aircraft folder under aircraft/."""
@@ -88,6 +93,7 @@ class StagesConfig:
     prep_p_cmd_dps: float = _range(-200.0, 200.0)
     prep_throttle: float = _range(0.0, 1.0)
     pullup_theta_deg: float = _range(-90.0, 0.0)
+    pullup_min_ias_mps: float = _range(0.0, 100.0)
     pullup_throttle: float = _range(0.0, 1.0)
     cruise_theta_deg: float = _range(-90.0, 45.0)
     cruise_ias_mps: float = _range(0.0, 100.0)
@@ -230,6 +236,24 @@ class MonteCarloConfig:
     paper: Table9Config
 
 
+ROBUST_NOISE = (NoiseMode.awgn.value, NoiseMode.mems.value, NoiseMode.off.value)
+"""Noise modes a robust scenario may use (`snr-measured` depends on the gains being tuned)."""
+
+
+@dataclass(frozen=True)
+class RobustConfig:
+    """[robust]: `tune --robust` (docs/tuning.md). rp counts the [perturbation] cases plus
+    `scenarios` drops drawn from the [monte_carlo] distribution as Monte Carlo seed
+    `scenario_seed` draws them (samples 0 .. scenarios-1, sensor noise `noise`): the same
+    scenarios for every individual. `metrics`: the four objectives after rp are the nominal
+    case's ("nominal", the paper's) or the worst over every passed case ("worst")."""
+
+    scenarios: int = _range(1, 10_000)
+    scenario_seed: int = _range(0, 2**63 - 1)
+    noise: str = _choice(*ROBUST_NOISE)
+    metrics: str = _choice("nominal", "worst")
+
+
 @dataclass(frozen=True)
 class Study:
     """A whole study; `source` is the file it came from."""
@@ -250,6 +274,7 @@ class Study:
     objectives: ObjectivesConfig
     ga: GaConfig
     monte_carlo: MonteCarloConfig
+    robust: RobustConfig
     source: str = ""
 
 
@@ -328,6 +353,9 @@ def _scalar(hint: object, value: object, key: str):
 
 
 def _check_range(fld: dataclasses.Field, value: object, key: str) -> None:
+    choices = fld.metadata.get("choices")
+    if choices is not None and value not in choices:
+        raise StudyError(f"{key} = {value!r} must be one of {', '.join(choices)}")
     lo, hi, open_lo = fld.metadata.get("range", (None, None, False))
     if not isinstance(value, (int, float)) or isinstance(value, bool):
         return

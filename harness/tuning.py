@@ -5,6 +5,10 @@ every generation), `runtime.csv` (seconds per step, the paper's Table 5, plus fa
 `checkpoint.json` (the NSGA-II state with its random generator, the evaluation cache and the
 counters). At the end: `pareto.csv`, `best_gains.json` and the figures. A run resumed from its
 checkpoint writes byte-identical history rows to an uninterrupted one (see docs/tuning.md).
+
+A robust run (`TuneConfig.robust`, `tune --robust`) adds the study's Monte Carlo scenarios to
+the cases (harness/problem.py) and records their seed in a last `scenario_seed` column of
+history.csv and pareto.csv, in the checkpoint's config and in best_gains.json's source.
 """
 
 from __future__ import annotations
@@ -25,10 +29,11 @@ from harness.errors import UserError
 from harness.farm import Farm
 from harness.files import finite_or_none, write_text_atomic
 from harness.gains import PitchGains, save_gains
+from harness.monte_carlo import scenario_setups
 from harness.nsga2 import NSGA2, TIMING_KEYS, NSGA2State, state_from_dict, state_to_dict
 from harness.paths import default_study_path
 from harness.problem import DropProblem, gains_of
-from harness.study import GENE_NAMES, OBJECTIVE_NAMES, Study
+from harness.study import GENE_NAMES, OBJECTIVE_NAMES, RobustConfig, Study
 from harness.tuning_plots import write_tuning_figures
 
 CHECKPOINT_FORMAT = "pullup-jsb tune checkpoint"
@@ -52,13 +57,15 @@ class TuneError(UserError):
 
 @dataclass(frozen=True)
 class TuneConfig:
-    """What decides a run's result (the worker count and scheduler do not)."""
+    """What decides a run's result (the worker count and scheduler do not); `robust` the
+    scenario settings of a robust run (None: the paper's three cases)."""
 
     strategy: str
     priority: str
     pop_size: int
     n_generations: int
     seed: int
+    robust: RobustConfig | None = None
 
 
 @dataclass(frozen=True)
@@ -86,6 +93,27 @@ class TuneResult:
     resumed_from: int | None
 
 
+def robust_config(
+    study: Study, robust: bool, scenarios: int | None = None, scenario_seed: int | None = None
+) -> RobustConfig | None:
+    """The robust settings of a run: None unless `robust`, else the study's [robust] table
+    with the command line's overrides (checked)."""
+    if not robust:
+        if scenarios is not None or scenario_seed is not None:
+            raise TuneError("--scenarios and --scenario-seed need --robust")
+        return None
+    if scenarios is not None and scenarios < 1:
+        raise TuneError(f"--scenarios must be at least 1, not {scenarios}")
+    if scenario_seed is not None and scenario_seed < 0:
+        raise TuneError(f"--scenario-seed must be >= 0, not {scenario_seed}")
+    r = study.robust
+    return replace(
+        r,
+        scenarios=r.scenarios if scenarios is None else scenarios,
+        scenario_seed=r.scenario_seed if scenario_seed is None else scenario_seed,
+    )
+
+
 def study_digest(study: Study) -> str:
     """SHA-256 of the study's values (not of its file name)."""
     return hashlib.sha256(repr(replace(study, source="")).encode()).hexdigest()
@@ -96,7 +124,14 @@ class TuneJob:
 
     def __init__(self, study: Study, config: TuneConfig, farm: Farm, out: Path) -> None:
         self.study, self.config, self.farm, self.out = study, config, farm, Path(out)
-        self.problem = DropProblem(study, config.priority)
+        robust = config.robust
+        self.problem = DropProblem(
+            study,
+            config.priority,
+            scenario_setups(study, robust) if robust else (),
+            worst_metrics=robust is not None and robust.metrics == "worst",
+        )
+        self.columns = (*HISTORY_COLUMNS, "scenario_seed") if robust else HISTORY_COLUMNS
         settings = self.problem.settings(config.strategy, config.pop_size, config.n_generations)
         self.schedule = self.problem.schedule(config.n_generations)
         self.algorithm = NSGA2(
@@ -150,7 +185,7 @@ class TuneJob:
         checkpoint never refers to rows that are not written)."""
         self._history.extend(_csv_lines(self.history_frame(state)))
         self._runtime.extend(_csv_lines(self._runtime_frame(state, self._elapsed(started))))
-        write_text_atomic(self.out / HISTORY, _csv_text(HISTORY_COLUMNS, self._history))
+        write_text_atomic(self.out / HISTORY, _csv_text(self.columns, self._history))
         write_text_atomic(self.out / RUNTIME, _csv_text(RUNTIME_COLUMNS, self._runtime))
         self._write_checkpoint(state, self._elapsed(started))
         if progress:
@@ -171,11 +206,15 @@ class TuneJob:
 
     # -- rows ---------------------------------------------------------------------------------
     def history_frame(self, state: NSGA2State) -> pd.DataFrame:
-        """One row per individual of a generation, columns HISTORY_COLUMNS."""
+        """One row per individual of a generation, columns HISTORY_COLUMNS (and the scenario
+        seed of a robust run)."""
         frame = pd.DataFrame(self.algorithm.records(state))
         names = {f"x{j}": n for j, n in enumerate(GENE_NAMES)}
         names.update({f"f{j}": n for j, n in enumerate(OBJECTIVE_NAMES)})
-        return frame.rename(columns=names)[list(HISTORY_COLUMNS)]
+        frame = frame.rename(columns=names)
+        if self.config.robust:
+            frame["scenario_seed"] = self.config.robust.scenario_seed
+        return frame[list(self.columns)]
 
     def _runtime_frame(self, state: NSGA2State, elapsed_s: float) -> pd.DataFrame:
         row: dict[str, Any] = {
@@ -222,7 +261,7 @@ class TuneJob:
         self._check_shape(state, path)
         for key, value in counters.items():
             setattr(self.farm.stats, key, value)
-        self._history = _rows_until(self.out / HISTORY, HISTORY_COLUMNS, state.generation)
+        self._history = _rows_until(self.out / HISTORY, self.columns, state.generation)
         self._runtime = _rows_until(self.out / RUNTIME, RUNTIME_COLUMNS, state.generation)
         expected = (state.generation + 1) * self.config.pop_size
         if len(self._history) != expected or len(self._runtime) != state.generation + 1:
@@ -259,7 +298,7 @@ class TuneJob:
     def _finish(self, state: NSGA2State, elapsed_s: float, resumed_from: int | None):
         self._write_checkpoint(state, elapsed_s)
         front = self.pareto_frame(state)
-        write_text_atomic(self.out / PARETO, _csv_text(HISTORY_COLUMNS, _csv_lines(front)))
+        write_text_atomic(self.out / PARETO, _csv_text(self.columns, _csv_lines(front)))
         best = choose_best(
             state.F,
             state.rank,
@@ -275,7 +314,7 @@ class TuneJob:
                 gains,
                 self.out / BEST,
                 source=self._source(state, best),
-                comment=_objective_text(objectives),
+                comment=_objective_text(objectives) + self._robust_text(),
             )
         history = read_history(self.out / HISTORY)
         write_tuning_figures(history, self.out, self.study.objectives.failed_value)
@@ -296,10 +335,24 @@ class TuneJob:
         c = self.config
         source = Path(self.study.source) if self.study.source else default_study_path()
         study = "" if source == default_study_path() else f" --study {source}"
+        robust = (
+            f" --robust --scenarios {c.robust.scenarios} --scenario-seed {c.robust.scenario_seed}"
+            if c.robust
+            else ""
+        )
         return (
             f"pullup-jsb tune{study} --strategy {c.strategy} --priority {c.priority} --pop "
-            f"{c.pop_size} --gens {c.n_generations} --seed {c.seed} (generation "
+            f"{c.pop_size} --gens {c.n_generations} --seed {c.seed}{robust} (generation "
             f"{state.generation}, individual {best})"
+        )
+
+    def _robust_text(self) -> str:
+        r = self.config.robust
+        if r is None:
+            return ""
+        return (
+            f"; rp over the {len(self.problem.cases) - r.scenarios} cases and {r.scenarios} "
+            f"scenarios of seed {r.scenario_seed} ({r.noise} noise), metrics {r.metrics}"
         )
 
 

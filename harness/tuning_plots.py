@@ -28,11 +28,13 @@ MEAN_COLOR, MIN_COLOR = "tab:blue", "tab:red"
 
 
 def rp_counts_figure(history: pd.DataFrame, failed_value: float) -> plt.Figure:
-    """Fig. 7: number of individuals per rp value in each generation (stacked bars)."""
+    """Fig. 7: number of individuals per rp value in each generation (stacked bars): the
+    paper's 1, 1.5, 3 and the failed value, and any other rp a robust run produces."""
     gens = np.sort(history["generation"].unique())
     fig, ax = plt.subplots(figsize=(9, 4))
     bottom = np.zeros(len(gens))
-    for value in (*RP_VALUES, failed_value):
+    values = sorted({*RP_VALUES, *history["rp"].unique()} - {failed_value})
+    for value in (*values, failed_value):
         counts = (
             history[history["rp"] == value]
             .groupby("generation")

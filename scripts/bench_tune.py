@@ -8,11 +8,16 @@ history (determinism). The 1-minute load average after each run is printed: the 
 shared, and a busy core caps the speed-up. Targets: under 60 s wall with 2 workers, at least
 1.8× speed-up.
 
+`--robust [--scenarios K]` benchmarks `tune --robust` instead (the study's [robust] table, K
+scenario drops per individual besides the three cases; target: under 240 s wall with 2 workers
+at K = 8); `--workers 2` runs one worker count only.
+
 A control measures this machine's own 1 → 2 process speed-up on pure Python work before each
 pair of runs; with `--repeats N` the 1- and 2-worker runs alternate and the fastest of each is
 reported.
 
     python scripts/bench_tune.py [--seed 1] [--repeats 3] [--out runs/bench_tune]
+    python scripts/bench_tune.py --robust --scenarios 8 --workers 2
 """
 
 from __future__ import annotations
@@ -29,7 +34,7 @@ import pandas as pd
 from harness.farm import make_farm
 from harness.nsga2 import TIMING_KEYS
 from harness.study import load_study
-from harness.tuning import RUNTIME, TuneConfig, TuneJob
+from harness.tuning import RUNTIME, TuneConfig, TuneJob, robust_config
 
 # Paper Table 5: average seconds per generation of each step.
 PAPER_STEP_S = {
@@ -39,10 +44,10 @@ PAPER_STEP_S = {
 PAPER_EVALUATION_TOTAL_S = 1221.0
 
 
-def run(config: TuneConfig, workers: int, out: Path) -> dict[str, float]:
+def run(config: TuneConfig, workers: int, out: Path, study_path: Path | None) -> dict[str, float]:
     """One tune job; wall time includes starting the workers."""
     shutil.rmtree(out, ignore_errors=True)
-    study = load_study()
+    study = load_study(study_path)
     start = time.perf_counter()
     with make_farm(study, workers=workers) as farm:
         result = TuneJob(study, config, farm, out).run()
@@ -93,22 +98,38 @@ def main() -> None:
     parser.add_argument("--gens", type=int, default=90)
     parser.add_argument("--repeats", type=int, default=1, help="interleaved 1/2-worker pairs")
     parser.add_argument("--out", type=Path, default=Path("runs/bench_tune"))
+    parser.add_argument("--study", type=Path, default=None)
+    parser.add_argument("--robust", action="store_true", help="benchmark tune --robust")
+    parser.add_argument("--scenarios", type=int, default=None, help="--robust: K")
+    parser.add_argument("--workers", type=int, choices=(1, 2), default=None, help="only this")
     args = parser.parse_args()
-    config = TuneConfig("B", "paper", args.pop, args.gens, args.seed)
-    runs: dict[int, list[dict[str, float]]] = {1: [], 2: []}
+    robust = robust_config(load_study(args.study), args.robust, args.scenarios)
+    config = TuneConfig("B", "paper", args.pop, args.gens, args.seed, robust)
+    counts = (args.workers,) if args.workers else (1, 2)
+    runs: dict[int, list[dict[str, float]]] = {n: [] for n in counts}
     controls = []
     for _ in range(args.repeats):
         controls.append(machine_speedup())
-        for workers in (1, 2):
-            runs[workers].append(run(config, workers, args.out / f"workers{workers}"))
+        for workers in counts:
+            runs[workers].append(run(config, workers, args.out / f"workers{workers}", args.study))
+    what = (
+        f"robust (K = {robust.scenarios}, scenario seed {robust.scenario_seed}) " if robust else ""
+    )
+    print(
+        f"paper-scale {what}tune: pop {args.pop} × {args.gens} generations, Strategy B, seed "
+        f"{args.seed} (best of {args.repeats})"
+    )
+    if len(counts) == 1:
+        one = best(runs[counts[0]])
+        for key in ("load_avg_1min", "wall_s", "simulations", "sims_per_s", "cache_hit_rate"):
+            print(f"{key:28}{one[key]:>12.4g}")
+        target = 240 if robust else 60
+        print(f"{counts[0]}-worker wall {one['wall_s']:.1f} s (target < {target} s at 2 workers)")
+        return
     same = (args.out / "workers1" / "history.csv").read_bytes() == (
         args.out / "workers2" / "history.csv"
     ).read_bytes()
     one, two = best(runs[1]), best(runs[2])
-    print(
-        f"paper-scale tune: pop {args.pop} × {args.gens} generations, Strategy B, seed {args.seed}"
-        f" (best of {args.repeats})"
-    )
     print(f"{'':28}{'1 worker':>12}{'2 workers':>12}{'paper':>12}")
     for key, fmt in (
         ("load_avg_1min", ".2f"),

@@ -68,12 +68,33 @@ def test_study_is_frozen(study):
         ("wind_mps = [0.0, 10.0]", "wind_mps = [10.0, 0.0]", "monte_carlo.wind_mps"),
         ("factor = [-0.2, 0.2]", "factor = [-1.5, 0.2]", "monte_carlo.factor"),
         ("q_dps = 0.3", "q_dps = -0.3", "monte_carlo.mems.q_dps"),
+        ("scenarios = 8", "scenarios = 0", "robust.scenarios"),
+        ("scenarios = 8", "scenarios = 8\nsamples = 3", "robust.samples"),
+        ('noise = "awgn"', 'noise = "snr-measured"', "robust.noise"),
+        ('metrics = "nominal"', 'metrics = "mean"', "robust.metrics"),
+        ("scenario_seed = 1", "scenario_seed = -1", "robust.scenario_seed"),
     ],
 )
 def test_bad_values_name_their_key(tmp_path, old, new, names):
     with pytest.raises(StudyError, match=names.replace(".", r"\.")) as info:
         load_study(_edited(tmp_path, old, new))
     assert "\n" not in str(info.value)
+
+
+def test_robust_defaults(study):
+    r = study.robust
+    assert (r.scenarios, r.scenario_seed, r.noise, r.metrics) == (8, 1, "awgn", "nominal")
+
+
+def test_a_bad_robust_table_is_exit_2_with_one_sentence(tmp_path):
+    from typer.testing import CliRunner
+
+    from harness.cli import app
+
+    path = _edited(tmp_path, "scenarios = 8", "scenarios = 8\nK = 3")
+    r = CliRunner().invoke(app, ["tune", "--robust", "--study", str(path), "--out", str(tmp_path)])
+    assert r.exit_code == 2 and "unknown key robust.K" in r.output
+    assert "Traceback" not in r.output and len(r.output.strip().splitlines()) <= 2
 
 
 def test_malformed_and_missing_files_are_one_sentence(tmp_path):

@@ -3,6 +3,7 @@ elites never re-flown, outputs, the best-gains rule."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import signal
@@ -19,8 +20,10 @@ from typer.testing import CliRunner
 from harness.cli import app
 from harness.farm import make_farm
 from harness.gains import load_gains
+from harness.monte_carlo import draw_samples, fly_sample
 from harness.paths import default_study_path
-from harness.study import load_study
+from harness.problem import gains_of
+from harness.study import NoiseMode, RobustConfig, load_study
 from harness.tuning import TuneConfig, TuneError, TuneJob, choose_best, read_history
 
 CONFIG = TuneConfig("B", "paper", pop_size=8, n_generations=6, seed=3)
@@ -95,8 +98,10 @@ def test_outputs(reference):
         gains = load_gains(reference / "best_gains.json")
         genes = ["kp", "ki", "kd", "ka", "kb", "kc"]
         rows = {tuple(r) for r in pareto[genes].itertuples(index=False)}
-        assert any(all(abs(a - b) <= 1e-9 * max(1.0, abs(b)) for a, b in zip(gains.as_tuple(), r))
-                   for r in rows)
+        assert any(
+            all(abs(a - b) <= 1e-9 * max(1.0, abs(b)) for a, b in zip(gains.as_tuple(), r))
+            for r in rows
+        )
     else:
         assert not (reference / "best_gains.json").exists()
 
@@ -228,3 +233,134 @@ def test_existing_run_without_resume_and_resume_without_run_are_errors(
         tune(study_file, reference, workers=1)
     with pytest.raises(TuneError, match="nothing to resume"):
         tune(study_file, tmp_path / "empty", resume=True, workers=1)
+
+
+# -- robust tuning --------------------------------------------------------------------------
+
+ROBUST = RobustConfig(scenarios=2, scenario_seed=5, noise="awgn", metrics="nominal")
+ROBUST_CONFIG = TuneConfig("B", "paper", pop_size=8, n_generations=6, seed=3, robust=ROBUST)
+ROBUST_KILL = TuneConfig("B", "paper", pop_size=8, n_generations=12, seed=4, robust=ROBUST)
+
+
+@pytest.fixture(scope="module")
+def robust_reference(study_file, tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("robust")
+    tune(study_file, out, ROBUST_CONFIG, workers=1)
+    return out
+
+
+def test_robust_run_records_its_scenario_seed_everywhere(robust_reference):
+    history = read_history(robust_reference / "history.csv")
+    assert list(history.columns)[-1] == "scenario_seed" and set(history["scenario_seed"]) == {5}
+    checkpoint = json.loads((robust_reference / "checkpoint.json").read_text())
+    assert checkpoint["config"]["robust"] == dataclasses.asdict(ROBUST)
+    best = json.loads((robust_reference / "best_gains.json").read_text())
+    assert "--robust --scenarios 2 --scenario-seed 5" in best["source"]
+    assert load_gains(robust_reference / "best_gains.json")  # still a valid gains file
+
+
+def test_robust_rp_counts_cases_and_scenarios_and_flies_each_pair_once(
+    study_file, robust_reference
+):
+    """rp = 5 / N_pass after the nominal-only epoch; drops flown = the distinct (chromosome,
+    case) pairs the history calls for, counted from its rows alone."""
+    history = read_history(robust_reference / "history.csv")
+    n_nominal = round(load_study(study_file).ga.nominal_only_fraction * CONFIG.n_generations)
+    late = history[history["generation"] >= n_nominal]
+    allowed = {100.0} | {5.0 / n for n in range(1, 6)}
+    assert all(any(abs(v - a) < 1e-12 for a in allowed) for v in late["rp"])
+    assert (late["rp"] < 100).sum() >= 5, "pick a seed whose robust run has passing drops"
+    needed = {(b, "nominal") for b in history["bits"]}
+    cases = ("plus", "minus", "scenario-0", "scenario-1")
+    needed |= {(b, c) for b in late.loc[late["rp"] < 100, "bits"] for c in cases}
+    runtime = pd.read_csv(robust_reference / "runtime.csv")
+    assert runtime["simulations"].iloc[-1] == len(needed)
+
+
+def test_robust_scenarios_are_the_monte_carlo_samples_of_the_scenario_seed(
+    study_file, robust_reference
+):
+    """Common random numbers: scenario k of every individual is Monte Carlo sample k of the
+    scenario seed; a scenario the farm flew (stopped once decided) has the pass/fail of the
+    Monte Carlo run of that sample, and, when it passed, exactly its metrics."""
+    study = load_study(study_file)
+    checkpoint = json.loads((robust_reference / "checkpoint.json").read_text())
+    flown = [e for e in checkpoint["cache"] if e[1].startswith("scenario-")]
+    genes, case, outcome = next(e for e in flown if e[2]["success"])
+    k = int(case.split("-")[1])
+    sample = draw_samples(study, None, ROBUST.scenario_seed, k + 1, NoiseMode.awgn)[k]
+    row = fly_sample(study, gains_of(genes), sample).row
+    assert row["success"] is True
+    for name in ("az_max_mps2", "vi_max_mps", "hd_max_m", "alpha_max_deg"):
+        assert row[name] == outcome[name], name
+
+
+def test_robust_two_workers_give_the_history_of_one(study_file, robust_reference, tmp_path):
+    tune(study_file, tmp_path, ROBUST_CONFIG, workers=2)
+    assert (tmp_path / "history.csv").read_bytes() == (
+        robust_reference / "history.csv"
+    ).read_bytes()
+
+
+def test_robust_dask_gives_the_history_of_one_worker(study_file, robust_reference, tmp_path):
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address=None
+    ) as cluster:
+        tune(study_file, tmp_path, ROBUST_CONFIG, scheduler=cluster.scheduler_address)
+    assert (tmp_path / "history.csv").read_bytes() == (
+        robust_reference / "history.csv"
+    ).read_bytes()
+
+
+def test_robust_sigkill_mid_run_then_resume_ends_identical(study_file, tmp_path):
+    killed, whole = tmp_path / "killed", tmp_path / "whole"
+    c = ROBUST_KILL
+    command = [
+        sys.executable, "-c", "from harness.cli import app; app()", "tune",
+        "--study", str(study_file), "--pop", str(c.pop_size), "--gens", str(c.n_generations),
+        "--seed", str(c.seed), "--workers", "2", "--out", str(killed), "--robust",
+        "--scenarios", "2", "--scenario-seed", "5",
+    ]  # fmt: skip
+    process = subprocess.Popen(command, start_new_session=True, stdout=subprocess.DEVNULL)
+    deadline = time.monotonic() + 120
+    while _checkpoint_generation(killed) < 3 and process.poll() is None:
+        assert time.monotonic() < deadline
+        time.sleep(0.005)
+    os.killpg(process.pid, signal.SIGKILL)  # the CLI and its worker processes
+    process.wait()
+    at_kill = _checkpoint_generation(killed)
+    assert 3 <= at_kill < c.n_generations - 1, "killed too late to test a resume"
+    result = tune(study_file, killed, c, resume=True, workers=2)
+    assert result.resumed_from == at_kill
+    tune(study_file, whole, c, workers=1)
+    assert (killed / "history.csv").read_bytes() == (whole / "history.csv").read_bytes()
+    assert (killed / "pareto.csv").read_bytes() == (whole / "pareto.csv").read_bytes()
+
+
+def test_resuming_a_robust_run_with_other_scenarios_is_a_clear_error(
+    study_file, robust_reference, tmp_path
+):
+    out = _copy_run(robust_reference, tmp_path)
+    r = cli(
+        "--study", str(study_file), "--pop", "8", "--gens", "6", "--seed", "3", "--robust",
+        "--scenarios", "3", "--scenario-seed", "5", "--out", str(out), "--resume",
+        "--workers", "1",
+    )  # fmt: skip
+    assert r.exit_code == 2 and "was made with robust" in r.output.replace("\n", " ")
+
+
+@pytest.mark.parametrize(
+    ("options", "message"),
+    [
+        (("--robust", "--scenarios", "0"), "--scenarios must be at least 1, not 0"),
+        (("--robust", "--scenarios", "-3"), "--scenarios must be at least 1, not -3"),
+        (("--robust", "--scenario-seed", "-1"), "--scenario-seed must be >= 0, not -1"),
+        (("--scenarios", "4"), "--scenarios and --scenario-seed need --robust"),
+    ],
+)
+def test_bad_robust_options_exit_2_with_one_sentence(tmp_path, options, message):
+    r = cli(*options, "--pop", "8", "--gens", "2", "--out", str(tmp_path / "t"))
+    assert r.exit_code == 2 and "Traceback" not in r.output
+    assert message in r.output.replace("\n", " ")
+    assert not (tmp_path / "t").exists()

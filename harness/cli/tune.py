@@ -14,7 +14,7 @@ from harness.cli import app
 from harness.cli.common import SchedulerOption, StudyOption, WorkersOption, console, user_errors
 from harness.farm import make_farm
 from harness.study import load_study
-from harness.tuning import GenerationReport, TuneConfig, TuneJob, TuneResult
+from harness.tuning import GenerationReport, TuneConfig, TuneJob, TuneResult, robust_config
 
 
 class StrategyName(str, Enum):
@@ -41,6 +41,18 @@ def tune(
     resume: Annotated[
         bool, typer.Option("--resume", help="Continue the run checkpointed in OUT.")
     ] = False,
+    robust: Annotated[
+        bool,
+        typer.Option(
+            "--robust", help="Count rp over the cases plus the study's [robust] Monte Carlo drops."
+        ),
+    ] = False,
+    scenarios: Annotated[
+        int | None, typer.Option(help="--robust: number K of scenarios (default: the study's).")
+    ] = None,
+    scenario_seed: Annotated[
+        int | None, typer.Option(help="--robust: Monte Carlo seed of the scenarios.")
+    ] = None,
 ) -> None:
     """Tune the six pitch-PID genes; write history.csv, runtime.csv, pareto.csv,
     best_gains.json, checkpoint.json and the Fig. 7, 8, 10 plots into OUT."""
@@ -51,6 +63,7 @@ def tune(
         loaded.ga.population if pop is None else pop,
         loaded.ga.generations if gens is None else gens,
         seed,
+        robust_config(loaded, robust, scenarios, scenario_seed),
     )
     with make_farm(loaded, workers, scheduler) as farm:
         job = TuneJob(loaded, config, farm, out)
