@@ -32,7 +32,6 @@ from harness.reproduction import (
     RUNS_DIR,
     Criteria,
     InvocationLog,
-    MonteCarloRun,
     ReplayRun,
     StudyRun,
     Tables,
@@ -40,6 +39,7 @@ from harness.reproduction import (
     collect_tables,
     default_plan_path,
     marker_wall,
+    mc_runs,
     shares,
     shown,
     strategy_runs,
@@ -669,8 +669,9 @@ def write_figures(study_run: StudyRun, t: Tables) -> dict[str, Path]:
         save_figure(make(), out / f"{key}.png")
         figures[key] = out / f"{key}.png"
     sources = {
-        f"fig15_envelope_{noise}": ctx.folder(MonteCarloRun(noise).name) / "envelope.png"
-        for noise in ctx.plan.runs.mc_noise
+        f"fig15_{kind}_{run.key}": ctx.folder(run.name) / f"{kind}.png"
+        for run in mc_runs(ctx.plan)
+        for kind in ("envelope", "success_map")
     }
     sources |= {
         f"fig16_replay_{m}": ctx.folder(ReplayRun(m).name) / "overlay.png"
@@ -829,13 +830,55 @@ def table5_section(t: Tables) -> str:
     )
 
 
-def table9_section(t: Tables, figures: dict[str, Path]) -> str:
+def _mc_label(key: str) -> str:
+    """A Table 9 run key as a row label: whose gains, which noise."""
+    gains, noise = (
+        ("robust gains", key.removeprefix("robust-"))
+        if key.startswith("robust-")
+        else ("paper-mode gains", key)
+    )
+    return f"{gains}, `{noise}` noise"
+
+
+def table9_overview(t: Tables, paper_runs: int) -> str:
+    """The paper, the paper-mode gains and the robust gains side by side: success with its
+    95 % Wilson interval and the extremes of the successful runs; `awgn` first."""
+    keys = sorted(t.table9, key=lambda k: (k.removeprefix("robust-") != "awgn", k))
+    rows = []
+    for key in keys:
+        frame = t.table9[key].set_index("metric")
+        rate = frame.loc["success_rate"]
+        success = (
+            f"{int(rate['run_all'])}/{int(rate['runs'])} = {rate['max_all']:.1%} "
+            f"({rate['rate_low']:.1%}–{rate['rate_high']:.1%})"
+        )
+        rows.append(
+            (_mc_label(key), success, *(_num(frame.loc[m, "max_successful"]) for m in METRIC_NAMES))
+        )
+    paper = t.table9[keys[0]].set_index("metric")  # every frame holds the paper's column
+    rate = paper.loc["success_rate"]
+    rows.insert(
+        0,
+        (
+            "paper (Table 9)",
+            f"{rate['paper']:.0%} of {paper_runs}",
+            *(f"{paper.loc[m, 'paper']:g}" for m in METRIC_NAMES),
+        ),
+    )
+    header = ("run", "success (95 % Wilson)", *(LABELS[m] for m in METRIC_NAMES))
+    return md_table(header, rows)
+
+
+def table9_section(t: Tables, figures: dict[str, Path], paper_runs: int = 100) -> str:
     parts = [
         "## Table 9: Monte Carlo",
         "The same draws (seed and sample index fix every draw) flown with the paper's 1 dB SNR "
         "white noise read as MATLAB's `awgn` reads it (`awgn`: signal power 0 dBW, σ = 0.891 in "
         "deg, deg/s, m/s), with realistic MEMS sensor noise (`mems`) and with the SNR relative "
-        "to each signal's RMS (`snr-measured`, σ_θ ≈ 42°).",
+        "to each signal's RMS (`snr-measured`, σ_θ ≈ 42°). The robust gains (`tune --robust`, "
+        "data/gains/README.md) fly the same draws with their own study. Extremes: the largest "
+        "value over the successful runs.",
+        table9_overview(t, paper_runs),
     ]
     for noise, frame in t.table9.items():
         rows = frame.set_index("metric")
@@ -863,10 +906,11 @@ def table9_section(t: Tables, figures: dict[str, Path]) -> str:
         kinds = t.mc_failures.get(noise, {}).get("kinds", {})
         failed = ", ".join(f"{n} by {k}" for k, n in kinds.items()) or "none"
         parts += [
-            f"### noise `{noise}`",
+            f"### {_mc_label(noise)}",
             md_table(("metric", "max, all runs", "run", "max, successful", "paper"), body),
             f"Failed runs: {failed}.",
             _image(figures, f"fig15_envelope_{noise}", f"Fig. 15: every run, {noise} noise"),
+            _image(figures, f"fig15_success_map_{noise}", f"success map, {noise} noise"),
         ]
     return "\n\n".join(parts)
 
@@ -987,7 +1031,7 @@ def write_report(study_run: StudyRun) -> Path:
                 table6_section(tables, figures),
                 table8_section(tables, figures),
                 table5_section(tables),
-                table9_section(tables, figures),
+                table9_section(tables, figures, ctx.plan.study.monte_carlo.paper.runs),
                 table10_section(tables, figures, notes),
                 commands_section(study_run, invocations),
             ]

@@ -85,6 +85,9 @@ class Runs:
     mc_seed: int
     mc_noise: tuple[str, ...]
     mc_gains: str
+    mc_robust_gains: Path
+    mc_robust_study: Path
+    mc_robust_noise: tuple[str, ...]
     replay_log: Path
     replay_modes: tuple[str, ...]
     replay_gains: str | PitchGains
@@ -200,6 +203,9 @@ _RUNS = {
     "mc_seed": _integer(0),
     "mc_noise": _list(_text(tuple(m.value for m in NoiseMode))),
     "mc_gains": _text(("tuned", "shipped")),
+    "mc_robust_gains": _text(),
+    "mc_robust_study": _text(),
+    "mc_robust_noise": _list(_text(tuple(m.value for m in NoiseMode))),
     "replay_log": _text(),
     "replay_modes": _list(_text(MODES)),
     "replay_gains": lambda v, k: (
@@ -266,9 +272,10 @@ def _build_plan(path: Path, raw: dict[str, Any], quick: bool, seeds: int | None)
             raise PlanError(f"--seeds must be at least 1, not {seeds}")
         sizes = replace(sizes, seeds=tuple(range(1, seeds + 1)))
     runs = _section(top["runs"], "runs", _RUNS)
-    runs["replay_log"] = path.parent / runs["replay_log"]
-    if not runs["replay_log"].is_file():
-        raise PlanError(f"runs.replay_log: {runs['replay_log']} is not a file")
+    for key in ("replay_log", "mc_robust_gains", "mc_robust_study"):
+        runs[key] = path.parent / runs[key]
+        if not runs[key].is_file():
+            raise PlanError(f"runs.{key}: {runs[key]} is not a file")
     paper_raw = _section(top["paper"], "paper", dict.fromkeys(_PAPER, lambda v, k: v))
     paper = {
         name: _section(paper_raw[name], f"paper.{name}", schema) for name, schema in _PAPER.items()
@@ -378,36 +385,46 @@ def _gains_text(gains: PitchGains) -> str:
 
 @dataclass(frozen=True)
 class MonteCarloRun:
-    """The Monte Carlo of the plan's gains with one sensor-noise mode."""
+    """The Monte Carlo of the plan's gains with one sensor-noise mode; `robust`: of the robust
+    gains (`runs.mc_robust_gains`, tuned by `tune --robust`) with their study instead."""
 
     noise: str
+    robust: bool = False
+
+    @property
+    def key(self) -> str:
+        """The run's key in the Table 9 tables: the noise mode, prefixed `robust-`."""
+        return f"robust-{self.noise}" if self.robust else self.noise
 
     @property
     def name(self) -> str:
-        return f"monte-carlo-{self.noise}"
+        return f"monte-carlo-{self.key}"
 
     def total(self, plan: Plan) -> int:
         return plan.sizes.mc_runs
 
+    def inputs(self, ctx: Context) -> tuple[Path, Path, str]:
+        """The study and gains files it flies, and a note on the gains."""
+        r = ctx.plan.runs
+        if self.robust:
+            return r.mc_robust_study, r.mc_robust_gains, f"robust: {shown(r.mc_robust_gains)}"
+        gains, note = gains_path(ctx, r.mc_gains, ctx.folder(self.name))
+        return ctx.plan.study_path, gains, note
+
     def command(self, ctx: Context) -> str:
         r = ctx.plan.runs
-        gains, _ = gains_path(ctx, r.mc_gains, ctx.folder(self.name))
+        study, gains, _ = self.inputs(ctx)
         return (
-            f"pullup-jsb monte-carlo --study {shown(ctx.plan.study_path)} --gains {shown(gains)} "
+            f"pullup-jsb monte-carlo --study {shown(study)} --gains {shown(gains)} "
             f"--runs {ctx.plan.sizes.mc_runs} --seed {r.mc_seed} --noise {self.noise} "
             f"--out {ctx.folder(self.name)}"
         )
 
     def execute(self, ctx: Context, tick: Tick) -> dict[str, Any]:
         r = ctx.plan.runs
-        gains, note = gains_path(ctx, r.mc_gains, ctx.folder(self.name))
+        study, gains, note = self.inputs(ctx)
         job = MonteCarloJob(
-            ctx.plan.study_path,
-            gains,
-            ctx.plan.sizes.mc_runs,
-            r.mc_seed,
-            NoiseMode(self.noise),
-            ctx.workers,
+            study, gains, ctx.plan.sizes.mc_runs, r.mc_seed, NoiseMode(self.noise), ctx.workers
         )
         done = [0]
 
@@ -475,8 +492,14 @@ def variant_runs(plan: Plan) -> list[TuneRun]:
 def sub_runs(plan: Plan) -> list[SubRun]:
     """Every sub-run in the order they run (the Monte Carlo needs the tuned gains)."""
     replays: list[SubRun] = [ReplayRun(m) for m in plan.runs.replay_modes]
-    monte_carlo: list[SubRun] = [MonteCarloRun(noise) for noise in plan.runs.mc_noise]
-    return [*strategy_runs(plan), *variant_runs(plan), *monte_carlo, *replays]
+    return [*strategy_runs(plan), *variant_runs(plan), *mc_runs(plan), *replays]
+
+
+def mc_runs(plan: Plan) -> list[MonteCarloRun]:
+    """The Monte Carlo runs: the plan's gains with each noise mode, then the robust gains."""
+    return [MonteCarloRun(noise) for noise in plan.runs.mc_noise] + [
+        MonteCarloRun(noise, robust=True) for noise in plan.runs.mc_robust_noise
+    ]
 
 
 # -- running the study --------------------------------------------------------------------------
@@ -525,7 +548,7 @@ def _identity(run: SubRun, ctx: Context) -> dict[str, Any]:
             "runs": plan.sizes.mc_runs,
             "seed": plan.runs.mc_seed,
             "noise": run.noise,
-            "gains": plan.runs.mc_gains,
+            "gains": str(plan.runs.mc_robust_gains) if run.robust else plan.runs.mc_gains,
         }
     else:
         ident["config"] = {
@@ -758,13 +781,13 @@ def table5(runs: Sequence[TuneRun], ctx: Context) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def mc_summary(ctx: Context, noise: str) -> dict[str, Any]:
-    return json.loads((ctx.folder(MonteCarloRun(noise).name) / "summary.json").read_text())
+def mc_summary(ctx: Context, run: MonteCarloRun) -> dict[str, Any]:
+    return json.loads((ctx.folder(run.name) / "summary.json").read_text())
 
 
-def table9(ctx: Context, noise: str) -> pd.DataFrame:
+def table9(ctx: Context, run: MonteCarloRun) -> pd.DataFrame:
     """Monte Carlo extremes (all runs, successful runs) and the success rate, beside Table 9."""
-    summary = mc_summary(ctx, noise)
+    summary = mc_summary(ctx, run)
     paper = asdict(ctx.plan.study.monte_carlo.paper)
     every = {e["metric"]: e for e in summary["extremes"]}
     ok = {e["metric"]: e for e in summary["extremes_successful"]}
@@ -804,14 +827,14 @@ def failure_kind(reason: str) -> str:
     return "evaluation error"
 
 
-def mc_failures(ctx: Context, noise: str) -> dict[str, Any]:
+def mc_failures(ctx: Context, run: MonteCarloRun) -> dict[str, Any]:
     """What failed the Monte Carlo runs: counts by criterion, the noise σ (θ deg, V_I m/s),
     the median release-to-pull-up time of the failed and successful runs, the runs that entered
     the pull-up within `early_entry_s` of release (and how many of them succeeded), and the
     success rate below and above the middle of the wind range."""
-    summary = mc_summary(ctx, noise)
+    summary = mc_summary(ctx, run)
     kinds = [failure_kind(str(reason)) for _, reason in summary["failures"]]
-    samples = pd.read_csv(ctx.folder(MonteCarloRun(noise).name) / "samples.csv")
+    samples = pd.read_csv(ctx.folder(run.name) / "samples.csv")
     ok = samples["success"].astype(bool)
     entry = pd.to_numeric(samples["t_pullup_s"], errors="coerce") - pd.to_numeric(
         samples["t_prep_s"], errors="coerce"
@@ -896,9 +919,9 @@ def collect_tables(study_run: StudyRun) -> Tables:
         variant_seeds=variants,
         table8=aggregate(variants, "priority", ("mean", "range", "min"), paper["table8"]),
         table5=table5(strategy_runs(ctx.plan), ctx),
-        table9={noise: table9(ctx, noise) for noise in ctx.plan.runs.mc_noise},
+        table9={run.key: table9(ctx, run) for run in mc_runs(ctx.plan)},
         table10={mode: table10(ctx, mode) for mode in ctx.plan.runs.replay_modes},
-        mc_failures={noise: mc_failures(ctx, noise) for noise in ctx.plan.runs.mc_noise},
+        mc_failures={run.key: mc_failures(ctx, run) for run in mc_runs(ctx.plan)},
     )
 
 
