@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import pytest
@@ -72,6 +73,21 @@ def test_stage_machine_order_and_one_stage_per_sample(study):
     assert m.advance(0.3, 0.0, -3.0, 20.0) == Stage.PULLUP_CONTROL  # too slow for cruise
     assert m.advance(0.4, 0.0, -3.0, 26.0) == Stage.MISSION_CRUISE
     assert m.times == {2: 0.1, 3: 0.2, 4: 0.4}
+
+
+def test_stage_3_airspeed_minimum_is_off_by_default_and_gates_the_pull_up_when_set(study):
+    paper = StageMachine(study)  # pullup_min_ias_mps = 0: θ alone, even at a negative IAS
+    paper.advance(0.0, 0.0, -90.0, 0.0)
+    assert paper.advance(0.1, 0.0, -60.0, -0.5) == Stage.PULLUP_CONTROL
+    gated = dataclasses.replace(
+        study, stages=dataclasses.replace(study.stages, pullup_min_ias_mps=22.0)
+    )
+    m = StageMachine(gated)
+    m.advance(0.0, 0.0, -90.0, 0.0)
+    assert m.advance(0.1, 0.0, -60.0, 10.0) == Stage.PULLUP_PREPARATION  # θ passed, too slow
+    assert m.advance(0.2, 0.0, -50.0, 21.99) == Stage.PULLUP_PREPARATION
+    assert m.advance(0.3, 0.0, -45.0, 22.0) == Stage.PULLUP_CONTROL
+    assert m.theta0_deg == -45.0 and m.times[3] == 0.3  # the command starts from here
 
 
 def test_controller_signs_by_stage(study):

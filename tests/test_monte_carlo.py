@@ -350,6 +350,10 @@ def test_monte_carlo_command_and_run_drop_reflies_a_sample_exactly(tmp_path):
     table = pd.read_csv(out / "samples.csv", keep_default_na=False)
     assert list(table["index"]) == [0, 1, 2]
     assert (out / "envelope.png").stat().st_size > 20_000
+    assert (out / "success_map.png").stat().st_size > 20_000
+    # the true θ at stage-3 entry: just past the -70° threshold the sensed θ crossed (σ 0.2°)
+    entered = table[table["t_pullup_s"].astype(str) != ""]
+    assert len(entered) and (entered["pullup_theta_deg"].astype(float) + 70.0).abs().max() < 2.0
     summary = json.loads((out / "summary.json").read_text())
     assert summary["runs"] == 3 and summary["noise"] == "mems"
     assert summary["noise_sd"] == {"theta_deg": 0.2, "q_dps": 0.3, "ias_mps": 0.5}

@@ -81,6 +81,15 @@ def test_bad_values_name_their_key(tmp_path, old, new, names):
     assert "\n" not in str(info.value)
 
 
+def test_robust_study_is_the_paper_study_with_the_stage_3_airspeed_minimum(study):
+    robust = load_study(default_study_path().parent / "robust.toml")
+    stages = dataclasses.replace(study.stages, pullup_min_ias_mps=22.0)
+    assert robust.stages.pullup_min_ias_mps == study.pitch_pid.ias_min_mps == 22.0  # stall
+    assert dataclasses.replace(robust, source="") == dataclasses.replace(
+        study, stages=stages, source=""
+    )
+
+
 def test_robust_defaults(study):
     r = study.robust
     assert (r.scenarios, r.scenario_seed, r.noise, r.metrics) == (8, 1, "awgn", "nominal")
