@@ -174,3 +174,31 @@ def test_flightgear_directive_sends_native_fdm_packets_to_localhost(exported):
         fly(exported.root, exported.script, f"--logdirectivefile={directive}", "--end=1")
         packet, sender = sock.recvfrom(65536)
     assert sender[0] == "127.0.0.1" and len(packet) > 100
+
+
+@needs_jsbsim
+def test_a_stage_3_airspeed_minimum_is_exported_and_delays_the_pull_up_as_in_python(
+    tmp_path, study, default_gains
+):
+    """The study option `stages.pullup_min_ias_mps` (0 in the paper's study: no test in the
+    XML): with 30 m/s the XML controller enters stage 3 when the Python one does, later than
+    without the minimum."""
+    from harness.simulation import DropSimulator
+
+    assert "sensors/ias-mps ge" not in controller_text(study, default_gains, tmp_path / "paper")
+    gated = dataclasses.replace(
+        study, stages=dataclasses.replace(study.stages, pullup_min_ias_mps=30.0)
+    )
+    export = export_fcs(gated, default_gains, tmp_path / "root")
+    fly(export.root, export.script, f"--simulation-rate={round(1.0 / study.simulation.dt_s)}")
+    xml = log_metrics(read_drop_log(export.log), study.release.altitude_m).stage_times_s[3]
+    py = DropSimulator(gated).run(default_gains, DropSetup()).metrics.stage_times_s[3]
+    paper = DropSimulator(study).run(default_gains, DropSetup()).metrics.stage_times_s[3]
+    assert py > paper + 0.2
+    assert xml == pytest.approx(py, abs=2 * study.simulation.dt_s)
+
+
+def controller_text(study, gains, out: Path) -> str:
+    export = export_fcs(study, gains, out)
+    path = export.root / "aircraft" / study.aircraft.name / "Systems" / f"{CONTROLLER}.xml"
+    return path.read_text(encoding="utf-8")
