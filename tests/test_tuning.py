@@ -237,7 +237,7 @@ def test_existing_run_without_resume_and_resume_without_run_are_errors(
 
 # -- robust tuning --------------------------------------------------------------------------
 
-ROBUST = RobustConfig(scenarios=2, scenario_seed=5, noise="awgn", metrics="nominal")
+ROBUST = RobustConfig(scenarios=2, scenario_seed=4, noise="awgn", metrics="nominal")
 ROBUST_CONFIG = TuneConfig("B", "paper", pop_size=8, n_generations=6, seed=3, robust=ROBUST)
 ROBUST_KILL = TuneConfig("B", "paper", pop_size=8, n_generations=12, seed=4, robust=ROBUST)
 
@@ -251,11 +251,11 @@ def robust_reference(study_file, tmp_path_factory) -> Path:
 
 def test_robust_run_records_its_scenario_seed_everywhere(robust_reference):
     history = read_history(robust_reference / "history.csv")
-    assert list(history.columns)[-1] == "scenario_seed" and set(history["scenario_seed"]) == {5}
+    assert list(history.columns)[-1] == "scenario_seed" and set(history["scenario_seed"]) == {4}
     checkpoint = json.loads((robust_reference / "checkpoint.json").read_text())
     assert checkpoint["config"]["robust"] == dataclasses.asdict(ROBUST)
     best = json.loads((robust_reference / "best_gains.json").read_text())
-    assert "--robust --scenarios 2 --scenario-seed 5" in best["source"]
+    assert "--robust --scenarios 2 --scenario-seed 4" in best["source"]
     assert load_gains(robust_reference / "best_gains.json")  # still a valid gains file
 
 
@@ -320,7 +320,7 @@ def test_robust_sigkill_mid_run_then_resume_ends_identical(study_file, tmp_path)
         sys.executable, "-c", "from harness.cli import app; app()", "tune",
         "--study", str(study_file), "--pop", str(c.pop_size), "--gens", str(c.n_generations),
         "--seed", str(c.seed), "--workers", "2", "--out", str(killed), "--robust",
-        "--scenarios", "2", "--scenario-seed", "5",
+        "--scenarios", "2", "--scenario-seed", "4",
     ]  # fmt: skip
     process = subprocess.Popen(command, start_new_session=True, stdout=subprocess.DEVNULL)
     deadline = time.monotonic() + 120
@@ -344,7 +344,7 @@ def test_resuming_a_robust_run_with_other_scenarios_is_a_clear_error(
     out = _copy_run(robust_reference, tmp_path)
     r = cli(
         "--study", str(study_file), "--pop", "8", "--gens", "6", "--seed", "3", "--robust",
-        "--scenarios", "3", "--scenario-seed", "5", "--out", str(out), "--resume",
+        "--scenarios", "3", "--scenario-seed", "4", "--out", str(out), "--resume",
         "--workers", "1",
     )  # fmt: skip
     assert r.exit_code == 2 and "was made with robust" in r.output.replace("\n", " ")
