@@ -90,6 +90,8 @@ class StageMachine:
         self._release_ax = s.release_ax_mps2
         self._pullup_theta = s.pullup_theta_deg
         self._pullup_ias = s.pullup_min_ias_mps if s.pullup_min_ias_mps > 0.0 else -math.inf
+        any_ias = s.pullup_any_theta_ias_mps
+        self._pullup_any_ias = any_ias if any_ias > 0.0 else math.inf
         self._cruise_theta = s.cruise_theta_deg
         self._cruise_ias = s.cruise_ias_mps
         self.stage = Stage.RELEASE_STANDBY
@@ -112,7 +114,10 @@ class StageMachine:
 
     def _pullup_begins(self, ax_mps2: float, theta_deg: float, ias_mps: float) -> bool:
         """θ above the threshold (the paper) and, when the study sets a minimum, the sensed
-        airspeed at least `pullup_min_ias_mps` (not in the paper; 0 = no minimum)."""
+        airspeed at least `pullup_min_ias_mps`; or, when the study sets it, the sensed airspeed
+        at least `pullup_any_theta_ias_mps` whatever θ (both not in the paper; 0 = off)."""
+        if ias_mps >= self._pullup_any_ias:
+            return True
         return theta_deg > self._pullup_theta and ias_mps >= self._pullup_ias
 
     def _pullup_complete(self, ax_mps2: float, theta_deg: float, ias_mps: float) -> bool:

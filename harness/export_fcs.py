@@ -629,6 +629,10 @@ def _copy(src: Path, dst: Path) -> None:
 
 def export_fcs(study: Study, gains: PitchGains, out: Path) -> Export:
     """Write the standalone JSBSim root at `out` and return what was written."""
+    if study.stages.pullup_any_theta_ias_mps > 0.0:
+        raise ExportError(
+            "export-fcs does not export stages.pullup_any_theta_ias_mps; set it to 0 to export"
+        )
     name = study.aircraft.name
     src = aircraft_dir(name)
     main = src / f"{name}.xml"

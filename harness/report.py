@@ -497,7 +497,11 @@ def _mc_reason(info: dict[str, Any], noise: str) -> str:
         f"release and {info['early_ok']} of them succeeded (median entry {t_bad:.2f} s failed, "
         f"{t_ok:.2f} s successful): stage 3 at low airspeed lets α run away; success "
         f"{info['ok_calm']:.0%} with wind ≤ {info['wind_mid_mps']:g} m/s, {info['ok_windy']:.0%} "
-        "above (wind on the tether tilts and turns the hanging UAV, docs/monte-carlo.md)"
+        "above: the steady wind at release turns the falling UAV past θ = −70° before it has "
+        "airspeed, so the paper's θ-only stage-3 entry starts the pull-up at ~10 m/s (the "
+        "tether is not the cause: released without a hang as many runs fail); a minimum "
+        "sensed airspeed for stage 3 (`stages.pullup_min_ias_mps`, data/studies/robust.toml) "
+        "removes most of these failures (docs/monte-carlo.md)"
     )
     return f"{text}{early}"
 

@@ -94,6 +94,7 @@ class StagesConfig:
     prep_throttle: float = _range(0.0, 1.0)
     pullup_theta_deg: float = _range(-90.0, 0.0)
     pullup_min_ias_mps: float = _range(0.0, 100.0)
+    pullup_any_theta_ias_mps: float = _range(0.0, 100.0)
     pullup_throttle: float = _range(0.0, 1.0)
     cruise_theta_deg: float = _range(-90.0, 45.0)
     cruise_ias_mps: float = _range(0.0, 100.0)

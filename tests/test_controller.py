@@ -90,6 +90,17 @@ def test_stage_3_airspeed_minimum_is_off_by_default_and_gates_the_pull_up_when_s
     assert m.theta0_deg == -45.0 and m.times[3] == 0.3  # the command starts from here
 
 
+def test_stage_3_on_airspeed_alone_when_the_study_sets_it(study):
+    stages = dataclasses.replace(
+        study.stages, pullup_min_ias_mps=22.0, pullup_any_theta_ias_mps=30.0
+    )
+    m = StageMachine(dataclasses.replace(study, stages=stages))
+    m.advance(0.0, 0.0, -90.0, 0.0)
+    assert m.advance(0.1, 0.0, -85.0, 29.9) == Stage.PULLUP_PREPARATION
+    assert m.advance(0.2, 0.0, -85.0, 30.0) == Stage.PULLUP_CONTROL  # θ still below -70°
+    assert m.theta0_deg == -85.0
+
+
 def test_controller_signs_by_stage(study):
     c = PullUpController(gains(kc=1.0), study)
     assert c.update(0.0, 0.005, -9.8, -90, 0, 0, 0, 0) == (0, 0, study.stages.standby_throttle)

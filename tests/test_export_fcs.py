@@ -202,3 +202,9 @@ def controller_text(study, gains, out: Path) -> str:
     export = export_fcs(study, gains, out)
     path = export.root / "aircraft" / study.aircraft.name / "Systems" / f"{CONTROLLER}.xml"
     return path.read_text(encoding="utf-8")
+
+
+def test_export_refuses_the_stage_3_airspeed_only_entry(tmp_path, study, default_gains):
+    stages = dataclasses.replace(study.stages, pullup_any_theta_ias_mps=30.0)
+    with pytest.raises(ExportError, match="pullup_any_theta_ias_mps"):
+        export_fcs(dataclasses.replace(study, stages=stages), default_gains, tmp_path / "root")
