@@ -21,6 +21,7 @@ from harness.report import (
     findings,
     groups_lower,
     lower,
+    table9_overview,
     write_report,
 )
 from harness.reproduction import (
@@ -72,6 +73,8 @@ def test_quick_study_writes_tables_figures_and_report(quick_out: Path):
         "table9_awgn.csv",
         "table9_mems.csv",
         "table9_snr-measured.csv",
+        "table9_robust-awgn.csv",
+        "table9_robust-mems.csv",
         "table10_closed.csv",
         "table10_open.csv",
         "findings.csv",
@@ -87,7 +90,8 @@ def test_quick_study_writes_tables_figures_and_report(quick_out: Path):
 def test_every_sub_run_has_its_folder_and_marker(quick_out: Path):
     plan = load_plan(quick=True)
     names = [run.name for run in sub_runs(plan)]
-    assert len(names) == 2 + 4 + 3 + 2  # A, B; C-F; Monte Carlo awgn, mems, snr-measured; replay
+    # A, B; C-F; Monte Carlo awgn, mems, snr-measured, robust gains awgn, mems; replay x2
+    assert len(names) == 2 + 4 + 3 + 2 + 2
     for name in names:
         assert (quick_out / RUNS_DIR / name / DONE).is_file(), name
 
@@ -146,6 +150,8 @@ def test_a_bad_plan_names_its_key(tmp_path: Path, old: str, new: str, message: s
         'study = "paper.toml"', f'study = "{plan.study_path.as_posix()}"'
     )
     text = text.replace('replay_log = "../logs/', f'replay_log = "{plan.source.parent}/../logs/')
+    text = text.replace('"../gains/robust.json"', f'"{plan.source.parent}/../gains/robust.json"')
+    text = text.replace('"robust.toml"', f'"{plan.source.parent}/robust.toml"')
     path.write_text(text, encoding="utf-8")
     with pytest.raises(PlanError, match=re.escape(message)):
         load_plan(path)
@@ -314,3 +320,27 @@ def test_stable_generation():
     share = pd.Series([0.0, 1.0, 0.3, 0.9, 0.5, 0.9, 0.85, 0.9, 0.88, 0.9])
     assert stable_generation(share, start=2, band=0.1, window=0.2) == 5
     assert stable_generation(pd.Series([0.0, 1.0] * 5), start=2, band=0.1, window=0.2) is None
+
+
+def test_table9_overview_puts_paper_paper_mode_and_robust_gains_side_by_side():
+    """The paper's row first, then `awgn` (paper-mode, then robust gains), then the other
+    noise modes; success with its Wilson interval, the successful runs' extremes."""
+    base = paper_tables().table9["awgn"]
+    robust = base.copy()
+    rate = robust["metric"] == "success_rate"
+    columns = ["max_all", "run_all", "runs", "rate_low", "rate_high"]
+    robust.loc[rate, columns] = [0.95, 950, 1000, 0.9346, 0.9616]
+    robust.loc[robust["metric"] == "hd_max_m", "max_successful"] = 180.25
+    tables = dataclasses.replace(
+        paper_tables(), table9={"mems": base, "robust-awgn": robust, "awgn": base}
+    )
+    lines = table9_overview(tables, 100).splitlines()
+    rows = [line for line in lines if line.startswith("|") and "---" not in line][1:]
+    assert [r.split("|")[1].strip() for r in rows] == [
+        "paper (Table 9)",
+        "paper-mode gains, `awgn` noise",
+        "robust gains, `awgn` noise",
+        "paper-mode gains, `mems` noise",
+    ]
+    assert "950/1000 = 95.0% (93.5%–96.2%)" in rows[2] and "180.25" in rows[2]
+    assert "100% of 100" in rows[0] and "151.3" in rows[0]
