@@ -12,6 +12,7 @@ import pytest
 from harness.errors import UserError
 from harness.paths import default_study_path
 from harness.problem import CaseOutcome, DropProblem, SimTask
+from harness.simulation import DropSetup
 from harness.study import load_study
 
 if sys.version_info >= (3, 11):
@@ -52,6 +53,31 @@ def test_rp_is_cases_over_passes_and_metrics_are_the_nominal_ones(problem, other
     nominal = passed(25.0, 41.0, 116.0, 4.0)
     flown = [nominal, *(passed(30, 50, 150, 6) if ok else FAILED for ok in others)]
     assert problem.objectives(flown, 3).tolist() == [rp, 25.0, 41.0, 116.0, 4.0]
+
+
+def test_robust_cases_follow_the_paper_cases_and_carry_their_drops():
+    study = load_study()
+    setups = [DropSetup(wind_speed_mps=3.0, seed=7), DropSetup(turbulence_mps=5.0, seed=8)]
+    robust = DropProblem(study, scenarios=setups)
+    assert robust.cases == ("nominal", "plus", "minus", "scenario-0", "scenario-1")
+    assert robust.schedule(90).cases_of(18) == robust.cases
+    task = robust.task((0.1,) * 6, "scenario-1")
+    assert task.setup is setups[1] and task.factor == 0.0
+    assert robust.task((0.1,) * 6, "plus").setup is None
+
+
+def test_worst_metrics_are_each_metrics_largest_over_the_passed_cases():
+    """Hand calculation: 5 cases, 4 flown passes and one failure (its metrics ignored)."""
+    worst = DropProblem(load_study(), scenarios=[DropSetup(), DropSetup()], worst_metrics=True)
+    flown = [
+        passed(25.0, 41.0, 116.0, 4.0),
+        passed(30.0, 39.0, 150.0, 3.0),
+        FAILED,  # α 12° and its other metrics do not count
+        passed(22.0, 45.0, 120.0, 6.5),
+        passed(24.0, 40.0, 118.0, 5.0),
+    ]
+    assert worst.objectives(flown, 5).tolist() == [5 / 4, 30.0, 45.0, 150.0, 6.5]
+    assert worst.objectives([FAILED], 5).tolist() == [100.0] * 5
 
 
 def test_nominal_only_epoch_gives_rp_1(problem):
