@@ -34,7 +34,7 @@ from harness.jsbsim_adapter import InitialState, Scales, release_properties, si_
 from harness.metrics import DropMetrics
 from harness.paths import aircraft_dir
 from harness.simulation import DropSetup, DropSimulator
-from harness.study import Study
+from harness.study import StagesConfig, Study
 
 CONTROLLER = "pullup_controller"
 SCRIPT = "pullup_drop"
@@ -153,11 +153,28 @@ def _latch(name: str, when: str, value: str, comment: str) -> str:
     )
 
 
-def _stage_channel(min_ias_mps: float) -> str:
-    """The stage switch; a stage-3 airspeed minimum (study key, 0 = the paper's logic without
-    one) adds its test."""
+def _pullup_entry(stages: StagesConfig) -> str:
+    """The stage-3 entry conditions after `stage-prev eq 2`: θ above the threshold (the paper),
+    and the study's airspeed options (0 = off): a minimum sensed IAS with it, or a sensed IAS
+    that enters stage 3 whatever θ (nested OR)."""
+    theta = "sensors/theta-deg gt pullup/param/stages/pullup-theta-deg"
+    if stages.pullup_min_ias_mps > 0.0:
+        theta += f"\n        sensors/ias-mps ge {_num(stages.pullup_min_ias_mps)}"
+    if stages.pullup_any_theta_ias_mps <= 0.0:
+        return f"        {theta}\n"
+    nested = theta.replace("\n        ", "\n            ")
+    return (
+        '        <test logic="OR">\n'
+        f'          <test logic="AND">\n            {nested}\n          </test>\n'
+        f'          <test logic="AND">\n            sensors/ias-mps ge '
+        f"{_num(stages.pullup_any_theta_ias_mps)}\n          </test>\n"
+        "        </test>\n"
+    )
+
+
+def _stage_channel(stages: StagesConfig) -> str:
+    """The stage switch (the entry conditions of stage 3: `_pullup_entry`)."""
     entering = "pullup/stage eq {new}; pullup/stage-prev eq {old}"
-    min_ias = f"        sensors/ias-mps ge {_num(min_ias_mps)}\n" if min_ias_mps > 0.0 else ""
     return (
         '  <channel name="stage logic">\n'
         + _fn(
@@ -180,8 +197,7 @@ def _stage_channel(min_ias_mps: float) -> str:
         "        sensors/ax-mps2 gt pullup/param/stages/release-ax-mps2\n      </test>\n"
         '      <test logic="AND" value="3">\n'
         "        pullup/active eq 1\n        pullup/stage-prev eq 2\n"
-        "        sensors/theta-deg gt pullup/param/stages/pullup-theta-deg\n"
-        + min_ias
+        + _pullup_entry(stages)
         + "      </test>\n"
         '      <test logic="AND" value="4">\n'
         "        pullup/active eq 1\n        pullup/stage-prev eq 3\n"
@@ -490,7 +506,7 @@ def controller_xml(study: Study, gains: PitchGains, norm_deg: float = 30.0) -> s
         + f'<system name="{CONTROLLER}">\n'
         + params
         + '  <property value="1"> pullup/stage </property>\n'
-        + _stage_channel(study.stages.pullup_min_ias_mps)
+        + _stage_channel(study.stages)
         + _rate_channel(limit)
         + _command_channel()
         + _pid_channel(limit)
@@ -629,10 +645,6 @@ def _copy(src: Path, dst: Path) -> None:
 
 def export_fcs(study: Study, gains: PitchGains, out: Path) -> Export:
     """Write the standalone JSBSim root at `out` and return what was written."""
-    if study.stages.pullup_any_theta_ias_mps > 0.0:
-        raise ExportError(
-            "export-fcs does not export stages.pullup_any_theta_ias_mps; set it to 0 to export"
-        )
     name = study.aircraft.name
     src = aircraft_dir(name)
     main = src / f"{name}.xml"

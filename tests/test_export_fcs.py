@@ -204,7 +204,18 @@ def controller_text(study, gains, out: Path) -> str:
     return path.read_text(encoding="utf-8")
 
 
-def test_export_refuses_the_stage_3_airspeed_only_entry(tmp_path, study, default_gains):
-    stages = dataclasses.replace(study.stages, pullup_any_theta_ias_mps=30.0)
-    with pytest.raises(ExportError, match="pullup_any_theta_ias_mps"):
-        export_fcs(dataclasses.replace(study, stages=stages), default_gains, tmp_path / "root")
+@needs_jsbsim
+def test_a_stage_3_entry_on_airspeed_alone_is_exported_as_in_python(tmp_path, study, default_gains):
+    """`stages.pullup_any_theta_ias_mps` = 15 m/s enters stage 3 before θ passes −70° in the
+    nominal drop; the XML controller (nested OR test) enters when the Python one does."""
+    from harness.simulation import DropSimulator
+
+    stages = dataclasses.replace(study.stages, pullup_any_theta_ias_mps=15.0)
+    early = dataclasses.replace(study, stages=stages)
+    export = export_fcs(early, default_gains, tmp_path / "root")
+    fly(export.root, export.script, f"--simulation-rate={round(1.0 / study.simulation.dt_s)}")
+    xml = log_metrics(read_drop_log(export.log), study.release.altitude_m).stage_times_s[3]
+    py = DropSimulator(early).run(default_gains, DropSetup()).metrics.stage_times_s[3]
+    paper = DropSimulator(study).run(default_gains, DropSetup()).metrics.stage_times_s[3]
+    assert py < paper - 0.2
+    assert xml == pytest.approx(py, abs=2 * study.simulation.dt_s)
