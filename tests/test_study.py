@@ -81,13 +81,17 @@ def test_bad_values_name_their_key(tmp_path, old, new, names):
     assert "\n" not in str(info.value)
 
 
-def test_robust_study_is_the_paper_study_with_the_stage_3_airspeed_minimum(study):
+def test_robust_study_is_the_paper_study_with_three_options(study):
     robust = load_study(default_study_path().parent / "robust.toml")
-    stages = dataclasses.replace(study.stages, pullup_min_ias_mps=22.0)
-    assert robust.stages.pullup_min_ias_mps == study.pitch_pid.ias_min_mps == 22.0  # stall
-    assert dataclasses.replace(robust, source="") == dataclasses.replace(
-        study, stages=stages, source=""
+    stages = dataclasses.replace(
+        study.stages, pullup_min_ias_mps=22.0, pullup_any_theta_ias_mps=30.0
     )
+    assert robust.stages.pullup_min_ias_mps == study.pitch_pid.ias_min_mps == 22.0  # stall
+    assert (study.stages.pullup_min_ias_mps, study.stages.pullup_any_theta_ias_mps) == (0, 0)
+    expected = dataclasses.replace(
+        study, stages=stages, robust=dataclasses.replace(study.robust, metrics="worst")
+    )
+    assert dataclasses.replace(robust, source="") == dataclasses.replace(expected, source="")
 
 
 def test_robust_defaults(study):
