@@ -247,9 +247,8 @@ def playback(log: Flight, study: Study) -> CommandPlayback:
     commands = after[list(COMMANDS)].ffill()
     gap = commands.columns[commands.iloc[0].isna()]
     if len(gap):
-        raise ReplayError(
-            f"the log's '{gap[0]}' has no value at the release, which open mode needs."
-        )
+        raise ReplayError(f"the log's '{gap[0]}' has no value at the release, which open mode "
+                          "needs.")
     return CommandPlayback(study, after["t_s"].to_numpy(float), commands.to_numpy(float))
 
 

@@ -69,14 +69,8 @@ def test_geometry_matches_main_xml() -> None:
     assert float(met.findtext("chord")) == pytest.approx(geo["c_ref_m"], rel=1e-6)
     mb = root.find("mass_balance")
     pts = mb.findall("pointmass")
-    assert [p.get("name") for p in pts] == [
-        "inertia-fwd",
-        "inertia-aft",
-        "inertia-left",
-        "inertia-right",
-        "inertia-down",
-        "inertia-up",
-    ]
+    assert [p.get("name") for p in pts] == ["inertia-fwd", "inertia-aft", "inertia-left",
+                                            "inertia-right", "inertia-down", "inertia-up"]
     w = np.array([float(p.findtext("weight")) for p in pts])
     xyz = np.array([[float(p.find("location").findtext(c)) for c in "xyz"] for p in pts])
     assert float(mb.findtext("emptywt")) == 0.0
@@ -141,14 +135,8 @@ def _compare(committed: Path, fresh: Path) -> None:
 
 def _generated_files(root: Path) -> list[Path]:
     """The airframe generator's CSV/JSON/XML files, relative to the root."""
-    names = (
-        "static.csv",
-        "beta.csv",
-        "elevon_left.csv",
-        "elevon_right.csv",
-        "damping.csv",
-        "geometry.json",
-    )
+    names = ("static.csv", "beta.csv", "elevon_left.csv", "elevon_right.csv", "damping.csv",
+             "geometry.json")
     rel = [Path("data/aero") / n for n in names]
     ac = Path("aircraft/tandem_uav")
     rel += [ac / "aerodynamics.xml", ac / "tandem_uav.xml"]
@@ -177,12 +165,9 @@ def test_regeneration_matches_committed(tmp_path: Path) -> None:
         if rel.name == "tandem_uav.xml":
             for blk in ("metrics", "mass_balance"):
                 ca, cb = (ET.parse(p).getroot().find(blk) for p in (REPO / rel, tmp_path / rel))
-                assert np.allclose(
-                    _numbers(ET.tostring(ca, encoding="unicode")),
-                    _numbers(ET.tostring(cb, encoding="unicode")),
-                    rtol=REL_TOL,
-                    atol=ABS_TOL,
-                )
+                assert np.allclose(_numbers(ET.tostring(ca, encoding="unicode")),
+                                   _numbers(ET.tostring(cb, encoding="unicode")),
+                                   rtol=REL_TOL, atol=ABS_TOL)
             continue
         _compare(REPO / rel, tmp_path / rel)
     with (tmp_path / "data" / "aero" / "static.csv").open() as fh:

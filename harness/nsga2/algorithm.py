@@ -25,11 +25,7 @@ Evaluate = Callable[[np.ndarray, int], np.ndarray]
 """Batch evaluation: decoded genes (n, n_var) and the generation index → objectives (n, n_obj)."""
 
 TIMING_KEYS = (
-    "evaluation",
-    "non_dominated_sort",
-    "crowding",
-    "comprehensive_fitness",
-    "crossover_mutation",
+    "evaluation", "non_dominated_sort", "crowding", "comprehensive_fitness", "crossover_mutation",
 )
 
 
@@ -110,7 +106,9 @@ class NSGA2:
         epoch = np.concatenate([state.epoch[state.ps], np.full(n_children, -1)])
         return self._rank(state.generation + 1, bits, F, epoch, rng, timings)
 
-    def run(self, seed: int, callback: Callable[[NSGA2State], None] | None = None) -> NSGA2State:
+    def run(
+        self, seed: int, callback: Callable[[NSGA2State], None] | None = None
+    ) -> NSGA2State:
         """All generations from a seed; `callback` sees every state, generation 0 included."""
         state = self.initialize(seed)
         if callback:
@@ -133,19 +131,16 @@ class NSGA2:
         ps = state.ps
         n_children = self.settings.pop_size - len(ps)
         n_pairs = -(-n_children // 2)
-        pairs = ops.selection.select(rng, state.rank[ps], state.crowding[ps], state.fc[ps], n_pairs)
+        pairs = ops.selection.select(
+            rng, state.rank[ps], state.crowding[ps], state.fc[ps], n_pairs
+        )
         a, b = ops.crossover(rng, state.bits[ps[pairs[:, 0]]], state.bits[ps[pairs[:, 1]]])
         children = np.stack([a, b], axis=1).reshape(-1, a.shape[1])[:n_children]
         return ops.mutation(rng, children)
 
     def _rank(
-        self,
-        generation: int,
-        bits: np.ndarray,
-        F: np.ndarray | None,
-        epoch: np.ndarray,
-        rng: np.random.Generator,
-        timings: dict[str, float],
+        self, generation: int, bits: np.ndarray, F: np.ndarray | None, epoch: np.ndarray,
+        rng: np.random.Generator, timings: dict[str, float],
     ) -> NSGA2State:
         current = self.epoch(generation)
         if current < 0:
@@ -170,18 +165,8 @@ class NSGA2:
                 fc[ps] = self.strategy.fitness(F[ps])
         timings.setdefault("crossover_mutation", 0.0)
         return NSGA2State(
-            generation,
-            bits,
-            F,
-            epoch,
-            rank,
-            crowding,
-            fc,
-            ps,
-            mode,
-            len(stale),
-            rng.bit_generator.state,
-            {k: timings[k] for k in TIMING_KEYS},
+            generation, bits, F, epoch, rank, crowding, fc, ps, mode, len(stale),
+            rng.bit_generator.state, {k: timings[k] for k in TIMING_KEYS},
         )
 
     def _evaluate(self, bits: np.ndarray, generation: int) -> np.ndarray:
@@ -201,13 +186,9 @@ class NSGA2:
         rows = []
         for i in range(len(X)):
             row: dict[str, Any] = {
-                "generation": state.generation,
-                "individual": i,
-                "mode": state.mode,
-                "bits": _bit_string(state.bits[i]),
-                "ps_position": int(ps_position[i]),
-                "rank": int(state.rank[i]),
-                "crowding": float(state.crowding[i]),
+                "generation": state.generation, "individual": i, "mode": state.mode,
+                "bits": _bit_string(state.bits[i]), "ps_position": int(ps_position[i]),
+                "rank": int(state.rank[i]), "crowding": float(state.crowding[i]),
                 "fc": float(state.fc[i]),
             }
             row.update({f"x{j}": float(v) for j, v in enumerate(X[i])})
@@ -226,11 +207,8 @@ class HistoryRecorder:
 
     def __call__(self, state: NSGA2State) -> None:
         self.records.extend(self.algorithm.records(state))
-        summary = {
-            "generation": state.generation,
-            "mode": state.mode,
-            "n_evaluated": state.n_evaluated,
-        }
+        summary = {"generation": state.generation, "mode": state.mode,
+                   "n_evaluated": state.n_evaluated}
         summary.update({f"t_{k}": v for k, v in state.timings.items()})
         self.generations.append(summary)
 
@@ -263,34 +241,20 @@ def _floats_in(data: list[Any]) -> np.ndarray:
 def state_to_dict(state: NSGA2State) -> dict[str, Any]:
     """JSON-able dict of a state (no pickle); exact round trip with state_from_dict."""
     return {
-        "generation": state.generation,
-        "mode": state.mode,
-        "n_evaluated": state.n_evaluated,
+        "generation": state.generation, "mode": state.mode, "n_evaluated": state.n_evaluated,
         "bits": [_bit_string(row) for row in state.bits],
-        "F": _floats_out(state.F),
-        "epoch": state.epoch.tolist(),
-        "rank": state.rank.tolist(),
-        "crowding": _floats_out(state.crowding),
-        "fc": _floats_out(state.fc),
-        "ps": state.ps.tolist(),
-        "rng_state": state.rng_state,
-        "timings": dict(state.timings),
+        "F": _floats_out(state.F), "epoch": state.epoch.tolist(), "rank": state.rank.tolist(),
+        "crowding": _floats_out(state.crowding), "fc": _floats_out(state.fc),
+        "ps": state.ps.tolist(), "rng_state": state.rng_state, "timings": dict(state.timings),
     }
 
 
 def state_from_dict(d: dict[str, Any]) -> NSGA2State:
     """Inverse of state_to_dict."""
     return NSGA2State(
-        generation=int(d["generation"]),
-        bits=_parse_bits(d["bits"]),
-        F=_floats_in(d["F"]),
-        epoch=np.array(d["epoch"], dtype=np.int64),
-        rank=np.array(d["rank"], dtype=np.int64),
-        crowding=_floats_in(d["crowding"]),
-        fc=_floats_in(d["fc"]),
-        ps=np.array(d["ps"], dtype=np.int64),
-        mode=d["mode"],
-        n_evaluated=int(d["n_evaluated"]),
-        rng_state=d["rng_state"],
-        timings=dict(d["timings"]),
+        generation=int(d["generation"]), bits=_parse_bits(d["bits"]), F=_floats_in(d["F"]),
+        epoch=np.array(d["epoch"], dtype=np.int64), rank=np.array(d["rank"], dtype=np.int64),
+        crowding=_floats_in(d["crowding"]), fc=_floats_in(d["fc"]),
+        ps=np.array(d["ps"], dtype=np.int64), mode=d["mode"], n_evaluated=int(d["n_evaluated"]),
+        rng_state=d["rng_state"], timings=dict(d["timings"]),
     )

@@ -35,12 +35,8 @@ class BinaryTournament:
     needs_fitness = False
 
     def select(
-        self,
-        rng: np.random.Generator,
-        rank: np.ndarray,
-        crowding: np.ndarray,
-        fc: np.ndarray,
-        n_pairs: int,
+        self, rng: np.random.Generator, rank: np.ndarray, crowding: np.ndarray,
+        fc: np.ndarray, n_pairs: int,
     ) -> np.ndarray:
         k = len(rank)
         a = rng.integers(0, k, size=2 * n_pairs)
@@ -74,12 +70,8 @@ class PriorityTournament:
         return min(k, max(2, round_half_up(self.fraction * k)))
 
     def select(
-        self,
-        rng: np.random.Generator,
-        rank: np.ndarray,
-        crowding: np.ndarray,
-        fc: np.ndarray,
-        n_pairs: int,
+        self, rng: np.random.Generator, rank: np.ndarray, crowding: np.ndarray,
+        fc: np.ndarray, n_pairs: int,
     ) -> np.ndarray:
         k = len(fc)
         size = self.tournament_size(k)

@@ -44,18 +44,11 @@ class NSGA2Settings:
             raise ValueError("pop_size must be even and >= 4")
         if self.n_generations < 1:
             raise ValueError("n_generations must be >= 1")
-        needed = (
-            self.priority,
-            self.importance,
-            self.segment_scores,
-            self.tournament_fraction,
-            self.rp_best,
-        )
+        needed = (self.priority, self.importance, self.segment_scores, self.tournament_fraction,
+                  self.rp_best)
         if self.strategy == "B" and None in needed:
-            raise ValueError(
-                "strategy B needs priority, importance, segment_scores, "
-                "tournament_fraction and rp_best"
-            )
+            raise ValueError("strategy B needs priority, importance, segment_scores, "
+                             "tournament_fraction and rp_best")
 
     @classmethod
     def from_mapping(cls, data: Mapping[str, Any]) -> NSGA2Settings:

@@ -29,12 +29,8 @@ class Selection(Protocol):
     needs_fitness: bool
 
     def select(
-        self,
-        rng: np.random.Generator,
-        rank: np.ndarray,
-        crowding: np.ndarray,
-        fc: np.ndarray,
-        n_pairs: int,
+        self, rng: np.random.Generator, rank: np.ndarray, crowding: np.ndarray,
+        fc: np.ndarray, n_pairs: int,
     ) -> np.ndarray: ...
 
 

@@ -112,12 +112,8 @@ GEOM = Geometry()
 def alpha_breakpoints_deg() -> np.ndarray:
     """Alpha breakpoints [deg]: 1 deg in |alpha|<=20, 2 deg to 30, 5 deg to 60, 10 deg beyond."""
     pos = np.concatenate(
-        [
-            np.arange(0, 20, 1.0),
-            np.arange(20, 30, 2.0),
-            np.arange(30, 60, 5.0),
-            np.arange(60, 181, 10.0),
-        ]
+        [np.arange(0, 20, 1.0), np.arange(20, 30, 2.0), np.arange(30, 60, 5.0),
+         np.arange(60, 181, 10.0)]
     )
     return np.unique(np.concatenate([-pos, pos]))
 
@@ -149,7 +145,6 @@ def tripped_airfoil(name: str):
     global _TRIPPED_AIRFOIL_CLASS
     asb = _asb()
     if _TRIPPED_AIRFOIL_CLASS is None:
-
         class TrippedAirfoil(asb.Airfoil):
             """asb.Airfoil whose NeuralFoil analysis defaults to forced transition."""
 
@@ -166,12 +161,10 @@ def _elevon_surfaces(sym_deg: float, anti_deg: float) -> list:
     """Rear-wing control surfaces: symmetric and antisymmetric parts [deg, +TED on the right]."""
     asb = _asb()
     return [
-        asb.ControlSurface(
-            name="elevon_sym", symmetric=True, hinge_point=GEOM.elevon_hinge, deflection=sym_deg
-        ),
-        asb.ControlSurface(
-            name="elevon_anti", symmetric=False, hinge_point=GEOM.elevon_hinge, deflection=anti_deg
-        ),
+        asb.ControlSurface(name="elevon_sym", symmetric=True, hinge_point=GEOM.elevon_hinge,
+                           deflection=sym_deg),
+        asb.ControlSurface(name="elevon_anti", symmetric=False, hinge_point=GEOM.elevon_hinge,
+                           deflection=anti_deg),
     ]
 
 
@@ -181,24 +174,12 @@ def build_front_wing():
     af = tripped_airfoil(g.wing_airfoil)
     half = g.front_span / 2
     dz = half * math.tan(math.radians(g.front_dihedral_deg))
-    return asb.Wing(
-        name="front",
-        symmetric=True,
-        xsecs=[
-            asb.WingXSec(
-                xyz_le=[g.front_x_le, 0, g.front_z],
-                chord=g.front_chord,
-                twist=g.front_incidence_deg,
-                airfoil=af,
-            ),
-            asb.WingXSec(
-                xyz_le=[g.front_x_le, half, g.front_z + dz],
-                chord=g.front_chord,
-                twist=g.front_incidence_deg,
-                airfoil=af,
-            ),
-        ],
-    )
+    return asb.Wing(name="front", symmetric=True, xsecs=[
+        asb.WingXSec(xyz_le=[g.front_x_le, 0, g.front_z], chord=g.front_chord,
+                     twist=g.front_incidence_deg, airfoil=af),
+        asb.WingXSec(xyz_le=[g.front_x_le, half, g.front_z + dz], chord=g.front_chord,
+                     twist=g.front_incidence_deg, airfoil=af),
+    ])
 
 
 def build_rear_wing(sym_deg: float = 0.0, anti_deg: float = 0.0):
@@ -209,12 +190,8 @@ def build_rear_wing(sym_deg: float = 0.0, anti_deg: float = 0.0):
     asb, g = _asb(), GEOM
     af = tripped_airfoil(g.wing_airfoil)
     xs = [
-        asb.WingXSec(
-            xyz_le=[g.rear_x_le, y, g.rear_z],
-            chord=g.rear_chord,
-            twist=g.rear_incidence_deg,
-            airfoil=af,
-        )
+        asb.WingXSec(xyz_le=[g.rear_x_le, y, g.rear_z], chord=g.rear_chord,
+                     twist=g.rear_incidence_deg, airfoil=af)
         for y in (0.0, g.elevon_y_inner, g.rear_span / 2)
     ]
     xs[1].control_surfaces = _elevon_surfaces(sym_deg, anti_deg)
@@ -227,18 +204,11 @@ def build_fin():
     asb, g = _asb(), GEOM
     af = asb.Airfoil(g.fin_airfoil)
     z0 = g.fuselage_radius
-    return asb.Wing(
-        name="fin",
-        symmetric=False,
-        xsecs=[
-            asb.WingXSec(xyz_le=[g.fin_x_le, 0, z0], chord=g.fin_root_chord, airfoil=af),
-            asb.WingXSec(
-                xyz_le=[g.fin_x_le + g.fin_sweep_x, 0, z0 + g.fin_height],
-                chord=g.fin_tip_chord,
-                airfoil=af,
-            ),
-        ],
-    )
+    return asb.Wing(name="fin", symmetric=False, xsecs=[
+        asb.WingXSec(xyz_le=[g.fin_x_le, 0, z0], chord=g.fin_root_chord, airfoil=af),
+        asb.WingXSec(xyz_le=[g.fin_x_le + g.fin_sweep_x, 0, z0 + g.fin_height],
+                     chord=g.fin_tip_chord, airfoil=af),
+    ])
 
 
 def fuselage_stations() -> list[tuple[float, float]]:
@@ -253,35 +223,26 @@ def fuselage_stations() -> list[tuple[float, float]]:
 def build_fuselage():
     """Fuselage body of revolution (AeroSandbox Fuselage)."""
     asb = _asb()
-    return asb.Fuselage(
-        name="fuselage",
-        xsecs=[asb.FuselageXSec(xyz_c=[x, 0, 0], radius=r) for x, r in fuselage_stations()],
-    )
+    return asb.Fuselage(name="fuselage", xsecs=[
+        asb.FuselageXSec(xyz_c=[x, 0, 0], radius=r) for x, r in fuselage_stations()
+    ])
 
 
 def _airplane(rear=None):
     """AeroSandbox Airplane holding all components and the reference values."""
     asb, g = _asb(), GEOM
     return asb.Airplane(
-        name="tandem_uav",
-        xyz_ref=[0, 0, 0],
+        name="tandem_uav", xyz_ref=[0, 0, 0],
         wings=[build_front_wing(), rear if rear is not None else build_rear_wing(), build_fin()],
-        fuselages=[build_fuselage()],
-        s_ref=g.s_ref,
-        c_ref=g.c_ref,
-        b_ref=g.b_ref,
+        fuselages=[build_fuselage()], s_ref=g.s_ref, c_ref=g.c_ref, b_ref=g.b_ref,
     )
 
 
 def _op(alpha_deg: np.ndarray, beta_deg: float, speed: float):
     """Sea-level operating point, vectorised in alpha."""
     asb = _asb()
-    return asb.OperatingPoint(
-        atmosphere=asb.Atmosphere(altitude=0.0),
-        velocity=speed,
-        alpha=np.asarray(alpha_deg, dtype=float),
-        beta=beta_deg,
-    )
+    return asb.OperatingPoint(atmosphere=asb.Atmosphere(altitude=0.0), velocity=speed,
+                              alpha=np.asarray(alpha_deg, dtype=float), beta=beta_deg)
 
 
 def _wing_forces(plane, wing, op) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -292,8 +253,7 @@ def _wing_forces(plane, wing, op) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """
     asb = _asb()
     res = asb.AeroBuildup(plane, op, xyz_ref=[0, 0, 0]).wing_aerodynamics(
-        wing, include_induced_drag=False
-    )
+        wing, include_induced_drag=False)
     n = np.size(op.alpha)
     f = np.array([np.broadcast_to(c, (n,)) for c in res.F_g], dtype=float)
     m = np.array([np.broadcast_to(c, (n,)) for c in res.M_g], dtype=float)
@@ -301,10 +261,8 @@ def _wing_forces(plane, wing, op) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     lift, side = -np.asarray(fw[2]), np.asarray(fw[1])
     q = op.dynamic_pressure()
     d_ind = (lift**2 + side**2) / (q * np.pi * res.span_effective**2 * res.oswalds_efficiency)
-    f += np.array(
-        op.convert_axes(-d_ind, 0 * d_ind, 0 * d_ind, from_axes="wind", to_axes="geometry"),
-        dtype=float,
-    )
+    f += np.array(op.convert_axes(-d_ind, 0 * d_ind, 0 * d_ind, from_axes="wind",
+                                  to_axes="geometry"), dtype=float)
     return f, m, lift
 
 
@@ -312,8 +270,7 @@ def _fuselage_forces(plane, op) -> tuple[np.ndarray, np.ndarray]:
     """Geometry-axes force [N] and moment about the nose [N m] of the fuselage."""
     asb = _asb()
     res = asb.AeroBuildup(plane, op, xyz_ref=[0, 0, 0]).fuselage_aerodynamics(
-        plane.fuselages[0], include_induced_drag=False
-    )
+        plane.fuselages[0], include_induced_drag=False)
     n = np.size(op.alpha)
     f = np.array([np.broadcast_to(c, (n,)) for c in res.F_g], dtype=float)
     m = np.array([np.broadcast_to(c, (n,)) for c in res.M_g], dtype=float)
@@ -344,14 +301,8 @@ class Buildup:
     qbar: float
 
 
-def buildup(
-    alpha_deg: np.ndarray,
-    beta_deg: float,
-    speed: float,
-    kappa: float,
-    sym_deg: float = 0.0,
-    anti_deg: float = 0.0,
-) -> Buildup:
+def buildup(alpha_deg: np.ndarray, beta_deg: float, speed: float, kappa: float,
+            sym_deg: float = 0.0, anti_deg: float = 0.0) -> Buildup:
     """Component buildup with the rear wing at alpha - eps(alpha) [deg]; forces at `speed` [m/s]."""
     alpha_deg = np.asarray(alpha_deg, dtype=float)
     rear = build_rear_wing(sym_deg, anti_deg)
@@ -365,19 +316,12 @@ def buildup(
     f_r, m_r, l_r = _wing_forces(plane, rear, op_r)
     f_v, m_v, _ = _wing_forces(plane, plane.wings[2], op)
     f_b, m_b = _fuselage_forces(plane, op)
-    return Buildup(
-        force=f_f + f_r + f_v + f_b,
-        moment=m_f + m_r + m_v + m_b,
-        eps_deg=eps,
-        cl_front=cl_front,
-        cl_rear=l_r / (q * GEOM.s_rear),
-        qbar=float(q),
-    )
+    return Buildup(force=f_f + f_r + f_v + f_b, moment=m_f + m_r + m_v + m_b, eps_deg=eps,
+                   cl_front=cl_front, cl_rear=l_r / (q * GEOM.s_rear), qbar=float(q))
 
 
-def coefficients(
-    bu: Buildup, alpha_deg: np.ndarray, beta_deg: float, xyz_cg: tuple[float, float, float]
-) -> dict[str, np.ndarray]:
+def coefficients(bu: Buildup, alpha_deg: np.ndarray, beta_deg: float,
+                 xyz_cg: tuple[float, float, float]) -> dict[str, np.ndarray]:
     """JSBSim coefficients: CD, CY, CL in wind axes (Tw2b), Cl, Cm, Cn body axes about the CG."""
     r = np.asarray(xyz_cg, dtype=float).reshape(3, 1)
     m_cg = bu.moment - np.cross(np.broadcast_to(r, bu.force.shape), bu.force, axis=0)
@@ -391,11 +335,8 @@ def coefficients(
     fw_z = -sa * fb[0] + ca * fb[2]
     qs = bu.qbar * GEOM.s_ref
     return {
-        "CD": -fw_x / qs,
-        "CY": fw_y / qs,
-        "CL": -fw_z / qs,
-        "Cl": mb[0] / (qs * GEOM.b_ref),
-        "Cm": mb[1] / (qs * GEOM.c_ref),
+        "CD": -fw_x / qs, "CY": fw_y / qs, "CL": -fw_z / qs,
+        "Cl": mb[0] / (qs * GEOM.b_ref), "Cm": mb[1] / (qs * GEOM.c_ref),
         "Cn": mb[2] / (qs * GEOM.b_ref),
     }
 
@@ -405,9 +346,8 @@ def coefficients(
 # ----------------------------------------------------------------------------------------------
 
 
-def _avl_section(
-    x: float, y: float, z: float, chord: float, inc: float, control: str | None = None
-) -> str:
+def _avl_section(x: float, y: float, z: float, chord: float, inc: float,
+                 control: str | None = None) -> str:
     """One AVL SECTION block [m, deg]; optional elevon CONTROL line (gain 1, +TED)."""
     out = f"SECTION\n{x:.6f} {y:.6f} {z:.6f} {chord:.6f} {inc:.6f}\n"
     if control:
@@ -423,10 +363,8 @@ def _avl_rear_half(side: str) -> str:
     ctl = [f"elev_{side.lower()}", f"elev_{side.lower()}", None]
     if side == "R":
         ys, ctl = ys[::-1], [None, ctl[0], ctl[0]]
-    body = "".join(
-        _avl_section(g.rear_x_le, sgn * y, g.rear_z, g.rear_chord, g.rear_incidence_deg, c)
-        for y, c in zip(ys, ctl, strict=True)
-    )
+    body = "".join(_avl_section(g.rear_x_le, sgn * y, g.rear_z, g.rear_chord,
+                                g.rear_incidence_deg, c) for y, c in zip(ys, ctl, strict=True))
     return f"SURFACE\nRear{side}\n8 1.0 14 1.0\n{body}"
 
 
@@ -435,25 +373,21 @@ def avl_geometry(x_ref: float, front: bool = True, rear: bool = True, fin: bool 
     g = GEOM
     half = g.front_span / 2
     dz = half * math.tan(math.radians(g.front_dihedral_deg))
-    txt = (
-        f"tandem_uav\n0.0\n0 0 0.0\n{g.s_ref:.6f} {g.c_ref:.6f} {g.b_ref:.6f}\n"
-        f"{x_ref:.6f} 0.0 0.0\n0.0\n"
-    )
+    txt = (f"tandem_uav\n0.0\n0 0 0.0\n{g.s_ref:.6f} {g.c_ref:.6f} {g.b_ref:.6f}\n"
+           f"{x_ref:.6f} 0.0 0.0\n0.0\n")
     if front:
-        txt += (
-            "SURFACE\nFront\n10 1.0 28 1.0\nYDUPLICATE\n0.0\n"
-            + _avl_section(g.front_x_le, 0, g.front_z, g.front_chord, g.front_incidence_deg)
-            + _avl_section(g.front_x_le, half, g.front_z + dz, g.front_chord, g.front_incidence_deg)
-        )
+        txt += ("SURFACE\nFront\n10 1.0 28 1.0\nYDUPLICATE\n0.0\n"
+                + _avl_section(g.front_x_le, 0, g.front_z, g.front_chord, g.front_incidence_deg)
+                + _avl_section(g.front_x_le, half, g.front_z + dz, g.front_chord,
+                               g.front_incidence_deg))
     if rear:
         txt += _avl_rear_half("L") + _avl_rear_half("R")
     if fin:
         z0 = g.fuselage_radius
-        txt += (
-            "SURFACE\nFin\n8 1.0 10 1.0\n"
-            + _avl_section(g.fin_x_le, 0, z0, g.fin_root_chord, 0.0)
-            + _avl_section(g.fin_x_le + g.fin_sweep_x, 0, z0 + g.fin_height, g.fin_tip_chord, 0.0)
-        )
+        txt += ("SURFACE\nFin\n8 1.0 10 1.0\n"
+                + _avl_section(g.fin_x_le, 0, z0, g.fin_root_chord, 0.0)
+                + _avl_section(g.fin_x_le + g.fin_sweep_x, 0, z0 + g.fin_height,
+                               g.fin_tip_chord, 0.0))
     return txt
 
 
@@ -506,20 +440,11 @@ def avl_derivatives(x_ref: float, alpha_deg: float) -> dict[str, float]:
     sd, cd = s.get_stab_derivs(), s.get_control_stab_derivs()
     deg = 180.0 / math.pi
     out = {
-        "CL_q": sd["dCL/dq'"],
-        "Cm_q": sd["dCm/dq'"],
-        "CD_q": sd["dCD/dq'"],
-        "CY_p": sd["dCY/dp'"],
-        "Cl_p": sd["dCl'/dp'"],
-        "Cn_p": sd["dCn'/dp'"],
-        "CY_r": sd["dCY/dr'"],
-        "Cl_r": sd["dCl'/dr'"],
-        "Cn_r": sd["dCn'/dr'"],
-        "CL_alpha": sd["dCL/dalpha"],
-        "Cm_alpha": sd["dCm/dalpha"],
-        "CY_beta": sd["dCY/dbeta"],
-        "Cl_beta": sd["dCl'/dbeta"],
-        "Cn_beta": sd["dCn'/dbeta"],
+        "CL_q": sd["dCL/dq'"], "Cm_q": sd["dCm/dq'"], "CD_q": sd["dCD/dq'"],
+        "CY_p": sd["dCY/dp'"], "Cl_p": sd["dCl'/dp'"], "Cn_p": sd["dCn'/dp'"],
+        "CY_r": sd["dCY/dr'"], "Cl_r": sd["dCl'/dr'"], "Cn_r": sd["dCn'/dr'"],
+        "CL_alpha": sd["dCL/dalpha"], "Cm_alpha": sd["dCm/dalpha"],
+        "CY_beta": sd["dCY/dbeta"], "Cl_beta": sd["dCl'/dbeta"], "Cn_beta": sd["dCn'/dbeta"],
         "x_np_m": sd["neutral point"],
     }
     for side in ("l", "r"):
@@ -552,7 +477,8 @@ def static_margin(alpha_deg: np.ndarray, cl: np.ndarray, cm: np.ndarray) -> floa
     return float(-np.polyfit(np.asarray(cl)[m], np.asarray(cm)[m], 1)[0])
 
 
-def neutral_point_m(kappa: float, speed: float, z_ref: float, margin: float = 0.0) -> float:
+def neutral_point_m(kappa: float, speed: float, z_ref: float,
+                    margin: float = 0.0) -> float:
     """x [m] of the moment reference (at height z_ref) whose static margin is `margin` [-].
 
     margin = 0 gives the stick-fixed neutral point. Cm about (x, 0, z_ref) is affine in x (the
@@ -570,18 +496,16 @@ def neutral_point_m(kappa: float, speed: float, z_ref: float, margin: float = 0.
     return float((-margin - s0) / (s1 - s0))
 
 
-def _sym_grid(
-    alpha: np.ndarray, speed: float, kappa: float, cg: tuple[float, float, float], delta_deg: float
-) -> tuple[dict, dict]:
+def _sym_grid(alpha: np.ndarray, speed: float, kappa: float, cg: tuple[float, float, float],
+              delta_deg: float) -> tuple[dict, dict]:
     """Coefficients at zero and at `delta_deg` symmetric elevon (both TED) over alpha [deg]."""
     c0 = coefficients(buildup(alpha, 0.0, speed, kappa), alpha, 0.0, cg)
     c1 = coefficients(buildup(alpha, 0.0, speed, kappa, sym_deg=delta_deg), alpha, 0.0, cg)
     return c0, c1
 
 
-def _trim_residual(
-    x: np.ndarray, speed: float, kappa: float, cg: tuple[float, float, float], cl_req: float
-) -> np.ndarray:
+def _trim_residual(x: np.ndarray, speed: float, kappa: float, cg: tuple[float, float, float],
+                   cl_req: float) -> np.ndarray:
     """Residual (CL - CL_req, Cm) at x = (alpha [deg], symmetric elevon [deg]).
 
     `speed` [m/s] only sets the Reynolds number of the coefficients (pass TABLE_SPEED_M_S to
@@ -592,9 +516,8 @@ def _trim_residual(
     return np.array([c["CL"][0] - cl_req, c["Cm"][0]])
 
 
-def trim_level(
-    speed: float, kappa: float, cg: tuple[float, float, float], re_speed: float = TABLE_SPEED_M_S
-) -> dict[str, float]:
+def trim_level(speed: float, kappa: float, cg: tuple[float, float, float],
+               re_speed: float = TABLE_SPEED_M_S) -> dict[str, float]:
     """Level 1-g trim with thrust along body x (T = D): alpha [deg], elevon [deg], drag [N].
 
     Dynamic pressure at `speed`, coefficients at the Reynolds number of `re_speed` [m/s] (default
@@ -616,16 +539,10 @@ def trim_level(
             break
     a = np.array([x[0]])
     chk = coefficients(buildup(a, 0.0, re_speed, kappa, sym_deg=float(x[1])), a, 0.0, cg)
-    return {
-        "speed_m_s": speed,
-        "CL": float(chk["CL"][0]),
-        "CL_required": cl_req,
-        "alpha_deg": float(x[0]),
-        "elevon_deg": float(x[1]),
-        "Cm_residual": float(chk["Cm"][0]),
-        "CD": float(chk["CD"][0]),
-        "drag_N": float(chk["CD"][0] * q * GEOM.s_ref),
-    }
+    return {"speed_m_s": speed, "CL": float(chk["CL"][0]), "CL_required": cl_req,
+            "alpha_deg": float(x[0]), "elevon_deg": float(x[1]),
+            "Cm_residual": float(chk["Cm"][0]), "CD": float(chk["CD"][0]),
+            "drag_N": float(chk["CD"][0] * q * GEOM.s_ref)}
 
 
 def trimmed_cl_max(speed: float, kappa: float, cg: tuple[float, float, float]) -> dict[str, float]:
@@ -636,12 +553,8 @@ def trimmed_cl_max(speed: float, kappa: float, cg: tuple[float, float, float]) -
     d_trim = np.clip(-c0["Cm"] / dcm, -30.0, 30.0)
     cl = c0["CL"] + dcl * d_trim
     i = int(np.argmax(cl))
-    return {
-        "CL_max_trimmed": float(cl[i]),
-        "alpha_deg": float(alpha[i]),
-        "elevon_deg": float(d_trim[i]),
-        "CL_max_untrimmed": float(np.max(c0["CL"])),
-    }
+    return {"CL_max_trimmed": float(cl[i]), "alpha_deg": float(alpha[i]),
+            "elevon_deg": float(d_trim[i]), "CL_max_untrimmed": float(np.max(c0["CL"]))}
 
 
 def stall_speed(kappa: float, cg: tuple[float, float, float]) -> dict[str, float]:
@@ -671,15 +584,8 @@ class Component:
 
 def _plate(name: str, mass: float, x: float, z: float, span: float, chord: float) -> Component:
     """Thin wing plate (span along y, chord along x)."""
-    return Component(
-        name,
-        mass,
-        x,
-        z,
-        mass * span**2 / 12,
-        mass * chord**2 / 12,
-        mass * (span**2 + chord**2) / 12,
-    )
+    return Component(name, mass, x, z, mass * span**2 / 12, mass * chord**2 / 12,
+                     mass * (span**2 + chord**2) / 12)
 
 
 def mass_components(x_cg_target: float) -> list[Component]:
@@ -687,50 +593,17 @@ def mass_components(x_cg_target: float) -> list[Component]:
     g = GEOM
     r, length = g.fuselage_radius, g.fuselage_length
     fixed = [
-        Component(
-            "fuselage_shell",
-            0.75,
-            length / 2,
-            0.0,
-            0.75 * r**2,
-            0.75 * (r**2 / 2 + length**2 / 12),
-            0.75 * (r**2 / 2 + length**2 / 12),
-        ),
-        _plate(
-            "front_wing",
-            0.70,
-            g.front_x_le + 0.42 * g.front_chord,
-            g.front_z,
-            g.front_span,
-            g.front_chord,
-        ),
-        _plate(
-            "rear_wing_with_servos",
-            0.45,
-            g.rear_x_le + 0.45 * g.rear_chord,
-            g.rear_z,
-            g.rear_span,
-            g.rear_chord,
-        ),
-        Component(
-            "fin",
-            0.06,
-            g.fin_x_le + 0.06,
-            r + 0.08,
-            0.06 * g.fin_height**2 / 12,
-            0.06 * g.fin_height**2 / 12,
-            0.0,
-        ),
+        Component("fuselage_shell", 0.75, length / 2, 0.0, 0.75 * r**2,
+                  0.75 * (r**2 / 2 + length**2 / 12), 0.75 * (r**2 / 2 + length**2 / 12)),
+        _plate("front_wing", 0.70, g.front_x_le + 0.42 * g.front_chord, g.front_z,
+               g.front_span, g.front_chord),
+        _plate("rear_wing_with_servos", 0.45, g.rear_x_le + 0.45 * g.rear_chord, g.rear_z,
+               g.rear_span, g.rear_chord),
+        Component("fin", 0.06, g.fin_x_le + 0.06, r + 0.08, 0.06 * g.fin_height**2 / 12,
+                  0.06 * g.fin_height**2 / 12, 0.0),
         Component("motor_and_esc", 0.40, 0.79, 0.0),
-        Component(
-            "propeller_14x8_and_spinner",
-            0.06,
-            0.845,
-            0.0,
-            0.06 * 0.36**2 / 12,
-            0.06 * 0.36**2 / 24,
-            0.06 * 0.36**2 / 24,
-        ),
+        Component("propeller_14x8_and_spinner", 0.06, 0.845, 0.0, 0.06 * 0.36**2 / 12,
+                  0.06 * 0.36**2 / 24, 0.06 * 0.36**2 / 24),
         Component("avionics_gps_receiver", 0.35, 0.10, 0.0),
         Component("wiring_misc", 0.20, 0.45, 0.0),
     ]
@@ -739,15 +612,10 @@ def mass_components(x_cg_target: float) -> list[Component]:
     moment = sum(c.mass * c.x for c in fixed) + payload * payload_x
     x_batt = (MASS_KG * x_cg_target - moment) / battery_mass
     box = (0.15, 0.05, 0.05)  # battery length, width, height [m]
-    bat = Component(
-        "battery_6s",
-        battery_mass,
-        x_batt,
-        0.0,
-        battery_mass * (box[1] ** 2 + box[2] ** 2) / 12,
-        battery_mass * (box[0] ** 2 + box[2] ** 2) / 12,
-        battery_mass * (box[0] ** 2 + box[1] ** 2) / 12,
-    )
+    bat = Component("battery_6s", battery_mass, x_batt, 0.0,
+                    battery_mass * (box[1] ** 2 + box[2] ** 2) / 12,
+                    battery_mass * (box[0] ** 2 + box[2] ** 2) / 12,
+                    battery_mass * (box[0] ** 2 + box[1] ** 2) / 12)
     return [*fixed, Component("payload", payload, payload_x, 0.0), bat]
 
 
@@ -769,11 +637,8 @@ def point_mass_offsets(mass: float, ixx: float, iyy: float, izz: float) -> tuple
     Ixx = m(b^2+c^2)/3, Iyy = m(a^2+c^2)/3, Izz = m(a^2+b^2)/3, hence a^2 = 3/(2m)(Iyy+Izz-Ixx).
     """
     k = 3.0 / (2.0 * mass)
-    return (
-        math.sqrt(k * (iyy + izz - ixx)),
-        math.sqrt(k * (ixx + izz - iyy)),
-        math.sqrt(k * (ixx + iyy - izz)),
-    )
+    return (math.sqrt(k * (iyy + izz - ixx)), math.sqrt(k * (ixx + izz - iyy)),
+            math.sqrt(k * (ixx + iyy - izz)))
 
 
 # ----------------------------------------------------------------------------------------------
@@ -811,9 +676,8 @@ def beta_table(alpha: np.ndarray, kappa: float, cg: tuple) -> dict[str, np.ndarr
     return {f"{k}_beta": (cp[k] - cm[k]) / (2 * math.radians(h)) for k in ("CY", "Cl", "Cn")}
 
 
-def elevon_left_tables(
-    alpha: np.ndarray, kappa: float, cg: tuple, base: dict[str, np.ndarray]
-) -> dict[float, dict[str, np.ndarray]]:
+def elevon_left_tables(alpha: np.ndarray, kappa: float, cg: tuple,
+                       base: dict[str, np.ndarray]) -> dict[float, dict[str, np.ndarray]]:
     """Increments of the six coefficients due to the LEFT elevon alone at each breakpoint [deg].
 
     CL, CD, Cm: half the increment of a symmetric (both-elevon) deflection (exact in the
@@ -826,12 +690,8 @@ def elevon_left_tables(
             out[d] = {k: np.zeros_like(alpha) for k in AXES6}
             continue
         sym = coefficients(buildup(alpha, 0.0, TABLE_SPEED_M_S, kappa, sym_deg=d), alpha, 0.0, cg)
-        one = coefficients(
-            buildup(alpha, 0.0, TABLE_SPEED_M_S, kappa, sym_deg=d / 2, anti_deg=-d / 2),
-            alpha,
-            0.0,
-            cg,
-        )
+        one = coefficients(buildup(alpha, 0.0, TABLE_SPEED_M_S, kappa, sym_deg=d / 2,
+                                   anti_deg=-d / 2), alpha, 0.0, cg)
         inc = {k: 0.5 * (sym[k] - base[k]) for k in ("CD", "CL", "Cm")}
         inc.update({k: one[k] - base[k] for k in ("CY", "Cl", "Cn")})
         out[d] = inc
@@ -857,13 +717,9 @@ def make_tables(kappa: float, cg: tuple, avl: dict[str, float]) -> Tables:
     """Evaluate every table family on the alpha breakpoints."""
     alpha = alpha_breakpoints_deg()
     base = static_table(alpha, kappa, cg)
-    return Tables(
-        alpha=alpha,
-        static=base,
-        beta=beta_table(alpha, kappa, cg),
-        elevon_left=elevon_left_tables(alpha, kappa, cg, base),
-        damping=damping_table(alpha, avl),
-    )
+    return Tables(alpha=alpha, static=base, beta=beta_table(alpha, kappa, cg),
+                  elevon_left=elevon_left_tables(alpha, kappa, cg, base),
+                  damping=damping_table(alpha, avl))
 
 
 # ----------------------------------------------------------------------------------------------
@@ -902,41 +758,18 @@ def write_csvs(root: Path, tab: Tables) -> list[Path]:
     d = root / "data" / "aero"
     a = tab.alpha
     st = ["CD", "CY", "CL", "Cl", "Cm", "Cn", "eps_deg", "CL_front", "CL_rear"]
-    out = [
-        _csv(
-            d / "static.csv",
-            ["alpha_deg", *[f"{k}_1" if k != "eps_deg" else k for k in st]],
-            [[a[i], *[tab.static[k][i] for k in st]] for i in range(a.size)],
-        )
-    ]
+    out = [_csv(d / "static.csv", ["alpha_deg", *[f"{k}_1" if k != "eps_deg" else k for k in st]],
+                [[a[i], *[tab.static[k][i] for k in st]] for i in range(a.size)])]
     bk = ["CY_beta", "Cl_beta", "Cn_beta"]
-    out.append(
-        _csv(
-            d / "beta.csv",
-            ["alpha_deg", *[f"{k}_per_rad" for k in bk]],
-            [[a[i], *[tab.beta[k][i] for k in bk]] for i in range(a.size)],
-        )
-    )
+    out.append(_csv(d / "beta.csv", ["alpha_deg", *[f"{k}_per_rad" for k in bk]],
+                    [[a[i], *[tab.beta[k][i] for k in bk]] for i in range(a.size)]))
     for side, inc in (("left", tab.elevon_left), ("right", elevon_right(tab))):
-        rows = [
-            [a[i], dd, *[inc[dd][k][i] for k in AXES6]]
-            for dd in ELEVON_BREAKPOINTS_DEG
-            for i in range(a.size)
-        ]
-        out.append(
-            _csv(
-                d / f"elevon_{side}.csv",
-                ["alpha_deg", "delta_deg", *[f"d{k}_1" for k in AXES6]],
-                rows,
-            )
-        )
-    out.append(
-        _csv(
-            d / "damping.csv",
-            ["alpha_deg", *[f"{k}_per_hat" for k in DAMPING_KEYS]],
-            [[a[i], *[tab.damping[k][i] for k in DAMPING_KEYS]] for i in range(a.size)],
-        )
-    )
+        rows = [[a[i], dd, *[inc[dd][k][i] for k in AXES6]]
+                for dd in ELEVON_BREAKPOINTS_DEG for i in range(a.size)]
+        out.append(_csv(d / f"elevon_{side}.csv",
+                        ["alpha_deg", "delta_deg", *[f"d{k}_1" for k in AXES6]], rows))
+    out.append(_csv(d / "damping.csv", ["alpha_deg", *[f"{k}_per_hat" for k in DAMPING_KEYS]],
+                    [[a[i], *[tab.damping[k][i] for k in DAMPING_KEYS]] for i in range(a.size)]))
     return out
 
 
@@ -945,19 +778,11 @@ def write_csvs(root: Path, tab: Tables) -> list[Path]:
 # ----------------------------------------------------------------------------------------------
 
 AXIS_OF = {"CD": "DRAG", "CY": "SIDE", "CL": "LIFT", "Cl": "ROLL", "Cm": "PITCH", "Cn": "YAW"}
-LENGTH_OF = {
-    "CD": None,
-    "CY": None,
-    "CL": None,
-    "Cl": "metrics/bw-ft",
-    "Cm": "metrics/cbarw-ft",
-    "Cn": "metrics/bw-ft",
-}
-RATE_OF = {
-    "p": ("aero/bi2vel", "velocities/p-aero-rad_sec"),
-    "q": ("aero/ci2vel", "velocities/q-aero-rad_sec"),
-    "r": ("aero/bi2vel", "velocities/r-aero-rad_sec"),
-}
+LENGTH_OF = {"CD": None, "CY": None, "CL": None, "Cl": "metrics/bw-ft",
+             "Cm": "metrics/cbarw-ft", "Cn": "metrics/bw-ft"}
+RATE_OF = {"p": ("aero/bi2vel", "velocities/p-aero-rad_sec"),
+           "q": ("aero/ci2vel", "velocities/q-aero-rad_sec"),
+           "r": ("aero/bi2vel", "velocities/r-aero-rad_sec")}
 ELEVON_PROP = {"left": "fcs/elevon-left-pos-rad", "right": "fcs/elevon-right-pos-rad"}
 IND = "          "
 
@@ -965,27 +790,20 @@ IND = "          "
 def _table_1d(alpha: np.ndarray, values: np.ndarray) -> str:
     """A JSBSim 1-D table in aero/alpha-deg."""
     rows = "\n".join(f"{IND}  {fmt(a):>6} {fmt(v)}" for a, v in zip(alpha, values, strict=True))
-    return (
-        f'{IND}<table>\n{IND}  <independentVar lookup="row">aero/alpha-deg</independentVar>\n'
-        f"{IND}  <tableData>\n{rows}\n{IND}  </tableData>\n{IND}</table>\n"
-    )
+    return (f"{IND}<table>\n{IND}  <independentVar lookup=\"row\">aero/alpha-deg</independentVar>\n"
+            f"{IND}  <tableData>\n{rows}\n{IND}  </tableData>\n{IND}</table>\n")
 
 
-def _table_2d(
-    alpha: np.ndarray, inc: dict[float, dict[str, np.ndarray]], key: str, col_prop: str
-) -> str:
+def _table_2d(alpha: np.ndarray, inc: dict[float, dict[str, np.ndarray]], key: str,
+              col_prop: str) -> str:
     """A JSBSim 2-D table: rows aero/alpha-deg, columns elevon deflection [rad]."""
     cols = ELEVON_BREAKPOINTS_DEG
     head = f"{IND}  {'':>6} " + " ".join(fmt(math.radians(d)) for d in cols)
-    rows = "\n".join(
-        f"{IND}  {fmt(a):>6} " + " ".join(fmt(inc[d][key][i]) for d in cols)
-        for i, a in enumerate(alpha)
-    )
-    return (
-        f'{IND}<table>\n{IND}  <independentVar lookup="row">aero/alpha-deg</independentVar>\n'
-        f'{IND}  <independentVar lookup="column">{col_prop}</independentVar>\n'
-        f"{IND}  <tableData>\n{head}\n{rows}\n{IND}  </tableData>\n{IND}</table>\n"
-    )
+    rows = "\n".join(f"{IND}  {fmt(a):>6} " + " ".join(fmt(inc[d][key][i]) for d in cols)
+                     for i, a in enumerate(alpha))
+    return (f"{IND}<table>\n{IND}  <independentVar lookup=\"row\">aero/alpha-deg</independentVar>\n"
+            f"{IND}  <independentVar lookup=\"column\">{col_prop}</independentVar>\n"
+            f"{IND}  <tableData>\n{head}\n{rows}\n{IND}  </tableData>\n{IND}</table>\n")
 
 
 def _function(name: str, desc: str, key: str, factors: list[str], body: str) -> str:
@@ -995,149 +813,98 @@ def _function(name: str, desc: str, key: str, factors: list[str], body: str) -> 
         props.append(LENGTH_OF[key])
     props += ["pullup/scale/aero", *factors]
     lines = "".join(f"{IND}<property>{p}</property>\n" for p in props)
-    return (
-        f'    <function name="aero/coefficient/{name}">\n'
-        f"      <description>{desc}</description>\n      <product>\n{lines}{body}"
-        f"      </product>\n    </function>\n"
-    )
+    return (f"    <function name=\"aero/coefficient/{name}\">\n"
+            f"      <description>{desc}</description>\n      <product>\n{lines}{body}"
+            f"      </product>\n    </function>\n")
 
 
-BETA_CLAMP_XML = (
-    f"{IND}<max>\n{IND}  <value>{-BETA_CLAMP_RAD}</value>\n{IND}  <min>\n"
-    f"{IND}    <value>{BETA_CLAMP_RAD}</value>\n"
-    f"{IND}    <property>aero/beta-rad</property>\n{IND}  </min>\n{IND}</max>\n"
-)
+BETA_CLAMP_XML = (f"{IND}<max>\n{IND}  <value>{-BETA_CLAMP_RAD}</value>\n{IND}  <min>\n"
+                  f"{IND}    <value>{BETA_CLAMP_RAD}</value>\n"
+                  f"{IND}    <property>aero/beta-rad</property>\n{IND}  </min>\n{IND}</max>\n")
 
 
 def _axis_functions(key: str, tab: Tables) -> str:
     """All functions summed on the axis of coefficient `key`."""
     a, out = tab.alpha, []
-    src = (
-        "AeroSandbox AeroBuildup 4.2.10 (NeuralFoil 0.3.3, wings tripped at "
-        f"{WING_TRIP_XTR:g} chord), rear wing at alpha-eps"
-    )
-    out.append(
-        _function(
-            f"{key}_alpha",
-            f"{key}(alpha), beta=0, elevons 0. Source: {src}, V={TABLE_SPEED_M_S:g} m/s sea level.",
-            key,
-            [],
-            _table_1d(a, tab.static[key]),
-        )
-    )
+    src = ("AeroSandbox AeroBuildup 4.2.10 (NeuralFoil 0.3.3, wings tripped at "
+           f"{WING_TRIP_XTR:g} chord), rear wing at alpha-eps")
+    out.append(_function(f"{key}_alpha", f"{key}(alpha), beta=0, elevons 0. Source: {src}, "
+                         f"V={TABLE_SPEED_M_S:g} m/s sea level.", key, [],
+                         _table_1d(a, tab.static[key])))
     if key in ("CY", "Cl", "Cn"):
-        out.append(
-            _function(
-                f"{key}_beta",
-                f"d{key}/dbeta [1/rad] x beta clamped to "
-                f"+-{BETA_CLAMP_RAD} rad. Source: {src}, central difference "
-                f"beta=+-{BETA_STEP_DEG:g} deg.",
-                key,
-                [],
-                _table_1d(a, tab.beta[f"{key}_beta"]) + BETA_CLAMP_XML,
-            )
-        )
+        out.append(_function(f"{key}_beta", f"d{key}/dbeta [1/rad] x beta clamped to "
+                             f"+-{BETA_CLAMP_RAD} rad. Source: {src}, central difference "
+                             f"beta=+-{BETA_STEP_DEG:g} deg.", key, [],
+                             _table_1d(a, tab.beta[f"{key}_beta"]) + BETA_CLAMP_XML))
     for side, inc in (("left", tab.elevon_left), ("right", elevon_right(tab))):
-        out.append(
-            _function(
-                f"{key}_elevon_{side}",
-                f"{key} increment, {side} elevon alone "
-                f"(+TED) [rad]. Source: {src}, deflections "
-                f"{ELEVON_BREAKPOINTS_DEG[0]:g}..{ELEVON_BREAKPOINTS_DEG[-1]:g} deg.",
-                key,
-                [],
-                _table_2d(a, inc, key, ELEVON_PROP[side]),
-            )
-        )
+        out.append(_function(f"{key}_elevon_{side}", f"{key} increment, {side} elevon alone "
+                             f"(+TED) [rad]. Source: {src}, deflections "
+                             f"{ELEVON_BREAKPOINTS_DEG[0]:g}..{ELEVON_BREAKPOINTS_DEG[-1]:g} deg.",
+                             key, [], _table_2d(a, inc, key, ELEVON_PROP[side])))
     for dk in DAMPING_KEYS:
         if dk.split("_")[0] == key:
             rate = dk.split("_")[1]
-            out.append(
-                _function(
-                    f"{dk}",
-                    f"{key} per unit {rate}-hat ({rate}*len/2V). Source: "
-                    "AVL (optvl 2.5.0) vortex lattice, stability axes at alpha=2 deg,"
-                    " faded post-stall as documented.",
-                    key,
-                    list(RATE_OF[rate]),
-                    _table_1d(a, tab.damping[dk]),
-                )
-            )
+            out.append(_function(f"{dk}", f"{key} per unit {rate}-hat ({rate}*len/2V). Source: "
+                                 "AVL (optvl 2.5.0) vortex lattice, stability axes at alpha=2 deg,"
+                                 " faded post-stall as documented.", key, list(RATE_OF[rate]),
+                                 _table_1d(a, tab.damping[dk])))
     return "".join(out)
 
 
 def aerodynamics_xml(tab: Tables) -> str:
     """The complete aerodynamics.xml text."""
-    head = (
-        '<?xml version="1.0" encoding="utf-8"?>\n<!--\n  GENERATED by '
-        "scripts/generate_tables.py (scripts/tables/airframe.py): do not edit by hand.\n"
-        "  Coefficients per JSBSim convention, moments about AERORP = CG. Every\n"
-        "  coefficient is multiplied by pullup/scale/aero (perturbation factor, default 1).\n"
-        "  Elevon sign: positive = trailing edge down (fcs/elevon-*-pos-rad).\n-->\n"
-        "<aerodynamics>\n"
-    )
-    body = "".join(
-        f'  <axis name="{AXIS_OF[k]}">\n{_axis_functions(k, tab)}  </axis>\n' for k in AXES6
-    )
+    head = ('<?xml version="1.0" encoding="utf-8"?>\n<!--\n  GENERATED by '
+            'scripts/generate_tables.py (scripts/tables/airframe.py): do not edit by hand.\n'
+            '  Coefficients per JSBSim convention, moments about AERORP = CG. Every\n'
+            '  coefficient is multiplied by pullup/scale/aero (perturbation factor, default 1).\n'
+            '  Elevon sign: positive = trailing edge down (fcs/elevon-*-pos-rad).\n-->\n'
+            "<aerodynamics>\n")
+    body = "".join(f'  <axis name="{AXIS_OF[k]}">\n{_axis_functions(k, tab)}  </axis>\n'
+                   for k in AXES6)
     return head + body + "</aerodynamics>\n"
 
 
 def _loc(name: str | None, x: float, y: float, z: float) -> str:
     """A <location> element in metres."""
     attr = f' name="{name}"' if name else ""
-    return (
-        f'<location{attr} unit="M"> <x> {fmt(x)} </x> <y> {fmt(y)} </y> '
-        f"<z> {fmt(z)} </z> </location>"
-    )
+    return (f'<location{attr} unit="M"> <x> {fmt(x)} </x> <y> {fmt(y)} </y> '
+            f"<z> {fmt(z)} </z> </location>")
 
 
 def metrics_xml(cg: tuple[float, float, float]) -> str:
     """The generated <metrics> block (AERORP = CG)."""
     g = GEOM
-    return (
-        f'  <metrics>\n    <wingarea unit="M2"> {fmt(g.s_ref)} </wingarea>\n'
-        f'    <wingspan unit="M"> {fmt(g.b_ref)} </wingspan>\n'
-        f'    <chord unit="M"> {fmt(g.c_ref)} </chord>\n'
-        f"    {_loc('AERORP', *cg)}\n    {_loc('EYEPOINT', 0.10, 0, 0)}\n"
-        f"    {_loc('VRP', 0, 0, 0)}\n  </metrics>\n"
-    )
+    return (f"  <metrics>\n    <wingarea unit=\"M2\"> {fmt(g.s_ref)} </wingarea>\n"
+            f"    <wingspan unit=\"M\"> {fmt(g.b_ref)} </wingspan>\n"
+            f"    <chord unit=\"M\"> {fmt(g.c_ref)} </chord>\n"
+            f"    {_loc('AERORP', *cg)}\n    {_loc('EYEPOINT', 0.10, 0, 0)}\n"
+            f"    {_loc('VRP', 0, 0, 0)}\n  </metrics>\n")
 
 
 def mass_balance_xml(mp: dict[str, float]) -> str:
     """The generated <mass_balance>: six equal point masses about the CG carry all mass."""
     m, x, z = mp["mass_kg"], mp["x_cg_m"], mp["z_cg_m"]
     a, b, c = point_mass_offsets(m, mp["ixx"], mp["iyy"], mp["izz"])
-    pts = [
-        ("inertia-fwd", x - a, 0, z),
-        ("inertia-aft", x + a, 0, z),
-        ("inertia-left", x, -b, z),
-        ("inertia-right", x, b, z),
-        ("inertia-down", x, 0, z - c),
-        ("inertia-up", x, 0, z + c),
-    ]
-    body = "".join(
-        f'    <pointmass name="{n}"> <weight unit="KG"> {fmt(m / 6)} </weight>\n'
-        f"      {_loc(None, px, py, pz)} </pointmass>\n"
-        for n, px, py, pz in pts
-    )
-    return (
-        "  <mass_balance>\n"
-        "    <!-- Six equal point masses (+-a, +-b, +-c about the CG) carry ALL the mass and\n"
-        f"         reproduce Ixx={fmt(mp['ixx'])}, Iyy={fmt(mp['iyy'])}, "
-        f"Izz={fmt(mp['izz'])} kg m2 (Ixz = 0,\n"
-        "         symmetric-distribution assumption). Scaling every\n"
-        "         inertia/pointmass-weight-lbs[i] by k scales mass and inertia by k. -->\n"
-        '    <ixx unit="KG*M2"> 0 </ixx>\n    <iyy unit="KG*M2"> 0 </iyy>\n'
-        '    <izz unit="KG*M2"> 0 </izz>\n    <emptywt unit="KG"> 0 </emptywt>\n'
-        f"    {_loc('CG', x, 0, z)}\n{body}  </mass_balance>\n"
-    )
+    pts = [("inertia-fwd", x - a, 0, z), ("inertia-aft", x + a, 0, z),
+           ("inertia-left", x, -b, z), ("inertia-right", x, b, z),
+           ("inertia-down", x, 0, z - c), ("inertia-up", x, 0, z + c)]
+    body = "".join(f'    <pointmass name="{n}"> <weight unit="KG"> {fmt(m / 6)} </weight>\n'
+                   f"      {_loc(None, px, py, pz)} </pointmass>\n" for n, px, py, pz in pts)
+    return ("  <mass_balance>\n"
+            "    <!-- Six equal point masses (+-a, +-b, +-c about the CG) carry ALL the mass and\n"
+            f"         reproduce Ixx={fmt(mp['ixx'])}, Iyy={fmt(mp['iyy'])}, "
+            f"Izz={fmt(mp['izz'])} kg m2 (Ixz = 0,\n"
+            "         symmetric-distribution assumption). Scaling every\n"
+            "         inertia/pointmass-weight-lbs[i] by k scales mass and inertia by k. -->\n"
+            '    <ixx unit="KG*M2"> 0 </ixx>\n    <iyy unit="KG*M2"> 0 </iyy>\n'
+            '    <izz unit="KG*M2"> 0 </izz>\n    <emptywt unit="KG"> 0 </emptywt>\n'
+            f"    {_loc('CG', x, 0, z)}\n{body}  </mass_balance>\n")
 
 
 def replace_block(text: str, name: str, block: str) -> str:
     """Replace the text between the BEGIN/END GENERATED `name` marker comments."""
-    pat = re.compile(
-        rf"(<!-- BEGIN GENERATED {name} -->\n).*?(\s*<!-- END GENERATED {name} -->)", re.S
-    )
+    pat = re.compile(rf"(<!-- BEGIN GENERATED {name} -->\n).*?(\s*<!-- END GENERATED {name} -->)",
+                     re.S)
     if not pat.search(text):
         raise ValueError(f"marker comments for {name} not found")
     return pat.sub(lambda mo: mo.group(1) + block.rstrip("\n") + mo.group(2), text, count=1)
@@ -1182,17 +949,9 @@ def design() -> Design:
     mp = inertia(comps)
     cg = (mp["x_cg_m"], 0.0, mp["z_cg_m"])
     avl = avl_derivatives(cg[0], 2.0)
-    return Design(
-        kappa=kappa,
-        deps_dalpha=dw["deps_dalpha"],
-        x_np_m=x_np,
-        cg=cg,
-        avl=avl,
-        trim=trim_level(TRIM_SPEED_M_S, kappa, cg),
-        stall=stall_speed(kappa, cg),
-        mass=mp,
-        components=comps,
-    )
+    return Design(kappa=kappa, deps_dalpha=dw["deps_dalpha"], x_np_m=x_np, cg=cg, avl=avl,
+                  trim=trim_level(TRIM_SPEED_M_S, kappa, cg), stall=stall_speed(kappa, cg),
+                  mass=mp, components=comps)
 
 
 def geometry_json(des: Design, tab: Tables) -> str:
@@ -1203,44 +962,29 @@ def geometry_json(des: Design, tab: Tables) -> str:
     doc = {
         "units": "SI: m, m^2, kg, kg*m^2, deg, N, m/s; frame x aft from nose tip, y right, z up",
         "geometry": asdict(g),
-        "S_ref_m2": g.s_ref,
-        "b_ref_m": g.b_ref,
-        "c_ref_m": g.c_ref,
-        "S_front_m2": g.s_front,
-        "S_rear_m2": g.s_rear,
+        "S_ref_m2": g.s_ref, "b_ref_m": g.b_ref, "c_ref_m": g.c_ref,
+        "S_front_m2": g.s_front, "S_rear_m2": g.s_rear,
         "fuselage_stations_x_r_m": [list(s) for s in fuselage_stations()],
-        "x_cg_m": des.cg[0],
-        "z_cg_m": des.cg[2],
-        "aerorp_m": list(des.cg),
-        "x_np_m": des.x_np_m,
-        "x_np_avl_m": des.avl["x_np_m"],
+        "x_cg_m": des.cg[0], "z_cg_m": des.cg[2], "aerorp_m": list(des.cg),
+        "x_np_m": des.x_np_m, "x_np_avl_m": des.avl["x_np_m"],
         "static_margin_mac": static_margin(tab.alpha, st["CL"], st["Cm"]),
         "static_margin_definition": (
             f"-dCm/dCL of static.csv (Cm about the CG, elevons 0), least squares over alpha "
             f"{SM_FIT_ALPHA_DEG[0]:g}..{SM_FIT_ALPHA_DEG[1]:g} deg; x_np_m: the x (at z_cg) "
-            "about which that slope is 0"
-        ),
+            "about which that slope is 0"),
         "static_margin_fit_alpha_deg": list(SM_FIT_ALPHA_DEG),
         "local_static_margin_mac": _local_margins(tab),
         "static_margin_avl_mac": (des.avl["x_np_m"] - des.cg[0]) / g.c_ref,
-        "downwash": {
-            "kappa_rad_per_CL_front": des.kappa,
-            "deps_dalpha_avl": des.deps_dalpha,
-            "fade_abs_alpha_deg": list(EPS_FADE_DEG),
-        },
-        "stall": des.stall,
-        "CL_max": des.stall["CL_max_trimmed"],
+        "downwash": {"kappa_rad_per_CL_front": des.kappa, "deps_dalpha_avl": des.deps_dalpha,
+                     "fade_abs_alpha_deg": list(EPS_FADE_DEG)},
+        "stall": des.stall, "CL_max": des.stall["CL_max_trimmed"],
         "stall_speed_m_s": des.stall["stall_speed_m_s"],
         "trim_28_m_s": des.trim,
         "avl_derivatives_alpha2deg": des.avl,
-        "mass_kg": mp["mass_kg"],
-        "Ixx_kg_m2": mp["ixx"],
-        "Iyy_kg_m2": mp["iyy"],
-        "Izz_kg_m2": mp["izz"],
-        "Ixz_kg_m2": 0.0,
-        "point_mass_offsets_m": list(
-            point_mass_offsets(mp["mass_kg"], mp["ixx"], mp["iyy"], mp["izz"])
-        ),
+        "mass_kg": mp["mass_kg"], "Ixx_kg_m2": mp["ixx"], "Iyy_kg_m2": mp["iyy"],
+        "Izz_kg_m2": mp["izz"], "Ixz_kg_m2": 0.0,
+        "point_mass_offsets_m": list(point_mass_offsets(mp["mass_kg"], mp["ixx"], mp["iyy"],
+                                                        mp["izz"])),
         "mass_components": [asdict(c) for c in des.components],
         "table_speed_m_s": TABLE_SPEED_M_S,
         "wing_trip_xtr": WING_TRIP_XTR,
