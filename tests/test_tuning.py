@@ -98,10 +98,8 @@ def test_outputs(reference):
         gains = load_gains(reference / "best_gains.json")
         genes = ["kp", "ki", "kd", "ka", "kb", "kc"]
         rows = {tuple(r) for r in pareto[genes].itertuples(index=False)}
-        assert any(
-            all(abs(a - b) <= 1e-9 * max(1.0, abs(b)) for a, b in zip(gains.as_tuple(), r))
-            for r in rows
-        )
+        assert any(all(abs(a - b) <= 1e-9 * max(1.0, abs(b)) for a, b in zip(gains.as_tuple(), r))
+                   for r in rows)
     else:
         assert not (reference / "best_gains.json").exists()
 
