@@ -386,3 +386,15 @@ def test_user_mistakes_are_one_sentence_and_exit_2(tmp_path, args, words):
     result = runner.invoke(app, [*args, "--out", str(tmp_path)])
     assert result.exit_code == 2, result.output
     assert words in result.output
+
+
+@pytest.mark.parametrize(
+    "command", [["monte-carlo"], ["run-drop", "--mc-seed", "0", "--mc-index", "1"]]
+)
+def test_an_unknown_noise_mode_is_exit_2(tmp_path, command):
+    flag = "--noise" if command[0] == "monte-carlo" else "--mc-noise"
+    result = runner.invoke(app, [*command, flag, "snr", "--out", str(tmp_path / "x")])
+    assert result.exit_code == 2 and "Traceback" not in result.output
+    text = " ".join(result.output.replace("│", " ").split())
+    assert "'snr' is not one of 'awgn', 'snr-measured', 'mems', 'off'" in text
+    assert not (tmp_path / "x").exists()
