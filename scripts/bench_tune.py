@@ -10,7 +10,9 @@ shared, and a busy core caps the speed-up. Targets: under 60 s wall with 2 worke
 
 `--robust [--scenarios K]` benchmarks `tune --robust` instead (the study's [robust] table, K
 scenario drops per individual besides the three cases; target: under 240 s wall with 2 workers
-at K = 8); `--workers 2` runs one worker count only.
+at K = 8); `--workers 2` runs one worker count only, and with `--robust` the paper's tune
+(same seed, the paper's study) beside it: the ratio of the two is what a loaded machine does
+not distort.
 
 A control measures this machine's own 1 → 2 process speed-up on pure Python work before each
 pair of runs; with `--repeats N` the 1- and 2-worker runs alternate and the fastest of each is
@@ -27,6 +29,7 @@ import os
 import shutil
 import time
 from concurrent.futures import ProcessPoolExecutor
+from dataclasses import replace
 from pathlib import Path
 
 import pandas as pd
@@ -107,11 +110,15 @@ def main() -> None:
     config = TuneConfig("B", "paper", args.pop, args.gens, args.seed, robust)
     counts = (args.workers,) if args.workers else (1, 2)
     runs: dict[int, list[dict[str, float]]] = {n: [] for n in counts}
+    paper_runs: list[dict[str, float]] = []  # --robust --workers N: the paper's tune beside it
     controls = []
     for _ in range(args.repeats):
         controls.append(machine_speedup())
         for workers in counts:
             runs[workers].append(run(config, workers, args.out / f"workers{workers}", args.study))
+        if robust and len(counts) == 1:
+            paper = replace(config, robust=None)
+            paper_runs.append(run(paper, counts[0], args.out / "paper", None))
     what = (
         f"robust (K = {robust.scenarios}, scenario seed {robust.scenario_seed}) " if robust else ""
     )
@@ -121,8 +128,15 @@ def main() -> None:
     )
     if len(counts) == 1:
         one = best(runs[counts[0]])
-        for key in ("load_avg_1min", "wall_s", "simulations", "sims_per_s", "cache_hit_rate"):
-            print(f"{key:28}{one[key]:>12.4g}")
+        keys = ("load_avg_1min", "wall_s", "simulations", "sims_per_s", "cache_hit_rate")
+        if paper_runs:
+            two = best(paper_runs)
+            print(f"{'':28}{'robust':>12}{'paper tune':>12}{'ratio':>12}")
+            for key in keys:
+                print(f"{key:28}{one[key]:>12.4g}{two[key]:>12.4g}{one[key] / two[key]:>12.3g}")
+        else:
+            for key in keys:
+                print(f"{key:28}{one[key]:>12.4g}")
         target = 240 if robust else 60
         print(f"{counts[0]}-worker wall {one['wall_s']:.1f} s (target < {target} s at 2 workers)")
         return
