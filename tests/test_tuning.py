@@ -28,6 +28,9 @@ from harness.tuning import TuneConfig, TuneError, TuneJob, choose_best, read_his
 
 CONFIG = TuneConfig("B", "paper", pop_size=8, n_generations=6, seed=3)
 KILL_CONFIG = TuneConfig("B", "paper", pop_size=8, n_generations=12, seed=4)
+ROBUST = RobustConfig(scenarios=2, scenario_seed=4, noise="awgn", metrics="nominal")
+ROBUST_CONFIG = TuneConfig("B", "paper", pop_size=8, n_generations=6, seed=3, robust=ROBUST)
+ROBUST_KILL = TuneConfig("B", "paper", pop_size=8, n_generations=12, seed=4, robust=ROBUST)
 
 
 @pytest.fixture(scope="module")
@@ -98,8 +101,10 @@ def test_outputs(reference):
         gains = load_gains(reference / "best_gains.json")
         genes = ["kp", "ki", "kd", "ka", "kb", "kc"]
         rows = {tuple(r) for r in pareto[genes].itertuples(index=False)}
-        assert any(all(abs(a - b) <= 1e-9 * max(1.0, abs(b)) for a, b in zip(gains.as_tuple(), r))
-                   for r in rows)
+        assert any(
+            all(abs(a - b) <= 1e-9 * max(1.0, abs(b)) for a, b in zip(gains.as_tuple(), r))
+            for r in rows
+        )
     else:
         assert not (reference / "best_gains.json").exists()
 
@@ -125,16 +130,23 @@ def _checkpoint_generation(out: Path) -> int:
         return -1
 
 
-def test_sigkill_mid_run_then_resume_ends_identical(study_file, tmp_path):
+@pytest.mark.parametrize(
+    ("c", "options"),
+    [
+        (KILL_CONFIG, ()),
+        (ROBUST_KILL, ("--robust", "--scenarios", "2", "--scenario-seed", "4")),
+    ],
+    ids=["paper", "robust"],
+)
+def test_sigkill_mid_run_then_resume_ends_identical(study_file, tmp_path, c, options):
     killed, whole = tmp_path / "killed", tmp_path / "whole"
-    c = KILL_CONFIG
     command = [
         sys.executable, "-c", "from harness.cli import app; app()", "tune",
         "--study", str(study_file), "--pop", str(c.pop_size), "--gens", str(c.n_generations),
-        "--seed", str(c.seed), "--workers", "2", "--out", str(killed),
+        "--seed", str(c.seed), "--workers", "2", "--out", str(killed), *options,
     ]  # fmt: skip
     process = subprocess.Popen(command, start_new_session=True, stdout=subprocess.DEVNULL)
-    deadline = time.monotonic() + 60
+    deadline = time.monotonic() + 120
     while _checkpoint_generation(killed) < 3 and process.poll() is None:
         assert time.monotonic() < deadline
         time.sleep(0.005)
@@ -235,10 +247,6 @@ def test_existing_run_without_resume_and_resume_without_run_are_errors(
 
 # -- robust tuning --------------------------------------------------------------------------
 
-ROBUST = RobustConfig(scenarios=2, scenario_seed=4, noise="awgn", metrics="nominal")
-ROBUST_CONFIG = TuneConfig("B", "paper", pop_size=8, n_generations=6, seed=3, robust=ROBUST)
-ROBUST_KILL = TuneConfig("B", "paper", pop_size=8, n_generations=12, seed=4, robust=ROBUST)
-
 
 @pytest.fixture(scope="module")
 def robust_reference(study_file, tmp_path_factory) -> Path:
@@ -309,31 +317,6 @@ def test_robust_dask_gives_the_history_of_one_worker(study_file, robust_referenc
     assert (tmp_path / "history.csv").read_bytes() == (
         robust_reference / "history.csv"
     ).read_bytes()
-
-
-def test_robust_sigkill_mid_run_then_resume_ends_identical(study_file, tmp_path):
-    killed, whole = tmp_path / "killed", tmp_path / "whole"
-    c = ROBUST_KILL
-    command = [
-        sys.executable, "-c", "from harness.cli import app; app()", "tune",
-        "--study", str(study_file), "--pop", str(c.pop_size), "--gens", str(c.n_generations),
-        "--seed", str(c.seed), "--workers", "2", "--out", str(killed), "--robust",
-        "--scenarios", "2", "--scenario-seed", "4",
-    ]  # fmt: skip
-    process = subprocess.Popen(command, start_new_session=True, stdout=subprocess.DEVNULL)
-    deadline = time.monotonic() + 120
-    while _checkpoint_generation(killed) < 3 and process.poll() is None:
-        assert time.monotonic() < deadline
-        time.sleep(0.005)
-    os.killpg(process.pid, signal.SIGKILL)  # the CLI and its worker processes
-    process.wait()
-    at_kill = _checkpoint_generation(killed)
-    assert 3 <= at_kill < c.n_generations - 1, "killed too late to test a resume"
-    result = tune(study_file, killed, c, resume=True, workers=2)
-    assert result.resumed_from == at_kill
-    tune(study_file, whole, c, workers=1)
-    assert (killed / "history.csv").read_bytes() == (whole / "history.csv").read_bytes()
-    assert (killed / "pareto.csv").read_bytes() == (whole / "pareto.csv").read_bytes()
 
 
 def test_resuming_a_robust_run_with_other_scenarios_is_a_clear_error(
