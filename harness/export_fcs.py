@@ -34,7 +34,7 @@ from harness.jsbsim_adapter import InitialState, Scales, release_properties, si_
 from harness.metrics import DropMetrics
 from harness.paths import aircraft_dir
 from harness.simulation import DropSetup, DropSimulator
-from harness.study import Study
+from harness.study import StagesConfig, Study
 
 CONTROLLER = "pullup_controller"
 SCRIPT = "pullup_drop"
@@ -153,7 +153,27 @@ def _latch(name: str, when: str, value: str, comment: str) -> str:
     )
 
 
-def _stage_channel() -> str:
+def _pullup_entry(stages: StagesConfig) -> str:
+    """The stage-3 entry conditions after `stage-prev eq 2`: θ above the threshold (the paper),
+    and the study's airspeed options (0 = off): a minimum sensed IAS with it, or a sensed IAS
+    that enters stage 3 whatever θ (nested OR)."""
+    theta = "sensors/theta-deg gt pullup/param/stages/pullup-theta-deg"
+    if stages.pullup_min_ias_mps > 0.0:
+        theta += f"\n        sensors/ias-mps ge {_num(stages.pullup_min_ias_mps)}"
+    if stages.pullup_any_theta_ias_mps <= 0.0:
+        return f"        {theta}\n"
+    nested = theta.replace("\n        ", "\n            ")
+    return (
+        '        <test logic="OR">\n'
+        f'          <test logic="AND">\n            {nested}\n          </test>\n'
+        f'          <test logic="AND">\n            sensors/ias-mps ge '
+        f"{_num(stages.pullup_any_theta_ias_mps)}\n          </test>\n"
+        "        </test>\n"
+    )
+
+
+def _stage_channel(stages: StagesConfig) -> str:
+    """The stage switch (the entry conditions of stage 3: `_pullup_entry`)."""
     entering = "pullup/stage eq {new}; pullup/stage-prev eq {old}"
     return (
         '  <channel name="stage logic">\n'
@@ -177,7 +197,8 @@ def _stage_channel() -> str:
         "        sensors/ax-mps2 gt pullup/param/stages/release-ax-mps2\n      </test>\n"
         '      <test logic="AND" value="3">\n'
         "        pullup/active eq 1\n        pullup/stage-prev eq 2\n"
-        "        sensors/theta-deg gt pullup/param/stages/pullup-theta-deg\n      </test>\n"
+        + _pullup_entry(stages)
+        + "      </test>\n"
         '      <test logic="AND" value="4">\n'
         "        pullup/active eq 1\n        pullup/stage-prev eq 3\n"
         "        sensors/theta-deg gt pullup/param/stages/cruise-theta-deg\n"
@@ -485,7 +506,7 @@ def controller_xml(study: Study, gains: PitchGains, norm_deg: float = 30.0) -> s
         + f'<system name="{CONTROLLER}">\n'
         + params
         + '  <property value="1"> pullup/stage </property>\n'
-        + _stage_channel()
+        + _stage_channel(study.stages)
         + _rate_channel(limit)
         + _command_channel()
         + _pid_channel(limit)

@@ -12,6 +12,7 @@ import math
 import sys
 import typing
 from dataclasses import dataclass, field
+from enum import Enum
 from pathlib import Path
 
 from harness.errors import UserError
@@ -33,9 +34,23 @@ class StudyError(UserError):
     """A study file that cannot be used; the message names the file and the key."""
 
 
+class NoiseMode(str, Enum):
+    """How the Monte Carlo sensor noise on θ, q and V_I is set (docs/monte-carlo.md)."""
+
+    awgn = "awgn"  # MATLAB awgn(x, snr): signal power 0 dBW, σ = 10^(-SNR/20) in signal units
+    snr_measured = "snr-measured"  # awgn(x, snr, 'measured'): σ relative to the signal's RMS
+    mems = "mems"
+    off = "off"
+
+
 def _range(lo: float | None = None, hi: float | None = None, *, open_lo: bool = False):
     """Field metadata: the closed (or left-open) interval a number must lie in."""
     return field(metadata={"range": (lo, hi, open_lo)})
+
+
+def _choice(*values: str):
+    """Field metadata: the words a text value may take."""
+    return field(metadata={"choices": values})
 
 
 @dataclass(frozen=True)
@@ -78,6 +93,8 @@ class StagesConfig:
     prep_p_cmd_dps: float = _range(-200.0, 200.0)
     prep_throttle: float = _range(0.0, 1.0)
     pullup_theta_deg: float = _range(-90.0, 0.0)
+    pullup_min_ias_mps: float = _range(0.0, 100.0)
+    pullup_any_theta_ias_mps: float = _range(0.0, 100.0)
     pullup_throttle: float = _range(0.0, 1.0)
     cruise_theta_deg: float = _range(-90.0, 45.0)
     cruise_ias_mps: float = _range(0.0, 100.0)
@@ -220,6 +237,24 @@ class MonteCarloConfig:
     paper: Table9Config
 
 
+ROBUST_NOISE = (NoiseMode.awgn.value, NoiseMode.mems.value, NoiseMode.off.value)
+"""Noise modes a robust scenario may use (`snr-measured` depends on the gains being tuned)."""
+
+
+@dataclass(frozen=True)
+class RobustConfig:
+    """[robust]: `tune --robust` (docs/tuning.md). rp counts the [perturbation] cases plus
+    `scenarios` drops drawn from the [monte_carlo] distribution as Monte Carlo seed
+    `scenario_seed` draws them (samples 0 .. scenarios-1, sensor noise `noise`): the same
+    scenarios for every individual. `metrics`: the four objectives after rp are the nominal
+    case's ("nominal", the paper's) or the worst over every passed case ("worst")."""
+
+    scenarios: int = _range(1, 10_000)
+    scenario_seed: int = _range(0, 2**63 - 1)
+    noise: str = _choice(*ROBUST_NOISE)
+    metrics: str = _choice("nominal", "worst")
+
+
 @dataclass(frozen=True)
 class Study:
     """A whole study; `source` is the file it came from."""
@@ -240,6 +275,7 @@ class Study:
     objectives: ObjectivesConfig
     ga: GaConfig
     monte_carlo: MonteCarloConfig
+    robust: RobustConfig
     source: str = ""
 
 
@@ -318,6 +354,9 @@ def _scalar(hint: object, value: object, key: str):
 
 
 def _check_range(fld: dataclasses.Field, value: object, key: str) -> None:
+    choices = fld.metadata.get("choices")
+    if choices is not None and value not in choices:
+        raise StudyError(f"{key} = {value!r} must be one of {', '.join(choices)}")
     lo, hi, open_lo = fld.metadata.get("range", (None, None, False))
     if not isinstance(value, (int, float)) or isinstance(value, bool):
         return
