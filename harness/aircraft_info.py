@@ -22,8 +22,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
-from harness.aircraft_check import model_folder, parse
-from harness.errors import UserError
+from harness.aircraft_check import check_aircraft, model_folder, parse
+from harness.errors import UserError, check_number
 from harness.jsbsim_adapter import (
     G0,
     InitialState,
@@ -34,6 +34,7 @@ from harness.jsbsim_adapter import (
     reference_geometry,
 )
 from harness.plots import save_figure
+from harness.study import ReleaseConfig, SimulationConfig, field_range
 from harness.trim import TrimError, trim_level
 
 SWEEP_SPEED_MPS = 25.0  # speed of the frozen-state evaluations (the coefficients' table speed)
@@ -43,6 +44,11 @@ STALL_ALPHA_DEG = np.arange(0.0, 20.01, 0.25)
 SM_ALPHA_DEG = (0.0, 6.0)  # the static margin's least-squares window
 CONTROL_STEP_DEG = 2.0
 TRIM_SPEEDS_MPS = tuple(float(v) for v in range(22, 46))
+TRIM_ALTITUDE_M = (  # from the study's lowest ground to its highest release, m
+    field_range(SimulationConfig, "ground_alt_m")[0],
+    field_range(ReleaseConfig, "altitude_m")[1],
+)
+MAX_TRIM_ROWS = 1000  # a trim table longer than this is a mistyped step
 
 
 class InfoError(UserError):
@@ -51,10 +57,14 @@ class InfoError(UserError):
 
 def trim_speeds(v_min: float, v_max: float, step: float) -> tuple[float, ...]:
     """The trim-table speeds v_min, v_min + step, ... up to v_max (m/s)."""
-    if not (0.0 < v_min <= v_max and step > 0.0):
+    finite = all(map(math.isfinite, (v_min, v_max, step)))
+    if not (finite and 0.0 < v_min <= v_max and step > 0.0):
         raise InfoError(f"trim speeds need 0 < v_min <= v_max and step > 0, not {v_min:g}, "
                         f"{v_max:g}, {step:g}")  # fmt: skip
     count = math.floor((v_max - v_min) / step + 1e-9) + 1
+    if count > MAX_TRIM_ROWS:
+        raise InfoError(f"trim speeds {v_min:g} to {v_max:g} by {step:g} m/s make {count} rows, "
+                        f"more than {MAX_TRIM_ROWS}")  # fmt: skip
     return tuple(v_min + i * step for i in range(count))
 
 
@@ -190,8 +200,17 @@ def aircraft_info(
     speeds: Sequence[float] = TRIM_SPEEDS_MPS,
     altitude_m: float = 0.0,
 ) -> AircraftInfo:
-    """Measure an aircraft folder's model (dt_s the JSBSim step, limit_deg the elevon travel)."""
+    """Measure an aircraft folder's model (dt_s the JSBSim step, limit_deg the elevon travel);
+    a folder that `aircraft check` refuses is refused here too, with its first finding."""
+    check_number(altitude_m, "trim altitude", TRIM_ALTITUDE_M, " m")
     folder, _ = model_folder(path)
+    report = check_aircraft(folder)
+    if not report.ok:
+        first = str(report.findings[0]).splitlines()[0]
+        raise InfoError(
+            f"{folder} does not pass `pullup-jsb aircraft check` ({len(report.findings)} "
+            f"finding(s), the first: {first})"
+        )
     aircraft = JSBSimAircraft(folder.name, dt_s, root=folder.resolve().parents[1])
     aircraft.reset(InitialState(altitude_m=1000.0, phi_deg=0.0, theta_deg=0.0, psi_deg=0.0))
     mass, geometry = mass_properties(aircraft.fdm), reference_geometry(aircraft.fdm)

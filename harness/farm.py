@@ -27,6 +27,7 @@ from dataclasses import asdict, dataclass
 from typing import Any
 
 from harness.errors import UserError
+from harness.lifecycle import adopt_worker
 from harness.problem import CaseOutcome, FollowUp, SimTask, gains_of
 from harness.simulation import DropSetup, DropSimulator
 from harness.study import Study
@@ -45,6 +46,13 @@ def init_worker(study: Study) -> None:
     """Executor initializer: silence JSBSim's banner and build the worker's simulator."""
     os.environ["JSBSIM_DEBUG"] = "0"
     _LOCAL.simulator = DropSimulator(study)
+
+
+def start_local_worker(study: Study, parent_pid: int) -> None:
+    """Initializer of a local pool's worker: watch the command (see harness/lifecycle.py),
+    then `init_worker`."""
+    adopt_worker(parent_pid)
+    init_worker(study)
 
 
 def worker_simulator(study: Study) -> DropSimulator:
@@ -220,7 +228,10 @@ def local_pool(study: Study, workers: int) -> Callable[[], Executor]:
 
     def make() -> Executor:
         return ProcessPoolExecutor(
-            max_workers=workers, mp_context=context, initializer=init_worker, initargs=(study,)
+            max_workers=workers,
+            mp_context=context,
+            initializer=start_local_worker,
+            initargs=(study, os.getpid()),
         )
 
     return make
@@ -236,7 +247,7 @@ class _DaskPool(Executor):
             raise FarmError("--scheduler needs Dask: pip install 'pullup-jsb[dask]'") from None
         try:
             self._client = Client(address, timeout="10s")
-        except (OSError, TimeoutError) as exc:
+        except (OSError, TimeoutError, ValueError) as exc:
             raise FarmError(f"cannot reach the Dask scheduler at {address}: {exc}") from None
         self._executor = self._client.get_executor(pure=False)
 
@@ -249,7 +260,16 @@ class _DaskPool(Executor):
 
 
 def dask_pool(address: str) -> Callable[[], Executor]:
-    """Factory of an executor on the Dask scheduler at `address` (workers need harness)."""
+    """Factory of an executor on the Dask scheduler at `address` (workers need harness); a
+    malformed address is refused here, before any work."""
+    try:
+        from distributed.comm import get_address_host_port
+
+        get_address_host_port(address)
+    except ImportError:
+        pass  # said by _DaskPool, with the install command
+    except ValueError as exc:
+        raise FarmError(f"--scheduler {address} is not a Dask address ({exc})") from None
     return lambda: _DaskPool(address)
 
 

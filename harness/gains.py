@@ -8,7 +8,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 from harness.errors import UserError
-from harness.files import read_user_file, write_text_atomic
+from harness.files import parse_json, read_user_file, write_text_atomic
 from harness.study import GENE_NAMES
 
 
@@ -65,11 +65,13 @@ def load_gains(path: str | Path) -> PitchGains:
     """Read a gains JSON file: {"kp": .., "ki": .., "kd": .., "ka": .., "kb": .., "kc": ..}."""
     path = Path(path)
     text = read_user_file(path, "gains file", GainsError)
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise GainsError(f"gains file {path} is not valid JSON: {exc}") from None
+    data = parse_json(text, f"gains file {path}", GainsError)
     return gains_from_mapping(data, f"gains file {path}")
+
+
+def gains_text(gains: PitchGains) -> str:
+    """The six genes for people: "kp 0.254, ki 0.00058, ..." (4 significant digits)."""
+    return ", ".join(f"{name} {getattr(gains, name):.4g}" for name in GENE_NAMES)
 
 
 def save_gains(gains: PitchGains, path: str | Path, **extra: str) -> None:

@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from harness.errors import UserError
+from harness.errors import UserError, check_seed
 from harness.farm import executor_factory, worker_simulator
 from harness.files import write_csv_atomic, write_json_atomic
 from harness.gains import PitchGains, load_gains
@@ -116,18 +116,12 @@ class Sample:
         )
 
 
-def check_seed(seed: int) -> None:
-    """Reject a Monte Carlo seed numpy cannot take (negative)."""
-    if seed < 0:
-        raise MonteCarloError(f"the Monte Carlo seed must be >= 0, not {seed}")
-
-
 def draw_sample(study: Study, noise: SensorNoise, seed: int, index: int) -> Sample:
     """Sample `index` of Monte Carlo `seed`: a pure function of (study, noise, seed, index).
 
     The five factors are always drawn, in a fixed order, so that switching a quantity off in
     `[perturbation]` (scale 1) leaves every other draw unchanged."""
-    check_seed(seed)
+    check_seed(seed, "the Monte Carlo seed")
     if index < 0:
         raise MonteCarloError(f"the sample index must be >= 0, not {index}")
     mc, on = study.monte_carlo, study.perturbation
@@ -182,7 +176,7 @@ def draw_samples(
     """Samples 0 .. count-1 of Monte Carlo `seed`."""
     if count < 1:
         raise MonteCarloError(f"the number of runs must be at least 1, not {count}")
-    check_seed(seed)
+    check_seed(seed, "the Monte Carlo seed")
     noise = noise_levels(study, gains, mode)
     return [draw_sample(study, noise, seed, i) for i in range(count)]
 

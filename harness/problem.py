@@ -20,7 +20,7 @@ from harness.gains import PitchGains
 from harness.nsga2 import ModeSettings, NSGA2Settings
 from harness.nsga2.selection import round_half_up
 from harness.simulation import DropResult
-from harness.study import GENE_NAMES, OBJECTIVE_NAMES, Study
+from harness.study import GENE_NAMES, OBJECTIVE_NAMES, GaConfig, Study, field_range
 
 NOMINAL = "nominal"
 METRIC_NAMES = OBJECTIVE_NAMES[1:]
@@ -128,10 +128,14 @@ class DropProblem:
 
     def settings(self, strategy: str, pop_size: int, n_generations: int) -> NSGA2Settings:
         """NSGA-II settings from the study's [ga] table (docs/nsga2.md), paper operators."""
-        if pop_size < 4 or pop_size % 2:
-            raise ProblemError(f"the population must be even and at least 4, not {pop_size}")
-        if n_generations < 1:
-            raise ProblemError(f"the number of generations must be at least 1, not {n_generations}")
+        lo, hi = field_range(GaConfig, "population")
+        if not lo <= pop_size <= hi or pop_size % 2:
+            raise ProblemError(f"the population {pop_size} must be even and within [{lo}, {hi}]")
+        lo, hi = field_range(GaConfig, "generations")
+        if not lo <= n_generations <= hi:
+            raise ProblemError(
+                f"the number of generations {n_generations} must be within [{lo}, {hi}]"
+            )
         ga = self.study.ga
         return NSGA2Settings(
             pop_size=pop_size,

@@ -18,7 +18,6 @@ log, at most the study's time limit; the simulation flies exactly that long.
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -27,14 +26,14 @@ import numpy as np
 import pandas as pd
 
 from harness.controller import Stage, StagedSource, StageMachine
-from harness.errors import UserError
-from harness.files import output_dir, write_csv_atomic
+from harness.errors import UserError, check_number
+from harness.files import output_dir, parse_json, read_user_file, write_csv_atomic
 from harness.gains import PitchGains
 from harness.jsbsim_adapter import InitialState
 from harness.logs import COMMANDS, FlightLog, SurfaceMapping, detect_format, read_log
 from harness.plots import DROP_PANELS, Trace, drop_figure, save_figure
 from harness.simulation import DropResult, DropSetup, DropSimulator
-from harness.study import Study
+from harness.study import ReleaseConfig, Study, field_range, monte_carlo_range
 
 MODES = ("closed", "open")
 
@@ -62,12 +61,8 @@ def read_replay_log(path: Path, format: str = "auto", mapping: Path | None = Non
     if mapping is None:
         return read_log(path, format=format)
     fmt = detect_format(path) if format == "auto" else format
-    try:
-        raw = json.loads(Path(mapping).read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise ReplayError(f"the mapping file {mapping} cannot be read ({exc.strerror}).") from None
-    except ValueError as exc:
-        raise ReplayError(f"the mapping file {mapping} is not valid JSON ({exc}).") from None
+    text = read_user_file(Path(mapping), "the mapping file", ReplayError)
+    raw = parse_json(text, f"the mapping file {mapping}", ReplayError)
     if not isinstance(raw, dict):
         raise ReplayError(f"the mapping file {mapping} must hold one JSON object.")
     if fmt == "csv":
@@ -258,6 +253,11 @@ class Wind:
 
     speed_mps: float = 0.0
     from_deg: float = 0.0
+
+    def __post_init__(self) -> None:
+        """Speed and direction within the study's ranges of wind and heading (study.py)."""
+        check_number(self.speed_mps, "wind speed", monte_carlo_range("wind_mps"), " m/s")
+        check_number(self.from_deg, "wind direction", field_range(ReleaseConfig, "psi_deg"), "°")
 
 
 def flown_for(study: Study, duration_s: float) -> Study:

@@ -15,7 +15,7 @@ import numpy as np
 import pandas as pd
 
 from harness.controller import PullUpController, Stage, StageMachine
-from harness.errors import UserError
+from harness.errors import UserError, check_number, check_seed
 from harness.gains import PitchGains
 from harness.jsbsim_adapter import (
     TRUTH_NAMES,
@@ -26,7 +26,7 @@ from harness.jsbsim_adapter import (
     SensorNoise,
 )
 from harness.metrics import DropMetrics, violated_criterion
-from harness.study import MIN_HANG_S, Study
+from harness.study import ReleaseConfig, Study, field_range, monte_carlo_range
 
 
 class CaseError(UserError):
@@ -137,19 +137,19 @@ class DropResult:
 
 
 def check_setup(study: Study, setup: DropSetup) -> None:
-    """Raise CaseError naming the first value of a user's setup that cannot be flown."""
+    """Raise a UserError naming the first value of a user's setup that cannot be flown; each
+    limit is the study's own for the same quantity (harness/study.py)."""
     hang = setup.hang_time_s
-    if hang is not None and hang != 0.0 and not hang >= MIN_HANG_S:
-        raise CaseError(f"hang time {hang:g} s must be 0 or at least {MIN_HANG_S:g} s")
-    for label, value in (
-        ("wind speed", setup.wind_speed_mps),
-        ("turbulence", setup.turbulence_mps),
-    ):
-        if not value >= 0.0:
-            raise CaseError(f"{label} {value:g} m/s must be zero or positive")
+    if hang is not None and hang != 0.0:
+        check_number(hang, "hang time", field_range(ReleaseConfig, "hang_time_s"), " s", "0 or ")
+    check_number(setup.wind_speed_mps, "wind speed", monte_carlo_range("wind_mps"), " m/s")
+    check_number(setup.turbulence_mps, "turbulence", monte_carlo_range("turbulence_mps"), " m/s")
     alt = setup.release_alt_m
     if alt is not None and not (math.isfinite(alt) and alt > study.simulation.ground_alt_m):
         raise CaseError(f"release altitude {alt:g} m must be above the ground")
+    if alt is not None:
+        check_number(alt, "release altitude", field_range(ReleaseConfig, "altitude_m"), " m")
+    check_seed(setup.seed)
 
 
 def case_factor(study: Study, case: str) -> float:

@@ -327,6 +327,19 @@ def _check_range(fld: dataclasses.Field, value: object, key: str) -> None:
         raise StudyError(f"{key} = {value} must be <= {hi}")
 
 
+def field_range(cls: type, name: str) -> tuple[float, float]:
+    """The [min, max] a study key must lie in (from its dataclass field), for options that
+    override it on the command line: one limit, one place."""
+    lo, hi, _ = next(f for f in dataclasses.fields(cls) if f.name == name).metadata["range"]
+    return (-math.inf if lo is None else lo, math.inf if hi is None else hi)
+
+
+def monte_carlo_range(name: str) -> tuple[float, float]:
+    """The interval a Monte Carlo draw's [min, max] must lie in (wind_mps, turbulence_mps,
+    ...): also the limits of the same quantity given as an option."""
+    return _MC_RANGES[name]
+
+
 def _check_consistency(study: Study) -> None:
     """Rules that span several keys."""
     name = study.aircraft.name

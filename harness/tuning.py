@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from harness.errors import UserError
+from harness.errors import UserError, check_seed
 from harness.farm import Farm
 from harness.files import finite_or_none, write_text_atomic
 from harness.gains import PitchGains, save_gains
@@ -59,6 +59,48 @@ class TuneConfig:
     pop_size: int
     n_generations: int
     seed: int
+
+    def __post_init__(self) -> None:
+        check_seed(self.seed)
+
+
+DEFAULT_STRATEGY, DEFAULT_PRIORITY, DEFAULT_SEED = "B", "paper", 1
+
+
+def tune_config(study: Study, given: dict[str, Any]) -> TuneConfig:
+    """The config of a new run: the options given (None = not given), else the defaults (the
+    study's population and generations)."""
+    defaults = {
+        "strategy": DEFAULT_STRATEGY,
+        "priority": DEFAULT_PRIORITY,
+        "pop_size": study.ga.population,
+        "n_generations": study.ga.generations,
+        "seed": DEFAULT_SEED,
+    }
+    return TuneConfig(**{k: v if given.get(k) is None else given[k] for k, v in defaults.items()})
+
+
+def resumed_options(out: Path, given: dict[str, Any]) -> tuple[TuneConfig, str | None]:
+    """The config and study file of the run checkpointed in `out`, for `--resume` without
+    repeating its options; an option given that differs from the run's is TuneError."""
+    path = Path(out) / CHECKPOINT
+    data = _read_checkpoint(path)
+    saved = data.get("config")
+    kinds = {"strategy": str, "priority": str, "pop_size": int, "n_generations": int, "seed": int}
+    if not (
+        isinstance(saved, dict)
+        and set(saved) == set(kinds)
+        and all(type(saved[k]) is kind for k, kind in kinds.items())
+    ):
+        raise TuneError(f"checkpoint {path} is corrupt (no valid config)")
+    for key, value in given.items():
+        if value is not None and saved[key] != value:
+            raise TuneError(
+                f"checkpoint {path} was made with {key} = {saved[key]!r}, not {value!r}; "
+                "drop the option to resume that run, or choose another --out"
+            )
+    source = data.get("study_source")
+    return TuneConfig(**saved), source if isinstance(source, str) and source else None
 
 
 @dataclass(frozen=True)
@@ -200,6 +242,7 @@ class TuneJob:
             "format": CHECKPOINT_FORMAT,
             "version": CHECKPOINT_VERSION,
             **self._identity(),
+            "study_source": self.study.source,
             "state": state_to_dict(state),
             "counters": self.farm.stats.as_dict(),
             "elapsed_s": elapsed_s,

@@ -12,11 +12,20 @@ from rich.table import Table
 from harness.aircraft_check import check_aircraft
 from harness.aircraft_info import AircraftInfo, aircraft_info, trim_speeds, write_aero_figure
 from harness.cli import app
-from harness.cli.common import GainsOption, StudyOption, console, user_errors
+from harness.cli.common import (
+    ForceOption,
+    GainsOption,
+    StudyOption,
+    console,
+    out_untouched,
+    print_sources,
+    user_errors,
+)
 from harness.export_fcs import export_fcs
+from harness.files import staged_output
 from harness.gains import load_gains
 from harness.paths import aircraft_dir, default_gains_path
-from harness.study import load_study
+from harness.study import Study, load_study
 
 aircraft_app = typer.Typer(help="Check and describe the aircraft model.", no_args_is_help=True)
 app.add_typer(aircraft_app, name="aircraft")
@@ -26,8 +35,12 @@ PathArg = Annotated[
 ]
 
 
-def _folder(path: Path | None, study: Path | None) -> Path:
-    return path if path is not None else aircraft_dir(load_study(study).aircraft.name)
+def _folder(path: Path | None, study: Path | None) -> tuple[Study, Path]:
+    """The study and the aircraft folder given, else the study's; says which are used."""
+    s = load_study(study)
+    folder = path if path is not None else aircraft_dir(s.aircraft.name)
+    print_sources(s, folder)
+    return s, folder
 
 
 @aircraft_app.command("check")
@@ -40,7 +53,7 @@ def check(
     study: StudyOption = None,
 ) -> None:
     """Validate every XML file of an aircraft folder; exit 1 when anything is wrong."""
-    report = check_aircraft(_folder(path, study), schema)
+    report = check_aircraft(_folder(path, study)[1], schema)
     for finding in report.findings:
         console.print(str(finding), highlight=False, markup=False)
     for note in report.notes:
@@ -53,11 +66,12 @@ def check(
 
 
 @aircraft_app.command("info")
-@user_errors
+@user_errors(interrupted=out_untouched)
 def info(
     path: PathArg = None,
     study: StudyOption = None,
     out: Annotated[Path, typer.Option(help="Folder for aero.png.")] = Path("runs/aircraft"),
+    force: ForceOption = False,
     altitude: Annotated[float, typer.Option(help="Trim-table altitude, m.")] = 0.0,
     v_min: Annotated[float, typer.Option(help="Lowest trim-table speed, m/s.")] = 22.0,
     v_max: Annotated[float, typer.Option(help="Highest trim-table speed, m/s.")] = 45.0,
@@ -65,13 +79,15 @@ def info(
 ) -> None:
     """Mass properties, reference geometry, stall speed, neutral point, static margin, a
     level-flight trim table (default 22–45 m/s), and OUT/aero.png."""
-    s = load_study(study)
-    folder = path if path is not None else aircraft_dir(s.aircraft.name)
     speeds = trim_speeds(v_min, v_max, v_step)
-    result = aircraft_info(folder, s.simulation.dt_s, s.servo.elevon_limit_deg, speeds, altitude)
+    with staged_output(out, "aircraft info", force) as stage:
+        s, folder = _folder(path, study)
+        limit = s.servo.elevon_limit_deg
+        result = aircraft_info(folder, s.simulation.dt_s, limit, speeds, altitude)
+        figure = stage.final([write_aero_figure(result, stage.path)])[0]
     console.print(summary_table(result))
     console.print(trim_table(result, altitude))
-    console.print(f"wrote {write_aero_figure(result, out)}")
+    console.print(f"wrote {figure}")
 
 
 def summary_table(i: AircraftInfo) -> Table:
@@ -114,22 +130,25 @@ def trim_table(i: AircraftInfo, altitude_m: float) -> Table:
 
 
 @app.command("export-fcs")
-@user_errors
+@user_errors(interrupted=out_untouched)
 def export(
     out: Annotated[Path, typer.Option(help="Folder for the standalone JSBSim root.")],
     gains: GainsOption = None,
     study: StudyOption = None,
+    force: ForceOption = False,
 ) -> None:
     """Write a self-contained JSBSim root at OUT: the aircraft flown by the pull-up controller
     as a JSBSim system, and a script of the nominal drop that logs CSV."""
-    s = load_study(study)
-    g = load_gains(gains or default_gains_path())
-    g.check_bounds(s.genes)
-    result = export_fcs(s, g, out)
-    console.print(f"wrote {len(result.files)} files under {result.root}")
+    with staged_output(out, "export-fcs", force) as stage:
+        s = load_study(study)
+        print_sources(s)
+        g = load_gains(gains or default_gains_path())
+        g.check_bounds(s.genes)
+        result = export_fcs(s, g, stage.path)
+    console.print(f"wrote {len(result.files)} files under {out}")
     rate = round(1.0 / s.simulation.dt_s)
     console.print(
-        f"fly it: jsbsim --root={result.root} --script={result.script} --simulation-rate={rate}",
+        f"fly it: jsbsim --root={out} --script={result.script} --simulation-rate={rate}",
         highlight=False,
         markup=False,
     )

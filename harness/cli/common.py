@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import functools
+import os
 import sys
 from collections.abc import Callable
 from pathlib import Path
@@ -13,8 +14,25 @@ from rich.console import Console
 from rich.markup import escape
 
 from harness.errors import UserError
+from harness.paths import aircraft_dir, shadowed_checkout_note
+from harness.study import Study
 
-console = Console()
+EXIT_BROKEN_PIPE = 141  # 128 + SIGPIPE: what a shell reports for a reader that went away
+
+
+class _Console(Console):
+    """rich's console, but a closed stdout (`| head`) exits 141, not 1 (a failed pull-up)."""
+
+    def on_broken_pipe(self) -> None:
+        _quiet_exit_on_broken_pipe()
+
+
+def _quiet_exit_on_broken_pipe() -> None:
+    os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # no error at the exit flush
+    sys.exit(EXIT_BROKEN_PIPE)
+
+
+console = _Console()
 err_console = Console(stderr=True)
 
 F = TypeVar("F", bound=Callable[..., object])
@@ -33,19 +51,52 @@ SchedulerOption = Annotated[
 ]
 
 
-def user_errors(func: F) -> F:
-    """Turn a user mistake into one sentence on stderr and exit code 2 (no traceback)."""
+ForceOption = Annotated[
+    bool, typer.Option("--force", help="Replace an earlier run of this command in OUT.")
+]
+
+
+def user_errors(
+    func: F | None = None, *, interrupted: Callable[..., str] | None = None
+) -> F | Callable[[F], F]:
+    """Turn a user mistake into one sentence on stderr and exit code 2 (no traceback), Ctrl-C
+    into exit 130 with one line (`interrupted(**options)` says how to go on), and a closed
+    stdout (`| head`) into a quiet exit 141."""
+    if func is None:
+        return lambda f: user_errors(f, interrupted=interrupted)
 
     @functools.wraps(func)
     def wrapper(*args: object, **kwargs: object) -> object:
         try:
-            return func(*args, **kwargs)
+            result = func(*args, **kwargs)
+            sys.stdout.flush()
+            return result
         except UserError as exc:  # anything else is a bug and keeps its traceback
             message = escape(str(exc))  # a "[min, max]" in the text is not markup
             err_console.print(f"[bold red]error:[/] {message}", highlight=False, soft_wrap=True)
             raise typer.Exit(2) from None
         except KeyboardInterrupt:
-            err_console.print("interrupted")
+            hint = f"; {interrupted(**kwargs)}" if interrupted else ""
+            err_console.print(f"interrupted{hint}", highlight=False, markup=False)
             sys.exit(130)
+        except BrokenPipeError:
+            _quiet_exit_on_broken_pipe()
 
     return wrapper  # type: ignore[return-value]
+
+
+def out_untouched(out: Path | None = None, **_: object) -> str:
+    """The Ctrl-C line of a command that writes OUT whole at its end."""
+    return f"{out or 'the output folder'} was left as it was"
+
+
+def print_sources(study: Study, folder: Path | None = None) -> None:
+    """Say which study file and aircraft folder (default: the study's) a command uses, and
+    when an installed copy hides a checkout's edited one."""
+    folder = folder if folder is not None else aircraft_dir(study.aircraft.name)
+    console.print(
+        f"study {study.source}, aircraft {folder}", highlight=False, markup=False, soft_wrap=True
+    )
+    note = shadowed_checkout_note(Path(study.source))
+    if note:
+        console.print(f"note: {note}", highlight=False, markup=False, soft_wrap=True)

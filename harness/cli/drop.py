@@ -11,8 +11,17 @@ import typer
 from rich.table import Table
 
 from harness.cli import app
-from harness.cli.common import GainsOption, StudyOption, console, user_errors
+from harness.cli.common import (
+    ForceOption,
+    GainsOption,
+    StudyOption,
+    console,
+    out_untouched,
+    print_sources,
+    user_errors,
+)
 from harness.drop import DropJob, DropOutcome, run_drop_job, write_drop_outputs
+from harness.files import staged_output
 from harness.monte_carlo import MonteCarloError, NoiseMode, SampleRef
 from harness.simulation import DropSetup
 
@@ -23,7 +32,7 @@ class WindFrom(str, Enum):
 
 
 @app.command("run-drop")
-@user_errors
+@user_errors(interrupted=out_untouched)
 def run_drop(
     study: StudyOption = None,
     gains: GainsOption = None,
@@ -46,6 +55,7 @@ def run_drop(
         NoiseMode, typer.Option(help="Noise mode of that Monte Carlo run.")
     ] = NoiseMode.snr,
     out: Annotated[Path, typer.Option(help="Output folder.")] = Path("runs/drop"),
+    force: ForceOption = False,
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object only.")] = False,
 ) -> None:
     """Simulate one airdrop and the four-stage pull-up; write timeseries.csv, summary.json and
@@ -62,11 +72,14 @@ def run_drop(
     mc = _sample_ref(mc_seed, mc_index, mc_noise)
     if mc is not None:
         case = f"Monte Carlo seed {mc.seed} sample {mc.index}"
-    outcome = run_drop_job(DropJob(study, gains, case, setup, mc))
-    paths = write_drop_outputs(outcome, out, title=f"pull-up drop, {case} case")
+    with staged_output(out, "run-drop", force) as stage:
+        outcome = run_drop_job(DropJob(study, gains, case, setup, mc))
+        paths = write_drop_outputs(outcome, stage.path, title=f"pull-up drop, {case} case")
+    paths = stage.final(paths)
     if as_json:
         typer.echo(json.dumps(outcome.result.summary()))
     else:
+        print_sources(outcome.study)
         console.print(metrics_table(outcome, case))
         for path in paths:
             console.print(f"wrote {path}")

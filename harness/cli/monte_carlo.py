@@ -12,14 +12,17 @@ from rich.table import Table
 
 from harness.cli import app
 from harness.cli.common import (
+    ForceOption,
     GainsOption,
     SchedulerOption,
     StudyOption,
     WorkersOption,
     console,
+    out_untouched,
+    print_sources,
     user_errors,
 )
-from harness.files import output_dir
+from harness.files import staged_output
 from harness.monte_carlo import (
     Extreme,
     MonteCarloJob,
@@ -40,7 +43,7 @@ WORST_SHOWN = 10  # failed runs listed at most
 
 
 @app.command("monte-carlo")
-@user_errors
+@user_errors(interrupted=out_untouched)
 def monte_carlo(
     gains: GainsOption = None,
     runs: Annotated[
@@ -56,21 +59,23 @@ def monte_carlo(
     ] = NoiseMode.snr,
     study: StudyOption = None,
     out: Annotated[Path, typer.Option(help="Output folder.")] = Path("runs/monte-carlo"),
+    force: ForceOption = False,
 ) -> None:
     """Fly N drops with every factor of SPEC §6 drawn at random (parameter spread, wind,
     Dryden turbulence, sensor noise); write samples.csv, summary.json and envelope.png (the
     paper's Fig. 15) into OUT and print Table 9 beside the paper's. Re-fly sample I alone with
     `pullup-jsb run-drop --mc-seed SEED --mc-index I --mc-noise NOISE`."""
     job = MonteCarloJob(study, gains, runs, seed, noise, workers, scheduler)
-    output_dir(out)  # a bad OUT is said before the drops, not after
-    with _progress() as progress:
-        task = progress.add_task("drops", total=None)
-        result = run_monte_carlo(
-            job,
-            on_start=lambda total: progress.update(task, total=total),
-            on_done=lambda n: progress.advance(task, n),
-        )
-    paths = write_outputs(result, out)
+    with staged_output(out, "monte-carlo", force) as stage:  # a bad OUT is said first
+        with _progress() as progress:
+            task = progress.add_task("drops", total=None)
+            result = run_monte_carlo(
+                job,
+                on_start=lambda total: progress.update(task, total=total),
+                on_done=lambda n: progress.advance(task, n),
+            )
+        paths = stage.final(write_outputs(result, stage.path))
+    print_sources(result.study)
     console.print(table9(result))
     console.print(worst_runs(result))
     console.print(f"wall time {result.wall_s:.1f} s")

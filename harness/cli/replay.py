@@ -11,7 +11,16 @@ import typer
 from rich.table import Table
 
 from harness.cli import app
-from harness.cli.common import GainsOption, StudyOption, console, user_errors
+from harness.cli.common import (
+    ForceOption,
+    GainsOption,
+    StudyOption,
+    console,
+    out_untouched,
+    print_sources,
+    user_errors,
+)
+from harness.files import staged_output
 from harness.gains import load_gains
 from harness.paths import default_gains_path
 from harness.replay import Replay, Wind, read_replay_log, replay, write_outputs
@@ -31,7 +40,7 @@ class Mode(str, Enum):
 
 
 @app.command("replay")
-@user_errors
+@user_errors(interrupted=out_untouched)
 def replay_command(
     log: Annotated[Path, typer.Argument(help="Flight log: PX4 .ulg, ArduPilot .bin or CSV.")],
     format: Annotated[LogFormat, typer.Option(help="Log format.")] = LogFormat.auto,
@@ -46,18 +55,26 @@ def replay_command(
     ] = None,
     wind_speed: Annotated[float, typer.Option(help="Steady wind during the drop, m/s.")] = 0.0,
     wind_from: Annotated[float, typer.Option(help="Direction the wind comes from, deg.")] = 0.0,
-    out: Annotated[Path, typer.Option(help="Output folder.")] = Path("runs/replay"),
+    out: Annotated[
+        Path | None, typer.Option(help="Output folder (default runs/replay/LOGNAME-MODE).")
+    ] = None,
+    force: ForceOption = False,
 ) -> None:
     """Replay LOG against the simulation started from the log's own release state; print the
     paper's Table 10 and write comparison.csv, fit.csv and overlay.png into OUT."""
-    the_study = load_study(study)
-    the_gains = load_gains(gains or default_gains_path())
-    the_gains.check_bounds(the_study.genes)
-    flight_log = read_replay_log(log, format.value, mapping)
-    rp = replay(flight_log, the_study, the_gains, mode.value, Wind(wind_speed, wind_from), log.name)
+    wind = Wind(wind_speed, wind_from)
+    out = out or Path("runs/replay") / f"{log.stem}-{mode.value}"
+    with staged_output(out, "replay", force) as stage:
+        the_study = load_study(study)
+        print_sources(the_study)
+        the_gains = load_gains(gains or default_gains_path())
+        the_gains.check_bounds(the_study.genes)
+        flight_log = read_replay_log(log, format.value, mapping)
+        rp = replay(flight_log, the_study, the_gains, mode.value, wind, log.name)
+        paths = stage.final(write_outputs(rp, stage.path))
     console.print(table10(rp))
     console.print(fit_table(rp))
-    for path in write_outputs(rp, out):
+    for path in paths:
         console.print(f"wrote {path}")
 
 

@@ -16,7 +16,8 @@ from rich.progress import (
 )
 
 from harness.cli import app
-from harness.cli.common import WorkersOption, console, user_errors
+from harness.cli.common import WorkersOption, console, print_sources, user_errors
+from harness.files import check_writable
 from harness.report import write_report
 from harness.reproduction import load_plan, run_study
 
@@ -24,8 +25,12 @@ study_app = typer.Typer(help="Reproduce a paper's studies in one command.", no_a
 app.add_typer(study_app, name="study")
 
 
+def _continue_hint(**_: object) -> str:
+    return "run the same command again to continue (finished sub-runs are kept)"
+
+
 @study_app.command("paper")
-@user_errors
+@user_errors(interrupted=_continue_hint)
 def paper(
     out: Annotated[
         Path,
@@ -35,7 +40,9 @@ def paper(
     seeds: Annotated[
         int | None, typer.Option(help="Seeds 1..N of Strategies A and B (default: the plan's).")
     ] = None,
-    quick: Annotated[bool, typer.Option("--quick", help="The plan's tiny [quick] sizes.")] = False,
+    quick: Annotated[
+        bool, typer.Option("--quick", help="The plan's tiny \\[quick] sizes.")
+    ] = False,
     plan: Annotated[
         Path | None, typer.Option(help="Plan TOML (default: data/studies/reproduction.toml).")
     ] = None,
@@ -45,6 +52,8 @@ def paper(
     replay of the sample log (Table 10) — and write OUT/REPORT.md beside the paper's numbers.
     Killed and run again, it continues: finished sub-runs are skipped, a tuning run resumes."""
     the_plan = load_plan(plan, quick=quick, seeds=seeds)
+    check_writable(out)
+    print_sources(the_plan.study)
     with SubRunBar() as bar:
         study_run = run_study(the_plan, out, workers, bar)
     report = write_report(study_run)

@@ -11,10 +11,26 @@ import typer
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
 from harness.cli import app
-from harness.cli.common import SchedulerOption, StudyOption, WorkersOption, console, user_errors
+from harness.cli.common import (
+    ForceOption,
+    SchedulerOption,
+    StudyOption,
+    WorkersOption,
+    console,
+    print_sources,
+    user_errors,
+)
 from harness.farm import make_farm
+from harness.files import check_writable, claim_output
+from harness.gains import gains_text
 from harness.study import load_study
-from harness.tuning import GenerationReport, TuneConfig, TuneJob, TuneResult
+from harness.tuning import (
+    GenerationReport,
+    TuneJob,
+    TuneResult,
+    resumed_options,
+    tune_config,
+)
 
 
 class StrategyName(str, Enum):
@@ -22,36 +38,55 @@ class StrategyName(str, Enum):
     B = "B"
 
 
+def _resume_hint(out: Path, **_: object) -> str:
+    return f"continue with: pullup-jsb tune --out {out} --resume"
+
+
 @app.command("tune")
-@user_errors
+@user_errors(interrupted=_resume_hint)
 def tune(
     study: StudyOption = None,
     strategy: Annotated[
-        StrategyName, typer.Option(help="A: standard NSGA-II; B: the paper's adaptive one.")
-    ] = StrategyName.B,
+        StrategyName | None,
+        typer.Option(help="A: standard NSGA-II; B: the paper's adaptive one (default B)."),
+    ] = None,
     priority: Annotated[
-        str, typer.Option(help="Importance vector of the study: paper, C, D, E or F.")
-    ] = "paper",
+        str | None,
+        typer.Option(help="Importance vector of the study: paper, C, D, E or F (default paper)."),
+    ] = None,
     pop: Annotated[int | None, typer.Option(help="Population (default: the study's).")] = None,
     gens: Annotated[int | None, typer.Option(help="Generations (default: the study's).")] = None,
     workers: WorkersOption = None,
     scheduler: SchedulerOption = None,
-    seed: Annotated[int, typer.Option(help="Random seed of the run.")] = 1,
+    seed: Annotated[int | None, typer.Option(help="Random seed of the run (default 1).")] = None,
     out: Annotated[Path, typer.Option(help="Output folder.")] = Path("runs/tune"),
     resume: Annotated[
-        bool, typer.Option("--resume", help="Continue the run checkpointed in OUT.")
+        bool,
+        typer.Option(
+            "--resume", help="Continue the run checkpointed in OUT (its options are read back)."
+        ),
     ] = False,
+    force: ForceOption = False,
 ) -> None:
     """Tune the six pitch-PID genes; write history.csv, runtime.csv, pareto.csv,
-    best_gains.json, checkpoint.json and the Fig. 7, 8, 10 plots into OUT."""
-    loaded = load_study(study)
-    config = TuneConfig(
-        strategy.value,
-        priority,
-        loaded.ga.population if pop is None else pop,
-        loaded.ga.generations if gens is None else gens,
-        seed,
-    )
+    best_gains.json, checkpoint.json and the Fig. 7, 8, 10 plots into OUT. Exit 1 when no
+    individual pulled up."""
+    given = {
+        "strategy": strategy.value if strategy else None,
+        "priority": priority,
+        "pop_size": pop,
+        "n_generations": gens,
+        "seed": seed,
+    }
+    if resume:
+        config, saved_study = resumed_options(out, given)
+        loaded = load_study(study or saved_study)
+        check_writable(out)
+    else:
+        loaded = load_study(study)
+        config = tune_config(loaded, given)
+        claim_output(out, "tune", force, also=", --resume to continue it")
+    print_sources(loaded)
     with make_farm(loaded, workers, scheduler) as farm:
         job = TuneJob(loaded, config, farm, out)
         with _progress() as bar:
@@ -79,7 +114,7 @@ def _advance(bar: Progress, task: int, r: GenerationReport) -> None:
         f"best fc {fc}  {r.mode}"
     )
     bar.update(
-        task, completed=r.generation + 1, gen=f"{r.generation}/{r.n_generations - 1}", stats=stats
+        task, completed=r.generation + 1, gen=f"{r.generation + 1}/{r.n_generations}", stats=stats
     )
 
 
@@ -97,6 +132,7 @@ def _render(result: TuneResult) -> None:
         raise typer.Exit(1)
     else:
         objectives = ", ".join(f"{v:.4g}" for v in result.best_objectives or ())
-        console.print(f"best gains {result.best}, objectives (rp, a_z, V_I, H_d, α) {objectives}")
+        console.print(f"best gains {gains_text(result.best)}", highlight=False)
+        console.print(f"objectives (rp, a_z, V_I, H_d, α) {objectives}", highlight=False)
         console.print(f"→ {result.out / 'best_gains.json'}")
     console.print(f"wrote {result.out}")
