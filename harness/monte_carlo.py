@@ -365,19 +365,22 @@ def samples_table(outcomes: Sequence[SampleOutcome]) -> pd.DataFrame:
 
 
 def envelope_figure(outcomes: Sequence[SampleOutcome], title: str):
-    """The paper's Fig. 15: every run overlaid on the drop panels a–g; failures in red, drawn
-    last so that they show."""
+    """The paper's Fig. 15: every run overlaid on the drop panels a–g, successful ones in blue,
+    failures in red; the smaller group is drawn last and each group's opacity falls with its
+    size, so that neither hides the other."""
     flown = [o for o in outcomes if o.frame is not None]
-    ok = [o.frame for o in flown if o.success]
-    bad = [o.frame for o in flown if not o.success]
-    traces = _group(ok, "successful", "C0", 0.3) + _group(bad, "failed", "C3", 0.8)
-    return drop_figure(traces, title=title)
+    ok = _group([o.frame for o in flown if o.success], "successful", "C0")
+    bad = _group([o.frame for o in flown if not o.success], "failed", "C3")
+    groups = sorted((ok, bad), key=len, reverse=True)
+    return drop_figure(groups[0] + groups[1], title=title)
 
 
-def _group(frames: list[pd.DataFrame], label: str, color: str, alpha: float) -> list[Trace]:
-    """Traces of one colour; only the first is labelled (one legend entry per group)."""
+def _group(frames: list[pd.DataFrame], label: str, color: str) -> list[Trace]:
+    """Traces of one colour, opacity 8/N within [0.25, 0.9]; only the first is labelled (one
+    legend entry per group)."""
+    alpha = min(0.9, max(0.25, 8.0 / max(1, len(frames))))
     return [
-        Trace(frame, f"{label} ({len(frames)})" if i == 0 else "", color, alpha, 0.8, False)
+        Trace(frame, f"{label} ({len(frames)})" if i == 0 else "", color, alpha, 1.0, False)
         for i, frame in enumerate(frames)
     ]
 

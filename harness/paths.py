@@ -68,9 +68,10 @@ def shadowed_checkout_note(study_path: Path, cwd: Path | None = None) -> str | N
     ]
     if not edited:
         return None
+    folders = " and ".join(f"{e}/" for e in edited)
     return (
-        f"the installed copy's data is used, but {checkout} has its own (its "
-        f"{' and '.join(f'{e}/' for e in edited)} differ); pass --study "
+        f"the installed copy's data is used, but {checkout} has its own ({folders} "
+        f"{'differ' if len(edited) > 1 else 'differs'} from it); pass --study "
         f"{checkout / 'data/studies/paper.toml'} or install with pip install -e {checkout}"
     )
 

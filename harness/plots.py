@@ -57,7 +57,7 @@ def drop_figure(traces: Sequence[Trace], title: str = "") -> plt.Figure:
         ax.grid(True, alpha=0.3)
     theta_ax = flat[3]
     for tr in traces:
-        if tr.show_command and "theta_cmd_deg" in tr.frame:
+        if _has_command(tr):
             theta_ax.plot(
                 tr.frame["t_s"], tr.frame["theta_cmd_deg"], "--", color="k", lw=1.0, label="θc"
             )
@@ -98,8 +98,14 @@ def _legend_once(axes: Sequence[plt.Axes], traces: Sequence[Trace]) -> None:
     labelled = [tr for tr in traces if tr.label]
     if 0 < len(labelled) <= 6:
         axes[0].legend(fontsize=8, loc="lower left")
-    if any(tr.show_command for tr in traces):
+    if any(map(_has_command, traces)):
         axes[3].legend(fontsize=8, loc="lower right")
+
+
+def _has_command(trace: Trace) -> bool:
+    """Whether a trace has a θc to draw (an open-loop replay has none: all NaN)."""
+    frame = trace.frame
+    return trace.show_command and "theta_cmd_deg" in frame and frame["theta_cmd_deg"].notna().any()
 
 
 def save_figure(fig: plt.Figure, path: Path) -> None:

@@ -24,6 +24,7 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+from matplotlib.lines import Line2D
 
 from harness.controller import Stage, StagedSource, StageMachine
 from harness.errors import UserError, check_number
@@ -443,6 +444,11 @@ def overlay_figure(rp: Replay):
         for stage, t in rp.log.stage_times.items():
             if stage > int(Stage.PULLUP_PREPARATION):
                 ax.axvline(t, color="C3", ls=":", lw=0.9, alpha=0.8)
+    top = fig.axes[0]
+    handles, labels = top.get_legend_handles_labels()
+    handles += [Line2D([], [], color="0.5", ls=":", lw=0.9), Line2D([], [], color="C3", ls=":")]
+    labels += ["simulation: stage changes", "flight log: stage changes"]
+    top.legend(handles, labels, fontsize=8, loc="lower left")
     return fig
 
 

@@ -50,47 +50,66 @@ def rp_counts_figure(history: pd.DataFrame, failed_value: float) -> plt.Figure:
     return fig
 
 
-def final_ps_figure(history: pd.DataFrame) -> plt.Figure:
-    """Fig. 8: each objective of the final generation's Ps members, with mean and range."""
+def final_ps_figure(history: pd.DataFrame, failed_value: float) -> plt.Figure:
+    """Fig. 8: each objective of the final generation's Ps members; the mean line and the
+    title's mean and min are over the members that passed their nominal drop (a failed one's
+    objectives are the failed value, not a flight's)."""
     last = history[history["generation"] == history["generation"].max()]
     ps = last[last["ps_position"] >= 0].sort_values("ps_position")
+    passed = ps["rp"].to_numpy() < failed_value
     fig, axes = plt.subplots(1, 4, figsize=(12, 3.6))
     for ax, (column, label) in zip(axes, METRIC_PANELS):
         values = ps[column].to_numpy()
         robust = ps["rp"].to_numpy() == 1.0
-        for mask, color, label in (
-            (robust, MEAN_COLOR, "rp = 1"),
-            (~robust, "tab:orange", "rp > 1"),
-        ):
-            ax.plot(ps["ps_position"][mask], values[mask], "o", color=color, ms=4, label=label)
-        ax.axhline(values.mean(), color=MIN_COLOR, lw=1.0, ls="--", label="mean")
-        ax.set_title(f"{label}\nmean {values.mean():.3f}, min {values.min():.3f}", fontsize=9)
+        groups = ((robust, MEAN_COLOR, "rp = 1"), (passed & ~robust, "tab:orange", "rp > 1"))
+        for mask, color, name in groups:
+            ax.plot(ps["ps_position"][mask], values[mask], "o", color=color, ms=4, label=name)
+        if passed.any():
+            ok = values[passed]
+            ax.axhline(ok.mean(), color=MIN_COLOR, lw=1.0, ls="--", label="mean")
+            stats = f"mean {ok.mean():.3f}, min {ok.min():.3f}"
+        else:
+            stats = "no member passed"
+        ax.set_title(f"{label}\n{stats}", fontsize=9)
+        ax.set_ylabel(label)
         ax.set_xlabel("Ps member")
         ax.grid(True, alpha=0.3)
     axes[0].legend(fontsize=8)
-    fig.suptitle(f"fitness of Ps in the final generation ({int(last['generation'].iloc[0])})")
+    generation = int(last["generation"].iloc[0])
+    fig.suptitle(
+        f"fitness of Ps in the final generation ({generation}): {int(passed.sum())} of "
+        f"{len(ps)} passed their nominal drop; mean and min over those (failed members not shown)"
+    )
     fig.tight_layout()
     return fig
 
 
 def evolution_figure(history: pd.DataFrame, failed_value: float) -> plt.Figure:
     """Fig. 10: mean (left axis, blue) and min (right axis, red) of each objective over the Ps
-    members that passed their nominal drop, per generation; priority-mode generations shaded."""
+    members that passed their nominal drop, per generation (markers, so that a lone generation
+    shows); priority-mode generations shaded; a note when no member ever passed."""
     ps = history[(history["ps_position"] >= 0) & (history["rp"] < failed_value)]
     stats = ps.groupby("generation")[[c for c, _ in METRIC_PANELS]].agg(["mean", "min"])
     modes = history.groupby("generation")["mode"].first()
-    fig, axes = plt.subplots(2, 2, figsize=(11, 7), sharex=True)
+    fig, axes = plt.subplots(2, 2, figsize=(12, 7), sharex=True)
     for ax, (column, label) in zip(axes.ravel(), METRIC_PANELS):
         _shade(ax, modes)
-        ax.plot(stats.index, stats[(column, "mean")], color=MEAN_COLOR, lw=1.4)
+        ax.plot(stats.index, stats[(column, "mean")], "o-", color=MEAN_COLOR, lw=1.4, ms=6)
         ax.set_ylabel(f"mean {label}", color=MEAN_COLOR)
         twin = ax.twinx()
-        twin.plot(stats.index, stats[(column, "min")], color=MIN_COLOR, lw=1.2)
+        twin.plot(stats.index, stats[(column, "min")], ".-", color=MIN_COLOR, lw=1.2, ms=4)
         twin.set_ylabel(f"min {label}", color=MIN_COLOR)
+        ax.set_xlim(modes.index.min() - 0.5, modes.index.max() + 0.5)
+        if stats.empty:
+            ax.text(0.5, 0.5, "no Ps member passed its nominal drop\nin any generation",
+                    ha="center", va="center", transform=ax.transAxes, color="0.3")  # fmt: skip
         ax.grid(True, alpha=0.3)
     for ax in axes[1]:
         ax.set_xlabel("generation")
-    fig.suptitle("Ps objectives per generation (shaded: priority mode)")
+    fig.suptitle(
+        "Ps objectives per generation, over the members that passed their nominal drop "
+        "(shaded: priority mode)"
+    )
     fig.tight_layout()
     return fig
 
@@ -108,7 +127,7 @@ def write_tuning_figures(history: pd.DataFrame, out: Path, failed_value: float) 
     """Write fig7_rp_counts.png, fig8_final_ps.png and fig10_objectives.png into `out`."""
     figures = {
         "fig7_rp_counts.png": rp_counts_figure(history, failed_value),
-        "fig8_final_ps.png": final_ps_figure(history),
+        "fig8_final_ps.png": final_ps_figure(history, failed_value),
         "fig10_objectives.png": evolution_figure(history, failed_value),
     }
     paths = []

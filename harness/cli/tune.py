@@ -81,14 +81,16 @@ def tune(
     if resume:
         config, saved_study = resumed_options(out, given)
         loaded = load_study(study or saved_study)
-        check_writable(out)
     else:
         loaded = load_study(study)
         config = tune_config(loaded, given)
-        claim_output(out, "tune", force, also=", --resume to continue it")
     print_sources(loaded)
     with make_farm(loaded, workers, scheduler) as farm:
-        job = TuneJob(loaded, config, farm, out)
+        job = TuneJob(loaded, config, farm, out)  # checks the options before OUT is touched
+        if resume:
+            check_writable(out)
+        else:
+            claim_output(out, "tune", force, also=", --resume to continue it")
         with _progress() as bar:
             task = bar.add_task("tune", total=config.n_generations, gen="", stats="")
             result = job.run(resume, lambda report: _advance(bar, task, report))

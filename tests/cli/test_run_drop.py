@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+import tempfile
 
 import pandas as pd
 import pytest
@@ -52,7 +53,8 @@ def test_hang_and_wind_options_reach_the_simulation(tmp_path):
 
 
 def _error(args: list[str]) -> str:
-    result = runner.invoke(app, ["run-drop", *args])
+    out = tempfile.mkdtemp(prefix="run-drop-error-")  # never the checkout's runs/drop
+    result = runner.invoke(app, ["run-drop", "--out", out, *args])
     assert result.exit_code == 2, result.output
     message = result.stderr.strip()
     assert message.startswith("error:") and "\n" not in message and "Traceback" not in message
@@ -74,12 +76,12 @@ def test_bad_input_is_one_sentence_and_exit_code_2(tmp_path):
     bounds = tmp_path / "bounds.toml"
     bounds.write_text(default_study_path().read_text().replace("kp = [0.01, 5.0]", "kp = [5, 1]"))
     assert _error(["--study", str(bounds)]).endswith("genes.kp must be [min, max] with min < max")
-    assert "hang time -1 s must be 0 or at least 0.25 s" in _error(["--hang-time", "-1"])
-    assert "wind speed -5 m/s must be zero or positive" in _error(["--wind-speed", "-5"])
+    assert "hang time -1 s must be 0 or within [0.25, 600] s" in _error(["--hang-time", "-1"])
+    assert "wind speed -5 m/s must be within [0, 100] m/s" in _error(["--wind-speed", "-5"])
     assert "release altitude nan m must be above the ground" in _error(["--release-alt", "nan"])
     a_file = tmp_path / "a_file"
     a_file.write_text("")
-    assert "cannot use" in _error(["--out", str(a_file)])
+    assert "it is a file" in _error(["--out", str(a_file)])
 
 
 def test_the_installed_command_runs_from_any_directory(tmp_path):
