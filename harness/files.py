@@ -82,10 +82,10 @@ def _check_replaceable(folder: Path, command: str, force: bool, also: str = "") 
             f"{folder} is not empty and holds no pullup-jsb run; choose another --out"
         )
     if owner != command:
-        raise OutputError(f"{folder} holds a {owner} run; choose another --out")
+        raise OutputError(f"{folder} holds a run of {owner}; choose another --out")
     if not force:
         raise OutputError(
-            f"{folder} already holds a {command} run; pass --force to replace it{also} or "
+            f"{folder} already holds a run of {command}; pass --force to replace it{also} or "
             "choose another --out"
         )
 

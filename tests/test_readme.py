@@ -12,5 +12,5 @@ def test_ci_runs_the_readme_test_command():
     blocks = re.findall(r"```sh\n(.*?)\n```", readme, flags=re.S)
     test_command = next(b for b in blocks if "pytest" in b)
     ci = (REPO / ".ci" / "run").read_text(encoding="utf-8")
-    assert test_command in ci.replace('--quiet ".[', '".[')
-    assert any("pullup-jsb run-drop" in b and "pip install ." in b for b in blocks)
+    assert test_command in ci.replace("--quiet -e", "-e")
+    assert any("pullup-jsb run-drop" in b and "pip install -e ." in b for b in blocks)

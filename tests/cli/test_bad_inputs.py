@@ -302,7 +302,7 @@ def test_a_run_of_another_command_is_refused_even_with_force(tmp_path: Path) -> 
     out = tmp_path / "mc"
     before = previous_run(out, "monte-carlo")
     result = runner.invoke(app, ["run-drop", "--out", str(out), "--force"])
-    assert "holds a monte-carlo run" in assert_one_sentence(result)
+    assert "holds a run of monte-carlo" in assert_one_sentence(result)
     assert tree_digest(out) == before
 
 
@@ -318,3 +318,21 @@ def test_a_click_usage_error_is_exit_2_without_traceback(tmp_path: Path) -> None
         result = runner.invoke(app, [*argv, "--out", str(tmp_path / "x")])
         assert result.exit_code == 2 and "Traceback" not in result.output
         assert not (tmp_path / "x").exists()
+
+
+def test_values_at_the_limits_are_accepted(study) -> None:
+    """The other side of each limit above: its edge itself is a valid input."""
+    from harness.aircraft_info import MAX_TRIM_ROWS, trim_speeds
+    from harness.replay import Wind
+    from harness.simulation import DropSetup, check_setup
+    from harness.tuning import TuneConfig
+
+    edge = DropSetup(hang_time_s=600.0, wind_speed_mps=100.0, turbulence_mps=100.0,
+                     release_alt_m=20000.0, seed=SEED_MAX)  # fmt: skip
+    check_setup(study, edge)
+    check_setup(study, DropSetup(hang_time_s=0.0, seed=0))
+    check_setup(study, DropSetup(hang_time_s=0.25))
+    Wind(100.0, 360.0)
+    Wind(0.0, -360.0)
+    TuneConfig("B", "paper", 40, 10, SEED_MAX)
+    assert len(trim_speeds(1.0, 1.0 + (MAX_TRIM_ROWS - 1) * 0.5, 0.5)) == MAX_TRIM_ROWS

@@ -85,6 +85,9 @@ def previous_run(folder: Path, command: str) -> bytes:
 
 
 TUNE = ["tune", "--pop", "8", "--gens", "40", "--workers", "2", "--seed", "2"]
+RESUME_LINE = "interrupted; continue with: pullup-jsb tune --out t --resume"
+MC_LINE = "interrupted; mc was left as it was"
+STUDY_LINE = "interrupted; run the same command again"
 
 
 def test_sigkill_of_tune_leaves_no_process(tmp_path: Path) -> None:
@@ -124,25 +127,30 @@ def test_ctrl_c_of_tune_says_resume_and_resume_needs_no_options(tmp_path: Path) 
     wait_for(lambda: workers_running(proc), 60, "the workers")
     code, err = interrupt(proc)
     assert code == 130
-    assert err.strip().splitlines() == [f"interrupted; continue with: pullup-jsb tune --out t "
-                                        "--resume"], err  # fmt: skip
+    assert err.strip().splitlines() == [RESUME_LINE], err
     wait_for(lambda: not session_processes(proc.pid), LINGER_S, "the workers to end")
-    resumed = subprocess.run(
-        [sys.executable, "-m", "harness.cli", "tune", "--out", "t", "--resume", "--gens", "40"],
-        cwd=tmp_path, env=os.environ | {"PYTHONPATH": str(REPO)}, capture_output=True,
-        text=True, timeout=600,
-    )  # fmt: skip
-    assert resumed.returncode in (0, 1), resumed.stderr
-    assert "resumed after generation" in resumed.stdout
-    assert f"{40 * 8 + 1}" == str(len((tmp_path / "t" / "history.csv").read_text().splitlines()))
+    history = tmp_path / "t" / "history.csv"
+    rows = len(history.read_text().splitlines())
+    conflict = run(["tune", "--out", "t", "--resume", "--seed", "5"], tmp_path)
+    assert conflict.returncode == 2
+    assert "was made with seed = 2, not 5" in conflict.stderr.strip().splitlines()[-1]
+    resumed = start(["tune", "--out", "t", "--resume"], tmp_path)  # no options repeated
+    wait_for(lambda: len(history.read_text().splitlines()) > rows, 120, "a resumed generation")
+    assert kill_and_count_survivors(resumed) == []
+
+
+def run(args: list[str], cwd: Path) -> subprocess.CompletedProcess:
+    env = os.environ | {"PYTHONPATH": str(REPO)}
+    cmd = [sys.executable, "-m", "harness.cli", *args]
+    return subprocess.run(cmd, cwd=cwd, env=env, capture_output=True, text=True, timeout=300)
 
 
 def test_ctrl_c_of_monte_carlo_and_study_is_130_without_tracebacks(tmp_path: Path) -> None:
     before = previous_run(tmp_path / "mc", "monte-carlo")
     for args, line in (
-        (["monte-carlo", "-n", "400", "--out", "mc", "--force"], "interrupted; mc was left as it was"),
-        (["study", "paper", "--quick", "--out", "s"], "interrupted; run the same command again"),
-    ):  # fmt: skip
+        (["monte-carlo", "-n", "400", "--out", "mc", "--force"], MC_LINE),
+        (["study", "paper", "--quick", "--out", "s"], STUDY_LINE),
+    ):
         proc = start([*args, "--workers", "2"], tmp_path)
         wait_for(lambda p=proc: workers_running(p), 120, "the workers")
         time.sleep(1.0)
