@@ -16,7 +16,7 @@ import signal
 import threading
 from pathlib import Path
 
-POLL_S = 0.5
+POLL_S = 0.2
 """Seconds between two looks at the parent: a worker outlives a killed command by at most this."""
 
 

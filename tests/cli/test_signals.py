@@ -65,16 +65,23 @@ def workers_running(proc: subprocess.Popen, count: int = 3) -> bool:
     return proc.poll() is None and len(session_processes(proc.pid)) >= 1 + count
 
 
-def kill_and_count_survivors(proc: subprocess.Popen) -> list[int]:
+def kill_and_count_survivors(proc: subprocess.Popen) -> list[str]:
     proc.kill()
     proc.wait(timeout=10)
     deadline = time.monotonic() + LINGER_S
     while session_processes(proc.pid) and time.monotonic() < deadline:
         time.sleep(0.1)
-    survivors = session_processes(proc.pid)
-    for pid in survivors:  # do not leave them to the rest of the suite
+    survivors = [f"{pid} {_cmdline(pid)}" for pid in session_processes(proc.pid)]
+    for pid in session_processes(proc.pid):  # do not leave them to the rest of the suite
         os.kill(pid, signal.SIGKILL)
     return survivors
+
+
+def _cmdline(pid: int) -> str:
+    try:
+        return Path(f"/proc/{pid}/cmdline").read_bytes().replace(b"\0", b" ").decode()[:120]
+    except OSError:
+        return "?"
 
 
 def previous_run(folder: Path, command: str) -> bytes:
