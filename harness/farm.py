@@ -24,10 +24,11 @@ from concurrent.futures import (
     wait,
 )
 from dataclasses import asdict, dataclass
+from multiprocessing import forkserver
 from typing import Any
 
 from harness.errors import UserError
-from harness.lifecycle import adopt_worker
+from harness.lifecycle import COMMAND_PID_ENV, adopt_worker
 from harness.problem import CaseOutcome, FollowUp, SimTask, gains_of
 from harness.simulation import DropSetup, DropSimulator
 from harness.study import Study
@@ -224,9 +225,11 @@ def _describe(exc: BaseException | None) -> str:
 def local_pool(study: Study, workers: int) -> Callable[[], Executor]:
     """Factory of a process pool of `workers` processes (forkserver: safe beside threads)."""
     context = multiprocessing.get_context("forkserver")
-    context.set_forkserver_preload(["harness.farm"])
+    context.set_forkserver_preload(["harness.forkserver_guard", "harness.farm"])
 
     def make() -> Executor:
+        os.environ[COMMAND_PID_ENV] = str(os.getpid())  # read by the forkserver's guard
+        forkserver.ensure_running()  # from this thread: the guard watches the command
         return ProcessPoolExecutor(
             max_workers=workers,
             mp_context=context,

@@ -347,7 +347,7 @@ def test_monte_carlo_command_and_run_drop_reflies_a_sample_exactly(tmp_path):
 @pytest.mark.parametrize(
     ("args", "words"),
     [
-        (["monte-carlo", "--seed", "-1"], "seed must be >= 0"),
+        (["monte-carlo", "--seed", "-1"], "seed -1 must lie in [0, 2147483646]"),
         (["monte-carlo", "-n", "0"], "at least 1"),
         (["monte-carlo", "--workers", "0"], "--workers must be at least 1"),
         (["run-drop", "--mc-index", "3"], "--mc-seed and --mc-index go together"),

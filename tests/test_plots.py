@@ -43,7 +43,7 @@ def test_the_smaller_group_of_the_envelope_is_drawn_last_and_visible() -> None:
         frame = _frame(0.0).assign(alt_m=600.0)
         return SampleOutcome({"success": success}, frame)
 
-    fig = envelope_figure([outcome(False)] * 30 + [outcome(True)] * 2, "t")
+    fig = envelope_figure([outcome(False)] * 40 + [outcome(True)] * 2, "t")
     lines = fig.axes[0].get_lines()
     assert [ln.get_color() for ln in lines[-2:]] == ["C0", "C0"]  # the 2 successes on top
     assert lines[-1].get_alpha() == 0.9 and lines[0].get_alpha() == 0.25

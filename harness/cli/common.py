@@ -90,13 +90,13 @@ def out_untouched(out: Path | None = None, **_: object) -> str:
     return f"{out or 'the output folder'} was left as it was"
 
 
-def print_sources(study: Study, folder: Path | None = None) -> None:
+def print_sources(study: Study, folder: Path | None = None, to: Console = console) -> None:
     """Say which study file and aircraft folder (default: the study's) a command uses, and
     when an installed copy hides a checkout's edited one."""
     folder = folder if folder is not None else aircraft_dir(study.aircraft.name)
-    console.print(
+    to.print(
         f"study {study.source}, aircraft {folder}", highlight=False, markup=False, soft_wrap=True
     )
     note = shadowed_checkout_note(Path(study.source))
     if note:
-        console.print(f"note: {note}", highlight=False, markup=False, soft_wrap=True)
+        to.print(f"note: {note}", highlight=False, markup=False, soft_wrap=True)

@@ -16,6 +16,7 @@ from harness.cli.common import (
     GainsOption,
     StudyOption,
     console,
+    err_console,
     out_untouched,
     print_sources,
     user_errors,
@@ -78,6 +79,7 @@ def run_drop(
     paths = stage.final(paths)
     if as_json:
         typer.echo(json.dumps(outcome.result.summary()))
+        print_sources(outcome.study, to=err_console)  # stdout holds the JSON object alone
     else:
         print_sources(outcome.study)
         console.print(metrics_table(outcome, case))
