@@ -62,8 +62,11 @@ def read_replay_log(path: Path, format: str = "auto", mapping: Path | None = Non
     if mapping is None:
         return read_log(path, format=format)
     fmt = detect_format(path) if format == "auto" else format
-    text = read_user_file(Path(mapping), "the mapping file", ReplayError)
-    raw = parse_json(text, f"the mapping file {mapping}", ReplayError)
+    try:
+        text = read_user_file(Path(mapping), "the mapping file", ReplayError)
+        raw = parse_json(text, f"the mapping file {mapping}", ReplayError)
+    except ReplayError as exc:
+        raise ReplayError(f"{exc}.") from None  # this module's messages are sentences
     if not isinstance(raw, dict):
         raise ReplayError(f"the mapping file {mapping} must hold one JSON object.")
     if fmt == "csv":

@@ -155,7 +155,8 @@ def test_cli_export_prints_how_to_fly_it(tmp_path):
 def test_cli_export_user_error_on_bad_gains(tmp_path):
     bad = tmp_path / "g.json"
     bad.write_text('{"kp": 1}')
-    result = CliRunner().invoke(app, ["export-fcs", "--out", str(tmp_path), "--gains", str(bad)])
+    out = tmp_path / "out"
+    result = CliRunner().invoke(app, ["export-fcs", "--out", str(out), "--gains", str(bad)])
     assert result.exit_code == 2 and "missing gain" in result.output
 
 

@@ -167,3 +167,12 @@ def test_ctrl_c_of_monte_carlo_and_study_is_130_without_tracebacks(tmp_path: Pat
         assert "Traceback" not in err and "KeyboardInterrupt" not in err
         wait_for(lambda p=proc: not session_processes(p.pid), LINGER_S, "the workers to end")
     assert (tmp_path / "mc" / "samples.csv").read_bytes() == before
+
+
+def test_a_closed_stdout_is_not_a_failed_pull_up(tmp_path: Path) -> None:
+    """`pullup-jsb run-drop | head -1`: the reader goes away; exit 141 (SIGPIPE's), not 1."""
+    proc = start(["run-drop", "--out", "d"], tmp_path)
+    proc.stdout.close()  # before the first line: every write of the command meets a closed pipe
+    _, err = proc.communicate(timeout=300)
+    assert proc.returncode == 141, err
+    assert "Traceback" not in err and (tmp_path / "d" / "summary.json").exists()
