@@ -111,7 +111,7 @@ def test_unknown_priority_is_a_user_error():
 
 @pytest.mark.parametrize("pop", [3, 7])
 def test_bad_population_is_a_user_error(problem, pop):
-    with pytest.raises(UserError, match="even and at least 4"):
+    with pytest.raises(UserError, match=r"must be even and within \[4, 100000\]"):
         problem.settings("A", pop, 10)
 
 
