@@ -333,7 +333,7 @@ def test_monte_carlo_command_and_run_drop_reflies_a_sample_exactly(tmp_path):
               "--out", str(tmp_path / "drop")],
     )  # fmt: skip
     assert flown.exit_code in (0, 1), flown.output
-    metrics = json.loads(flown.output)
+    metrics = json.loads(flown.stdout)  # stdout is the JSON object alone (sources: stderr)
     row = table.iloc[2]
     for key, value in metrics.items():
         if key == "success":
