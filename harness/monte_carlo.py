@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from harness.errors import UserError
+from harness.errors import UserError, check_seed
 from harness.farm import executor_factory, worker_simulator
 from harness.files import write_csv_atomic, write_json_atomic
 from harness.gains import PitchGains, load_gains
@@ -112,18 +112,12 @@ class Sample:
         )
 
 
-def check_seed(seed: int) -> None:
-    """Reject a Monte Carlo seed numpy cannot take (negative)."""
-    if seed < 0:
-        raise MonteCarloError(f"the Monte Carlo seed must be >= 0, not {seed}")
-
-
 def draw_sample(study: Study, noise: SensorNoise, seed: int, index: int) -> Sample:
     """Sample `index` of Monte Carlo `seed`: a pure function of (study, noise, seed, index).
 
     The five factors are always drawn, in a fixed order, so that switching a quantity off in
     `[perturbation]` (scale 1) leaves every other draw unchanged."""
-    check_seed(seed)
+    check_seed(seed, "the Monte Carlo seed")
     if index < 0:
         raise MonteCarloError(f"the sample index must be >= 0, not {index}")
     mc, on = study.monte_carlo, study.perturbation
@@ -183,7 +177,7 @@ def draw_samples(
     """Samples 0 .. count-1 of Monte Carlo `seed` (gains: see `noise_levels`)."""
     if count < 1:
         raise MonteCarloError(f"the number of runs must be at least 1, not {count}")
-    check_seed(seed)
+    check_seed(seed, "the Monte Carlo seed")
     noise = noise_levels(study, gains, mode)
     return [draw_sample(study, noise, seed, i) for i in range(count)]
 
@@ -396,13 +390,14 @@ def samples_table(outcomes: Sequence[SampleOutcome]) -> pd.DataFrame:
 
 
 def envelope_figure(outcomes: Sequence[SampleOutcome], title: str):
-    """The paper's Fig. 15: every run overlaid on the drop panels a–g; failures in red, drawn
-    last so that they show."""
+    """The paper's Fig. 15: every run overlaid on the drop panels a–g, successful ones in blue,
+    failures in red; the smaller group is drawn last and each group's opacity falls with its
+    size, so that neither hides the other."""
     flown = [o for o in outcomes if o.frame is not None]
-    ok = [o.frame for o in flown if o.success]
-    bad = [o.frame for o in flown if not o.success]
-    traces = _group(ok, "successful", "C0", 0.3) + _group(bad, "failed", "C3", 0.8)
-    return drop_figure(traces, title=title)
+    ok = _group([o.frame for o in flown if o.success], "successful", "C0")
+    bad = _group([o.frame for o in flown if not o.success], "failed", "C3")
+    groups = sorted((ok, bad), key=len, reverse=True)
+    return drop_figure(groups[0] + groups[1], title=title)
 
 
 MAP_WIND_BINS = 5  # success-map cells per wind direction (head, tail) ...
@@ -457,10 +452,12 @@ def success_map_figure(table: pd.DataFrame, study: Study, title: str):
     return fig
 
 
-def _group(frames: list[pd.DataFrame], label: str, color: str, alpha: float) -> list[Trace]:
-    """Traces of one colour; only the first is labelled (one legend entry per group)."""
+def _group(frames: list[pd.DataFrame], label: str, color: str) -> list[Trace]:
+    """Traces of one colour, opacity 8/N within [0.25, 0.9]; only the first is labelled (one
+    legend entry per group)."""
+    alpha = min(0.9, max(0.25, 8.0 / max(1, len(frames))))
     return [
-        Trace(frame, f"{label} ({len(frames)})" if i == 0 else "", color, alpha, 0.8, False)
+        Trace(frame, f"{label} ({len(frames)})" if i == 0 else "", color, alpha, 1.0, False)
         for i, frame in enumerate(frames)
     ]
 

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from enum import Enum
 from pathlib import Path
 
-from harness.errors import UserError
+from harness.errors import SEED_MAX, UserError
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -250,7 +250,7 @@ class RobustConfig:
     case's ("nominal", the paper's) or the worst over every passed case ("worst")."""
 
     scenarios: int = _range(1, 10_000)
-    scenario_seed: int = _range(0, 2**63 - 1)
+    scenario_seed: int = _range(0, SEED_MAX)
     noise: str = _choice(*ROBUST_NOISE)
     metrics: str = _choice("nominal", "worst")
 
@@ -364,6 +364,19 @@ def _check_range(fld: dataclasses.Field, value: object, key: str) -> None:
         raise StudyError(f"{key} = {value} must be {'>' if open_lo else '>='} {lo}")
     if hi is not None and value > hi:
         raise StudyError(f"{key} = {value} must be <= {hi}")
+
+
+def field_range(cls: type, name: str) -> tuple[float, float]:
+    """The [min, max] a study key must lie in (from its dataclass field), for options that
+    override it on the command line: one limit, one place."""
+    lo, hi, _ = next(f for f in dataclasses.fields(cls) if f.name == name).metadata["range"]
+    return (-math.inf if lo is None else lo, math.inf if hi is None else hi)
+
+
+def monte_carlo_range(name: str) -> tuple[float, float]:
+    """The interval a Monte Carlo draw's [min, max] must lie in (wind_mps, turbulence_mps,
+    ...): also the limits of the same quantity given as an option."""
+    return _MC_RANGES[name]
 
 
 def _check_consistency(study: Study) -> None:

@@ -18,14 +18,14 @@ import io
 import json
 import time
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, dataclass, fields, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pandas as pd
 
-from harness.errors import UserError
+from harness.errors import UserError, check_seed
 from harness.farm import Farm
 from harness.files import finite_or_none, write_text_atomic
 from harness.gains import PitchGains, save_gains
@@ -67,6 +67,82 @@ class TuneConfig:
     seed: int
     robust: RobustConfig | None = None
 
+    def __post_init__(self) -> None:
+        check_seed(self.seed)
+
+
+DEFAULT_STRATEGY, DEFAULT_PRIORITY, DEFAULT_SEED = "B", "paper", 1
+
+
+def tune_config(
+    study: Study, given: dict[str, Any], robust: RobustConfig | None = None
+) -> TuneConfig:
+    """The config of a new run: the options given (None = not given), else the defaults (the
+    study's population and generations); `robust` from `robust_config`."""
+    defaults = {
+        "strategy": DEFAULT_STRATEGY,
+        "priority": DEFAULT_PRIORITY,
+        "pop_size": study.ga.population,
+        "n_generations": study.ga.generations,
+        "seed": DEFAULT_SEED,
+    }
+    chosen = {k: v if given.get(k) is None else given[k] for k, v in defaults.items()}
+    return TuneConfig(**chosen, robust=robust)
+
+
+def resumed_options(out: Path, given: dict[str, Any]) -> tuple[TuneConfig, str | None]:
+    """The config and study file of the run checkpointed in `out`, for `--resume` without
+    repeating its options; an option given that differs from the run's is TuneError."""
+    path = Path(out) / CHECKPOINT
+    data = _read_checkpoint(path)
+    saved = data.get("config")
+    kinds = {"strategy": str, "priority": str, "pop_size": int, "n_generations": int, "seed": int}
+    if not (
+        isinstance(saved, dict)
+        and set(saved) == {*kinds, "robust"}
+        and all(type(saved[k]) is kind for k, kind in kinds.items())
+    ):
+        raise TuneError(f"checkpoint {path} is corrupt (no valid config)")
+    robust = _saved_robust(saved.pop("robust"), path)
+    for key, value in given.items():
+        if value is not None and saved[key] != value:
+            raise TuneError(
+                f"checkpoint {path} was made with {key} = {saved[key]!r}, not {value!r}; "
+                "drop the option to resume that run, or choose another --out"
+            )
+    source = data.get("study_source")
+    study_file = source if isinstance(source, str) and source else None
+    return TuneConfig(**saved, robust=robust), study_file
+
+
+def _saved_robust(saved: object, path: Path) -> RobustConfig | None:
+    """The robust settings stored in a checkpoint's config (None: a paper run)."""
+    if saved is None:
+        return None
+    names = {f.name for f in fields(RobustConfig)}
+    if not (isinstance(saved, dict) and set(saved) == names):
+        raise TuneError(f"checkpoint {path} is corrupt (no valid robust config)")
+    return RobustConfig(**saved)
+
+
+def check_resumed_robust(
+    config: TuneConfig, robust: bool, scenarios: int | None, scenario_seed: int | None
+) -> None:
+    """`--resume` reads the robust settings back: options given must be the run's own."""
+    saved = config.robust
+    if saved is None:
+        if robust or scenarios is not None or scenario_seed is not None:
+            raise TuneError("the checkpointed run is not a robust one; drop --robust to resume it")
+        return
+    for flag, value, theirs in (
+        ("--scenarios", scenarios, saved.scenarios),
+        ("--scenario-seed", scenario_seed, saved.scenario_seed),
+    ):
+        if value is not None and value != theirs:
+            raise TuneError(
+                f"the checkpointed run has {flag} {theirs}, not {value}; drop the option to resume"
+            )
+
 
 @dataclass(frozen=True)
 class GenerationReport:
@@ -104,8 +180,8 @@ def robust_config(
         return None
     if scenarios is not None and scenarios < 1:
         raise TuneError(f"--scenarios must be at least 1, not {scenarios}")
-    if scenario_seed is not None and scenario_seed < 0:
-        raise TuneError(f"--scenario-seed must be >= 0, not {scenario_seed}")
+    if scenario_seed is not None:
+        check_seed(scenario_seed, "--scenario-seed")
     r = study.robust
     return replace(
         r,
@@ -239,6 +315,7 @@ class TuneJob:
             "format": CHECKPOINT_FORMAT,
             "version": CHECKPOINT_VERSION,
             **self._identity(),
+            "study_source": self.study.source,
             "state": state_to_dict(state),
             "counters": self.farm.stats.as_dict(),
             "elapsed_s": elapsed_s,

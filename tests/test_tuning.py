@@ -328,7 +328,7 @@ def test_resuming_a_robust_run_with_other_scenarios_is_a_clear_error(
         "--scenarios", "3", "--scenario-seed", "4", "--out", str(out), "--resume",
         "--workers", "1",
     )  # fmt: skip
-    assert r.exit_code == 2 and "was made with robust" in r.output.replace("\n", " ")
+    assert r.exit_code == 2 and "checkpointed run has --scenarios" in r.output.replace("\n", " ")
 
 
 @pytest.mark.parametrize(
@@ -336,7 +336,7 @@ def test_resuming_a_robust_run_with_other_scenarios_is_a_clear_error(
     [
         (("--robust", "--scenarios", "0"), "--scenarios must be at least 1, not 0"),
         (("--robust", "--scenarios", "-3"), "--scenarios must be at least 1, not -3"),
-        (("--robust", "--scenario-seed", "-1"), "--scenario-seed must be >= 0, not -1"),
+        (("--robust", "--scenario-seed", "-1"), "--scenario-seed -1 must lie in [0, 2147483646]"),
         (("--scenarios", "4"), "--scenarios and --scenario-seed need --robust"),
     ],
 )
