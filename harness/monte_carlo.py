@@ -370,6 +370,16 @@ def samples_table(outcomes: Sequence[SampleOutcome]) -> pd.DataFrame:
     return pd.DataFrame([o.row for o in outcomes])
 
 
+def trajectories_table(outcomes: Sequence[SampleOutcome]) -> pd.DataFrame:
+    """trajectories.csv: the decimated time series of every flown sample (the Fig. 15 traces,
+    every FIGURE_EVERY-th step), one row per sample and time, the sample's `index` first."""
+    frames = [o.frame.assign(index=o.row["index"]) for o in outcomes if o.frame is not None]
+    columns = ["index", *FIGURE_COLUMNS]
+    if not frames:
+        return pd.DataFrame(columns=columns)
+    return pd.concat(frames, ignore_index=True)[columns]
+
+
 def envelope_figure(outcomes: Sequence[SampleOutcome], title: str):
     """The paper's Fig. 15: every run overlaid on the drop panels a–g; failures in red, drawn
     last so that they show."""
@@ -446,10 +456,12 @@ def run_monte_carlo(
 
 
 def write_outputs(result: MonteCarloResult, out: Path) -> list[Path]:
-    """Write samples.csv (floats round-trip exactly), summary.json and envelope.png into
-    `out`; return their paths."""
+    """Write samples.csv (floats round-trip exactly), trajectories.csv, summary.json and
+    envelope.png into `out`; return their paths."""
     paths = [out / "samples.csv", out / "summary.json", out / "envelope.png"]
     write_csv_atomic(paths[0], result.table, float_format=None)
+    paths.append(out / "trajectories.csv")
+    write_csv_atomic(paths[3], trajectories_table(result.outcomes))
     job = result.job
     write_json_atomic(
         paths[1],

@@ -28,7 +28,7 @@ import pandas as pd
 
 from harness.controller import Stage, StagedSource, StageMachine
 from harness.errors import UserError
-from harness.files import output_dir, write_csv_atomic
+from harness.files import output_dir, write_csv_atomic, write_json_atomic
 from harness.gains import PitchGains
 from harness.jsbsim_adapter import InitialState
 from harness.logs import COMMANDS, FlightLog, SurfaceMapping, detect_format, read_log
@@ -446,11 +446,30 @@ def overlay_figure(rp: Replay):
     return fig
 
 
+#: Columns of sim.csv and log.csv: time since release, stage, θc and the compared channels.
+SIDE_COLUMNS = ("t_s", "stage", "theta_cmd_deg", *FIT_CHANNELS)
+
+
+def side_frame(flight: Flight) -> pd.DataFrame:
+    """One side's compared time series, SIDE_COLUMNS (θc is NaN where a side has none)."""
+    return flight.frame.reindex(columns=list(SIDE_COLUMNS))
+
+
 def write_outputs(rp: Replay, out: Path) -> list[Path]:
-    """Write comparison.csv, fit.csv and overlay.png into `out`; return their paths."""
+    """Write comparison.csv, fit.csv, overlay.png, the two sides' time series sim.csv and
+    log.csv, and replay.json (name, mode, stage entry times, end of the compared drop, the
+    simulation's verdict) into `out`; return their paths."""
     output_dir(out)
     paths = [out / "comparison.csv", out / "fit.csv", out / "overlay.png"]
     write_csv_atomic(paths[0], comparison_frame(rp.rows))
     write_csv_atomic(paths[1], rp.fit)
     save_figure(overlay_figure(rp), paths[2])
+    paths += [out / "sim.csv", out / "log.csv", out / "replay.json"]
+    write_csv_atomic(paths[3], side_frame(rp.sim))
+    write_csv_atomic(paths[4], side_frame(rp.log))
+    write_json_atomic(paths[5], {
+        "name": rp.name, "mode": rp.mode, "end_s": rp.log.end_s,
+        "stage_times_sim_s": rp.sim.stage_times, "stage_times_log_s": rp.log.stage_times,
+        "success": rp.result.success, "reason": rp.result.reason,
+    })  # fmt: skip
     return paths

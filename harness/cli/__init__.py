@@ -29,4 +29,5 @@ from harness.cli import (  # noqa: E402
     replay,  # noqa: F401  (replay)
     study,  # noqa: F401  (study paper)
     tune,  # noqa: F401  (tune)
+    view,  # noqa: F401  (view)
 )

@@ -17,6 +17,7 @@ from rich.progress import (
 
 from harness.cli import app
 from harness.cli.common import WorkersOption, console, user_errors
+from harness.cli.view import view_hint
 from harness.report import write_report
 from harness.reproduction import load_plan, run_study
 
@@ -53,6 +54,7 @@ def paper(
         f"{len(study_run.markers) - len(study_run.skipped)} run now"
     )
     console.print(f"wrote {report}")
+    console.print(view_hint(out))
 
 
 class SubRunBar:

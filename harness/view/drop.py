@@ -1,0 +1,71 @@
+"""The page of a `run-drop` folder: the paper's Fig. 16 panels of the drop (zoomable, stage
+changes marked, hover with units), its metrics against the success limits (Table 2) and its
+stage entry times."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from harness.study import GENE_NAMES, load_study
+from harness.tuning_plots import METRIC_PANELS
+from harness.view.page import Page, Section, code_block, fmt, html_table, read_json, read_table
+from harness.view.panels import (
+    DROP_PANELS,
+    Style,
+    add_command,
+    add_side,
+    panels_figure,
+    stage_shapes,
+    stage_times,
+)
+
+STAGE_KEYS = (
+    ("stage 2 entry (pull-up preparation)", "t_prep_s"),
+    ("stage 3 entry (pull-up control)", "t_pullup_s"),
+    ("stage 4 entry (mission cruise)", "t_cruise_s"),
+    ("end", "t_end_s"),
+)
+
+
+def build(folder: Path, study_path: Path | None) -> Page:
+    """The drop page of `folder` (timeseries.csv, summary.json)."""
+    frame = read_table(
+        folder / "timeseries.csv",
+        ("t_s", "stage", *(c for c, _ in DROP_PANELS)),
+        complete=("t_s", "stage"),
+    )
+    summary = read_json(folder / "summary.json")
+    limits = load_study(study_path).success
+    fig = panels_figure()
+    add_side(fig, frame, DROP_PANELS, Style("drop"))
+    add_command(fig, frame, DROP_PANELS)
+    fig.update_layout(shapes=stage_shapes(stage_times(frame), len(DROP_PANELS)))
+    verdict = "success" if summary.get("success") else f"failed: {summary.get('reason', '?')}"
+    metrics = html_table(
+        ("metric", "value", "limit", "at t (s)"),
+        [
+            (
+                label,
+                fmt(summary.get(key)),
+                f"< {getattr(limits, key):g}",
+                fmt(summary.get("t_" + key.rsplit("_", 1)[0] + "_s")),
+            )
+            for (key, label) in METRIC_PANELS
+        ]
+        + [(label, "", "", fmt(summary.get(key))) for label, key in STAGE_KEYS],
+        "metrics",
+    )
+    gains = summary.get("gains")
+    below = ""
+    if isinstance(gains, dict):
+        below = "<h3>gains</h3>" + code_block(json.dumps({k: gains.get(k) for k in GENE_NAMES}))
+    return Page(
+        f"pull-up drop: {verdict}",
+        f"{folder} — timeseries.csv, {len(frame)} samples",
+        [
+            Section("the drop (Fig. 16 panels a–g)", figures=["drop"]),
+            Section("metrics (Table 2 limits) and stages", html_below=metrics + below),
+        ],
+        {"drop": fig},
+    )
