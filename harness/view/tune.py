@@ -66,9 +66,11 @@ class TuneRun:
     def failed_value(self) -> float:
         return self.study.objectives.failed_value
 
-    def final_ps(self) -> pd.DataFrame:
-        last = self.history[self.history["generation"] == self.history["generation"].max()]
-        return last[last["ps_position"] >= 0].sort_values("ps_position")
+
+def final_ps_of(history: pd.DataFrame) -> pd.DataFrame:
+    """The breeding parents Ps of the last generation, in their order."""
+    last = history[history["generation"] == history["generation"].max()]
+    return last[last["ps_position"] >= 0].sort_values("ps_position")
 
 
 def read_history(path: Path) -> pd.DataFrame:
@@ -106,7 +108,7 @@ def build(folder: Path, study_path: Path | None) -> Page:
     """The tuning page of `folder`."""
     run = read_run(folder, study_path)
     ok = run.history[run.history["rp"] < run.failed_value]
-    ps = run.final_ps()
+    ps = final_ps_of(run.history)
     ps_ok = ps[ps["rp"] < run.failed_value]
     flown = fly_members(run.study, ps)
     figures = {

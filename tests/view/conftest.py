@@ -1,0 +1,58 @@
+"""Small run folders of every kind, made once per session through the library API of each
+command: a drop, a tiny tune (population 8, 3 generations, a seed whose final Ps holds
+members that pass), a Monte Carlo of 4 samples, the replay of the shipped sample log and a
+study folder laid out as `study paper` lays it out."""
+
+from __future__ import annotations
+
+import shutil
+from dataclasses import dataclass
+from pathlib import Path
+
+import pytest
+
+from harness.drop import DropJob, run_drop_job, write_drop_outputs
+from harness.farm import make_farm
+from harness.gains import load_gains
+from harness.monte_carlo import MonteCarloJob, NoiseMode, run_monte_carlo
+from harness.monte_carlo import write_outputs as write_mc_outputs
+from harness.paths import data_dir, default_gains_path
+from harness.replay import read_replay_log, replay
+from harness.replay import write_outputs as write_replay_outputs
+from harness.tuning import TuneConfig, TuneJob
+
+TUNE = TuneConfig("B", "paper", 8, 3, 3)  # seed 3: four final Ps members pass
+MC_RUNS = 4
+SAMPLE_LOG = data_dir() / "logs" / "sample_drop.csv"
+
+
+@dataclass(frozen=True)
+class Runs:
+    drop: Path
+    tune: Path
+    monte_carlo: Path
+    replay: Path
+    study: Path
+
+
+@pytest.fixture(scope="session")
+def runs(tmp_path_factory, study) -> Runs:
+    root = tmp_path_factory.mktemp("runs")
+    drop = root / "drop"
+    write_drop_outputs(run_drop_job(DropJob()), drop, title="drop")
+    tune = root / "tune"
+    with make_farm(study, 1) as farm:
+        TuneJob(study, TUNE, farm, tune).run()
+    mc = root / "monte-carlo"
+    result = run_monte_carlo(MonteCarloJob(runs=MC_RUNS, noise=NoiseMode.mems, workers=1))
+    write_mc_outputs(result, mc)
+    rp = root / "replay"
+    gains = load_gains(default_gains_path())
+    write_replay_outputs(replay(read_replay_log(SAMPLE_LOG), study, gains), rp)
+    paper = root / "study"
+    for name, folder in (("tune-B-paper-seed3", tune), ("monte-carlo-mems", mc),
+                         ("replay-closed", rp)):  # fmt: skip
+        shutil.copytree(folder, paper / "runs" / name)
+    (paper / "runs" / "replay-open").mkdir()  # a sub-run that has not written anything yet
+    (paper / "REPORT.md").write_text("# report\n", encoding="utf-8")
+    return Runs(drop, tune, mc, rp, paper)
