@@ -14,3 +14,9 @@ def test_ci_runs_the_readme_test_command():
     ci = (REPO / ".ci" / "run").read_text(encoding="utf-8")
     assert test_command in ci.replace('--quiet ".[', '".[')
     assert any("pullup-jsb run-drop" in b and "pip install ." in b for b in blocks)
+
+
+def test_ci_installs_debian_chromium_for_the_browser_tests():
+    ci = (REPO / ".ci" / "run").read_text(encoding="utf-8")
+    install = ci.index("apt-get install -y chromium")
+    assert ci.index("command -v chromium") < install < ci.index(".venv/bin/pytest")

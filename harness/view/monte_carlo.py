@@ -31,6 +31,7 @@ from harness.view.page import (
     read_json,
     read_table,
     rounded,
+    rows_of,
     series_of,
 )
 from harness.view.panels import (
@@ -165,7 +166,7 @@ def success_map_figure(samples: pd.DataFrame):
     ):
         mask = (samples["success"] == success).to_numpy()
         rows = samples[mask]
-        text = [_hover_text(r) for _, r in rows.iterrows()]
+        text = [_hover_text(r) for r in rows_of(rows)]
         fig.add_trace(
             go.Scatter(
                 x=wind[mask],
@@ -187,7 +188,7 @@ def success_map_figure(samples: pd.DataFrame):
     return fig
 
 
-def _hover_text(row: pd.Series) -> str:
+def _hover_text(row: dict) -> str:
     metrics = "<br>".join(f"{LABELS[m]} {fmt(row[m])}" for m in METRICS)
     verdict = "successful" if row["success"] else f"failed: {row['reason']}"
     return f"sample {int(row['index'])}: {verdict}<br>{metrics}"
@@ -237,7 +238,7 @@ def sample_selection(
     command, gains_text = rerun_command(summary)
     records, series = {}, {}
     columns = ("t_s", *(c for c, _ in DROP_PANELS))
-    for _, row in samples.iterrows():
+    for row in rows_of(samples):
         index = int(row["index"])
         key = str(index)
         frame = traces.get(index)
@@ -262,7 +263,7 @@ def sample_selection(
             + ("ok" if r["success"] else "failed")
             + f", H_d {fmt(r['hd_max_m'], 1)} m, a_z {fmt(r['az_max_mps2'])} m/s²",
         )
-        for _, r in samples.iterrows()
+        for r in rows_of(samples)
     ]
     first = len(DROP_PANELS) * 2  # the envelope's background traces come first
     updates = [

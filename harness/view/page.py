@@ -64,6 +64,11 @@ def read_json(path: Path) -> dict[str, Any]:
     return data
 
 
+def rows_of(frame: pd.DataFrame) -> list[dict[str, Any]]:
+    """A frame's rows as dicts (column → value), much faster to walk than `iterrows`."""
+    return frame.to_dict("records")
+
+
 def _first_line(exc: Exception) -> str:
     return str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
 

@@ -34,6 +34,7 @@ from harness.view.page import (
     paragraph,
     read_json,
     read_table,
+    rows_of,
     series_of,
 )
 from harness.view.panels import (
@@ -165,7 +166,7 @@ def build(folder: Path, study_path: Path | None) -> Page:
 
 
 # -- flying the final Ps ------------------------------------------------------------------------
-def genes_of(row: pd.Series) -> tuple[float, ...]:
+def genes_of(row: dict) -> tuple[float, ...]:
     return tuple(float(row[name]) for name in GENE_NAMES)
 
 
@@ -175,7 +176,7 @@ def fly_members(study: Study, ps: pd.DataFrame) -> dict[tuple[float, ...], dict]
     simulator = DropSimulator(study)
     setup = DropSetup(factor=case_factor(study, NOMINAL), stop_when_decided=False)
     flown: dict[tuple[float, ...], dict] = {}
-    for _, row in ps.iterrows():
+    for row in rows_of(ps):
         genes = genes_of(row)
         if genes in flown:
             continue
@@ -189,16 +190,19 @@ def fly_members(study: Study, ps: pd.DataFrame) -> dict[tuple[float, ...], dict]
 
 
 # -- the selection ------------------------------------------------------------------------------
-def key_of(row: pd.Series) -> str:
+def key_of(row: dict) -> str:
     return f"{int(row['generation'])}-{int(row['individual'])}"
 
 
 def member_selection(run: TuneRun, ps: pd.DataFrame, flown: dict) -> Selection:
-    """Every individual of the history is a record; the final Ps members carry their drop."""
-    ps_keys = {key_of(row) for _, row in ps.iterrows()}
+    """Every individual the page can show (passed its nominal drop, or in the final Ps) is a
+    record; the final Ps members carry their drop."""
+    ps_keys = {key_of(row) for row in rows_of(ps)}
     records, series = {}, {}
-    for _, row in run.history.iterrows():
+    for row in rows_of(run.history):
         key = key_of(row)
+        if row["rp"] >= run.failed_value and key not in ps_keys:
+            continue
         drop = flown.get(genes_of(row)) if key in ps_keys else None
         if drop is not None:
             series[key] = {k: v for k, v in drop.items() if k != "summary"}
@@ -209,7 +213,7 @@ def member_selection(run: TuneRun, ps: pd.DataFrame, flown: dict) -> Selection:
             f"Ps {int(row['ps_position'])}: generation {int(row['generation'])}, "
             f"individual {int(row['individual'])}, {_objective_text(row)}",
         )
-        for _, row in ps.iterrows()
+        for row in rows_of(ps)
     ]
     updates = [
         TraceUpdate("member_drop", tuple(range(len(SERIES_COLUMNS) - 1)), "t_s", SERIES_COLUMNS[1:])
@@ -217,14 +221,14 @@ def member_selection(run: TuneRun, ps: pd.DataFrame, flown: dict) -> Selection:
     return Selection(records, choices, ["scatter"], series, updates, "final Ps member")
 
 
-def _objective_text(row: pd.Series) -> str:
+def _objective_text(row: dict) -> str:
     return (
         f"rp {row['rp']:g}, a_z {row['az_max_mps2']:.2f}, V_I {row['vi_max_mps']:.2f}, "
         f"H_d {row['hd_max_m']:.1f}, α {row['alpha_max_deg']:.2f}"
     )
 
 
-def record_of(run: TuneRun, row: pd.Series, drop: dict | None) -> Record:
+def record_of(run: TuneRun, row: dict, drop: dict | None) -> Record:
     """One individual: generation, rank, objectives; its gains and the command that flies it."""
     g, i = int(row["generation"]), int(row["individual"])
     gains = {name: float(row[name]) for name in GENE_NAMES}
@@ -323,7 +327,7 @@ def scatter_figure(
             y=every[y],
             mode="markers",
             name="every individual",
-            customdata=[key_of(r) for _, r in every.iterrows()],
+            customdata=[key_of(r) for r in rows_of(every)],
             marker=dict(
                 color=every["rank"],
                 colorscale="Viridis_r",
@@ -341,7 +345,7 @@ def scatter_figure(
             y=ps[y],
             mode="markers",
             name="final Ps",
-            customdata=[key_of(r) for _, r in ps.iterrows()],
+            customdata=[key_of(r) for r in rows_of(ps)],
             marker=dict(symbol="circle-open", size=13, color="black", line=dict(width=2)),
             hovertemplate="final Ps %{customdata}<br>%{x:.3f}, %{y:.3f}<extra></extra>",
         )

@@ -69,7 +69,8 @@ def test_the_tune_page_flies_each_final_ps_member_to_its_history_objectives(runs
         assert np.diff(t).min() >= 0.02 - 1e-9  # at most 50 Hz
         assert 620 - min(series["alt_m"]) == pytest.approx(row.hd_max_m, abs=0.2)
     history = pd.read_csv(runs.tune / "history.csv")
-    assert len(data["records"]) == len(history)  # every individual can be selected
+    shown = history[history["rp"] < 100]  # every individual the scatter shows can be selected
+    assert {f"{r.generation}-{r.individual}" for r in shown.itertuples()} <= set(data["records"])
 
 
 def test_the_monte_carlo_page_embeds_each_saved_trajectory(runs, tmp_path):
