@@ -12,7 +12,7 @@ from rich.table import Table
 
 from harness.cli import app
 from harness.cli.common import GainsOption, StudyOption, console, user_errors
-from harness.cli.view import view_hint
+from harness.cli.view import print_view_hint
 from harness.drop import DropJob, DropOutcome, run_drop_job, write_drop_outputs
 from harness.monte_carlo import MonteCarloError, NoiseMode, SampleRef
 from harness.simulation import DropSetup
@@ -71,7 +71,7 @@ def run_drop(
         console.print(metrics_table(outcome, case))
         for path in paths:
             console.print(f"wrote {path}")
-        console.print(view_hint(out))
+        print_view_hint(out)
     if not outcome.result.success:
         raise typer.Exit(1)
 

@@ -19,7 +19,7 @@ from harness.cli.common import (
     console,
     user_errors,
 )
-from harness.cli.view import view_hint
+from harness.cli.view import print_view_hint
 from harness.files import output_dir
 from harness.monte_carlo import (
     Extreme,
@@ -77,7 +77,7 @@ def monte_carlo(
     console.print(f"wall time {result.wall_s:.1f} s")
     for path in paths:
         console.print(f"wrote {path}")
-    console.print(view_hint(out))
+    print_view_hint(out)
 
 
 def _progress() -> Progress:

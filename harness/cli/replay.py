@@ -12,7 +12,7 @@ from rich.table import Table
 
 from harness.cli import app
 from harness.cli.common import GainsOption, StudyOption, console, user_errors
-from harness.cli.view import view_hint
+from harness.cli.view import print_view_hint
 from harness.gains import load_gains
 from harness.paths import default_gains_path
 from harness.replay import Replay, Wind, read_replay_log, replay, write_outputs
@@ -60,7 +60,7 @@ def replay_command(
     console.print(fit_table(rp))
     for path in write_outputs(rp, out):
         console.print(f"wrote {path}")
-    console.print(view_hint(out))
+    print_view_hint(out)
 
 
 def table10(rp: Replay) -> Table:

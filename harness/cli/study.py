@@ -17,7 +17,7 @@ from rich.progress import (
 
 from harness.cli import app
 from harness.cli.common import WorkersOption, console, user_errors
-from harness.cli.view import view_hint
+from harness.cli.view import print_view_hint
 from harness.report import write_report
 from harness.reproduction import load_plan, run_study
 
@@ -54,7 +54,7 @@ def paper(
         f"{len(study_run.markers) - len(study_run.skipped)} run now"
     )
     console.print(f"wrote {report}")
-    console.print(view_hint(out))
+    print_view_hint(out)
 
 
 class SubRunBar:

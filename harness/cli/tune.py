@@ -12,7 +12,7 @@ from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, Ti
 
 from harness.cli import app
 from harness.cli.common import SchedulerOption, StudyOption, WorkersOption, console, user_errors
-from harness.cli.view import view_hint
+from harness.cli.view import print_view_hint
 from harness.farm import make_farm
 from harness.study import load_study
 from harness.tuning import GenerationReport, TuneConfig, TuneJob, TuneResult
@@ -101,4 +101,4 @@ def _render(result: TuneResult) -> None:
         console.print(f"best gains {result.best}, objectives (rp, a_z, V_I, H_d, α) {objectives}")
         console.print(f"→ {result.out / 'best_gains.json'}")
     console.print(f"wrote {result.out}")
-    console.print(view_hint(result.out))
+    print_view_hint(result.out)

@@ -8,14 +8,17 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
+from rich.markup import escape
 
 from harness.cli import app
 from harness.cli.common import StudyOption, console, user_errors
 
 
-def view_hint(folder: Path) -> str:
-    """The line a long command ends with: how to look at its folder in a browser."""
-    return f"look at it in a browser: pullup-jsb view {shlex.quote(str(folder))}"
+def print_view_hint(folder: Path) -> None:
+    """Print the line a long command ends with: how to look at its folder in a browser (never
+    wrapped, so that it can be copied)."""
+    line = f"look at it in a browser: pullup-jsb view {shlex.quote(str(folder))}"
+    console.print(escape(line), soft_wrap=True, highlight=False)
 
 
 @app.command("view")

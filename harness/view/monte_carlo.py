@@ -81,17 +81,15 @@ def build(folder: Path, study_path: Path | None) -> Page:
             ["envelope"],
         ),
         Section(
-            "selected sample",
-            paragraph("Choose a sample in the list or click it on the success map."),
-            html_below=selection.panel(),
-        ),
-        Section(
-            "success over steady wind and turbulence",
+            "success over steady wind and turbulence; the selected sample",
             paragraph(
-                "Each run at its steady wind (positive from ahead, negative from behind) "
-                "and its Dryden reference wind at 6 m. Click a run to select it."
+                "Each run at its steady wind (positive from ahead, negative from behind) and "
+                "its Dryden reference wind at 6 m. Click a run, or choose it in the list, to "
+                "draw its trajectory over the envelope."
             ),
             ["success_map"],
+            selection.panel(),
+            beside=True,
         ),
         Section("Table 9: extremes over the runs", html_below=table9(samples, paper)),
     ]

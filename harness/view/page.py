@@ -206,12 +206,14 @@ class Selection:
 # -- the page -----------------------------------------------------------------------------------
 @dataclass
 class Section:
-    """A titled part of a page: an introduction (HTML), figures by id, more HTML below them."""
+    """A titled part of a page: an introduction (HTML), figures by id, more HTML below them
+    (`beside`: the figures and that HTML side by side, on a wide screen)."""
 
     title: str
     intro: str = ""
     figures: list[str] = field(default_factory=list)
     html_below: str = ""
+    beside: bool = False
 
 
 @dataclass
@@ -249,10 +251,10 @@ class Page:
 
 def _section_html(section: Section) -> str:
     plots = "".join(f'<div class="plot" id="{fid}"></div>' for fid in section.figures)
-    return (
-        f"<section><h2>{html.escape(section.title)}</h2>{section.intro}{plots}"
-        f"{section.html_below}</section>"
-    )
+    content = plots + section.html_below
+    if section.beside:
+        content = f'<div class="beside"><div>{plots}</div><div>{section.html_below}</div></div>'
+    return f"<section><h2>{html.escape(section.title)}</h2>{section.intro}{content}</section>"
 
 
 def _script_json(data: object) -> str:

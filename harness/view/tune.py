@@ -138,21 +138,20 @@ def build(folder: Path, study_path: Path | None) -> Page:
             ["parcoords"],
         ),
         Section(
-            "objectives: any two",
+            "objectives: any two; the selected individual",
             paragraph(
                 "Every individual that passed its nominal drop; the menus choose the axes and "
-                "the colour. Ringed: the final Ps. Click a point to select that individual."
+                "the colour. Ringed: the final Ps. Click a point, or choose a final Ps member "
+                "in the list, to select it."
             ),
             ["scatter"],
+            selection.panel(),
+            beside=True,
         ),
         Section(
-            "selected individual",
-            paragraph(
-                "A member of the final Ps shows its nominal drop, flown by view with the "
-                "run's study (every 4th step, 50 Hz)."
-            ),
+            "nominal drop of the selected final Ps member (Fig. 16 panels)",
+            paragraph("Flown by view with the run's study; every 4th step (50 Hz)."),
             ["member_drop"],
-            selection.panel(),
         ),
         Section("individuals per robustness value rp (Fig. 7)", figures=["rp_counts"]),
     ]
