@@ -45,8 +45,8 @@ def view(
 
     result = write_view(run_dir, out, study)
     for page in (*result.pages, result):
-        console.print(
-            f"wrote {page.path} ({page.kind}, {page.size_bytes / 1e6:.1f} MB, {page.seconds:.1f} s)"
-        )
+        size = f"{page.size_bytes / 1e6:.1f} MB"
+        line = f"wrote {page.path} ({page.kind}, {size}, {page.seconds:.1f} s)"
+        console.print(escape(line), soft_wrap=True, highlight=False)
     if open_page:
         webbrowser.open(result.path.resolve().as_uri())

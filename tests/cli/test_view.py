@@ -29,7 +29,7 @@ def test_view_writes_the_page_and_says_where(tmp_path):
     assert f"pullup-jsb view {run}" in result.output  # the line run-drop ends with
     result = runner.invoke(app, ["view", str(run)])
     assert result.exit_code == 0, result.output
-    assert f"wrote {run / 'view.html'} (drop," in result.output.replace("\n", "")
+    assert f"wrote {run / 'view.html'} (drop," in result.output
     assert (run / "view.html").stat().st_size > 1_000_000  # plotly's JavaScript is embedded
 
 
