@@ -46,7 +46,8 @@ def view(
     result = write_view(run_dir, out, study)
     for page in (*result.pages, result):
         size = f"{page.size_bytes / 1e6:.1f} MB"
-        line = f"wrote {page.path} ({page.kind}, {size}, {page.seconds:.1f} s)"
+        took = f"{page.seconds:.1f} s, CPU {page.cpu_seconds:.1f} s"
+        line = f"wrote {page.path} ({page.kind}, {size}, {took})"
         console.print(escape(line), soft_wrap=True, highlight=False)
     if open_page:
         webbrowser.open(result.path.resolve().as_uri())

@@ -13,7 +13,9 @@ from harness.view.page import Page, Raw, Section, html_table, paragraph, read_js
 from harness.view.write import ViewResult, save_page, write_view
 
 
-def write_study(folder: Path, out: Path, study_path: Path | None, started: float) -> ViewResult:
+def write_study(
+    folder: Path, out: Path, study_path: Path | None, started: tuple[float, float]
+) -> ViewResult:
     """Write the page of every sub-run and the index linking them (and REPORT.md) at `out`.
     A sub-run view cannot show (unfinished, damaged) is listed with the reason."""
     rows, pages = [], []

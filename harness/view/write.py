@@ -24,13 +24,14 @@ MODULES = {
 
 @dataclass(frozen=True)
 class ViewResult:
-    """A written page: its kind and path, size (bytes), the seconds it took, and for a study the
-    pages of its sub-runs."""
+    """A written page: its kind and path, size (bytes), the wall-clock and CPU seconds it took,
+    and for a study the pages of its sub-runs."""
 
     kind: str
     path: Path
     size_bytes: int
     seconds: float
+    cpu_seconds: float
     pages: tuple[ViewResult, ...] = ()
 
 
@@ -52,7 +53,7 @@ def write_view(folder: Path, out: Path | None = None, study: Path | None = None)
     """Write the page of run folder `folder` to `out` (default: view.html in the folder, or
     index.html beside a study's REPORT.md). `study` is the study file of a tuning run (default:
     the paper's), checked against the run's checkpoint, with which view flies the final Ps."""
-    started = time.perf_counter()
+    started = (time.perf_counter(), time.process_time())
     folder = Path(folder)
     kind = detect_kind(folder)
     out = Path(out) if out is not None else default_out(folder, kind)
@@ -64,7 +65,11 @@ def write_view(folder: Path, out: Path | None = None, study: Path | None = None)
     return save_page(kind, page.render(), out, started)
 
 
-def save_page(kind: str, text: str, out: Path, started: float, pages=()) -> ViewResult:
-    """Write a page's text atomically and describe it."""
+def save_page(
+    kind: str, text: str, out: Path, started: tuple[float, float], pages=()
+) -> ViewResult:
+    """Write a page's text atomically and describe it; `started`: the wall and CPU clocks
+    (time.perf_counter, time.process_time) when its work began."""
     write_text_atomic(out, text)
-    return ViewResult(kind, out, out.stat().st_size, time.perf_counter() - started, tuple(pages))
+    wall, cpu = time.perf_counter() - started[0], time.process_time() - started[1]
+    return ViewResult(kind, out, out.stat().st_size, wall, cpu, tuple(pages))
