@@ -23,6 +23,18 @@ pytestmark = pytest.mark.skipif(
     not Path(CHROMIUM).exists(), reason="Debian's chromium is not installed (.ci/run installs it)"
 )
 
+# The y array of a trace: plotly keeps a figure's numpy arrays as {dtype, bdata} (base64).
+DECODE_Y = """([f, i]) => {
+  const y = document.getElementById(f).data[i].y;
+  if (y && y.bdata) {
+    const bytes = Uint8Array.from(atob(y.bdata), (c) => c.charCodeAt(0));
+    const types = {f8: Float64Array, f4: Float32Array, i4: Int32Array, i2: Int16Array,
+                   i1: Int8Array, u1: Uint8Array, u2: Uint16Array, u4: Uint32Array};
+    return Array.from(new types[y.dtype](bytes.buffer), Number);
+  }
+  return Array.from(y, (v) => (v === null ? null : Number(v)));
+}"""
+
 
 @pytest.fixture(scope="module")
 def browser(tmp_path_factory):
@@ -63,10 +75,10 @@ class Loaded:
         return self.page.locator(f"#{figure} .scatterlayer .trace").count()
 
     def y(self, figure: str, trace: int) -> list[float]:
-        return self.page.evaluate(
-            "([f, i]) => Array.from(document.getElementById(f).data[i].y, Number)",
-            [figure, trace],
-        )
+        """The y values a trace holds in the browser (plotly's typed-array form decoded; the
+        gaps between runs left out)."""
+        values = self.page.evaluate(DECODE_Y, [figure, trace])
+        return [v for v in values if v is not None]
 
     def select(self, key: str) -> None:
         self.page.select_option("#pick", key)
