@@ -319,35 +319,19 @@ def scatter_figure(
     the final Ps ringed; menus choose the axes. customdata: the record key."""
     import plotly.graph_objects as go
 
-    fig = go.Figure()
-    fig.add_trace(
-        go.Scatter(
-            x=every[x],
-            y=every[y],
-            mode="markers",
-            name="every individual",
-            customdata=[key_of(r) for r in rows_of(every)],
-            marker=dict(
-                color=every["rank"],
-                colorscale="Viridis_r",
-                size=7,
-                showscale=True,
-                colorbar=dict(title=dict(text="rank")),
-            ),
-            hovertemplate="generation-individual %{customdata}<br>%{x:.3f}, %{y:.3f}"
-            "<extra></extra>",
-        )
+    rank_colours = dict(
+        color=every["rank"],
+        colorscale="Viridis_r",
+        size=7,
+        showscale=True,
+        colorbar=dict(title=dict(text="rank")),
     )
-    fig.add_trace(
-        go.Scatter(
-            x=ps[x],
-            y=ps[y],
-            mode="markers",
-            name="final Ps",
-            customdata=[key_of(r) for r in rows_of(ps)],
-            marker=dict(symbol="circle-open", size=13, color="black", line=dict(width=2)),
-            hovertemplate="final Ps %{customdata}<br>%{x:.3f}, %{y:.3f}<extra></extra>",
-        )
+    ring = dict(symbol="circle-open", size=13, color="black", line=dict(width=2))
+    fig = go.Figure(
+        [
+            _points(go, every, x, y, "every individual", rank_colours),
+            _points(go, ps, x, y, "final Ps", ring),
+        ]
     )
     fig.update_layout(
         template=TEMPLATE,
@@ -381,6 +365,19 @@ def scatter_figure(
         ],
     )
     return fig
+
+
+def _points(go, frame: pd.DataFrame, x: str, y: str, name: str, marker: dict):
+    """Individuals as points of objectives x and y; customdata: the record key."""
+    return go.Scatter(
+        x=frame[x],
+        y=frame[y],
+        mode="markers",
+        name=name,
+        customdata=[key_of(r) for r in rows_of(frame)],
+        marker=marker,
+        hovertemplate=f"{name} %{{customdata}}<br>%{{x:.3f}}, %{{y:.3f}}<extra></extra>",
+    )
 
 
 def _axis_menu(axis: str, every: pd.DataFrame, ps: pd.DataFrame, at: float) -> dict:
