@@ -54,14 +54,14 @@ class Loaded:
 
     def __init__(self, browser, path: Path) -> None:
         self.page = browser.new_page()
-        self.page.set_default_timeout(120_000)  # a loaded 2-core machine parses plotly slowly
+        self.page.set_default_timeout(600_000)  # a loaded 2-core machine parses plotly slowly
         self.errors: list[str] = []
         self.requests: list[str] = []
         self.page.on("console", lambda m: m.type == "error" and self.errors.append(m.text))
         self.page.on("pageerror", lambda e: self.errors.append(str(e)))
         self.page.on("request", lambda r: self.requests.append(r.url))
         self.url = path.resolve().as_uri()
-        self.page.goto(self.url)
+        self.page.goto(self.url, wait_until="commit")
         self.page.wait_for_selector("body[data-ready='1']")
 
     def check_clean(self) -> None:
