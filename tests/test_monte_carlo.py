@@ -326,6 +326,10 @@ def test_monte_carlo_command_and_run_drop_reflies_a_sample_exactly(tmp_path):
     table = pd.read_csv(out / "samples.csv", keep_default_na=False)
     assert list(table["index"]) == [0, 1, 2]
     assert (out / "envelope.png").stat().st_size > 20_000
+    trajectories = pd.read_csv(out / "trajectories.csv")
+    for index, frame in trajectories.groupby("index"):  # each sample's own drop, at 50 Hz
+        assert frame.t_s.diff().dropna().round(9).eq(0.02).all()
+        assert frame.ias_mps.max() == pytest.approx(table.vi_max_mps[index], abs=0.3)
     summary = json.loads((out / "summary.json").read_text())
     assert summary["runs"] == 3 and summary["noise"] == "mems"
     flown = runner.invoke(

@@ -23,6 +23,7 @@ from harness.logs import COLUMNS, FlightLog, read_log, write_csv
 from harness.paths import data_dir
 from harness.replay import (
     COMPARISON_COLUMNS,
+    SIDE_COLUMNS,
     CommandPlayback,
     Flight,
     MetricRow,
@@ -224,6 +225,11 @@ def test_a_ulog_drop_replays_end_to_end_through_the_cli(simulated_run, tmp_path)
     assert set(pd.read_csv(out / "fit.csv").columns) == {"channel", "samples", "rmse", "nrmse",
                                                          "theil_u"}
     assert (out / "overlay.png").stat().st_size > 20_000
+    for side in ("sim", "log"):  # the compared time series, from the release on
+        frame = pd.read_csv(out / f"{side}.csv")
+        assert tuple(frame.columns) == SIDE_COLUMNS and frame.t_s.min() <= 0.0 < frame.t_s.max()
+    info = json.loads((out / "replay.json").read_text())
+    assert info["mode"] == "closed" and info["stage_times_log_s"]["2"] == 0.0
 
 
 def test_a_dataflash_drop_replays_in_open_loop(simulated_run, tmp_path, study, default_gains):
