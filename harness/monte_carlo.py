@@ -389,6 +389,16 @@ def samples_table(outcomes: Sequence[SampleOutcome]) -> pd.DataFrame:
     return pd.DataFrame([o.row for o in outcomes])
 
 
+def trajectories_table(outcomes: Sequence[SampleOutcome]) -> pd.DataFrame:
+    """trajectories.csv: the decimated time series of every flown sample (the Fig. 15 traces,
+    every FIGURE_EVERY-th step), one row per sample and time, the sample's `index` first."""
+    frames = [o.frame.assign(index=o.row["index"]) for o in outcomes if o.frame is not None]
+    columns = ["index", *FIGURE_COLUMNS]
+    if not frames:
+        return pd.DataFrame(columns=columns)
+    return pd.concat(frames, ignore_index=True)[columns]
+
+
 def envelope_figure(outcomes: Sequence[SampleOutcome], title: str):
     """The paper's Fig. 15: every run overlaid on the drop panels a–g, successful ones in blue,
     failures in red; the smaller group is drawn last and each group's opacity falls with its
@@ -527,10 +537,12 @@ def noise_sd(outcomes: Sequence[SampleOutcome]) -> dict[str, float]:
 
 
 def write_outputs(result: MonteCarloResult, out: Path) -> list[Path]:
-    """Write samples.csv (floats round-trip exactly), summary.json and envelope.png into
-    `out`; return their paths."""
-    paths = [out / f for f in ("samples.csv", "summary.json", "envelope.png", "success_map.png")]
+    """Write samples.csv (floats round-trip exactly), summary.json, envelope.png,
+    success_map.png and trajectories.csv into `out`; return their paths."""
+    names = ("samples.csv", "summary.json", "envelope.png", "success_map.png", "trajectories.csv")
+    paths = [out / name for name in names]
     write_csv_atomic(paths[0], result.table, float_format=None)
+    write_csv_atomic(paths[4], trajectories_table(result.outcomes))
     job = result.job
     write_json_atomic(
         paths[1],

@@ -354,6 +354,10 @@ def test_monte_carlo_command_and_run_drop_reflies_a_sample_exactly(tmp_path):
     # the true θ at stage-3 entry: just past the -70° threshold the sensed θ crossed (σ 0.2°)
     entered = table[table["t_pullup_s"].astype(str) != ""]
     assert len(entered) and (entered["pullup_theta_deg"].astype(float) + 70.0).abs().max() < 2.0
+    trajectories = pd.read_csv(out / "trajectories.csv")
+    for index, frame in trajectories.groupby("index"):  # each sample's own drop, at 50 Hz
+        assert frame.t_s.diff().dropna().round(9).eq(0.02).all()
+        assert frame.ias_mps.max() == pytest.approx(table.vi_max_mps[index], abs=0.3)
     summary = json.loads((out / "summary.json").read_text())
     assert summary["runs"] == 3 and summary["noise"] == "mems"
     assert summary["noise_sd"] == {"theta_deg": 0.2, "q_dps": 0.3, "ias_mps": 0.5}

@@ -21,6 +21,7 @@ from harness.cli.common import (
     print_sources,
     user_errors,
 )
+from harness.cli.view import print_view_hint
 from harness.drop import DropJob, DropOutcome, run_drop_job, write_drop_outputs
 from harness.files import staged_output
 from harness.monte_carlo import MonteCarloError, NoiseMode, SampleRef
@@ -85,6 +86,7 @@ def run_drop(
         console.print(metrics_table(outcome, case))
         for path in paths:
             console.print(f"wrote {path}")
+        print_view_hint(out)
     if not outcome.result.success:
         raise typer.Exit(1)
 

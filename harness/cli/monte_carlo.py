@@ -22,6 +22,7 @@ from harness.cli.common import (
     print_sources,
     user_errors,
 )
+from harness.cli.view import print_view_hint
 from harness.files import staged_output
 from harness.monte_carlo import (
     Extreme,
@@ -84,6 +85,7 @@ def monte_carlo(
     console.print(f"wall time {result.wall_s:.1f} s")
     for path in paths:
         console.print(f"wrote {path}")
+    print_view_hint(out)
 
 
 def _progress() -> Progress:

@@ -20,6 +20,7 @@ from harness.cli.common import (
     print_sources,
     user_errors,
 )
+from harness.cli.view import print_view_hint
 from harness.files import staged_output
 from harness.gains import load_gains
 from harness.paths import default_gains_path
@@ -76,6 +77,7 @@ def replay_command(
     console.print(fit_table(rp))
     for path in paths:
         console.print(f"wrote {path}")
+    print_view_hint(out)
 
 
 def table10(rp: Replay) -> Table:

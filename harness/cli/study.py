@@ -17,6 +17,7 @@ from rich.progress import (
 
 from harness.cli import app
 from harness.cli.common import WorkersOption, console, print_sources, user_errors
+from harness.cli.view import print_view_hint
 from harness.files import check_writable
 from harness.report import write_report
 from harness.reproduction import load_plan, run_study
@@ -62,6 +63,7 @@ def paper(
         f"{len(study_run.markers) - len(study_run.skipped)} run now"
     )
     console.print(f"wrote {report}")
+    print_view_hint(out)
 
 
 class SubRunBar:

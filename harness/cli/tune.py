@@ -20,6 +20,7 @@ from harness.cli.common import (
     print_sources,
     user_errors,
 )
+from harness.cli.view import print_view_hint
 from harness.farm import make_farm
 from harness.files import check_writable, claim_output
 from harness.gains import gains_text
@@ -153,3 +154,4 @@ def _render(result: TuneResult) -> None:
         console.print(f"objectives (rp, a_z, V_I, H_d, α) {objectives}", highlight=False)
         console.print(f"→ {result.out / 'best_gains.json'}")
     console.print(f"wrote {result.out}")
+    print_view_hint(result.out)
