@@ -147,6 +147,10 @@ class DropProblem:
             rp_best=1.0,
             crossover="single_point",
             mutation="one_bit",
+            fc_role=ga.fc_role,  # type: ignore[arg-type]
+            segments=ga.segments,  # type: ignore[arg-type]
+            failed_dominance=ga.failed_dominance,  # type: ignore[arg-type]
+            failed_value=self.study.objectives.failed_value,
         )
 
     def task(self, genes: Sequence[float], case: str) -> SimTask:

@@ -38,6 +38,11 @@ def _range(lo: float | None = None, hi: float | None = None, *, open_lo: bool = 
     return field(metadata={"range": (lo, hi, open_lo)})
 
 
+def _choice(*allowed: str):
+    """Field metadata: the names a text value must be one of."""
+    return field(metadata={"choices": allowed})
+
+
 @dataclass(frozen=True)
 class AircraftConfig:
     """[aircraft]: the JSBSim aircraft folder under aircraft/."""
@@ -165,7 +170,9 @@ class ObjectivesConfig:
 
 @dataclass(frozen=True)
 class GaConfig:
-    """[ga]: the NSGA-II settings (§3, Table 4)."""
+    """[ga]: the NSGA-II settings (§3, Table 4) and the readings of §3.5 (docs/nsga2.md):
+    fc_role "parents" | "survival", segments "range" | "rank", failed_dominance "paper" |
+    "constrained"."""
 
     population: int = _range(4, 100000)
     generations: int = _range(1, 100000)
@@ -177,6 +184,9 @@ class GaConfig:
     priority_mutation: float = _range(0.0, 1.0)
     tournament_fraction: float = _range(0.0, 1.0, open_lo=True)
     segment_scores: tuple[float, ...]
+    fc_role: str = _choice("parents", "survival")
+    segments: str = _choice("range", "rank")
+    failed_dominance: str = _choice("paper", "constrained")
 
 
 @dataclass(frozen=True)
@@ -275,6 +285,7 @@ def _build(cls: type, raw: object, where: str, skip: frozenset[str] | set[str] =
             raise StudyError(f"missing key {key}")
         values[name] = _convert(hints[name], raw[name], key)
         _check_range(fld, values[name], key)
+        _check_choice(fld, values[name], key)
     return cls(**values)
 
 
@@ -325,6 +336,12 @@ def _check_range(fld: dataclasses.Field, value: object, key: str) -> None:
         raise StudyError(f"{key} = {value} must be {'>' if open_lo else '>='} {lo}")
     if hi is not None and value > hi:
         raise StudyError(f"{key} = {value} must be <= {hi}")
+
+
+def _check_choice(fld: dataclasses.Field, value: object, key: str) -> None:
+    allowed = fld.metadata.get("choices")
+    if allowed and value not in allowed:
+        raise StudyError(f"{key} = {value!r} must be one of {', '.join(map(repr, allowed))}")
 
 
 def _check_consistency(study: Study) -> None:

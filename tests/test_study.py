@@ -83,3 +83,22 @@ def test_malformed_and_missing_files_are_one_sentence(tmp_path):
         load_study(bad)
     with pytest.raises(StudyError, match="does not exist"):
         load_study(tmp_path / "missing.toml")
+
+
+def test_ga_readings_default_to_the_original_behaviour(study):
+    ga = study.ga
+    assert (ga.fc_role, ga.segments, ga.failed_dominance) == ("parents", "range", "paper")
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "key"),
+    [
+        ('fc_role = "parents"', 'fc_role = "elites"', "ga.fc_role"),
+        ('segments = "range"', 'segments = "quartiles"', "ga.segments"),
+        ('failed_dominance = "paper"', "failed_dominance = 1", "ga.failed_dominance"),
+    ],
+)
+def test_ga_readings_are_validated(tmp_path, old, new, key):
+    with pytest.raises(StudyError, match=key.replace(".", r"\.")) as info:
+        load_study(_edited(tmp_path, old, new))
+    assert "\n" not in str(info.value)

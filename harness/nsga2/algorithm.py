@@ -16,9 +16,8 @@ import numpy as np
 
 from harness.nsga2.crowding import crowding_per_front
 from harness.nsga2.encoding import BinaryEncoding
-from harness.nsga2.selection import breeding_half
 from harness.nsga2.settings import NSGA2Settings
-from harness.nsga2.sorting import fast_non_dominated_sort, ranks_from_fronts
+from harness.nsga2.sorting import ranks_from_fronts
 from harness.nsga2.strategies import Strategy, make_strategy
 
 Evaluate = Callable[[np.ndarray, int], np.ndarray]
@@ -153,15 +152,16 @@ class NSGA2:
         if len(stale):
             F[stale], epoch = F_new, np.where(epoch != current, current, epoch)
         with _Timer(timings, "non_dominated_sort"):
-            fronts = fast_non_dominated_sort(F)
+            fronts = self.strategy.ranking.fronts(F)
             rank = ranks_from_fronts(fronts, len(F))
         with _Timer(timings, "crowding"):
             crowding = crowding_per_front(F, fronts)
-        ps = breeding_half(rank, crowding, len(F) // 2)
         mode = self.strategy.policy.choose(F)
+        ops = self.strategy.operators[mode]
         fc = np.full(len(F), np.nan)
+        ps = ops.survival.select(F, fronts, rank, crowding, len(F) // 2)
         with _Timer(timings, "comprehensive_fitness"):
-            if self.strategy.operators[mode].needs_fitness:
+            if ops.needs_fitness:
                 fc[ps] = self.strategy.fitness(F[ps])
         timings.setdefault("crossover_mutation", 0.0)
         return NSGA2State(

@@ -1,11 +1,13 @@
-"""Choosing the breeding half Ps and parents from it.
+"""Choosing the breeding half Ps (survival) and parents from it (selection).
 
-Selections return parent pairs as positions into Ps, which is ordered by
-(rank ascending, crowding descending, population index ascending).
+Selections return parent pairs as positions into Ps, which is ordered by its survival key:
+(rank ascending, crowding descending, population index ascending), or with the `survival`
+reading of the priority mode (rank ascending, fc descending, crowding descending, index).
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -18,6 +20,37 @@ def breeding_half(rank: np.ndarray, crowding: np.ndarray, size: int) -> np.ndarr
     """
     order = np.lexsort((np.arange(len(rank)), -np.asarray(crowding), np.asarray(rank)))
     return order[:size]
+
+
+@dataclass(frozen=True)
+class RankCrowdingSurvival:
+    """NSGA-II survival: Ps = the best `size` rows by (rank, −crowding, index)."""
+
+    def select(
+        self, F: np.ndarray, fronts: list[np.ndarray], rank: np.ndarray, crowding: np.ndarray,
+        size: int,
+    ) -> np.ndarray:
+        return breeding_half(rank, crowding, size)
+
+
+@dataclass(frozen=True)
+class FitnessSurvival:
+    """Priority-mode survival of the `survival` reading of §3.5: Ps = the best `size` rows by
+    (rank ↑, fc ↓, crowding ↓, index ↑). fc is computed within each front, as crowding is (the
+    paper calls it "a supplementary approach to the crowding distance mechanism"), so it decides
+    which members of the front that does not fit whole into Ps survive."""
+
+    fitness: Callable[[np.ndarray], np.ndarray]
+
+    def select(
+        self, F: np.ndarray, fronts: list[np.ndarray], rank: np.ndarray, crowding: np.ndarray,
+        size: int,
+    ) -> np.ndarray:
+        fc = np.empty(len(F))
+        for front in fronts:
+            fc[front] = self.fitness(F[front])
+        order = np.lexsort((np.arange(len(rank)), -np.asarray(crowding), -fc, np.asarray(rank)))
+        return order[:size]
 
 
 def round_half_up(x: float) -> int:

@@ -23,6 +23,12 @@ class NSGA2Settings:
     `priority`, `importance`, `segment_scores`, `tournament_fraction` and `rp_best` are
     required by strategy "B" only. `crossover` / `mutation` name operators (docs/nsga2.md);
     the paper-faithful choices are "single_point" and "one_bit".
+
+    Readings of §3.5 (docs/nsga2.md), each defaulting to the first: `fc_role` "parents" (fc
+    only orders the priority tournament) or "survival" (fc also chooses Ps in the priority
+    mode); `segments` "range" or "rank" (Table 4's thirds); `failed_dominance` "paper" (plain
+    domination) or "constrained" (a row whose objective `rp_index` is at least `failed_value`
+    is infeasible and never dominates or shares a front with a feasible one).
     """
 
     pop_size: int
@@ -38,6 +44,10 @@ class NSGA2Settings:
     tournament_fraction: float | None = None
     rp_index: int = 0
     rp_best: float | None = None
+    fc_role: Literal["parents", "survival"] = "parents"
+    segments: Literal["range", "rank"] = "range"
+    failed_dominance: Literal["paper", "constrained"] = "paper"
+    failed_value: float | None = None
 
     def __post_init__(self) -> None:
         if self.pop_size < 4 or self.pop_size % 2:
@@ -49,6 +59,13 @@ class NSGA2Settings:
         if self.strategy == "B" and None in needed:
             raise ValueError("strategy B needs priority, importance, segment_scores, "
                              "tournament_fraction and rp_best")
+        if self.failed_dominance == "constrained" and self.failed_value is None:
+            raise ValueError("constrained failed_dominance needs failed_value")
+        choices = {"fc_role": ("parents", "survival"), "segments": ("range", "rank"),
+                   "failed_dominance": ("paper", "constrained")}
+        for name, allowed in choices.items():
+            if getattr(self, name) not in allowed:
+                raise ValueError(f"{name} must be one of {', '.join(allowed)}")
 
     @classmethod
     def from_mapping(cls, data: Mapping[str, Any]) -> NSGA2Settings:
