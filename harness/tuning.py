@@ -94,8 +94,12 @@ def study_digest(study: Study) -> str:
 class TuneJob:
     """One tuning run in folder `out`: start or resume, then step to the last generation."""
 
-    def __init__(self, study: Study, config: TuneConfig, farm: Farm, out: Path) -> None:
+    def __init__(
+        self, study: Study, config: TuneConfig, farm: Farm, out: Path, figures: bool = True
+    ) -> None:
+        """`figures` False skips the run's figures (a study of many runs draws its own)."""
         self.study, self.config, self.farm, self.out = study, config, farm, Path(out)
+        self.figures = figures
         self.problem = DropProblem(study, config.priority)
         settings = self.problem.settings(config.strategy, config.pop_size, config.n_generations)
         self.schedule = self.problem.schedule(config.n_generations)
@@ -277,8 +281,9 @@ class TuneJob:
                 source=self._source(state, best),
                 comment=_objective_text(objectives),
             )
-        history = read_history(self.out / HISTORY)
-        write_tuning_figures(history, self.out, self.study.objectives.failed_value)
+        if self.figures:
+            history = read_history(self.out / HISTORY)
+            write_tuning_figures(history, self.out, self.study.objectives.failed_value)
         return TuneResult(
             self.out, state, gains, objectives, elapsed_s, self.farm.stats.as_dict(), resumed_from
         )
