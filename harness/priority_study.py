@@ -37,6 +37,7 @@ from harness.reproduction import (
     _number,
     _section,
     _text,
+    load_plan,
     shown,
 )
 from harness.study import Study, load_study
@@ -104,7 +105,8 @@ class PriorityCriteria:
 
 @dataclass(frozen=True)
 class PriorityPlan:
-    """A loaded plan: sizes (full or quick), readings, the runs and the verdict criteria."""
+    """A loaded plan: sizes (full or quick), readings, the runs, the verdict criteria and the
+    paper's values (`paper[table][key]`, from the reproduction plan it names)."""
 
     source: Path
     study_path: Path
@@ -118,6 +120,7 @@ class PriorityPlan:
     variants: tuple[str, ...]
     control: str
     criteria: PriorityCriteria
+    paper: dict[str, dict[str, Any]]
 
 
 _SIZES = {
@@ -150,7 +153,7 @@ def load_priority_plan(path: Path | None = None, quick: bool = False) -> Priorit
 
 
 def _build(path: Path, raw: dict[str, Any], quick: bool) -> PriorityPlan:
-    names = ("study", "full", "quick", "readings", "runs", "findings")
+    names = ("study", "paper", "full", "quick", "readings", "runs", "findings")
     top = _section(raw, "top level", dict.fromkeys(names, lambda v, k: v))
     study_path = path.parent / _text()(top["study"], "study")
     sizes = PrioritySizes(**_section(top["quick" if quick else "full"], "sizes", _SIZES))
@@ -171,11 +174,22 @@ def _build(path: Path, raw: dict[str, Any], quick: bool) -> PriorityPlan:
     if unknown:
         raise PlanError(f"runs: {unknown[0]} is not in the study's [objectives.priorities]")
     criteria = PriorityCriteria(**_section(top["findings"], "findings", _CRITERIA))
+    paper = load_plan(path.parent / _text()(top["paper"], "paper")).paper
     return PriorityPlan(
-        path, study_path, study, quick, sizes, readings, runs["convergence"],
-        runs["convergence_priority"], runs["variant_readings"], runs["variants"],
-        runs["control"], criteria,
-    )  # fmt: skip
+        path,
+        study_path,
+        study,
+        quick,
+        sizes,
+        readings,
+        runs["convergence"],
+        runs["convergence_priority"],
+        runs["variant_readings"],
+        runs["variants"],
+        runs["control"],
+        criteria,
+        paper,
+    )
 
 
 @dataclass(frozen=True)
@@ -293,7 +307,10 @@ class SharedPool(Executor):
 
 
 def run_one(
-    run: ReadingRun, plan: PriorityPlan, folder: Path, pool: SharedPool,
+    run: ReadingRun,
+    plan: PriorityPlan,
+    folder: Path,
+    pool: SharedPool,
     tick: Callable[[int], None],
 ) -> dict[str, Any]:
     """Run (or resume) one tuning run in `folder` on `pool` and write its done marker."""
@@ -319,7 +336,10 @@ def run_one(
 
 
 def run_priority_study(
-    plan: PriorityPlan, out: Path, workers: int | None = None, progress: Progress | None = None,
+    plan: PriorityPlan,
+    out: Path,
+    workers: int | None = None,
+    progress: Progress | None = None,
     run: bool = True,
 ) -> PriorityRun:
     """Run every unfinished sub-run (none with `run` False: only read the finished ones)."""

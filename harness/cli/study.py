@@ -17,6 +17,8 @@ from rich.progress import (
 
 from harness.cli import app
 from harness.cli.common import WorkersOption, console, user_errors
+from harness.priority_report import write_priority_report
+from harness.priority_study import load_priority_plan, run_priority_study
 from harness.report import write_report
 from harness.reproduction import load_plan, run_study
 
@@ -58,7 +60,8 @@ def paper(
 class SubRunBar:
     """Two bars: the sub-runs of the study, and the steps of the current one."""
 
-    def __init__(self) -> None:
+    def __init__(self, title: str = "study paper") -> None:
+        self.title = title
         self.progress = Progress(
             TextColumn("[bold]{task.description}"),
             BarColumn(),
@@ -78,7 +81,7 @@ class SubRunBar:
 
     def begin(self, name: str, total: int, index: int, count: int) -> None:
         if self.overall is None:
-            self.overall = self.progress.add_task("study paper: sub-runs", total=count)
+            self.overall = self.progress.add_task(f"{self.title}: sub-runs", total=count)
         self.current = self.progress.add_task(name, total=total)
 
     def step(self, completed: int) -> None:
@@ -93,3 +96,35 @@ class SubRunBar:
             self.progress.advance(self.overall)
         verdict = "[dim]skipped (finished)[/]" if skipped else "[green]done[/]"
         self.progress.console.print(f"{name}: {verdict}")
+
+
+@study_app.command("priority")
+@user_errors
+def priority(
+    out: Annotated[
+        Path,
+        typer.Option(help="Study folder: REPORT.md, figures, tables; the sub-runs under OUT/runs."),
+    ] = Path("docs/reproduction/priority"),
+    workers: WorkersOption = None,
+    quick: Annotated[bool, typer.Option("--quick", help="The plan's tiny [quick] sizes.")] = False,
+    plan: Annotated[
+        Path | None, typer.Option(help="Plan TOML (default: data/studies/priority.toml).")
+    ] = None,
+    report_only: Annotated[
+        bool, typer.Option("--report-only", help="Run nothing: report the finished sub-runs.")
+    ] = False,
+) -> None:
+    """Run the readings of the paper's priority scheme (§3.5: fc choosing parents or survivors,
+    plain or constrained domination of failed runs) — Strategies A and B under each reading
+    (rp = 1 share, Fig. 7; hypervolume) and the variants C-F of Table 7 with a control (Table 8)
+    — and write OUT/REPORT.md with Welch's t of every difference. Killed and run again, it
+    continues: finished sub-runs are skipped, a tuning run resumes."""
+    the_plan = load_priority_plan(plan, quick=quick)
+    with SubRunBar("study priority") as bar:
+        study_run = run_priority_study(the_plan, out, workers, bar, run=not report_only)
+    report = write_priority_report(study_run)
+    console.print(
+        f"{len(study_run.skipped)} sub-runs already finished, "
+        f"{len(study_run.markers) - len(study_run.skipped)} run now"
+    )
+    console.print(f"wrote {report}")
