@@ -24,7 +24,9 @@ import matplotlib.pyplot as plt
 import pandas as pd
 from PIL import Image
 
+from harness import verdicts
 from harness.files import write_atomic, write_csv_atomic, write_text_atomic
+from harness.nsga2 import TIMING_KEYS
 from harness.plots import save_figure
 from harness.problem import METRIC_NAMES
 from harness.reproduction import (
@@ -46,13 +48,24 @@ from harness.reproduction import (
     wall_total,
 )
 from harness.tuning_plots import METRIC_PANELS
+from harness.verdicts import (
+    SYNTHETIC,
+    Value,
+    close_reason,
+    extreme,
+    groups_lower,
+    lower,
+    lower_reason,
+    spread_reason,
+)
 
 REPORT = "REPORT.md"
 LABELS = dict(METRIC_PANELS)
 UNITS = {"az_max_mps2": "m/s²", "vi_max_mps": "m/s", "hd_max_m": "m", "alpha_max_deg": "°"}
 STRATEGY_COLORS = {"A": "tab:blue", "B": "tab:red"}
 
-# Likely reasons, quoted when a finding does not reproduce.
+# Reasons kept for the Monte Carlo findings (their own section; every other reason is computed
+# from the runs by harness.verdicts).
 MODEL_REASON = (
     "our aircraft is generated from the published geometry (the paper's CFD tables are not "
     "published), so the optimum of the a_z / V_I / H_d / α trade sits elsewhere"
@@ -61,18 +74,12 @@ ALPHA_REASON = (
     "with the stated 22 m/s stall speed a 2.5–3 g pull-up near 40 m/s needs C_L ≈ 0.85–1.1, "
     "i.e. α ≈ 7–9°, not 3.5–4° (SPEC §9): α_max is the binding criterion of this model"
 )
-SCATTER_REASON = "the difference is within the seed-to-seed scatter (the paper ran one seed)"
-SYNTHETIC_REASON = (
-    "the shipped log is synthetic (our model with the aero coefficients ×0.85, a 4 m/s wind, "
-    "3 m/s turbulence, release at θ −75°), not the paper's flight test: its differences from "
-    "the simulation are the ones it was made with"
-)
 
 
 # -- findings -----------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class Finding:
-    """One claim of the paper, the paper's numbers, ours, the verdict and the likely reason."""
+    """One claim of the paper, the paper's numbers, ours, the verdict and the reason when not."""
 
     section: str
     claim: str
@@ -82,65 +89,9 @@ class Finding:
     reason: str = ""
 
 
-@dataclass(frozen=True)
-class Value:
-    """A mean over seeds with its standard deviation (0 for one seed; NaN mean = no data)."""
-
-    mean: float
-    sd: float = 0.0
-
-    def text(self, digits: int = 2) -> str:
-        if not math.isfinite(self.mean):
-            return "—"
-        if self.sd and math.isfinite(self.sd):
-            return f"{self.mean:.{digits}f} ± {self.sd:.{digits}f}"
-        return f"{self.mean:.{digits}f}"
-
-
-def lower(a: Value, b: Value) -> str:
-    """Verdict of "a is lower than b": yes beyond the larger sd, partly inside it, else no."""
-    if not (math.isfinite(a.mean) and math.isfinite(b.mean)):
-        return "n/a"
-    if a.mean >= b.mean:
-        return "no"
-    return "yes" if b.mean - a.mean > max(a.sd, b.sd) else "partly"
-
-
-def close(ours: float, paper: float, crit: Criteria) -> str:
-    """Verdict of "ours is the paper's number": by the relative difference."""
-    if not math.isfinite(ours):
-        return "n/a"
-    rel = abs(ours - paper) / abs(paper) if paper else abs(ours)
-    return "yes" if rel <= crit.close_yes else "partly" if rel <= crit.close_partly else "no"
-
-
-def extreme(values: dict[str, Value], target: str, lowest: bool) -> str:
-    """Verdict of "target has the lowest (highest) mean": yes when its gap to the next one
-    exceeds their sds, partly when it is the extreme only within the scatter."""
-    sign = 1.0 if lowest else -1.0
-    if any(not math.isfinite(v.mean) for v in values.values()) or target not in values:
-        return "n/a"
-    ranked = sorted(values, key=lambda k: sign * values[k].mean)
-    if ranked[0] != target:
-        return "no"
-    nxt = values[ranked[1]] if len(ranked) > 1 else values[target]
-    gap = sign * (nxt.mean - values[target].mean)
-    if gap <= 0.0:
-        return "no"  # a tie: not the extreme
-    return "yes" if gap > max(nxt.sd, values[target].sd) else "partly"
-
-
-def groups_lower(values: dict[str, Value], low: Sequence[str], high: Sequence[str]) -> str:
-    """Verdict of "every `low` member lies below every `high` member": yes when the gap
-    exceeds the members' largest sd; partly when the order holds only within that scatter, or
-    only for the group means; else no."""
-    lo, hi = [values[k].mean for k in low], [values[k].mean for k in high]
-    if not all(map(math.isfinite, lo + hi)):
-        return "n/a"
-    gap = min(hi) - max(lo)
-    if gap > 0:
-        return "yes" if gap > max(values[k].sd for k in (*low, *high)) else "partly"
-    return "partly" if sum(lo) / len(lo) < sum(hi) / len(hi) else "no"
+def close(ours: float, paper: float, crit: Criteria, sd: float | None = None) -> str:
+    """Verdict of "ours is the paper's number" with the plan's tolerances (harness.verdicts)."""
+    return verdicts.close(ours, paper, crit.close_yes, crit.close_partly, sd, crit.close_sd)
 
 
 def same_sign(ours: float, paper: float) -> str:
@@ -154,7 +105,8 @@ def value_of(table: pd.DataFrame, group: str, key: str, stat: str, metric: str) 
     row = table[(table[group] == key) & (table["statistic"] == stat) & (table["metric"] == metric)]
     if row.empty:
         return Value(math.nan, math.nan)
-    return Value(float(row["ours_mean"].iloc[0]), float(row["ours_sd"].iloc[0]))
+    n = int(row["n_seeds"].iloc[0]) if "n_seeds" in row else 1
+    return Value(float(row["ours_mean"].iloc[0]), float(row["ours_sd"].iloc[0]), n)
 
 
 def paper_of(table: pd.DataFrame, group: str, key: str, stat: str, metric: str) -> float:
@@ -172,7 +124,7 @@ def strategy_findings(t: Tables, crit: Criteria) -> list[Finding]:
     for metric in METRIC_NAMES:
         a, b = (value_of(t.table6, "strategy", s, "mean", metric) for s in "AB")
         pa, pb = (paper_of(t.table6, "strategy", s, "mean", metric) for s in "AB")
-        verdict = lower(b, a)
+        verdict = lower(b, a, crit.alpha)
         out.append(
             Finding(
                 "Table 6",
@@ -180,17 +132,16 @@ def strategy_findings(t: Tables, crit: Criteria) -> list[Finding]:
                 f"B {pb:g} vs A {pa:g}",
                 _pair(a, b),
                 verdict,
-                _direction_reason(verdict, b, a),
+                lower_reason(verdict, b, a, ("B", "A")),
             )
         )
     out.append(_diversity(t))
-    out.append(_convergence(t))
-    out.append(_final_share(t))
+    out.append(_convergence(t, crit))
+    out.append(_final_share(t, crit))
     for metric in METRIC_NAMES:
         ours = value_of(t.table6, "strategy", "B", "mean", metric)
         paper = paper_of(t.table6, "strategy", "B", "mean", metric)
-        verdict = close(ours.mean, paper, crit)
-        why = ALPHA_REASON if metric == "alpha_max_deg" else MODEL_REASON
+        verdict = close(ours.mean, paper, crit, ours.sd if ours.n > 1 else None)
         out.append(
             Finding(
                 "Table 6",
@@ -198,24 +149,10 @@ def strategy_findings(t: Tables, crit: Criteria) -> list[Finding]:
                 f"{paper:g}",
                 ours.text(),
                 verdict,
-                "" if verdict == "yes" else why,
+                "" if verdict in ("yes", "n/a") else close_reason(ours, paper),
             )
         )
     return out
-
-
-def _direction_reason(verdict: str, low: Value, high: Value) -> str:
-    """Why "low < high" did not reproduce: inside the scatter, or the opposite order."""
-    if verdict == "partly":
-        return SCATTER_REASON
-    if verdict != "no":
-        return ""
-    if abs(low.mean - high.mean) <= max(low.sd, high.sd):
-        return (
-            "the opposite order, but within the seed-to-seed scatter: the two cannot be told "
-            "apart here (the paper ran one seed)"
-        )
-    return f"the opposite order, beyond the seed-to-seed scatter; {MODEL_REASON}"
 
 
 def _seed_mean(t: Tables, strategy: str, column: str) -> Value:
@@ -223,7 +160,8 @@ def _seed_mean(t: Tables, strategy: str, column: str) -> Value:
     values = pd.to_numeric(frame[column], errors="coerce").dropna()
     if values.empty:
         return Value(math.nan, math.nan)
-    return Value(float(values.mean()), float(values.std(ddof=1)) if len(values) > 1 else 0.0)
+    sd = float(values.std(ddof=1)) if len(values) > 1 else 0.0
+    return Value(float(values.mean()), sd, len(values))
 
 
 def _diversity(t: Tables) -> Finding:
@@ -238,14 +176,13 @@ def _diversity(t: Tables) -> Finding:
     else:
         verdict = "partly" if (a == 1).any() else "no"
     ours = f"distinct chromosomes in the final Ps: A {_ints(a)}, B {_ints(b)}"
-    reason = (
-        ""
-        if verdict == "yes"
-        else "A's final Ps does not collapse in our runs: Ps is picked by (rank, crowding), and "
-        "with five objectives most of the population stays on the first front, where the "
-        "crowding distance favours distinct members; the paper's collapse suggests its "
-        "population converged further (its text does not say how)"
-    )
+    reason = ""
+    if verdict in ("partly", "no"):
+        size = seeds.loc[seeds["strategy"] == "A", "n_ps"]
+        reason = (
+            f"A's final Ps keeps {int(a.min())}–{int(a.max())} distinct chromosomes of "
+            f"{int(size.max())} over {len(a)} seeds ({int((a == 1).sum())} collapsed to one)"
+        )
     return Finding(
         "Table 6",
         "A's final Ps collapses to one individual (mean = min); B keeps diversity (mean ≠ min)",
@@ -260,25 +197,28 @@ def _ints(values: pd.Series) -> str:
     return " ".join(str(int(v)) for v in values)
 
 
-def _convergence(t: Tables) -> Finding:
+def _convergence(t: Tables, crit: Criteria) -> Finding:
     """B's rp = 1 share stabilises later than A's (paper: generation ~62 against ~27)."""
     conv = t.convergence.set_index("strategy")
     if not {"A", "B"} <= set(conv.index):
         return Finding("Fig. 7", "B converges later than A", "", "", "n/a")
-    a, b = (Value(float(conv.loc[s, "ours_mean"]), float(conv.loc[s, "ours_sd"])) for s in "AB")
-    verdict = lower(a, b)
+    a, b = (
+        Value(float(conv.loc[s, "ours_mean"]), float(conv.loc[s, "ours_sd"]),
+              int(conv.loc[s, "n_seeds"]) - int(conv.loc[s].get("never", 0)))
+        for s in "AB"
+    )  # fmt: skip
+    verdict = lower(a, b, crit.alpha)
     ours = (
         f"stable from generation A {conv.loc['A', 'per_seed']}, B {conv.loc['B', 'per_seed']}"
         f" (mean A {a.text(1)}, B {b.text(1)}; — = never)"
     )
-    share = _seed_mean(t, "A", "final_rp1_share"), _seed_mean(t, "B", "final_rp1_share")
-    reason = {
-        "partly": SCATTER_REASON,
-        "no": f"neither strategy settles high: the rp = 1 share ends at A {share[0].mean:.0%}, "
-        f"B {share[1].mean:.0%} (paper: A ≥ 85 %), so the generation where it 'stabilises' "
-        "is set by the wandering of the share; rp is one of five objectives, and individuals "
-        "with rp 1.5 or 3 but better metrics stay non-dominated and survive",
-    }.get(verdict, "")
+    reason = lower_reason(verdict, a, b, ("A", "B"))
+    if reason:
+        share = _seed_mean(t, "A", "final_rp1_share"), _seed_mean(t, "B", "final_rp1_share")
+        reason += (
+            f"; the rp = 1 share ends at A {share[0].text()}, B {share[1].text()} "
+            "(paper: A ≥ 0.85)"
+        )
     return Finding(
         "Fig. 7",
         "B converges later than A (generation where the rp = 1 share becomes stable)",
@@ -289,21 +229,17 @@ def _convergence(t: Tables) -> Finding:
     )
 
 
-def _final_share(t: Tables) -> Finding:
+def _final_share(t: Tables, crit: Criteria) -> Finding:
     """B ends with a lower rp = 1 share than A (paper: A ≥ 85 %, B 75–100 %)."""
     a, b = (_seed_mean(t, s, "final_rp1_share") for s in "AB")
-    verdict = lower(b, a)
-    reason = {
-        "partly": SCATTER_REASON,
-        "no": "B's priority mode keeps more robust individuals in our runs",
-    }.get(verdict, "")
+    verdict = lower(b, a, crit.alpha)
     return Finding(
         "Fig. 7",
         "B ends with a lower share of rp = 1 individuals than A",
         "A ≥ 85 %, B 75–100 %",
         _pair(a, b),
         verdict,
-        reason,
+        lower_reason(verdict, b, a, ("B", "A")),
     )
 
 
@@ -318,10 +254,6 @@ GROUP_CLAIMS = (  # (claim, metric, low group, high group)
     ("C and F: larger H_d,max than D and E", "hd_max_m", "DE", "CF"),
     ("C and F: larger V_I,max than D and E", "vi_max_mps", "DE", "CF"),
 )
-VARIANT_MECHANISM = (
-    "the importance vector only enters B's priority mode, where it ranks breeding parents; "
-    "survival into Ps is by (rank, crowding) whatever the vector"
-)
 
 
 def _variant_values(t: Tables, metric: str, source: str) -> dict[str, Value]:
@@ -335,15 +267,16 @@ def _values_text(values: dict[str, Value], digits: int = 2) -> str:
     return ", ".join(f"{k} {v.text(digits)}" for k, v in values.items())
 
 
-def variant_findings(t: Tables) -> list[Finding]:
+def variant_findings(t: Tables, crit: Criteria) -> list[Finding]:
     """Table 8 and Fig. 11: the expected directions of the priority variants C–F."""
     if t.table8.empty or not set("CDEF") <= set(t.table8["priority"]):
         return [Finding("Table 8", "priority variants C–F", "", "", "n/a")]
+    alpha = crit.alpha
     checks = [
-        (claim, metric, lambda v, target=target, lowest=lowest: extreme(v, target, lowest))
+        (claim, metric, lambda v, target=target, lowest=lowest: extreme(v, target, lowest, alpha))
         for claim, metric, target, lowest in VARIANT_CLAIMS
     ] + [
-        (claim, metric, lambda v, low=low, high=high: groups_lower(v, list(low), list(high)))
+        (claim, metric, lambda v, lo=low, hi=high: groups_lower(v, list(lo), list(hi), alpha))
         for claim, metric, low, high in GROUP_CLAIMS
     ]
     out = []
@@ -351,24 +284,9 @@ def variant_findings(t: Tables) -> list[Finding]:
         ours, paper = _variant_values(t, metric, "ours"), _variant_values(t, metric, "paper")
         verdict = check(ours)
         text = (_values_text(paper), _values_text(ours))
-        out.append(Finding("Table 8", claim, *text, verdict, _variant_reason(verdict, ours)))
+        reason = "" if verdict in ("yes", "n/a") else spread_reason(ours, alpha)
+        out.append(Finding("Table 8", claim, *text, verdict, reason))
     return out
-
-
-def _variant_reason(verdict: str, values: dict[str, Value]) -> str:
-    """Why a variant direction did not reproduce: how far apart the variants are against the
-    seed-to-seed sd, and the mechanism."""
-    if verdict in ("yes", "n/a"):
-        return ""
-    means = [v.mean for v in values.values()]
-    sd = max(v.sd for v in values.values())
-    span = max(means) - min(means)
-    if span < sd:
-        return (
-            f"the variants' means span {span:.2f}, less than the seed-to-seed sd (up to "
-            f"{sd:.2f}): {VARIANT_MECHANISM}, so it moves the final Ps less than the seed does"
-        )
-    return f"the variants differ beyond the scatter, in another order: {VARIANT_MECHANISM}"
 
 
 def runtime_findings(t: Tables, crit: Criteria) -> list[Finding]:
@@ -376,25 +294,17 @@ def runtime_findings(t: Tables, crit: Criteria) -> list[Finding]:
     steps = t.table5.set_index("step")
     ours = steps["ours_mean_s"]
     paper = steps["paper_s"]
-    parts = [
-        "evaluation",
-        "non_dominated_sort",
-        "crowding",
-        "comprehensive_fitness",
-        "crossover_mutation",
-    ]
+    parts = list(TIMING_KEYS)
     share = ours["evaluation"] / ours[parts].sum()
     paper_share = paper["evaluation"] / paper[parts].sum()
-    rise = ours["evaluation_all_cases"] / ours["evaluation_nominal_only"]
-    paper_rise = paper["evaluation_all_cases"] / paper["evaluation_nominal_only"]
     fc_cheap = ours["comprehensive_fitness"] <= ours[parts[1:]].min()
     share_verdict = "yes" if share >= crit.evaluation_share else "no"
-    rise_verdict = "yes" if rise >= crit.evaluation_rise else "partly" if rise > 1 else "no"
     fc_verdict = (
         "yes"
         if fc_cheap
         else ("partly" if ours["comprehensive_fitness"] < 0.01 * ours[parts].sum() else "no")
     )
+    cheapest = min(parts[1:], key=lambda k: ours[k])
     return [
         Finding(
             "Table 5",
@@ -404,23 +314,10 @@ def runtime_findings(t: Tables, crit: Criteria) -> list[Finding]:
             share_verdict,
             ""
             if share_verdict == "yes"
-            else "our drops are fast (a JSBSim drop takes "
-            "milliseconds), so the GA's own steps weigh more",
+            else f"evaluation {ours['evaluation']:.3g} s of {ours[parts].sum():.3g} s per "
+            f"generation, below the plan's {crit.evaluation_share:.0%}",
         ),
-        Finding(
-            "Table 5",
-            "evaluation per generation rises once the ±20 % cases are flown",
-            f"~{paper['evaluation_nominal_only']:g} s → ~{paper['evaluation_all_cases']:g} s"
-            f" (×{paper_rise:.1f})",
-            f"{ours['evaluation_nominal_only']:.3f} s → {ours['evaluation_all_cases']:.3f} s"
-            f" (×{rise:.1f})",
-            rise_verdict,
-            ""
-            if rise_verdict == "yes"
-            else "the farm caches elites and clones and stops "
-            "a failing drop as soon as it is decided, and only a passing nominal drop flies "
-            "the ±20 % cases, so the extra cases cost less than the paper's ×3",
-        ),
+        _rise_finding(ours, paper, crit),
         Finding(
             "Table 5",
             "the comprehensive fitness (Strategy B's addition) is the cheapest step",
@@ -429,9 +326,35 @@ def runtime_findings(t: Tables, crit: Criteria) -> list[Finding]:
             fc_verdict,
             ""
             if fc_verdict == "yes"
-            else "numpy's vectorised steps are all microseconds; the order among them is noise",
+            else f"{cheapest} is cheaper ({ours[cheapest]:.2g} s per generation)",
         ),
     ]
+
+
+def _rise_finding(ours: pd.Series, paper: pd.Series, crit: Criteria) -> Finding:
+    """Evaluation per generation before and after the ±20 % cases start."""
+    before, after = ours["evaluation_nominal_only"], ours["evaluation_all_cases"]
+    paper_rise = paper["evaluation_all_cases"] / paper["evaluation_nominal_only"]
+    claim = "evaluation per generation rises once the ±20 % cases are flown"
+    expected = (
+        f"~{paper['evaluation_nominal_only']:g} s → ~{paper['evaluation_all_cases']:g} s"
+        f" (×{paper_rise:.1f})"
+    )
+    if not (math.isfinite(before) and math.isfinite(after)):
+        missing = "nominal-only" if not math.isfinite(before) else "all-case"
+        return Finding(
+            "Table 5", claim, expected, f"no {missing} generation after generation 0", "n/a",
+            "the plan's runs are too short to have generations of both phases",
+        )  # fmt: skip
+    rise = after / before
+    verdict = "yes" if rise >= crit.evaluation_rise else "partly" if rise > 1 else "no"
+    reason = (
+        ""
+        if verdict == "yes"
+        else f"×{rise:.2f} per generation, below the plan's ×{crit.evaluation_rise:g}"
+    )
+    ours_text = f"{before:.3f} s → {after:.3f} s (×{rise:.1f})"
+    return Finding("Table 5", claim, expected, ours_text, verdict, reason)
 
 
 def monte_carlo_findings(t: Tables, crit: Criteria) -> list[Finding]:
@@ -511,8 +434,12 @@ REPLAY_CLAIMS = (  # (claim, metric, kind): kind bias>0, bias<0, wider, earlier
 )
 
 
-def replay_findings(t: Tables, crit: Criteria, mode: str = "closed") -> list[Finding]:
-    """Table 10: the directions of the flight test against the simulation, on our log."""
+def replay_findings(
+    t: Tables, crit: Criteria, mode: str = "closed", synthetic: bool = False
+) -> list[Finding]:
+    """Table 10: the directions of the flight test against the simulation, on our log. On a
+    synthetic log (made by this model) a direction says nothing about the paper's claim: its
+    verdict is `n/a (synthetic log)`, with the numbers kept."""
     if mode not in t.table10:
         return []
     frame = t.table10[mode].set_index("metric")
@@ -521,20 +448,19 @@ def replay_findings(t: Tables, crit: Criteria, mode: str = "closed") -> list[Fin
         row = frame.loc[metric]
         diff = float(row["log"] - row["sim"])
         wanted = 1.0 if kind == "higher" else -1.0
-        verdict = same_sign(diff, wanted)
-        paper = _paper_pair(row, metric)
+        verdict = SYNTHETIC if synthetic else same_sign(diff, wanted)
         out.append(
             Finding(
                 f"Table 10 ({mode})",
                 claim,
-                paper,
+                _paper_pair(row, metric),
                 f"log {row['log']:.2f} vs sim {row['sim']:.2f}",
                 verdict,
-                "" if verdict == "yes" else SYNTHETIC_REASON,
+                _replay_reason(verdict, diff, row),
             )
         )
     row = frame.loc["d_pullup_s"]
-    verdict = close(float(row["log"]), float(row["sim"]), crit)
+    verdict = SYNTHETIC if synthetic else close(float(row["log"]), float(row["sim"]), crit)
     out.append(
         Finding(
             f"Table 10 ({mode})",
@@ -542,10 +468,19 @@ def replay_findings(t: Tables, crit: Criteria, mode: str = "closed") -> list[Fin
             f"test {row['paper_log']:g} s vs sim {row['paper_sim']:g} s",
             f"log {row['log']:.2f} s vs sim {row['sim']:.2f} s",
             verdict,
-            "" if verdict == "yes" else SYNTHETIC_REASON,
+            _replay_reason(verdict, float(row["log"] - row["sim"]), row),
         )
     )
     return out
+
+
+def _replay_reason(verdict: str, diff: float, row: pd.Series) -> str:
+    if verdict == "yes":
+        return ""
+    bias = f"log − sim = {diff:+.3g} ({row['bias_pct']:+.1f} % of the simulation)"
+    if verdict == SYNTHETIC:
+        return f"{bias}; the log was made by this model (its notes say so), not flown"
+    return f"{bias}, the paper's bias {row['paper_bias_pct']:+.1f} %"
 
 
 def _paper_pair(row: pd.Series, metric: str) -> str:
@@ -556,14 +491,15 @@ def _paper_pair(row: pd.Series, metric: str) -> str:
     return f"test {row['paper_bias_pct']:+g} %"
 
 
-def findings(t: Tables, crit: Criteria) -> list[Finding]:
-    """Every finding, section by section."""
+def findings(t: Tables, crit: Criteria, synthetic_log: bool = False) -> list[Finding]:
+    """Every finding, section by section (`synthetic_log`: the replayed log's notes say it was
+    simulated, not flown)."""
     return [
         *strategy_findings(t, crit),
-        *variant_findings(t),
+        *variant_findings(t, crit),
         *runtime_findings(t, crit),
         *monte_carlo_findings(t, crit),
-        *replay_findings(t, crit),
+        *replay_findings(t, crit, synthetic=synthetic_log),
     ]
 
 
@@ -700,7 +636,14 @@ def _image(figures: dict[str, Path], key: str, caption: str) -> str:
     return f"![{caption}]({path.name})\n\n*{caption}*" if path else f"*{caption}: not produced*"
 
 
-VERDICT_MARK = {"yes": "**yes**", "partly": "partly", "no": "**no**", "n/a": "n/a"}
+VERDICT_MARK = {
+    "yes": "**yes**",
+    "partly": "partly",
+    "inconclusive": "inconclusive",
+    "no": "**no**",
+    "n/a": "n/a",
+    SYNTHETIC: SYNTHETIC,
+}
 
 
 def findings_section(items: Sequence[Finding]) -> str:
@@ -710,7 +653,7 @@ def findings_section(items: Sequence[Finding]) -> str:
         (i + 1, f.section, f.claim, f.paper, f.ours, VERDICT_MARK[f.verdict], f.reason)
         for i, f in enumerate(items)
     ]
-    header = ("#", "where", "finding", "paper", "ours", "reproduced", "likely reason when not")
+    header = ("#", "where", "finding", "paper", "ours", "reproduced", "why not (from the runs)")
     return f"## Findings\n\n{len(items)} findings: {summary}.\n\n{md_table(header, rows)}"
 
 
@@ -970,12 +913,13 @@ def write_report(study_run: StudyRun) -> Path:
     """Collect the tables, draw the figures, write the CSV tables and REPORT.md; return it."""
     ctx = study_run.ctx
     tables = collect_tables(study_run)
-    items = findings(tables, ctx.plan.criteria)
+    notes = _log_notes(study_run)
+    synthetic = any("synthetic" in note.lower() for note in notes)
+    items = findings(tables, ctx.plan.criteria, synthetic)
     figures = write_figures(study_run, tables)
     write_tables(tables, items, ctx.out)
     log = study_run.log or InvocationLog(ctx.out / RUNS_DIR / INVOCATIONS)
     invocations = log.update(study_run, finished=True)
-    notes = _log_notes(study_run)
     text = (
         "\n\n".join(
             [

@@ -102,6 +102,8 @@ class Criteria:
     evaluation_share: float
     evaluation_rise: float
     early_entry_s: float
+    alpha: float
+    close_sd: float
 
 
 @dataclass(frozen=True)
@@ -216,7 +218,12 @@ _CRITERIA = {
         "mc_partly_rate",
         "evaluation_share",
     )
-} | {"evaluation_rise": _number(0.0, 100.0), "early_entry_s": _number(0.0, 100.0)}
+} | {
+    "evaluation_rise": _number(0.0, 100.0),
+    "early_entry_s": _number(0.0, 100.0),
+    "alpha": _number(0.0, 1.0),
+    "close_sd": _number(0.0, 100.0),
+}
 _PAPER = {
     "table5": {
         k: _number(0.0, 1e6)

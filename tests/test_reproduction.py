@@ -7,12 +7,14 @@ import math
 import re
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
 from typer.testing import CliRunner
 
 from harness.cli import app
 from harness.problem import METRIC_NAMES
+from harness.replay import bias_pct
 from harness.report import (
     REPORT,
     Value,
@@ -80,7 +82,10 @@ def test_quick_study_writes_tables_figures_and_report(quick_out: Path):
     table6 = pd.read_csv(quick_out / "table6.csv")
     assert set(table6["strategy"]) == {"A", "B"} and set(table6["metric"]) == set(METRIC_NAMES)
     verdicts = set(pd.read_csv(quick_out / "findings.csv", keep_default_na=False)["verdict"])
-    assert verdicts <= {"yes", "partly", "no", "n/a"}
+    assert verdicts <= {"yes", "partly", "inconclusive", "no", "n/a", "n/a (synthetic log)"}
+    text = (quick_out / REPORT).read_text(encoding="utf-8")
+    assert "nan s" not in text and "×nan" not in text
+    assert "differ beyond the scatter" not in text
 
 
 def test_every_sub_run_has_its_folder_and_marker(quick_out: Path):
@@ -152,29 +157,35 @@ def test_a_bad_plan_names_its_key(tmp_path: Path, old: str, new: str, message: s
 
 # -- the findings logic -------------------------------------------------------------------------
 def test_verdict_rules():
-    assert lower(Value(1.0), Value(2.0)) == "yes"
-    assert lower(Value(1.0, 0.8), Value(1.5, 0.2)) == "partly"
-    assert lower(Value(2.0), Value(1.0)) == "no"
-    assert lower(Value(math.nan), Value(1.0)) == "n/a"
+    alpha = 0.05
+    apart = Value(1.0, 0.1, 5), Value(2.0, 0.1, 5)
+    assert lower(*apart, alpha) == "yes" and lower(apart[1], apart[0], alpha) == "no"
+    assert lower(Value(1.0, 0.8, 5), Value(1.5, 0.2, 5), alpha) == "inconclusive"  # < sd
+    assert lower(Value(1.0, 0.4, 3), Value(1.5, 0.4, 3), alpha) == "inconclusive"  # p 0.2
+    assert lower(Value(1.0), Value(2.0), alpha) == "inconclusive"  # one seed: no scatter
+    assert lower(Value(math.nan), Value(1.0), alpha) == "n/a"
     crit = load_plan().criteria
     assert close(105.0, 100.0, crit) == "yes"
     assert close(120.0, 100.0, crit) == "partly"
     assert close(200.0, 100.0, crit) == "no"
-    values = {"C": Value(3.0), "D": Value(1.0), "E": Value(2.0)}
-    assert extreme(values, "D", lowest=True) == "yes"
-    assert extreme(values, "C", lowest=False) == "yes"
-    assert extreme(values, "E", lowest=True) == "no"
-    assert extreme({"C": Value(1.0, 0.5), "D": Value(1.2, 0.5)}, "C", lowest=True) == "partly"
-    assert extreme({"C": Value(1.0), "D": Value(1.0)}, "C", lowest=True) == "no"  # a tie
-    assert groups_lower(values, ["D", "E"], ["C"]) == "yes"
-    assert (
-        groups_lower(
-            {"C": Value(1), "F": Value(4), "D": Value(3), "E": Value(3)}, ["C", "F"], ["D", "E"]
-        )
-        == "partly"
-    )
-    assert groups_lower(values, ["C"], ["D", "E"]) == "no"
-    assert groups_lower({"C": Value(1.0, 5.0), "D": Value(2.0, 5.0)}, ["C"], ["D"]) == "partly"
+    assert close(105.0, 100.0, crit, sd=4.0) == "yes"  # 5 % and 1.25 sd
+    assert close(107.0, 100.0, crit, sd=1.6) == "partly"  # 7 % but 4.4 sd: finding 9's case
+    assert close(118.0, 100.0, crit, sd=2.4) == "no"  # 18 % and 7.5 sd: finding 8's case
+    values = {"C": Value(3.0, 0.1, 5), "D": Value(1.0, 0.1, 5), "E": Value(2.0, 0.1, 5)}
+    assert extreme(values, "D", True, alpha) == "yes"
+    assert extreme(values, "C", False, alpha) == "yes"
+    assert extreme(values, "E", True, alpha) == "no"
+    wide = {"C": Value(1.0, 0.5, 5), "D": Value(1.2, 0.5, 5), "E": Value(3.0, 0.5, 5)}
+    assert extreme(wide, "C", True, alpha) == "partly"  # beats E, not D
+    assert extreme({"C": Value(1.0, 0.1, 5), "D": Value(1.0, 0.1, 5)}, "C", True, alpha) == (
+        "inconclusive"
+    )  # a tie
+    assert groups_lower(values, ["D", "E"], ["C"], alpha) == "yes"
+    mixed = {k: Value(m, 0.1, 5) for k, m in {"C": 1, "F": 4, "D": 3, "E": 3}.items()}
+    assert groups_lower(mixed, ["C", "F"], ["D", "E"], alpha) == "no"  # F above D and E
+    assert groups_lower(values, ["C"], ["D", "E"], alpha) == "no"
+    loose = {"C": Value(1.0, 5.0, 5), "D": Value(2.0, 5.0, 5)}
+    assert groups_lower(loose, ["C"], ["D"], alpha) == "inconclusive"
 
 
 def _aggregated(
@@ -198,34 +209,40 @@ def _aggregated(
     return pd.DataFrame(rows)
 
 
+N_SEEDS = 3
+
+
 def paper_tables(sd: float = 0.0, swap_ab: bool = False) -> Tables:
-    """Hand-made tables whose 'ours' are the paper's own numbers."""
+    """Hand-made tables whose 'ours' are the paper's own numbers, over N_SEEDS seeds; with
+    `swap_ab` every Strategy A number is B's and vice versa."""
     paper = load_plan().paper
     t6, t8, t5, t10 = (paper[k] for k in ("table6", "table8", "table5", "table10"))
     ab = {s: {"mean": t6[f"{s}_mean"], "min": t6[f"{s}_min"]} for s in "AB"}
+    per_strategy = {
+        "A": {"n_ps_distinct": 1, "final_rp1_share": 0.9, "stable_generation": 27},
+        "B": {"n_ps_distinct": 18, "final_rp1_share": 0.8, "stable_generation": 62},
+    }
     if swap_ab:
         ab = {"A": ab["B"], "B": ab["A"]}
+        per_strategy = {"A": per_strategy["B"], "B": per_strategy["A"]}
     seeds = pd.DataFrame(
         [
-            {
-                "strategy": "A",
-                "seed": 1,
-                "n_ps_distinct": 1,
-                "final_rp1_share": 0.9,
-                "stable_generation": 27,
-            },
-            {
-                "strategy": "B",
-                "seed": 1,
-                "n_ps_distinct": 18,
-                "final_rp1_share": 0.8,
-                "stable_generation": 62,
-            },
+            {"strategy": s, "seed": seed, "n_ps": 20, **per_strategy[s]}
+            for s in "AB"
+            for seed in range(1, N_SEEDS + 1)
         ]
     )
     convergence = pd.DataFrame(
         [
-            {"strategy": s, "ours_mean": g, "ours_sd": 0.0, "per_seed": str(g), "paper": g}
+            {
+                "strategy": s,
+                "ours_mean": per_strategy[s]["stable_generation"],
+                "ours_sd": sd,
+                "never": 0,
+                "n_seeds": N_SEEDS,
+                "per_seed": str(per_strategy[s]["stable_generation"]),
+                "paper": g,
+            }
             for s, g in (("A", 27), ("B", 62))
         ]
     )
@@ -267,6 +284,7 @@ def paper_tables(sd: float = 0.0, swap_ab: bool = False) -> Tables:
                 "metric": k,
                 "sim": s,
                 "log": g,
+                "bias_pct": bias_pct(s, g),
                 "paper_sim": ref[k][0],
                 "paper_log": ref[k][1],
                 "paper_bias_pct": ref[k][2],
@@ -293,20 +311,70 @@ def test_the_papers_own_tables_reproduce_every_finding():
     assert [f.claim for f in items if f.verdict != "yes"] == []
 
 
-def test_swapped_strategies_do_not_reproduce():
-    items = findings(paper_tables(swap_ab=True), load_plan().criteria)
-    direction = [
-        f for f in items if f.claim.startswith("B ends with a lower") and "rp" not in f.claim
-    ]
-    assert len(direction) == 4 and all(f.verdict == "no" and f.reason for f in direction)
+def _a_against_b(items) -> dict[str, str]:
+    """The findings that compare Strategy B with A: Table 6 directions and Fig. 7."""
+    return {f.claim: f.verdict for f in items if f.claim.startswith("B ")}
 
 
-def test_directions_inside_the_scatter_are_partly():
+@pytest.mark.parametrize("sd", [0.0, 0.01])
+def test_swapping_a_and_b_flips_the_verdicts(sd: float):
+    crit = load_plan().criteria
+    normal = _a_against_b(findings(paper_tables(sd), crit))
+    swapped = findings(paper_tables(sd, swap_ab=True), crit)
+    flipped = _a_against_b(swapped)
+    directions = list(normal)  # 4 directions of Table 6, convergence and final share (Fig. 7)
+    assert len(directions) == 6 and all(normal[c] == "yes" for c in directions)
+    assert all(flipped[c] == "no" for c in directions), flipped
+    reasons = [f.reason for f in swapped if f.claim in directions]
+    assert all("the opposite order beyond the seed scatter" in r for r in reasons)
+
+
+def test_directions_inside_the_scatter_are_inconclusive():
     items = findings(paper_tables(sd=50.0), load_plan().criteria)
-    by_claim = {f.claim: f.verdict for f in items}
-    assert by_claim["B ends with a lower α_max (°) than A (final Ps mean)"] == "partly"
-    assert by_claim["D gives the lowest V_I,max"] == "partly"
-    assert by_claim["C and F: larger H_d,max than D and E"] == "partly"
+    by_claim = {f.claim: f for f in items}
+    for claim in (
+        "B ends with a lower α_max (°) than A (final Ps mean)",
+        "D gives the lowest V_I,max",
+        "C and F: larger H_d,max than D and E",
+    ):
+        assert by_claim[claim].verdict == "inconclusive"
+        assert "seed sd" in by_claim[claim].reason and "Welch p" in by_claim[claim].reason
+
+
+def test_shuffled_variants_give_no_yes():
+    """The committed Table 8 seeds with their variant labels shuffled across seeds: no label
+    carries information, so no variant finding may be `yes`."""
+    from harness.reproduction import aggregate
+
+    seeds = pd.read_csv(Path(__file__).parents[1] / "docs" / "reproduction" / "table8_seeds.csv")
+    plan = load_plan()
+    rng = np.random.default_rng(0)
+    for _ in range(10):
+        shuffled = seeds.assign(priority=rng.permutation(seeds["priority"].to_numpy()))
+        t = dataclasses.replace(
+            paper_tables(),
+            variant_seeds=shuffled,
+            table8=aggregate(shuffled, "priority", ("mean", "range"), plan.paper["table8"]),
+        )
+        verdicts = [f.verdict for f in findings(t, plan.criteria) if f.section == "Table 8"]
+        assert len(verdicts) == 7 and "yes" not in verdicts
+
+
+def test_a_synthetic_log_gives_no_direction():
+    items = findings(paper_tables(), load_plan().criteria, synthetic_log=True)
+    replay = [f for f in items if f.section.startswith("Table 10")]
+    assert len(replay) == 7 and all(f.verdict == "n/a (synthetic log)" for f in replay)
+    assert all("log − sim" in f.reason for f in replay)
+
+
+def test_no_fixed_reason_strings_outside_the_monte_carlo():
+    import harness.report as report
+
+    items = findings(paper_tables(sd=50.0, swap_ab=True), load_plan().criteria)
+    fixed = (report.MODEL_REASON, report.ALPHA_REASON)
+    not_mc = [f for f in items if not f.section.startswith("Table 9")]
+    assert all(f.reason not in fixed for f in not_mc)
+    assert all(any(ch.isdigit() for ch in f.reason) for f in not_mc if f.reason)
 
 
 def test_stable_generation():
