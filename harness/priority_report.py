@@ -121,10 +121,16 @@ class Difference:
 
     def text(self, digits: int = 2) -> str:
         def side(name: str, mean: float, sd: float, n: int) -> str:
+            if n == 0:
+                return f"{name} no run with a passing member"
             scatter = f" ± {sd:.{digits}f}" if np.isfinite(sd) else ""
             return f"{name} {mean:.{digits}f}{scatter} (n {n})"
 
         test = f", Welch t {self.t:.2f}, p {self.p:.3f}" if np.isfinite(self.p) else ""
+        if not (self.n_a and self.n_b):
+            return f"{side(self.a, self.mean_a, self.sd_a, self.n_a)}; " + side(
+                self.b, self.mean_b, self.sd_b, self.n_b
+            )
         return (
             f"{side(self.a, self.mean_a, self.sd_a, self.n_a)} vs "
             f"{side(self.b, self.mean_b, self.sd_b, self.n_b)}: Δ {self.diff:+.{digits}f}{test}"
