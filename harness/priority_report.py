@@ -449,8 +449,13 @@ def findings_section(items: Sequence[Finding]) -> str:
 
 
 def _mean_sd(values: np.ndarray, digits: int = 2) -> str:
-    if not len(values):
+    """Mean ± sd over the seeds with data (n shown when some seeds have none)."""
+    finite = values[np.isfinite(values)]
+    if not len(finite):
         return "—"
+    if len(finite) < len(values):
+        return f"{_mean_sd(finite, digits)} (n {len(finite)})"
+    values = finite
     sd = f" ± {values.std(ddof=1):.{digits}f}" if len(values) > 1 else ""
     return f"{values.mean():.{digits}f}{sd}"
 
