@@ -182,7 +182,9 @@ class ObjectivesConfig:
 
 @dataclass(frozen=True)
 class GaConfig:
-    """[ga]: the NSGA-II settings (§3, Table 4)."""
+    """[ga]: the NSGA-II settings (§3, Table 4) and the readings of §3.5 (docs/nsga2.md):
+    fc_role "parents" | "survival", segments "range" | "rank", failed_dominance "paper" |
+    "constrained"."""
 
     population: int = _range(4, 100000)
     generations: int = _range(1, 100000)
@@ -194,6 +196,9 @@ class GaConfig:
     priority_mutation: float = _range(0.0, 1.0)
     tournament_fraction: float = _range(0.0, 1.0, open_lo=True)
     segment_scores: tuple[float, ...]
+    fc_role: str = _choice("parents", "survival")
+    segments: str = _choice("range", "rank")
+    failed_dominance: str = _choice("paper", "constrained")
 
 
 @dataclass(frozen=True)
