@@ -10,20 +10,29 @@ and noisy), medians of the repeats:
 - from rest: `fdm.run()` alone from the release state with fixed zero commands (another flight:
   no thrust, no surface motion).
 
-    python scripts/bench.py [--repeats 7]
+With `--breakdown`: where a bare step goes (scripts/breakdown.py), the model with each system
+and each group of aerodynamic terms removed in turn, against JSBSim's own c172p.
+
+    python scripts/bench.py [--repeats 7] [--breakdown]
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
+import sys
 import time
 from dataclasses import replace
+from pathlib import Path
 
 from harness.gains import load_gains
 from harness.paths import default_gains_path
 from harness.simulation import DropSetup, DropSimulator
 from harness.study import load_study
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import breakdown
 
 DROP_S = 30.0
 
@@ -73,7 +82,15 @@ def clock_pair_us(n: int = 200_000) -> float:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=7)
+    parser.add_argument("--breakdown", action="store_true", help="cost of each model part")
     args = parser.parse_args()
+    if args.breakdown:
+        rows = breakdown.breakdown(repeats=args.repeats)
+        print(breakdown.table(rows))
+        ours, c172p = rows[0][1], rows[-1][1]
+        print(f"model / c172p bare step: {ours / c172p:.2f} x   (target <= 1)")
+        print(f"1-min load average: {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
+        return 0
     study = load_study()
     # Fly the full 30 s: cruise_hold_s long enough that the run never ends early.
     study = replace(
