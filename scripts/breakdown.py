@@ -200,18 +200,20 @@ def measure(
 ) -> list[tuple[str, float]]:
     """(label, CPU µs per bare `run()`) of every variant over the same `steps` from the common
     initial condition. The flights advance in lockstep, `chunk` steps of each variant in turn,
-    so that a disturbance from other processes on a shared machine hits them alike; each chunk
+    so that a disturbance from other processes on a shared machine hits them alike (in a rotating
+    order, so that none always runs first, after Python's own work); each chunk
     keeps its fastest repeat, and a variant's figure is the sum of those over the flight."""
     fdms = [load(v) for v in models]
     n = steps // chunk
     best = [[math.inf] * n for _ in fdms]
     clock = time.process_time_ns
-    for _ in range(repeats):
+    for rep in range(repeats):
         for fdm in fdms:
             start(fdm)
         for k in range(n):
-            for i, fdm in enumerate(fdms):
-                run = fdm.run
+            first = (rep + k) % len(fdms)  # rotate the order: no variant always runs first
+            for i in (*range(first, len(fdms)), *range(first)):
+                run = fdms[i].run
                 t0 = clock()
                 for _ in range(chunk):
                     run()

@@ -49,14 +49,29 @@ def test_aero_tables_span_full_alpha_range() -> None:
         assert np.all(np.diff(a) > 0)
 
 
+def _reads(fn: ET.Element, shared: dict[str, ET.Element]) -> list[str]:
+    """Every property a function reads, the shared pre-functions it reads expanded [-]."""
+    out = []
+    for p in fn.iter("property"):
+        name = p.text.strip()
+        out += _reads(shared[name], shared) if name in shared else [name]
+    return out
+
+
 def test_every_function_scaled_and_axes_complete() -> None:
-    """Six axes are present and each coefficient carries pullup/scale/aero."""
+    """Six axes are present and each coefficient is scaled by pullup/scale/aero exactly once
+    (through the shared products computed before the axes), and by the dynamic pressure."""
     root = ET.parse(AERO_XML).getroot()
     names = [ax.get("name") for ax in root.findall("axis")]
     assert sorted(names) == sorted(["DRAG", "SIDE", "LIFT", "ROLL", "PITCH", "YAW"])
-    for fn in root.iter("function"):
-        props = [p.text.strip() for p in fn.find("product").findall("property")]
-        assert "pullup/scale/aero" in props
+    shared = {fn.get("name"): fn for fn in root.findall("function")}
+    assert shared
+    coefficients = [fn for ax in root.findall("axis") for fn in ax.findall("function")]
+    assert len(coefficients) == 30
+    for fn in coefficients:
+        reads = _reads(fn, shared)
+        assert reads.count("pullup/scale/aero") == 1, fn.get("name")
+        assert reads.count("aero/qbar-psf") == 1, fn.get("name")
 
 
 def test_geometry_matches_main_xml() -> None:

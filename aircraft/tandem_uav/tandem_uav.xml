@@ -58,26 +58,31 @@
   <!-- END GENERATED mass_balance -->
 
   <ground_reactions>
-    <!-- Structural contact points only (nose, wing tips, tail): the model never lands wheels. -->
+    <!-- Structural contact points only (nose, wing tips, tail): the model never lands wheels.
+         Retractable so that Systems/contacts.xml evaluates them only near the ground. -->
     <contact type="STRUCTURE" name="NOSE">
       <location unit="M"> <x> 0.0 </x> <y> 0 </y> <z> -0.04 </z> </location>
       <static_friction> 0.8 </static_friction> <dynamic_friction> 0.5 </dynamic_friction>
       <spring_coeff unit="N/M"> 3000 </spring_coeff> <damping_coeff unit="N/M/SEC"> 150 </damping_coeff>
+      <retractable> 1 </retractable>
     </contact>
     <contact type="STRUCTURE" name="LEFT_TIP">
       <location unit="M"> <x> 0.25 </x> <y> -0.68 </y> <z> 0 </z> </location>
       <static_friction> 0.8 </static_friction> <dynamic_friction> 0.5 </dynamic_friction>
       <spring_coeff unit="N/M"> 3000 </spring_coeff> <damping_coeff unit="N/M/SEC"> 150 </damping_coeff>
+      <retractable> 1 </retractable>
     </contact>
     <contact type="STRUCTURE" name="RIGHT_TIP">
       <location unit="M"> <x> 0.25 </x> <y> 0.68 </y> <z> 0 </z> </location>
       <static_friction> 0.8 </static_friction> <dynamic_friction> 0.5 </dynamic_friction>
       <spring_coeff unit="N/M"> 3000 </spring_coeff> <damping_coeff unit="N/M/SEC"> 150 </damping_coeff>
+      <retractable> 1 </retractable>
     </contact>
     <contact type="STRUCTURE" name="TAIL">
       <location unit="M"> <x> 0.828 </x> <y> 0 </y> <z> -0.04 </z> </location>
       <static_friction> 0.8 </static_friction> <dynamic_friction> 0.5 </dynamic_friction>
       <spring_coeff unit="N/M"> 3000 </spring_coeff> <damping_coeff unit="N/M/SEC"> 150 </damping_coeff>
+      <retractable> 1 </retractable>
     </contact>
   </ground_reactions>
 
@@ -148,6 +153,7 @@
   <system file="sensors"/>
   <system file="elevons"/>
   <system file="esc"/>
+  <system file="contacts"/>
 
   <aerodynamics file="aerodynamics"/>
 

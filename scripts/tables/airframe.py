@@ -806,48 +806,81 @@ def _table_2d(alpha: np.ndarray, inc: dict[float, dict[str, np.ndarray]], key: s
             f"{IND}  <tableData>\n{head}\n{rows}\n{IND}  </tableData>\n{IND}</table>\n")
 
 
-def _function(name: str, desc: str, key: str, factors: list[str], body: str) -> str:
-    """One coefficient function: qbar * S [* length] * scale * factors * body."""
-    props = ["aero/qbar-psf", "metrics/Sw-sqft"]
-    if LENGTH_OF[key]:
-        props.append(LENGTH_OF[key])
-    props += ["pullup/scale/aero", *factors]
-    lines = "".join(f"{IND}<property>{p}</property>\n" for p in props)
+# Products shared by the coefficient terms, evaluated once a step before the axes (JSBSim runs
+# the <function> elements of <aerodynamics> first and caches them). Each is the leading part of
+# the product the terms used to spell out, in the same order, so every term is bit-identical.
+SCALE_OF = {None: ("pullup/aero/qS-lbs", "qbar S k_aero [lbf per unit coefficient]"),
+            "metrics/bw-ft": ("pullup/aero/qSb-lbsft", "qbar S b k_aero [lbf ft]"),
+            "metrics/cbarw-ft": ("pullup/aero/qSc-lbsft", "qbar S c k_aero [lbf ft]")}
+BETA_CLAMPED = "pullup/aero/beta-clamped-rad"
+BETA_CLAMP_XML = ("    <max>\n      <value>{lo}</value>\n      <min>\n        <value>{hi}</value>\n"
+                  "        <property>aero/beta-rad</property>\n      </min>\n    </max>\n"
+                  ).format(lo=-BETA_CLAMP_RAD, hi=BETA_CLAMP_RAD)
+
+
+def _scale_name(key: str) -> str:
+    """The shared product the terms of coefficient `key` are multiplied by."""
+    return SCALE_OF[LENGTH_OF[key]][0]
+
+
+def _product_xml(name: str, desc: str, props: list[str]) -> str:
+    """One pre-function: the product of `props`."""
+    lines = "".join(f"      <property>{p}</property>\n" for p in props)
+    return (f"  <function name=\"{name}\">\n    <description>{desc}</description>\n"
+            f"    <product>\n{lines}    </product>\n  </function>\n")
+
+
+def _shared_products() -> str:
+    """The pre-functions: qbar S [length] k_aero per axis family and the clamped beta. (The
+    rate terms' c/2V and b/2V are computed by JSBSim's aerodynamics after its pre-functions, so
+    they stay in the terms.)"""
+    out = []
+    for length, (name, desc) in SCALE_OF.items():
+        props = ["aero/qbar-psf", "metrics/Sw-sqft", *([length] if length else []),
+                 "pullup/scale/aero"]
+        out.append(_product_xml(name, desc, props))
+    out.append(f"  <function name=\"{BETA_CLAMPED}\">\n    <description>beta clamped to "
+               f"+-{BETA_CLAMP_RAD} rad</description>\n{BETA_CLAMP_XML}  </function>\n")
+    return "".join(out)
+
+
+def _function(
+    name: str, desc: str, scale: str, body: str, factor: str = "", rate: tuple[str, ...] = ()
+) -> str:
+    """One coefficient function: its shared product `scale` [x rate factors] x table
+    [x factor]."""
+    lines = "".join(f"{IND}<property>{p}</property>\n" for p in (scale, *rate))
+    tail = f"{IND}<property>{factor}</property>\n" if factor else ""
     return (f"    <function name=\"aero/coefficient/{name}\">\n"
-            f"      <description>{desc}</description>\n      <product>\n{lines}{body}"
+            f"      <description>{desc}</description>\n      <product>\n{lines}{body}{tail}"
             f"      </product>\n    </function>\n")
-
-
-BETA_CLAMP_XML = (f"{IND}<max>\n{IND}  <value>{-BETA_CLAMP_RAD}</value>\n{IND}  <min>\n"
-                  f"{IND}    <value>{BETA_CLAMP_RAD}</value>\n"
-                  f"{IND}    <property>aero/beta-rad</property>\n{IND}  </min>\n{IND}</max>\n")
 
 
 def _axis_functions(key: str, tab: Tables) -> str:
     """All functions summed on the axis of coefficient `key`."""
-    a, out = tab.alpha, []
+    a, out, scale = tab.alpha, [], _scale_name(key)
     src = ("AeroSandbox AeroBuildup 4.2.10 (NeuralFoil 0.3.3, wings tripped at "
            f"{WING_TRIP_XTR:g} chord), rear wing at alpha-eps")
     out.append(_function(f"{key}_alpha", f"{key}(alpha), beta=0, elevons 0. Source: {src}, "
-                         f"V={TABLE_SPEED_M_S:g} m/s sea level.", key, [],
+                         f"V={TABLE_SPEED_M_S:g} m/s sea level.", scale,
                          _table_1d(a, tab.static[key])))
     if key in ("CY", "Cl", "Cn"):
         out.append(_function(f"{key}_beta", f"d{key}/dbeta [1/rad] x beta clamped to "
                              f"+-{BETA_CLAMP_RAD} rad. Source: {src}, central difference "
-                             f"beta=+-{BETA_STEP_DEG:g} deg.", key, [],
-                             _table_1d(a, tab.beta[f"{key}_beta"]) + BETA_CLAMP_XML))
+                             f"beta=+-{BETA_STEP_DEG:g} deg.", scale,
+                             _table_1d(a, tab.beta[f"{key}_beta"]), BETA_CLAMPED))
     for side, inc in (("left", tab.elevon_left), ("right", elevon_right(tab))):
         out.append(_function(f"{key}_elevon_{side}", f"{key} increment, {side} elevon alone "
                              f"(+TED) [rad]. Source: {src}, deflections "
                              f"{ELEVON_BREAKPOINTS_DEG[0]:g}..{ELEVON_BREAKPOINTS_DEG[-1]:g} deg.",
-                             key, [], _table_2d(a, inc, key, ELEVON_PROP[side])))
+                             scale, _table_2d(a, inc, key, ELEVON_PROP[side])))
     for dk in DAMPING_KEYS:
         if dk.split("_")[0] == key:
             rate = dk.split("_")[1]
             out.append(_function(f"{dk}", f"{key} per unit {rate}-hat ({rate}*len/2V). Source: "
                                  "AVL (optvl 2.5.0) vortex lattice, stability axes at alpha=2 deg,"
-                                 " faded post-stall as documented.", key, list(RATE_OF[rate]),
-                                 _table_1d(a, tab.damping[dk])))
+                                 " faded post-stall as documented.", scale,
+                                 _table_1d(a, tab.damping[dk]), rate=RATE_OF[rate]))
     return "".join(out)
 
 
@@ -856,12 +889,13 @@ def aerodynamics_xml(tab: Tables) -> str:
     head = ('<?xml version="1.0" encoding="utf-8"?>\n<!--\n  GENERATED by '
             'scripts/generate_tables.py (scripts/tables/airframe.py): do not edit by hand.\n'
             '  Coefficients per JSBSim convention, moments about AERORP = CG. Every\n'
-            '  coefficient is multiplied by pullup/scale/aero (perturbation factor, default 1).\n'
+            '  coefficient is multiplied by pullup/scale/aero (perturbation factor, default 1)\n'
+            '  through the shared products pullup/aero/*, computed once a step before the axes.\n'
             '  Elevon sign: positive = trailing edge down (fcs/elevon-*-pos-rad).\n-->\n'
             "<aerodynamics>\n")
     body = "".join(f'  <axis name="{AXIS_OF[k]}">\n{_axis_functions(k, tab)}  </axis>\n'
                    for k in AXES6)
-    return head + body + "</aerodynamics>\n"
+    return head + _shared_products() + body + "</aerodynamics>\n"
 
 
 def _loc(name: str | None, x: float, y: float, z: float) -> str:

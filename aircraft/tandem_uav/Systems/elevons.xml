@@ -41,21 +41,11 @@
       <input>fcs/aileron-cmd-deg</input>
       <clipto> <min>-30</min> <max>30</max> </clipto>
     </summer>
-    <!-- Servo dead zone of total width pullup/servo/deadzone-deg (JSBSim deadband semantics). -->
-    <fcs_function name="fcs/elevon-left-deadzone-deg">
-      <function>
-        <difference>
-          <property>fcs/elevon-left-cmd-deg</property>
-          <max>
-            <min>
-              <property>fcs/elevon-left-cmd-deg</property>
-              <product> <value>0.5</value> <property>pullup/servo/deadzone-deg</property> </product>
-            </min>
-            <product> <value>-0.5</value> <property>pullup/servo/deadzone-deg</property> </product>
-          </max>
-        </difference>
-      </function>
-    </fcs_function>
+    <!-- Servo dead zone of total width pullup/servo/deadzone-deg. -->
+    <deadband name="fcs/elevon-left-deadzone-deg">
+      <input>fcs/elevon-left-cmd-deg</input>
+      <width>pullup/servo/deadzone-deg</width>
+    </deadband>
     <!-- Servo dynamics: second order, wn = 40 rad/s, zeta = 0.7 (SPEC 1, paper Fig. 2). -->
     <second_order_filter name="fcs/elevon-left-servo-deg">
       <input>fcs/elevon-left-deadzone-deg</input>
@@ -82,21 +72,11 @@
       <input>-fcs/aileron-cmd-deg</input>
       <clipto> <min>-30</min> <max>30</max> </clipto>
     </summer>
-    <!-- Servo dead zone of total width pullup/servo/deadzone-deg (JSBSim deadband semantics). -->
-    <fcs_function name="fcs/elevon-right-deadzone-deg">
-      <function>
-        <difference>
-          <property>fcs/elevon-right-cmd-deg</property>
-          <max>
-            <min>
-              <property>fcs/elevon-right-cmd-deg</property>
-              <product> <value>0.5</value> <property>pullup/servo/deadzone-deg</property> </product>
-            </min>
-            <product> <value>-0.5</value> <property>pullup/servo/deadzone-deg</property> </product>
-          </max>
-        </difference>
-      </function>
-    </fcs_function>
+    <!-- Servo dead zone of total width pullup/servo/deadzone-deg. -->
+    <deadband name="fcs/elevon-right-deadzone-deg">
+      <input>fcs/elevon-right-cmd-deg</input>
+      <width>pullup/servo/deadzone-deg</width>
+    </deadband>
     <!-- Servo dynamics: second order, wn = 40 rad/s, zeta = 0.7 (SPEC 1, paper Fig. 2). -->
     <second_order_filter name="fcs/elevon-right-servo-deg">
       <input>fcs/elevon-right-deadzone-deg</input>

@@ -12,29 +12,29 @@
 -->
 <system name="esc">
   <channel name="esc">
-    <fcs_function name="fcs/esc-freewheel-norm">
+    <!-- One function: the throttle command while above zero, else the freewheel drive (the
+         back-EMF formula is evaluated only then). -->
+    <fcs_function name="fcs/esc-throttle-norm">
       <function>
-        <min>
-          <value>1</value>
-          <quotient>
-            <sum>
-              <quotient>
-                <property>propulsion/engine[0]/propeller-rpm</property>
-                <value>360</value>
-              </quotient>
-              <value>0.0945</value>
-            </sum>
-            <value>22.2</value>
-          </quotient>
-        </min>
+        <ifthen>
+          <le> <property>fcs/throttle-cmd-norm</property> <value>0</value> </le>
+          <min>
+            <value>1</value>
+            <quotient>
+              <sum>
+                <quotient>
+                  <property>propulsion/engine[0]/propeller-rpm</property>
+                  <value>360</value>
+                </quotient>
+                <value>0.0945</value>
+              </sum>
+              <value>22.2</value>
+            </quotient>
+          </min>
+          <property>fcs/throttle-cmd-norm</property>
+        </ifthen>
       </function>
-    </fcs_function>
-    <switch name="fcs/esc-throttle-norm">
-      <default value="fcs/throttle-cmd-norm"/>
-      <test value="fcs/esc-freewheel-norm">
-        fcs/throttle-cmd-norm le 0
-      </test>
       <output>fcs/throttle-pos-norm</output>
-    </switch>
+    </fcs_function>
   </channel>
 </system>
