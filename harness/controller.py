@@ -29,10 +29,6 @@ class Stage(IntEnum):
     MISSION_CRUISE = 4
 
 
-def _clip(value: float, limit: float) -> float:
-    return limit if value > limit else (-limit if value < -limit else value)
-
-
 def gain_schedule(
     ias_mps: float, gains: PitchGains, ias_min_mps: float, ias_max_mps: float
 ) -> float:
@@ -76,7 +72,8 @@ class VariablePid:
         # would push an already saturated command further.
         if not saturated or (elevator > 0.0) == (error_deg > 0.0):
             self.integral += error_deg * dt_s
-        return _clip(elevator, self.limit)
+        lim = self.limit
+        return lim if elevator > lim else (-lim if elevator < -lim else elevator)
 
 
 class StageMachine:
@@ -94,26 +91,26 @@ class StageMachine:
         self.stage = Stage.RELEASE_STANDBY
         self.times: dict[int, float] = {}
         self.theta0_deg = math.nan
-        self._checks = (None, self._released, self._pullup_begins, self._pullup_complete, None)
 
     def advance(self, t_s: float, ax_mps2: float, theta_deg: float, ias_mps: float) -> Stage:
-        """Fold in one sample (t s, body-x specific force m/s², θ deg, IAS m/s)."""
-        check = self._checks[self.stage]
-        if check is not None and check(ax_mps2, theta_deg, ias_mps):
-            self.stage = Stage(self.stage + 1)
-            self.times[int(self.stage)] = t_s
-            if self.stage == Stage.PULLUP_CONTROL:
+        """Fold in one sample (t s, body-x specific force m/s², θ deg, IAS m/s): stage 1 ends
+        when a_x rises above the release threshold, stage 2 when θ rises above the pull-up
+        threshold, stage 3 when θ and IAS both exceed the cruise thresholds."""
+        stage = self.stage
+        if stage == 1:
+            go = ax_mps2 > self._release_ax
+        elif stage == 2:
+            go = theta_deg > self._pullup_theta
+        elif stage == 3:
+            go = theta_deg > self._cruise_theta and ias_mps > self._cruise_ias
+        else:
+            return stage
+        if go:
+            self.stage = stage = Stage(stage + 1)
+            self.times[int(stage)] = t_s
+            if stage == Stage.PULLUP_CONTROL:
                 self.theta0_deg = theta_deg
-        return self.stage
-
-    def _released(self, ax_mps2: float, theta_deg: float, ias_mps: float) -> bool:
-        return ax_mps2 > self._release_ax
-
-    def _pullup_begins(self, ax_mps2: float, theta_deg: float, ias_mps: float) -> bool:
-        return theta_deg > self._pullup_theta
-
-    def _pullup_complete(self, ax_mps2: float, theta_deg: float, ias_mps: float) -> bool:
-        return theta_deg > self._cruise_theta and ias_mps > self._cruise_ias
+        return stage
 
 
 class StagedSource:
@@ -148,7 +145,6 @@ class PullUpController(StagedSource):
         self._cruise = (c.theta_cmd_deg, c.ias_cmd_mps, c.throttle_kp_per_mps, c.throttle_ki_per_m)
         self._roll_integral = 0.0
         self._ias_integral = 0.0
-        self._laws = (None, self._standby_law, self._rate_loops, self._pullup_law, self._cruise_law)
 
     def update(
         self,
@@ -163,41 +159,47 @@ class PullUpController(StagedSource):
     ) -> tuple[float, float, float]:
         """Advance the stage machine and return (elevator deg, aileron deg, throttle 0..1)."""
         stage = self.machine.advance(t_s, ax_mps2, theta_deg, ias_mps)
-        return self._laws[stage](t_s, dt_s, theta_deg, phi_deg, q_dps, p_dps, ias_mps)
-
-    def _standby_law(self, *_: float) -> tuple[float, float, float]:
+        if stage == 3:
+            return self._pullup_law(t_s, dt_s, theta_deg, phi_deg, q_dps, p_dps, ias_mps)
+        if stage == 4:
+            return self._cruise_law(dt_s, theta_deg, phi_deg, q_dps, p_dps, ias_mps)
+        if stage == 2:
+            return self._rate_loops(q_dps, p_dps)
         return self._standby
 
-    def _rate_loops(self, t_s, dt_s, theta_deg, phi_deg, q_dps, p_dps, ias_mps):
+    def _rate_loops(self, q_dps: float, p_dps: float) -> tuple[float, float, float]:
         """Stage 2: P loops on the pitch and roll rates, fixed throttle."""
         q_cmd, p_cmd, throttle = self._prep
         kq, kp = self._rate_kp
+        lim = self._limit
         elevator = -kq * (q_cmd - q_dps)
         aileron = kp * (p_cmd - p_dps)
-        return _clip(elevator, self._limit), _clip(aileron, self._limit), throttle
+        elevator = lim if elevator > lim else (-lim if elevator < -lim else elevator)
+        aileron = lim if aileron > lim else (-lim if aileron < -lim else aileron)
+        return elevator, aileron, throttle
 
     def _pullup_law(self, t_s, dt_s, theta_deg, phi_deg, q_dps, p_dps, ias_mps):
-        """Stage 3: the variable PID tracks the half-cosine command at constant throttle."""
+        """Stage 3: the variable PID tracks the half-cosine command at constant throttle.
+        de/dt = dθc/dt - dθ/dt, with the gyro's q standing for dθ/dt (wings level)."""
         t_cmd = t_s - self.machine.times[3]
         cmd, cmd_rate = pitch_command(self.machine.theta0_deg, t_cmd, self.period_s)
-        elevator = self._track(cmd, cmd_rate, theta_deg, q_dps, ias_mps, dt_s)
+        self.theta_cmd_deg = cmd
+        elevator = self.pid.update(cmd - theta_deg, cmd_rate - q_dps, ias_mps, dt_s)
         return elevator, self._roll_hold(phi_deg, p_dps, dt_s), self._pullup_throttle
 
-    def _cruise_law(self, t_s, dt_s, theta_deg, phi_deg, q_dps, p_dps, ias_mps):
+    def _cruise_law(self, dt_s, theta_deg, phi_deg, q_dps, p_dps, ias_mps):
         """Stage 4: climb-to-recover pitch command, airspeed held by throttle."""
-        elevator = self._track(self._cruise[0], 0.0, theta_deg, q_dps, ias_mps, dt_s)
+        cmd = self.theta_cmd_deg = self._cruise[0]
+        elevator = self.pid.update(cmd - theta_deg, 0.0 - q_dps, ias_mps, dt_s)
         return elevator, self._roll_hold(phi_deg, p_dps, dt_s), self._airspeed_hold(ias_mps, dt_s)
-
-    def _track(self, cmd, cmd_rate, theta_deg, q_dps, ias_mps, dt_s) -> float:
-        self.theta_cmd_deg = cmd
-        # de/dt = dθc/dt - dθ/dt, with the gyro's q standing for dθ/dt (wings level).
-        return self.pid.update(cmd - theta_deg, cmd_rate - q_dps, ias_mps, dt_s)
 
     def _roll_hold(self, phi_deg: float, p_dps: float, dt_s: float) -> float:
         kp, ki, kd = self._roll_gains
         error = -phi_deg
         self._roll_integral += error * dt_s
-        return _clip(kp * error + ki * self._roll_integral - kd * p_dps, self._limit)
+        aileron = kp * error + ki * self._roll_integral - kd * p_dps
+        lim = self._limit
+        return lim if aileron > lim else (-lim if aileron < -lim else aileron)
 
     def _airspeed_hold(self, ias_mps: float, dt_s: float) -> float:
         _, ias_cmd, kp, ki = self._cruise

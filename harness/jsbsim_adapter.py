@@ -90,13 +90,14 @@ TRUTH_NAMES = (
 )
 
 # The few true values the runner folds into the metrics every step, in this order:
-# altitude m, IAS m/s, alpha deg, body-z specific force m/s², climb rate m/s.
+# altitude (ft), IAS (ft/s), alpha (deg), body-z load factor (g), climb rate (ft/s); `watched`
+# returns them as m, m/s, deg, m/s² (specific force) and m/s.
 WATCHED = (
-    ("position/h-sl-ft", FT),
-    ("velocities/vc-fps", FT),
-    ("aero/alpha-deg", 1.0),
-    ("accelerations/Nz", -G0),
-    ("velocities/h-dot-fps", FT),
+    "position/h-sl-ft",
+    "velocities/vc-fps",
+    "aero/alpha-deg",
+    "accelerations/Nz",
+    "velocities/h-dot-fps",
 )
 
 
@@ -200,18 +201,47 @@ class JSBSimAircraft:
             raise RuntimeError(f"JSBSim could not load aircraft {self.aircraft!r}")
         pm = self.fdm.get_property_manager()
         self._node = lambda name: pm.get_node(name, False)
-        self._sensed = [self._node(n).get_double_value for n in SENSED]
         self._truth = [(self._node(n).get_double_value, k) for n, k in TRUTH]
-        self._run = self.fdm.run
-        self._watched = [(self._node(n).get_double_value, k) for n, k in WATCHED]
-        self._elevator = self._node("fcs/elevator-cmd-norm").set_double_value
-        self._aileron = self._node("fcs/aileron-cmd-norm").set_double_value
         self._throttle = self._node("fcs/throttle-cmd-norm").set_double_value
         self._tether = self._node("pullup/tether/engaged")
+        self._bind_loop()
         self._point_weights_lbs = [
             self.fdm[f"inertia/pointmass-weight-lbs[{i}]"] for i in range(POINT_MASSES)
         ]
         self._moving_ic = False
+
+    def _bind_loop(self) -> None:
+        """The per-step calls of the closed loop, bound to cached property nodes: `step`,
+        `sensed`, `watched` and `set_commands` (plain closures, no per-step lookups)."""
+        get = [self._node(n).get_double_value for n in (*SENSED, *WATCHED)]
+        ax, az, theta, phi, q, p, ias, h, vc, alpha, nz, hdot = get
+        elevator = self._node("fcs/elevator-cmd-norm").set_double_value
+        aileron = self._node("fcs/aileron-cmd-norm").set_double_value
+        throttle_cmd = self._throttle
+        lim = self.surface_limit_deg
+
+        def sensed() -> tuple[float, ...]:
+            """The sensed signals, in the order of `SENSED` (SI and degrees).
+
+            The FCS computes them at the start of each step from the state the previous step
+            left, so after step k they describe the state after step k-1 (one step of sensor
+            latency); they are valid only after the first step."""
+            return ax(), az(), theta(), phi(), q(), p(), ias()
+
+        def watched() -> tuple[float, ...]:
+            """The values of `WATCHED` in SI: altitude m, IAS m/s, alpha deg, body-z specific
+            force m/s², climb rate m/s."""
+            return h() * FT, vc() * FT, alpha(), nz() * -G0, hdot() * FT
+
+        def set_commands(elevator_deg: float, aileron_deg: float, throttle: float) -> None:
+            """Elevator and aileron commands in degrees (JSBSim signs: + elevator = TE down,
+            + aileron = roll right), throttle 0..1."""
+            elevator(elevator_deg / lim)
+            aileron(aileron_deg / lim)
+            throttle_cmd(throttle)
+
+        self.step = self.fdm.run  # advance one time step; False when JSBSim itself stops
+        self.sensed, self.watched, self.set_commands = sensed, watched, set_commands
 
     # -- set-up -------------------------------------------------------------------------------
     def reset(
@@ -294,19 +324,7 @@ class JSBSimAircraft:
         fdm["sensors/noise/p-sd-dps"] = noise.p_dps
         fdm["sensors/noise/ias-sd-mps"] = noise.ias_mps
 
-    # -- stepping -----------------------------------------------------------------------------
-    def step(self) -> bool:
-        """Advance one time step; False when JSBSim itself stops."""
-        return self._run()
-
-    def set_commands(self, elevator_deg: float, aileron_deg: float, throttle: float) -> None:
-        """Elevator and aileron commands in degrees (JSBSim signs: + elevator = TE down,
-        + aileron = roll right), throttle 0..1."""
-        lim = self.surface_limit_deg
-        self._elevator(elevator_deg / lim)
-        self._aileron(aileron_deg / lim)
-        self._throttle(throttle)
-
+    # -- stepping (step, set_commands: bound by _bind_loop) -----------------------------------
     def set_tether(self, engaged: bool) -> None:
         """Hold (True) or release (False) the aircraft by its propeller nut."""
         self._tether.set_double_value(1.0 if engaged else 0.0)
@@ -391,22 +409,10 @@ class JSBSimAircraft:
             for k, v in saved.items():
                 fdm[k] = v
 
-    # -- reading ------------------------------------------------------------------------------
-    def sensed(self) -> list[float]:
-        """The sensed signals, in the order of `SENSED` (SI and degrees).
-
-        The FCS computes them at the start of each step from the state the previous step left,
-        so after step k they describe the state after step k-1 (one step of sensor latency);
-        they are valid only after the first step."""
-        return [get() for get in self._sensed]
-
+    # -- reading (sensed, watched: bound by _bind_loop) ---------------------------------------
     def truth(self) -> list[float]:
         """The true state, in the order of `TRUTH_NAMES` (SI and degrees)."""
         return [get() * k for get, k in self._truth]
-
-    def watched(self) -> list[float]:
-        """The values of `WATCHED` (SI and degrees)."""
-        return [get() * k for get, k in self._watched]
 
     def get(self, name: str) -> float:
         """Any JSBSim property, raw (for tests and diagnostics; English units)."""

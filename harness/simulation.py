@@ -275,7 +275,12 @@ PULLUP, CRUISE = Stage.PULLUP_CONTROL, Stage.MISSION_CRUISE
 
 
 class _Loop:
-    """The closed loop of one drop (a class so that `fly` stays short and the state visible)."""
+    """The closed loop of one drop (a class so that `fly` stays short and the state visible).
+
+    The per-step work runs on plain floats and the adapter's bound closures: the running
+    extremes of `DropMetrics.update` and the stage-3 tracking sums are kept in locals and
+    written back to the metrics when the loop ends, with the same operations in the same
+    order, so the result is that of folding every sample through `DropMetrics`."""
 
     def __init__(self, ac, ctrl, metrics, study: Study, hang_s, turb_start_s, stop_early, record):
         self.ac, self.ctrl, self.metrics, self.study = ac, ctrl, metrics, study
@@ -292,50 +297,81 @@ class _Loop:
         first_step = -round(self.hang_s / dt)
         last_step = round(sim.time_limit_s / dt)
         tethered, turbulence_on = True, False
-        ground, max_rate = sim.ground_alt_m, sim.max_rate_dps
-        limits = self.study.success
-        machine = ctrl.machine
+        ground, max_rate, release = sim.ground_alt_m, sim.max_rate_dps, m.release_alt_m
+        lim = self.study.success
+        lim_az, lim_vi, lim_hd = lim.az_max_mps2, lim.vi_max_mps, lim.hd_max_m
+        lim_alpha = lim.alpha_max_deg
+        machine, isfinite = ctrl.machine, math.isfinite
         record, commands = self.record, self.commands
         stop_early, pullup, cruise = self.stop_early, PULLUP, CRUISE
         sensed, watched, set_commands, advance = ac.sensed, ac.watched, ac.set_commands, ac.step
-        update, fold, track = ctrl.update, m.update, m.update_tracking
-        for step in range(first_step, last_step):
-            t = step * dt
-            if tethered and t >= 0.0:
-                ac.set_tether(False)
-                tethered = False
-            if not turbulence_on and t >= self.turb_at_s:
-                ac.start_turbulence()
-                turbulence_on = True
-            if step > first_step:  # the sensors are valid from the second step on
-                ax, _az, theta, phi, q, p, ias = sensed()
-                if not abs(q) < max_rate or not abs(p) < max_rate:  # NaN fails too
-                    return f"diverged: body rate {q:.4g}, {p:.4g} deg/s at t = {t:.2f} s"
-                commands = update(t, dt, ax, theta, phi, q, p, ias)
-                set_commands(*commands)
-                if machine.stage == pullup:
-                    track(ctrl.theta_cmd_deg - theta)
-            if record:
-                self._record(t, commands)
-            advance()
-            self.t = t + dt
-            alt, ias_true, alpha, az, climb = watched()
-            if not math.isfinite(alt + ias_true + alpha + az):
-                return f"diverged: non-finite state at t = {self.t:.2f} s"
-            if tethered:
-                continue
-            stage = machine.stage
-            fold(self.t, alt, ias_true, az, alpha if stage >= pullup else 0.0)
-            if alt <= ground:
-                return f"hit the ground at t = {self.t:.2f} s in stage {int(stage)}"
-            if stop_early and (broken := violated_criterion(m, limits)):
-                return broken
-            if stage == cruise and self._cruise_done(climb):
-                break
-        return self._verdict()
+        update = ctrl.update
+        az_max, t_az, vi_max, t_vi, hd_max, t_hd, alpha_max, t_alpha = (
+            m.az_max_mps2, m.t_az_max_s, m.vi_max_mps, m.t_vi_max_s,
+            m.hd_max_m, m.t_hd_max_s, m.alpha_max_deg, m.t_alpha_max_s,
+        )  # fmt: skip
+        sq_sum, samples = m.track_sq_sum_deg2, m.track_samples
+        t_now, decided = 0.0, False
+        try:
+            for step in range(first_step, last_step):
+                t = step * dt
+                if tethered and t >= 0.0:
+                    ac.set_tether(False)
+                    tethered = False
+                if not turbulence_on and t >= self.turb_at_s:
+                    ac.start_turbulence()
+                    turbulence_on = True
+                if step > first_step:  # the sensors are valid from the second step on
+                    ax, _az, theta, phi, q, p, ias = sensed()
+                    if not abs(q) < max_rate or not abs(p) < max_rate:  # NaN fails too
+                        return f"diverged: body rate {q:.4g}, {p:.4g} deg/s at t = {t:.2f} s"
+                    commands = update(t, dt, ax, theta, phi, q, p, ias)
+                    set_commands(*commands)
+                    if machine.stage == pullup:
+                        error = ctrl.theta_cmd_deg - theta
+                        sq_sum += error * error
+                        samples += 1
+                if record:
+                    self._record(t, commands)
+                advance()
+                t_now = t + dt
+                alt, ias_true, alpha, az, climb = watched()
+                if not isfinite(alt + ias_true + alpha + az):
+                    return f"diverged: non-finite state at t = {t_now:.2f} s"
+                if tethered:
+                    continue
+                stage = machine.stage
+                if abs(az) > az_max:  # the running extremes of DropMetrics.update
+                    az_max, t_az = abs(az), t_now
+                if ias_true > vi_max:
+                    vi_max, t_vi = ias_true, t_now
+                if release - alt > hd_max:
+                    hd_max, t_hd = release - alt, t_now
+                if stage >= pullup and abs(alpha) > alpha_max:
+                    alpha_max, t_alpha = abs(alpha), t_now
+                if alt <= ground:
+                    return f"hit the ground at t = {t_now:.2f} s in stage {int(stage)}"
+                if stop_early and not (
+                    az_max < lim_az
+                    and vi_max < lim_vi
+                    and hd_max < lim_hd
+                    and alpha_max < lim_alpha
+                ):
+                    decided = True  # a criterion is broken: the verdict names it
+                    break
+                if stage == cruise and self._cruise_done(t_now, climb):
+                    break
+        finally:  # the extremes and the tracking sums back into the metrics
+            self.t = t_now
+            (m.az_max_mps2, m.t_az_max_s, m.vi_max_mps, m.t_vi_max_s,
+             m.hd_max_m, m.t_hd_max_s, m.alpha_max_deg, m.t_alpha_max_s) = (
+                az_max, t_az, vi_max, t_vi, hd_max, t_hd, alpha_max, t_alpha
+            )  # fmt: skip
+            m.track_sq_sum_deg2, m.track_samples = sq_sum, samples
+        return (violated_criterion(m, lim) or "") if decided else self._verdict()
 
-    def _cruise_done(self, climb_mps: float) -> bool:
-        held = self.t - self.ctrl.stage_times[int(Stage.MISSION_CRUISE)]
+    def _cruise_done(self, t_s: float, climb_mps: float) -> bool:
+        held = t_s - self.ctrl.stage_times[int(Stage.MISSION_CRUISE)]
         return held >= self.study.simulation.cruise_hold_s and climb_mps >= 0.0
 
     def _verdict(self) -> str:

@@ -50,7 +50,7 @@ def bare_step_us(sim: DropSimulator, steps: int) -> float:
 def loop_drop(sim: DropSimulator, gains, timed: bool = False) -> tuple[float, int, float]:
     """CPU seconds and steps of one closed-loop drop flown for the whole time limit, and, when
     `timed`, the CPU seconds spent inside `fdm.run()` during it (else 0)."""
-    ac, inside = sim.aircraft, [0]
+    ac, inside, untimed = sim.aircraft, [0], sim.aircraft.step
     if timed:
         run, clock = ac.fdm.run, time.process_time_ns
 
@@ -64,8 +64,7 @@ def loop_drop(sim: DropSimulator, gains, timed: bool = False) -> tuple[float, in
     start = time.process_time()
     result = sim.run(gains, DropSetup(stop_when_decided=False))
     cpu = time.process_time() - start
-    if timed:
-        del ac.step
+    ac.step = untimed  # type: ignore[method-assign]
     return cpu, result.steps, inside[0] * 1e-9
 
 

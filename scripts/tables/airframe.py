@@ -813,9 +813,9 @@ SCALE_OF = {None: ("pullup/aero/qS-lbs", "qbar S k_aero [lbf per unit coefficien
             "metrics/bw-ft": ("pullup/aero/qSb-lbsft", "qbar S b k_aero [lbf ft]"),
             "metrics/cbarw-ft": ("pullup/aero/qSc-lbsft", "qbar S c k_aero [lbf ft]")}
 BETA_CLAMPED = "pullup/aero/beta-clamped-rad"
-BETA_CLAMP_XML = ("    <max>\n      <value>{lo}</value>\n      <min>\n        <value>{hi}</value>\n"
-                  "        <property>aero/beta-rad</property>\n      </min>\n    </max>\n"
-                  ).format(lo=-BETA_CLAMP_RAD, hi=BETA_CLAMP_RAD)
+BETA_CLAMP_XML = (f"    <max>\n      <value>{-BETA_CLAMP_RAD}</value>\n      <min>\n"
+                  f"        <value>{BETA_CLAMP_RAD}</value>\n"
+                  "        <property>aero/beta-rad</property>\n      </min>\n    </max>\n")
 
 
 def _scale_name(key: str) -> str:
