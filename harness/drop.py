@@ -11,7 +11,6 @@ from harness.logs import COLUMNS, LogMetadata
 from harness.logs.schema import sidecar_path
 from harness.monte_carlo import SampleRef, sample_setup
 from harness.paths import default_gains_path
-from harness.plots import Trace, drop_figure, save_figure
 from harness.simulation import DropResult, DropSetup, DropSimulator, case_factor, check_setup
 from harness.study import Study, load_study
 
@@ -77,16 +76,23 @@ def timeseries_metadata(outcome: DropOutcome) -> LogMetadata:
     )
 
 
-def write_drop_outputs(outcome: DropOutcome, out: Path, title: str) -> list[Path]:
+def write_drop_outputs(
+    outcome: DropOutcome, out: Path, title: str, plot: bool = True
+) -> list[Path]:
     """Write timeseries.csv (with its flight-log sidecar timeseries.meta.json), summary.json
-    and drop.png into `out`; return their paths."""
+    and, with `plot`, drop.png into `out`; return their paths. (matplotlib is imported only to
+    draw the figure.)"""
     output_dir(out)
     frame = outcome.result.timeseries
     assert frame is not None
-    paths = [out / "timeseries.csv", out / "summary.json", out / "drop.png"]
+    paths = [out / "timeseries.csv", out / "summary.json"]
     write_csv_atomic(paths[0], frame[list(TIMESERIES_COLUMNS)])
     paths.insert(1, sidecar_path(paths[0]))
     write_text_atomic(paths[1], timeseries_metadata(outcome).to_json() + "\n")
     write_json_atomic(paths[2], outcome.result.summary() | {"gains": outcome.gains.__dict__})
-    save_figure(drop_figure([Trace(frame)], title=title), paths[3])
+    if plot:
+        from harness.plots import Trace, drop_figure, save_figure
+
+        paths.append(out / "drop.png")
+        save_figure(drop_figure([Trace(frame)], title=title), paths[3])
     return paths

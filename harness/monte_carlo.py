@@ -23,7 +23,6 @@ import math
 from collections.abc import Callable, Sequence
 from concurrent.futures import Executor, as_completed
 from dataclasses import asdict, dataclass, field
-from enum import Enum
 from pathlib import Path
 
 import numpy as np
@@ -34,6 +33,7 @@ from harness.farm import executor_factory, worker_simulator
 from harness.files import write_csv_atomic, write_json_atomic
 from harness.gains import PitchGains, load_gains
 from harness.jsbsim_adapter import Scales, SensorNoise
+from harness.noise_mode import NoiseMode
 from harness.paths import default_gains_path
 from harness.plots import DROP_PANELS, Trace, drop_figure, save_figure
 from harness.simulation import DropResult, DropSetup, DropSimulator
@@ -52,14 +52,6 @@ FIGURE_COLUMNS = ("t_s", "stage", *(column for column, _ in DROP_PANELS))
 
 class MonteCarloError(UserError):
     """A Monte Carlo request that cannot be carried out (bad seed, index or count)."""
-
-
-class NoiseMode(str, Enum):
-    """How the sensor noise of every sample is set."""
-
-    snr = "snr"
-    mems = "mems"
-    off = "off"
 
 
 @dataclass(frozen=True)

@@ -5,14 +5,13 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
-import pandas as pd
+from typing import TYPE_CHECKING
 
 from harness.files import write_atomic
+
+if TYPE_CHECKING:
+    import matplotlib.pyplot as plt
+    import pandas as pd
 
 # (column, axis label) of the seven panels of the paper's Fig. 16, a to g.
 DROP_PANELS = (
@@ -38,9 +37,20 @@ class Trace:
     show_command: bool = True  # draw θc on the θ panel and stage changes
 
 
+def pyplot():
+    """matplotlib's pyplot on the file-only Agg backend, imported when a figure is drawn (so
+    that a run without figures never loads matplotlib)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot
+
+    return matplotlib.pyplot
+
+
 def drop_figure(traces: Sequence[Trace], title: str = "") -> plt.Figure:
     """The seven panels (Fig. 16 a–g) with every trace overlaid, stage changes marked."""
-    fig, axes = plt.subplots(4, 2, figsize=(11, 11), sharex=True)
+    fig, axes = pyplot().subplots(4, 2, figsize=(11, 11), sharex=True)
     flat = axes.ravel()
     for ax, (column, label) in zip(flat, DROP_PANELS):
         for tr in traces:
@@ -105,4 +115,4 @@ def _legend_once(axes: Sequence[plt.Axes], traces: Sequence[Trace]) -> None:
 def save_figure(fig: plt.Figure, path: Path) -> None:
     """Save a figure as PNG atomically and release its memory."""
     write_atomic(Path(path), lambda tmp: fig.savefig(tmp, dpi=110, format="png"))
-    plt.close(fig)
+    pyplot().close(fig)

@@ -4,19 +4,17 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 from rich.table import Table
 
-from harness.aircraft_check import check_aircraft
-from harness.aircraft_info import AircraftInfo, aircraft_info, trim_speeds, write_aero_figure
 from harness.cli import app
 from harness.cli.common import GainsOption, StudyOption, console, user_errors
-from harness.export_fcs import export_fcs
-from harness.gains import load_gains
 from harness.paths import aircraft_dir, default_gains_path
-from harness.study import load_study
+
+if TYPE_CHECKING:  # the library is imported by each command itself, when it runs
+    from harness.aircraft_info import AircraftInfo
 
 aircraft_app = typer.Typer(help="Check and describe the aircraft model.", no_args_is_help=True)
 app.add_typer(aircraft_app, name="aircraft")
@@ -27,6 +25,8 @@ PathArg = Annotated[
 
 
 def _folder(path: Path | None, study: Path | None) -> Path:
+    from harness.study import load_study
+
     return path if path is not None else aircraft_dir(load_study(study).aircraft.name)
 
 
@@ -40,6 +40,8 @@ def check(
     study: StudyOption = None,
 ) -> None:
     """Validate every XML file of an aircraft folder; exit 1 when anything is wrong."""
+    from harness.aircraft_check import check_aircraft
+
     report = check_aircraft(_folder(path, study), schema)
     for finding in report.findings:
         console.print(str(finding), highlight=False, markup=False)
@@ -65,6 +67,9 @@ def info(
 ) -> None:
     """Mass properties, reference geometry, stall speed, neutral point, static margin, a
     level-flight trim table (default 22–45 m/s), and OUT/aero.png."""
+    from harness.aircraft_info import aircraft_info, trim_speeds, write_aero_figure
+    from harness.study import load_study
+
     s = load_study(study)
     folder = path if path is not None else aircraft_dir(s.aircraft.name)
     speeds = trim_speeds(v_min, v_max, v_step)
@@ -122,6 +127,10 @@ def export(
 ) -> None:
     """Write a self-contained JSBSim root at OUT: the aircraft flown by the pull-up controller
     as a JSBSim system, and a script of the nominal drop that logs CSV."""
+    from harness.export_fcs import export_fcs
+    from harness.gains import load_gains
+    from harness.study import load_study
+
     s = load_study(study)
     g = load_gains(gains or default_gains_path())
     g.check_bounds(s.genes)

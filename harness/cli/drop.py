@@ -5,16 +5,18 @@ from __future__ import annotations
 import json
 from enum import Enum
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 from rich.table import Table
 
 from harness.cli import app
 from harness.cli.common import GainsOption, StudyOption, console, user_errors
-from harness.drop import DropJob, DropOutcome, run_drop_job, write_drop_outputs
-from harness.monte_carlo import MonteCarloError, NoiseMode, SampleRef
-from harness.simulation import DropSetup
+from harness.noise_mode import NoiseMode
+
+if TYPE_CHECKING:  # the library is imported by the command itself, when it runs
+    from harness.drop import DropOutcome
+    from harness.monte_carlo import SampleRef
 
 
 class WindFrom(str, Enum):
@@ -47,10 +49,14 @@ def run_drop(
     ] = NoiseMode.snr,
     out: Annotated[Path, typer.Option(help="Output folder.")] = Path("runs/drop"),
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object only.")] = False,
+    plot: Annotated[bool, typer.Option(help="Write drop.png (--no-plot skips the figure).")] = True,
 ) -> None:
     """Simulate one airdrop and the four-stage pull-up; write timeseries.csv, summary.json and
     drop.png (the paper's Fig. 16 panels) into OUT. With --mc-seed and --mc-index, fly that
     `monte-carlo` sample (its draws replace the case, wind, turbulence and seed options)."""
+    from harness.drop import DropJob, run_drop_job, write_drop_outputs
+    from harness.simulation import DropSetup
+
     setup = DropSetup(
         release_alt_m=release_alt,
         hang_time_s=hang_time,
@@ -63,7 +69,7 @@ def run_drop(
     if mc is not None:
         case = f"Monte Carlo seed {mc.seed} sample {mc.index}"
     outcome = run_drop_job(DropJob(study, gains, case, setup, mc))
-    paths = write_drop_outputs(outcome, out, title=f"pull-up drop, {case} case")
+    paths = write_drop_outputs(outcome, out, title=f"pull-up drop, {case} case", plot=plot)
     if as_json:
         typer.echo(json.dumps(outcome.result.summary()))
     else:
@@ -75,6 +81,8 @@ def run_drop(
 
 
 def _sample_ref(seed: int | None, index: int | None, noise: NoiseMode) -> SampleRef | None:
+    from harness.monte_carlo import MonteCarloError, SampleRef
+
     if seed is None and index is None:
         return None
     if seed is None or index is None:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
@@ -19,15 +19,10 @@ from harness.cli.common import (
     console,
     user_errors,
 )
-from harness.files import output_dir
-from harness.monte_carlo import (
-    Extreme,
-    MonteCarloJob,
-    MonteCarloResult,
-    NoiseMode,
-    run_monte_carlo,
-    write_outputs,
-)
+from harness.noise_mode import NoiseMode
+
+if TYPE_CHECKING:  # the library is imported by the command itself, when it runs
+    from harness.monte_carlo import Extreme, MonteCarloResult
 
 # (metric key, Table 9 label, key of the paper's value in [monte_carlo.paper])
 TABLE9_ROWS = (
@@ -61,6 +56,9 @@ def monte_carlo(
     Dryden turbulence, sensor noise); write samples.csv, summary.json and envelope.png (the
     paper's Fig. 15) into OUT and print Table 9 beside the paper's. Re-fly sample I alone with
     `pullup-jsb run-drop --mc-seed SEED --mc-index I --mc-noise NOISE`."""
+    from harness.files import output_dir
+    from harness.monte_carlo import MonteCarloJob, run_monte_carlo, write_outputs
+
     job = MonteCarloJob(study, gains, runs, seed, noise, workers, scheduler)
     output_dir(out)  # a bad OUT is said before the drops, not after
     with _progress() as progress:

@@ -5,17 +5,17 @@ from __future__ import annotations
 import math
 from enum import Enum
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 from rich.table import Table
 
 from harness.cli import app
 from harness.cli.common import GainsOption, StudyOption, console, user_errors
-from harness.gains import load_gains
 from harness.paths import default_gains_path
-from harness.replay import Replay, Wind, read_replay_log, replay, write_outputs
-from harness.study import load_study
+
+if TYPE_CHECKING:  # the library is imported by the command itself, when it runs
+    from harness.replay import Replay
 
 
 class LogFormat(str, Enum):
@@ -50,6 +50,10 @@ def replay_command(
 ) -> None:
     """Replay LOG against the simulation started from the log's own release state; print the
     paper's Table 10 and write comparison.csv, fit.csv and overlay.png into OUT."""
+    from harness.gains import load_gains
+    from harness.replay import Wind, read_replay_log, replay, write_outputs
+    from harness.study import load_study
+
     the_study = load_study(study)
     the_gains = load_gains(gains or default_gains_path())
     the_gains.check_bounds(the_study.genes)

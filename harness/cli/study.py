@@ -17,8 +17,6 @@ from rich.progress import (
 
 from harness.cli import app
 from harness.cli.common import WorkersOption, console, user_errors
-from harness.report import write_report
-from harness.reproduction import load_plan, run_study
 
 study_app = typer.Typer(help="Reproduce a paper's studies in one command.", no_args_is_help=True)
 app.add_typer(study_app, name="study")
@@ -44,6 +42,9 @@ def paper(
     priority variants C-F (Table 8), the run times (Table 5), the Monte Carlo (Table 9), the
     replay of the sample log (Table 10) — and write OUT/REPORT.md beside the paper's numbers.
     Killed and run again, it continues: finished sub-runs are skipped, a tuning run resumes."""
+    from harness.report import write_report
+    from harness.reproduction import load_plan, run_study
+
     the_plan = load_plan(plan, quick=quick, seeds=seeds)
     with SubRunBar() as bar:
         study_run = run_study(the_plan, out, workers, bar)

@@ -5,16 +5,16 @@ from __future__ import annotations
 import math
 from enum import Enum
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
 from harness.cli import app
 from harness.cli.common import SchedulerOption, StudyOption, WorkersOption, console, user_errors
-from harness.farm import make_farm
-from harness.study import load_study
-from harness.tuning import GenerationReport, TuneConfig, TuneJob, TuneResult
+
+if TYPE_CHECKING:  # the library is imported by the command itself, when it runs
+    from harness.tuning import GenerationReport, TuneResult
 
 
 class StrategyName(str, Enum):
@@ -44,6 +44,10 @@ def tune(
 ) -> None:
     """Tune the six pitch-PID genes; write history.csv, runtime.csv, pareto.csv,
     best_gains.json, checkpoint.json and the Fig. 7, 8, 10 plots into OUT."""
+    from harness.farm import make_farm
+    from harness.study import load_study
+    from harness.tuning import TuneConfig, TuneJob
+
     loaded = load_study(study)
     config = TuneConfig(
         strategy.value,
