@@ -3,14 +3,18 @@
 `Farm.run(tasks)` returns one `CaseOutcome` per task, in order, whatever executor flies them
 (any `concurrent.futures.Executor`; a local process pool by default, `dask_pool(address)` for a
 Dask cluster). Outcomes are cached by (genes, case), so elites and clones are never flown twice.
-A task whose worker raises or dies is retried once, alone; a second failure becomes a failed
-outcome with the reason, and the run goes on. Results never depend on the worker count or the
-scheduling: each drop is a pure function of (study, genes, case).
+Tasks are dispatched in chunks (about `CHUNKS_PER_WORKER` per worker and batch, so that the
+study crosses to a worker once per chunk and a worker is rarely idle waiting for the next task).
+A task that raises, or whose worker dies (taking its chunk with it), is retried once, alone; a
+second failure becomes a failed outcome with the reason, and the run goes on. Results never
+depend on the worker count, the chunks or the scheduling: each drop is a pure function of
+(study, genes, case).
 """
 
 from __future__ import annotations
 
 import itertools
+import math
 import multiprocessing
 import os
 import threading
@@ -35,6 +39,7 @@ Fly = Callable[[Study, SimTask], CaseOutcome]
 Key = tuple[tuple[float, ...], str]
 
 _LOCAL = threading.local()
+CHUNKS_PER_WORKER = 4  # chunks per worker of each batch of ready tasks
 
 
 class FarmError(UserError):
@@ -64,6 +69,22 @@ def fly(study: Study, task: SimTask) -> CaseOutcome:
     return CaseOutcome.from_result(worker_simulator(study).run(gains_of(task.genes), setup))
 
 
+def fly_chunk(
+    fly: Fly, study: Study, tasks: Sequence[SimTask], alone: bool = False
+) -> list[CaseOutcome | None]:
+    """Worker side: `fly` each task of a chunk in turn; None for a task that raised (the farm
+    retries it `alone`, when its exception is raised for the farm to report)."""
+    if alone:
+        return [fly(study, task) for task in tasks]
+    out: list[CaseOutcome | None] = []
+    for task in tasks:
+        try:
+            out.append(fly(study, task))
+        except Exception:
+            out.append(None)
+    return out
+
+
 @dataclass
 class FarmStats:
     """Counters since the farm was made: drops flown, cache hits, retries, failed tasks."""
@@ -78,12 +99,18 @@ class FarmStats:
 
 
 class Farm:
-    """Flies `SimTask`s on executors made by `executor_factory` (rebuilt after a breakdown)."""
+    """Flies `SimTask`s on executors made by `executor_factory` (rebuilt after a breakdown),
+    in chunks sized for `workers` parallel workers (None: one task a chunk)."""
 
     def __init__(
-        self, study: Study, executor_factory: Callable[[], Executor], fly: Fly = fly
+        self,
+        study: Study,
+        executor_factory: Callable[[], Executor],
+        fly: Fly = fly,
+        workers: int | None = None,
     ) -> None:
         self.study, self._factory, self._fly = study, executor_factory, fly
+        self.workers = workers
         self._executor: Executor | None = executor_factory()
         self._broken = False
         self.cache: dict[Key, CaseOutcome] = {}
@@ -110,7 +137,8 @@ class Farm:
         stages). Each distinct (genes, case) flies at most once; everything else is a cache hit,
         counted from the chains, so the counters do not depend on the timing."""
         flown_before = len(self.cache)
-        inflight: dict[Future[CaseOutcome], tuple[SimTask, int]] = {}  # task, stage 0 or 1
+        inflight: dict[Future[list[CaseOutcome | None]], list[tuple[SimTask, int]]] = {}
+        ready: list[tuple[SimTask, int]] = []  # task, stage 0 or 1: to dispatch
         queued: set[Key] = set()  # submitted in this call (in flight, failed or cached)
         failed: list[tuple[SimTask, int]] = []
 
@@ -122,26 +150,43 @@ class Farm:
                         want(t, 1)
             elif key not in queued:
                 queued.add(key)
-                inflight[self._submit(task)] = (task, stage)
+                ready.append((task, stage))
+
+        def dispatch() -> None:
+            size = self._chunk_size(len(ready))
+            for i in range(0, len(ready), size):
+                chunk = ready[i : i + size]
+                inflight[self._submit([t for t, _ in chunk])] = chunk
+            ready.clear()
 
         for task in first:
             want(task, 0)
+        dispatch()
         while inflight or failed:
             if not inflight:  # retries run alone: a second failure is the task's own
                 task, stage = failed.pop(0)
                 self.cache[_key(task)] = self._retry(task)
                 want(task, stage)
+                dispatch()
                 continue
             done, _ = wait(inflight, return_when=FIRST_COMPLETED)
             for future in done:
-                task, stage = inflight.pop(future)
-                outcome = self._result(future)
-                if outcome is None:
-                    failed.append((task, stage))
-                    continue
-                self.cache[_key(task)] = outcome
-                want(task, stage)
+                chunk = inflight.pop(future)
+                outcomes = self._result(future) or [None] * len(chunk)
+                for (task, stage), outcome in zip(chunk, outcomes):
+                    if outcome is None:
+                        failed.append((task, stage))
+                        continue
+                    self.cache[_key(task)] = outcome
+                    want(task, stage)
+            dispatch()
         return self._chains(first, follow, len(self.cache) - flown_before)
+
+    def _chunk_size(self, n_ready: int) -> int:
+        """Tasks a chunk of `n_ready` ready tasks: about CHUNKS_PER_WORKER chunks a worker."""
+        if not self.workers:
+            return 1
+        return max(1, math.ceil(n_ready / (self.workers * CHUNKS_PER_WORKER)))
 
     def _chains(self, first: Sequence[SimTask], follow: FollowUp, n_flown: int):
         chains = []
@@ -156,29 +201,32 @@ class Farm:
         """Second and last attempt, alone on a healthy executor: a failure is the task's own."""
         self.stats.retries += 1
         self._heal()
-        future = self._submit(task)
-        outcome = self._result(future)
+        future = self._submit([task], alone=True)
+        outcome = (self._result(future) or [None])[0]
         self._heal()
         if outcome is None:
             self.stats.failures += 1
             return CaseOutcome.failed(f"evaluation failed twice: {_describe(future.exception())}")
         return outcome
 
-    def _result(self, future: Future[CaseOutcome]) -> CaseOutcome | None:
-        """The outcome, or None when the task raised or its worker died (noted for healing)."""
+    def _result(self, future: Future[list[CaseOutcome | None]]) -> list[CaseOutcome | None] | None:
+        """A chunk's outcomes (None for a task that raised), or None when the chunk raised or
+        its worker died (noted for healing)."""
         try:
             return future.result()
         except Exception as exc:
             self._broken |= isinstance(exc, BrokenExecutor)
             return None
 
-    def _submit(self, task: SimTask) -> Future[CaseOutcome]:
+    def _submit(
+        self, tasks: list[SimTask], alone: bool = False
+    ) -> Future[list[CaseOutcome | None]]:
         if self._executor is None:
             self._executor = self._factory()
         try:
-            return self._executor.submit(self._fly, self.study, task)
+            return self._executor.submit(fly_chunk, self._fly, self.study, tasks, alone)
         except Exception as exc:  # a pool broken while submitting
-            future: Future[CaseOutcome] = Future()
+            future: Future[list[CaseOutcome | None]] = Future()
             future.set_exception(exc)
             return future
 
@@ -267,5 +315,7 @@ def executor_factory(
 
 
 def make_farm(study: Study, workers: int | None = None, scheduler: str | None = None) -> Farm:
-    """A farm on the executors of `executor_factory`."""
-    return Farm(study, executor_factory(study, workers, scheduler))
+    """A farm on the executors of `executor_factory`, chunked for the local worker count (on a
+    Dask cluster, whose size may change, one task a chunk)."""
+    local = None if scheduler else (workers if workers is not None else os.cpu_count() or 1)
+    return Farm(study, executor_factory(study, workers, scheduler), workers=local)
