@@ -1,9 +1,11 @@
 """Benchmark of the drop simulation: JSBSim bare against the closed loop, side by side.
 
-Prints µs per JSBSim step bare and inside the closed loop (sensors, stage machine, PID,
-commands, metrics), their ratio, the CPU time of one 30 s drop and simulations per CPU-second.
+Prints, each beside its target, the model's bare step against JSBSim's own c172p (same initial
+condition, lockstep in this process, scripts/breakdown.py), µs per JSBSim step bare and inside
+the closed loop (sensors, stage machine, PID, commands, metrics), their ratio, the CPU time of
+one 30 s drop and simulations per CPU-second, and the machine's load.
 "Bare" is measured two ways, interleaved with the closed loop in one run (this machine is shared
-and noisy), medians of the repeats:
+and noisy), the best of the repeats:
 - in flight: the CPU time spent inside `fdm.run()` during a closed-loop drop itself (the same
   flight, so the same JSBSim work), less the timer's own cost; the closed loop is timed on an
   untimed drop;
@@ -20,7 +22,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import statistics
 import sys
 import time
 from dataclasses import replace
@@ -108,14 +109,21 @@ def main() -> int:
         # about one timer call falls inside each timed interval
         inside.append(in_run / steps * 1e6 - clock_pair_us(20_000) / 2)
         rest.append(bare_step_us(sim, steps))
-    b, r, lp, d = (statistics.median(x) for x in (inside, rest, loop, drop_cpu))
+    b, r, lp, d = (min(x) for x in (inside, rest, loop, drop_cpu))
+    ours, c172p = breakdown.versus_c172p(repeats=args.repeats)
+    print(f"model bare step (2000 ft, 60 kt): {ours:7.2f} µs, c172p {c172p:.2f} µs")
+    print(f"model / c172p bare step:     {ours / c172p:7.2f} x   (target <= 1)")
     print(f"JSBSim step, bare in flight: {b:7.2f} µs")
     print(f"JSBSim step, bare from rest: {r:7.2f} µs")
     print(f"JSBSim step, closed loop:    {lp:7.2f} µs")
-    print(f"loop / bare in flight:       {lp / b:7.2f} x   (target < 1.5)")
+    print(f"loop / bare in flight:       {lp / b:7.2f} x   (target <= 1.2)")
     print(f"loop / bare from rest:       {lp / r:7.2f} x")
-    print(f"one {DROP_S:g} s drop:              {d * 1e3:7.1f} ms CPU (target < 100 ms)")
+    print(f"one {DROP_S:g} s drop:              {d * 1e3:7.1f} ms CPU (target <= 30 ms)")
     print(f"drops per CPU-second:        {1.0 / d:7.1f}")
+    print(
+        f"1-min load average: {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores (best of "
+        f"{args.repeats} interleaved repeats)"
+    )
     return 0
 
 

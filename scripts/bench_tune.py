@@ -5,14 +5,15 @@ side by side: wall time, drops flown, drops per second, cache hit rate, the spee
 workers, and the mean seconds per generation of each step of the paper's Table 5 beside the
 paper's (MATLAB + Simulink: 1221 s of fitness evaluation in total). Both runs must write the same
 history (determinism). The 1-minute load average after each run is printed: the machine may be
-shared, and a busy core caps the speed-up. Targets: under 60 s wall with 2 workers, at least
-1.8× speed-up.
+shared, and a busy core caps the speed-up. Targets: at most 12 s wall with 2 workers, identical
+histories, and a 1 → 2 worker speed-up within 5 % of the machine's own; with `--mc N` also an
+N-run Monte Carlo (default noise, 2 workers) in at most 25 s wall for N = 1000.
 
 A control measures this machine's own 1 → 2 process speed-up on pure Python work before each
 pair of runs; with `--repeats N` the 1- and 2-worker runs alternate and the fastest of each is
 reported.
 
-    python scripts/bench_tune.py [--seed 1] [--repeats 3] [--out runs/bench_tune]
+    python scripts/bench_tune.py [--seed 1] [--repeats 3] [--out runs/bench_tune] [--mc 1000]
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ from pathlib import Path
 import pandas as pd
 
 from harness.farm import make_farm
+from harness.monte_carlo import MonteCarloJob, run_monte_carlo
 from harness.nsga2 import TIMING_KEYS
 from harness.study import load_study
 from harness.tuning import RUNTIME, TuneConfig, TuneJob
@@ -93,6 +95,7 @@ def main() -> None:
     parser.add_argument("--gens", type=int, default=90)
     parser.add_argument("--repeats", type=int, default=1, help="interleaved 1/2-worker pairs")
     parser.add_argument("--out", type=Path, default=Path("runs/bench_tune"))
+    parser.add_argument("--mc", type=int, default=0, help="also time an N-run Monte Carlo")
     args = parser.parse_args()
     config = TuneConfig("B", "paper", args.pop, args.gens, args.seed)
     runs: dict[int, list[dict[str, float]]] = {1: [], 2: []}
@@ -122,14 +125,22 @@ def main() -> None:
         print(f"{key:28}{one[key]:>12{fmt}}{two[key]:>12{fmt}}{paper:>12}")
     for key in TIMING_KEYS:
         print(f"{'s/gen ' + key:28}{one[key]:>12.5f}{two[key]:>12.5f}{PAPER_STEP_S[key]:>12.5f}")
+    speedup, own = one["wall_s"] / two["wall_s"], max(controls)
     print(
-        f"speed-up 1 → 2 workers: {one['wall_s'] / two['wall_s']:.2f}× (target ≥ 1.8×; this "
-        f"machine's own pure-Python speed-up meanwhile: "
-        f"{', '.join(f'{c:.2f}×' for c in controls)}); "
-        f"2-worker wall {two['wall_s']:.1f} s (target < 60 s); "
+        f"speed-up 1 → 2 workers: {speedup:.2f}× = {speedup / own:.0%} of this machine's own "
+        f"pure-Python speed-up meanwhile ({', '.join(f'{c:.2f}×' for c in controls)}; target "
+        f">= 95 %); 2-worker wall {two['wall_s']:.1f} s (target <= 12 s); "
         f"{PAPER_EVALUATION_TOTAL_S / two['evaluation_total_s']:.0f}× faster evaluation than "
-        f"the paper; identical histories: {same}"
+        f"the paper; identical histories: {same} (target True)"
     )
+    if args.mc:
+        start = time.perf_counter()
+        run_monte_carlo(MonteCarloJob(runs=args.mc, seed=args.seed, workers=2))
+        wall = time.perf_counter() - start
+        print(
+            f"{args.mc}-run Monte Carlo on 2 workers: {wall:.1f} s wall (target <= "
+            f"{25 * args.mc / 1000:g} s); 1-min load average {os.getloadavg()[0]:.2f}"
+        )
 
 
 if __name__ == "__main__":
