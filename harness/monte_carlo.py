@@ -34,10 +34,11 @@ from harness.farm import executor_factory, worker_simulator
 from harness.files import write_csv_atomic, write_json_atomic
 from harness.gains import PitchGains, load_gains
 from harness.jsbsim_adapter import Scales, SensorNoise
+from harness.noise_mode import NoiseMode
 from harness.paths import default_gains_path
 from harness.plots import DROP_PANELS, Trace, drop_figure, save_figure
 from harness.simulation import DropResult, DropSetup, DropSimulator
-from harness.study import NoiseMode, RobustConfig, Study, load_study
+from harness.study import RobustConfig, Study, load_study
 
 METRICS = ("az_max_mps2", "vi_max_mps", "hd_max_m", "alpha_max_deg")
 """The four Table 9 metrics (m/s², m/s, m, deg), named as in `run-drop --json`."""

@@ -1,29 +1,39 @@
 """Benchmark of the drop simulation: JSBSim bare against the closed loop, side by side.
 
-Prints µs per JSBSim step bare and inside the closed loop (sensors, stage machine, PID,
-commands, metrics), their ratio, the CPU time of one 30 s drop and simulations per CPU-second.
+Prints, each beside its target, the model's bare step against JSBSim's own c172p (same initial
+condition, lockstep in this process, scripts/breakdown.py), µs per JSBSim step bare and inside
+the closed loop (sensors, stage machine, PID, commands, metrics), their ratio, the CPU time of
+one 30 s drop and simulations per CPU-second, and the machine's load.
 "Bare" is measured two ways, interleaved with the closed loop in one run (this machine is shared
-and noisy), medians of the repeats:
+and noisy), the best of the repeats:
 - in flight: the CPU time spent inside `fdm.run()` during a closed-loop drop itself (the same
   flight, so the same JSBSim work), less the timer's own cost; the closed loop is timed on an
   untimed drop;
 - from rest: `fdm.run()` alone from the release state with fixed zero commands (another flight:
   no thrust, no surface motion).
 
-    python scripts/bench.py [--repeats 7]
+With `--breakdown`: where a bare step goes (scripts/breakdown.py), the model with each system
+and each group of aerodynamic terms removed in turn, against JSBSim's own c172p.
+
+    python scripts/bench.py [--repeats 7] [--breakdown]
 """
 
 from __future__ import annotations
 
 import argparse
-import statistics
+import os
+import sys
 import time
 from dataclasses import replace
+from pathlib import Path
 
 from harness.gains import load_gains
 from harness.paths import default_gains_path
 from harness.simulation import DropSetup, DropSimulator
 from harness.study import load_study
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import breakdown
 
 DROP_S = 30.0
 
@@ -41,7 +51,7 @@ def bare_step_us(sim: DropSimulator, steps: int) -> float:
 def loop_drop(sim: DropSimulator, gains, timed: bool = False) -> tuple[float, int, float]:
     """CPU seconds and steps of one closed-loop drop flown for the whole time limit, and, when
     `timed`, the CPU seconds spent inside `fdm.run()` during it (else 0)."""
-    ac, inside = sim.aircraft, [0]
+    ac, inside, untimed = sim.aircraft, [0], sim.aircraft.step
     if timed:
         run, clock = ac.fdm.run, time.process_time_ns
 
@@ -55,8 +65,7 @@ def loop_drop(sim: DropSimulator, gains, timed: bool = False) -> tuple[float, in
     start = time.process_time()
     result = sim.run(gains, DropSetup(stop_when_decided=False))
     cpu = time.process_time() - start
-    if timed:
-        del ac.step
+    ac.step = untimed  # type: ignore[method-assign]
     return cpu, result.steps, inside[0] * 1e-9
 
 
@@ -73,7 +82,15 @@ def clock_pair_us(n: int = 200_000) -> float:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=7)
+    parser.add_argument("--breakdown", action="store_true", help="cost of each model part")
     args = parser.parse_args()
+    if args.breakdown:
+        rows = breakdown.breakdown(repeats=args.repeats)
+        print(breakdown.table(rows))
+        ours, c172p = rows[0][1], rows[-1][1]
+        print(f"model / c172p bare step: {ours / c172p:.2f} x   (target <= 1)")
+        print(f"1-min load average: {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
+        return 0
     study = load_study()
     # Fly the full 30 s: cruise_hold_s long enough that the run never ends early.
     study = replace(
@@ -92,14 +109,21 @@ def main() -> int:
         # about one timer call falls inside each timed interval
         inside.append(in_run / steps * 1e6 - clock_pair_us(20_000) / 2)
         rest.append(bare_step_us(sim, steps))
-    b, r, lp, d = (statistics.median(x) for x in (inside, rest, loop, drop_cpu))
+    b, r, lp, d = (min(x) for x in (inside, rest, loop, drop_cpu))
+    ours, c172p = breakdown.versus_c172p(repeats=args.repeats)
+    print(f"model bare step (2000 ft, 60 kt): {ours:7.2f} µs, c172p {c172p:.2f} µs")
+    print(f"model / c172p bare step:     {ours / c172p:7.2f} x   (target <= 1)")
     print(f"JSBSim step, bare in flight: {b:7.2f} µs")
     print(f"JSBSim step, bare from rest: {r:7.2f} µs")
     print(f"JSBSim step, closed loop:    {lp:7.2f} µs")
-    print(f"loop / bare in flight:       {lp / b:7.2f} x   (target < 1.5)")
+    print(f"loop / bare in flight:       {lp / b:7.2f} x   (target <= 1.2)")
     print(f"loop / bare from rest:       {lp / r:7.2f} x")
-    print(f"one {DROP_S:g} s drop:              {d * 1e3:7.1f} ms CPU (target < 100 ms)")
+    print(f"one {DROP_S:g} s drop:              {d * 1e3:7.1f} ms CPU (target <= 30 ms)")
     print(f"drops per CPU-second:        {1.0 / d:7.1f}")
+    print(
+        f"1-min load average: {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores (best of "
+        f"{args.repeats} interleaved repeats)"
+    )
     return 0
 
 

@@ -4,13 +4,11 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 from rich.table import Table
 
-from harness.aircraft_check import check_aircraft
-from harness.aircraft_info import AircraftInfo, aircraft_info, trim_speeds, write_aero_figure
 from harness.cli import app
 from harness.cli.common import (
     ForceOption,
@@ -21,11 +19,11 @@ from harness.cli.common import (
     print_sources,
     user_errors,
 )
-from harness.export_fcs import export_fcs
-from harness.files import staged_output
-from harness.gains import load_gains
 from harness.paths import aircraft_dir, default_gains_path
-from harness.study import Study, load_study
+
+if TYPE_CHECKING:  # the library is imported by each command itself, when it runs
+    from harness.aircraft_info import AircraftInfo
+    from harness.study import Study
 
 aircraft_app = typer.Typer(help="Check and describe the aircraft model.", no_args_is_help=True)
 app.add_typer(aircraft_app, name="aircraft")
@@ -37,6 +35,8 @@ PathArg = Annotated[
 
 def _folder(path: Path | None, study: Path | None) -> tuple[Study, Path]:
     """The study and the aircraft folder given, else the study's; says which are used."""
+    from harness.study import load_study
+
     s = load_study(study)
     folder = path if path is not None else aircraft_dir(s.aircraft.name)
     print_sources(s, folder)
@@ -53,6 +53,8 @@ def check(
     study: StudyOption = None,
 ) -> None:
     """Validate every XML file of an aircraft folder; exit 1 when anything is wrong."""
+    from harness.aircraft_check import check_aircraft
+
     report = check_aircraft(_folder(path, study)[1], schema)
     for finding in report.findings:
         console.print(str(finding), highlight=False, markup=False)
@@ -79,6 +81,9 @@ def info(
 ) -> None:
     """Mass properties, reference geometry, stall speed, neutral point, static margin, a
     level-flight trim table (default 22–45 m/s), and OUT/aero.png."""
+    from harness.aircraft_info import aircraft_info, trim_speeds, write_aero_figure
+    from harness.files import staged_output
+
     speeds = trim_speeds(v_min, v_max, v_step)
     with staged_output(out, "aircraft info", force) as stage:
         s, folder = _folder(path, study)
@@ -139,6 +144,11 @@ def export(
 ) -> None:
     """Write a self-contained JSBSim root at OUT: the aircraft flown by the pull-up controller
     as a JSBSim system, and a script of the nominal drop that logs CSV."""
+    from harness.export_fcs import export_fcs
+    from harness.files import staged_output
+    from harness.gains import load_gains
+    from harness.study import load_study
+
     with staged_output(out, "export-fcs", force) as stage:
         s = load_study(study)
         print_sources(s)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from enum import Enum
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 from rich.table import Table
@@ -21,11 +21,10 @@ from harness.cli.common import (
     user_errors,
 )
 from harness.cli.view import print_view_hint
-from harness.files import staged_output
-from harness.gains import load_gains
 from harness.paths import default_gains_path
-from harness.replay import Replay, Wind, read_replay_log, replay, write_outputs
-from harness.study import load_study
+
+if TYPE_CHECKING:  # the library is imported by the command itself, when it runs
+    from harness.replay import Replay
 
 
 class LogFormat(str, Enum):
@@ -63,6 +62,11 @@ def replay_command(
 ) -> None:
     """Replay LOG against the simulation started from the log's own release state; print the
     paper's Table 10 and write comparison.csv, fit.csv and overlay.png into OUT."""
+    from harness.files import staged_output
+    from harness.gains import load_gains
+    from harness.replay import Wind, read_replay_log, replay, write_outputs
+    from harness.study import load_study
+
     wind = Wind(wind_speed, wind_from)
     out = out or Path("runs/replay") / f"{log.stem}-{mode.value}"
     with staged_output(out, "replay", force) as stage:

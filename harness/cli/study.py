@@ -18,11 +18,6 @@ from rich.progress import (
 from harness.cli import app
 from harness.cli.common import WorkersOption, console, print_sources, user_errors
 from harness.cli.view import print_view_hint
-from harness.files import check_writable
-from harness.priority_report import write_priority_report
-from harness.priority_study import load_priority_plan, run_priority_study
-from harness.report import write_report
-from harness.reproduction import load_plan, run_study
 
 study_app = typer.Typer(help="Reproduce a paper's studies in one command.", no_args_is_help=True)
 app.add_typer(study_app, name="study")
@@ -54,6 +49,10 @@ def paper(
     priority variants C-F (Table 8), the run times (Table 5), the Monte Carlo (Table 9), the
     replay of the sample log (Table 10) — and write OUT/REPORT.md beside the paper's numbers.
     Killed and run again, it continues: finished sub-runs are skipped, a tuning run resumes."""
+    from harness.files import check_writable
+    from harness.report import write_report
+    from harness.reproduction import load_plan, run_study
+
     the_plan = load_plan(plan, quick=quick, seeds=seeds)
     check_writable(out)
     print_sources(the_plan.study)
@@ -130,6 +129,9 @@ def priority(
     (rp = 1 share, Fig. 7; hypervolume) and the variants C-F of Table 7 with a control (Table 8)
     — and write OUT/REPORT.md with Welch's t of every difference. Killed and run again, it
     continues: finished sub-runs are skipped, a tuning run resumes."""
+    from harness.priority_report import write_priority_report
+    from harness.priority_study import load_priority_plan, run_priority_study
+
     the_plan = load_priority_plan(plan, quick=quick)
     with SubRunBar("study priority") as bar:
         study_run = run_priority_study(the_plan, out, workers, bar, run=not report_only)

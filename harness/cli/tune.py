@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from enum import Enum
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
@@ -21,19 +21,9 @@ from harness.cli.common import (
     user_errors,
 )
 from harness.cli.view import print_view_hint
-from harness.farm import make_farm
-from harness.files import check_writable, claim_output
-from harness.gains import gains_text
-from harness.study import load_study
-from harness.tuning import (
-    GenerationReport,
-    TuneJob,
-    TuneResult,
-    check_resumed_robust,
-    resumed_options,
-    robust_config,
-    tune_config,
-)
+
+if TYPE_CHECKING:  # the library is imported by the command itself, when it runs
+    from harness.tuning import GenerationReport, TuneResult
 
 
 class StrategyName(str, Enum):
@@ -86,6 +76,17 @@ def tune(
     """Tune the six pitch-PID genes; write history.csv, runtime.csv, pareto.csv,
     best_gains.json, checkpoint.json and the Fig. 7, 8, 10 plots into OUT. Exit 1 when no
     individual pulled up."""
+    from harness.farm import make_farm
+    from harness.files import check_writable, claim_output
+    from harness.study import load_study
+    from harness.tuning import (
+        TuneJob,
+        check_resumed_robust,
+        resumed_options,
+        robust_config,
+        tune_config,
+    )
+
     given = {
         "strategy": strategy.value if strategy else None,
         "priority": priority,
@@ -149,6 +150,8 @@ def _render(result: TuneResult) -> None:
         console.print("[red]no individual pulled up in its nominal case[/]")
         raise typer.Exit(1)
     else:
+        from harness.gains import gains_text
+
         objectives = ", ".join(f"{v:.4g}" for v in result.best_objectives or ())
         console.print(f"best gains {gains_text(result.best)}", highlight=False)
         console.print(f"objectives (rp, a_z, V_I, H_d, α) {objectives}", highlight=False)
