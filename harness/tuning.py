@@ -99,11 +99,11 @@ def resumed_options(out: Path, given: dict[str, Any]) -> tuple[TuneConfig, str |
     kinds = {"strategy": str, "priority": str, "pop_size": int, "n_generations": int, "seed": int}
     if not (
         isinstance(saved, dict)
-        and set(saved) == {*kinds, "robust"}
+        and set(saved) - {"robust"} == set(kinds)  # no "robust": a run from before it
         and all(type(saved[k]) is kind for k, kind in kinds.items())
     ):
         raise TuneError(f"checkpoint {path} is corrupt (no valid config)")
-    robust = _saved_robust(saved.pop("robust"), path)
+    robust = _saved_robust(saved.pop("robust", None), path)
     for key, value in given.items():
         if value is not None and saved[key] != value:
             raise TuneError(
