@@ -1,4 +1,4 @@
-"""The pull-up flight controller: four-stage logic on sensed signals (paper §2.2–2.3, SPEC §2–3).
+"""The pull-up flight controller: four-stage logic on sensed signals (paper §2.2–2.3, Eqs. 11–12).
 
 Stage 1 release standby, 2 pull-up preparation (angular-rate loops), 3 pull-up control (the
 variable-parameter pitch PID tracking the half-cosine command), 4 mission cruise. The same class

@@ -189,7 +189,7 @@ def _stage_channel(stages: StagesConfig) -> str:
             "<max> <value>1</value> <property>pullup/stage</property> </max>",
             "the stage of the previous step (1 before the first)",
         )
-        + "    <!-- The four stages (SPEC 2), on the sensed signals of the previous step. -->\n"
+        + "    <!-- The four stages (paper §2.2), on the sensed signals of the previous step. -->\n"
         '    <switch name="pullup/stage">\n'
         '      <default value="pullup/stage-prev"/>\n'
         '      <test logic="AND" value="2">\n'

@@ -1,4 +1,4 @@
-"""Drop metrics and the success criteria of the paper (Table 2, SPEC §4)."""
+"""Drop metrics and the success criteria of the paper (Table 2, §3.2)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Monte Carlo robustness (SPEC §6, paper §4.2, Fig. 15, Table 9).
+"""Monte Carlo robustness (paper §4.2, Fig. 15, Table 9; docs/monte-carlo.md).
 
 Each sample draws, independently and uniformly within the study's `[monte_carlo]` ranges: one
 perturbation factor per quantity of `[perturbation]` (aerodynamics, mass and inertia, thrust,

@@ -1,4 +1,4 @@
-"""The drop problem: six genes (Table 1) → five objectives over the perturbation cases (SPEC §4).
+"""The drop problem: six genes (Table 1) → five objectives over the perturbation cases (§3.2).
 
 An individual's objectives are f = (rp, a_z,max, V_I,max, H_d,max, α_max): rp = N_max / N_pass
 over the cases of its epoch, and the four metrics of the NOMINAL case. The nominal case runs

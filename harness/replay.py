@@ -1,4 +1,4 @@
-"""Flight-log replay (SPEC §7; the paper's §4.2, Fig. 16 and Table 10).
+"""Flight-log replay (the paper's §4.2, Fig. 16 and Table 10; docs/replay.md).
 
 A canonical flight log (`harness.logs`) is compared with a simulation started from the log's
 own release state. The release and the stages are found in the log by the controller's own

@@ -72,7 +72,8 @@ MODEL_REASON = (
 )
 ALPHA_REASON = (
     "with the stated 22 m/s stall speed a 2.5–3 g pull-up near 40 m/s needs C_L ≈ 0.85–1.1, "
-    "i.e. α ≈ 7–9°, not 3.5–4° (SPEC §9): α_max is the binding criterion of this model"
+    "i.e. α ≈ 7–9°, not 3.5–4° (aircraft/tandem_uav/README.md): "
+    "α_max is the binding criterion of this model"
 )
 
 

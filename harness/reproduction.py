@@ -1,4 +1,4 @@
-"""The paper's studies in one resumable run (`pullup-jsb study paper`, issue 7).
+"""The paper's studies in one resumable run (`pullup-jsb study paper`).
 
 A plan (`data/studies/reproduction.toml`, validated on load) sizes the sub-runs: tuning runs of
 Strategies A and B over several seeds (Table 6, Figs. 7, 8, 10), of the priority variants C–F

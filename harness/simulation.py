@@ -37,7 +37,7 @@ class CaseError(UserError):
 class DropSetup:
     """Everything about one drop besides the study and the gains.
 
-    factor: perturbation factor of SPEC §4 (0 nominal, ±0.2 the ±20 % cases); wind_speed_mps
+    factor: perturbation factor (paper §3.2; 0 nominal, ±0.2 the ±20 % cases); wind_speed_mps
     steady wind, from ahead (`wind_from='head'`) or behind relative to the release heading;
     turbulence_mps Dryden reference wind at 6 m, switched on `turbulence_start_s` after release;
     noise: sensor noise standard deviations; seed: JSBSim's random seeds.

@@ -65,7 +65,7 @@ class SimulationConfig:
 
 @dataclass(frozen=True)
 class ReleaseConfig:
-    """[release]: the nominal release state (SPEC §2) and the tethered hang."""
+    """[release]: the nominal release state (paper §2.2) and the tethered hang."""
 
     altitude_m: float = _range(1.0, 20000.0)
     phi_deg: float = _range(-180.0, 180.0)
@@ -76,7 +76,7 @@ class ReleaseConfig:
 
 @dataclass(frozen=True)
 class StagesConfig:
-    """[stages]: thresholds, commands and throttles of the four stages (SPEC §2)."""
+    """[stages]: thresholds, commands and throttles of the four stages (paper §2.2, Fig. 3)."""
 
     standby_throttle: float = _range(0.0, 1.0)
     release_ax_mps2: float = _range(-9.8, 9.8)
@@ -153,7 +153,7 @@ class SuccessConfig:
 
 @dataclass(frozen=True)
 class PerturbationConfig:
-    """[perturbation]: what a case scales, and the cases' factors (SPEC §4)."""
+    """[perturbation]: what a case scales, and the cases' factors (paper §3.2)."""
 
     aero: bool
     mass_inertia: bool
@@ -215,7 +215,7 @@ class Table9Config:
 
 @dataclass(frozen=True)
 class MonteCarloConfig:
-    """SPEC §6: each factor's [min, max], drawn uniformly and independently per sample.
+    """Paper §4.2: each factor's [min, max], drawn uniformly and independently per sample.
 
     factor: perturbation factor of each quantity of [perturbation] (scale 1 + factor); wind_mps
     steady wind (from ahead with `headwind_probability`, else from behind); turbulence_mps

@@ -1,4 +1,4 @@
-"""`pullup-jsb monte-carlo`: robustness runs (SPEC §6), samples.csv, envelope.png, Table 9."""
+"""`pullup-jsb monte-carlo`: robustness runs (paper §4.2), samples.csv, envelope.png, Table 9."""
 
 from __future__ import annotations
 
@@ -60,7 +60,7 @@ def monte_carlo(
     out: Annotated[Path, typer.Option(help="Output folder.")] = Path("runs/monte-carlo"),
     force: ForceOption = False,
 ) -> None:
-    """Fly N drops with every factor of SPEC §6 drawn at random (parameter spread, wind,
+    """Fly N drops with every factor of the paper's §4.2 drawn at random (parameter spread, wind,
     Dryden turbulence, sensor noise); write samples.csv, summary.json and envelope.png (the
     paper's Fig. 15) into OUT and print Table 9 beside the paper's. Re-fly sample I alone with
     `pullup-jsb run-drop --mc-seed SEED --mc-index I --mc-noise NOISE`."""
