@@ -1,3 +1,21 @@
-"""pullup-jsb: a JSBSim-backed study harness for air-dropped UAVs that pull up on their own."""
+"""pullup-jsb: a JSBSim-backed study harness for air-dropped UAVs that pull up on their own.
+
+The library in layers, each importing only the ones above it in this list (its own docstring
+says which; tests/test_layers.py checks it):
+
+- `common`  plumbing: errors and limits, shipped paths, safe output files, worker lifetimes
+- `nsga2`   the improved NSGA-II of paper §3, generic (no drops, no JSBSim)
+- `config`  the study file and the gains files
+- `model`   the JSBSim boundary: the only code that talks to JSBSim, in SI
+- `logs`    flight-log readers into one schema
+- `flight`  one drop: the pull-up stages, the pitch law, the closed loop, its metrics
+- `runs`    jobs of drops: the farm, run-drop, Monte Carlo, replay
+- `tuning`  the drop problem and the tuning job
+- `studies` plans of many runs and their reports
+- `view`    the browser pages
+- `cli`     the `pullup-jsb` command
+
+docs/design.md describes the architecture and the data flow from the CLI to JSBSim.
+"""
 
 __version__ = "0.1.0"

@@ -27,10 +27,10 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-from harness.gains import load_gains
-from harness.paths import default_gains_path
-from harness.simulation import DropSetup, DropSimulator
-from harness.study import load_study
+from harness.common.paths import default_gains_path
+from harness.config.gains import load_gains
+from harness.config.study import load_study
+from harness.flight.simulation import DropSetup, DropSimulator
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import breakdown

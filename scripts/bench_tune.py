@@ -35,11 +35,11 @@ from pathlib import Path
 
 import pandas as pd
 
-from harness.farm import make_farm
-from harness.monte_carlo import MonteCarloJob, run_monte_carlo
+from harness.config.study import load_study
 from harness.nsga2 import TIMING_KEYS
-from harness.study import load_study
-from harness.tuning import RUNTIME, TuneConfig, TuneJob, robust_config
+from harness.runs.farm import make_farm
+from harness.runs.monte_carlo import MonteCarloJob, run_monte_carlo
+from harness.tuning.job import RUNTIME, TuneConfig, TuneJob, robust_config
 
 # Paper Table 5: average seconds per generation of each step.
 PAPER_STEP_S = {

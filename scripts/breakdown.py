@@ -24,7 +24,7 @@ from pathlib import Path
 os.environ.setdefault("JSBSIM_DEBUG", "0")
 import jsbsim
 
-from harness.paths import aircraft_dir, jsbsim_root
+from harness.common.paths import aircraft_dir, jsbsim_root
 
 NAME = "tandem_uav"
 IC = {"ic/h-sl-ft": 2000.0, "ic/vt-kts": 60.0, "ic/theta-deg": 0.0, "ic/psi-true-deg": 0.0}

@@ -20,12 +20,12 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from harness.gains import PitchGains, load_gains
-from harness.jsbsim_adapter import Scales, SensorNoise
+from harness.common.paths import default_gains_path
+from harness.config.gains import PitchGains, load_gains
+from harness.config.study import Study, load_study
+from harness.flight.simulation import DropSetup, DropSimulator
 from harness.logs import COLUMNS, COMMANDS, FlightLog, LogMetadata, write_csv
-from harness.paths import default_gains_path
-from harness.simulation import DropSetup, DropSimulator
-from harness.study import Study, load_study
+from harness.model.jsbsim_adapter import Scales, SensorNoise
 
 # Standard deviations of the noise on the logged channels (a small MEMS autopilot), SI.
 LOG_NOISE = {

@@ -31,11 +31,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from harness.controller import gain_schedule
-from harness.files import write_csv_atomic
-from harness.gains import PitchGains, save_gains
-from harness.simulation import DropSetup, DropSimulator
-from harness.study import GENE_NAMES, Study, load_study
+from harness.common.files import write_csv_atomic
+from harness.config.gains import PitchGains, save_gains
+from harness.config.study import GENE_NAMES, Study, load_study
+from harness.flight.controller import gain_schedule
+from harness.flight.simulation import DropSetup, DropSimulator
 
 _SIM: DropSimulator | None = None
 TRACKING_WEIGHT = 100.0  # as the paper's importance of a_z and alpha

@@ -6,10 +6,10 @@ from pathlib import Path
 
 import pytest
 
-from harness.gains import PitchGains, load_gains
-from harness.paths import default_gains_path
-from harness.simulation import DropSimulator
-from harness.study import Study, load_study
+from harness.common.paths import default_gains_path
+from harness.config.gains import PitchGains, load_gains
+from harness.config.study import Study, load_study
+from harness.flight.simulation import DropSimulator
 
 REPO = Path(__file__).resolve().parents[1]
 SHARED = REPO.parent / "shared"

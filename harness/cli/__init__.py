@@ -1,6 +1,9 @@
 """The `pullup-jsb` command line: thin commands that parse, call the library and render.
 
-Each command group lives in its own module and registers itself on `app`.
+Each command group lives in its own module and registers itself on `app`. A command imports
+the library it calls inside its body, so `pullup-jsb --help` loads none of it.
+
+May import: every layer.
 """
 
 from __future__ import annotations

@@ -19,11 +19,11 @@ from harness.cli.common import (
     print_sources,
     user_errors,
 )
-from harness.paths import aircraft_dir, default_gains_path
+from harness.common.paths import aircraft_dir, default_gains_path
 
 if TYPE_CHECKING:  # the library is imported by each command itself, when it runs
-    from harness.aircraft_info import AircraftInfo
-    from harness.study import Study
+    from harness.config.study import Study
+    from harness.model.aircraft_info import AircraftInfo
 
 aircraft_app = typer.Typer(help="Check and describe the aircraft model.", no_args_is_help=True)
 app.add_typer(aircraft_app, name="aircraft")
@@ -35,7 +35,7 @@ PathArg = Annotated[
 
 def _folder(path: Path | None, study: Path | None) -> tuple[Study, Path]:
     """The study and the aircraft folder given, else the study's; says which are used."""
-    from harness.study import load_study
+    from harness.config.study import load_study
 
     s = load_study(study)
     folder = path if path is not None else aircraft_dir(s.aircraft.name)
@@ -53,7 +53,7 @@ def check(
     study: StudyOption = None,
 ) -> None:
     """Validate every XML file of an aircraft folder; exit 1 when anything is wrong."""
-    from harness.aircraft_check import check_aircraft
+    from harness.model.aircraft_check import check_aircraft
 
     report = check_aircraft(_folder(path, study)[1], schema)
     for finding in report.findings:
@@ -81,8 +81,8 @@ def info(
 ) -> None:
     """Mass properties, reference geometry, stall speed, neutral point, static margin, a
     level-flight trim table (default 22–45 m/s), and OUT/aero.png."""
-    from harness.aircraft_info import aircraft_info, trim_speeds, write_aero_figure
-    from harness.files import staged_output
+    from harness.common.files import staged_output
+    from harness.model.aircraft_info import aircraft_info, trim_speeds, write_aero_figure
 
     speeds = trim_speeds(v_min, v_max, v_step)
     with staged_output(out, "aircraft info", force) as stage:
@@ -144,10 +144,10 @@ def export(
 ) -> None:
     """Write a self-contained JSBSim root at OUT: the aircraft flown by the pull-up controller
     as a JSBSim system, and a script of the nominal drop that logs CSV."""
-    from harness.export_fcs import export_fcs
-    from harness.files import staged_output
-    from harness.gains import load_gains
-    from harness.study import load_study
+    from harness.common.files import staged_output
+    from harness.config.gains import load_gains
+    from harness.config.study import load_study
+    from harness.flight.export_fcs import export_fcs
 
     with staged_output(out, "export-fcs", force) as stage:
         s = load_study(study)

@@ -13,9 +13,9 @@ import typer
 from rich.console import Console
 from rich.markup import escape
 
-from harness.errors import UserError
-from harness.paths import aircraft_dir, shadowed_checkout_note
-from harness.study import Study
+from harness.common.errors import UserError
+from harness.common.paths import aircraft_dir, shadowed_checkout_note
+from harness.config.study import Study
 
 EXIT_BROKEN_PIPE = 141  # 128 + SIGPIPE: what a shell reports for a reader that went away
 

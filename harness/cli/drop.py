@@ -22,11 +22,11 @@ from harness.cli.common import (
     user_errors,
 )
 from harness.cli.view import print_view_hint
-from harness.noise_mode import NoiseMode
+from harness.config.noise_mode import NoiseMode
 
 if TYPE_CHECKING:  # the library is imported by the command itself, when it runs
-    from harness.drop import DropOutcome
-    from harness.monte_carlo import SampleRef
+    from harness.runs.drop import DropOutcome
+    from harness.runs.monte_carlo import SampleRef
 
 
 class WindFrom(str, Enum):
@@ -65,9 +65,9 @@ def run_drop(
     """Simulate one airdrop and the four-stage pull-up; write timeseries.csv, summary.json and
     drop.png (the paper's Fig. 16 panels) into OUT. With --mc-seed and --mc-index, fly that
     `monte-carlo` sample (its draws replace the case, wind, turbulence and seed options)."""
-    from harness.drop import DropJob, run_drop_job, write_drop_outputs
-    from harness.files import staged_output
-    from harness.simulation import DropSetup
+    from harness.common.files import staged_output
+    from harness.flight.simulation import DropSetup
+    from harness.runs.drop import DropJob, run_drop_job, write_drop_outputs
 
     setup = DropSetup(
         release_alt_m=release_alt,
@@ -99,7 +99,7 @@ def run_drop(
 
 
 def _sample_ref(seed: int | None, index: int | None, noise: NoiseMode) -> SampleRef | None:
-    from harness.monte_carlo import MonteCarloError, SampleRef
+    from harness.runs.monte_carlo import MonteCarloError, SampleRef
 
     if seed is None and index is None:
         return None

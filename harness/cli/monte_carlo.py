@@ -23,10 +23,10 @@ from harness.cli.common import (
     user_errors,
 )
 from harness.cli.view import print_view_hint
-from harness.noise_mode import NoiseMode
+from harness.config.noise_mode import NoiseMode
 
 if TYPE_CHECKING:  # the library is imported by the command itself, when it runs
-    from harness.monte_carlo import Extreme, MonteCarloResult
+    from harness.runs.monte_carlo import Extreme, MonteCarloResult
 
 # (metric key, Table 9 label, key of the paper's value in [monte_carlo.paper])
 TABLE9_ROWS = (
@@ -64,8 +64,8 @@ def monte_carlo(
     Dryden turbulence, sensor noise); write samples.csv, summary.json and envelope.png (the
     paper's Fig. 15) into OUT and print Table 9 beside the paper's. Re-fly sample I alone with
     `pullup-jsb run-drop --mc-seed SEED --mc-index I --mc-noise NOISE`."""
-    from harness.files import staged_output
-    from harness.monte_carlo import MonteCarloJob, run_monte_carlo, write_outputs
+    from harness.common.files import staged_output
+    from harness.runs.monte_carlo import MonteCarloJob, run_monte_carlo, write_outputs
 
     job = MonteCarloJob(study, gains, runs, seed, noise, workers, scheduler)
     with staged_output(out, "monte-carlo", force) as stage:  # a bad OUT is said first

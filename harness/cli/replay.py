@@ -21,10 +21,10 @@ from harness.cli.common import (
     user_errors,
 )
 from harness.cli.view import print_view_hint
-from harness.paths import default_gains_path
+from harness.common.paths import default_gains_path
 
 if TYPE_CHECKING:  # the library is imported by the command itself, when it runs
-    from harness.replay import Replay
+    from harness.runs.replay import Replay
 
 
 class LogFormat(str, Enum):
@@ -62,10 +62,10 @@ def replay_command(
 ) -> None:
     """Replay LOG against the simulation started from the log's own release state; print the
     paper's Table 10 and write comparison.csv, fit.csv and overlay.png into OUT."""
-    from harness.files import staged_output
-    from harness.gains import load_gains
-    from harness.replay import Wind, read_replay_log, replay, write_outputs
-    from harness.study import load_study
+    from harness.common.files import staged_output
+    from harness.config.gains import load_gains
+    from harness.config.study import load_study
+    from harness.runs.replay import Wind, read_replay_log, replay, write_outputs
 
     wind = Wind(wind_speed, wind_from)
     out = out or Path("runs/replay") / f"{log.stem}-{mode.value}"

@@ -49,9 +49,9 @@ def paper(
     priority variants C-F (Table 8), the run times (Table 5), the Monte Carlo (Table 9), the
     replay of the sample log (Table 10) — and write OUT/REPORT.md beside the paper's numbers.
     Killed and run again, it continues: finished sub-runs are skipped, a tuning run resumes."""
-    from harness.files import check_writable
-    from harness.report import write_report
-    from harness.reproduction import load_plan, run_study
+    from harness.common.files import check_writable
+    from harness.studies.report import write_report
+    from harness.studies.reproduction import load_plan, run_study
 
     the_plan = load_plan(plan, quick=quick, seeds=seeds)
     check_writable(out)
@@ -129,8 +129,8 @@ def priority(
     (rp = 1 share, Fig. 7; hypervolume) and the variants C-F of Table 7 with a control (Table 8)
     — and write OUT/REPORT.md with Welch's t of every difference. Killed and run again, it
     continues: finished sub-runs are skipped, a tuning run resumes."""
-    from harness.priority_report import write_priority_report
-    from harness.priority_study import load_priority_plan, run_priority_study
+    from harness.studies.priority_report import write_priority_report
+    from harness.studies.priority_study import load_priority_plan, run_priority_study
 
     the_plan = load_priority_plan(plan, quick=quick)
     with SubRunBar("study priority") as bar:

@@ -23,7 +23,7 @@ from harness.cli.common import (
 from harness.cli.view import print_view_hint
 
 if TYPE_CHECKING:  # the library is imported by the command itself, when it runs
-    from harness.tuning import GenerationReport, TuneResult
+    from harness.tuning.job import GenerationReport, TuneResult
 
 
 class StrategyName(str, Enum):
@@ -76,10 +76,10 @@ def tune(
     """Tune the six pitch-PID genes; write history.csv, runtime.csv, pareto.csv,
     best_gains.json, checkpoint.json and the Fig. 7, 8, 10 plots into OUT. Exit 1 when no
     individual pulled up."""
-    from harness.farm import make_farm
-    from harness.files import check_writable, claim_output
-    from harness.study import load_study
-    from harness.tuning import (
+    from harness.common.files import check_writable, claim_output
+    from harness.config.study import load_study
+    from harness.runs.farm import make_farm
+    from harness.tuning.job import (
         TuneJob,
         check_resumed_robust,
         resumed_options,
@@ -150,7 +150,7 @@ def _render(result: TuneResult) -> None:
         console.print("[red]no individual pulled up in its nominal case[/]")
         raise typer.Exit(1)
     else:
-        from harness.gains import gains_text
+        from harness.config.gains import gains_text
 
         objectives = ", ".join(f"{v:.4g}" for v in result.best_objectives or ())
         console.print(f"best gains {gains_text(result.best)}", highlight=False)

@@ -3,6 +3,8 @@
     from harness.logs import read_log
     log = read_log("flight.ulg")          # or .BIN (ArduPilot DataFlash) or .csv
     log.data["theta_deg"], log.metadata.channel_sources
+
+May import: `harness.common`.
 """
 
 from __future__ import annotations

@@ -12,8 +12,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from harness.errors import UserError
-from harness.files import write_csv_atomic, write_text_atomic
+from harness.common.errors import UserError
+from harness.common.files import write_csv_atomic, write_text_atomic
 
 
 class LogError(UserError):

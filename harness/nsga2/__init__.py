@@ -1,6 +1,8 @@
 """Generic binary-encoded NSGA-II built from small parts, with the paper's Strategy B.
 
-See docs/nsga2.md for the operators' exact definitions.
+See docs/nsga2.md for the operators' exact definitions. It knows nothing of drops or JSBSim.
+
+May import: nothing of `harness` (numpy only).
 """
 
 from harness.nsga2.algorithm import (

@@ -4,6 +4,8 @@ The folder's kind is recognised by its files (`detect`); each kind has its page 
 `tune`, `monte_carlo`, `replay`, `study`), built from the shared parts in `page` (the HTML
 shell with plotly's JavaScript embedded, tables, the selection panel) and `panels` (the
 paper's Fig. 16 drop panels). Plotly is imported only when a page is written.
+
+May import: every layer but the CLI.
 """
 
 from harness.view.detect import ViewError, detect_kind

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from harness.errors import UserError
+from harness.common.errors import UserError
 
 
 class ViewError(UserError):

@@ -7,8 +7,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from harness.study import GENE_NAMES, load_study
-from harness.tuning_plots import METRIC_PANELS
+from harness.config.study import GENE_NAMES, load_study
+from harness.tuning.plots import METRIC_PANELS
 from harness.view.page import Page, Section, code_block, fmt, html_table, read_json, read_table
 from harness.view.panels import (
     DROP_PANELS,

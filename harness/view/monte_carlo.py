@@ -13,11 +13,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from harness.gains import load_gains
-from harness.monte_carlo import METRICS, summarise
-from harness.paths import default_gains_path, default_study_path
-from harness.study import GENE_NAMES, load_study
-from harness.tuning_plots import METRIC_PANELS
+from harness.common.paths import default_gains_path, default_study_path
+from harness.config.gains import load_gains
+from harness.config.study import GENE_NAMES, load_study
+from harness.runs.monte_carlo import METRICS, summarise
+from harness.tuning.plots import METRIC_PANELS
 from harness.view.page import (
     TEMPLATE,
     Page,
@@ -195,7 +195,7 @@ def _hover_text(row: dict) -> str:
 # -- Table 9 ------------------------------------------------------------------------------------
 def table9(samples: pd.DataFrame, paper) -> str:
     """The extremes over all runs and over the successful ones, beside the paper's, and the
-    success rate with its 95 % Wilson interval (harness.monte_carlo.summarise)."""
+    success rate with its 95 % Wilson interval (harness.runs.monte_carlo.summarise)."""
     s = summarise(samples)
     every = {e.metric: e for e in s.extremes}
     ok = {e.metric: e for e in s.extremes_successful}

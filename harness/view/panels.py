@@ -1,6 +1,6 @@
 """The drop panels of the paper's Fig. 16 (a–g) as one zoomable plotly figure: shared time
 axis, hover with units, stage changes as labelled vertical lines (channels and labels from
-`harness.plots.DROP_PANELS`)."""
+`harness.flight.plots.DROP_PANELS`)."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from harness.plots import DROP_PANELS
+from harness.flight.plots import DROP_PANELS
 from harness.view.page import TEMPLATE
 
 Channel = tuple[str, str]  # (column, axis label with its unit in parentheses)

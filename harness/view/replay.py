@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from harness.replay import COMPARISON_COLUMNS, SIDE_COLUMNS, TABLE10
+from harness.runs.replay import COMPARISON_COLUMNS, SIDE_COLUMNS, TABLE10
 from harness.view.detect import ViewError
 from harness.view.page import Page, Section, fmt, html_table, paragraph, read_json, read_table
 from harness.view.panels import (

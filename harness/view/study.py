@@ -7,7 +7,7 @@ import html
 import os
 from pathlib import Path
 
-from harness.reproduction import DONE, RUNS_DIR
+from harness.studies.reproduction import DONE, RUNS_DIR
 from harness.view.detect import ViewError
 from harness.view.page import Page, Raw, Section, html_table, paragraph, read_json
 from harness.view.write import ViewResult, save_page, write_view

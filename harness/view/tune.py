@@ -14,13 +14,13 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from harness.gains import PitchGains
-from harness.paths import default_study_path
-from harness.problem import NOMINAL
-from harness.simulation import DropSetup, DropSimulator, case_factor
-from harness.study import GENE_NAMES, OBJECTIVE_NAMES, Study, load_study
-from harness.tuning import CHECKPOINT, HISTORY, study_digest
-from harness.tuning_plots import METRIC_PANELS, RP_VALUES
+from harness.common.paths import default_study_path
+from harness.config.gains import PitchGains
+from harness.config.study import GENE_NAMES, OBJECTIVE_NAMES, Study, load_study
+from harness.flight.simulation import DropSetup, DropSimulator, case_factor
+from harness.tuning.job import CHECKPOINT, HISTORY, study_digest
+from harness.tuning.plots import METRIC_PANELS, RP_VALUES
+from harness.tuning.problem import NOMINAL
 from harness.view.detect import ViewError
 from harness.view.page import (
     TEMPLATE,

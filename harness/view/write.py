@@ -8,7 +8,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from harness.files import OutputError, output_dir, write_text_atomic
+from harness.common.files import OutputError, output_dir, write_text_atomic
 from harness.view.detect import detect_kind
 
 PAGE_NAME = "view.html"  # a run folder's page

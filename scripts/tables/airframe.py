@@ -31,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-from harness.files import write_text_atomic
+from harness.common.files import write_text_atomic
 
 # ----------------------------------------------------------------------------------------------
 # Assumed geometry (every dimension not given by the paper is an assumption; see README.md)

@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from harness.files import write_atomic, write_text_atomic
+from harness.common.files import write_atomic, write_text_atomic
 
 APC_FILE = "APC_14x8.5E.csv"
 PROP_NAME = "apc_14x8.5e"

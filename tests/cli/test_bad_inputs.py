@@ -14,9 +14,9 @@ import pytest
 from typer.testing import CliRunner
 
 from harness.cli import app
-from harness.errors import SEED_MAX
-from harness.files import MARKER
-from harness.paths import aircraft_dir, data_dir, default_gains_path, default_study_path
+from harness.common.errors import SEED_MAX
+from harness.common.files import MARKER
+from harness.common.paths import aircraft_dir, data_dir, default_gains_path, default_study_path
 
 runner = CliRunner()
 SAMPLE_LOG = data_dir() / "logs" / "sample_drop.csv"
@@ -322,10 +322,10 @@ def test_a_click_usage_error_is_exit_2_without_traceback(tmp_path: Path) -> None
 
 def test_values_at_the_limits_are_accepted(study) -> None:
     """The other side of each limit above: its edge itself is a valid input."""
-    from harness.aircraft_info import MAX_TRIM_ROWS, trim_speeds
-    from harness.replay import Wind
-    from harness.simulation import DropSetup, check_setup
-    from harness.tuning import TuneConfig
+    from harness.flight.simulation import DropSetup, check_setup
+    from harness.model.aircraft_info import MAX_TRIM_ROWS, trim_speeds
+    from harness.runs.replay import Wind
+    from harness.tuning.job import TuneConfig
 
     edge = DropSetup(hang_time_s=600.0, wind_speed_mps=100.0, turbulence_mps=100.0,
                      release_alt_m=20000.0, seed=SEED_MAX)  # fmt: skip

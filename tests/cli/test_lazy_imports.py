@@ -40,7 +40,7 @@ def test_help_lists_every_command_without_heavy_libraries() -> None:
 
 def test_the_probe_sees_a_heavy_import() -> None:
     """The probe itself is not blind: a module that imports the simulation loads JSBSim."""
-    loaded = _loaded_after("import harness.simulation")
+    loaded = _loaded_after("import harness.flight.simulation")
     assert loaded["jsbsim"] and loaded["pandas"]
 
 

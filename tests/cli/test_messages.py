@@ -11,12 +11,12 @@ from pathlib import Path
 import pytest
 from typer.testing import CliRunner
 
-from harness import paths
 from harness.cli import app
 from harness.cli.tune import _advance
-from harness.gains import gains_text, load_gains
-from harness.paths import default_gains_path
-from harness.tuning import CHECKPOINT, GenerationReport, TuneConfig, TuneError, resumed_options
+from harness.common import paths
+from harness.common.paths import default_gains_path
+from harness.config.gains import gains_text, load_gains
+from harness.tuning.job import CHECKPOINT, GenerationReport, TuneConfig, TuneError, resumed_options
 from tests.conftest import REPO
 
 runner = CliRunner()

@@ -12,7 +12,7 @@ import pytest
 from typer.testing import CliRunner
 
 from harness.cli import app
-from harness.paths import default_study_path
+from harness.common.paths import default_study_path
 
 REQUIRED_COLUMNS = {
     "t_s", "stage", "alt_m", "ias_mps", "theta_deg", "theta_cmd_deg", "q_dps", "alpha_deg",

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import pytest
 
-from harness.files import MARKER
+from harness.common.files import MARKER
 from tests.conftest import REPO
 
 LINGER_S = 5.0  # the most a child may outlive its killed parent

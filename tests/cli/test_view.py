@@ -9,7 +9,7 @@ import pytest
 from typer.testing import CliRunner
 
 from harness.cli import app
-from harness.paths import data_dir
+from harness.common.paths import data_dir
 
 runner = CliRunner()
 

@@ -11,15 +11,15 @@ from pathlib import Path
 
 import pytest
 
-from harness.drop import DropJob, run_drop_job, write_drop_outputs
-from harness.farm import make_farm
-from harness.gains import load_gains
-from harness.monte_carlo import MonteCarloJob, NoiseMode, run_monte_carlo
-from harness.monte_carlo import write_outputs as write_mc_outputs
-from harness.paths import data_dir, default_gains_path
-from harness.replay import read_replay_log, replay
-from harness.replay import write_outputs as write_replay_outputs
-from harness.tuning import TuneConfig, TuneJob
+from harness.common.paths import data_dir, default_gains_path
+from harness.config.gains import load_gains
+from harness.runs.drop import DropJob, run_drop_job, write_drop_outputs
+from harness.runs.farm import make_farm
+from harness.runs.monte_carlo import MonteCarloJob, NoiseMode, run_monte_carlo
+from harness.runs.monte_carlo import write_outputs as write_mc_outputs
+from harness.runs.replay import read_replay_log, replay
+from harness.runs.replay import write_outputs as write_replay_outputs
+from harness.tuning.job import TuneConfig, TuneJob
 
 TUNE = TuneConfig("B", "paper", 8, 3, 3)  # seed 3: four final Ps members pass
 MC_RUNS = 4

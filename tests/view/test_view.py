@@ -12,7 +12,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from harness.files import OutputError
+from harness.common.files import OutputError
 from harness.view import ViewError, detect_kind, write_view
 from harness.view.tune import final_ps_of, read_history
 from tests.conftest import REPO

@@ -1,0 +1,6 @@
+"""The study file (TOML) and the gains files: every paper number the harness uses, read,
+validated and frozen into dataclasses (`study`), the sensor-noise readings (`noise_mode`), and
+the pitch gains read from and written to JSON (`gains`).
+
+May import: `harness.common`.
+"""

@@ -1,0 +1,218 @@
+"""The pull-up flight controller: four-stage logic on sensed signals (paper §2.2–2.3, Eqs. 11–12).
+
+Stage 1 release standby, 2 pull-up preparation (angular-rate loops), 3 pull-up control (the
+variable-parameter pitch PID tracking the half-cosine command), 4 mission cruise. The same class
+serves simulation and flight-log replay: it sees only sensed signals.
+
+Signs (JSBSim's): elevator positive = trailing edge down = nose-down; aileron positive = roll right;
+θ positive nose-up; the pitch PID's nose-up demand therefore gives a negative elevator.
+"""
+
+from __future__ import annotations
+
+import math
+from enum import IntEnum
+from math import cos, sin
+
+from harness.config.gains import PitchGains
+from harness.config.study import Study
+
+TWO_PI = 2.0 * math.pi
+
+
+class Stage(IntEnum):
+    """The four stages of §2.2, numbered as in the paper."""
+
+    RELEASE_STANDBY = 1
+    PULLUP_PREPARATION = 2
+    PULLUP_CONTROL = 3
+    MISSION_CRUISE = 4
+
+
+def gain_schedule(
+    ias_mps: float, gains: PitchGains, ias_min_mps: float, ias_max_mps: float
+) -> float:
+    """Eq. 11: K = Ka (V - Kb)^2 + Kc with V = IAS clamped below at the stall speed and, when
+    Ka >= 0, above at `ias_max_mps`; with Ka < 0 the parabola's own zero bounds V. K >= 0."""
+    ka = gains.ka
+    v = ias_min_mps if ias_mps < ias_min_mps else ias_mps
+    if ka >= 0.0 and v > ias_max_mps:
+        v = ias_max_mps
+    d = v - gains.kb
+    k = ka * d * d + gains.kc
+    return k if k > 0.0 else 0.0
+
+
+def pitch_command(theta0_deg: float, t_s: float, period_s: float) -> tuple[float, float]:
+    """Eq. 12 as a half-cosine from θ0 to 0 over T/2: (θc deg, dθc/dt deg/s)."""
+    if t_s >= 0.5 * period_s:
+        return 0.0, 0.0
+    w = TWO_PI / period_s
+    return 0.5 * theta0_deg * (1.0 + cos(w * t_s)), -0.5 * theta0_deg * w * sin(w * t_s)
+
+
+class VariablePid:
+    """δe = -K(V)·(Kp e + Ki ∫e dt + Kd de/dt), e = θc - θ in deg, δe in deg, with conditional
+    integration (anti-windup): the integrator holds while the command is saturated and the error
+    would drive it further into the limit."""
+
+    def __init__(self, gains: PitchGains, study: Study) -> None:
+        self.gains = gains
+        self.ias_min = study.pitch_pid.ias_min_mps
+        self.ias_max = study.pitch_pid.ias_max_mps
+        self.limit = study.servo.elevon_limit_deg
+        self.integral = 0.0
+
+    def update(self, error_deg: float, error_rate_dps: float, ias_mps: float, dt_s: float) -> float:
+        g = self.gains
+        k = gain_schedule(ias_mps, g, self.ias_min, self.ias_max)
+        elevator = -k * (g.kp * error_deg + g.ki * self.integral + g.kd * error_rate_dps)
+        saturated = abs(elevator) >= self.limit
+        # A positive error demands nose-up, i.e. negative elevator: integrate unless that
+        # would push an already saturated command further.
+        if not saturated or (elevator > 0.0) == (error_deg > 0.0):
+            self.integral += error_deg * dt_s
+        lim = self.limit
+        return lim if elevator > lim else (-lim if elevator < -lim else elevator)
+
+
+class StageMachine:
+    """The four-stage logic of §2.2 on sensed signals: the controller's, and a flight log's.
+
+    `advance` moves at most one stage per sample and records the entry times; θ0, the pitch at
+    stage-3 entry, starts the half-cosine command."""
+
+    def __init__(self, study: Study) -> None:
+        s = study.stages
+        self._release_ax = s.release_ax_mps2
+        self._pullup_theta = s.pullup_theta_deg
+        self._pullup_ias = s.pullup_min_ias_mps if s.pullup_min_ias_mps > 0.0 else -math.inf
+        any_ias = s.pullup_any_theta_ias_mps
+        self._pullup_any_ias = any_ias if any_ias > 0.0 else math.inf
+        self._cruise_theta = s.cruise_theta_deg
+        self._cruise_ias = s.cruise_ias_mps
+        self.stage = Stage.RELEASE_STANDBY
+        self.times: dict[int, float] = {}
+        self.theta0_deg = math.nan
+
+    def advance(self, t_s: float, ax_mps2: float, theta_deg: float, ias_mps: float) -> Stage:
+        """Fold in one sample (t s, body-x specific force m/s², θ deg, IAS m/s): stage 1 ends
+        when a_x rises above the release threshold, stage 2 when θ rises above the pull-up
+        threshold (and, when the study sets a minimum, the sensed IAS has reached
+        `pullup_min_ias_mps`) or, when the study sets it, the sensed IAS reaches
+        `pullup_any_theta_ias_mps` whatever θ (both not in the paper; 0 = off), stage 3 when θ
+        and IAS both exceed the cruise thresholds."""
+        stage = self.stage
+        if stage == 1:
+            go = ax_mps2 > self._release_ax
+        elif stage == 2:
+            go = ias_mps >= self._pullup_any_ias or (
+                theta_deg > self._pullup_theta and ias_mps >= self._pullup_ias
+            )
+        elif stage == 3:
+            go = theta_deg > self._cruise_theta and ias_mps > self._cruise_ias
+        else:
+            return stage
+        if go:
+            self.stage = stage = Stage(stage + 1)
+            self.times[int(stage)] = t_s
+            if stage == Stage.PULLUP_CONTROL:
+                self.theta0_deg = theta_deg
+        return stage
+
+
+class StagedSource:
+    """A command source's view of its stage machine (the controller's, a log playback's)."""
+
+    machine: StageMachine
+
+    @property
+    def stage(self) -> Stage:
+        return self.machine.stage
+
+    @property
+    def stage_times(self) -> dict[int, float]:
+        return self.machine.times
+
+
+class PullUpController(StagedSource):
+    """The stage machine and its control laws; `update` maps sensed signals to commands."""
+
+    def __init__(self, gains: PitchGains, study: Study, period_s: float | None = None) -> None:
+        s, r, h, c = study.stages, study.rate_loop, study.roll_hold, study.cruise
+        self.period_s = period_s if period_s is not None else study.pitch_command.period_s
+        self.pid = VariablePid(gains, study)
+        self.machine = StageMachine(study)
+        self.theta_cmd_deg = math.nan
+        self._limit = study.servo.elevon_limit_deg
+        self._standby = (0.0, 0.0, s.standby_throttle)
+        self._prep = (s.prep_q_cmd_dps, s.prep_p_cmd_dps, s.prep_throttle)
+        self._rate_kp = (r.q_kp_deg_per_dps, r.p_kp_deg_per_dps)
+        self._pullup_throttle = s.pullup_throttle
+        self._roll_gains = (h.kp, h.ki, h.kd)
+        self._cruise = (c.theta_cmd_deg, c.ias_cmd_mps, c.throttle_kp_per_mps, c.throttle_ki_per_m)
+        self._roll_integral = 0.0
+        self._ias_integral = 0.0
+
+    def update(
+        self,
+        t_s: float,
+        dt_s: float,
+        ax_mps2: float,
+        theta_deg: float,
+        phi_deg: float,
+        q_dps: float,
+        p_dps: float,
+        ias_mps: float,
+    ) -> tuple[float, float, float]:
+        """Advance the stage machine and return (elevator deg, aileron deg, throttle 0..1)."""
+        stage = self.machine.advance(t_s, ax_mps2, theta_deg, ias_mps)
+        if stage == 3:
+            return self._pullup_law(t_s, dt_s, theta_deg, phi_deg, q_dps, p_dps, ias_mps)
+        if stage == 4:
+            return self._cruise_law(dt_s, theta_deg, phi_deg, q_dps, p_dps, ias_mps)
+        if stage == 2:
+            return self._rate_loops(q_dps, p_dps)
+        return self._standby
+
+    def _rate_loops(self, q_dps: float, p_dps: float) -> tuple[float, float, float]:
+        """Stage 2: P loops on the pitch and roll rates, fixed throttle."""
+        q_cmd, p_cmd, throttle = self._prep
+        kq, kp = self._rate_kp
+        lim = self._limit
+        elevator = -kq * (q_cmd - q_dps)
+        aileron = kp * (p_cmd - p_dps)
+        elevator = lim if elevator > lim else (-lim if elevator < -lim else elevator)
+        aileron = lim if aileron > lim else (-lim if aileron < -lim else aileron)
+        return elevator, aileron, throttle
+
+    def _pullup_law(self, t_s, dt_s, theta_deg, phi_deg, q_dps, p_dps, ias_mps):
+        """Stage 3: the variable PID tracks the half-cosine command at constant throttle.
+        de/dt = dθc/dt - dθ/dt, with the gyro's q standing for dθ/dt (wings level)."""
+        t_cmd = t_s - self.machine.times[3]
+        cmd, cmd_rate = pitch_command(self.machine.theta0_deg, t_cmd, self.period_s)
+        self.theta_cmd_deg = cmd
+        elevator = self.pid.update(cmd - theta_deg, cmd_rate - q_dps, ias_mps, dt_s)
+        return elevator, self._roll_hold(phi_deg, p_dps, dt_s), self._pullup_throttle
+
+    def _cruise_law(self, dt_s, theta_deg, phi_deg, q_dps, p_dps, ias_mps):
+        """Stage 4: climb-to-recover pitch command, airspeed held by throttle."""
+        cmd = self.theta_cmd_deg = self._cruise[0]
+        elevator = self.pid.update(cmd - theta_deg, 0.0 - q_dps, ias_mps, dt_s)
+        return elevator, self._roll_hold(phi_deg, p_dps, dt_s), self._airspeed_hold(ias_mps, dt_s)
+
+    def _roll_hold(self, phi_deg: float, p_dps: float, dt_s: float) -> float:
+        kp, ki, kd = self._roll_gains
+        error = -phi_deg
+        self._roll_integral += error * dt_s
+        aileron = kp * error + ki * self._roll_integral - kd * p_dps
+        lim = self._limit
+        return lim if aileron > lim else (-lim if aileron < -lim else aileron)
+
+    def _airspeed_hold(self, ias_mps: float, dt_s: float) -> float:
+        _, ias_cmd, kp, ki = self._cruise
+        error = ias_cmd - ias_mps
+        throttle = self._pullup_throttle + kp * error + ki * self._ias_integral
+        if 0.0 < throttle < 1.0:
+            self._ias_integral += error * dt_s
+        return 1.0 if throttle > 1.0 else (0.0 if throttle < 0.0 else throttle)

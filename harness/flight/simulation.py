@@ -1,0 +1,388 @@
+"""One airdrop simulation: release (optionally after a tethered hang), four stages, metrics.
+
+`DropSimulator` keeps one JSBSim instance per process and reuses it for every run. A run never
+raises for flight reasons: a NaN or diverging state, a ground strike or a run that never reaches
+cruise is a failed `DropResult` with its reason.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+import pandas as pd
+
+from harness.common.errors import UserError, check_number, check_seed
+from harness.config.gains import PitchGains
+from harness.config.study import ReleaseConfig, Study, field_range, monte_carlo_range
+from harness.flight.controller import PullUpController, Stage, StageMachine
+from harness.flight.metrics import DropMetrics, violated_criterion
+from harness.model.jsbsim_adapter import (
+    TRUTH_NAMES,
+    Atmosphere,
+    InitialState,
+    JSBSimAircraft,
+    Scales,
+    SensorNoise,
+)
+
+
+class CaseError(UserError):
+    """An unknown perturbation case name."""
+
+
+@dataclass(frozen=True)
+class DropSetup:
+    """Everything about one drop besides the study and the gains.
+
+    factor: perturbation factor (paper §3.2; 0 nominal, ±0.2 the ±20 % cases); wind_speed_mps
+    steady wind, from ahead (`wind_from='head'`) or behind relative to the release heading;
+    turbulence_mps Dryden reference wind at 6 m, switched on `turbulence_start_s` after release;
+    noise: sensor noise standard deviations; seed: JSBSim's random seeds.
+    hang_time_s 0 releases at once, after idling the motor on the frozen release state for the
+    study's hang time (so the propeller turns at release as after a hang).
+    initial: the whole release state (altitude, attitude, body velocity and rates), overriding
+    the study's release, `release_*` and the case's release pitch (flight-log replay);
+    wind_from_deg: the direction (deg true) the steady wind comes from, overriding `wind_from`;
+    scales: the perturbation multipliers, each drawn on its own (Monte Carlo), overriding the
+    ones the case's `factor` scales together.
+    """
+
+    factor: float = 0.0
+    release_alt_m: float | None = None
+    release_theta_deg: float | None = None
+    hang_time_s: float | None = None
+    wind_speed_mps: float = 0.0
+    wind_from: str = "head"
+    turbulence_mps: float = 0.0
+    turbulence_start_s: float = 0.0
+    noise: SensorNoise = field(default_factory=SensorNoise)
+    seed: int = 0
+    period_s: float | None = None
+    stop_when_decided: bool | None = None
+    initial: InitialState | None = None
+    wind_from_deg: float | None = None
+    scales: Scales | None = None
+
+
+class CommandSource(Protocol):
+    """What flies the aircraft in a drop: the pull-up controller, or a log's command playback.
+
+    `update` maps the sensed signals of one step to (elevator deg, aileron deg, throttle 0..1);
+    `machine` is the four-stage logic that source advances; `theta_cmd_deg` the pitch command
+    (NaN when there is none)."""
+
+    machine: StageMachine
+    theta_cmd_deg: float
+
+    @property
+    def stage(self) -> Stage: ...
+
+    @property
+    def stage_times(self) -> dict[int, float]: ...
+
+    def update(
+        self,
+        t_s: float,
+        dt_s: float,
+        ax_mps2: float,
+        theta_deg: float,
+        phi_deg: float,
+        q_dps: float,
+        p_dps: float,
+        ias_mps: float,
+    ) -> tuple[float, float, float]: ...
+
+
+@dataclass
+class DropResult:
+    """Outcome of one drop: metrics, success and the reason of a failure (empty on success).
+
+    Times are seconds since the release (the tether letting go); the hang runs before 0. A
+    stage entry time is that of the step whose sensed sample triggered it (the sensors lag the
+    state by one step); the time of a maximum is that of the state it was read from."""
+
+    success: bool
+    reason: str
+    metrics: DropMetrics
+    end_s: float
+    steps: int
+    timeseries: pd.DataFrame | None = None
+
+    def summary(self) -> dict[str, object]:
+        """Plain-data summary (the `run-drop --json` object)."""
+        m = self.metrics
+        stage_keys = {2: "t_prep_s", 3: "t_pullup_s", 4: "t_cruise_s"}
+        out: dict[str, object] = {
+            "success": self.success,
+            "reason": self.reason,
+            "az_max_mps2": m.az_max_mps2,
+            "vi_max_mps": m.vi_max_mps,
+            "hd_max_m": m.hd_max_m,
+            "alpha_max_deg": m.alpha_max_deg,
+            "theta_track_rms_deg": m.theta_track_rms_deg,
+        }
+        for stage, key in stage_keys.items():
+            out[key] = m.stage_times_s.get(stage)
+        out.update(
+            t_az_max_s=m.t_az_max_s,
+            t_vi_max_s=m.t_vi_max_s,
+            t_hd_max_s=m.t_hd_max_s,
+            t_alpha_max_s=m.t_alpha_max_s,
+            t_end_s=self.end_s,
+        )
+        return {k: (None if isinstance(v, float) and math.isnan(v) else v) for k, v in out.items()}
+
+
+def check_setup(study: Study, setup: DropSetup) -> None:
+    """Raise a UserError naming the first value of a user's setup that cannot be flown; each
+    limit is the study's own for the same quantity (harness/config/study.py)."""
+    hang = setup.hang_time_s
+    if hang is not None and hang != 0.0:
+        check_number(hang, "hang time", field_range(ReleaseConfig, "hang_time_s"), " s", "0 or ")
+    check_number(setup.wind_speed_mps, "wind speed", monte_carlo_range("wind_mps"), " m/s")
+    check_number(setup.turbulence_mps, "turbulence", monte_carlo_range("turbulence_mps"), " m/s")
+    alt = setup.release_alt_m
+    if alt is not None and not (math.isfinite(alt) and alt > study.simulation.ground_alt_m):
+        raise CaseError(f"release altitude {alt:g} m must be above the ground")
+    if alt is not None:
+        check_number(alt, "release altitude", field_range(ReleaseConfig, "altitude_m"), " m")
+    check_seed(setup.seed)
+
+
+def case_factor(study: Study, case: str) -> float:
+    """The perturbation factor of a named case of the study (nominal, plus, minus, ...)."""
+    try:
+        return study.perturbation.cases[case]
+    except KeyError:
+        names = ", ".join(study.perturbation.cases)
+        raise CaseError(f"unknown case {case!r}; the study defines {names}") from None
+
+
+def case_scales(study: Study, factor: float) -> Scales:
+    """The perturbation multipliers of a case: each enabled quantity scaled by (1 + factor)."""
+    p, k = study.perturbation, 1.0 + factor
+    return Scales(
+        aero=k if p.aero else 1.0,
+        mass_inertia=k if p.mass_inertia else 1.0,
+        thrust=k if p.thrust else 1.0,
+        deadzone_deg=study.servo.deadzone_deg * (k if p.deadzone else 1.0),
+    )
+
+
+RECORD_COLUMNS = (
+    "stage",
+    *TRUTH_NAMES,
+    "theta_cmd_deg",
+    "elevator_cmd_deg",
+    "aileron_cmd_deg",
+    "throttle_cmd",
+)
+
+
+class DropSimulator:
+    """Runs drops of one study's aircraft on a reused JSBSim instance."""
+
+    def __init__(self, study: Study) -> None:
+        self.study = study
+        self.aircraft = JSBSimAircraft(study.aircraft.name, study.simulation.dt_s)
+
+    def run(
+        self,
+        gains: PitchGains,
+        setup: DropSetup = DropSetup(),
+        record: bool = False,
+        source: CommandSource | None = None,
+    ) -> DropResult:
+        """Fly one drop; with `record`, the result carries the per-step time series. `source`
+        replaces the pull-up controller (built from `gains`) as what commands the aircraft."""
+        try:
+            return self._run(gains, setup, record, source)
+        except (ArithmeticError, ValueError) as exc:  # numerical trouble inside our loop
+            metrics = DropMetrics(release_alt_m=self._release_alt(setup))
+            return DropResult(False, f"diverged: {exc}", metrics, math.nan, 0)
+
+    def _release_alt(self, setup: DropSetup) -> float:
+        if setup.initial is not None:
+            return setup.initial.altitude_m
+        return (
+            setup.release_alt_m
+            if setup.release_alt_m is not None
+            else self.study.release.altitude_m
+        )
+
+    def initial_state(self, setup: DropSetup) -> InitialState:
+        """The release state of a setup: the study's, with the setup's overrides and case."""
+        if setup.initial is not None:
+            return setup.initial
+        r = self.study.release
+        theta = setup.release_theta_deg if setup.release_theta_deg is not None else r.theta_deg
+        if self.study.perturbation.release_theta:
+            theta *= 1.0 + setup.factor
+        return InitialState(
+            altitude_m=self._release_alt(setup),
+            phi_deg=r.phi_deg,
+            theta_deg=theta,
+            psi_deg=r.psi_deg,
+            ground_alt_m=self.study.simulation.ground_alt_m,
+        )
+
+    def _atmosphere(self, setup: DropSetup) -> Atmosphere:
+        if setup.wind_from not in ("head", "tail"):
+            raise CaseError(f"wind_from must be 'head' or 'tail', not {setup.wind_from!r}")
+        heading = self.study.release.psi_deg
+        wind_from = heading if setup.wind_from == "head" else heading + 180.0
+        if setup.wind_from_deg is not None:
+            wind_from = setup.wind_from_deg
+        return Atmosphere(setup.wind_speed_mps, wind_from % 360.0, setup.turbulence_mps)
+
+    def _run(
+        self, gains: PitchGains, setup: DropSetup, record: bool, source: CommandSource | None
+    ) -> DropResult:
+        study, sim = self.study, self.study.simulation
+        ac = self.aircraft
+        hang = setup.hang_time_s if setup.hang_time_s is not None else study.release.hang_time_s
+        initial = self.initial_state(setup)
+        ac.reset(
+            initial,
+            setup.scales if setup.scales is not None else case_scales(study, setup.factor),
+            self._atmosphere(setup),
+            setup.noise,
+            setup.seed,
+            tethered=hang > 0.0,  # a release without a hang flies free from the start
+        )
+        if hang <= 0.0:  # no hang: idle the motor on the frozen release state instead
+            ac.idle_frozen(study.stages.standby_throttle, study.release.hang_time_s)
+        ctrl = source if source is not None else PullUpController(gains, study, setup.period_s)
+        metrics = DropMetrics(release_alt_m=initial.altitude_m)
+        stop_early = (
+            sim.stop_when_decided if setup.stop_when_decided is None else setup.stop_when_decided
+        )
+        loop = _Loop(ac, ctrl, metrics, study, hang, setup.turbulence_start_s, stop_early, record)
+        reason = loop.fly()
+        success = not reason
+        steps = round((loop.t + hang) / study.simulation.dt_s)
+        result = DropResult(success, reason, metrics, loop.t, steps)
+        metrics.stage_times_s = dict(ctrl.stage_times)
+        if record:
+            result.timeseries = pd.DataFrame(np.asarray(loop.rows), columns=list(RECORD_COLUMNS))
+        return result
+
+
+PULLUP, CRUISE = Stage.PULLUP_CONTROL, Stage.MISSION_CRUISE
+
+
+class _Loop:
+    """The closed loop of one drop (a class so that `fly` stays short and the state visible).
+
+    The per-step work runs on plain floats and the adapter's bound closures: the running
+    extremes of `DropMetrics.update` and the stage-3 tracking sums are kept in locals and
+    written back to the metrics when the loop ends, with the same operations in the same
+    order, so the result is that of folding every sample through `DropMetrics`."""
+
+    def __init__(self, ac, ctrl, metrics, study: Study, hang_s, turb_start_s, stop_early, record):
+        self.ac, self.ctrl, self.metrics, self.study = ac, ctrl, metrics, study
+        self.hang_s, self.turb_at_s = hang_s, turb_start_s
+        self.stop_early, self.record = stop_early, record
+        self.t, self.rows = 0.0, []
+        self.commands = (0.0, 0.0, 0.0)  # until the first sensed sample
+
+    def fly(self) -> str:
+        """Run to the end; return the failure reason, or '' on success. Time is counted from
+        the release (the tether letting go): the hang runs at negative times."""
+        sim, ac, ctrl, m = self.study.simulation, self.ac, self.ctrl, self.metrics
+        dt = sim.dt_s
+        first_step = -round(self.hang_s / dt)
+        last_step = round(sim.time_limit_s / dt)
+        tethered, turbulence_on = True, False
+        ground, max_rate, release = sim.ground_alt_m, sim.max_rate_dps, m.release_alt_m
+        lim = self.study.success
+        lim_az, lim_vi, lim_hd = lim.az_max_mps2, lim.vi_max_mps, lim.hd_max_m
+        lim_alpha = lim.alpha_max_deg
+        machine, isfinite = ctrl.machine, math.isfinite
+        record, commands = self.record, self.commands
+        stop_early, pullup, cruise = self.stop_early, PULLUP, CRUISE
+        sensed, watched, set_commands, advance = ac.sensed, ac.watched, ac.set_commands, ac.step
+        update = ctrl.update
+        az_max, t_az, vi_max, t_vi, hd_max, t_hd, alpha_max, t_alpha = (
+            m.az_max_mps2, m.t_az_max_s, m.vi_max_mps, m.t_vi_max_s,
+            m.hd_max_m, m.t_hd_max_s, m.alpha_max_deg, m.t_alpha_max_s,
+        )  # fmt: skip
+        sq_sum, samples = m.track_sq_sum_deg2, m.track_samples
+        t_now, decided = 0.0, False
+        try:
+            for step in range(first_step, last_step):
+                t = step * dt
+                if tethered and t >= 0.0:
+                    ac.set_tether(False)
+                    tethered = False
+                if not turbulence_on and t >= self.turb_at_s:
+                    ac.start_turbulence()
+                    turbulence_on = True
+                if step > first_step:  # the sensors are valid from the second step on
+                    ax, _az, theta, phi, q, p, ias = sensed()
+                    if not abs(q) < max_rate or not abs(p) < max_rate:  # NaN fails too
+                        return f"diverged: body rate {q:.4g}, {p:.4g} deg/s at t = {t:.2f} s"
+                    commands = update(t, dt, ax, theta, phi, q, p, ias)
+                    set_commands(*commands)
+                    if machine.stage == pullup:
+                        error = ctrl.theta_cmd_deg - theta
+                        sq_sum += error * error
+                        samples += 1
+                if record:
+                    self._record(t, commands)
+                advance()
+                t_now = t + dt
+                alt, ias_true, alpha, az, climb = watched()
+                if not isfinite(alt + ias_true + alpha + az):
+                    return f"diverged: non-finite state at t = {t_now:.2f} s"
+                if tethered:
+                    continue
+                stage = machine.stage
+                if abs(az) > az_max:  # the running extremes of DropMetrics.update
+                    az_max, t_az = abs(az), t_now
+                if ias_true > vi_max:
+                    vi_max, t_vi = ias_true, t_now
+                if release - alt > hd_max:
+                    hd_max, t_hd = release - alt, t_now
+                if stage >= pullup and abs(alpha) > alpha_max:
+                    alpha_max, t_alpha = abs(alpha), t_now
+                if alt <= ground:
+                    return f"hit the ground at t = {t_now:.2f} s in stage {int(stage)}"
+                if stop_early and not (
+                    az_max < lim_az
+                    and vi_max < lim_vi
+                    and hd_max < lim_hd
+                    and alpha_max < lim_alpha
+                ):
+                    decided = True  # a criterion is broken: the verdict names it
+                    break
+                if stage == cruise and self._cruise_done(t_now, climb):
+                    break
+        finally:  # the extremes and the tracking sums back into the metrics
+            self.t = t_now
+            (m.az_max_mps2, m.t_az_max_s, m.vi_max_mps, m.t_vi_max_s,
+             m.hd_max_m, m.t_hd_max_s, m.alpha_max_deg, m.t_alpha_max_s) = (
+                az_max, t_az, vi_max, t_vi, hd_max, t_hd, alpha_max, t_alpha
+            )  # fmt: skip
+            m.track_sq_sum_deg2, m.track_samples = sq_sum, samples
+        return (violated_criterion(m, lim) or "") if decided else self._verdict()
+
+    def _cruise_done(self, t_s: float, climb_mps: float) -> bool:
+        held = t_s - self.ctrl.stage_times[int(Stage.MISSION_CRUISE)]
+        return held >= self.study.simulation.cruise_hold_s and climb_mps >= 0.0
+
+    def _verdict(self) -> str:
+        if self.ctrl.stage != Stage.MISSION_CRUISE:
+            limit = self.study.simulation.time_limit_s
+            return f"never reached cruise: stage {int(self.ctrl.stage)} at the {limit:g} s limit"
+        return violated_criterion(self.metrics, self.study.success) or ""
+
+    def _record(self, t: float, commands: tuple[float, float, float]) -> None:
+        """One row of the time series: the state at time t and the commands that follow it."""
+        truth = self.ac.truth()
+        truth[0] = t
+        stage, theta_cmd = int(self.ctrl.stage), self.ctrl.theta_cmd_deg
+        self.rows.append([stage, *truth, theta_cmd, *commands])

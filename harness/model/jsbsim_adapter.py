@@ -1,0 +1,516 @@
+"""The JSBSim boundary: the only module that knows JSBSim's English units and property names.
+
+One `JSBSimAircraft` holds one reusable `FGFDMExec` (creating one costs ~1.3 ms and prints a
+banner, so a process keeps one and resets it between runs). Everything that crosses this boundary
+is SI and degrees.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import pandas
+
+from harness.common.paths import jsbsim_root
+
+os.environ.setdefault("JSBSIM_DEBUG", "0")  # silence the constructor banner in every process
+import jsbsim
+
+FT = 0.3048  # metres per foot
+LBF = 4.4482216152605  # newtons per pound-force
+SLUG = 14.593902937206  # kilograms per slug
+G0 = 9.80665  # standard gravity, m/s²
+
+POINT_MASSES = 6  # the aircraft carries all its mass in six inertia point masses
+
+# Sensed signals (SI already, computed by Systems/sensors.xml), in this order.
+SENSED = (
+    "sensors/ax-mps2",
+    "sensors/az-mps2",
+    "sensors/theta-deg",
+    "sensors/phi-deg",
+    "sensors/q-dps",
+    "sensors/p-dps",
+    "sensors/ias-mps",
+)
+
+# True state read each step, with the factor that turns it into SI / degrees.
+TRUTH = (
+    ("simulation/sim-time-sec", 1.0),
+    ("position/h-sl-ft", FT),
+    ("velocities/vc-fps", FT),
+    ("velocities/vt-fps", FT),
+    ("attitude/theta-deg", 1.0),
+    ("attitude/phi-deg", 1.0),
+    ("attitude/psi-deg", 1.0),
+    ("velocities/q-rad_sec", math.degrees(1.0)),
+    ("velocities/p-rad_sec", math.degrees(1.0)),
+    ("velocities/r-rad_sec", math.degrees(1.0)),
+    ("aero/alpha-deg", 1.0),
+    ("aero/beta-deg", 1.0),
+    ("accelerations/Nx", G0),
+    ("accelerations/Ny", G0),
+    ("accelerations/Nz", -G0),
+    ("velocities/v-north-fps", FT),
+    ("velocities/v-east-fps", FT),
+    ("velocities/v-down-fps", FT),
+    ("velocities/h-dot-fps", FT),
+    ("velocities/vg-fps", FT),
+    ("fcs/elevon-left-pos-deg", 1.0),
+    ("fcs/elevon-right-pos-deg", 1.0),
+    ("propulsion/engine[0]/propeller-rpm", 1.0),
+)
+TRUTH_NAMES = (
+    "t_s",
+    "alt_m",
+    "ias_mps",
+    "tas_mps",
+    "theta_deg",
+    "phi_deg",
+    "psi_deg",
+    "q_dps",
+    "p_dps",
+    "r_dps",
+    "alpha_deg",
+    "beta_deg",
+    "ax_mps2",
+    "ay_mps2",
+    "az_mps2",
+    "vn_mps",
+    "ve_mps",
+    "vd_mps",
+    "climb_rate_mps",
+    "ground_speed_mps",
+    "elevon_left_deg",
+    "elevon_right_deg",
+    "prop_rpm",
+)
+
+# The few true values the runner folds into the metrics every step, in this order:
+# altitude (ft), IAS (ft/s), alpha (deg), body-z load factor (g), climb rate (ft/s); `watched`
+# returns them as m, m/s, deg, m/s² (specific force) and m/s.
+WATCHED = (
+    "position/h-sl-ft",
+    "velocities/vc-fps",
+    "aero/alpha-deg",
+    "accelerations/Nz",
+    "velocities/h-dot-fps",
+)
+
+
+# The integrator switches of the equations of motion (0 = off freezes the state).
+INTEGRATORS = tuple(
+    f"simulation/integrator/{a}/{b}"
+    for a in ("rate", "position")
+    for b in ("rotational", "translational")
+)
+
+
+@dataclass(frozen=True)
+class InitialState:
+    """Release state: position, attitude (deg), body velocity (m/s) and rates (deg/s).
+
+    JSBSim starts the propeller at rest and a resting JSBSim propeller never starts to windmill:
+    the controller idles the motor while the UAV hangs (stage 1) to spin it up."""
+
+    altitude_m: float
+    phi_deg: float
+    theta_deg: float
+    psi_deg: float
+    u_mps: float = 0.0
+    v_mps: float = 0.0
+    w_mps: float = 0.0
+    p_dps: float = 0.0
+    q_dps: float = 0.0
+    r_dps: float = 0.0
+    ground_alt_m: float = 0.0
+
+
+@dataclass(frozen=True)
+class Atmosphere:
+    """Steady wind (speed m/s, coming FROM `wind_from_deg` true) and Dryden turbulence."""
+
+    wind_speed_mps: float = 0.0
+    wind_from_deg: float = 0.0
+    turbulence_mps: float = 0.0  # reference wind at 20 ft (6 m) above ground; 0 = calm
+
+
+@dataclass(frozen=True)
+class Scales:
+    """Perturbation multipliers applied to the loaded aircraft (1 = nominal)."""
+
+    aero: float = 1.0
+    mass_inertia: float = 1.0
+    thrust: float = 1.0
+    deadzone_deg: float = 0.5
+
+
+@dataclass(frozen=True)
+class SensorNoise:
+    """Standard deviations of the zero-mean Gaussian noise on each sensed signal."""
+
+    ax_mps2: float = 0.0
+    az_mps2: float = 0.0
+    theta_deg: float = 0.0
+    phi_deg: float = 0.0
+    q_dps: float = 0.0
+    p_dps: float = 0.0
+    ias_mps: float = 0.0
+
+
+@dataclass(frozen=True)
+class FrozenFlight:
+    """One frozen-state evaluation: body accelerations (m/s², deg/s²), aerodynamic lift and
+    drag (N, wind axes), aerodynamic pitching and rolling moments about the CG (N·m, body
+    axes), elevon deflections (deg, + = trailing edge down), dynamic pressure (Pa), mass (kg)."""
+
+    udot_mps2: float
+    wdot_mps2: float
+    pdot_dps2: float
+    qdot_dps2: float
+    lift_n: float
+    drag_n: float
+    pitch_moment_nm: float
+    roll_moment_nm: float
+    elevon_left_deg: float
+    elevon_right_deg: float
+    qbar_pa: float
+    mass_kg: float
+
+
+class JSBSimAircraft:
+    """A loaded aircraft in one reusable FGFDMExec, driven in SI units."""
+
+    def __init__(self, aircraft: str, dt_s: float, root: Path | None = None) -> None:
+        self.aircraft = aircraft
+        self.dt_s = dt_s
+        self.root = root or jsbsim_root()
+        self.surface_limit_deg = 30.0  # fcs/*-cmd-norm = 1 means 30 deg (Systems/elevons.xml)
+        self._turbulence_mps = 0.0
+        self._load()
+
+    def _load(self) -> None:
+        """A fresh FGFDMExec with the aircraft, and the property nodes the loop reads."""
+        self.fdm = jsbsim.FGFDMExec(str(self.root), None)
+        self.fdm.set_debug_level(0)
+        self.fdm.set_dt(self.dt_s)  # before load_model: filters are discretised at load
+        if not self.fdm.load_model(self.aircraft):
+            raise RuntimeError(f"JSBSim could not load aircraft {self.aircraft!r}")
+        pm = self.fdm.get_property_manager()
+        self._node = lambda name: pm.get_node(name, False)
+        self._truth = [(self._node(n).get_double_value, k) for n, k in TRUTH]
+        self._throttle = self._node("fcs/throttle-cmd-norm").set_double_value
+        self._tether = self._node("pullup/tether/engaged")
+        self._bind_loop()
+        self._point_weights_lbs = [
+            self.fdm[f"inertia/pointmass-weight-lbs[{i}]"] for i in range(POINT_MASSES)
+        ]
+        self._moving_ic = False
+
+    def _bind_loop(self) -> None:
+        """The per-step calls of the closed loop, bound to cached property nodes: `step`,
+        `sensed`, `watched` and `set_commands` (plain closures, no per-step lookups)."""
+        get = [self._node(n).get_double_value for n in (*SENSED, *WATCHED)]
+        ax, az, theta, phi, q, p, ias, h, vc, alpha, nz, hdot = get
+        elevator = self._node("fcs/elevator-cmd-norm").set_double_value
+        aileron = self._node("fcs/aileron-cmd-norm").set_double_value
+        throttle_cmd = self._throttle
+        lim = self.surface_limit_deg
+
+        def sensed() -> tuple[float, ...]:
+            """The sensed signals, in the order of `SENSED` (SI and degrees).
+
+            The FCS computes them at the start of each step from the state the previous step
+            left, so after step k they describe the state after step k-1 (one step of sensor
+            latency); they are valid only after the first step."""
+            return ax(), az(), theta(), phi(), q(), p(), ias()
+
+        def watched() -> tuple[float, ...]:
+            """The values of `WATCHED` in SI: altitude m, IAS m/s, alpha deg, body-z specific
+            force m/s², climb rate m/s."""
+            return h() * FT, vc() * FT, alpha(), nz() * -G0, hdot() * FT
+
+        def set_commands(elevator_deg: float, aileron_deg: float, throttle: float) -> None:
+            """Elevator and aileron commands in degrees (JSBSim signs: + elevator = TE down,
+            + aileron = roll right), throttle 0..1."""
+            elevator(elevator_deg / lim)
+            aileron(aileron_deg / lim)
+            throttle_cmd(throttle)
+
+        self.step = self.fdm.run  # advance one time step; False when JSBSim itself stops
+        self.sensed, self.watched, self.set_commands = sensed, watched, set_commands
+
+    # -- set-up -------------------------------------------------------------------------------
+    def reset(
+        self,
+        initial: InitialState,
+        scales: Scales = Scales(),
+        atmosphere: Atmosphere = Atmosphere(),
+        noise: SensorNoise = SensorNoise(),
+        seed: int = 0,
+        tethered: bool = False,
+        exact: bool = True,
+    ) -> None:
+        """Reset the FDM to `initial` with the given case, weather, noise and random seed.
+        `exact` (the default) guarantees a run bit-identical to one on a fresh instance."""
+        moving = any((initial.u_mps, initial.v_mps, initial.w_mps, atmosphere.wind_speed_mps))
+        if exact and (self._moving_ic or moving):
+            # JSBSim's initial-condition object re-derives the wind from its last airspeed and
+            # ground velocity in every setter; after a moving start or a steady wind that
+            # carries ~1e-15 m/s of rounding into later runs. A fresh instance (~13 ms) keeps
+            # every run bit-identical to one on a fresh instance.
+            self._load()
+        self._moving_ic = moving
+        fdm = self.fdm
+        fdm.reset_to_initial_conditions(2)  # re-initialise models, do not run the IC yet
+        self._set_initial(initial)
+        self._set_scales(scales)
+        self._set_noise(noise)
+        fdm["ic/vw-mag-fps"] = atmosphere.wind_speed_mps / FT
+        # JSBSim's vw-dir-deg is where the wind blows TO (the NED wind vector's direction).
+        fdm["ic/vw-dir-deg"] = (atmosphere.wind_from_deg + 180.0) % 360.0
+        fdm["atmosphere/turb-type"] = 0
+        self._turbulence_mps = atmosphere.turbulence_mps
+        fdm["simulation/randomseed"] = int(seed)
+        fdm["atmosphere/randomseed"] = int(seed) + 1
+        self.set_commands(0.0, 0.0, 0.0)
+        self.set_tether(tethered)
+        fdm["pullup/tether/anchor-alt-ft"] = initial.altitude_m / FT
+        fdm["pullup/tether/theta-rad"] = math.radians(initial.theta_deg)
+        fdm["pullup/tether/phi-rad"] = math.radians(initial.phi_deg)
+        # Twice: rescaled point masses move the CG by a rounding error against the previous
+        # run, and JSBSim's mass balance carries that step into the first pass of the IC; the
+        # second run_ic starts from a settled CG, so a reused instance flies as a fresh one.
+        fdm.run_ic()
+        fdm.run_ic()
+
+    def _set_initial(self, s: InitialState) -> None:
+        fdm = self.fdm
+        fdm["ic/terrain-elevation-ft"] = s.ground_alt_m / FT
+        fdm["ic/h-sl-ft"] = s.altitude_m / FT
+        fdm["ic/lat-geod-deg"] = 0.0
+        fdm["ic/long-gc-deg"] = 0.0
+        # The IC keeps one quaternion and each Euler setter re-reads the other two angles from
+        # it: level it first so that no angle is read at the ±90° pitch singularity.
+        fdm["ic/theta-deg"] = 0.0
+        fdm["ic/phi-deg"] = s.phi_deg
+        fdm["ic/psi-true-deg"] = s.psi_deg
+        fdm["ic/theta-deg"] = s.theta_deg
+        fdm["ic/u-fps"] = s.u_mps / FT
+        fdm["ic/v-fps"] = s.v_mps / FT
+        fdm["ic/w-fps"] = s.w_mps / FT
+        fdm["ic/p-rad_sec"] = math.radians(s.p_dps)
+        fdm["ic/q-rad_sec"] = math.radians(s.q_dps)
+        fdm["ic/r-rad_sec"] = math.radians(s.r_dps)
+
+    def _set_scales(self, scales: Scales) -> None:
+        fdm = self.fdm
+        fdm["pullup/scale/aero"] = scales.aero
+        fdm["pullup/scale/thrust"] = scales.thrust
+        fdm["pullup/servo/deadzone-deg"] = scales.deadzone_deg
+        for i, base in enumerate(self._point_weights_lbs):
+            fdm[f"inertia/pointmass-weight-lbs[{i}]"] = base * scales.mass_inertia
+
+    def _set_noise(self, noise: SensorNoise) -> None:
+        fdm = self.fdm
+        fdm["sensors/noise/ax-sd-mps2"] = noise.ax_mps2
+        fdm["sensors/noise/az-sd-mps2"] = noise.az_mps2
+        fdm["sensors/noise/theta-sd-deg"] = noise.theta_deg
+        fdm["sensors/noise/phi-sd-deg"] = noise.phi_deg
+        fdm["sensors/noise/q-sd-dps"] = noise.q_dps
+        fdm["sensors/noise/p-sd-dps"] = noise.p_dps
+        fdm["sensors/noise/ias-sd-mps"] = noise.ias_mps
+
+    # -- stepping (step, set_commands: bound by _bind_loop) -----------------------------------
+    def set_tether(self, engaged: bool) -> None:
+        """Hold (True) or release (False) the aircraft by its propeller nut."""
+        self._tether.set_double_value(1.0 if engaged else 0.0)
+
+    def start_turbulence(self) -> None:
+        """Switch on the Dryden turbulence configured at reset (MIL-F-8785C, Tustin form)."""
+        if self._turbulence_mps <= 0.0:
+            return
+        fdm = self.fdm
+        fdm["atmosphere/turb-type"] = 4
+        fdm["atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps"] = self._turbulence_mps / FT
+        fdm["atmosphere/turbulence/milspec/severity"] = milspec_severity(self._turbulence_mps)
+
+    def idle_frozen(self, throttle: float, duration_s: float) -> None:
+        """Idle the motor at `throttle` (0..1) for `duration_s` with the state frozen (the
+        integrators off), as it idles while the UAV hangs on the carrier: a release without a
+        hang then starts with the propeller turning (a JSBSim propeller at rest never starts
+        to windmill). Call it right after `reset`."""
+        fdm = self.fdm
+        saved = {k: fdm[k] for k in INTEGRATORS}
+        try:
+            for k in INTEGRATORS:
+                fdm[k] = 0
+            self._throttle(throttle)
+            for _ in range(round(duration_s / self.dt_s)):
+                fdm.run()
+        finally:
+            for k, v in saved.items():
+                fdm[k] = v
+
+    # -- frozen state (trim, wind-tunnel style) -----------------------------------------------
+    def frozen_flight(
+        self,
+        tas_mps: float,
+        alpha_deg: float,
+        elevator_deg: float,
+        throttle: float,
+        altitude_m: float,
+        aileron_deg: float = 0.0,
+        settle_s: float = 0.5,
+    ) -> FrozenFlight:
+        """Forces and accelerations in wings-level flight along the horizon (θ = α, no rates)
+        with the state frozen: the integrators are switched off while the servos (without dead
+        zone) and the propeller settle for `settle_s`. Reset the aircraft before flying again."""
+        fdm = self.fdm
+        keys = [f"simulation/integrator/{a}/{b}" for a in ("rate", "position")
+                for b in ("rotational", "translational")]  # fmt: skip
+        saved = {k: fdm[k] for k in keys}
+        alpha = math.radians(alpha_deg)
+        initial = InitialState(
+            altitude_m=altitude_m,
+            phi_deg=0.0,
+            theta_deg=alpha_deg,
+            psi_deg=0.0,
+            u_mps=tas_mps * math.cos(alpha),
+            w_mps=tas_mps * math.sin(alpha),
+            ground_alt_m=altitude_m - 1000.0,  # keep the structural contacts off the ground
+        )
+        try:
+            # trim the airframe, not the servo; a wind-tunnel point needs no bit-exact reset
+            self.reset(initial, Scales(deadzone_deg=0.0), exact=False)
+            for k in keys:
+                fdm[k] = 0
+            self.set_commands(elevator_deg, aileron_deg, throttle)
+            for _ in range(max(1, round(settle_s / self.dt_s))):
+                fdm.run()
+            return FrozenFlight(
+                udot_mps2=fdm["accelerations/udot-ft_sec2"] * FT,
+                wdot_mps2=fdm["accelerations/wdot-ft_sec2"] * FT,
+                pdot_dps2=math.degrees(fdm["accelerations/pdot-rad_sec2"]),
+                qdot_dps2=math.degrees(fdm["accelerations/qdot-rad_sec2"]),
+                lift_n=fdm["forces/fwz-aero-lbs"] * LBF,
+                drag_n=fdm["forces/fwx-aero-lbs"] * LBF,
+                pitch_moment_nm=fdm["moments/m-aero-lbsft"] * LBF * FT,
+                roll_moment_nm=fdm["moments/l-aero-lbsft"] * LBF * FT,
+                elevon_left_deg=fdm["fcs/elevon-left-pos-deg"],
+                elevon_right_deg=fdm["fcs/elevon-right-pos-deg"],
+                qbar_pa=fdm["aero/qbar-psf"] * LBF / FT**2,
+                mass_kg=fdm["inertia/mass-slugs"] * SLUG,
+            )
+        finally:
+            for k, v in saved.items():
+                fdm[k] = v
+
+    # -- reading (sensed, watched: bound by _bind_loop) ---------------------------------------
+    def truth(self) -> list[float]:
+        """The true state, in the order of `TRUTH_NAMES` (SI and degrees)."""
+        return [get() * k for get, k in self._truth]
+
+    def get(self, name: str) -> float:
+        """Any JSBSim property, raw (for tests and diagnostics; English units)."""
+        return self.fdm[name]
+
+    def mass_kg(self) -> float:
+        """Current total mass, kg."""
+        return self.fdm["inertia/mass-slugs"] * SLUG
+
+
+# MIL-F-8785C low-altitude reference winds (W20) of light, moderate and severe turbulence,
+# m/s (15, 30 and 45 kt), and the high-altitude probability-of-exceedance index JSBSim's
+# `severity` takes for each band (3: 1e-2, 4: 1e-3, 6: 1e-5).
+_MILSPEC_BANDS = ((7.7, 3), (15.4, 4), (math.inf, 6))
+
+
+def milspec_severity(w20_mps: float) -> int:
+    """JSBSim's milspec severity index consistent with a reference wind at 6 m (20 ft)."""
+    return next(index for limit, index in _MILSPEC_BANDS if w20_mps <= limit)
+
+
+def release_properties(
+    initial: InitialState, scales: Scales = Scales(), tethered: bool = False
+) -> dict[str, float]:
+    """The non-`ic/` properties `JSBSimAircraft.reset` sets for a release state and case, in
+    JSBSim's units (for scripts that fly without Python; the mass scale needs the loaded point
+    masses and is not covered: only `mass_inertia = 1`)."""
+    if scales.mass_inertia != 1.0:
+        raise ValueError("release_properties covers mass_inertia = 1 only")
+    return {
+        "pullup/scale/aero": scales.aero,
+        "pullup/scale/thrust": scales.thrust,
+        "pullup/servo/deadzone-deg": scales.deadzone_deg,
+        "pullup/tether/engaged": 1.0 if tethered else 0.0,
+        "pullup/tether/anchor-alt-ft": initial.altitude_m / FT,
+        "pullup/tether/theta-rad": math.radians(initial.theta_deg),
+        "pullup/tether/phi-rad": math.radians(initial.phi_deg),
+    }
+
+
+def si_log_frame(raw: pandas.DataFrame, channels: dict[str, str]) -> pandas.DataFrame:
+    """A JSBSim CSV log (columns named by property, with or without JSBSim's `/fdm/jsbsim/`
+    prefix) in SI: the `TRUTH` properties become the `TRUTH_NAMES` columns, each property of
+    `channels` (already SI) is renamed to its value."""
+    raw = raw.rename(columns=lambda c: c.strip().removeprefix("/fdm/jsbsim/"))
+    out = pandas.DataFrame(index=raw.index)
+    for (prop, factor), name in zip(TRUTH, TRUTH_NAMES):
+        if prop in raw:
+            out[name] = raw[prop] * factor
+    for prop, name in channels.items():
+        if prop in raw:
+            out[name] = raw[prop]
+    return out
+
+
+@dataclass(frozen=True)
+class MassProperties:
+    """Total mass (kg), CG in the structural frame (m; x aft, y right, z up) and the inertia
+    tensor about the CG in body axes (kg·m², with the products' signs: J = [[Ixx, -Ixy, -Ixz],
+    [-Ixy, Iyy, -Iyz], [-Ixz, -Iyz, Izz]])."""
+
+    mass_kg: float
+    cg_m: tuple[float, float, float]
+    inertia_kg_m2: tuple[tuple[float, float, float], ...]
+
+
+SLUG_FT2 = SLUG * FT * FT  # kg·m² per slug·ft²
+INCH = FT / 12.0  # metres per inch
+
+
+def mass_properties(fdm: jsbsim.FGFDMExec) -> MassProperties:
+    """Mass properties of a loaded model (valid after `run_ic`: JSBSim sums them at run time)."""
+    i = {k: fdm[f"inertia/i{k}-slugs_ft2"] * SLUG_FT2 for k in ("xx", "yy", "zz", "xy", "xz", "yz")}
+    tensor = (
+        (i["xx"], -i["xy"], -i["xz"]),
+        (-i["xy"], i["yy"], -i["yz"]),
+        (-i["xz"], -i["yz"], i["zz"]),
+    )
+    cg = tuple(fdm[f"inertia/cg-{a}-in"] * INCH for a in "xyz")
+    return MassProperties(fdm["inertia/mass-slugs"] * SLUG, cg, tensor)
+
+
+@dataclass(frozen=True)
+class ReferenceGeometry:
+    """The model's aerodynamic reference: wing area m², span m, mean chord m, and the
+    aerodynamic reference point (m, structural frame)."""
+
+    wing_area_m2: float
+    span_m: float
+    chord_m: float
+    aero_rp_m: tuple[float, float, float]
+
+
+def reference_geometry(fdm: jsbsim.FGFDMExec) -> ReferenceGeometry:
+    """The `<metrics>` of a loaded model, in SI."""
+    return ReferenceGeometry(
+        fdm["metrics/Sw-sqft"] * FT * FT,
+        fdm["metrics/bw-ft"] * FT,
+        fdm["metrics/cbarw-ft"] * FT,
+        tuple(fdm[f"metrics/aero-rp-{a}-in"] * INCH for a in "xyz"),
+    )

@@ -1,0 +1,99 @@
+"""The `run-drop` job: one drop with a study, gains and conditions, and its result files."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+from harness.common.files import output_dir, write_csv_atomic, write_json_atomic, write_text_atomic
+from harness.config.gains import PitchGains, load_gains
+from harness.logs import COLUMNS, LogMetadata
+from harness.logs.schema import sidecar_path
+from harness.runs.monte_carlo import SampleRef, sample_setup
+from harness.common.paths import default_gains_path
+from harness.flight.simulation import DropResult, DropSetup, DropSimulator, case_factor, check_setup
+from harness.config.study import Study, load_study
+
+# Columns of timeseries.csv, in order: the canonical flight-log channels first (docs/log-schema.md),
+# then the simulation's own.
+TIMESERIES_COLUMNS = (
+    "t_s", "stage", "alt_m", "ias_mps", "tas_mps", "phi_deg", "theta_deg", "theta_cmd_deg",
+    "psi_deg", "p_dps", "q_dps", "r_dps", "alpha_deg", "beta_deg", "ax_mps2", "ay_mps2",
+    "az_mps2", "vn_mps", "ve_mps", "vd_mps", "elevator_cmd_deg", "aileron_cmd_deg",
+    "throttle_cmd", "elevon_left_deg", "elevon_right_deg", "prop_rpm", "ground_speed_mps",
+    "climb_rate_mps",
+)  # fmt: skip
+
+
+@dataclass(frozen=True)
+class DropJob:
+    """A `run-drop` request as the user gave it (paths and names, not yet loaded)."""
+
+    study_path: Path | None = None
+    gains_path: Path | None = None
+    case: str = "nominal"
+    setup: DropSetup = field(default_factory=DropSetup)
+    mc_sample: SampleRef | None = None  # fly this Monte Carlo sample instead of case and setup
+
+
+@dataclass
+class DropOutcome:
+    """A flown `run-drop` job: the loaded study and gains, and the result."""
+
+    study: Study
+    gains: PitchGains
+    result: DropResult
+
+
+def run_drop_job(job: DropJob) -> DropOutcome:
+    """Load, validate and fly one drop, recording its time series: the job's case and setup,
+    or the Monte Carlo sample it names (flown exactly as `monte-carlo` flew it)."""
+    study = load_study(job.study_path)
+    gains = load_gains(job.gains_path or default_gains_path())
+    gains.check_bounds(study.genes)
+    if job.mc_sample is not None:
+        setup = sample_setup(study, gains, job.mc_sample)
+    else:
+        check_setup(study, job.setup)
+        setup = replace(job.setup, factor=case_factor(study, job.case))
+    result = DropSimulator(study).run(gains, setup, record=True)
+    return DropOutcome(study, gains, result)
+
+
+def timeseries_metadata(outcome: DropOutcome) -> LogMetadata:
+    """The flight-log sidecar of timeseries.csv, so that a simulated run replays like a flight."""
+    study = outcome.study
+    return LogMetadata(
+        source_file="timeseries.csv",
+        source_format="csv",
+        aircraft=study.aircraft.name,
+        sample_rate_hz=1.0 / study.simulation.dt_s,
+        channel_sources={c: "pullup-jsb simulation (true state)" for c in COLUMNS},
+        notes=(
+            f"simulated by pullup-jsb run-drop with study {study.source}",
+            "t_s is the time since release: the tethered hang runs at negative times",
+        ),
+    )
+
+
+def write_drop_outputs(
+    outcome: DropOutcome, out: Path, title: str, plot: bool = True
+) -> list[Path]:
+    """Write timeseries.csv (with its flight-log sidecar timeseries.meta.json), summary.json
+    and, with `plot`, drop.png into `out`; return their paths. (matplotlib is imported only to
+    draw the figure.)"""
+    output_dir(out)
+    frame = outcome.result.timeseries
+    assert frame is not None
+    paths = [out / "timeseries.csv", out / "summary.json"]
+    write_csv_atomic(paths[0], frame[list(TIMESERIES_COLUMNS)])
+    paths.insert(1, sidecar_path(paths[0]))
+    write_text_atomic(paths[1], timeseries_metadata(outcome).to_json() + "\n")
+    write_json_atomic(paths[2], outcome.result.summary() | {"gains": outcome.gains.__dict__})
+    if plot:
+        from harness.common.figures import save_figure
+        from harness.flight.plots import Trace, drop_figure
+
+        paths.append(out / "drop.png")
+        save_figure(drop_figure([Trace(frame)], title=title), paths[3])
+    return paths

@@ -1,0 +1,564 @@
+"""Monte Carlo robustness (paper §4.2, Fig. 15, Table 9; docs/monte-carlo.md).
+
+Each sample draws, independently and uniformly within the study's `[monte_carlo]` ranges: one
+perturbation factor per quantity of `[perturbation]` (aerodynamics, mass and inertia, thrust,
+servo dead zone, release pitch; scale 1 + factor), the steady wind speed and whether it blows
+from ahead (probability `headwind_probability`) or behind the release heading, the Dryden
+reference wind at 6 m and the time after release at which the turbulence starts, and JSBSim's
+random seed (sensor noise and turbulence draws). Sample i is a pure function of (study, seed,
+i) — and of the gains in the `snr-measured` noise mode — through
+`numpy.random.default_rng([seed, i])`, so it does not depend on the number of samples, the
+worker count or the order in which the workers fly them.
+
+Sensor noise (zero-mean Gaussian, white at the 200 Hz controller rate, added by the JSBSim
+sensor channels of `Systems/sensors.xml`) acts on the controller's θ, q and V_I inputs:
+- `snr`: the paper's signal-to-noise ratio. σ of a channel = RMS of that channel's true signal
+  over the nominal drop (release to end, same gains) / 10^(SNR/20); at 1 dB σ ≈ 0.89 RMS.
+- `mems`: realistic MEMS sensor levels in physical units (`[monte_carlo.mems]`).
+- `off`: no noise.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from concurrent.futures import Executor, as_completed
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from harness.common.errors import UserError, check_seed
+from harness.runs.farm import executor_factory, worker_simulator
+from harness.common.files import write_csv_atomic, write_json_atomic
+from harness.config.gains import PitchGains, load_gains
+from harness.model.jsbsim_adapter import Scales, SensorNoise
+from harness.config.noise_mode import NoiseMode
+from harness.common.paths import default_gains_path
+from harness.common.figures import save_figure
+from harness.flight.plots import DROP_PANELS, Trace, drop_figure
+from harness.flight.simulation import DropResult, DropSetup, DropSimulator
+from harness.config.study import RobustConfig, Study, load_study
+
+METRICS = ("az_max_mps2", "vi_max_mps", "hd_max_m", "alpha_max_deg")
+"""The four Table 9 metrics (m/s², m/s, m, deg), named as in `run-drop --json`."""
+
+ENTRY_STATE = ("ias_mps", "alpha_deg", "theta_deg", "q_dps")
+ENTRY_COLUMNS = tuple(f"pullup_{c}" for c in ENTRY_STATE)
+"""samples.csv columns of the true state at stage-3 entry (m/s, deg, deg, deg/s)."""
+
+NOISE_CHANNELS = ("theta_deg", "q_dps", "ias_mps")
+"""The controller inputs that carry noise (θ deg, q deg/s, V_I m/s)."""
+
+WILSON_Z = 1.959963984540054  # two-sided 95 % normal quantile
+FIGURE_EVERY = 4  # envelope traces keep every 4th step (50 Hz at dt = 5 ms)
+FIGURE_COLUMNS = ("t_s", "stage", *(column for column, _ in DROP_PANELS))
+
+
+class MonteCarloError(UserError):
+    """A Monte Carlo request that cannot be carried out (bad seed, index or count)."""
+
+
+@dataclass(frozen=True)
+class SampleRef:
+    """Names one sample: the Monte Carlo seed, its index and the noise mode."""
+
+    seed: int
+    index: int
+    noise: NoiseMode = NoiseMode.awgn
+
+
+@dataclass(frozen=True)
+class Sample:
+    """One draw. Scales are dimensionless multipliers (1 = nominal), release pitch in deg,
+    wind and turbulence reference wind in m/s, turbulence start in s after release, noise σ in
+    deg, deg/s and m/s; `jsbsim_seed` seeds JSBSim's noise and turbulence."""
+
+    index: int
+    aero_scale: float
+    mass_inertia_scale: float
+    thrust_scale: float
+    deadzone_scale: float
+    release_theta_deg: float
+    wind_mps: float
+    wind_from: str
+    turbulence_mps: float
+    turbulence_start_s: float
+    noise_theta_deg: float
+    noise_q_dps: float
+    noise_ias_mps: float
+    jsbsim_seed: int
+
+    def setup(self, study: Study) -> DropSetup:
+        """The drop this sample flies (the study's release otherwise)."""
+        scales = Scales(
+            aero=self.aero_scale,
+            mass_inertia=self.mass_inertia_scale,
+            thrust=self.thrust_scale,
+            deadzone_deg=study.servo.deadzone_deg * self.deadzone_scale,
+        )
+        noise = SensorNoise(
+            theta_deg=self.noise_theta_deg, q_dps=self.noise_q_dps, ias_mps=self.noise_ias_mps
+        )
+        return DropSetup(
+            scales=scales,
+            release_theta_deg=self.release_theta_deg,
+            wind_speed_mps=self.wind_mps,
+            wind_from=self.wind_from,
+            turbulence_mps=self.turbulence_mps,
+            turbulence_start_s=self.turbulence_start_s,
+            noise=noise,
+            seed=self.jsbsim_seed,
+            stop_when_decided=False,  # complete metrics: Table 9 reports every run's extremes
+        )
+
+
+def draw_sample(study: Study, noise: SensorNoise, seed: int, index: int) -> Sample:
+    """Sample `index` of Monte Carlo `seed`: a pure function of (study, noise, seed, index).
+
+    The five factors are always drawn, in a fixed order, so that switching a quantity off in
+    `[perturbation]` (scale 1) leaves every other draw unchanged."""
+    check_seed(seed, "the Monte Carlo seed")
+    if index < 0:
+        raise MonteCarloError(f"the sample index must be >= 0, not {index}")
+    mc, on = study.monte_carlo, study.perturbation
+    rng = np.random.default_rng([seed, index])
+    aero, mass, thrust, deadzone, theta = (float(f) for f in rng.uniform(*mc.factor, size=5))
+    wind = rng.uniform(*mc.wind_mps)
+    from_ahead = rng.random() < mc.headwind_probability
+    turbulence = rng.uniform(*mc.turbulence_mps)
+    turbulence_start = rng.uniform(*mc.turbulence_start_s)
+    jsbsim_seed = int(rng.integers(0, 2**30))
+    return Sample(
+        index=index,
+        aero_scale=1.0 + aero if on.aero else 1.0,
+        mass_inertia_scale=1.0 + mass if on.mass_inertia else 1.0,
+        thrust_scale=1.0 + thrust if on.thrust else 1.0,
+        deadzone_scale=1.0 + deadzone if on.deadzone else 1.0,
+        release_theta_deg=study.release.theta_deg * (1.0 + theta if on.release_theta else 1.0),
+        wind_mps=float(wind),
+        wind_from="head" if from_ahead else "tail",
+        turbulence_mps=float(turbulence),
+        turbulence_start_s=float(turbulence_start),
+        noise_theta_deg=noise.theta_deg,
+        noise_q_dps=noise.q_dps,
+        noise_ias_mps=noise.ias_mps,
+        jsbsim_seed=jsbsim_seed,
+    )
+
+
+def nominal_rms(study: Study, gains: PitchGains) -> dict[str, float]:
+    """RMS of each noisy channel's true signal over the calm, noiseless nominal drop, from
+    release to its end (θ deg, q deg/s, V_I m/s)."""
+    frame = DropSimulator(study).run(gains, DropSetup(), record=True).timeseries
+    assert frame is not None
+    after = frame[frame["t_s"] >= 0.0]
+    return {c: float(np.sqrt(np.mean(after[c].to_numpy() ** 2))) for c in NOISE_CHANNELS}
+
+
+def noise_levels(study: Study, gains: PitchGains | None, mode: NoiseMode) -> SensorNoise:
+    """The sensor noise σ of a noise mode (see the module docstring); only `snr-measured`
+    needs the gains."""
+    if mode == NoiseMode.off:
+        return SensorNoise()
+    if mode == NoiseMode.mems:
+        mems = study.monte_carlo.mems
+        return SensorNoise(theta_deg=mems.theta_deg, q_dps=mems.q_dps, ias_mps=mems.ias_mps)
+    ratio = 10.0 ** (study.monte_carlo.snr_db / 20.0)  # amplitude ratio of the SNR in dB
+    if mode == NoiseMode.awgn:  # signal power 0 dBW: unit RMS in the signal's own unit
+        return SensorNoise(**{c: 1.0 / ratio for c in NOISE_CHANNELS})
+    if gains is None:
+        raise MonteCarloError("snr-measured noise depends on the gains; give them")
+    return SensorNoise(**{c: rms / ratio for c, rms in nominal_rms(study, gains).items()})
+
+
+def draw_samples(
+    study: Study, gains: PitchGains | None, seed: int, count: int, mode: NoiseMode
+) -> list[Sample]:
+    """Samples 0 .. count-1 of Monte Carlo `seed` (gains: see `noise_levels`)."""
+    if count < 1:
+        raise MonteCarloError(f"the number of runs must be at least 1, not {count}")
+    check_seed(seed, "the Monte Carlo seed")
+    noise = noise_levels(study, gains, mode)
+    return [draw_sample(study, noise, seed, i) for i in range(count)]
+
+
+def scenario_setups(study: Study, robust: RobustConfig) -> list[DropSetup]:
+    """The drops of robust tuning's scenarios: samples 0 .. scenarios-1 of Monte Carlo seed
+    `scenario_seed` with the noise mode of `robust` (the same for every individual)."""
+    samples = draw_samples(
+        study, None, robust.scenario_seed, robust.scenarios, NoiseMode(robust.noise)
+    )
+    return [sample.setup(study) for sample in samples]
+
+
+def sample_setup(study: Study, gains: PitchGains, ref: SampleRef) -> DropSetup:
+    """The drop of one named sample, for re-flying it alone (`run-drop --mc-seed/--mc-index`)."""
+    return draw_sample(study, noise_levels(study, gains, ref.noise), ref.seed, ref.index).setup(
+        study
+    )
+
+
+# -- flying ---------------------------------------------------------------------------------
+
+
+@dataclass
+class SampleOutcome:
+    """A flown sample: its samples.csv row (draws, `run-drop --json` metrics, success, reason)
+    and its decimated time series for the envelope figure (None when it could not fly)."""
+
+    row: dict[str, object]
+    frame: pd.DataFrame | None = None
+
+    @property
+    def success(self) -> bool:
+        return bool(self.row["success"])
+
+
+def outcome_of(sample: Sample, result: DropResult) -> SampleOutcome:
+    """The row and the figure trace of a flown sample; the row also holds the true state at
+    stage-3 entry (`pullup_*`, see `pullup_entry`)."""
+    summary = result.summary()
+    frame = result.timeseries
+    entry = pullup_entry(frame, summary["t_pullup_s"])  # type: ignore[arg-type]
+    if frame is not None:
+        frame = frame.loc[::FIGURE_EVERY, list(FIGURE_COLUMNS)].reset_index(drop=True)
+    return SampleOutcome(asdict(sample) | summary | entry, frame)
+
+
+def pullup_entry(frame: pd.DataFrame | None, t_pullup_s: float | None) -> dict[str, float]:
+    """The true state at stage-3 entry (the recorded step of the entry time): IAS m/s, α deg,
+    θ deg, q deg/s; NaN when the drop never entered stage 3."""
+    values = dict.fromkeys(ENTRY_COLUMNS, math.nan)
+    if frame is not None and t_pullup_s is not None:
+        at = int(np.searchsorted(frame["t_s"].to_numpy(), t_pullup_s - 1e-9))
+        if at < len(frame):
+            row = frame.iloc[at]
+            values = {f"pullup_{c}": float(row[c]) for c in ENTRY_STATE}
+    return values
+
+
+def failed_outcome(sample: Sample, reason: str) -> SampleOutcome:
+    """A sample whose evaluation itself broke (worker error): failed, metrics empty."""
+    row: dict[str, object] = asdict(sample) | {"success": False, "reason": reason}
+    row.update({metric: None for metric in (*METRICS, *ENTRY_COLUMNS)})
+    return SampleOutcome(row)
+
+
+def fly_sample(study: Study, gains: PitchGains, sample: Sample) -> SampleOutcome:
+    """Fly one sample as `run-drop` flies it: recorded, on the worker's simulator (a reset
+    instance flies bit-identically to a fresh one, so a sample re-flown alone gives exactly its
+    metrics). An exception fails the sample."""
+    try:
+        result = worker_simulator(study).run(gains, sample.setup(study), record=True)
+    except Exception as exc:  # a broken evaluation is a failed sample, not a crashed run
+        return failed_outcome(sample, f"evaluation error: {type(exc).__name__}: {exc}")
+    return outcome_of(sample, result)
+
+
+def fly_chunk(study: Study, gains: PitchGains, samples: Sequence[Sample]) -> list[SampleOutcome]:
+    """Worker side: fly a chunk of samples."""
+    return [fly_sample(study, gains, sample) for sample in samples]
+
+
+def chunks(samples: Sequence[Sample], size: int) -> list[list[Sample]]:
+    """Consecutive chunks of at most `size` samples."""
+    return [list(samples[i : i + size]) for i in range(0, len(samples), size)]
+
+
+def run_samples(
+    study: Study,
+    gains: PitchGains,
+    samples: Sequence[Sample],
+    make_executor: Callable[[], Executor],
+    chunk_size: int = 4,
+    on_done: Callable[[int], None] = lambda n: None,
+) -> list[SampleOutcome]:
+    """Fly `samples` in chunks; outcomes in sample order. `on_done(k)` reports k more samples
+    finished. A chunk whose worker raises or dies (which breaks a process pool for every chunk
+    still pending) is flown again, sample by sample, on a fresh executor; a sample that fails
+    there too is a failed sample with the reason, and the others go on."""
+    by_index: dict[int, SampleOutcome] = {}
+    first = chunks(samples, chunk_size)
+    retry = _fly_round(study, gains, first, make_executor, by_index, on_done)
+    _fly_round(study, gains, chunks(retry, 1), make_executor, by_index, on_done, final=True)
+    return [by_index[s.index] for s in samples]
+
+
+def _fly_round(
+    study: Study,
+    gains: PitchGains,
+    work: list[list[Sample]],
+    make_executor: Callable[[], Executor],
+    by_index: dict[int, SampleOutcome],
+    on_done: Callable[[int], None],
+    final: bool = False,
+) -> list[Sample]:
+    """Fly `work` on one executor into `by_index`; return the samples of the chunks whose
+    worker failed (or, when `final`, record them as failed samples)."""
+    if not work:
+        return []
+    failed: list[Sample] = []
+    executor = make_executor()
+    try:
+        futures = {executor.submit(fly_chunk, study, gains, chunk): chunk for chunk in work}
+        for future in as_completed(futures):
+            chunk = futures[future]
+            try:
+                outcomes = future.result()
+            except Exception as exc:  # the worker died or could not run the chunk
+                if not final:
+                    failed += chunk
+                    continue
+                reason = f"worker failed twice: {type(exc).__name__}: {exc}".rstrip(": ")
+                outcomes = [failed_outcome(sample, reason) for sample in chunk]
+            by_index.update((o.row["index"], o) for o in outcomes)  # type: ignore[misc]
+            on_done(len(chunk))
+    finally:
+        executor.shutdown(wait=True, cancel_futures=True)
+    return failed
+
+
+# -- Table 9 ----------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Extreme:
+    """The largest value of one metric over the runs and the index of the run it came from."""
+
+    metric: str
+    value: float
+    index: int
+
+
+@dataclass(frozen=True)
+class Summary:
+    """The Table 9 summary: runs, successes, success rate with its 95 % Wilson interval, the
+    extreme of each metric over all runs that flew and over the successful ones, and the failed
+    runs (index, reason)."""
+
+    runs: int
+    successes: int
+    rate: float
+    rate_low: float
+    rate_high: float
+    extremes: tuple[Extreme, ...]
+    extremes_successful: tuple[Extreme, ...] = field(default=())
+    failures: tuple[tuple[int, str], ...] = field(default=())
+
+    def as_dict(self) -> dict[str, object]:
+        return asdict(self)
+
+
+def wilson_interval(successes: int, runs: int, z: float = WILSON_Z) -> tuple[float, float]:
+    """Wilson score interval of a binomial proportion (95 % for the default z)."""
+    if runs < 1:
+        return (0.0, 1.0)
+    p, n = successes / runs, runs
+    denominator = 1.0 + z * z / n
+    centre = (p + z * z / (2 * n)) / denominator
+    half = z / denominator * math.sqrt(p * (1.0 - p) / n + z * z / (4 * n * n))
+    return (max(0.0, centre - half), min(1.0, centre + half))
+
+
+def summarise(table: pd.DataFrame) -> Summary:
+    """Table 9 of a samples table (one row per run, the samples.csv columns)."""
+    ok = table["success"].astype(bool)
+    runs, successes = len(table), int(ok.sum())
+    failed = table[~ok]
+    failures = tuple((int(i), str(r)) for i, r in zip(failed["index"], failed["reason"]))
+    low, high = wilson_interval(successes, runs)
+    return Summary(
+        runs, successes, successes / runs, low, high,
+        _extremes(table), _extremes(table[ok]), failures,
+    )  # fmt: skip
+
+
+def _extremes(table: pd.DataFrame) -> tuple[Extreme, ...]:
+    """The largest value of each metric and its run (metrics no run has are left out)."""
+    extremes = []
+    for metric in METRICS:
+        values = pd.to_numeric(table[metric], errors="coerce")
+        if values.notna().any():
+            at = values.idxmax()
+            extremes.append(Extreme(metric, float(values[at]), int(table["index"][at])))
+    return tuple(extremes)
+
+
+def samples_table(outcomes: Sequence[SampleOutcome]) -> pd.DataFrame:
+    """samples.csv: one row per sample, in index order."""
+    return pd.DataFrame([o.row for o in outcomes])
+
+
+def trajectories_table(outcomes: Sequence[SampleOutcome]) -> pd.DataFrame:
+    """trajectories.csv: the decimated time series of every flown sample (the Fig. 15 traces,
+    every FIGURE_EVERY-th step), one row per sample and time, the sample's `index` first."""
+    frames = [o.frame.assign(index=o.row["index"]) for o in outcomes if o.frame is not None]
+    columns = ["index", *FIGURE_COLUMNS]
+    if not frames:
+        return pd.DataFrame(columns=columns)
+    return pd.concat(frames, ignore_index=True)[columns]
+
+
+def envelope_figure(outcomes: Sequence[SampleOutcome], title: str):
+    """The paper's Fig. 15: every run overlaid on the drop panels a–g, successful ones in blue,
+    failures in red; the smaller group is drawn last and each group's opacity falls with its
+    size, so that neither hides the other."""
+    flown = [o for o in outcomes if o.frame is not None]
+    ok = _group([o.frame for o in flown if o.success], "successful", "C0")
+    bad = _group([o.frame for o in flown if not o.success], "failed", "C3")
+    groups = sorted((ok, bad), key=len, reverse=True)
+    return drop_figure(groups[0] + groups[1], title=title)
+
+
+MAP_WIND_BINS = 5  # success-map cells per wind direction (head, tail) ...
+MAP_TURBULENCE_BINS = 4  # ... and over the turbulence reference wind
+
+
+def signed_wind(table: pd.DataFrame) -> np.ndarray:
+    """Steady wind, m/s: positive from ahead (headwind), negative from behind (tailwind)."""
+    speed = table["wind_mps"].to_numpy(dtype=float)
+    return np.where(table["wind_from"].to_numpy() == "head", speed, -speed)
+
+
+def success_map_figure(table: pd.DataFrame, study: Study, title: str):
+    """Success and α_max over the steady wind (speed and direction) × the turbulence reference
+    wind: left, the success rate per cell with its runs; right, every run's α_max (the
+    Table 2 limit marked; failures as crosses)."""
+    import matplotlib.pyplot as plt
+
+    wind, turbulence = signed_wind(table), table["turbulence_mps"].to_numpy(dtype=float)
+    ok = table["success"].astype(bool).to_numpy()
+    w_hi, t_lo, t_hi = study.monte_carlo.wind_mps[1], *study.monte_carlo.turbulence_mps
+    w_edges = np.linspace(-w_hi, w_hi, 2 * MAP_WIND_BINS + 1)
+    t_edges = np.linspace(t_lo, t_hi, MAP_TURBULENCE_BINS + 1)
+    runs, _, _ = np.histogram2d(wind, turbulence, (w_edges, t_edges))
+    passed, _, _ = np.histogram2d(wind[ok], turbulence[ok], (w_edges, t_edges))
+    rate = np.divide(passed, runs, out=np.full_like(runs, np.nan), where=runs > 0)
+    fig, (left, right) = plt.subplots(1, 2, figsize=(13, 5), constrained_layout=True)
+    mesh = left.pcolormesh(w_edges, t_edges, rate.T, cmap="RdYlGn", vmin=0.0, vmax=1.0)
+    for i, j in np.ndindex(runs.shape):
+        if runs[i, j]:
+            x, y = (w_edges[i] + w_edges[i + 1]) / 2, (t_edges[j] + t_edges[j + 1]) / 2
+            text = f"{rate[i, j]:.0%}\n{int(runs[i, j])}"
+            left.text(x, y, text, ha="center", va="center", fontsize=7)
+    fig.colorbar(mesh, ax=left, label="success rate (runs in the cell below it)")
+    left.set_title("success rate")
+    alpha = pd.to_numeric(table["alpha_max_deg"], errors="coerce").to_numpy(dtype=float)
+    limit = study.success.alpha_max_deg
+    norm = plt.Normalize(0.0, 2.0 * limit)
+    for mask, marker, label in ((ok, "o", "successful"), (~ok, "x", "failed")):
+        shown = np.minimum(alpha[mask], 2 * limit)
+        points = right.scatter(
+            wind[mask], turbulence[mask], c=shown, cmap="coolwarm", norm=norm, marker=marker,
+            s=14, label=label,
+        )  # fmt: skip
+    fig.colorbar(points, ax=right, label=f"α_max (°), limit {limit:g}°, clipped at {2 * limit:g}°")
+    right.set_title("α_max of every run")
+    right.legend(loc="upper right", fontsize=8)
+    for ax in (left, right):
+        ax.set_xlabel("steady wind (m/s): < 0 from behind (tail), > 0 from ahead (head)")
+        ax.set_ylabel("turbulence reference wind at 6 m (m/s)")
+    fig.suptitle(title)
+    return fig
+
+
+def _group(frames: list[pd.DataFrame], label: str, color: str) -> list[Trace]:
+    """Traces of one colour, opacity 8/N within [0.25, 0.9]; only the first is labelled (one
+    legend entry per group)."""
+    alpha = min(0.9, max(0.25, 8.0 / max(1, len(frames))))
+    return [
+        Trace(frame, f"{label} ({len(frames)})" if i == 0 else "", color, alpha, 1.0, False)
+        for i, frame in enumerate(frames)
+    ]
+
+
+# -- the job ----------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class MonteCarloJob:
+    """A `monte-carlo` request as the user gave it; `runs` None = the study's default."""
+
+    study_path: Path | None = None
+    gains_path: Path | None = None
+    runs: int | None = None
+    seed: int = 0
+    noise: NoiseMode = NoiseMode.awgn
+    workers: int | None = None
+    scheduler: str | None = None
+
+
+@dataclass
+class MonteCarloResult:
+    """The flown samples, their table and Table 9 summary, and the wall time (s)."""
+
+    study: Study
+    gains: PitchGains
+    job: MonteCarloJob
+    outcomes: list[SampleOutcome]
+    table: pd.DataFrame
+    summary: Summary
+    wall_s: float
+
+
+def load_inputs(study_path: Path | None, gains_path: Path | None) -> tuple[Study, PitchGains]:
+    """The study and the gains (checked against the study's bounds)."""
+    study = load_study(study_path)
+    gains = load_gains(gains_path or default_gains_path())
+    gains.check_bounds(study.genes)
+    return study, gains
+
+
+def run_monte_carlo(
+    job: MonteCarloJob,
+    on_start: Callable[[int], None] = lambda total: None,
+    on_done: Callable[[int], None] = lambda n: None,
+) -> MonteCarloResult:
+    """Draw and fly the job's samples; `on_start(total)` once, then `on_done(k)` per chunk."""
+    import time
+
+    started = time.perf_counter()
+    study, gains = load_inputs(job.study_path, job.gains_path)
+    runs = job.runs if job.runs is not None else study.monte_carlo.runs
+    make_executor = executor_factory(study, job.workers, job.scheduler)
+    samples = draw_samples(study, gains, job.seed, runs, job.noise)
+    on_start(len(samples))
+    outcomes = run_samples(study, gains, samples, make_executor, on_done=on_done)
+    table = samples_table(outcomes)
+    wall = time.perf_counter() - started
+    return MonteCarloResult(study, gains, job, outcomes, table, summarise(table), wall)
+
+
+def noise_sd(outcomes: Sequence[SampleOutcome]) -> dict[str, float]:
+    """The sensor-noise σ of each noisy channel (θ deg, q deg/s, V_I m/s; the same for every
+    sample of a run)."""
+    row = outcomes[0].row
+    return {c: float(row[f"noise_{c}"]) for c in NOISE_CHANNELS}  # type: ignore[arg-type]
+
+
+def write_outputs(result: MonteCarloResult, out: Path) -> list[Path]:
+    """Write samples.csv (floats round-trip exactly), summary.json, envelope.png,
+    success_map.png and trajectories.csv into `out`; return their paths."""
+    names = ("samples.csv", "summary.json", "envelope.png", "success_map.png", "trajectories.csv")
+    paths = [out / name for name in names]
+    write_csv_atomic(paths[0], result.table, float_format=None)
+    write_csv_atomic(paths[4], trajectories_table(result.outcomes))
+    job = result.job
+    write_json_atomic(
+        paths[1],
+        result.summary.as_dict()
+        | {"seed": job.seed, "noise": job.noise.value, "noise_sd": noise_sd(result.outcomes),
+           "wall_s": result.wall_s, "study": result.study.source,
+           "gains": asdict(result.gains)},
+    )  # fmt: skip
+    s = result.summary
+    title = (
+        f"Monte Carlo envelope: {s.runs} runs, seed {job.seed}, noise {job.noise.value}, "
+        f"{s.successes} successful"
+    )
+    save_figure(envelope_figure(result.outcomes, title), paths[2])
+    map_title = title.replace("envelope", "success map")
+    save_figure(success_map_figure(result.table, result.study, map_title), paths[3])
+    return paths

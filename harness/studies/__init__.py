@@ -1,0 +1,6 @@
+"""Plans of many runs and their reports: the paper's reproduction (`reproduction`, `report`,
+`verdicts`) and the readings of its priority scheme (`priority_study`, `priority_report`).
+
+May import: every layer below the CLI and the pages (`common`, `config`, `model`, `flight`,
+`logs`, `runs`, `nsga2`, `tuning`).
+"""

@@ -1,0 +1,369 @@
+"""The readings of §3.5 on the drop problem, in one resumable run (`pullup-jsb study priority`).
+
+A plan (`data/studies/priority.toml`, validated on load) names readings — a strategy and the
+study's [ga] reading keys `fc_role`, `segments`, `failed_dominance` (docs/nsga2.md) — and runs:
+every convergence reading with the paper's importance vector (rp = 1 share per generation,
+Fig. 7; hypervolume of the final Ps), and every variant of Table 7 plus a control under each
+variant reading (Table 8), each over the plan's seeds.
+
+Each sub-run is a `pullup-jsb tune` into `OUT/runs/NAME` (git-ignored) with the reading's study
+written beside it as `study.toml`; a finished one leaves `done.json` and is skipped when the
+study runs again, an unfinished one resumes from its checkpoint. `harness.studies.priority_report`
+reads the folders back.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import sys
+import time
+from collections.abc import Callable
+from concurrent.futures import Executor
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+from harness.common.files import read_user_file, write_json_atomic, write_text_atomic
+from harness.config.study import Study, load_study
+from harness.runs.farm import Farm, executor_factory
+from harness.studies.reproduction import (
+    DONE,
+    RUNS_DIR,
+    NoProgress,
+    PlanError,
+    Progress,
+    _integer,
+    _list,
+    _number,
+    _section,
+    _text,
+    load_plan,
+    shown,
+)
+from harness.tuning.job import CHECKPOINT, TuneConfig, TuneJob
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+DONE_FORMAT = "pullup-jsb study priority sub-run"
+READING_KEYS = {
+    "fc_role": ("parents", "survival"),
+    "segments": ("range", "rank"),
+    "failed_dominance": ("paper", "constrained"),
+}
+"""The [ga] keys a reading sets, and their values (harness/config/study.py validates them too)."""
+
+
+def default_priority_plan_path() -> Path:
+    from harness.common.paths import data_dir
+
+    return data_dir() / "studies" / "priority.toml"
+
+
+@dataclass(frozen=True)
+class Reading:
+    """A strategy ("A" or "B") and the [ga] reading keys it runs with."""
+
+    name: str
+    strategy: str
+    fc_role: str
+    segments: str
+    failed_dominance: str
+
+    def keys(self) -> dict[str, str]:
+        return {k: getattr(self, k) for k in READING_KEYS}
+
+    def study_text(self, base: str) -> str:
+        """The base study's TOML text with this reading's [ga] keys set."""
+        text = base
+        for key, value in self.keys().items():
+            text, n = re.subn(rf'^{key} = "[a-z]+"', f'{key} = "{value}"', text, flags=re.M)
+            if n != 1:
+                raise PlanError(f"the study has no single line '{key} = \"...\"' to set")
+        return text
+
+
+@dataclass(frozen=True)
+class PrioritySizes:
+    seeds: tuple[int, ...]
+    population: int
+    generations: int
+
+
+@dataclass(frozen=True)
+class PriorityCriteria:
+    """Welch's t level, Fig. 7's "no less than 85 %" share, the stable-share rule."""
+
+    alpha: float
+    share_high: float
+    stable_band: float
+    final_window: float
+
+
+@dataclass(frozen=True)
+class PriorityPlan:
+    """A loaded plan: sizes (full or quick), readings, the runs, the verdict criteria and the
+    paper's values (`paper[table][key]`, from the reproduction plan it names)."""
+
+    source: Path
+    study_path: Path
+    study: Study
+    quick: bool
+    sizes: PrioritySizes
+    readings: dict[str, Reading]
+    convergence: tuple[str, ...]
+    convergence_priority: str
+    variant_readings: tuple[str, ...]
+    variants: tuple[str, ...]
+    control: str
+    criteria: PriorityCriteria
+    paper: dict[str, dict[str, Any]]
+
+
+_SIZES = {
+    "seeds": _list(_integer(0)),
+    "population": _integer(4, 100000),
+    "generations": _integer(1, 100000),
+}
+_READING = {"strategy": _text(("A", "B"))} | {k: _text(v) for k, v in READING_KEYS.items()}
+_RUNS = {
+    "convergence": _list(_text()),
+    "convergence_priority": _text(),
+    "variant_readings": _list(_text()),
+    "variants": _list(_text()),
+    "control": _text(),
+}
+_CRITERIA = {k: _number(0.0, 1.0) for k in ("alpha", "share_high", "stable_band", "final_window")}
+
+
+def load_priority_plan(path: Path | None = None, quick: bool = False) -> PriorityPlan:
+    """Read and validate a plan; `quick` takes its [quick] sizes."""
+    path = Path(path) if path is not None else default_priority_plan_path()
+    try:
+        raw = tomllib.loads(read_user_file(path, "plan file", PlanError))
+    except tomllib.TOMLDecodeError as exc:
+        raise PlanError(f"plan file {path} is not valid TOML: {exc}") from None
+    try:
+        return _build(path, raw, quick)
+    except PlanError as exc:
+        raise PlanError(f"plan file {path}: {exc}") from None
+
+
+def _build(path: Path, raw: dict[str, Any], quick: bool) -> PriorityPlan:
+    names = ("study", "paper", "full", "quick", "readings", "runs", "findings")
+    top = _section(raw, "top level", dict.fromkeys(names, lambda v, k: v))
+    study_path = path.parent / _text()(top["study"], "study")
+    sizes = PrioritySizes(**_section(top["quick" if quick else "full"], "sizes", _SIZES))
+    if not isinstance(top["readings"], dict) or not top["readings"]:
+        raise PlanError("[readings] must be a non-empty table")
+    readings = {
+        name: Reading(name, **_section(value, f"readings.{name}", _READING))
+        for name, value in top["readings"].items()
+    }
+    runs = _section(top["runs"], "runs", _RUNS)
+    for key in ("convergence", "variant_readings"):
+        unknown = [r for r in runs[key] if r not in readings]
+        if unknown:
+            raise PlanError(f"runs.{key}: {unknown[0]} is not in [readings]")
+    study = load_study(study_path)
+    priorities = (runs["convergence_priority"], runs["control"], *runs["variants"])
+    unknown = [p for p in priorities if p not in study.objectives.priorities]
+    if unknown:
+        raise PlanError(f"runs: {unknown[0]} is not in the study's [objectives.priorities]")
+    criteria = PriorityCriteria(**_section(top["findings"], "findings", _CRITERIA))
+    paper = load_plan(path.parent / _text()(top["paper"], "paper")).paper
+    return PriorityPlan(
+        path,
+        study_path,
+        study,
+        quick,
+        sizes,
+        readings,
+        runs["convergence"],
+        runs["convergence_priority"],
+        runs["variant_readings"],
+        runs["variants"],
+        runs["control"],
+        criteria,
+        paper,
+    )
+
+
+@dataclass(frozen=True)
+class ReadingRun:
+    """One tuning run: a reading, a priority vector of the study, a seed."""
+
+    reading: Reading
+    priority: str
+    seed: int
+
+    @property
+    def name(self) -> str:
+        return f"tune-{self.reading.name}-{self.priority}-seed{self.seed}"
+
+    def config(self, plan: PriorityPlan) -> TuneConfig:
+        s = plan.sizes
+        strategy = self.reading.strategy
+        return TuneConfig(strategy, self.priority, s.population, s.generations, self.seed)
+
+    def identity(self, plan: PriorityPlan) -> dict[str, Any]:
+        """What decides the run's result (a marker with another identity is another run)."""
+        return {
+            "name": self.name,
+            "study": str(plan.study_path),
+            "config": asdict(self.config(plan)),
+            "reading": self.reading.keys(),
+        }
+
+    def command(self, plan: PriorityPlan, folder: Path) -> str:
+        """The equivalent `pullup-jsb tune` command."""
+        c = self.config(plan)
+        return (
+            f"pullup-jsb tune --study {shown(folder / 'study.toml')} --strategy {c.strategy} "
+            f"--priority {c.priority} --pop {c.pop_size} --gens {c.n_generations} "
+            f"--seed {c.seed} --out {shown(folder)}"
+        )
+
+
+def convergence_runs(plan: PriorityPlan) -> list[ReadingRun]:
+    """Each convergence reading with the paper's importance vector, over the seeds."""
+    return [
+        ReadingRun(plan.readings[r], plan.convergence_priority, seed)
+        for r in plan.convergence
+        for seed in plan.sizes.seeds
+    ]
+
+
+def variant_runs(plan: PriorityPlan, readings: tuple[str, ...] | None = None) -> list[ReadingRun]:
+    """Each variant and the control under each variant reading, over the seeds."""
+    return [
+        ReadingRun(plan.readings[r], v, seed)
+        for r in (plan.variant_readings if readings is None else readings)
+        for v in (*plan.variants, plan.control)
+        for seed in plan.sizes.seeds
+    ]
+
+
+def sub_runs(plan: PriorityPlan) -> list[ReadingRun]:
+    """In the order they run: the first variant reading's runs (the plan lists the reading in
+    question first), the convergence runs, then the other variant readings' runs — so that a
+    study stopped early has whole blocks of seeds to compare."""
+    first, *rest = plan.variant_readings
+    later = variant_runs(plan, tuple(rest))
+    return [*variant_runs(plan, (first,)), *convergence_runs(plan), *later]
+
+
+@dataclass
+class PriorityRun:
+    """A study run: the plan, its folder, the finished sub-runs' markers (by name), the names
+    this invocation skipped as finished, and this invocation's wall time (s)."""
+
+    plan: PriorityPlan
+    out: Path
+    markers: dict[str, dict[str, Any]]
+    skipped: list[str]
+    wall_s: float
+
+    def folder(self, run: ReadingRun) -> Path:
+        return self.out / RUNS_DIR / run.name
+
+
+def read_marker(run: ReadingRun, plan: PriorityPlan, folder: Path) -> dict[str, Any] | None:
+    """The done marker of a finished sub-run, None if unfinished; another plan's is an error."""
+    path = folder / DONE
+    if not path.exists():
+        return None
+    try:
+        marker = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    mine = run.identity(plan)
+    if marker.get("format") != DONE_FORMAT or {k: marker.get(k) for k in mine} != mine:
+        raise PlanError(f"{folder} holds a sub-run made with another plan; choose another --out")
+    return marker
+
+
+class SharedPool(Executor):
+    """One worker pool for every sub-run: starting workers costs seconds each on a loaded
+    machine, and the readings differ only in [ga], which the workers never see (they fly the
+    plan's study). A farm that heals a broken pool shuts it down: a fresh one replaces it."""
+
+    def __init__(self, make: Callable[[], Executor]) -> None:
+        self._make = make
+        self._pool = make()
+
+    def submit(self, fn, /, *args, **kwargs):  # type: ignore[override]
+        return self._pool.submit(fn, *args, **kwargs)
+
+    def shutdown(self, wait: bool = True, *, cancel_futures: bool = False) -> None:
+        self._pool.shutdown(wait=wait, cancel_futures=cancel_futures)
+        self._pool = self._make()
+
+    def close(self) -> None:
+        self._pool.shutdown(wait=True, cancel_futures=True)
+
+
+def run_one(
+    run: ReadingRun,
+    plan: PriorityPlan,
+    folder: Path,
+    pool: SharedPool,
+    tick: Callable[[int], None],
+) -> dict[str, Any]:
+    """Run (or resume) one tuning run in `folder` on `pool` and write its done marker."""
+    started = time.perf_counter()
+    study_file = folder / "study.toml"
+    if not study_file.exists():
+        base = read_user_file(plan.study_path, "study file", PlanError)
+        write_text_atomic(study_file, run.reading.study_text(base))
+    study = load_study(study_file)
+    farm = Farm(plan.study, lambda: pool)  # a fresh cache and counters per run, not closed
+    job = TuneJob(study, run.config(plan), farm, folder, figures=False)
+    result = job.run((folder / CHECKPOINT).exists(), lambda r: tick(r.generation + 1))
+    marker = {
+        "format": DONE_FORMAT,
+        **run.identity(plan),
+        "command": run.command(plan, folder),
+        "wall_s": time.perf_counter() - started,
+        "tune_elapsed_s": result.elapsed_s,
+        "counters": result.counters,
+    }
+    write_json_atomic(folder / DONE, marker)
+    return marker
+
+
+def run_priority_study(
+    plan: PriorityPlan,
+    out: Path,
+    workers: int | None = None,
+    progress: Progress | None = None,
+    run: bool = True,
+) -> PriorityRun:
+    """Run every unfinished sub-run (none with `run` False: only read the finished ones)."""
+    progress = progress or NoProgress()
+    started = time.perf_counter()
+    result = PriorityRun(plan, Path(out), {}, [], 0.0)
+    runs = sub_runs(plan)
+    pool: SharedPool | None = None
+    try:
+        for index, sub in enumerate(runs):
+            folder = result.folder(sub)
+            marker = read_marker(sub, plan, folder)
+            if marker is None and not run:
+                continue
+            progress.begin(sub.name, plan.sizes.generations, index, len(runs))
+            if marker is None:
+                pool = pool or SharedPool(executor_factory(plan.study, workers))
+                marker = run_one(sub, plan, folder, pool, progress.step)
+            else:
+                result.skipped.append(sub.name)
+            progress.end(sub.name, sub.name in result.skipped)
+            result.markers[sub.name] = marker
+    finally:
+        if pool is not None:
+            pool.close()
+    result.wall_s = time.perf_counter() - started
+    return result

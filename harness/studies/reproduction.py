@@ -1,0 +1,955 @@
+"""The paper's studies in one resumable run (`pullup-jsb study paper`).
+
+A plan (`data/studies/reproduction.toml`, validated on load) sizes the sub-runs: tuning runs of
+Strategies A and B over several seeds (Table 6, Figs. 7, 8, 10), of the priority variants C–F
+(Table 8, Fig. 11), the Monte Carlo of the tuned gains (Table 9, Fig. 15) and the replay of the
+sample log in both modes (Table 10, Fig. 16); Table 5 comes from the tuning runs' step timings.
+
+Each sub-run runs through the library API of its command (`TuneJob`, `run_monte_carlo`,
+`replay`) into its own folder `OUT/runs/NAME` (git-ignored: histories and checkpoints are
+bulky). A finished sub-run leaves `done.json` and is skipped when the study is run again; an
+unfinished tuning run resumes from its checkpoint. `collect_tables` reads the folders back into
+the tables the report (`harness.studies.report`) writes beside the paper's values.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import sys
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass, field, replace
+from datetime import datetime, timezone
+from pathlib import Path
+from typing import Any, Protocol
+
+import numpy as np
+import pandas as pd
+
+from harness.common.errors import UserError
+from harness.common.files import read_user_file, write_json_atomic
+from harness.common.paths import data_dir, default_gains_path
+from harness.config.gains import PitchGains, gains_from_mapping, load_gains, save_gains
+from harness.config.study import Study, load_study
+from harness.nsga2 import TIMING_KEYS
+from harness.runs.farm import make_farm
+from harness.runs.monte_carlo import MonteCarloJob, NoiseMode, run_monte_carlo
+from harness.runs.monte_carlo import write_outputs as write_mc_outputs
+from harness.runs.replay import MODES, bias_pct, read_replay_log, replay
+from harness.runs.replay import write_outputs as write_replay_outputs
+from harness.runs.tasks import METRIC_NAMES
+from harness.tuning.job import CHECKPOINT, HISTORY, RUNTIME, TuneConfig, TuneJob, read_history
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+RUNS_DIR = "runs"  # sub-run folders under --out (the top-level .gitignore ignores runs/)
+DONE = "done.json"
+INVOCATIONS = "invocations.json"
+DONE_FORMAT = "pullup-jsb study sub-run"
+PAPER_VARIANTS = ("C", "D", "E", "F")
+GAINS = ("tuned", "shipped")  # or a table of the six genes
+
+
+class PlanError(UserError):
+    """A plan file that cannot be used, or an output folder made with another plan."""
+
+
+def default_plan_path() -> Path:
+    return data_dir() / "studies" / "reproduction.toml"
+
+
+# -- the plan -----------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Sizes:
+    """How large the study is: tuning seeds (A/B and variants), GA sizes, Monte Carlo runs."""
+
+    seeds: tuple[int, ...]
+    variant_seeds: tuple[int, ...]
+    population: int
+    generations: int
+    mc_runs: int
+
+
+@dataclass(frozen=True)
+class Runs:
+    """Which sub-runs: strategies, variants, Monte Carlo and replay settings."""
+
+    strategies: tuple[str, ...]
+    variants: tuple[str, ...]
+    variant_strategy: str
+    mc_seed: int
+    mc_noise: tuple[str, ...]
+    mc_gains: str
+    mc_robust_gains: Path
+    mc_robust_study: Path
+    mc_robust_noise: tuple[str, ...]
+    replay_log: Path
+    replay_modes: tuple[str, ...]
+    replay_gains: str | PitchGains
+
+
+@dataclass(frozen=True)
+class Criteria:
+    """How a finding's verdict is decided (see `harness.studies.report`)."""
+
+    stable_band: float
+    final_window: float
+    close_yes: float
+    close_partly: float
+    mc_partly_rate: float
+    evaluation_share: float
+    evaluation_rise: float
+    early_entry_s: float
+    alpha: float
+    close_sd: float
+
+
+@dataclass(frozen=True)
+class Plan:
+    """A loaded plan: its file, the study it runs, sizes (full or quick), runs, criteria and the
+    paper's values (`paper[table][key]`: a number or a tuple of numbers)."""
+
+    source: Path
+    study_path: Path
+    study: Study
+    quick: bool
+    sizes: Sizes
+    runs: Runs
+    criteria: Criteria
+    paper: dict[str, dict[str, Any]]
+
+
+Convert = Callable[[object, str], Any]
+
+
+def _number(lo: float, hi: float) -> Convert:
+    def convert(value: object, key: str) -> float:
+        if (
+            isinstance(value, bool)
+            or not isinstance(value, (int, float))
+            or not math.isfinite(value)
+        ):
+            raise PlanError(f"{key} must be a finite number, not {value!r}")
+        if not lo <= value <= hi:
+            raise PlanError(f"{key} = {value} must lie in [{lo:g}, {hi:g}]")
+        return float(value)
+
+    return convert
+
+
+def _integer(lo: int, hi: int = 10**9) -> Convert:
+    def convert(value: object, key: str) -> int:
+        if isinstance(value, bool) or not isinstance(value, int) or not lo <= value <= hi:
+            raise PlanError(f"{key} must be an integer in [{lo}, {hi}], not {value!r}")
+        return value
+
+    return convert
+
+
+def _text(allowed: Sequence[str] = ()) -> Convert:
+    def convert(value: object, key: str) -> str:
+        if not isinstance(value, str) or not value or (allowed and value not in allowed):
+            choice = f" (one of {', '.join(allowed)})" if allowed else ""
+            raise PlanError(f"{key} must be a non-empty string{choice}, not {value!r}")
+        return value
+
+    return convert
+
+
+def _list(item: Convert, length: int | None = None) -> Convert:
+    """A non-empty list of distinct items (of exactly `length` items, repeats allowed)."""
+
+    def convert(value: object, key: str) -> tuple[Any, ...]:
+        if not isinstance(value, list) or not value:
+            raise PlanError(f"{key} must be a non-empty array, not {value!r}")
+        items = tuple(item(v, f"{key}[{i}]") for i, v in enumerate(value))
+        if length is not None and len(items) != length:
+            raise PlanError(f"{key} needs {length} values, not {len(items)}")
+        if length is None and len(set(items)) != len(items):
+            raise PlanError(f"{key} lists a value twice")
+        return items
+
+    return convert
+
+
+def _section(raw: object, where: str, schema: dict[str, Convert]) -> dict[str, Any]:
+    """Table `where` converted key by key; unknown and missing keys are errors."""
+    if not isinstance(raw, dict):
+        raise PlanError(f"[{where}] must be a table")
+    unknown = sorted(set(raw) - set(schema))
+    if unknown:
+        raise PlanError(f"unknown key {where}.{unknown[0]}")
+    missing = [k for k in schema if k not in raw]
+    if missing:
+        raise PlanError(f"missing key {where}.{missing[0]}")
+    return {k: convert(raw[k], f"{where}.{k}") for k, convert in schema.items()}
+
+
+_ANY = _number(-1e9, 1e9)
+_SIZES = {
+    "seeds": _list(_integer(0)),
+    "variant_seeds": _list(_integer(0)),
+    "population": _integer(4, 100000),
+    "generations": _integer(1, 100000),
+    "mc_runs": _integer(1, 1_000_000),
+}
+_RUNS = {
+    "strategies": _list(_text(("A", "B"))),
+    "variants": _list(_text()),
+    "variant_strategy": _text(("A", "B")),
+    "mc_seed": _integer(0),
+    "mc_noise": _list(_text(tuple(m.value for m in NoiseMode))),
+    "mc_gains": _text(("tuned", "shipped")),
+    "mc_robust_gains": _text(),
+    "mc_robust_study": _text(),
+    "mc_robust_noise": _list(_text(tuple(m.value for m in NoiseMode))),
+    "replay_log": _text(),
+    "replay_modes": _list(_text(MODES)),
+    "replay_gains": lambda v, k: (
+        _text(GAINS)(v, k) if isinstance(v, str) else gains_from_mapping(v, k)
+    ),
+}
+_CRITERIA = {
+    name: _number(0.0, 1.0)
+    for name in (
+        "stable_band",
+        "final_window",
+        "close_yes",
+        "close_partly",
+        "mc_partly_rate",
+        "evaluation_share",
+    )
+} | {
+    "evaluation_rise": _number(0.0, 100.0),
+    "early_entry_s": _number(0.0, 100.0),
+    "alpha": _number(0.0, 1.0),
+    "close_sd": _number(0.0, 100.0),
+}
+_PAPER = {
+    "table5": {
+        k: _number(0.0, 1e6)
+        for k in (*TIMING_KEYS, "evaluation_nominal_only", "evaluation_all_cases")
+    },
+    "table6": {f"{s}_{stat}": _list(_ANY, 4) for s in "AB" for stat in ("mean", "min")}
+    | {f"{s}_stable_generation": _integer(0) for s in "AB"},
+    "table8": {f"{v}_{stat}": _list(_ANY, 4) for v in PAPER_VARIANTS for stat in ("mean", "range")},
+    "table10": {
+        "vi_max_mps": _list(_ANY, 2),
+        "hd_bias_pct": _ANY,
+        "az_max_mps2": _list(_ANY, 2),
+        "q_sim_dps": _list(_ANY, 2),
+        "q_log_dps": _list(_ANY, 2),
+        "de_sim_deg": _list(_ANY, 2),
+        "de_log_deg": _list(_ANY, 2),
+        "pullup_earlier_s": _ANY,
+        "d_pullup_s": _list(_ANY, 2),
+    },
+}
+
+
+def load_plan(path: Path | None = None, quick: bool = False, seeds: int | None = None) -> Plan:
+    """Read and validate a plan; `quick` takes its [quick] sizes, `seeds` N the A/B seeds 1..N."""
+    path = Path(path) if path is not None else default_plan_path()
+    try:
+        raw = tomllib.loads(read_user_file(path, "plan file", PlanError))
+    except tomllib.TOMLDecodeError as exc:
+        raise PlanError(f"plan file {path} is not valid TOML: {exc}") from None
+    try:
+        return _build_plan(path, raw, quick, seeds)
+    except PlanError as exc:
+        raise PlanError(f"plan file {path}: {exc}") from None
+
+
+def _build_plan(path: Path, raw: dict[str, Any], quick: bool, seeds: int | None) -> Plan:
+    top = _section(
+        raw,
+        "top level",
+        dict.fromkeys(("study", "full", "quick", "runs", "findings", "paper"), lambda v, k: v),
+    )
+    study_path = path.parent / _text()(top["study"], "study")
+    both = {name: Sizes(**_section(top[name], name, _SIZES)) for name in ("full", "quick")}
+    sizes = both["quick" if quick else "full"]
+    if seeds is not None:
+        if seeds < 1:
+            raise PlanError(f"--seeds must be at least 1, not {seeds}")
+        sizes = replace(sizes, seeds=tuple(range(1, seeds + 1)))
+    runs = _section(top["runs"], "runs", _RUNS)
+    for key in ("replay_log", "mc_robust_gains", "mc_robust_study"):
+        runs[key] = path.parent / runs[key]
+        if not runs[key].is_file():
+            raise PlanError(f"runs.{key}: {runs[key]} is not a file")
+    paper_raw = _section(top["paper"], "paper", dict.fromkeys(_PAPER, lambda v, k: v))
+    paper = {
+        name: _section(paper_raw[name], f"paper.{name}", schema) for name, schema in _PAPER.items()
+    }
+    study = load_study(study_path)
+    unknown = [v for v in runs["variants"] if v not in study.objectives.priorities]
+    if unknown:
+        raise PlanError(
+            f"runs.variants: {unknown[0]} is not in the study's [objectives.priorities]"
+        )
+    criteria = Criteria(**_section(top["findings"], "findings", _CRITERIA))
+    return Plan(path, study_path, study, quick, sizes, Runs(**runs), criteria, paper)
+
+
+def shown(path: Path) -> str:
+    """A path as a command shows it: normalised, relative to the working folder when inside."""
+    full = Path(os.path.normpath(Path(path).absolute()))
+    try:
+        return str(full.relative_to(Path.cwd()))
+    except ValueError:
+        return str(full)
+
+
+# -- the sub-runs -------------------------------------------------------------------------------
+Tick = Callable[[int], None]  # steps completed so far in the sub-run
+
+
+@dataclass(frozen=True)
+class Context:
+    """What every sub-run needs: the plan, the study folder and the worker count."""
+
+    plan: Plan
+    out: Path
+    workers: int | None
+
+    def folder(self, name: str) -> Path:
+        return self.out / RUNS_DIR / name
+
+
+@dataclass(frozen=True)
+class TuneRun:
+    """One tuning run: strategy, priority vector of the study, seed."""
+
+    strategy: str
+    priority: str
+    seed: int
+
+    @property
+    def name(self) -> str:
+        return f"tune-{self.strategy}-{self.priority}-seed{self.seed}"
+
+    def config(self, plan: Plan) -> TuneConfig:
+        s = plan.sizes
+        return TuneConfig(self.strategy, self.priority, s.population, s.generations, self.seed)
+
+    def total(self, plan: Plan) -> int:
+        return plan.sizes.generations
+
+    def command(self, ctx: Context) -> str:
+        c = self.config(ctx.plan)
+        return (
+            f"pullup-jsb tune --study {shown(ctx.plan.study_path)} --strategy {c.strategy} "
+            f"--priority {c.priority} --pop {c.pop_size} --gens {c.n_generations} "
+            f"--seed {c.seed} --out {ctx.folder(self.name)}"
+        )
+
+    def execute(self, ctx: Context, tick: Tick) -> dict[str, Any]:
+        folder = ctx.folder(self.name)
+        study = ctx.plan.study
+        with make_farm(study, ctx.workers) as farm:
+            job = TuneJob(study, self.config(ctx.plan), farm, folder)
+            result = job.run((folder / CHECKPOINT).exists(), lambda r: tick(r.generation + 1))
+        return {
+            "counters": result.counters,
+            "tune_elapsed_s": result.elapsed_s,
+            "best": asdict(result.best) if result.best else None,
+        }
+
+
+def tuned_gains(ctx: Context) -> Path | None:
+    """best_gains.json of the first-seed Strategy B run with the paper's priorities, if any."""
+    seed = ctx.plan.sizes.seeds[0]
+    path = ctx.folder(TuneRun("B", "paper", seed).name) / "best_gains.json"
+    return path if path.exists() else None
+
+
+def gains_path(ctx: Context, which: str | PitchGains, folder: Path) -> tuple[Path, str]:
+    """The gains file a sub-run flies (gains given in the plan are written into its folder)
+    and a note on where they came from."""
+    if isinstance(which, PitchGains):
+        path = folder / "gains.json"
+        if not path.exists():
+            save_gains(which, path, source=f"{ctx.plan.source.name}: runs.replay_gains")
+        return path, f"given in the plan ({_gains_text(which)})"
+    tuned = tuned_gains(ctx) if which == "tuned" else None
+    if tuned is not None:
+        return tuned, f"tuned: best gains of Strategy B, seed {ctx.plan.sizes.seeds[0]}"
+    note = "shipped: data/gains/default.json"
+    if which == "tuned":
+        note += " (no tuned gains: the Strategy B run has no individual that passed)"
+    return default_gains_path(), note
+
+
+def _gains_text(gains: PitchGains) -> str:
+    return ", ".join(f"{k} {v:.4g}" for k, v in asdict(gains).items())
+
+
+@dataclass(frozen=True)
+class MonteCarloRun:
+    """The Monte Carlo of the plan's gains with one sensor-noise mode; `robust`: of the robust
+    gains (`runs.mc_robust_gains`, tuned by `tune --robust`) with their study instead."""
+
+    noise: str
+    robust: bool = False
+
+    @property
+    def key(self) -> str:
+        """The run's key in the Table 9 tables: the noise mode, prefixed `robust-`."""
+        return f"robust-{self.noise}" if self.robust else self.noise
+
+    @property
+    def name(self) -> str:
+        return f"monte-carlo-{self.key}"
+
+    def total(self, plan: Plan) -> int:
+        return plan.sizes.mc_runs
+
+    def inputs(self, ctx: Context) -> tuple[Path, Path, str]:
+        """The study and gains files it flies, and a note on the gains."""
+        r = ctx.plan.runs
+        if self.robust:
+            return r.mc_robust_study, r.mc_robust_gains, f"robust: {shown(r.mc_robust_gains)}"
+        gains, note = gains_path(ctx, r.mc_gains, ctx.folder(self.name))
+        return ctx.plan.study_path, gains, note
+
+    def command(self, ctx: Context) -> str:
+        r = ctx.plan.runs
+        study, gains, _ = self.inputs(ctx)
+        return (
+            f"pullup-jsb monte-carlo --study {shown(study)} --gains {shown(gains)} "
+            f"--runs {ctx.plan.sizes.mc_runs} --seed {r.mc_seed} --noise {self.noise} "
+            f"--out {ctx.folder(self.name)}"
+        )
+
+    def execute(self, ctx: Context, tick: Tick) -> dict[str, Any]:
+        r = ctx.plan.runs
+        study, gains, note = self.inputs(ctx)
+        job = MonteCarloJob(
+            study, gains, ctx.plan.sizes.mc_runs, r.mc_seed, NoiseMode(self.noise), ctx.workers
+        )
+        done = [0]
+
+        def advance(n: int) -> None:
+            done[0] += n
+            tick(done[0])
+
+        result = run_monte_carlo(job, on_done=advance)
+        write_mc_outputs(result, ctx.folder(self.name))
+        return {"gains": note, "gains_values": asdict(result.gains), "mc_wall_s": result.wall_s}
+
+
+@dataclass(frozen=True)
+class ReplayRun:
+    """The replay of the plan's log in one mode."""
+
+    mode: str
+
+    @property
+    def name(self) -> str:
+        return f"replay-{self.mode}"
+
+    def total(self, plan: Plan) -> int:
+        return 1
+
+    def command(self, ctx: Context) -> str:
+        gains, _ = gains_path(ctx, ctx.plan.runs.replay_gains, ctx.folder(self.name))
+        return (
+            f"pullup-jsb replay {shown(ctx.plan.runs.replay_log)} --mode {self.mode} --study "
+            f"{shown(ctx.plan.study_path)} --gains {shown(gains)} --out {ctx.folder(self.name)}"
+        )
+
+    def execute(self, ctx: Context, tick: Tick) -> dict[str, Any]:
+        gains, note = gains_path(ctx, ctx.plan.runs.replay_gains, ctx.folder(self.name))
+        log = read_replay_log(ctx.plan.runs.replay_log)
+        rp = replay(
+            log, ctx.plan.study, load_gains(gains), self.mode, name=ctx.plan.runs.replay_log.name
+        )
+        write_replay_outputs(rp, ctx.folder(self.name))
+        tick(1)
+        return {
+            "gains": note,
+            "success": rp.result.success,
+            "reason": rp.result.reason,
+            "log_notes": list(log.metadata.notes),
+        }
+
+
+SubRun = TuneRun | MonteCarloRun | ReplayRun
+
+
+def strategy_runs(plan: Plan) -> list[TuneRun]:
+    return [TuneRun(s, "paper", seed) for s in plan.runs.strategies for seed in plan.sizes.seeds]
+
+
+def variant_runs(plan: Plan) -> list[TuneRun]:
+    r = plan.runs
+    return [
+        TuneRun(r.variant_strategy, v, seed)
+        for v in r.variants
+        for seed in plan.sizes.variant_seeds
+    ]
+
+
+def sub_runs(plan: Plan) -> list[SubRun]:
+    """Every sub-run in the order they run (the Monte Carlo needs the tuned gains)."""
+    replays: list[SubRun] = [ReplayRun(m) for m in plan.runs.replay_modes]
+    return [*strategy_runs(plan), *variant_runs(plan), *mc_runs(plan), *replays]
+
+
+def mc_runs(plan: Plan) -> list[MonteCarloRun]:
+    """The Monte Carlo runs: the plan's gains with each noise mode, then the robust gains."""
+    return [MonteCarloRun(noise) for noise in plan.runs.mc_noise] + [
+        MonteCarloRun(noise, robust=True) for noise in plan.runs.mc_robust_noise
+    ]
+
+
+# -- running the study --------------------------------------------------------------------------
+class Progress(Protocol):
+    """What the study reports while it runs (the CLI draws it as a progress bar)."""
+
+    def begin(self, name: str, total: int, index: int, count: int) -> None: ...
+
+    def step(self, completed: int) -> None: ...
+
+    def end(self, name: str, skipped: bool) -> None: ...
+
+
+class NoProgress:
+    def begin(self, name: str, total: int, index: int, count: int) -> None:
+        pass
+
+    def step(self, completed: int) -> None:
+        pass
+
+    def end(self, name: str, skipped: bool) -> None:
+        pass
+
+
+@dataclass
+class StudyRun:
+    """A study run: its context, the done markers of every sub-run (in order), the names this
+    invocation skipped as finished, and this invocation's wall time (s)."""
+
+    ctx: Context
+    markers: list[dict[str, Any]]
+    skipped: list[str] = field(default_factory=list)
+    wall_s: float = 0.0
+    started: float = field(default_factory=time.perf_counter)
+    log: InvocationLog | None = None
+
+
+def _identity(run: SubRun, ctx: Context) -> dict[str, Any]:
+    """What decides a sub-run's result (a marker with another identity is not this run)."""
+    plan = ctx.plan
+    ident: dict[str, Any] = {"name": run.name, "study": str(plan.study.source)}
+    if isinstance(run, TuneRun):
+        ident["config"] = asdict(run.config(plan))
+    elif isinstance(run, MonteCarloRun):
+        ident["config"] = {
+            "runs": plan.sizes.mc_runs,
+            "seed": plan.runs.mc_seed,
+            "noise": run.noise,
+            "gains": str(plan.runs.mc_robust_gains) if run.robust else plan.runs.mc_gains,
+        }
+    else:
+        ident["config"] = {
+            "mode": run.mode,
+            "log": str(plan.runs.replay_log),
+            "gains": _plain(plan.runs.replay_gains),
+        }
+    return ident
+
+
+def _plain(gains: str | PitchGains) -> str | dict[str, float]:
+    return asdict(gains) if isinstance(gains, PitchGains) else gains
+
+
+def read_marker(run: SubRun, ctx: Context) -> dict[str, Any] | None:
+    """The done marker of a finished sub-run; None when it has not finished. A marker of the
+    same name made with other sizes is an error: the folder belongs to another plan."""
+    path = ctx.folder(run.name) / DONE
+    if not path.exists():
+        return None
+    try:
+        marker = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None  # a marker that cannot be read: run (or resume) the sub-run again
+    mine = _identity(run, ctx)
+    if marker.get("format") != DONE_FORMAT or marker.get("config") != mine["config"]:
+        raise PlanError(
+            f"{ctx.folder(run.name)} holds a sub-run made with another plan "
+            f"({marker.get('config')}); choose another --out"
+        )
+    return marker
+
+
+def run_one(run: SubRun, ctx: Context, progress: Progress) -> dict[str, Any]:
+    """Run one sub-run to its end and write its done marker."""
+    started = time.perf_counter()
+    summary = run.execute(ctx, progress.step)
+    marker = {
+        "format": DONE_FORMAT,
+        **_identity(run, ctx),
+        "command": run.command(ctx),
+        "wall_s": time.perf_counter() - started,
+        "summary": summary,
+    }
+    write_json_atomic(ctx.folder(run.name) / DONE, marker)
+    return marker
+
+
+def run_study(
+    plan: Plan, out: Path, workers: int | None = None, progress: Progress | None = None
+) -> StudyRun:
+    """Run every sub-run of the plan that has not finished yet; finished ones are skipped.
+    The invocation is logged in OUT/runs/invocations.json from its start on (updated after
+    every sub-run), so a killed one still counts in the study's wall time."""
+    progress = progress or NoProgress()
+    ctx = Context(plan, Path(out), workers)
+    result = StudyRun(ctx, [])
+    log = InvocationLog(ctx.out / RUNS_DIR / INVOCATIONS)
+    runs = sub_runs(plan)
+    for index, run in enumerate(runs):
+        marker = read_marker(run, ctx)
+        progress.begin(run.name, run.total(plan), index, len(runs))
+        if marker is None:
+            marker = run_one(run, ctx, progress)
+        else:
+            result.skipped.append(run.name)
+        progress.end(run.name, run.name in result.skipped)
+        result.markers.append(marker)
+        log.update(result, finished=False)
+    result.wall_s = time.perf_counter() - result.started
+    result.log = log
+    return result
+
+
+class InvocationLog:
+    """The invocations of the study command in one folder: start (UTC), wall time so far,
+    sub-runs run and skipped, and whether the invocation got to its report."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+        try:
+            past = json.loads(path.read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            past = []
+        self.past: list[dict[str, Any]] = past if isinstance(past, list) else []
+        self.started_utc = datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M:%S")
+        self.entries = self.past
+
+    def update(self, result: StudyRun, finished: bool) -> list[dict[str, Any]]:
+        """Write this invocation's entry (after the earlier ones); return every entry."""
+        entry = {
+            "started_utc": self.started_utc,
+            "wall_s": time.perf_counter() - result.started,
+            "ran": len(result.markers) - len(result.skipped),
+            "skipped": len(result.skipped),
+            "finished": finished,
+        }
+        self.entries = [*self.past, entry]
+        write_json_atomic(self.path, self.entries)
+        return self.entries
+
+
+# -- tables -------------------------------------------------------------------------------------
+def final_ps(history: pd.DataFrame, failed_value: float) -> pd.DataFrame:
+    """Ps of the last generation, the members that passed their nominal drop."""
+    last = history[history["generation"] == history["generation"].max()]
+    return last[(last["ps_position"] >= 0) & (last["rp"] < failed_value)]
+
+
+def rp1_share(history: pd.DataFrame) -> pd.Series:
+    """Share of the population with rp = 1, per generation."""
+    return history.groupby("generation")["rp"].apply(lambda rp: float((rp == 1.0).mean()))
+
+
+def stable_generation(share: pd.Series, start: int, band: float, window: float) -> int | None:
+    """First generation ≥ `start` from which the rp = 1 share stays within `band` of its final
+    level (mean share over the last `window` fraction of the generations); None if never."""
+    n_last = max(1, round(window * len(share)))
+    level = float(share.iloc[-n_last:].mean())
+    inside = (share - level).abs() <= band
+    candidates = [g for g in share.index if g >= start and bool(inside.loc[g:].all())]
+    return int(candidates[0]) if candidates else None
+
+
+def seed_row(run: TuneRun, ctx: Context) -> dict[str, Any]:
+    """Per tuning run: final-Ps statistics (mean, min, range) and the convergence generation."""
+    plan = ctx.plan
+    history = read_history(ctx.folder(run.name) / HISTORY)
+    ps = final_ps(history, plan.study.objectives.failed_value)
+    last = history[history["generation"] == history["generation"].max()]
+    start = round(plan.study.ga.nominal_only_fraction * plan.sizes.generations)
+    crit = plan.criteria
+    row: dict[str, Any] = {
+        "strategy": run.strategy,
+        "priority": run.priority,
+        "seed": run.seed,
+        "n_ps": int((last["ps_position"] >= 0).sum()),
+        "n_ps_passed": len(ps),
+        "n_ps_rp1": int((ps["rp"] == 1.0).sum()),
+        "n_ps_distinct": int(last.loc[last["ps_position"] >= 0, "bits"].nunique()),
+        "final_rp1_share": float((last["rp"] == 1.0).mean()),
+        "stable_generation": stable_generation(
+            rp1_share(history), start, crit.stable_band, crit.final_window
+        ),
+    }
+    for metric in METRIC_NAMES:
+        values = ps[metric]
+        row[f"{metric}_mean"] = float(values.mean()) if len(values) else math.nan
+        row[f"{metric}_min"] = float(values.min()) if len(values) else math.nan
+        row[f"{metric}_range"] = float(values.max() - values.min()) if len(values) else math.nan
+    return row
+
+
+def _mean_sd(values: pd.Series) -> tuple[float, float]:
+    v = pd.to_numeric(values, errors="coerce").dropna()
+    if v.empty:
+        return math.nan, math.nan
+    return float(v.mean()), float(v.std(ddof=1)) if len(v) > 1 else 0.0
+
+
+def aggregate(seeds: pd.DataFrame, group: str, stats: Sequence[str], paper: dict[str, Any]):
+    """One row per (group value, statistic, metric): mean and sd over seeds beside the paper's
+    value (`paper[f"{group value}_{statistic}"][metric index]`, NaN when it has none)."""
+    rows = []
+    for key, frame in seeds.groupby(group, sort=False):
+        for stat in stats:
+            for i, metric in enumerate(METRIC_NAMES):
+                mean, sd = _mean_sd(frame[f"{metric}_{stat}"])
+                ref = paper.get(f"{key}_{stat}")
+                rows.append(
+                    {
+                        group: key,
+                        "statistic": stat,
+                        "metric": metric,
+                        "ours_mean": mean,
+                        "ours_sd": sd,
+                        "n_seeds": len(frame),
+                        "paper": ref[i] if ref else math.nan,
+                    }
+                )
+    return pd.DataFrame(rows)
+
+
+def convergence_table(seeds: pd.DataFrame, paper: dict[str, Any]) -> pd.DataFrame:
+    """Per strategy: the rp = 1 stable generation, mean ± sd over seeds, beside the paper's."""
+    rows = []
+    for strategy, frame in seeds.groupby("strategy", sort=False):
+        mean, sd = _mean_sd(frame["stable_generation"])
+        rows.append(
+            {
+                "strategy": strategy,
+                "ours_mean": mean,
+                "ours_sd": sd,
+                "never": int(frame["stable_generation"].isna().sum()),
+                "n_seeds": len(frame),
+                "per_seed": " ".join(
+                    "—" if pd.isna(g) else str(int(g)) for g in frame["stable_generation"]
+                ),
+                "paper": paper.get(f"{strategy}_stable_generation", math.nan),
+            }
+        )
+    return pd.DataFrame(rows)
+
+
+def table5(runs: Sequence[TuneRun], ctx: Context) -> pd.DataFrame:
+    """Seconds per generation of each step, mean ± sd over the runs, beside the paper's; plus
+    the evaluation in the nominal-only generations and after (the ±20 % cases)."""
+    per_run = [pd.read_csv(ctx.folder(r.name) / RUNTIME) for r in runs]
+    start = round(ctx.plan.study.ga.nominal_only_fraction * ctx.plan.sizes.generations)
+    paper = ctx.plan.paper["table5"]
+    columns = {k: (lambda f, k=k: f[f"t_{k}_s"].mean()) for k in TIMING_KEYS}
+    columns["evaluation_nominal_only"] = lambda f: f.loc[  # generation 0 starts the workers
+        (f["generation"] >= 1) & (f["generation"] < start), "t_evaluation_s"
+    ].mean()
+    columns["evaluation_all_cases"] = lambda f: f.loc[
+        f["generation"] >= start, "t_evaluation_s"
+    ].mean()
+    rows = []
+    for step, stat in columns.items():
+        mean, sd = _mean_sd(pd.Series([stat(f) for f in per_run]))
+        rows.append(
+            {
+                "step": step,
+                "ours_mean_s": mean,
+                "ours_sd_s": sd,
+                "n_runs": len(per_run),
+                "paper_s": paper[step],
+            }
+        )
+    return pd.DataFrame(rows)
+
+
+def mc_summary(ctx: Context, run: MonteCarloRun) -> dict[str, Any]:
+    return json.loads((ctx.folder(run.name) / "summary.json").read_text())
+
+
+def table9(ctx: Context, run: MonteCarloRun) -> pd.DataFrame:
+    """Monte Carlo extremes (all runs, successful runs) and the success rate, beside Table 9."""
+    summary = mc_summary(ctx, run)
+    paper = asdict(ctx.plan.study.monte_carlo.paper)
+    every = {e["metric"]: e for e in summary["extremes"]}
+    ok = {e["metric"]: e for e in summary["extremes_successful"]}
+    nan = {"value": math.nan, "index": -1}
+    rows = [
+        {
+            "metric": m,
+            "max_all": every.get(m, nan)["value"],
+            "run_all": every.get(m, nan)["index"],
+            "max_successful": ok.get(m, nan)["value"],
+            "paper": paper[m],
+        }
+        for m in METRIC_NAMES
+    ]
+    rows.append(
+        {
+            "metric": "success_rate",
+            "max_all": summary["rate"],
+            "run_all": summary["successes"],
+            "max_successful": math.nan,
+            "paper": paper["success_rate"],
+            "runs": summary["runs"],
+            "rate_low": summary["rate_low"],
+            "rate_high": summary["rate_high"],
+        }
+    )
+    return pd.DataFrame(rows)
+
+
+def failure_kind(reason: str) -> str:
+    """The criterion or event that failed a drop, from its reason."""
+    if "reached the limit" in reason:
+        return reason.split(" ", 1)[0]
+    for kind in ("diverged", "hit the ground", "never reached cruise"):
+        if reason.startswith(kind):
+            return kind
+    return "evaluation error"
+
+
+def mc_failures(ctx: Context, run: MonteCarloRun) -> dict[str, Any]:
+    """What failed the Monte Carlo runs: counts by criterion, the noise σ (θ deg, V_I m/s),
+    the median release-to-pull-up time of the failed and successful runs, the runs that entered
+    the pull-up within `early_entry_s` of release (and how many of them succeeded), and the
+    success rate below and above the middle of the wind range."""
+    summary = mc_summary(ctx, run)
+    kinds = [failure_kind(str(reason)) for _, reason in summary["failures"]]
+    samples = pd.read_csv(ctx.folder(run.name) / "samples.csv")
+    ok = samples["success"].astype(bool)
+    entry = pd.to_numeric(samples["t_pullup_s"], errors="coerce") - pd.to_numeric(
+        samples["t_prep_s"], errors="coerce"
+    )
+    early = entry <= ctx.plan.criteria.early_entry_s
+    wind_mid = float(np.mean(ctx.plan.study.monte_carlo.wind_mps))
+    calm = samples["wind_mps"] <= wind_mid
+    return {
+        "kinds": {k: kinds.count(k) for k in sorted(set(kinds), key=kinds.count, reverse=True)},
+        "theta_sd_deg": float(samples["noise_theta_deg"].iloc[0]),
+        "ias_sd_mps": float(samples["noise_ias_mps"].iloc[0]),
+        "t_pullup_failed_s": _median(entry[~ok]),
+        "t_pullup_ok_s": _median(entry[ok]),
+        "early_entry_s": ctx.plan.criteria.early_entry_s,
+        "early_runs": int(early.sum()),
+        "early_ok": int((early & ok).sum()),
+        "wind_mid_mps": wind_mid,
+        "ok_calm": float(ok[calm].mean()) if calm.any() else math.nan,
+        "ok_windy": float(ok[~calm].mean()) if (~calm).any() else math.nan,
+    }
+
+
+def _median(values: pd.Series) -> float:
+    return float(values.median()) if len(values.dropna()) else math.nan
+
+
+def paper_table10(paper: dict[str, Any]) -> dict[str, tuple[float, float, float]]:
+    """The paper's Table 10 as (simulation, test, bias %) per replay metric (NaN: not given)."""
+    nan = math.nan
+    q_s, q_l, d_s, d_l = (paper[k] for k in ("q_sim_dps", "q_log_dps", "de_sim_deg", "de_log_deg"))
+    span = {
+        "rq_dps": (q_s[1] - q_s[0], q_l[1] - q_l[0]),
+        "rde_deg": (d_s[1] - d_s[0], d_l[1] - d_l[0]),
+        "q_min_dps": (q_s[0], q_l[0]),
+        "q_max_dps": (q_s[1], q_l[1]),
+        "de_min_deg": (d_s[0], d_l[0]),
+        "de_max_deg": (d_s[1], d_l[1]),
+        "vi_max_mps": tuple(paper["vi_max_mps"]),
+        "az_max_mps2": tuple(paper["az_max_mps2"]),
+        "d_pullup_s": tuple(paper["d_pullup_s"]),
+    }
+    table = {k: (s, g, bias_pct(s, g)) for k, (s, g) in span.items()}
+    table["hd_max_m"] = (nan, nan, paper["hd_bias_pct"])
+    table["t_pullup_s"] = (nan, nan, nan)
+    return table
+
+
+def table10(ctx: Context, mode: str) -> pd.DataFrame:
+    """The replay's comparison.csv beside the paper's simulation, test and bias."""
+    frame = pd.read_csv(ctx.folder(ReplayRun(mode).name) / "comparison.csv")
+    paper = paper_table10(ctx.plan.paper["table10"])
+    nan3 = (math.nan, math.nan, math.nan)
+    for i, column in enumerate(("paper_sim", "paper_log", "paper_bias_pct")):
+        frame[column] = [paper.get(m, nan3)[i] for m in frame["metric"]]
+    return frame
+
+
+@dataclass
+class Tables:
+    """Everything the report shows: per-seed rows, the aggregated tables, Table 5, 9, 10."""
+
+    strategy_seeds: pd.DataFrame
+    table6: pd.DataFrame
+    convergence: pd.DataFrame
+    variant_seeds: pd.DataFrame
+    table8: pd.DataFrame
+    table5: pd.DataFrame
+    table9: dict[str, pd.DataFrame]
+    table10: dict[str, pd.DataFrame]
+    mc_failures: dict[str, dict[str, Any]] = field(default_factory=dict)
+
+
+def collect_tables(study_run: StudyRun) -> Tables:
+    """Read every sub-run folder back into the report's tables."""
+    ctx, paper = study_run.ctx, study_run.ctx.plan.paper
+    a_b = pd.DataFrame([seed_row(r, ctx) for r in strategy_runs(ctx.plan)])
+    variants = pd.DataFrame([seed_row(r, ctx) for r in variant_runs(ctx.plan)])
+    return Tables(
+        strategy_seeds=a_b,
+        table6=aggregate(a_b, "strategy", ("mean", "min"), paper["table6"]),
+        convergence=convergence_table(a_b, paper["table6"]),
+        variant_seeds=variants,
+        table8=aggregate(variants, "priority", ("mean", "range", "min"), paper["table8"]),
+        table5=table5(strategy_runs(ctx.plan), ctx),
+        table9={run.key: table9(ctx, run) for run in mc_runs(ctx.plan)},
+        table10={mode: table10(ctx, mode) for mode in ctx.plan.runs.replay_modes},
+        mc_failures={run.key: mc_failures(ctx, run) for run in mc_runs(ctx.plan)},
+    )
+
+
+def history_of(run: TuneRun, ctx: Context) -> pd.DataFrame:
+    return read_history(ctx.folder(run.name) / HISTORY)
+
+
+def shares(runs: Sequence[TuneRun], ctx: Context) -> dict[TuneRun, pd.Series]:
+    """The rp = 1 share per generation of each run (Fig. 7 across seeds)."""
+    return {r: rp1_share(history_of(r, ctx)) for r in runs}
+
+
+def marker_wall(marker: dict[str, Any]) -> float:
+    """A sub-run's wall time (s); a tuning run resumed after a kill counts its checkpointed
+    elapsed time when that is larger (it includes the generations before the kill)."""
+    return max(float(marker.get("wall_s", 0.0)), float(marker["summary"].get("tune_elapsed_s", 0)))
+
+
+def wall_total(study_run: StudyRun) -> float:
+    """The study's wall time (s): every sub-run's, as it ran (over every invocation), plus this
+    invocation's time outside its sub-runs (reading, figures, report)."""
+    ran_now = [m for m in study_run.markers if m["name"] not in study_run.skipped]
+    overhead = time.perf_counter() - study_run.started - sum(m["wall_s"] for m in ran_now)
+    return float(np.sum([marker_wall(m) for m in study_run.markers])) + max(0.0, overhead)

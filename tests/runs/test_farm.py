@@ -1,0 +1,144 @@
+"""The evaluation farm: cache, retry-then-fail, dead workers, real drops, worker counts."""
+
+from __future__ import annotations
+
+import os
+import threading
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+import pytest
+
+from harness.common.errors import UserError
+from harness.runs.farm import Farm, local_pool, make_farm
+from harness.config.gains import load_gains
+from harness.common.paths import default_gains_path
+from harness.runs.tasks import CaseOutcome, SimTask
+from harness.tuning.problem import DropProblem
+from harness.flight.simulation import DropSetup, DropSimulator
+from harness.config.study import load_study
+
+STUDY = load_study()
+DIE, RAISE, FLAKY = 666.0, 777.0, 888.0
+_ATTEMPTS: dict[tuple[float, ...], int] = {}
+_LOCK = threading.Lock()
+
+
+def fake_fly(study, task: SimTask) -> CaseOutcome:
+    """Stands in for a drop: kp = 666 kills its process, 777 always raises, 888 raises on its
+    first attempt only (thread pools share _ATTEMPTS); anything else passes with az = kp."""
+    kp = task.genes[0]
+    if kp == DIE:
+        os._exit(3)
+    with _LOCK:
+        _ATTEMPTS[task.genes] = _ATTEMPTS.get(task.genes, 0) + 1
+        attempt = _ATTEMPTS[task.genes]
+    if kp == RAISE or (kp == FLAKY and attempt == 1):
+        raise RuntimeError(f"boom {kp:g}")
+    return CaseOutcome(True, "", kp, 40.0, 100.0, 5.0)
+
+
+def task(kp: float, case: str = "nominal") -> SimTask:
+    return SimTask((kp, 0.01, 0.01, 0.0, 30.0, 1.0), case, STUDY.perturbation.cases[case])
+
+
+def thread_farm() -> Farm:
+    return Farm(STUDY, lambda: ThreadPoolExecutor(2), fly=fake_fly)
+
+
+def test_cache_hits_for_repeats_and_elites():
+    with thread_farm() as farm:
+        first = farm.run([task(1), task(2), task(1), task(1, "plus")])
+        assert (farm.stats.simulations, farm.stats.cache_hits) == (3, 1)
+        again = farm.run([task(2), task(1, "plus"), task(3)])
+        assert (farm.stats.simulations, farm.stats.cache_hits) == (4, 3)
+        assert again[:2] == [first[1], first[3]]
+        assert [o.az_max_mps2 for o in first] == [1, 2, 1, 1]
+
+
+def test_staged_follow_ups_only_after_a_pass_and_counted_independently_of_timing():
+    def follow(t: SimTask, outcome: CaseOutcome) -> list[SimTask]:
+        return [task(t.genes[0], "plus")] if outcome.success else []
+
+    _ATTEMPTS.clear()
+    with thread_farm() as farm:
+        chains = farm.run_staged([task(1), task(RAISE), task(1), task(2)], follow)
+    assert [[o.success for o in chain] for chain in chains] == [
+        [True, True],
+        [False],
+        [True, True],
+        [True, True],
+    ]
+    assert set(_ATTEMPTS) == {task(k).genes for k in (1, RAISE, 2)}  # plus shares the genes
+    # flown: 1, 777, 2 nominal + 1, 2 plus; asked: 4 first + 3 follow-ups
+    assert (farm.stats.simulations, farm.stats.cache_hits) == (5, 2)
+
+
+def test_a_raising_task_is_retried_once_then_recorded_as_failed():
+    _ATTEMPTS.clear()
+    with thread_farm() as farm:
+        out = farm.run([task(1), task(RAISE), task(FLAKY), task(2)])
+    assert [o.success for o in out] == [True, False, True, True]
+    assert out[1].reason == "evaluation failed twice: RuntimeError: boom 777"
+    assert _ATTEMPTS[task(RAISE).genes] == 2 and _ATTEMPTS[task(FLAKY).genes] == 2
+    assert (farm.stats.retries, farm.stats.failures) == (2, 1)
+
+
+def test_a_dying_worker_is_replaced_and_its_task_recorded_as_failed():
+    with Farm(STUDY, local_pool(STUDY, 2), fly=fake_fly) as farm:
+        out = farm.run([task(1), task(DIE), task(2), task(3)])
+        assert [o.success for o in out] == [True, False, True, True]
+        assert out[1].reason.startswith("evaluation failed twice: worker died")
+        assert [o.az_max_mps2 for o in out if o.success] == [1, 2, 3]
+        assert farm.stats.failures == 1
+        assert farm.run([task(4)])[0].success  # the farm goes on on a fresh pool
+
+
+def test_chunks_give_the_same_outcomes_and_a_dead_chunk_is_retried_task_by_task():
+    """16 ready tasks on a farm sized for one worker go in chunks of 4 (CHUNKS_PER_WORKER);
+    the chunk whose worker dies takes its 3 siblings down, and each of its 4 tasks is retried
+    alone: the siblings pass, the dying one is the only failure."""
+    kps = [float(k) for k in range(1, 16)]
+    with Farm(STUDY, local_pool(STUDY, 2), fly=fake_fly, workers=1) as farm:
+        assert farm._chunk_size(16) == 4
+        out = farm.run([task(k) for k in kps[:5]] + [task(DIE)] + [task(k) for k in kps[5:]])
+    assert [o.success for o in out] == [True] * 5 + [False] + [True] * 10
+    assert [o.az_max_mps2 for o in out if o.success] == kps
+    assert (farm.stats.retries, farm.stats.failures) == (4, 1)
+
+
+def test_farm_flies_what_a_fresh_simulator_flies():
+    """The worker's reused instance gives a fresh instance's outcome; a passing early-stopping
+    drop has the metrics of the full drop run-drop flies."""
+    gains = load_gains(default_gains_path())
+    problem = DropProblem(STUDY)
+    with make_farm(STUDY, workers=1) as farm:
+        out = farm.run([problem.task(gains.as_tuple(), case) for case in problem.cases])
+    for outcome, case in zip(out, problem.cases):
+        factor = STUDY.perturbation.cases[case]
+        early = DropSimulator(STUDY).run(gains, DropSetup(factor=factor, stop_when_decided=True))
+        assert outcome == CaseOutcome.from_result(early), case
+        full = DropSimulator(STUDY).run(gains, DropSetup(factor=factor, stop_when_decided=False))
+        assert full.success == outcome.success
+        if outcome.success:
+            assert outcome == CaseOutcome.from_result(full), case
+    assert out[0].success
+
+
+def test_outcomes_do_not_depend_on_the_worker_count():
+    problem = DropProblem(STUDY)
+    X = np.random.default_rng(5).uniform(problem.lower, problem.upper, (10, 6))
+    X[:, 0] = 0.05 + 0.3 * X[:, 0] / problem.upper[0]  # small Kp: some drops pass
+    tasks = [problem.task(x, case) for x in X for case in ("nominal", "minus")]
+    results = []
+    for workers in (1, 2):
+        with make_farm(STUDY, workers=workers) as farm:
+            results.append(farm.run(tasks))
+    assert results[0] == results[1]
+    assert any(o.success for o in results[0]) and not all(o.success for o in results[0])
+
+
+@pytest.mark.parametrize("workers", [0, -1])
+def test_bad_worker_count_is_a_user_error(workers):
+    with pytest.raises(UserError, match="--workers must be at least 1"):
+        make_farm(STUDY, workers=workers)

@@ -1,0 +1,51 @@
+"""The tuning figures say what they show: Fig. 8 per-panel titles and y labels, statistics over
+the passing Ps members only; Fig. 10 visible with one generation, a note with none."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from harness.tuning.plots import METRIC_PANELS, evolution_figure, final_ps_figure
+
+FAILED = 100.0
+METRICS = [c for c, _ in METRIC_PANELS]
+
+
+def history(rows: list[tuple[int, int, float, float]]) -> pd.DataFrame:
+    """(generation, ps_position, rp, value of every metric) per individual."""
+    frame = pd.DataFrame(rows, columns=["generation", "ps_position", "rp", "value"])
+    for column in METRICS:
+        frame[column] = frame["value"]
+    frame["mode"] = "normal"
+    return frame.drop(columns="value")
+
+
+def test_fig8_titles_and_labels_each_panel_and_ignores_failed_members() -> None:
+    # final generation: Ps members pass with 20 and 30 (rp 1, 1.5), one failed (100)
+    h = history([(0, 0, 1.0, 50.0), (1, 0, 1.0, 20.0), (1, 1, 1.5, 30.0), (1, 2, FAILED, FAILED),
+                 (1, -1, 1.0, 5.0)])  # fmt: skip
+    fig = final_ps_figure(h, FAILED)
+    axes = fig.axes[:4]
+    for ax, (_, label) in zip(axes, METRIC_PANELS):
+        assert ax.get_title().splitlines() == [label, "mean 25.000, min 20.000"]
+        assert ax.get_ylabel() == label
+    assert "2 of 3 passed" in fig._suptitle.get_text()
+    mean_line = next(ln for ln in axes[0].get_lines() if ln.get_label() == "mean")
+    assert mean_line.get_ydata()[0] == pytest.approx(25.0)
+
+
+def test_fig8_with_no_passing_member_says_so() -> None:
+    fig = final_ps_figure(history([(0, 0, FAILED, FAILED), (0, 1, FAILED, FAILED)]), FAILED)
+    assert fig.axes[0].get_title().endswith("no member passed")
+
+
+def test_fig10_shows_a_single_passing_generation_and_notes_when_none_passed() -> None:
+    lone = evolution_figure(history([(0, 0, FAILED, FAILED), (1, 0, 1.0, 30.0)]), FAILED)
+    line = lone.axes[0].get_lines()[0]
+    assert list(line.get_xdata()) == [1] and line.get_marker() not in ("None", "", None)
+    none = evolution_figure(history([(0, 0, FAILED, FAILED), (1, 0, FAILED, FAILED)]), FAILED)
+    notes = [t.get_text() for ax in none.axes for t in ax.texts]
+    assert len(notes) == 4 and all("no Ps member passed" in n for n in notes)
+    assert np.isfinite(none.axes[0].get_xlim()).all()
