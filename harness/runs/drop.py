@@ -6,13 +6,13 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from harness.common.files import output_dir, write_csv_atomic, write_json_atomic, write_text_atomic
+from harness.common.paths import default_gains_path
 from harness.config.gains import PitchGains, load_gains
+from harness.config.study import Study, load_study
+from harness.flight.simulation import DropResult, DropSetup, DropSimulator, case_factor, check_setup
 from harness.logs import COLUMNS, LogMetadata
 from harness.logs.schema import sidecar_path
 from harness.runs.monte_carlo import SampleRef, sample_setup
-from harness.common.paths import default_gains_path
-from harness.flight.simulation import DropResult, DropSetup, DropSimulator, case_factor, check_setup
-from harness.config.study import Study, load_study
 
 # Columns of timeseries.csv, in order: the canonical flight-log channels first (docs/log-schema.md),
 # then the simulation's own.

@@ -33,9 +33,9 @@ from typing import Any
 
 from harness.common.errors import UserError
 from harness.common.lifecycle import COMMAND_PID_ENV, adopt_worker
-from harness.runs.tasks import CaseOutcome, FollowUp, SimTask, gains_of
-from harness.flight.simulation import DropSetup, DropSimulator
 from harness.config.study import Study
+from harness.flight.simulation import DropSetup, DropSimulator
+from harness.runs.tasks import CaseOutcome, FollowUp, SimTask, gains_of
 
 Fly = Callable[[Study, SimTask], CaseOutcome]
 Key = tuple[tuple[float, ...], str]

@@ -30,16 +30,16 @@ import numpy as np
 import pandas as pd
 
 from harness.common.errors import UserError, check_seed
-from harness.runs.farm import executor_factory, worker_simulator
-from harness.common.files import write_csv_atomic, write_json_atomic
-from harness.config.gains import PitchGains, load_gains
-from harness.model.jsbsim_adapter import Scales, SensorNoise
-from harness.config.noise_mode import NoiseMode
-from harness.common.paths import default_gains_path
 from harness.common.figures import save_figure
+from harness.common.files import write_csv_atomic, write_json_atomic
+from harness.common.paths import default_gains_path
+from harness.config.gains import PitchGains, load_gains
+from harness.config.noise_mode import NoiseMode
+from harness.config.study import RobustConfig, Study, load_study
 from harness.flight.plots import DROP_PANELS, Trace, drop_figure
 from harness.flight.simulation import DropResult, DropSetup, DropSimulator
-from harness.config.study import RobustConfig, Study, load_study
+from harness.model.jsbsim_adapter import Scales, SensorNoise
+from harness.runs.farm import executor_factory, worker_simulator
 
 METRICS = ("az_max_mps2", "vi_max_mps", "hd_max_m", "alpha_max_deg")
 """The four Table 9 metrics (m/s², m/s, m, deg), named as in `run-drop --json`."""

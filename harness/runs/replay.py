@@ -26,8 +26,8 @@ import numpy as np
 import pandas as pd
 from matplotlib.lines import Line2D
 
-from harness.flight.controller import Stage, StagedSource, StageMachine
 from harness.common.errors import UserError, check_number
+from harness.common.figures import save_figure
 from harness.common.files import (
     output_dir,
     parse_json,
@@ -36,12 +36,12 @@ from harness.common.files import (
     write_json_atomic,
 )
 from harness.config.gains import PitchGains
-from harness.model.jsbsim_adapter import InitialState
-from harness.logs import COMMANDS, FlightLog, SurfaceMapping, detect_format, read_log
-from harness.common.figures import save_figure
+from harness.config.study import ReleaseConfig, Study, field_range, monte_carlo_range
+from harness.flight.controller import Stage, StagedSource, StageMachine
 from harness.flight.plots import DROP_PANELS, Trace, drop_figure
 from harness.flight.simulation import DropResult, DropSetup, DropSimulator
-from harness.config.study import ReleaseConfig, Study, field_range, monte_carlo_range
+from harness.logs import COMMANDS, FlightLog, SurfaceMapping, detect_format, read_log
+from harness.model.jsbsim_adapter import InitialState
 
 MODES = ("closed", "open")
 

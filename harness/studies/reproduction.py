@@ -35,7 +35,7 @@ from harness.config.gains import PitchGains, gains_from_mapping, load_gains, sav
 from harness.config.study import Study, load_study
 from harness.nsga2 import TIMING_KEYS
 from harness.runs.farm import make_farm
-from harness.runs.monte_carlo import MonteCarloJob, NoiseMode, run_monte_carlo
+from harness.runs.monte_carlo import ENTRY_STATE, MonteCarloJob, NoiseMode, run_monte_carlo
 from harness.runs.monte_carlo import write_outputs as write_mc_outputs
 from harness.runs.replay import MODES, bias_pct, read_replay_log, replay
 from harness.runs.replay import write_outputs as write_replay_outputs
@@ -849,7 +849,7 @@ def mc_failures(ctx: Context, run: MonteCarloRun) -> dict[str, Any]:
     early = entry <= ctx.plan.criteria.early_entry_s
     wind_mid = float(np.mean(ctx.plan.study.monte_carlo.wind_mps))
     calm = samples["wind_mps"] <= wind_mid
-    return {
+    return entry_states(samples, ok) | {
         "kinds": {k: kinds.count(k) for k in sorted(set(kinds), key=kinds.count, reverse=True)},
         "theta_sd_deg": float(samples["noise_theta_deg"].iloc[0]),
         "ias_sd_mps": float(samples["noise_ias_mps"].iloc[0]),
@@ -861,6 +861,31 @@ def mc_failures(ctx: Context, run: MonteCarloRun) -> dict[str, Any]:
         "wind_mid_mps": wind_mid,
         "ok_calm": float(ok[calm].mean()) if calm.any() else math.nan,
         "ok_windy": float(ok[~calm].mean()) if (~calm).any() else math.nan,
+    }
+
+
+def entry_states(samples: pd.DataFrame, ok: pd.Series) -> dict[str, Any]:
+    """The true state at stage-3 entry from samples.csv: the median V_I (m/s) and α (deg) of
+    the successful and the failed runs, and for each Table 9 metric the successful run with
+    the largest value (its sample index, value, entry V_I and α)."""
+    ias, alpha = (pd.to_numeric(samples[f"pullup_{c}"], errors="coerce") for c in ENTRY_STATE[:2])
+    worst = {}
+    for metric in METRIC_NAMES:
+        values = pd.to_numeric(samples[metric], errors="coerce")[ok].dropna()
+        if len(values):
+            i = values.idxmax()
+            worst[metric] = {
+                "sample": int(samples.loc[i, "index"]),
+                "value": float(values[i]),
+                "ias_mps": float(ias[i]),
+                "alpha_deg": float(alpha[i]),
+            }
+    return {
+        "entry_ias_ok_mps": _median(ias[ok]),
+        "entry_alpha_ok_deg": _median(alpha[ok]),
+        "entry_ias_failed_mps": _median(ias[~ok]),
+        "entry_alpha_failed_deg": _median(alpha[~ok]),
+        "worst": worst,
     }
 
 

@@ -10,13 +10,13 @@ import numpy as np
 import pytest
 
 from harness.common.errors import UserError
-from harness.runs.farm import Farm, local_pool, make_farm
-from harness.config.gains import load_gains
 from harness.common.paths import default_gains_path
+from harness.config.gains import load_gains
+from harness.config.study import load_study
+from harness.flight.simulation import DropSetup, DropSimulator
+from harness.runs.farm import Farm, local_pool, make_farm
 from harness.runs.tasks import CaseOutcome, SimTask
 from harness.tuning.problem import DropProblem
-from harness.flight.simulation import DropSetup, DropSimulator
-from harness.config.study import load_study
 
 STUDY = load_study()
 DIE, RAISE, FLAKY = 666.0, 777.0, 888.0

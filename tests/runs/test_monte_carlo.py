@@ -16,6 +16,7 @@ from typer.testing import CliRunner
 import harness.runs.monte_carlo as mc
 from harness.cli import app
 from harness.config.gains import PitchGains
+from harness.flight.simulation import DropSetup, case_scales
 from harness.model.jsbsim_adapter import (
     SENSED,
     TRUTH_NAMES,
@@ -34,7 +35,6 @@ from harness.runs.monte_carlo import (
     summarise,
     wilson_interval,
 )
-from harness.flight.simulation import DropSetup, case_scales
 
 runner = CliRunner()
 

@@ -15,17 +15,9 @@ from typer.testing import CliRunner
 from harness.cli import app
 from harness.runs.replay import bias_pct
 from harness.runs.tasks import METRIC_NAMES
-from harness.studies.report import (
-    REPORT,
-    Value,
-    close,
-    extreme,
-    findings,
-    groups_lower,
-    lower,
-    table9_overview,
-    write_report,
-)
+from harness.studies.findings import close, findings
+from harness.studies.markdown import table9_overview
+from harness.studies.report import REPORT, write_report
 from harness.studies.reproduction import (
     DONE,
     RUNS_DIR,
@@ -37,6 +29,7 @@ from harness.studies.reproduction import (
     stable_generation,
     sub_runs,
 )
+from harness.studies.verdicts import Value, extreme, groups_lower, lower
 
 
 # -- the quick plan end to end ------------------------------------------------------------------
@@ -374,14 +367,71 @@ def test_a_synthetic_log_gives_no_direction():
     assert all("log − sim" in f.reason for f in replay)
 
 
-def test_no_fixed_reason_strings_outside_the_monte_carlo():
-    import harness.studies.report as report
-
+def test_every_reason_states_numbers():
     items = findings(paper_tables(sd=50.0, swap_ab=True), load_plan().criteria)
-    fixed = (report.MODEL_REASON, report.ALPHA_REASON)
-    not_mc = [f for f in items if not f.section.startswith("Table 9")]
-    assert all(f.reason not in fixed for f in not_mc)
-    assert all(any(ch.isdigit() for ch in f.reason) for f in not_mc if f.reason)
+    assert all(any(ch.isdigit() for ch in f.reason) for f in items if f.reason)
+
+
+def _mc_samples(failed_entry_ias: float) -> pd.DataFrame:
+    """Four Monte Carlo samples: sample 2 fails after entering stage 3 slowly."""
+    return pd.DataFrame(
+        {
+            "index": [0, 1, 2, 3],
+            "success": [True, True, False, True],
+            "pullup_ias_mps": [20.0, 24.0, failed_entry_ias, 30.0],
+            "pullup_alpha_deg": [2.0, 3.0, 15.0, 1.0],
+            "az_max_mps2": [30.0, 31.0, 45.0, 29.0],
+            "vi_max_mps": [40.0, 41.0, 38.0, 42.0],
+            "hd_max_m": [120.0, 130.0, 200.0, 125.0],
+            "alpha_max_deg": [6.0, 8.5, 20.0, 5.0],
+        }
+    )
+
+
+def _mc_tables(samples: pd.DataFrame) -> Tables:
+    """paper_tables() whose `awgn` Monte Carlo holds `samples` (3 of 4 successful)."""
+    from harness.studies.reproduction import entry_states
+
+    ok = samples["success"]
+    info = entry_states(samples, ok) | {
+        "kinds": {"α_max": 1},
+        "theta_sd_deg": 0.891,
+        "ias_sd_mps": 0.891,
+        "t_pullup_failed_s": 0.6,
+        "t_pullup_ok_s": 1.4,
+        "early_entry_s": 1.0,
+        "early_runs": 1,
+        "early_ok": 0,
+        "wind_mid_mps": 5.0,
+        "ok_calm": 1.0,
+        "ok_windy": 0.5,
+    }
+    t = paper_tables()
+    table9 = t.table9["awgn"].copy().set_index("metric")
+    table9.loc["success_rate", ["max_all", "run_all", "runs"]] = [0.75, 3, 4]
+    table9.loc[list(METRIC_NAMES), "max_successful"] = samples[ok][list(METRIC_NAMES)].max()
+    table9.loc[list(METRIC_NAMES), "run_all"] = 3
+    return dataclasses.replace(
+        t, table9={"awgn": table9.reset_index()}, mc_failures={"awgn": info}
+    )
+
+
+def test_monte_carlo_reasons_are_computed_from_the_samples():
+    """The stage-3 entry medians (successful 20, 24, 30 -> 24 m/s; failed 8 m/s) and the run
+    that set the worst α (sample 1: entered at α 3°, α_max 8.5°: +5.5°) are in the
+    reasons, and follow the samples."""
+    crit = load_plan().criteria
+    by_claim = {f.claim: f for f in findings(_mc_tables(_mc_samples(8.0)), crit)}
+    failed = by_claim["every Monte Carlo run pulls up successfully"]
+    assert failed.verdict == "no"
+    assert "V_I 8.0 m/s, α 15.0° by the failed runs" in failed.reason
+    assert "at 24.0 m/s, 2.0° by the successful ones" in failed.reason
+    alpha = by_claim["the worst α_max (°) over the successful runs matches the paper's"]
+    assert alpha.verdict == "no"
+    assert "sample 1" in alpha.reason and "its α_max − α at entry = +5.5°" in alpha.reason
+    assert "ours 8.50 vs 5.77: +2.73 (+47%)" in alpha.reason
+    slower = {f.claim: f for f in findings(_mc_tables(_mc_samples(11.0)), crit)}
+    assert "V_I 11.0 m/s" in slower["every Monte Carlo run pulls up successfully"].reason
 
 
 def test_stable_generation():
