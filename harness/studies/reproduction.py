@@ -95,7 +95,7 @@ class Runs:
 
 @dataclass(frozen=True)
 class Criteria:
-    """How a finding's verdict is decided (see `harness.studies.report`)."""
+    """How a finding's verdict is decided (see `harness.studies.findings`)."""
 
     stable_band: float
     final_window: float

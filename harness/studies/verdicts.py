@@ -1,5 +1,5 @@
-"""Verdict rules of the reproduction report (`harness.studies.report`): each compares our seeds with
-each other or with the paper's single run, and says why in numbers.
+"""Verdict rules of the reproduction report's findings (`harness.studies.findings`): each
+compares our seeds with each other or with the paper's single run, and says why in numbers.
 
 Verdicts: `yes` (reproduced beyond the seed scatter), `partly` (close to the paper's number, or
 a claim that holds for part of its comparisons), `inconclusive` (a difference inside the seed
