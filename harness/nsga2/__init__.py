@@ -8,9 +8,11 @@ May import: nothing of `harness` (numpy only).
 from harness.nsga2.algorithm import (
     NSGA2,
     TIMING_KEYS,
+    Callback,
     HistoryRecorder,
     NSGA2State,
     generation_blind,
+    generation_summary,
     state_from_dict,
     state_to_dict,
 )
@@ -21,11 +23,13 @@ __all__ = [
     "NSGA2",
     "TIMING_KEYS",
     "BinaryEncoding",
+    "Callback",
     "HistoryRecorder",
     "ModeSettings",
     "NSGA2Settings",
     "NSGA2State",
     "generation_blind",
+    "generation_summary",
     "state_from_dict",
     "state_to_dict",
 ]

@@ -23,6 +23,9 @@ from harness.nsga2.strategies import Strategy, make_strategy
 Evaluate = Callable[[np.ndarray, int], np.ndarray]
 """Batch evaluation: decoded genes (n, n_var) and the generation index → objectives (n, n_obj)."""
 
+Callback = Callable[["NSGA2State"], None]
+"""Sees each evaluated, ranked generation (e.g. records history, writes a checkpoint)."""
+
 TIMING_KEYS = (
     "evaluation", "non_dominated_sort", "crowding", "comprehensive_fitness", "crossover_mutation",
 )
@@ -105,21 +108,21 @@ class NSGA2:
         epoch = np.concatenate([state.epoch[state.ps], np.full(n_children, -1)])
         return self._rank(state.generation + 1, bits, F, epoch, rng, timings)
 
-    def run(
-        self, seed: int, callback: Callable[[NSGA2State], None] | None = None
-    ) -> NSGA2State:
+    def done(self, state: NSGA2State) -> bool:
+        """True once `state` is the last generation (n_generations − 1)."""
+        return state.generation >= self.settings.n_generations - 1
+
+    def run(self, seed: int, callback: Callback | None = None) -> NSGA2State:
         """All generations from a seed; `callback` sees every state, generation 0 included."""
         state = self.initialize(seed)
         if callback:
             callback(state)
         return self.resume(state, callback)
 
-    def resume(
-        self, state: NSGA2State, callback: Callable[[NSGA2State], None] | None = None
-    ) -> NSGA2State:
-        """Continue from `state` up to generation n_generations − 1; `callback` sees each new
-        state."""
-        while state.generation < self.settings.n_generations - 1:
+    def resume(self, state: NSGA2State, callback: Callback | None = None) -> NSGA2State:
+        """The driver loop: step from `state` until `done`; `callback` sees each new state
+        (a checkpointing callback makes the run resumable from any state it saw)."""
+        while not self.done(state):
             state = self.step(state)
             if callback:
                 callback(state)
@@ -207,10 +210,17 @@ class HistoryRecorder:
 
     def __call__(self, state: NSGA2State) -> None:
         self.records.extend(self.algorithm.records(state))
-        summary = {"generation": state.generation, "mode": state.mode,
-                   "n_evaluated": state.n_evaluated}
-        summary.update({f"t_{k}": v for k, v in state.timings.items()})
-        self.generations.append(summary)
+        self.generations.append(generation_summary(state))
+
+
+def generation_summary(state: NSGA2State) -> dict[str, Any]:
+    """One generation's summary: generation, mode, individuals evaluated, and the seconds of
+    each step as `t_<step>` (TIMING_KEYS, the paper's Table 5)."""
+    summary: dict[str, Any] = {
+        "generation": state.generation, "mode": state.mode, "n_evaluated": state.n_evaluated,
+    }
+    summary.update({f"t_{k}": state.timings[k] for k in TIMING_KEYS})
+    return summary
 
 
 def _bit_string(bits: np.ndarray) -> str:

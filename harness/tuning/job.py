@@ -30,7 +30,14 @@ from harness.common.files import finite_or_none, write_text_atomic
 from harness.common.paths import default_study_path
 from harness.config.gains import PitchGains, save_gains
 from harness.config.study import GENE_NAMES, OBJECTIVE_NAMES, RobustConfig, Study
-from harness.nsga2 import NSGA2, TIMING_KEYS, NSGA2State, state_from_dict, state_to_dict
+from harness.nsga2 import (
+    NSGA2,
+    TIMING_KEYS,
+    NSGA2State,
+    generation_summary,
+    state_from_dict,
+    state_to_dict,
+)
 from harness.runs.farm import Farm
 from harness.runs.monte_carlo import scenario_setups
 from harness.runs.tasks import gains_of
@@ -234,29 +241,31 @@ class TuneJob:
     def run(
         self, resume: bool = False, progress: Callable[[GenerationReport], None] | None = None
     ) -> TuneResult:
-        """Run (or resume) to the last generation, writing every output; return the result."""
+        """Run (or resume) to the last generation with the algorithm's own loop, every
+        generation committed (history, runtime, checkpoint) as it is seen; return the result."""
         started = time.perf_counter()
-        state, resumed_from = self._start(resume, started, progress)
-        while state.generation < self.config.n_generations - 1:
-            state = self.algorithm.step(state)
-            self._commit(state, started, progress)
-        return self._finish(state, self._elapsed(started), resumed_from)
 
-    def _start(self, resume: bool, started: float, progress) -> tuple[NSGA2State, int | None]:
-        path = self.out / CHECKPOINT
+        def commit(state: NSGA2State) -> None:
+            self._commit(state, started, progress)
+
         if resume:
-            state = self._load(path)
+            state = self._load(self.out / CHECKPOINT)
             if progress:
                 progress(self._report(state, started))
-            return state, state.generation
-        if path.exists():
+            resumed_from: int | None = state.generation
+            state = self.algorithm.resume(state, commit)
+        else:
+            self._check_fresh()
+            resumed_from = None
+            state = self.algorithm.run(self.config.seed, commit)
+        return self._finish(state, self._elapsed(started), resumed_from)
+
+    def _check_fresh(self) -> None:
+        if (self.out / CHECKPOINT).exists():
             raise TuneError(
                 f"{self.out} already holds a tuning run ({CHECKPOINT}); pass --resume to "
                 "continue it or choose another --out"
             )
-        state = self.algorithm.initialize(self.config.seed)
-        self._commit(state, started, progress)
-        return state, None
 
     def _elapsed(self, started: float) -> float:
         return self._elapsed_before + time.perf_counter() - started
@@ -298,14 +307,8 @@ class TuneJob:
         return frame[list(self.columns)]
 
     def _runtime_frame(self, state: NSGA2State, elapsed_s: float) -> pd.DataFrame:
-        row: dict[str, Any] = {
-            "generation": state.generation,
-            "mode": state.mode,
-            "n_evaluated": state.n_evaluated,
-        }
-        row.update(self.farm.stats.as_dict())
-        row.update({f"t_{k}_s": state.timings[k] for k in TIMING_KEYS})
-        row["elapsed_s"] = elapsed_s
+        row = generation_summary(state) | self.farm.stats.as_dict() | {"elapsed_s": elapsed_s}
+        row |= {f"t_{k}_s": row.pop(f"t_{k}") for k in TIMING_KEYS}
         return pd.DataFrame([row])[list(RUNTIME_COLUMNS)]
 
     # -- checkpoint ---------------------------------------------------------------------------
