@@ -11,8 +11,10 @@ import dataclasses
 import math
 import sys
 import typing
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any, TypeVar
 
 from harness.common.errors import SEED_MAX, UserError
 
@@ -28,20 +30,43 @@ from harness.config.noise_mode import NoiseMode
 GENE_NAMES = ("kp", "ki", "kd", "ka", "kb", "kc")
 MIN_HANG_S = 0.25  # s: the idling motor needs this long to spin the propeller up on the tether
 OBJECTIVE_NAMES = ("rp", "az_max_mps2", "vi_max_mps", "hd_max_m", "alpha_max_deg")
+T = TypeVar("T")
 
 
 class StudyError(UserError):
     """A study file that cannot be used; the message names the file and the key."""
 
 
-def _range(lo: float | None = None, hi: float | None = None, *, open_lo: bool = False):
+def table_field(
+    lo: float | None = None,
+    hi: float | None = None,
+    *,
+    open_lo: bool = False,
+    choices: tuple[str, ...] = (),
+    length: int | None = None,
+    distinct: bool = False,
+    convert: Callable[[object, str], object] | None = None,
+    internal: bool = False,
+) -> Any:
+    """A dataclass field read from a TOML table by `table_of`: a number in [lo, hi] (left-open
+    with `open_lo`), a word of `choices`; an array of exactly `length` items or of `distinct`
+    ones, each item checked so; `convert(value, key)` reads the value instead; an `internal`
+    field is not read from the file (it defaults to "")."""
+    meta = {"range": (lo, hi, open_lo), "choices": choices, "length": length,
+            "distinct": distinct, "convert": convert}  # fmt: skip
+    if internal:
+        return field(default="", metadata={"internal": True})
+    return field(metadata=meta)
+
+
+def _range(lo: float | None = None, hi: float | None = None, *, open_lo: bool = False) -> Any:
     """Field metadata: the closed (or left-open) interval a number must lie in."""
-    return field(metadata={"range": (lo, hi, open_lo)})
+    return table_field(lo, hi, open_lo=open_lo)
 
 
-def _choice(*values: str):
+def _choice(*values: str) -> Any:
     """Field metadata: the words a text value may take."""
-    return field(metadata={"choices": values})
+    return table_field(choices=values)
 
 
 @dataclass(frozen=True)
@@ -272,94 +297,127 @@ class Study:
     ga: GaConfig
     monte_carlo: MonteCarloConfig
     robust: RobustConfig
-    source: str = ""
+    source: str = table_field(internal=True)
 
 
 def load_study(path: str | Path | None = None) -> Study:
     """Read and validate a study file (the paper's defaults when `path` is None)."""
     path = Path(path) if path is not None else default_study_path()
-    text = read_user_file(path, "study file", StudyError)
+    study = read_toml_file(path, Study, "study file", StudyError)
     try:
-        raw = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise StudyError(f"study file {path} is not valid TOML: {exc}") from None
-    try:
-        study = _build(Study, raw, "", skip={"source"})
         _check_consistency(study)
     except StudyError as exc:
         raise StudyError(f"study file {path}: {exc}") from None
     return dataclasses.replace(study, source=str(path))
 
 
-def _build(cls: type, raw: object, where: str, skip: frozenset[str] | set[str] = frozenset()):
-    """Build dataclass `cls` from a TOML table, checking keys, types and ranges."""
+def read_toml_file(path: Path, cls: type[T], what: str, error: type[UserError]) -> T:
+    """A TOML file read into dataclass `cls` by `table_of`; unreadable, not TOML or not valid is
+    one `error` sentence naming `what` (e.g. "study file"), the file and the key."""
+    text = read_user_file(path, what, error)
+    try:
+        raw = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise error(f"{what} {path} is not valid TOML: {exc}") from None
+    try:
+        return table_of(cls, raw, error=error)
+    except error as exc:
+        raise error(f"{what} {path}: {exc}") from None
+
+
+def table_of(cls: type[T], raw: object, where: str = "", error: type[UserError] = StudyError) -> T:
+    """Build dataclass `cls` from a TOML table, checking keys, types and ranges (`table_field`):
+    an unknown key, a missing key, a wrong type or a value out of range raises `error` with one
+    sentence naming the key. The one validator of the study file and the study plans."""
     if not isinstance(raw, dict):
-        raise StudyError(f"[{where or 'top level'}] must be a table")
+        raise error(f"[{where or 'top level'}] must be a table")
     hints = typing.get_type_hints(cls)
-    fields = {f.name: f for f in dataclasses.fields(cls) if f.name not in skip}
+    fields = {f.name: f for f in dataclasses.fields(cls) if not f.metadata.get("internal")}
     unknown = sorted(set(raw) - set(fields))
     if unknown:
-        raise StudyError(f"unknown key {_key(where, unknown[0])}")
+        raise error(f"unknown key {_key(where, unknown[0])}")
     values = {}
     for name, fld in fields.items():
         key = _key(where, name)
         if name not in raw:
-            raise StudyError(f"missing key {key}")
-        values[name] = _convert(hints[name], raw[name], key)
-        _check_range(fld, values[name], key)
+            raise error(f"missing key {key}")
+        convert = fld.metadata.get("convert")
+        if convert is not None:
+            values[name] = convert(raw[name], key)
+            continue
+        values[name] = _convert(hints[name], raw[name], key, error)
+        _check_field(fld, values[name], key, error)
     return cls(**values)
 
 
-def _convert(hint: object, value: object, key: str):
+def _convert(hint: object, value: object, key: str, error: type[UserError]):
     """Convert one TOML value to the annotated type, or raise naming the key."""
     origin = typing.get_origin(hint)
     if dataclasses.is_dataclass(hint):
-        return _build(hint, value, key)
+        return table_of(hint, value, key, error)
     if origin is dict:
         _, item_hint = typing.get_args(hint)
         if not isinstance(value, dict) or not value:
-            raise StudyError(f"{key} must be a non-empty table")
-        return {k: _convert(item_hint, v, f"{key}.{k}") for k, v in value.items()}
+            raise error(f"{key} must be a non-empty table")
+        return {k: _convert(item_hint, v, f"{key}.{k}", error) for k, v in value.items()}
     if origin is tuple:
+        item_hint = typing.get_args(hint)[0]
         if not isinstance(value, list) or not value:
-            raise StudyError(f"{key} must be a non-empty array of numbers")
-        return tuple(_convert(float, v, f"{key}[{i}]") for i, v in enumerate(value))
-    return _scalar(hint, value, key)
+            raise error(f"{key} must be a non-empty array of {_KINDS[item_hint]}s")
+        return tuple(_convert(item_hint, v, f"{key}[{i}]", error) for i, v in enumerate(value))
+    return _scalar(hint, value, key, error)
 
 
-def _scalar(hint: object, value: object, key: str):
+_KINDS = {bool: "boolean", int: "integer", float: "number", str: "string", Path: "path"}
+
+
+def _scalar(hint: object, value: object, key: str, error: type[UserError]):
     if hint is bool:
         if not isinstance(value, bool):
-            raise StudyError(f"{key} must be true or false, not {value!r}")
+            raise error(f"{key} must be true or false, not {value!r}")
         return value
     if hint is int:
         if isinstance(value, bool) or not isinstance(value, int):
-            raise StudyError(f"{key} must be an integer, not {value!r}")
+            raise error(f"{key} must be an integer, not {value!r}")
         return value
     if hint is float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise StudyError(f"{key} must be a number, not {value!r}")
+            raise error(f"{key} must be a number, not {value!r}")
         if not math.isfinite(value):
-            raise StudyError(f"{key} must be finite, not {value!r}")
+            raise error(f"{key} must be finite, not {value!r}")
         return float(value)
-    if hint is str:
+    if hint in (str, Path):
         if not isinstance(value, str) or not value:
-            raise StudyError(f"{key} must be a non-empty string, not {value!r}")
-        return value
+            raise error(f"{key} must be a non-empty string, not {value!r}")
+        return Path(value) if hint is Path else value
     raise TypeError(f"unsupported study field type {hint!r} at {key}")  # a bug, not user input
 
 
-def _check_range(fld: dataclasses.Field, value: object, key: str) -> None:
+def _check_field(fld: dataclasses.Field, value: object, key: str, error: type[UserError]) -> None:
+    """The field's rules (`table_field`): on the value, or on each item of an array."""
+    if not isinstance(value, tuple):
+        _check_range(fld, value, key, error)
+        return
+    length = fld.metadata.get("length")
+    if length is not None and len(value) != length:
+        raise error(f"{key} needs {length} values, not {len(value)}")
+    if fld.metadata.get("distinct") and len(set(value)) != len(value):
+        raise error(f"{key} lists a value twice")
+    for i, item in enumerate(value):
+        _check_range(fld, item, f"{key}[{i}]", error)
+
+
+def _check_range(fld: dataclasses.Field, value: object, key: str, error: type[UserError]) -> None:
     choices = fld.metadata.get("choices")
-    if choices is not None and value not in choices:
-        raise StudyError(f"{key} = {value!r} must be one of {', '.join(choices)}")
+    if choices and value not in choices:
+        raise error(f"{key} = {value!r} must be one of {', '.join(choices)}")
     lo, hi, open_lo = fld.metadata.get("range", (None, None, False))
     if not isinstance(value, (int, float)) or isinstance(value, bool):
         return
     if lo is not None and (value < lo or (open_lo and value == lo)):
-        raise StudyError(f"{key} = {value} must be {'>' if open_lo else '>='} {lo}")
+        raise error(f"{key} = {value} must be {'>' if open_lo else '>='} {lo}")
     if hi is not None and value > hi:
-        raise StudyError(f"{key} = {value} must be <= {hi}")
+        raise error(f"{key} = {value} must be <= {hi}")
 
 
 def field_range(cls: type, name: str) -> tuple[float, float]:

@@ -16,16 +16,15 @@ from __future__ import annotations
 
 import json
 import re
-import sys
 import time
 from collections.abc import Callable
 from concurrent.futures import Executor
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
 
 from harness.common.files import read_user_file, write_json_atomic, write_text_atomic
-from harness.config.study import Study, load_study
+from harness.config.study import Study, load_study, read_toml_file, table_field
 from harness.runs.farm import Farm, executor_factory
 from harness.studies.reproduction import (
     DONE,
@@ -33,20 +32,12 @@ from harness.studies.reproduction import (
     NoProgress,
     PlanError,
     Progress,
-    _integer,
-    _list,
-    _number,
-    _section,
-    _text,
     load_plan,
+    seed_list,
+    share,
     shown,
 )
 from harness.tuning.job import CHECKPOINT, TuneConfig, TuneJob
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover
-    import tomli as tomllib
 
 DONE_FORMAT = "pullup-jsb study priority sub-run"
 READING_KEYS = {
@@ -65,13 +56,14 @@ def default_priority_plan_path() -> Path:
 
 @dataclass(frozen=True)
 class Reading:
-    """A strategy ("A" or "B") and the [ga] reading keys it runs with."""
+    """A strategy ("A" or "B") and the [ga] reading keys it runs with; `name` is its key in
+    the plan's [readings]."""
 
-    name: str
-    strategy: str
-    fc_role: str
-    segments: str
-    failed_dominance: str
+    strategy: str = table_field(choices=("A", "B"))
+    fc_role: str = table_field(choices=READING_KEYS["fc_role"])
+    segments: str = table_field(choices=READING_KEYS["segments"])
+    failed_dominance: str = table_field(choices=READING_KEYS["failed_dominance"])
+    name: str = table_field(internal=True)
 
     def keys(self) -> dict[str, str]:
         return {k: getattr(self, k) for k in READING_KEYS}
@@ -88,19 +80,44 @@ class Reading:
 
 @dataclass(frozen=True)
 class PrioritySizes:
-    seeds: tuple[int, ...]
-    population: int
-    generations: int
+    seeds: tuple[int, ...] = seed_list()
+    population: int = table_field(4, 100000)
+    generations: int = table_field(1, 100000)
 
 
 @dataclass(frozen=True)
 class PriorityCriteria:
     """Welch's t level, Fig. 7's "no less than 85 %" share, the stable-share rule."""
 
-    alpha: float
-    share_high: float
-    stable_band: float
-    final_window: float
+    alpha: float = share()
+    share_high: float = share()
+    stable_band: float = share()
+    final_window: float = share()
+
+
+@dataclass(frozen=True)
+class PriorityRuns:
+    """[runs]: the convergence readings and their importance vector, the variant readings, the
+    variants of Table 7 and the control (names of [readings] and of the study's priorities)."""
+
+    convergence: tuple[str, ...] = table_field(distinct=True)
+    convergence_priority: str
+    variant_readings: tuple[str, ...] = table_field(distinct=True)
+    variants: tuple[str, ...] = table_field(distinct=True)
+    control: str
+
+
+@dataclass(frozen=True)
+class PriorityPlanFile:
+    """A priority plan file as written (data/studies/priority.toml)."""
+
+    study: Path
+    paper: Path
+    full: PrioritySizes
+    quick: PrioritySizes
+    readings: dict[str, Reading]
+    runs: PriorityRuns
+    findings: PriorityCriteria
 
 
 @dataclass(frozen=True)
@@ -123,72 +140,43 @@ class PriorityPlan:
     paper: dict[str, dict[str, Any]]
 
 
-_SIZES = {
-    "seeds": _list(_integer(0)),
-    "population": _integer(4, 100000),
-    "generations": _integer(1, 100000),
-}
-_READING = {"strategy": _text(("A", "B"))} | {k: _text(v) for k, v in READING_KEYS.items()}
-_RUNS = {
-    "convergence": _list(_text()),
-    "convergence_priority": _text(),
-    "variant_readings": _list(_text()),
-    "variants": _list(_text()),
-    "control": _text(),
-}
-_CRITERIA = {k: _number(0.0, 1.0) for k in ("alpha", "share_high", "stable_band", "final_window")}
-
-
 def load_priority_plan(path: Path | None = None, quick: bool = False) -> PriorityPlan:
     """Read and validate a plan; `quick` takes its [quick] sizes."""
     path = Path(path) if path is not None else default_priority_plan_path()
-    try:
-        raw = tomllib.loads(read_user_file(path, "plan file", PlanError))
-    except tomllib.TOMLDecodeError as exc:
-        raise PlanError(f"plan file {path} is not valid TOML: {exc}") from None
+    raw = read_toml_file(path, PriorityPlanFile, "plan file", PlanError)
     try:
         return _build(path, raw, quick)
     except PlanError as exc:
         raise PlanError(f"plan file {path}: {exc}") from None
 
 
-def _build(path: Path, raw: dict[str, Any], quick: bool) -> PriorityPlan:
-    names = ("study", "paper", "full", "quick", "readings", "runs", "findings")
-    top = _section(raw, "top level", dict.fromkeys(names, lambda v, k: v))
-    study_path = path.parent / _text()(top["study"], "study")
-    sizes = PrioritySizes(**_section(top["quick" if quick else "full"], "sizes", _SIZES))
-    if not isinstance(top["readings"], dict) or not top["readings"]:
-        raise PlanError("[readings] must be a non-empty table")
-    readings = {
-        name: Reading(name, **_section(value, f"readings.{name}", _READING))
-        for name, value in top["readings"].items()
-    }
-    runs = _section(top["runs"], "runs", _RUNS)
+def _build(path: Path, raw: PriorityPlanFile, quick: bool) -> PriorityPlan:
+    readings = {name: replace(r, name=name) for name, r in raw.readings.items()}
+    runs = raw.runs
     for key in ("convergence", "variant_readings"):
-        unknown = [r for r in runs[key] if r not in readings]
+        unknown = [r for r in getattr(runs, key) if r not in readings]
         if unknown:
             raise PlanError(f"runs.{key}: {unknown[0]} is not in [readings]")
+    study_path = path.parent / raw.study
     study = load_study(study_path)
-    priorities = (runs["convergence_priority"], runs["control"], *runs["variants"])
+    priorities = (runs.convergence_priority, runs.control, *runs.variants)
     unknown = [p for p in priorities if p not in study.objectives.priorities]
     if unknown:
         raise PlanError(f"runs: {unknown[0]} is not in the study's [objectives.priorities]")
-    criteria = PriorityCriteria(**_section(top["findings"], "findings", _CRITERIA))
-    paper = load_plan(path.parent / _text()(top["paper"], "paper")).paper
     return PriorityPlan(
         path,
         study_path,
         study,
         quick,
-        sizes,
+        raw.quick if quick else raw.full,
         readings,
-        runs["convergence"],
-        runs["convergence_priority"],
-        runs["variant_readings"],
-        runs["variants"],
-        runs["control"],
-        criteria,
-        paper,
+        runs.convergence,
+        runs.convergence_priority,
+        runs.variant_readings,
+        runs.variants,
+        runs.control,
+        raw.findings,
+        load_plan(path.parent / raw.paper).paper,
     )
 
 

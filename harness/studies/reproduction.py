@@ -17,10 +17,9 @@ from __future__ import annotations
 import json
 import math
 import os
-import sys
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass, field, fields, make_dataclass, replace
 from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any, Protocol
@@ -29,10 +28,10 @@ import numpy as np
 import pandas as pd
 
 from harness.common.errors import UserError
-from harness.common.files import read_user_file, write_json_atomic
+from harness.common.files import write_json_atomic
 from harness.common.paths import data_dir, default_gains_path
 from harness.config.gains import PitchGains, gains_from_mapping, load_gains, save_gains
-from harness.config.study import Study, load_study
+from harness.config.study import Study, load_study, read_toml_file, table_field
 from harness.nsga2 import TIMING_KEYS
 from harness.runs.farm import make_farm
 from harness.runs.monte_carlo import ENTRY_STATE, MonteCarloJob, NoiseMode, run_monte_carlo
@@ -41,11 +40,6 @@ from harness.runs.replay import MODES, bias_pct, read_replay_log, replay
 from harness.runs.replay import write_outputs as write_replay_outputs
 from harness.runs.tasks import METRIC_NAMES
 from harness.tuning.job import CHECKPOINT, HISTORY, RUNTIME, TuneConfig, TuneJob, read_history
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover
-    import tomli as tomllib
 
 RUNS_DIR = "runs"  # sub-run folders under --out (the top-level .gitignore ignores runs/)
 DONE = "done.json"
@@ -64,49 +58,137 @@ def default_plan_path() -> Path:
 
 
 # -- the plan -----------------------------------------------------------------------------------
+NOISE_MODES = tuple(m.value for m in NoiseMode)
+
+
+def seed_list() -> Any:
+    """A plan's list of tuning seeds: distinct integers ≥ 0."""
+    return table_field(0, 10**9, distinct=True)
+
+
 @dataclass(frozen=True)
 class Sizes:
     """How large the study is: tuning seeds (A/B and variants), GA sizes, Monte Carlo runs."""
 
-    seeds: tuple[int, ...]
-    variant_seeds: tuple[int, ...]
-    population: int
-    generations: int
-    mc_runs: int
+    seeds: tuple[int, ...] = seed_list()
+    variant_seeds: tuple[int, ...] = seed_list()
+    population: int = table_field(4, 100000)
+    generations: int = table_field(1, 100000)
+    mc_runs: int = table_field(1, 1_000_000)
+
+
+def _replay_gains(value: object, key: str) -> str | PitchGains:
+    """`runs.replay_gains`: "tuned", "shipped" or a table of the six genes."""
+    if isinstance(value, str) and value in GAINS:
+        return value
+    if isinstance(value, dict):
+        return gains_from_mapping(value, key)
+    raise PlanError(f"{key} must be one of {', '.join(GAINS)} or a table of the genes")
+
+
+REPLAY_GAINS: Any = table_field(convert=_replay_gains)
 
 
 @dataclass(frozen=True)
 class Runs:
-    """Which sub-runs: strategies, variants, Monte Carlo and replay settings."""
+    """Which sub-runs: strategies, variants, Monte Carlo and replay settings (paths relative to
+    the plan file)."""
 
-    strategies: tuple[str, ...]
-    variants: tuple[str, ...]
-    variant_strategy: str
-    mc_seed: int
-    mc_noise: tuple[str, ...]
-    mc_gains: str
+    strategies: tuple[str, ...] = table_field(choices=("A", "B"), distinct=True)
+    variants: tuple[str, ...] = table_field(distinct=True)
+    variant_strategy: str = table_field(choices=("A", "B"))
+    mc_seed: int = table_field(0, 10**9)
+    mc_noise: tuple[str, ...] = table_field(choices=NOISE_MODES, distinct=True)
+    mc_gains: str = table_field(choices=GAINS)
     mc_robust_gains: Path
     mc_robust_study: Path
-    mc_robust_noise: tuple[str, ...]
+    mc_robust_noise: tuple[str, ...] = table_field(choices=NOISE_MODES, distinct=True)
     replay_log: Path
-    replay_modes: tuple[str, ...]
-    replay_gains: str | PitchGains
+    replay_modes: tuple[str, ...] = table_field(choices=MODES, distinct=True)
+    replay_gains: str | PitchGains = REPLAY_GAINS
+
+
+def share() -> Any:
+    """A fraction in [0, 1]."""
+    return table_field(0.0, 1.0)
 
 
 @dataclass(frozen=True)
 class Criteria:
     """How a finding's verdict is decided (see `harness.studies.findings`)."""
 
-    stable_band: float
-    final_window: float
-    close_yes: float
-    close_partly: float
-    mc_partly_rate: float
-    evaluation_share: float
-    evaluation_rise: float
-    early_entry_s: float
-    alpha: float
-    close_sd: float
+    stable_band: float = share()
+    final_window: float = share()
+    close_yes: float = share()
+    close_partly: float = share()
+    mc_partly_rate: float = share()
+    evaluation_share: float = share()
+    evaluation_rise: float = table_field(0.0, 100.0)
+    early_entry_s: float = table_field(0.0, 100.0)
+    alpha: float = share()
+    close_sd: float = table_field(0.0, 100.0)
+
+
+def _values(n: int) -> Any:
+    """The paper's n numbers of one row (a table's metrics, or [simulation, test])."""
+    return table_field(-1e9, 1e9, length=n)
+
+
+PaperTable5 = make_dataclass(
+    "PaperTable5",
+    [(k, float, table_field(0.0, 1e6))
+     for k in (*TIMING_KEYS, "evaluation_nominal_only", "evaluation_all_cases")],
+    frozen=True,
+)  # fmt: skip
+PaperTable6 = make_dataclass(
+    "PaperTable6",
+    [(f"{s}_{stat}", tuple[float, ...], _values(4)) for s in "AB" for stat in ("mean", "min")]
+    + [(f"{s}_stable_generation", int, table_field(0, 10**9)) for s in "AB"],
+    frozen=True,
+)
+PaperTable8 = make_dataclass(
+    "PaperTable8",
+    [(f"{v}_{stat}", tuple[float, ...], _values(4)) for v in PAPER_VARIANTS
+     for stat in ("mean", "range")],
+    frozen=True,
+)  # fmt: skip
+
+
+@dataclass(frozen=True)
+class PaperTable10:
+    """Table 10 (§4.2): [simulation, test] pairs, the test's H_d bias (%) and pull-up lead (s)."""
+
+    vi_max_mps: tuple[float, ...] = _values(2)
+    hd_bias_pct: float = table_field(-1e9, 1e9)
+    az_max_mps2: tuple[float, ...] = _values(2)
+    q_sim_dps: tuple[float, ...] = _values(2)
+    q_log_dps: tuple[float, ...] = _values(2)
+    de_sim_deg: tuple[float, ...] = _values(2)
+    de_log_deg: tuple[float, ...] = _values(2)
+    pullup_earlier_s: float = table_field(-1e9, 1e9)
+    d_pullup_s: tuple[float, ...] = _values(2)
+
+
+@dataclass(frozen=True)
+class PaperTables:
+    """[paper.*]: the paper's numbers the report compares with (Tables 5, 6, 8, 10)."""
+
+    table5: PaperTable5
+    table6: PaperTable6
+    table8: PaperTable8
+    table10: PaperTable10
+
+
+@dataclass(frozen=True)
+class PlanFile:
+    """A reproduction plan file as written (data/studies/reproduction.toml)."""
+
+    study: Path
+    full: Sizes
+    quick: Sizes
+    runs: Runs
+    findings: Criteria
+    paper: PaperTables
 
 
 @dataclass(frozen=True)
@@ -124,177 +206,37 @@ class Plan:
     paper: dict[str, dict[str, Any]]
 
 
-Convert = Callable[[object, str], Any]
-
-
-def _number(lo: float, hi: float) -> Convert:
-    def convert(value: object, key: str) -> float:
-        if (
-            isinstance(value, bool)
-            or not isinstance(value, (int, float))
-            or not math.isfinite(value)
-        ):
-            raise PlanError(f"{key} must be a finite number, not {value!r}")
-        if not lo <= value <= hi:
-            raise PlanError(f"{key} = {value} must lie in [{lo:g}, {hi:g}]")
-        return float(value)
-
-    return convert
-
-
-def _integer(lo: int, hi: int = 10**9) -> Convert:
-    def convert(value: object, key: str) -> int:
-        if isinstance(value, bool) or not isinstance(value, int) or not lo <= value <= hi:
-            raise PlanError(f"{key} must be an integer in [{lo}, {hi}], not {value!r}")
-        return value
-
-    return convert
-
-
-def _text(allowed: Sequence[str] = ()) -> Convert:
-    def convert(value: object, key: str) -> str:
-        if not isinstance(value, str) or not value or (allowed and value not in allowed):
-            choice = f" (one of {', '.join(allowed)})" if allowed else ""
-            raise PlanError(f"{key} must be a non-empty string{choice}, not {value!r}")
-        return value
-
-    return convert
-
-
-def _list(item: Convert, length: int | None = None) -> Convert:
-    """A non-empty list of distinct items (of exactly `length` items, repeats allowed)."""
-
-    def convert(value: object, key: str) -> tuple[Any, ...]:
-        if not isinstance(value, list) or not value:
-            raise PlanError(f"{key} must be a non-empty array, not {value!r}")
-        items = tuple(item(v, f"{key}[{i}]") for i, v in enumerate(value))
-        if length is not None and len(items) != length:
-            raise PlanError(f"{key} needs {length} values, not {len(items)}")
-        if length is None and len(set(items)) != len(items):
-            raise PlanError(f"{key} lists a value twice")
-        return items
-
-    return convert
-
-
-def _section(raw: object, where: str, schema: dict[str, Convert]) -> dict[str, Any]:
-    """Table `where` converted key by key; unknown and missing keys are errors."""
-    if not isinstance(raw, dict):
-        raise PlanError(f"[{where}] must be a table")
-    unknown = sorted(set(raw) - set(schema))
-    if unknown:
-        raise PlanError(f"unknown key {where}.{unknown[0]}")
-    missing = [k for k in schema if k not in raw]
-    if missing:
-        raise PlanError(f"missing key {where}.{missing[0]}")
-    return {k: convert(raw[k], f"{where}.{k}") for k, convert in schema.items()}
-
-
-_ANY = _number(-1e9, 1e9)
-_SIZES = {
-    "seeds": _list(_integer(0)),
-    "variant_seeds": _list(_integer(0)),
-    "population": _integer(4, 100000),
-    "generations": _integer(1, 100000),
-    "mc_runs": _integer(1, 1_000_000),
-}
-_RUNS = {
-    "strategies": _list(_text(("A", "B"))),
-    "variants": _list(_text()),
-    "variant_strategy": _text(("A", "B")),
-    "mc_seed": _integer(0),
-    "mc_noise": _list(_text(tuple(m.value for m in NoiseMode))),
-    "mc_gains": _text(("tuned", "shipped")),
-    "mc_robust_gains": _text(),
-    "mc_robust_study": _text(),
-    "mc_robust_noise": _list(_text(tuple(m.value for m in NoiseMode))),
-    "replay_log": _text(),
-    "replay_modes": _list(_text(MODES)),
-    "replay_gains": lambda v, k: (
-        _text(GAINS)(v, k) if isinstance(v, str) else gains_from_mapping(v, k)
-    ),
-}
-_CRITERIA = {
-    name: _number(0.0, 1.0)
-    for name in (
-        "stable_band",
-        "final_window",
-        "close_yes",
-        "close_partly",
-        "mc_partly_rate",
-        "evaluation_share",
-    )
-} | {
-    "evaluation_rise": _number(0.0, 100.0),
-    "early_entry_s": _number(0.0, 100.0),
-    "alpha": _number(0.0, 1.0),
-    "close_sd": _number(0.0, 100.0),
-}
-_PAPER = {
-    "table5": {
-        k: _number(0.0, 1e6)
-        for k in (*TIMING_KEYS, "evaluation_nominal_only", "evaluation_all_cases")
-    },
-    "table6": {f"{s}_{stat}": _list(_ANY, 4) for s in "AB" for stat in ("mean", "min")}
-    | {f"{s}_stable_generation": _integer(0) for s in "AB"},
-    "table8": {f"{v}_{stat}": _list(_ANY, 4) for v in PAPER_VARIANTS for stat in ("mean", "range")},
-    "table10": {
-        "vi_max_mps": _list(_ANY, 2),
-        "hd_bias_pct": _ANY,
-        "az_max_mps2": _list(_ANY, 2),
-        "q_sim_dps": _list(_ANY, 2),
-        "q_log_dps": _list(_ANY, 2),
-        "de_sim_deg": _list(_ANY, 2),
-        "de_log_deg": _list(_ANY, 2),
-        "pullup_earlier_s": _ANY,
-        "d_pullup_s": _list(_ANY, 2),
-    },
-}
-
-
 def load_plan(path: Path | None = None, quick: bool = False, seeds: int | None = None) -> Plan:
     """Read and validate a plan; `quick` takes its [quick] sizes, `seeds` N the A/B seeds 1..N."""
     path = Path(path) if path is not None else default_plan_path()
-    try:
-        raw = tomllib.loads(read_user_file(path, "plan file", PlanError))
-    except tomllib.TOMLDecodeError as exc:
-        raise PlanError(f"plan file {path} is not valid TOML: {exc}") from None
+    raw = read_toml_file(path, PlanFile, "plan file", PlanError)
     try:
         return _build_plan(path, raw, quick, seeds)
     except PlanError as exc:
         raise PlanError(f"plan file {path}: {exc}") from None
 
 
-def _build_plan(path: Path, raw: dict[str, Any], quick: bool, seeds: int | None) -> Plan:
-    top = _section(
-        raw,
-        "top level",
-        dict.fromkeys(("study", "full", "quick", "runs", "findings", "paper"), lambda v, k: v),
-    )
-    study_path = path.parent / _text()(top["study"], "study")
-    both = {name: Sizes(**_section(top[name], name, _SIZES)) for name in ("full", "quick")}
-    sizes = both["quick" if quick else "full"]
+def _build_plan(path: Path, raw: PlanFile, quick: bool, seeds: int | None) -> Plan:
+    sizes = raw.quick if quick else raw.full
     if seeds is not None:
         if seeds < 1:
             raise PlanError(f"--seeds must be at least 1, not {seeds}")
         sizes = replace(sizes, seeds=tuple(range(1, seeds + 1)))
-    runs = _section(top["runs"], "runs", _RUNS)
-    for key in ("replay_log", "mc_robust_gains", "mc_robust_study"):
-        runs[key] = path.parent / runs[key]
-        if not runs[key].is_file():
-            raise PlanError(f"runs.{key}: {runs[key]} is not a file")
-    paper_raw = _section(top["paper"], "paper", dict.fromkeys(_PAPER, lambda v, k: v))
-    paper = {
-        name: _section(paper_raw[name], f"paper.{name}", schema) for name, schema in _PAPER.items()
-    }
+    files = {k: path.parent / getattr(raw.runs, k)
+             for k in ("replay_log", "mc_robust_gains", "mc_robust_study")}  # fmt: skip
+    for key, file in files.items():
+        if not file.is_file():
+            raise PlanError(f"runs.{key}: {file} is not a file")
+    runs = replace(raw.runs, **files)
+    study_path = path.parent / raw.study
     study = load_study(study_path)
-    unknown = [v for v in runs["variants"] if v not in study.objectives.priorities]
+    unknown = [v for v in runs.variants if v not in study.objectives.priorities]
     if unknown:
         raise PlanError(
             f"runs.variants: {unknown[0]} is not in the study's [objectives.priorities]"
         )
-    criteria = Criteria(**_section(top["findings"], "findings", _CRITERIA))
-    return Plan(path, study_path, study, quick, sizes, Runs(**runs), criteria, paper)
+    paper = {f.name: asdict(getattr(raw.paper, f.name)) for f in fields(PaperTables)}
+    return Plan(path, study_path, study, quick, sizes, runs, raw.findings, paper)
 
 
 def shown(path: Path) -> str:

@@ -137,6 +137,10 @@ def test_the_shipped_plan_is_paper_scale():
         ('variants = ["C", "D", "E", "F"]', 'variants = ["C", "X"]', "X is not in the study"),
         ("A_mean = [29.217, 41.885, 116.504, 4.052]", "A_mean = [29.217]", "needs 4 values"),
         ("seeds = [1, 2, 3, 4, 5]", "seeds = [1, 1]", "lists a value twice"),
+        ("population = 40", 'population = "40"', "full.population must be an integer, not '40'"),
+        ("mc_seed = 0", "mc_seed = -1", "runs.mc_seed = -1 must be >= 0"),
+        ('mc_gains = "tuned"', 'mc_gains = "best"', "runs.mc_gains = 'best' must be one of"),
+        ("alpha = 0.05", "alpha = 1.5", "findings.alpha = 1.5 must be <= 1.0"),
     ],
 )
 def test_a_bad_plan_names_its_key(tmp_path: Path, old: str, new: str, message: str):
