@@ -34,7 +34,13 @@ from harness.config.gains import PitchGains
 from harness.config.study import StagesConfig, Study
 from harness.flight.metrics import DropMetrics
 from harness.flight.simulation import DropSetup, DropSimulator
-from harness.model.jsbsim_adapter import InitialState, Scales, release_properties, si_log_frame
+from harness.model.jsbsim_adapter import (
+    InitialState,
+    Scales,
+    elevon_norm_deg,
+    release_properties,
+    si_log_frame,
+)
 
 CONTROLLER = "pullup_controller"
 SCRIPT = "pullup_drop"
@@ -481,7 +487,7 @@ def _output_channel(norm_deg: float) -> str:
     )
 
 
-def controller_xml(study: Study, gains: PitchGains, norm_deg: float = 30.0) -> str:
+def controller_xml(study: Study, gains: PitchGains, norm_deg: float) -> str:
     """The pull-up controller as a JSBSim `<system>`; `norm_deg` is the surface deflection of a
     unit `fcs/*-cmd-norm` command (the elevon mixer's gain)."""
     limit = study.servo.elevon_limit_deg
@@ -614,17 +620,6 @@ def include_controller(main_text: str, source: Path) -> str:
     indent = match.group(1)
     line = f'{indent}<system file="{CONTROLLER}"/>  <!-- pullup-jsb export-fcs -->\n'
     return main_text[: match.start()] + line + main_text[match.start() :]
-
-
-def elevon_norm_deg(systems: Path) -> float:
-    """Deflection of a unit elevator command: the gain of `fcs/elevator-cmd-deg` in the
-    elevons system."""
-    path = systems / "elevons.xml"
-    root = SafeET.parse(path).getroot()
-    for gain in root.iter("pure_gain"):
-        if gain.get("name") == "fcs/elevator-cmd-deg":
-            return float(gain.findtext("gain"))
-    raise ExportError(f"{path} has no pure_gain fcs/elevator-cmd-deg")
 
 
 def csv_directive(folder: Path) -> dict[str, str]:

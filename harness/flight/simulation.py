@@ -16,7 +16,7 @@ import pandas as pd
 
 from harness.common.errors import UserError, check_number, check_seed
 from harness.config.gains import PitchGains
-from harness.config.study import ReleaseConfig, Study, field_range, monte_carlo_range
+from harness.config.study import ReleaseConfig, Study, StudyError, field_range, monte_carlo_range
 from harness.flight.controller import PullUpController, Stage, StageMachine
 from harness.flight.metrics import DropMetrics, violated_criterion
 from harness.model.jsbsim_adapter import (
@@ -188,6 +188,12 @@ class DropSimulator:
     def __init__(self, study: Study) -> None:
         self.study = study
         self.aircraft = JSBSimAircraft(study.aircraft.name, study.simulation.dt_s)
+        travel = self.aircraft.surface_limit_deg
+        if study.servo.elevon_limit_deg > travel:
+            raise StudyError(
+                f"servo.elevon_limit_deg = {study.servo.elevon_limit_deg:g} exceeds the elevon "
+                f"travel ±{travel:g}° of aircraft {study.aircraft.name} (its Systems/elevons.xml)"
+            )
 
     def run(
         self,

@@ -9,9 +9,12 @@ from __future__ import annotations
 
 import math
 import os
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
+import defusedxml.ElementTree as SafeET
 import pandas
 
 from harness.common.paths import jsbsim_root
@@ -109,6 +112,18 @@ INTEGRATORS = tuple(
 )
 
 
+def elevon_norm_deg(systems: Path) -> float:
+    """Elevon deflection (deg) of a unit `fcs/elevator-cmd-norm`: the gain of
+    `fcs/elevator-cmd-deg` in the aircraft's Systems/elevons.xml, its servo travel (the one
+    place of the aircraft's elevon limit)."""
+    path = systems / "elevons.xml"
+    root = SafeET.parse(path).getroot()
+    for gain in root.iter("pure_gain"):
+        if gain.get("name") == "fcs/elevator-cmd-deg":
+            return float(gain.findtext("gain"))
+    raise ValueError(f"{path} has no pure_gain fcs/elevator-cmd-deg")
+
+
 @dataclass(frozen=True)
 class InitialState:
     """Release state: position, attitude (deg), body velocity (m/s) and rates (deg/s).
@@ -188,7 +203,7 @@ class JSBSimAircraft:
         self.aircraft = aircraft
         self.dt_s = dt_s
         self.root = root or jsbsim_root()
-        self.surface_limit_deg = 30.0  # fcs/*-cmd-norm = 1 means 30 deg (Systems/elevons.xml)
+        self.surface_limit_deg = elevon_norm_deg(self.root / "aircraft" / aircraft / "Systems")
         self._turbulence_mps = 0.0
         self._load()
 
@@ -343,14 +358,21 @@ class JSBSimAircraft:
         integrators off), as it idles while the UAV hangs on the carrier: a release without a
         hang then starts with the propeller turning (a JSBSim propeller at rest never starts
         to windmill). Call it right after `reset`."""
+        with self._frozen():
+            self._throttle(throttle)
+            for _ in range(round(duration_s / self.dt_s)):
+                self.fdm.run()
+
+    @contextmanager
+    def _frozen(self) -> Iterator[None]:
+        """The equations of motion off inside (every switch of INTEGRATORS at 0), restored
+        after."""
         fdm = self.fdm
         saved = {k: fdm[k] for k in INTEGRATORS}
         try:
             for k in INTEGRATORS:
                 fdm[k] = 0
-            self._throttle(throttle)
-            for _ in range(round(duration_s / self.dt_s)):
-                fdm.run()
+            yield
         finally:
             for k, v in saved.items():
                 fdm[k] = v
@@ -370,9 +392,6 @@ class JSBSimAircraft:
         with the state frozen: the integrators are switched off while the servos (without dead
         zone) and the propeller settle for `settle_s`. Reset the aircraft before flying again."""
         fdm = self.fdm
-        keys = [f"simulation/integrator/{a}/{b}" for a in ("rate", "position")
-                for b in ("rotational", "translational")]  # fmt: skip
-        saved = {k: fdm[k] for k in keys}
         alpha = math.radians(alpha_deg)
         initial = InitialState(
             altitude_m=altitude_m,
@@ -383,11 +402,9 @@ class JSBSimAircraft:
             w_mps=tas_mps * math.sin(alpha),
             ground_alt_m=altitude_m - 1000.0,  # keep the structural contacts off the ground
         )
-        try:
-            # trim the airframe, not the servo; a wind-tunnel point needs no bit-exact reset
-            self.reset(initial, Scales(deadzone_deg=0.0), exact=False)
-            for k in keys:
-                fdm[k] = 0
+        # trim the airframe, not the servo; a wind-tunnel point needs no bit-exact reset
+        self.reset(initial, Scales(deadzone_deg=0.0), exact=False)
+        with self._frozen():
             self.set_commands(elevator_deg, aileron_deg, throttle)
             for _ in range(max(1, round(settle_s / self.dt_s))):
                 fdm.run()
@@ -405,9 +422,6 @@ class JSBSimAircraft:
                 qbar_pa=fdm["aero/qbar-psf"] * LBF / FT**2,
                 mass_kg=fdm["inertia/mass-slugs"] * SLUG,
             )
-        finally:
-            for k, v in saved.items():
-                fdm[k] = v
 
     # -- reading (sensed, watched: bound by _bind_loop) ---------------------------------------
     def truth(self) -> list[float]:

@@ -128,3 +128,14 @@ def test_steady_wind_blows_through_the_hanging_uav(simulator, default_gains):
     hang = ts[(ts.t_s < 0.0) & (ts.t_s > -0.3)]
     assert hang.tas_mps.mean() == pytest.approx(5.0, rel=0.02)
     assert hang.ground_speed_mps.max() < 0.05
+
+
+def test_the_elevon_travel_is_the_aircrafts_own(study, simulator):
+    """The adapter reads the travel from the aircraft's elevons system (±30°, paper Fig. 2's
+    servo limit); a study whose controller limit exceeds it is refused."""
+    from harness.config.study import StudyError
+
+    assert simulator.aircraft.surface_limit_deg == 30.0
+    wider = replace(study, servo=replace(study.servo, elevon_limit_deg=35.0))
+    with pytest.raises(StudyError, match="servo.elevon_limit_deg = 35 exceeds the elevon travel"):
+        DropSimulator(wider)
