@@ -43,16 +43,17 @@ def table_field(
     *,
     open_lo: bool = False,
     choices: tuple[str, ...] = (),
+    even: bool = False,
     length: int | None = None,
     distinct: bool = False,
     convert: Callable[[object, str], object] | None = None,
     internal: bool = False,
 ) -> Any:
     """A dataclass field read from a TOML table by `table_of`: a number in [lo, hi] (left-open
-    with `open_lo`), a word of `choices`; an array of exactly `length` items or of `distinct`
-    ones, each item checked so; `convert(value, key)` reads the value instead; an `internal`
-    field is not read from the file (it defaults to "")."""
-    meta = {"range": (lo, hi, open_lo), "choices": choices, "length": length,
+    with `open_lo`; an `even` integer), a word of `choices`; an array of exactly `length` items
+    or of `distinct` ones, each item checked so; `convert(value, key)` reads the value instead;
+    an `internal` field is not read from the file (it defaults to "")."""
+    meta = {"range": (lo, hi, open_lo), "choices": choices, "even": even, "length": length,
             "distinct": distinct, "convert": convert}  # fmt: skip
     if internal:
         return field(default="", metadata={"internal": True})
@@ -202,7 +203,7 @@ class GaConfig:
     fc_role "parents" | "survival", segments "range" | "rank", failed_dominance "paper" |
     "constrained"."""
 
-    population: int = _range(4, 100000)
+    population: int = table_field(4, 100000, even=True)  # Ps is half, children come in pairs
     generations: int = _range(1, 100000)
     bits_per_gene: int = _range(2, 30)
     nominal_only_fraction: float = _range(0.0, 1.0)
@@ -418,6 +419,15 @@ def _check_range(fld: dataclasses.Field, value: object, key: str, error: type[Us
         raise error(f"{key} = {value} must be {'>' if open_lo else '>='} {lo}")
     if hi is not None and value > hi:
         raise error(f"{key} = {value} must be <= {hi}")
+    if fld.metadata.get("even") and value % 2:
+        raise error(f"{key} = {value} must be even")
+
+
+def check_value(cls: type, name: str, value: object, key: str, error: type[UserError]) -> None:
+    """Check a value given for study key `name` of dataclass `cls` elsewhere (a command-line
+    override) by the key's own rules: one limit, one place."""
+    fld = next(f for f in dataclasses.fields(cls) if f.name == name)
+    _check_field(fld, value, key, error)
 
 
 def field_range(cls: type, name: str) -> tuple[float, float]:
@@ -463,8 +473,6 @@ def _check_consistency(study: Study) -> None:
         raise StudyError("ga.segment_scores needs 3 values (best, middle, worst third)")
     if study.pitch_pid.ias_max_mps <= study.pitch_pid.ias_min_mps:
         raise StudyError("pitch_pid.ias_max_mps must exceed pitch_pid.ias_min_mps")
-    if study.ga.population % 2:
-        raise StudyError(f"ga.population = {study.ga.population} must be even")
     _check_monte_carlo(study.monte_carlo)
 
 

@@ -29,7 +29,7 @@ from harness.common.errors import UserError, check_seed
 from harness.common.files import finite_or_none, write_text_atomic
 from harness.common.paths import default_study_path
 from harness.config.gains import PitchGains, save_gains
-from harness.config.study import GENE_NAMES, OBJECTIVE_NAMES, RobustConfig, Study
+from harness.config.study import GENE_NAMES, OBJECTIVE_NAMES, RobustConfig, Study, check_value
 from harness.nsga2 import (
     NSGA2,
     TIMING_KEYS,
@@ -186,8 +186,8 @@ def robust_config(
         if scenarios is not None or scenario_seed is not None:
             raise TuneError("--scenarios and --scenario-seed need --robust")
         return None
-    if scenarios is not None and scenarios < 1:
-        raise TuneError(f"--scenarios must be at least 1, not {scenarios}")
+    if scenarios is not None:
+        check_value(RobustConfig, "scenarios", scenarios, "--scenarios", TuneError)
     if scenario_seed is not None:
         check_seed(scenario_seed, "--scenario-seed")
     r = study.robust

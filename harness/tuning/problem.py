@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from harness.common.errors import UserError
-from harness.config.study import GENE_NAMES, OBJECTIVE_NAMES, GaConfig, Study, field_range
+from harness.config.study import GENE_NAMES, OBJECTIVE_NAMES, GaConfig, Study, check_value
 from harness.flight.simulation import DropSetup
 from harness.nsga2 import ModeSettings, NSGA2Settings
 from harness.nsga2.selection import round_half_up
@@ -83,14 +83,8 @@ class DropProblem:
 
     def settings(self, strategy: str, pop_size: int, n_generations: int) -> NSGA2Settings:
         """NSGA-II settings from the study's [ga] table (docs/nsga2.md), paper operators."""
-        lo, hi = field_range(GaConfig, "population")
-        if not lo <= pop_size <= hi or pop_size % 2:
-            raise ProblemError(f"the population {pop_size} must be even and within [{lo}, {hi}]")
-        lo, hi = field_range(GaConfig, "generations")
-        if not lo <= n_generations <= hi:
-            raise ProblemError(
-                f"the number of generations {n_generations} must be within [{lo}, {hi}]"
-            )
+        check_value(GaConfig, "population", pop_size, "the population", ProblemError)
+        check_value(GaConfig, "generations", n_generations, "the generations", ProblemError)
         ga = self.study.ga
         return NSGA2Settings(
             pop_size=pop_size,

@@ -137,5 +137,5 @@ def test_the_elevon_travel_is_the_aircrafts_own(study, simulator):
 
     assert simulator.aircraft.surface_limit_deg == 30.0
     wider = replace(study, servo=replace(study.servo, elevon_limit_deg=35.0))
-    with pytest.raises(StudyError, match="servo.elevon_limit_deg = 35 exceeds the elevon travel"):
+    with pytest.raises(StudyError, match=r"servo\.elevon_limit_deg = 35 exceeds the elevon travel"):
         DropSimulator(wider)

@@ -136,9 +136,11 @@ def test_unknown_priority_is_a_user_error():
         DropProblem(load_study(), "Z")
 
 
-@pytest.mark.parametrize("pop", [3, 7])
-def test_bad_population_is_a_user_error(problem, pop):
-    with pytest.raises(UserError, match=r"must be even and within \[4, 100000\]"):
+@pytest.mark.parametrize(
+    ("pop", "message"), [(3, "population = 3 must be >= 4"), (7, "population = 7 must be even")]
+)
+def test_bad_population_is_a_user_error(problem, pop, message):
+    with pytest.raises(UserError, match=message):
         problem.settings("A", pop, 10)
 
 

@@ -334,8 +334,9 @@ def test_resuming_a_robust_run_with_other_scenarios_is_a_clear_error(
 @pytest.mark.parametrize(
     ("options", "message"),
     [
-        (("--robust", "--scenarios", "0"), "--scenarios must be at least 1, not 0"),
-        (("--robust", "--scenarios", "-3"), "--scenarios must be at least 1, not -3"),
+        (("--robust", "--scenarios", "0"), "--scenarios = 0 must be >= 1"),
+        (("--robust", "--scenarios", "-3"), "--scenarios = -3 must be >= 1"),
+        (("--robust", "--scenarios", "10001"), "--scenarios = 10001 must be <= 10000"),
         (("--robust", "--scenario-seed", "-1"), "--scenario-seed -1 must lie in [0, 2147483646]"),
         (("--scenarios", "4"), "--scenarios and --scenario-seed need --robust"),
     ],
