@@ -10,15 +10,7 @@ from pathlib import Path
 from harness.config.study import GENE_NAMES, load_study
 from harness.tuning.plots import METRIC_PANELS
 from harness.view.page import Page, Section, code_block, fmt, html_table, read_json, read_table
-from harness.view.panels import (
-    DROP_PANELS,
-    Style,
-    add_command,
-    add_side,
-    panels_figure,
-    stage_shapes,
-    stage_times,
-)
+from harness.view.panels import DROP_PANELS, Style, drop_panels
 
 STAGE_KEYS = (
     ("stage 2 entry (pull-up preparation)", "t_prep_s"),
@@ -37,10 +29,7 @@ def build(folder: Path, study_path: Path | None) -> Page:
     )
     summary = read_json(folder / "summary.json")
     limits = load_study(study_path).success
-    fig = panels_figure()
-    add_side(fig, frame, DROP_PANELS, Style("drop"))
-    add_command(fig, frame, DROP_PANELS)
-    fig.update_layout(shapes=stage_shapes(stage_times(frame), len(DROP_PANELS)))
+    fig = drop_panels(Style("drop"), frame=frame)
     verdict = "success" if summary.get("success") else f"failed: {summary.get('reason', '?')}"
     metrics = html_table(
         ("metric", "value", "limit", "at t (s)"),

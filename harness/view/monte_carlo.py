@@ -40,7 +40,6 @@ from harness.view.panels import (
     add_side,
     panels_figure,
     stage_shapes,
-    stage_times,
 )
 
 SAMPLES_NEEDED = ("index", "success", "reason", *METRICS, "wind_mps", "wind_from", "turbulence_mps")
@@ -241,7 +240,7 @@ def sample_selection(
         key = str(index)
         frame = traces.get(index)
         if frame is not None:
-            shapes = stage_shapes(stage_times(frame), len(DROP_PANELS))
+            shapes = stage_shapes(frame)
             series[key] = series_of(frame, columns, shapes)
         rows = [(str(k), fmt(v, 4)) for k, v in row.items() if k != "index"]
         note = "" if frame is not None else "No saved trajectory: the command re-flies it."

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import math
 import re
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -143,12 +143,24 @@ def stage_times(frame: pd.DataFrame) -> dict[int, float]:
     return {int(stage[i]): float(t[i]) for i in changes}
 
 
+def drop_panels(style: Style, channels: Sequence[Channel] = DROP_PANELS, frame=None):
+    """The Fig. 16 panels of one drop: its traces in `style`, θc, and its stage changes (empty
+    traces the page fills when `frame` is None)."""
+    fig = panels_figure(channels)
+    add_side(fig, frame, channels, style)
+    add_command(fig, frame, channels)
+    if frame is not None:
+        fig.update_layout(shapes=stage_shapes(frame, len(channels)))
+    return fig
+
+
 def stage_shapes(
-    times: Mapping[int, float], n_panels: int, color: str = "#888", prefix: str = ""
+    frame: pd.DataFrame, n_panels: int = len(DROP_PANELS), color: str = "#888", prefix: str = ""
 ) -> list[dict]:
-    """A dotted vertical line per stage entry on every panel, labelled on the first."""
+    """A dotted vertical line per stage entry of `frame` on every panel, labelled on the
+    first."""
     shapes = []
-    for stage, t in sorted(times.items()):
+    for stage, t in sorted(stage_times(frame).items()):
         if not math.isfinite(t):
             continue
         for k in range(n_panels):

@@ -17,7 +17,6 @@ from harness.view.panels import (
     add_side,
     panels_figure,
     stage_shapes,
-    stage_times,
 )
 
 CHANNELS = (*DROP_PANELS, ROLL)
@@ -46,8 +45,8 @@ def build(folder: Path, study_path: Path | None) -> Page:
     add_side(fig, sides["sim"], CHANNELS, Style(f"simulation, {what}", SIM_COLOR))
     add_command(fig, sides["sim"], CHANNELS)
     fig.update_layout(
-        shapes=stage_shapes(stage_times(sides["log"]), len(CHANNELS), LOG_COLOR, "log ")
-        + stage_shapes(stage_times(sides["sim"]), len(CHANNELS), SIM_COLOR, "sim ")
+        shapes=stage_shapes(sides["log"], len(CHANNELS), LOG_COLOR, "log ")
+        + stage_shapes(sides["sim"], len(CHANNELS), SIM_COLOR, "sim ")
     )
     verdict = "" if info.get("success", True) else f" (simulation: {info.get('reason')})"
     name = info.get("name", folder.name)

@@ -37,15 +37,7 @@ from harness.view.page import (
     rows_of,
     series_of,
 )
-from harness.view.panels import (
-    DROP_PANELS,
-    Style,
-    add_command,
-    add_side,
-    panels_figure,
-    stage_shapes,
-    stage_times,
-)
+from harness.view.panels import DROP_PANELS, Style, drop_panels, stage_shapes
 
 OBJECTIVE_LABELS = dict((("rp", "rp"), *METRIC_PANELS))
 SERIES_COLUMNS = ("t_s", *(c for c, _ in DROP_PANELS), "theta_cmd_deg")
@@ -182,7 +174,7 @@ def fly_members(study: Study, ps: pd.DataFrame) -> dict[tuple[float, ...], dict]
         result = simulator.run(PitchGains(*genes), setup, record=True)
         frame = result.timeseries
         assert frame is not None
-        shapes = stage_shapes(stage_times(frame), len(DROP_PANELS))
+        shapes = stage_shapes(frame)
         series = series_of(decimated(frame, study.simulation.dt_s), SERIES_COLUMNS, shapes)
         flown[genes] = series | {"summary": result.summary()}
     return flown
@@ -425,7 +417,4 @@ def rp_counts_figure(history: pd.DataFrame, failed_value: float):
 
 def member_drop_figure():
     """The Fig. 16 panels with empty traces the page fills with the selected member's drop."""
-    fig = panels_figure()
-    add_side(fig, None, DROP_PANELS, Style("nominal drop"))
-    add_command(fig, None, DROP_PANELS)
-    return fig
+    return drop_panels(Style("nominal drop"))
