@@ -14,7 +14,6 @@ reads the folders back.
 
 from __future__ import annotations
 
-import json
 import re
 import time
 from collections.abc import Callable
@@ -33,11 +32,13 @@ from harness.studies.reproduction import (
     PlanError,
     Progress,
     load_plan,
+    read_done,
+    run_tune_job,
     seed_list,
     share,
-    shown,
+    tune_command,
 )
-from harness.tuning.job import CHECKPOINT, TuneConfig, TuneJob
+from harness.tuning.job import TuneConfig, TuneJob
 
 DONE_FORMAT = "pullup-jsb study priority sub-run"
 READING_KEYS = {
@@ -208,12 +209,7 @@ class ReadingRun:
 
     def command(self, plan: PriorityPlan, folder: Path) -> str:
         """The equivalent `pullup-jsb tune` command."""
-        c = self.config(plan)
-        return (
-            f"pullup-jsb tune --study {shown(folder / 'study.toml')} --strategy {c.strategy} "
-            f"--priority {c.priority} --pop {c.pop_size} --gens {c.n_generations} "
-            f"--seed {c.seed} --out {shown(folder)}"
-        )
+        return tune_command(folder / "study.toml", self.config(plan), folder)
 
 
 def convergence_runs(plan: PriorityPlan) -> list[ReadingRun]:
@@ -261,17 +257,7 @@ class PriorityRun:
 
 def read_marker(run: ReadingRun, plan: PriorityPlan, folder: Path) -> dict[str, Any] | None:
     """The done marker of a finished sub-run, None if unfinished; another plan's is an error."""
-    path = folder / DONE
-    if not path.exists():
-        return None
-    try:
-        marker = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        return None
-    mine = run.identity(plan)
-    if marker.get("format") != DONE_FORMAT or {k: marker.get(k) for k in mine} != mine:
-        raise PlanError(f"{folder} holds a sub-run made with another plan; choose another --out")
-    return marker
+    return read_done(folder, DONE_FORMAT, run.identity(plan))
 
 
 class SharedPool(Executor):
@@ -310,7 +296,7 @@ def run_one(
     study = load_study(study_file)
     farm = Farm(plan.study, lambda: pool)  # a fresh cache and counters per run, not closed
     job = TuneJob(study, run.config(plan), farm, folder, figures=False)
-    result = job.run((folder / CHECKPOINT).exists(), lambda r: tick(r.generation + 1))
+    result = run_tune_job(job, tick)
     marker = {
         "format": DONE_FORMAT,
         **run.identity(plan),

@@ -39,7 +39,15 @@ from harness.runs.monte_carlo import write_outputs as write_mc_outputs
 from harness.runs.replay import MODES, bias_pct, read_replay_log, replay
 from harness.runs.replay import write_outputs as write_replay_outputs
 from harness.runs.tasks import METRIC_NAMES
-from harness.tuning.job import CHECKPOINT, HISTORY, RUNTIME, TuneConfig, TuneJob, read_history
+from harness.tuning.job import (
+    CHECKPOINT,
+    HISTORY,
+    RUNTIME,
+    TuneConfig,
+    TuneJob,
+    TuneResult,
+    read_history,
+)
 
 RUNS_DIR = "runs"  # sub-run folders under --out (the top-level .gitignore ignores runs/)
 DONE = "done.json"
@@ -284,24 +292,33 @@ class TuneRun:
         return plan.sizes.generations
 
     def command(self, ctx: Context) -> str:
-        c = self.config(ctx.plan)
-        return (
-            f"pullup-jsb tune --study {shown(ctx.plan.study_path)} --strategy {c.strategy} "
-            f"--priority {c.priority} --pop {c.pop_size} --gens {c.n_generations} "
-            f"--seed {c.seed} --out {ctx.folder(self.name)}"
-        )
+        return tune_command(ctx.plan.study_path, self.config(ctx.plan), ctx.folder(self.name))
 
     def execute(self, ctx: Context, tick: Tick) -> dict[str, Any]:
-        folder = ctx.folder(self.name)
         study = ctx.plan.study
         with make_farm(study, ctx.workers) as farm:
-            job = TuneJob(study, self.config(ctx.plan), farm, folder)
-            result = job.run((folder / CHECKPOINT).exists(), lambda r: tick(r.generation + 1))
+            job = TuneJob(study, self.config(ctx.plan), farm, ctx.folder(self.name))
+            result = run_tune_job(job, tick)
         return {
             "counters": result.counters,
             "tune_elapsed_s": result.elapsed_s,
             "best": asdict(result.best) if result.best else None,
         }
+
+
+def tune_command(study_path: Path, c: TuneConfig, folder: Path) -> str:
+    """The `pullup-jsb tune` command equivalent to a tuning sub-run."""
+    return (
+        f"pullup-jsb tune --study {shown(study_path)} --strategy {c.strategy} "
+        f"--priority {c.priority} --pop {c.pop_size} --gens {c.n_generations} "
+        f"--seed {c.seed} --out {shown(folder)}"
+    )
+
+
+def run_tune_job(job: TuneJob, tick: Tick) -> TuneResult:
+    """Run a tuning sub-run, resuming it from its checkpoint when an earlier invocation was
+    stopped; `tick` sees the generations done."""
+    return job.run((job.out / CHECKPOINT).exists(), lambda r: tick(r.generation + 1))
 
 
 def tuned_gains(ctx: Context) -> Path | None:
@@ -515,19 +532,24 @@ def _plain(gains: str | PitchGains) -> str | dict[str, float]:
 def read_marker(run: SubRun, ctx: Context) -> dict[str, Any] | None:
     """The done marker of a finished sub-run; None when it has not finished. A marker of the
     same name made with other sizes is an error: the folder belongs to another plan."""
-    path = ctx.folder(run.name) / DONE
+    return read_done(ctx.folder(run.name), DONE_FORMAT, {"config": _identity(run, ctx)["config"]})
+
+
+def read_done(folder: Path, kind: str, mine: dict[str, Any]) -> dict[str, Any] | None:
+    """The done marker (format `kind`) in a sub-run's folder; None when there is none or it
+    cannot be read (the sub-run runs or resumes again). A marker whose `mine` keys differ is
+    PlanError: the folder belongs to another plan."""
+    path = folder / DONE
     if not path.exists():
         return None
     try:
         marker = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, ValueError):
-        return None  # a marker that cannot be read: run (or resume) the sub-run again
-    mine = _identity(run, ctx)
-    if marker.get("format") != DONE_FORMAT or marker.get("config") != mine["config"]:
-        raise PlanError(
-            f"{ctx.folder(run.name)} holds a sub-run made with another plan "
-            f"({marker.get('config')}); choose another --out"
-        )
+        return None
+    theirs = {k: marker.get(k) for k in mine}
+    if marker.get("format") != kind or theirs != mine:
+        raise PlanError(f"{folder} holds a sub-run made with another plan ({theirs}); choose "
+                        "another --out")  # fmt: skip
     return marker
 
 
