@@ -8,11 +8,45 @@ May import: every layer.
 
 from __future__ import annotations
 
+import sys
+
 import typer
+from typer.core import TyperGroup
+
+# click's exceptions, or the copy typer vendors (typer >= 0.26), found from a public name
+_errors = sys.modules[typer.BadParameter.__module__]
+
+
+class OneSentenceGroup(TyperGroup):
+    """The root command: a usage mistake typer or click catches (an unknown choice, text for a
+    number, a missing argument) exits 2 with one sentence on stderr, like every other user
+    mistake, instead of a usage box; no arguments still show the help."""
+
+    def main(self, *args, standalone_mode: bool = True, **kwargs):  # type: ignore[override]
+        if not standalone_mode:
+            return super().main(*args, standalone_mode=False, **kwargs)
+        try:
+            code = super().main(*args, standalone_mode=False, **kwargs)
+        except getattr(_errors, "NoArgsIsHelpError", ()):
+            code = super().main(*args, **kwargs)  # typer's help page (exits)
+        except _errors.UsageError as exc:
+            where = f" (see {exc.ctx.command_path} --help)" if exc.ctx else ""
+            message = exc.format_message().replace("Value error, ", "")  # pydantic's prefix
+            typer.echo(f"error: {message}{where}", err=True)
+            sys.exit(2)
+        except typer.Abort:
+            typer.echo("Aborted!", err=True)
+            sys.exit(1)
+        except _errors.ClickException as exc:
+            exc.show()
+            sys.exit(exc.exit_code)
+        sys.exit(code if isinstance(code, int) else 0)
+
 
 app = typer.Typer(
     name="pullup-jsb",
     help="JSBSim study harness for air-dropped UAVs that pull up on their own.",
+    cls=OneSentenceGroup,
     no_args_is_help=True,
     add_completion=False,
     pretty_exceptions_enable=False,

@@ -307,18 +307,31 @@ def test_a_run_of_another_command_is_refused_even_with_force(tmp_path: Path) -> 
     assert tree_digest(out) == before
 
 
-def test_a_click_usage_error_is_exit_2_without_traceback(tmp_path: Path) -> None:
-    """Types typer checks itself (an integer option given text, an unknown choice)."""
-    for argv in (
-        ["run-drop", "--seed", "abc"],
-        ["run-drop", "--wind-from", "sideways"],
-        ["tune", "--strategy", "Q"],
-        ["monte-carlo", "--noise", "loud"],
-        ["replay"],
-    ):
-        result = runner.invoke(app, [*argv, "--out", str(tmp_path / "x")])
-        assert result.exit_code == 2 and "Traceback" not in result.output
-        assert not (tmp_path / "x").exists()
+@pytest.mark.parametrize(
+    ("argv", "fragment"),
+    [
+        (["run-drop", "--seed", "abc"], "Invalid value for '--seed'"),
+        (["run-drop", "--wind-from", "sideways"], "'sideways' is not one of 'head', 'tail'"),
+        (["tune", "--strategy", "Q"], "'Q' is not one of 'A', 'B'"),
+        (["monte-carlo", "--noise", "loud"], "'loud' is not one of 'awgn', 'snr-measured'"),
+        (["replay"], "Missing argument 'log'"),
+        (["run-drop", "--bogus"], "No such option: --bogus"),
+    ],
+)
+def test_a_usage_error_typer_catches_is_one_sentence(
+    tmp_path: Path, argv: list[str], fragment: str
+) -> None:
+    """Types and choices typer checks itself: exit 2, one sentence naming the option and the
+    command's --help, no usage box, nothing written."""
+    result = runner.invoke(app, [*argv, "--out", str(tmp_path / "x")])
+    message = assert_one_sentence(result)
+    assert fragment in message and message.endswith(f"(see pullup-jsb {argv[0]} --help)")
+    assert "╭" not in result.output and not (tmp_path / "x").exists()
+
+
+def test_no_arguments_still_show_the_help() -> None:
+    result = runner.invoke(app, [])
+    assert "Usage: pullup-jsb" in result.output and "run-drop" in result.output
 
 
 def test_values_at_the_limits_are_accepted(study) -> None:
