@@ -1,4 +1,5 @@
-"""The study file: every default of a study (SPEC numbers), loaded into frozen dataclasses.
+"""The study file: every default of a study (the paper's numbers as docs/design.md §3 reads
+them), loaded into frozen dataclasses.
 
 A study is a TOML file (`data/studies/paper.toml` holds the paper's defaults). Loading validates
 it completely: an unknown key, a missing key, a wrong type or an out-of-range value raises

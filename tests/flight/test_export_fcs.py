@@ -37,7 +37,7 @@ from harness.model.aircraft_check import check_aircraft
 REPO = Path(__file__).resolve().parents[2]
 SCHEMA = REPO.parent / "shared" / "jsbsim-schema"
 JSBSIM = shutil.which("jsbsim", path=str(Path(sys.executable).parent)) or shutil.which("jsbsim")
-REL_TOL = 0.02  # the bar: every metric within 2 %
+REL_TOL = 0.02  # README, export-fcs: every metric within 2 % of the Python loop
 needs_jsbsim = pytest.mark.skipif(JSBSIM is None, reason="the jsbsim program is not installed")
 
 

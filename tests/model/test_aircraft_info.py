@@ -75,7 +75,7 @@ def test_stall_speed_and_static_margin_are_the_generators(info):
     assert info.cl_max_trimmed == pytest.approx(GEOMETRY["CL_max"], rel=0.02)
     assert info.static_margin_mac == pytest.approx(GEOMETRY["static_margin_mac"], abs=0.005)
     assert info.neutral_point_x_m == pytest.approx(GEOMETRY["x_np_m"], abs=5e-4)
-    assert 22.0 - 1.5 <= info.stall_speed_mps <= 22.0 + 1.5  # SPEC §1
+    assert 22.0 - 1.5 <= info.stall_speed_mps <= 22.0 + 1.5  # docs/design.md §3.1
     assert 0.05 <= info.static_margin_mac <= 0.20
 
 

@@ -1,8 +1,9 @@
 """Physics of the shipped aircraft model, measured on JSBSim itself (frozen-state evaluations).
 
-Independent expectations: SPEC §1 calibration targets (stall 22 ± 1.5 m/s, static margin 5–20 %
-MAC, level trim at 28 m/s inside ±10° of elevon with throttle < 1) and the sign conventions of
-JSBSim (positive elevator = trailing edge down = nose down; positive aileron = roll right).
+Independent expectations: docs/design.md §3.1 calibration targets (stall 22 ± 1.5 m/s, static
+margin 5–20 % MAC, level trim at 28 m/s inside ±10° of elevon with throttle < 1) and the sign
+conventions of JSBSim (positive elevator = trailing edge down = nose down; positive aileron =
+roll right).
 """
 
 from __future__ import annotations
