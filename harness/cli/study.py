@@ -44,6 +44,9 @@ def paper(
     plan: Annotated[
         Path | None, typer.Option(help="Plan TOML (default: data/studies/reproduction.toml).")
     ] = None,
+    report_only: Annotated[
+        bool, typer.Option("--report-only", help="Run nothing: report the finished sub-runs.")
+    ] = False,
 ) -> None:
     """Run Zhang et al. (Drones 2025)'s studies — Strategies A and B over seeds (Table 6), the
     priority variants C-F (Table 8), the run times (Table 5), the Monte Carlo (Table 9), the
@@ -57,7 +60,7 @@ def paper(
     check_writable(out)
     print_sources(the_plan.study)
     with SubRunBar() as bar:
-        study_run = run_study(the_plan, out, workers, bar)
+        study_run = run_study(the_plan, out, workers, bar, run=not report_only)
     report = write_report(study_run)
     console.print(
         f"{len(study_run.skipped)} sub-runs already finished, "

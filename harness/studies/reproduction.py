@@ -569,24 +569,34 @@ def run_one(run: SubRun, ctx: Context, progress: Progress) -> dict[str, Any]:
 
 
 def run_study(
-    plan: Plan, out: Path, workers: int | None = None, progress: Progress | None = None
+    plan: Plan,
+    out: Path,
+    workers: int | None = None,
+    progress: Progress | None = None,
+    run: bool = True,
 ) -> StudyRun:
-    """Run every sub-run of the plan that has not finished yet; finished ones are skipped.
-    The invocation is logged in OUT/runs/invocations.json from its start on (updated after
-    every sub-run), so a killed one still counts in the study's wall time."""
+    """Run every sub-run of the plan that has not finished yet; finished ones are skipped
+    (`run` False: run none, an unfinished one is PlanError). The invocation is logged in
+    OUT/runs/invocations.json from its start on (updated after every sub-run), so a killed one
+    still counts in the study's wall time."""
     progress = progress or NoProgress()
     ctx = Context(plan, Path(out), workers)
     result = StudyRun(ctx, [])
     log = InvocationLog(ctx.out / RUNS_DIR / INVOCATIONS)
     runs = sub_runs(plan)
-    for index, run in enumerate(runs):
-        marker = read_marker(run, ctx)
-        progress.begin(run.name, run.total(plan), index, len(runs))
+    for index, sub in enumerate(runs):
+        marker = read_marker(sub, ctx)
+        if marker is None and not run:
+            raise PlanError(
+                f"sub-run {sub.name} in {ctx.folder(sub.name)} has not finished; run the study "
+                "without --report-only first"
+            )
+        progress.begin(sub.name, sub.total(plan), index, len(runs))
         if marker is None:
-            marker = run_one(run, ctx, progress)
+            marker = run_one(sub, ctx, progress)
         else:
-            result.skipped.append(run.name)
-        progress.end(run.name, run.name in result.skipped)
+            result.skipped.append(sub.name)
+        progress.end(sub.name, sub.name in result.skipped)
         result.markers.append(marker)
         log.update(result, finished=False)
     result.wall_s = time.perf_counter() - result.started

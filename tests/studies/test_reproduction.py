@@ -466,3 +466,14 @@ def test_table9_overview_puts_paper_paper_mode_and_robust_gains_side_by_side():
     ]
     assert "950/1000 = 95.0% (93.5%–96.2%)" in rows[2] and "180.25" in rows[2]
     assert "100% of 100" in rows[0] and "151.3" in rows[0]
+
+
+def test_report_only_runs_nothing(tmp_path: Path):
+    """`--report-only` on a folder without finished sub-runs flies nothing and says which
+    sub-run is missing (exit 2)."""
+    out = tmp_path / "study"
+    argv = ["study", "paper", "--quick", "--report-only", "--out", str(out)]
+    result = CliRunner().invoke(app, argv)
+    assert result.exit_code == 2
+    assert "sub-run tune-A-paper-seed1" in result.stderr and "has not finished" in result.stderr
+    assert not (out / RUNS_DIR / "tune-A-paper-seed1").exists()
