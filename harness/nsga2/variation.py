@@ -17,9 +17,10 @@ def _check_prob(p: float) -> None:
 
 
 @dataclass(frozen=True)
-class SinglePointCrossover:
-    """With probability `prob` per pair, cut both strings at one point c drawn uniformly from
-    1..n_bits−1 and swap the tails (bits c..end); otherwise the children copy the parents."""
+class _Crossover:
+    """A pairwise crossover: with probability `prob` per pair the bits its `_swapped` mask marks
+    change parent; otherwise the children copy the parents. The firing draws come first, then
+    the mask's (the same stream whether or not a pair fires)."""
 
     prob: float
 
@@ -31,27 +32,29 @@ class SinglePointCrossover:
     ) -> tuple[np.ndarray, np.ndarray]:
         n, n_bits = a.shape
         fires = rng.random(n) < self.prob
-        cut = rng.integers(1, n_bits, size=n)
-        swap = fires[:, None] & (np.arange(n_bits)[None, :] >= cut[:, None])
+        swap = fires[:, None] & self._swapped(rng, n, n_bits)
         return np.where(swap, b, a), np.where(swap, a, b)
+
+    def _swapped(self, rng: np.random.Generator, n: int, n_bits: int) -> np.ndarray:
+        raise NotImplementedError
 
 
 @dataclass(frozen=True)
-class UniformCrossover:
+class SinglePointCrossover(_Crossover):
+    """With probability `prob` per pair, cut both strings at one point c drawn uniformly from
+    1..n_bits−1 and swap the tails (bits c..end); otherwise the children copy the parents."""
+
+    def _swapped(self, rng: np.random.Generator, n: int, n_bits: int) -> np.ndarray:
+        cut = rng.integers(1, n_bits, size=n)
+        return np.arange(n_bits)[None, :] >= cut[:, None]
+
+
+@dataclass(frozen=True)
+class UniformCrossover(_Crossover):
     """With probability `prob` per pair, swap each bit between the parents with probability ½."""
 
-    prob: float
-
-    def __post_init__(self) -> None:
-        _check_prob(self.prob)
-
-    def __call__(
-        self, rng: np.random.Generator, a: np.ndarray, b: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray]:
-        n, n_bits = a.shape
-        fires = rng.random(n) < self.prob
-        swap = fires[:, None] & (rng.random((n, n_bits)) < 0.5)
-        return np.where(swap, b, a), np.where(swap, a, b)
+    def _swapped(self, rng: np.random.Generator, n: int, n_bits: int) -> np.ndarray:
+        return rng.random((n, n_bits)) < 0.5
 
 
 @dataclass(frozen=True)
