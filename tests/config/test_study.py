@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import re
 from pathlib import Path
 
 import pytest
@@ -136,3 +137,41 @@ def test_ga_readings_are_validated(tmp_path, old, new, key):
     with pytest.raises(StudyError, match=key.replace(".", r"\.")) as info:
         load_study(_edited(tmp_path, old, new))
     assert "\n" not in str(info.value)
+
+
+def test_table_of_checks_any_dataclass_with_the_callers_error():
+    """The one TOML-table validator the study file and the study plans share: keys, types,
+    ranges, choices, array length and distinct items, an even integer, raised as the caller's
+    error class with the key named."""
+    from dataclasses import dataclass
+
+    from harness.common.errors import UserError
+    from harness.config.study import table_field, table_of
+
+    class MyError(UserError):
+        pass
+
+    @dataclass(frozen=True)
+    class Table:
+        size: int = table_field(4, 10, even=True)
+        pair: tuple[float, ...] = table_field(0.0, 1.0, length=2)
+        names: tuple[str, ...] = table_field(choices=("a", "b"), distinct=True)
+        name: str = table_field(internal=True)
+
+    good = {"size": 6, "pair": [0.5, 1], "names": ["a", "b"]}
+    assert table_of(Table, good, "t", MyError) == Table(6, (0.5, 1.0), ("a", "b"))
+    for change, message in (
+        ({"size": 7}, "t.size = 7 must be even"),
+        ({"size": 12}, "t.size = 12 must be <= 10"),
+        ({"size": 6.0}, "t.size must be an integer, not 6.0"),
+        ({"pair": [0.5]}, "t.pair needs 2 values, not 1"),
+        ({"pair": [0.5, 2.0]}, "t.pair[1] = 2.0 must be <= 1.0"),
+        ({"names": ["a", "a"]}, "t.names lists a value twice"),
+        ({"names": ["c"]}, "t.names[0] = 'c' must be one of a, b"),
+        ({"name": "x"}, "unknown key t.name"),
+        ({"extra": 1}, "unknown key t.extra"),
+    ):
+        with pytest.raises(MyError, match=re.escape(message)):
+            table_of(Table, good | change, "t", MyError)
+    with pytest.raises(MyError, match=r"missing key t\.pair"):
+        table_of(Table, {"size": 6, "names": ["a"]}, "t", MyError)
