@@ -17,10 +17,9 @@ from __future__ import annotations
 import json
 import math
 import os
-import sys
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass, field, fields, make_dataclass, replace
 from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any, Protocol
@@ -29,23 +28,26 @@ import numpy as np
 import pandas as pd
 
 from harness.common.errors import UserError
-from harness.common.files import read_user_file, write_json_atomic
+from harness.common.files import write_json_atomic
 from harness.common.paths import data_dir, default_gains_path
 from harness.config.gains import PitchGains, gains_from_mapping, load_gains, save_gains
-from harness.config.study import Study, load_study
+from harness.config.study import Study, load_study, read_toml_file, table_field
 from harness.nsga2 import TIMING_KEYS
 from harness.runs.farm import make_farm
-from harness.runs.monte_carlo import MonteCarloJob, NoiseMode, run_monte_carlo
+from harness.runs.monte_carlo import ENTRY_STATE, MonteCarloJob, NoiseMode, run_monte_carlo
 from harness.runs.monte_carlo import write_outputs as write_mc_outputs
 from harness.runs.replay import MODES, bias_pct, read_replay_log, replay
 from harness.runs.replay import write_outputs as write_replay_outputs
 from harness.runs.tasks import METRIC_NAMES
-from harness.tuning.job import CHECKPOINT, HISTORY, RUNTIME, TuneConfig, TuneJob, read_history
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover
-    import tomli as tomllib
+from harness.tuning.job import (
+    CHECKPOINT,
+    HISTORY,
+    RUNTIME,
+    TuneConfig,
+    TuneJob,
+    TuneResult,
+    read_history,
+)
 
 RUNS_DIR = "runs"  # sub-run folders under --out (the top-level .gitignore ignores runs/)
 DONE = "done.json"
@@ -64,49 +66,137 @@ def default_plan_path() -> Path:
 
 
 # -- the plan -----------------------------------------------------------------------------------
+NOISE_MODES = tuple(m.value for m in NoiseMode)
+
+
+def seed_list() -> Any:
+    """A plan's list of tuning seeds: distinct integers ≥ 0."""
+    return table_field(0, 10**9, distinct=True)
+
+
 @dataclass(frozen=True)
 class Sizes:
     """How large the study is: tuning seeds (A/B and variants), GA sizes, Monte Carlo runs."""
 
-    seeds: tuple[int, ...]
-    variant_seeds: tuple[int, ...]
-    population: int
-    generations: int
-    mc_runs: int
+    seeds: tuple[int, ...] = seed_list()
+    variant_seeds: tuple[int, ...] = seed_list()
+    population: int = table_field(4, 100000)
+    generations: int = table_field(1, 100000)
+    mc_runs: int = table_field(1, 1_000_000)
+
+
+def _replay_gains(value: object, key: str) -> str | PitchGains:
+    """`runs.replay_gains`: "tuned", "shipped" or a table of the six genes."""
+    if isinstance(value, str) and value in GAINS:
+        return value
+    if isinstance(value, dict):
+        return gains_from_mapping(value, key)
+    raise PlanError(f"{key} must be one of {', '.join(GAINS)} or a table of the genes")
+
+
+REPLAY_GAINS: Any = table_field(convert=_replay_gains)
 
 
 @dataclass(frozen=True)
 class Runs:
-    """Which sub-runs: strategies, variants, Monte Carlo and replay settings."""
+    """Which sub-runs: strategies, variants, Monte Carlo and replay settings (paths relative to
+    the plan file)."""
 
-    strategies: tuple[str, ...]
-    variants: tuple[str, ...]
-    variant_strategy: str
-    mc_seed: int
-    mc_noise: tuple[str, ...]
-    mc_gains: str
+    strategies: tuple[str, ...] = table_field(choices=("A", "B"), distinct=True)
+    variants: tuple[str, ...] = table_field(distinct=True)
+    variant_strategy: str = table_field(choices=("A", "B"))
+    mc_seed: int = table_field(0, 10**9)
+    mc_noise: tuple[str, ...] = table_field(choices=NOISE_MODES, distinct=True)
+    mc_gains: str = table_field(choices=GAINS)
     mc_robust_gains: Path
     mc_robust_study: Path
-    mc_robust_noise: tuple[str, ...]
+    mc_robust_noise: tuple[str, ...] = table_field(choices=NOISE_MODES, distinct=True)
     replay_log: Path
-    replay_modes: tuple[str, ...]
-    replay_gains: str | PitchGains
+    replay_modes: tuple[str, ...] = table_field(choices=MODES, distinct=True)
+    replay_gains: str | PitchGains = REPLAY_GAINS
+
+
+def share() -> Any:
+    """A fraction in [0, 1]."""
+    return table_field(0.0, 1.0)
 
 
 @dataclass(frozen=True)
 class Criteria:
-    """How a finding's verdict is decided (see `harness.studies.report`)."""
+    """How a finding's verdict is decided (see `harness.studies.findings`)."""
 
-    stable_band: float
-    final_window: float
-    close_yes: float
-    close_partly: float
-    mc_partly_rate: float
-    evaluation_share: float
-    evaluation_rise: float
-    early_entry_s: float
-    alpha: float
-    close_sd: float
+    stable_band: float = share()
+    final_window: float = share()
+    close_yes: float = share()
+    close_partly: float = share()
+    mc_partly_rate: float = share()
+    evaluation_share: float = share()
+    evaluation_rise: float = table_field(0.0, 100.0)
+    early_entry_s: float = table_field(0.0, 100.0)
+    alpha: float = share()
+    close_sd: float = table_field(0.0, 100.0)
+
+
+def _values(n: int) -> Any:
+    """The paper's n numbers of one row (a table's metrics, or [simulation, test])."""
+    return table_field(-1e9, 1e9, length=n)
+
+
+PaperTable5 = make_dataclass(
+    "PaperTable5",
+    [(k, float, table_field(0.0, 1e6))
+     for k in (*TIMING_KEYS, "evaluation_nominal_only", "evaluation_all_cases")],
+    frozen=True,
+)  # fmt: skip
+PaperTable6 = make_dataclass(
+    "PaperTable6",
+    [(f"{s}_{stat}", tuple[float, ...], _values(4)) for s in "AB" for stat in ("mean", "min")]
+    + [(f"{s}_stable_generation", int, table_field(0, 10**9)) for s in "AB"],
+    frozen=True,
+)
+PaperTable8 = make_dataclass(
+    "PaperTable8",
+    [(f"{v}_{stat}", tuple[float, ...], _values(4)) for v in PAPER_VARIANTS
+     for stat in ("mean", "range")],
+    frozen=True,
+)  # fmt: skip
+
+
+@dataclass(frozen=True)
+class PaperTable10:
+    """Table 10 (§4.2): [simulation, test] pairs, the test's H_d bias (%) and pull-up lead (s)."""
+
+    vi_max_mps: tuple[float, ...] = _values(2)
+    hd_bias_pct: float = table_field(-1e9, 1e9)
+    az_max_mps2: tuple[float, ...] = _values(2)
+    q_sim_dps: tuple[float, ...] = _values(2)
+    q_log_dps: tuple[float, ...] = _values(2)
+    de_sim_deg: tuple[float, ...] = _values(2)
+    de_log_deg: tuple[float, ...] = _values(2)
+    pullup_earlier_s: float = table_field(-1e9, 1e9)
+    d_pullup_s: tuple[float, ...] = _values(2)
+
+
+@dataclass(frozen=True)
+class PaperTables:
+    """[paper.*]: the paper's numbers the report compares with (Tables 5, 6, 8, 10)."""
+
+    table5: PaperTable5
+    table6: PaperTable6
+    table8: PaperTable8
+    table10: PaperTable10
+
+
+@dataclass(frozen=True)
+class PlanFile:
+    """A reproduction plan file as written (data/studies/reproduction.toml)."""
+
+    study: Path
+    full: Sizes
+    quick: Sizes
+    runs: Runs
+    findings: Criteria
+    paper: PaperTables
 
 
 @dataclass(frozen=True)
@@ -124,177 +214,37 @@ class Plan:
     paper: dict[str, dict[str, Any]]
 
 
-Convert = Callable[[object, str], Any]
-
-
-def _number(lo: float, hi: float) -> Convert:
-    def convert(value: object, key: str) -> float:
-        if (
-            isinstance(value, bool)
-            or not isinstance(value, (int, float))
-            or not math.isfinite(value)
-        ):
-            raise PlanError(f"{key} must be a finite number, not {value!r}")
-        if not lo <= value <= hi:
-            raise PlanError(f"{key} = {value} must lie in [{lo:g}, {hi:g}]")
-        return float(value)
-
-    return convert
-
-
-def _integer(lo: int, hi: int = 10**9) -> Convert:
-    def convert(value: object, key: str) -> int:
-        if isinstance(value, bool) or not isinstance(value, int) or not lo <= value <= hi:
-            raise PlanError(f"{key} must be an integer in [{lo}, {hi}], not {value!r}")
-        return value
-
-    return convert
-
-
-def _text(allowed: Sequence[str] = ()) -> Convert:
-    def convert(value: object, key: str) -> str:
-        if not isinstance(value, str) or not value or (allowed and value not in allowed):
-            choice = f" (one of {', '.join(allowed)})" if allowed else ""
-            raise PlanError(f"{key} must be a non-empty string{choice}, not {value!r}")
-        return value
-
-    return convert
-
-
-def _list(item: Convert, length: int | None = None) -> Convert:
-    """A non-empty list of distinct items (of exactly `length` items, repeats allowed)."""
-
-    def convert(value: object, key: str) -> tuple[Any, ...]:
-        if not isinstance(value, list) or not value:
-            raise PlanError(f"{key} must be a non-empty array, not {value!r}")
-        items = tuple(item(v, f"{key}[{i}]") for i, v in enumerate(value))
-        if length is not None and len(items) != length:
-            raise PlanError(f"{key} needs {length} values, not {len(items)}")
-        if length is None and len(set(items)) != len(items):
-            raise PlanError(f"{key} lists a value twice")
-        return items
-
-    return convert
-
-
-def _section(raw: object, where: str, schema: dict[str, Convert]) -> dict[str, Any]:
-    """Table `where` converted key by key; unknown and missing keys are errors."""
-    if not isinstance(raw, dict):
-        raise PlanError(f"[{where}] must be a table")
-    unknown = sorted(set(raw) - set(schema))
-    if unknown:
-        raise PlanError(f"unknown key {where}.{unknown[0]}")
-    missing = [k for k in schema if k not in raw]
-    if missing:
-        raise PlanError(f"missing key {where}.{missing[0]}")
-    return {k: convert(raw[k], f"{where}.{k}") for k, convert in schema.items()}
-
-
-_ANY = _number(-1e9, 1e9)
-_SIZES = {
-    "seeds": _list(_integer(0)),
-    "variant_seeds": _list(_integer(0)),
-    "population": _integer(4, 100000),
-    "generations": _integer(1, 100000),
-    "mc_runs": _integer(1, 1_000_000),
-}
-_RUNS = {
-    "strategies": _list(_text(("A", "B"))),
-    "variants": _list(_text()),
-    "variant_strategy": _text(("A", "B")),
-    "mc_seed": _integer(0),
-    "mc_noise": _list(_text(tuple(m.value for m in NoiseMode))),
-    "mc_gains": _text(("tuned", "shipped")),
-    "mc_robust_gains": _text(),
-    "mc_robust_study": _text(),
-    "mc_robust_noise": _list(_text(tuple(m.value for m in NoiseMode))),
-    "replay_log": _text(),
-    "replay_modes": _list(_text(MODES)),
-    "replay_gains": lambda v, k: (
-        _text(GAINS)(v, k) if isinstance(v, str) else gains_from_mapping(v, k)
-    ),
-}
-_CRITERIA = {
-    name: _number(0.0, 1.0)
-    for name in (
-        "stable_band",
-        "final_window",
-        "close_yes",
-        "close_partly",
-        "mc_partly_rate",
-        "evaluation_share",
-    )
-} | {
-    "evaluation_rise": _number(0.0, 100.0),
-    "early_entry_s": _number(0.0, 100.0),
-    "alpha": _number(0.0, 1.0),
-    "close_sd": _number(0.0, 100.0),
-}
-_PAPER = {
-    "table5": {
-        k: _number(0.0, 1e6)
-        for k in (*TIMING_KEYS, "evaluation_nominal_only", "evaluation_all_cases")
-    },
-    "table6": {f"{s}_{stat}": _list(_ANY, 4) for s in "AB" for stat in ("mean", "min")}
-    | {f"{s}_stable_generation": _integer(0) for s in "AB"},
-    "table8": {f"{v}_{stat}": _list(_ANY, 4) for v in PAPER_VARIANTS for stat in ("mean", "range")},
-    "table10": {
-        "vi_max_mps": _list(_ANY, 2),
-        "hd_bias_pct": _ANY,
-        "az_max_mps2": _list(_ANY, 2),
-        "q_sim_dps": _list(_ANY, 2),
-        "q_log_dps": _list(_ANY, 2),
-        "de_sim_deg": _list(_ANY, 2),
-        "de_log_deg": _list(_ANY, 2),
-        "pullup_earlier_s": _ANY,
-        "d_pullup_s": _list(_ANY, 2),
-    },
-}
-
-
 def load_plan(path: Path | None = None, quick: bool = False, seeds: int | None = None) -> Plan:
     """Read and validate a plan; `quick` takes its [quick] sizes, `seeds` N the A/B seeds 1..N."""
     path = Path(path) if path is not None else default_plan_path()
-    try:
-        raw = tomllib.loads(read_user_file(path, "plan file", PlanError))
-    except tomllib.TOMLDecodeError as exc:
-        raise PlanError(f"plan file {path} is not valid TOML: {exc}") from None
+    raw = read_toml_file(path, PlanFile, "plan file", PlanError)
     try:
         return _build_plan(path, raw, quick, seeds)
     except PlanError as exc:
         raise PlanError(f"plan file {path}: {exc}") from None
 
 
-def _build_plan(path: Path, raw: dict[str, Any], quick: bool, seeds: int | None) -> Plan:
-    top = _section(
-        raw,
-        "top level",
-        dict.fromkeys(("study", "full", "quick", "runs", "findings", "paper"), lambda v, k: v),
-    )
-    study_path = path.parent / _text()(top["study"], "study")
-    both = {name: Sizes(**_section(top[name], name, _SIZES)) for name in ("full", "quick")}
-    sizes = both["quick" if quick else "full"]
+def _build_plan(path: Path, raw: PlanFile, quick: bool, seeds: int | None) -> Plan:
+    sizes = raw.quick if quick else raw.full
     if seeds is not None:
         if seeds < 1:
             raise PlanError(f"--seeds must be at least 1, not {seeds}")
         sizes = replace(sizes, seeds=tuple(range(1, seeds + 1)))
-    runs = _section(top["runs"], "runs", _RUNS)
-    for key in ("replay_log", "mc_robust_gains", "mc_robust_study"):
-        runs[key] = path.parent / runs[key]
-        if not runs[key].is_file():
-            raise PlanError(f"runs.{key}: {runs[key]} is not a file")
-    paper_raw = _section(top["paper"], "paper", dict.fromkeys(_PAPER, lambda v, k: v))
-    paper = {
-        name: _section(paper_raw[name], f"paper.{name}", schema) for name, schema in _PAPER.items()
-    }
+    files = {k: path.parent / getattr(raw.runs, k)
+             for k in ("replay_log", "mc_robust_gains", "mc_robust_study")}  # fmt: skip
+    for key, file in files.items():
+        if not file.is_file():
+            raise PlanError(f"runs.{key}: {file} is not a file")
+    runs = replace(raw.runs, **files)
+    study_path = path.parent / raw.study
     study = load_study(study_path)
-    unknown = [v for v in runs["variants"] if v not in study.objectives.priorities]
+    unknown = [v for v in runs.variants if v not in study.objectives.priorities]
     if unknown:
         raise PlanError(
             f"runs.variants: {unknown[0]} is not in the study's [objectives.priorities]"
         )
-    criteria = Criteria(**_section(top["findings"], "findings", _CRITERIA))
-    return Plan(path, study_path, study, quick, sizes, Runs(**runs), criteria, paper)
+    paper = {f.name: asdict(getattr(raw.paper, f.name)) for f in fields(PaperTables)}
+    return Plan(path, study_path, study, quick, sizes, runs, raw.findings, paper)
 
 
 def shown(path: Path) -> str:
@@ -342,24 +292,33 @@ class TuneRun:
         return plan.sizes.generations
 
     def command(self, ctx: Context) -> str:
-        c = self.config(ctx.plan)
-        return (
-            f"pullup-jsb tune --study {shown(ctx.plan.study_path)} --strategy {c.strategy} "
-            f"--priority {c.priority} --pop {c.pop_size} --gens {c.n_generations} "
-            f"--seed {c.seed} --out {ctx.folder(self.name)}"
-        )
+        return tune_command(ctx.plan.study_path, self.config(ctx.plan), ctx.folder(self.name))
 
     def execute(self, ctx: Context, tick: Tick) -> dict[str, Any]:
-        folder = ctx.folder(self.name)
         study = ctx.plan.study
         with make_farm(study, ctx.workers) as farm:
-            job = TuneJob(study, self.config(ctx.plan), farm, folder)
-            result = job.run((folder / CHECKPOINT).exists(), lambda r: tick(r.generation + 1))
+            job = TuneJob(study, self.config(ctx.plan), farm, ctx.folder(self.name))
+            result = run_tune_job(job, tick)
         return {
             "counters": result.counters,
             "tune_elapsed_s": result.elapsed_s,
             "best": asdict(result.best) if result.best else None,
         }
+
+
+def tune_command(study_path: Path, c: TuneConfig, folder: Path) -> str:
+    """The `pullup-jsb tune` command equivalent to a tuning sub-run."""
+    return (
+        f"pullup-jsb tune --study {shown(study_path)} --strategy {c.strategy} "
+        f"--priority {c.priority} --pop {c.pop_size} --gens {c.n_generations} "
+        f"--seed {c.seed} --out {shown(folder)}"
+    )
+
+
+def run_tune_job(job: TuneJob, tick: Tick) -> TuneResult:
+    """Run a tuning sub-run, resuming it from its checkpoint when an earlier invocation was
+    stopped; `tick` sees the generations done."""
+    return job.run((job.out / CHECKPOINT).exists(), lambda r: tick(r.generation + 1))
 
 
 def tuned_gains(ctx: Context) -> Path | None:
@@ -573,19 +532,24 @@ def _plain(gains: str | PitchGains) -> str | dict[str, float]:
 def read_marker(run: SubRun, ctx: Context) -> dict[str, Any] | None:
     """The done marker of a finished sub-run; None when it has not finished. A marker of the
     same name made with other sizes is an error: the folder belongs to another plan."""
-    path = ctx.folder(run.name) / DONE
+    return read_done(ctx.folder(run.name), DONE_FORMAT, {"config": _identity(run, ctx)["config"]})
+
+
+def read_done(folder: Path, kind: str, mine: dict[str, Any]) -> dict[str, Any] | None:
+    """The done marker (format `kind`) in a sub-run's folder; None when there is none or it
+    cannot be read (the sub-run runs or resumes again). A marker whose `mine` keys differ is
+    PlanError: the folder belongs to another plan."""
+    path = folder / DONE
     if not path.exists():
         return None
     try:
         marker = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, ValueError):
-        return None  # a marker that cannot be read: run (or resume) the sub-run again
-    mine = _identity(run, ctx)
-    if marker.get("format") != DONE_FORMAT or marker.get("config") != mine["config"]:
-        raise PlanError(
-            f"{ctx.folder(run.name)} holds a sub-run made with another plan "
-            f"({marker.get('config')}); choose another --out"
-        )
+        return None
+    theirs = {k: marker.get(k) for k in mine}
+    if marker.get("format") != kind or theirs != mine:
+        raise PlanError(f"{folder} holds a sub-run made with another plan ({theirs}); choose "
+                        "another --out")  # fmt: skip
     return marker
 
 
@@ -605,24 +569,34 @@ def run_one(run: SubRun, ctx: Context, progress: Progress) -> dict[str, Any]:
 
 
 def run_study(
-    plan: Plan, out: Path, workers: int | None = None, progress: Progress | None = None
+    plan: Plan,
+    out: Path,
+    workers: int | None = None,
+    progress: Progress | None = None,
+    run: bool = True,
 ) -> StudyRun:
-    """Run every sub-run of the plan that has not finished yet; finished ones are skipped.
-    The invocation is logged in OUT/runs/invocations.json from its start on (updated after
-    every sub-run), so a killed one still counts in the study's wall time."""
+    """Run every sub-run of the plan that has not finished yet; finished ones are skipped
+    (`run` False: run none, an unfinished one is PlanError). The invocation is logged in
+    OUT/runs/invocations.json from its start on (updated after every sub-run), so a killed one
+    still counts in the study's wall time."""
     progress = progress or NoProgress()
     ctx = Context(plan, Path(out), workers)
     result = StudyRun(ctx, [])
     log = InvocationLog(ctx.out / RUNS_DIR / INVOCATIONS)
     runs = sub_runs(plan)
-    for index, run in enumerate(runs):
-        marker = read_marker(run, ctx)
-        progress.begin(run.name, run.total(plan), index, len(runs))
+    for index, sub in enumerate(runs):
+        marker = read_marker(sub, ctx)
+        if marker is None and not run:
+            raise PlanError(
+                f"sub-run {sub.name} in {ctx.folder(sub.name)} has not finished; run the study "
+                "without --report-only first"
+            )
+        progress.begin(sub.name, sub.total(plan), index, len(runs))
         if marker is None:
-            marker = run_one(run, ctx, progress)
+            marker = run_one(sub, ctx, progress)
         else:
-            result.skipped.append(run.name)
-        progress.end(run.name, run.name in result.skipped)
+            result.skipped.append(sub.name)
+        progress.end(sub.name, sub.name in result.skipped)
         result.markers.append(marker)
         log.update(result, finished=False)
     result.wall_s = time.perf_counter() - result.started
@@ -849,7 +823,7 @@ def mc_failures(ctx: Context, run: MonteCarloRun) -> dict[str, Any]:
     early = entry <= ctx.plan.criteria.early_entry_s
     wind_mid = float(np.mean(ctx.plan.study.monte_carlo.wind_mps))
     calm = samples["wind_mps"] <= wind_mid
-    return {
+    return entry_states(samples, ok) | {
         "kinds": {k: kinds.count(k) for k in sorted(set(kinds), key=kinds.count, reverse=True)},
         "theta_sd_deg": float(samples["noise_theta_deg"].iloc[0]),
         "ias_sd_mps": float(samples["noise_ias_mps"].iloc[0]),
@@ -861,6 +835,31 @@ def mc_failures(ctx: Context, run: MonteCarloRun) -> dict[str, Any]:
         "wind_mid_mps": wind_mid,
         "ok_calm": float(ok[calm].mean()) if calm.any() else math.nan,
         "ok_windy": float(ok[~calm].mean()) if (~calm).any() else math.nan,
+    }
+
+
+def entry_states(samples: pd.DataFrame, ok: pd.Series) -> dict[str, Any]:
+    """The true state at stage-3 entry from samples.csv: the median V_I (m/s) and α (deg) of
+    the successful and the failed runs, and for each Table 9 metric the successful run with
+    the largest value (its sample index, value, entry V_I and α)."""
+    ias, alpha = (pd.to_numeric(samples[f"pullup_{c}"], errors="coerce") for c in ENTRY_STATE[:2])
+    worst = {}
+    for metric in METRIC_NAMES:
+        values = pd.to_numeric(samples[metric], errors="coerce")[ok].dropna()
+        if len(values):
+            i = values.idxmax()
+            worst[metric] = {
+                "sample": int(samples.loc[i, "index"]),
+                "value": float(values[i]),
+                "ias_mps": float(ias[i]),
+                "alpha_deg": float(alpha[i]),
+            }
+    return {
+        "entry_ias_ok_mps": _median(ias[ok]),
+        "entry_alpha_ok_deg": _median(alpha[ok]),
+        "entry_ias_failed_mps": _median(ias[~ok]),
+        "entry_alpha_failed_deg": _median(alpha[~ok]),
+        "worst": worst,
     }
 
 
