@@ -6,9 +6,9 @@ from pathlib import Path
 
 import pytest
 
-from harness.common.paths import default_gains_path
-from harness.config.gains import PitchGains, load_gains
+from harness.config.gains import PitchGains
 from harness.config.study import Study, load_study
+from harness.flight.laws import load_gains
 from harness.flight.simulation import DropSimulator
 
 REPO = Path(__file__).resolve().parents[1]
@@ -22,7 +22,7 @@ def study() -> Study:
 
 @pytest.fixture(scope="session")
 def default_gains() -> PitchGains:
-    return load_gains(default_gains_path())
+    return load_gains()
 
 
 @pytest.fixture(scope="session")

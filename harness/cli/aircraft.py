@@ -13,13 +13,14 @@ from harness.cli import app
 from harness.cli.common import (
     ForceOption,
     GainsOption,
+    LawOption,
     StudyOption,
     console,
     out_untouched,
     print_sources,
     user_errors,
 )
-from harness.common.paths import aircraft_dir, default_gains_path
+from harness.common.paths import aircraft_dir
 
 if TYPE_CHECKING:  # the library is imported by each command itself, when it runs
     from harness.config.study import Study
@@ -139,21 +140,23 @@ def trim_table(i: AircraftInfo, altitude_m: float) -> Table:
 def export(
     out: Annotated[Path, typer.Option(help="Folder for the standalone JSBSim root.")],
     gains: GainsOption = None,
+    law: LawOption = None,
     study: StudyOption = None,
     force: ForceOption = False,
 ) -> None:
     """Write a self-contained JSBSim root at OUT: the aircraft flown by the pull-up controller
-    as a JSBSim system, and a script of the nominal drop that logs CSV."""
+    (with the gains' control law) as a JSBSim system, and a script of the nominal drop that
+    logs CSV."""
     from harness.common.files import staged_output
-    from harness.config.gains import load_gains
     from harness.config.study import load_study
     from harness.flight.export_fcs import export_fcs
+    from harness.flight.laws import check_gains, load_gains
 
     with staged_output(out, "export-fcs", force) as stage:
         s = load_study(study)
         print_sources(s)
-        g = load_gains(gains or default_gains_path())
-        g.check_bounds(s.genes)
+        g = load_gains(gains, law)
+        check_gains(s, g)
         result = export_fcs(s, g, stage.path)
     console.print(f"wrote {len(result.files)} files under {out}")
     rate = round(1.0 / s.simulation.dt_s)

@@ -40,7 +40,14 @@ F = TypeVar("F", bound=Callable[..., object])
 # Options several commands share.
 StudyOption = Annotated[Path | None, typer.Option(help="Study TOML (default: the paper's).")]
 GainsOption = Annotated[
-    Path | None, typer.Option(help="Gains JSON {kp, ki, kd, ka, kb, kc} (default: shipped).")
+    Path | None,
+    typer.Option(help="Gains JSON {law, genes...} (default: the law's shipped gains)."),
+]
+LawOption = Annotated[
+    str | None,
+    typer.Option(
+        help="Pitch control law: variable-pid (the paper's, default) or fixed-pid (K = 1)."
+    ),
 ]
 WorkersOption = Annotated[
     int | None, typer.Option(help="Local worker processes (default: all cores).")

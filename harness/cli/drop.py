@@ -14,6 +14,7 @@ from harness.cli import app
 from harness.cli.common import (
     ForceOption,
     GainsOption,
+    LawOption,
     StudyOption,
     console,
     err_console,
@@ -39,6 +40,7 @@ class WindFrom(str, Enum):
 def run_drop(
     study: StudyOption = None,
     gains: GainsOption = None,
+    law: LawOption = None,
     case: Annotated[
         str, typer.Option(help="Perturbation case: nominal, plus or minus.")
     ] = "nominal",
@@ -81,7 +83,7 @@ def run_drop(
     if mc is not None:
         case = f"Monte Carlo seed {mc.seed} sample {mc.index}"
     with staged_output(out, "run-drop", force) as stage:
-        outcome = run_drop_job(DropJob(study, gains, case, setup, mc))
+        outcome = run_drop_job(DropJob(study, gains, case, setup, mc, law))
         title = f"pull-up drop, {case} case"
         paths = write_drop_outputs(outcome, stage.path, title=title, plot=plot)
     paths = stage.final(paths)

@@ -14,6 +14,7 @@ from harness.cli import app
 from harness.cli.common import (
     ForceOption,
     GainsOption,
+    LawOption,
     SchedulerOption,
     StudyOption,
     WorkersOption,
@@ -42,6 +43,7 @@ WORST_SHOWN = 10  # failed runs listed at most
 @user_errors(interrupted=out_untouched)
 def monte_carlo(
     gains: GainsOption = None,
+    law: LawOption = None,
     runs: Annotated[
         int | None, typer.Option("-n", "--runs", help="Number of runs (default: the study's).")
     ] = None,
@@ -67,7 +69,7 @@ def monte_carlo(
     from harness.common.files import staged_output
     from harness.runs.monte_carlo import MonteCarloJob, run_monte_carlo, write_outputs
 
-    job = MonteCarloJob(study, gains, runs, seed, noise, workers, scheduler)
+    job = MonteCarloJob(study, gains, runs, seed, noise, workers, scheduler, law)
     with staged_output(out, "monte-carlo", force) as stage:  # a bad OUT is said first
         with _progress() as progress:
             task = progress.add_task("drops", total=None)

@@ -21,7 +21,6 @@ from harness.cli.common import (
     user_errors,
 )
 from harness.cli.view import print_view_hint
-from harness.common.paths import default_gains_path
 
 if TYPE_CHECKING:  # the library is imported by the command itself, when it runs
     from harness.runs.replay import Replay
@@ -63,8 +62,8 @@ def replay_command(
     """Replay LOG against the simulation started from the log's own release state; print the
     paper's Table 10 and write comparison.csv, fit.csv and overlay.png into OUT."""
     from harness.common.files import staged_output
-    from harness.config.gains import load_gains
     from harness.config.study import load_study
+    from harness.flight.laws import check_gains, load_gains
     from harness.runs.replay import Wind, read_replay_log, replay, write_outputs
 
     wind = Wind(wind_speed, wind_from)
@@ -72,8 +71,8 @@ def replay_command(
     with staged_output(out, "replay", force) as stage:
         the_study = load_study(study)
         print_sources(the_study)
-        the_gains = load_gains(gains or default_gains_path())
-        the_gains.check_bounds(the_study.genes)
+        the_gains = load_gains(gains)
+        check_gains(the_study, the_gains)
         flight_log = read_replay_log(log, format.value, mapping)
         rp = replay(flight_log, the_study, the_gains, mode.value, wind, log.name)
         paths = stage.final(write_outputs(rp, stage.path))

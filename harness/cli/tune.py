@@ -13,6 +13,7 @@ from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, Ti
 from harness.cli import app
 from harness.cli.common import (
     ForceOption,
+    LawOption,
     SchedulerOption,
     StudyOption,
     WorkersOption,
@@ -71,11 +72,12 @@ def tune(
     scenario_seed: Annotated[
         int | None, typer.Option(help="--robust: Monte Carlo seed of the scenarios.")
     ] = None,
+    law: LawOption = None,
     force: ForceOption = False,
 ) -> None:
-    """Tune the six pitch-PID genes; write history.csv, runtime.csv, pareto.csv,
-    best_gains.json, checkpoint.json and the Fig. 7, 8, 10 plots into OUT. Exit 1 when no
-    individual pulled up."""
+    """Tune the genes of a pitch control law (the paper's six by default); write history.csv,
+    runtime.csv, pareto.csv, best_gains.json, checkpoint.json and the Fig. 7, 8, 10 plots
+    into OUT. Exit 1 when no individual pulled up."""
     from harness.common.files import check_writable, claim_output
     from harness.config.study import load_study
     from harness.runs.farm import make_farm
@@ -93,6 +95,7 @@ def tune(
         "pop_size": pop,
         "n_generations": gens,
         "seed": seed,
+        "law": law,
     }
     if resume:
         config, saved_study = resumed_options(out, given)

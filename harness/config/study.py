@@ -1,4 +1,4 @@
-"""The study file: every default of a study (SPEC numbers), loaded into frozen dataclasses.
+"""The study file: every default of a study (the paper's numbers), loaded into frozen dataclasses.
 
 A study is a TOML file (`data/studies/paper.toml` holds the paper's defaults). Loading validates
 it completely: an unknown key, a missing key, a wrong type or an out-of-range value raises
@@ -25,7 +25,6 @@ from harness.common.files import read_user_file
 from harness.common.paths import aircraft_dir, default_study_path
 from harness.config.noise_mode import NoiseMode
 
-GENE_NAMES = ("kp", "ki", "kd", "ka", "kb", "kc")
 MIN_HANG_S = 0.25  # s: the idling motor needs this long to spin the propeller up on the tether
 OBJECTIVE_NAMES = ("rp", "az_max_mps2", "vi_max_mps", "hd_max_m", "alpha_max_deg")
 
@@ -34,7 +33,7 @@ class StudyError(UserError):
     """A study file that cannot be used; the message names the file and the key."""
 
 
-def _range(lo: float | None = None, hi: float | None = None, *, open_lo: bool = False):
+def in_range(lo: float | None = None, hi: float | None = None, *, open_lo: bool = False):
     """Field metadata: the closed (or left-open) interval a number must lie in."""
     return field(metadata={"range": (lo, hi, open_lo)})
 
@@ -42,6 +41,12 @@ def _range(lo: float | None = None, hi: float | None = None, *, open_lo: bool = 
 def _choice(*values: str):
     """Field metadata: the words a text value may take."""
     return field(metadata={"choices": values})
+
+
+def gene_bounds(unit: str):
+    """Field metadata of a control law's gene: its [min, max] in the study (min < max), and
+    the gene's unit (harness/flight/laws/)."""
+    return field(metadata={"gene": unit})
 
 
 @dataclass(frozen=True)
@@ -55,11 +60,11 @@ class AircraftConfig:
 class SimulationConfig:
     """[simulation]: step, time limit, end of run, ground, divergence, early stop."""
 
-    dt_s: float = _range(0.0, 0.05, open_lo=True)
-    time_limit_s: float = _range(1.0, 600.0)
-    cruise_hold_s: float = _range(0.0, 60.0)
-    ground_alt_m: float = _range(-500.0, 10000.0)
-    max_rate_dps: float = _range(0.0, 1e5, open_lo=True)
+    dt_s: float = in_range(0.0, 0.05, open_lo=True)
+    time_limit_s: float = in_range(1.0, 600.0)
+    cruise_hold_s: float = in_range(0.0, 60.0)
+    ground_alt_m: float = in_range(-500.0, 10000.0)
+    max_rate_dps: float = in_range(0.0, 1e5, open_lo=True)
     stop_when_decided: bool
 
 
@@ -67,88 +72,80 @@ class SimulationConfig:
 class ReleaseConfig:
     """[release]: the nominal release state (paper §2.2) and the tethered hang."""
 
-    altitude_m: float = _range(1.0, 20000.0)
-    phi_deg: float = _range(-180.0, 180.0)
-    theta_deg: float = _range(-180.0, 180.0)
-    psi_deg: float = _range(-360.0, 360.0)
-    hang_time_s: float = _range(MIN_HANG_S, 600.0)
+    altitude_m: float = in_range(1.0, 20000.0)
+    phi_deg: float = in_range(-180.0, 180.0)
+    theta_deg: float = in_range(-180.0, 180.0)
+    psi_deg: float = in_range(-360.0, 360.0)
+    hang_time_s: float = in_range(MIN_HANG_S, 600.0)
 
 
 @dataclass(frozen=True)
 class StagesConfig:
     """[stages]: thresholds, commands and throttles of the four stages (paper §2.2, Fig. 3)."""
 
-    standby_throttle: float = _range(0.0, 1.0)
-    release_ax_mps2: float = _range(-9.8, 9.8)
-    prep_q_cmd_dps: float = _range(-200.0, 200.0)
-    prep_p_cmd_dps: float = _range(-200.0, 200.0)
-    prep_throttle: float = _range(0.0, 1.0)
-    pullup_theta_deg: float = _range(-90.0, 0.0)
-    pullup_min_ias_mps: float = _range(0.0, 100.0)
-    pullup_any_theta_ias_mps: float = _range(0.0, 100.0)
-    pullup_throttle: float = _range(0.0, 1.0)
-    cruise_theta_deg: float = _range(-90.0, 45.0)
-    cruise_ias_mps: float = _range(0.0, 100.0)
+    standby_throttle: float = in_range(0.0, 1.0)
+    release_ax_mps2: float = in_range(-9.8, 9.8)
+    prep_q_cmd_dps: float = in_range(-200.0, 200.0)
+    prep_p_cmd_dps: float = in_range(-200.0, 200.0)
+    prep_throttle: float = in_range(0.0, 1.0)
+    pullup_theta_deg: float = in_range(-90.0, 0.0)
+    pullup_min_ias_mps: float = in_range(0.0, 100.0)
+    pullup_any_theta_ias_mps: float = in_range(0.0, 100.0)
+    pullup_throttle: float = in_range(0.0, 1.0)
+    cruise_theta_deg: float = in_range(-90.0, 45.0)
+    cruise_ias_mps: float = in_range(0.0, 100.0)
 
 
 @dataclass(frozen=True)
 class RateLoopConfig:
     """[rate_loop]: stage-2 pitch- and roll-rate P gains."""
 
-    q_kp_deg_per_dps: float = _range(0.0, 10.0)
-    p_kp_deg_per_dps: float = _range(0.0, 10.0)
+    q_kp_deg_per_dps: float = in_range(0.0, 10.0)
+    p_kp_deg_per_dps: float = in_range(0.0, 10.0)
 
 
 @dataclass(frozen=True)
 class PitchCommandConfig:
     """[pitch_command]: the period T of the half-cosine command (Eq. 12)."""
 
-    period_s: float = _range(0.1, 120.0)
-
-
-@dataclass(frozen=True)
-class PitchPidConfig:
-    """[pitch_pid]: the IAS clamp of the gain schedule K(V) (Eq. 11)."""
-
-    ias_min_mps: float = _range(0.0, 200.0)
-    ias_max_mps: float = _range(0.0, 200.0)
+    period_s: float = in_range(0.1, 120.0)
 
 
 @dataclass(frozen=True)
 class RollHoldConfig:
     """[roll_hold]: the fixed-gain roll-angle PID (aileron deg per deg)."""
 
-    kp: float = _range(0.0, 100.0)
-    ki: float = _range(0.0, 100.0)
-    kd: float = _range(0.0, 100.0)
+    kp: float = in_range(0.0, 100.0)
+    ki: float = in_range(0.0, 100.0)
+    kd: float = in_range(0.0, 100.0)
 
 
 @dataclass(frozen=True)
 class CruiseConfig:
     """[cruise]: stage 4's pitch command and airspeed-hold throttle gains."""
 
-    theta_cmd_deg: float = _range(-30.0, 45.0)
-    ias_cmd_mps: float = _range(0.0, 100.0)
-    throttle_kp_per_mps: float = _range(0.0, 10.0)
-    throttle_ki_per_m: float = _range(0.0, 10.0)
+    theta_cmd_deg: float = in_range(-30.0, 45.0)
+    ias_cmd_mps: float = in_range(0.0, 100.0)
+    throttle_kp_per_mps: float = in_range(0.0, 10.0)
+    throttle_ki_per_m: float = in_range(0.0, 10.0)
 
 
 @dataclass(frozen=True)
 class ServoConfig:
     """[servo]: nominal dead-zone width and elevon travel."""
 
-    deadzone_deg: float = _range(0.0, 30.0)
-    elevon_limit_deg: float = _range(0.0, 90.0, open_lo=True)
+    deadzone_deg: float = in_range(0.0, 30.0)
+    elevon_limit_deg: float = in_range(0.0, 90.0, open_lo=True)
 
 
 @dataclass(frozen=True)
 class SuccessConfig:
     """[success]: the success limits of Table 2."""
 
-    az_max_mps2: float = _range(0.0, None, open_lo=True)
-    vi_max_mps: float = _range(0.0, None, open_lo=True)
-    hd_max_m: float = _range(0.0, None, open_lo=True)
-    alpha_max_deg: float = _range(0.0, 180.0, open_lo=True)
+    az_max_mps2: float = in_range(0.0, None, open_lo=True)
+    vi_max_mps: float = in_range(0.0, None, open_lo=True)
+    hd_max_m: float = in_range(0.0, None, open_lo=True)
+    alpha_max_deg: float = in_range(0.0, 180.0, open_lo=True)
 
 
 @dataclass(frozen=True)
@@ -167,7 +164,7 @@ class PerturbationConfig:
 class ObjectivesConfig:
     """[objectives]: the failed value and the importance vectors (Tables 3, 7)."""
 
-    failed_value: float = _range(0.0, None, open_lo=True)
+    failed_value: float = in_range(0.0, None, open_lo=True)
     priorities: dict[str, tuple[float, ...]]
 
 
@@ -177,15 +174,15 @@ class GaConfig:
     fc_role "parents" | "survival", segments "range" | "rank", failed_dominance "paper" |
     "constrained"."""
 
-    population: int = _range(4, 100000)
-    generations: int = _range(1, 100000)
-    bits_per_gene: int = _range(2, 30)
-    nominal_only_fraction: float = _range(0.0, 1.0)
-    normal_crossover: float = _range(0.0, 1.0)
-    normal_mutation: float = _range(0.0, 1.0)
-    priority_crossover: float = _range(0.0, 1.0)
-    priority_mutation: float = _range(0.0, 1.0)
-    tournament_fraction: float = _range(0.0, 1.0, open_lo=True)
+    population: int = in_range(4, 100000)
+    generations: int = in_range(1, 100000)
+    bits_per_gene: int = in_range(2, 30)
+    nominal_only_fraction: float = in_range(0.0, 1.0)
+    normal_crossover: float = in_range(0.0, 1.0)
+    normal_mutation: float = in_range(0.0, 1.0)
+    priority_crossover: float = in_range(0.0, 1.0)
+    priority_mutation: float = in_range(0.0, 1.0)
+    tournament_fraction: float = in_range(0.0, 1.0, open_lo=True)
     segment_scores: tuple[float, ...]
     fc_role: str = _choice("parents", "survival")
     segments: str = _choice("range", "rank")
@@ -196,21 +193,21 @@ class GaConfig:
 class MemsNoiseConfig:
     """Realistic MEMS sensor noise, standard deviations in physical units."""
 
-    theta_deg: float = _range(0.0, 90.0)
-    q_dps: float = _range(0.0, 1000.0)
-    ias_mps: float = _range(0.0, 100.0)
+    theta_deg: float = in_range(0.0, 90.0)
+    q_dps: float = in_range(0.0, 1000.0)
+    ias_mps: float = in_range(0.0, 100.0)
 
 
 @dataclass(frozen=True)
 class Table9Config:
     """The paper's Monte Carlo result (Table 9): runs, extremes over them, success rate."""
 
-    runs: int = _range(1, 1_000_000)
-    az_max_mps2: float = _range(0.0, None)
-    vi_max_mps: float = _range(0.0, None)
-    hd_max_m: float = _range(0.0, None)
-    alpha_max_deg: float = _range(0.0, None)
-    success_rate: float = _range(0.0, 1.0)
+    runs: int = in_range(1, 1_000_000)
+    az_max_mps2: float = in_range(0.0, None)
+    vi_max_mps: float = in_range(0.0, None)
+    hd_max_m: float = in_range(0.0, None)
+    alpha_max_deg: float = in_range(0.0, None)
+    success_rate: float = in_range(0.0, 1.0)
 
 
 @dataclass(frozen=True)
@@ -222,13 +219,13 @@ class MonteCarloConfig:
     Dryden reference wind at 6 m; turbulence_start_s its start after release; snr_db the
     paper's noise level."""
 
-    runs: int = _range(1, 1_000_000)
+    runs: int = in_range(1, 1_000_000)
     factor: tuple[float, ...]
     wind_mps: tuple[float, ...]
-    headwind_probability: float = _range(0.0, 1.0)
+    headwind_probability: float = in_range(0.0, 1.0)
     turbulence_mps: tuple[float, ...]
     turbulence_start_s: tuple[float, ...]
-    snr_db: float = _range(-100.0, 200.0)
+    snr_db: float = in_range(-100.0, 200.0)
     mems: MemsNoiseConfig
     paper: Table9Config
 
@@ -245,15 +242,16 @@ class RobustConfig:
     scenarios for every individual. `metrics`: the four objectives after rp are the nominal
     case's ("nominal", the paper's) or the worst over every passed case ("worst")."""
 
-    scenarios: int = _range(1, 10_000)
-    scenario_seed: int = _range(0, SEED_MAX)
+    scenarios: int = in_range(1, 10_000)
+    scenario_seed: int = in_range(0, SEED_MAX)
     noise: str = _choice(*ROBUST_NOISE)
     metrics: str = _choice("nominal", "worst")
 
 
 @dataclass(frozen=True)
 class Study:
-    """A whole study; `source` is the file it came from."""
+    """A whole study; `source` is the file it came from. `laws` holds each control law's
+    `[laws.NAME]` table as read: the law validates its own (harness/flight/laws/)."""
 
     aircraft: AircraftConfig
     simulation: SimulationConfig
@@ -261,13 +259,12 @@ class Study:
     stages: StagesConfig
     rate_loop: RateLoopConfig
     pitch_command: PitchCommandConfig
-    pitch_pid: PitchPidConfig
     roll_hold: RollHoldConfig
     cruise: CruiseConfig
     servo: ServoConfig
     success: SuccessConfig
     perturbation: PerturbationConfig
-    genes: dict[str, tuple[float, ...]]
+    laws: dict[str, dict]
     objectives: ObjectivesConfig
     ga: GaConfig
     monte_carlo: MonteCarloConfig
@@ -289,6 +286,12 @@ def load_study(path: str | Path | None = None) -> Study:
     except StudyError as exc:
         raise StudyError(f"study file {path}: {exc}") from None
     return dataclasses.replace(study, source=str(path))
+
+
+def build_section(cls: type, raw: object, where: str):
+    """A study table `where` as dataclass `cls`, checked like every study table (unknown key,
+    missing key, wrong type, out of range: StudyError naming the key)."""
+    return _build(cls, raw, where)
 
 
 def _build(cls: type, raw: object, where: str, skip: frozenset[str] | set[str] = frozenset()):
@@ -313,6 +316,10 @@ def _build(cls: type, raw: object, where: str, skip: frozenset[str] | set[str] =
 def _convert(hint: object, value: object, key: str):
     """Convert one TOML value to the annotated type, or raise naming the key."""
     origin = typing.get_origin(hint)
+    if hint is dict:  # a table its owner validates (a control law's section)
+        if not isinstance(value, dict):
+            raise StudyError(f"[{key}] must be a table")
+        return value
     if dataclasses.is_dataclass(hint):
         return _build(hint, value, key)
     if origin is dict:
@@ -350,6 +357,8 @@ def _scalar(hint: object, value: object, key: str):
 
 
 def _check_range(fld: dataclasses.Field, value: object, key: str) -> None:
+    if "gene" in fld.metadata and not (len(value) == 2 and value[0] < value[1]):
+        raise StudyError(f"{key} must be [min, max] with min < max")
     choices = fld.metadata.get("choices")
     if choices is not None and value not in choices:
         raise StudyError(f"{key} = {value!r} must be one of {', '.join(choices)}")
@@ -380,14 +389,6 @@ def _check_consistency(study: Study) -> None:
     name = study.aircraft.name
     if Path(name).name != name or not (aircraft_dir(name) / f"{name}.xml").is_file():
         raise StudyError(f"aircraft.name = {name!r} is not an aircraft folder under aircraft/")
-    if set(study.genes) != set(GENE_NAMES):
-        missing = sorted(set(GENE_NAMES) - set(study.genes))
-        extra = sorted(set(study.genes) - set(GENE_NAMES))
-        what = f"missing gene {missing[0]}" if missing else f"unknown gene {extra[0]}"
-        raise StudyError(f"[genes]: {what} (genes are {', '.join(GENE_NAMES)})")
-    for name, bounds in study.genes.items():
-        if len(bounds) != 2 or not bounds[0] < bounds[1]:
-            raise StudyError(f"genes.{name} must be [min, max] with min < max")
     for name, importance in study.objectives.priorities.items():
         if len(importance) != len(OBJECTIVE_NAMES):
             raise StudyError(
@@ -403,8 +404,6 @@ def _check_consistency(study: Study) -> None:
             raise StudyError(f"perturbation.cases.{name} = {factor} must lie in (-1, 1)")
     if len(study.ga.segment_scores) != 3:
         raise StudyError("ga.segment_scores needs 3 values (best, middle, worst third)")
-    if study.pitch_pid.ias_max_mps <= study.pitch_pid.ias_min_mps:
-        raise StudyError("pitch_pid.ias_max_mps must exceed pitch_pid.ias_min_mps")
     if study.ga.population % 2:
         raise StudyError(f"ga.population = {study.ga.population} must be even")
     _check_monte_carlo(study.monte_carlo)

@@ -1,8 +1,9 @@
 """The pull-up flight controller: four-stage logic on sensed signals (paper §2.2–2.3, Eqs. 11–12).
 
-Stage 1 release standby, 2 pull-up preparation (angular-rate loops), 3 pull-up control (the
-variable-parameter pitch PID tracking the half-cosine command), 4 mission cruise. The same class
-serves simulation and flight-log replay: it sees only sensed signals.
+Stage 1 release standby, 2 pull-up preparation (angular-rate loops), 3 pull-up control (a
+control law's pitch loop tracking the half-cosine command: the paper's variable-parameter PID or
+another law of harness/flight/laws/), 4 mission cruise. The same stage machine serves
+simulation and flight-log replay: it sees only sensed signals (one `Sensed` record a step).
 
 Signs (JSBSim's): elevator positive = trailing edge down = nose-down; aileron positive = roll right;
 θ positive nose-up; the pitch PID's nose-up demand therefore gives a negative elevator.
@@ -13,8 +14,8 @@ from __future__ import annotations
 import math
 from enum import IntEnum
 from math import cos, sin
+from typing import NamedTuple, Protocol
 
-from harness.config.gains import PitchGains
 from harness.config.study import Study
 
 TWO_PI = 2.0 * math.pi
@@ -29,20 +30,6 @@ class Stage(IntEnum):
     MISSION_CRUISE = 4
 
 
-def gain_schedule(
-    ias_mps: float, gains: PitchGains, ias_min_mps: float, ias_max_mps: float
-) -> float:
-    """Eq. 11: K = Ka (V - Kb)^2 + Kc with V = IAS clamped below at the stall speed and, when
-    Ka >= 0, above at `ias_max_mps`; with Ka < 0 the parabola's own zero bounds V. K >= 0."""
-    ka = gains.ka
-    v = ias_min_mps if ias_mps < ias_min_mps else ias_mps
-    if ka >= 0.0 and v > ias_max_mps:
-        v = ias_max_mps
-    d = v - gains.kb
-    k = ka * d * d + gains.kc
-    return k if k > 0.0 else 0.0
-
-
 def pitch_command(theta0_deg: float, t_s: float, period_s: float) -> tuple[float, float]:
     """Eq. 12 as a half-cosine from θ0 to 0 over T/2: (θc deg, dθc/dt deg/s)."""
     if t_s >= 0.5 * period_s:
@@ -51,29 +38,28 @@ def pitch_command(theta0_deg: float, t_s: float, period_s: float) -> tuple[float
     return 0.5 * theta0_deg * (1.0 + cos(w * t_s)), -0.5 * theta0_deg * w * sin(w * t_s)
 
 
-class VariablePid:
-    """δe = -K(V)·(Kp e + Ki ∫e dt + Kd de/dt), e = θc - θ in deg, δe in deg, with conditional
-    integration (anti-windup): the integrator holds while the command is saturated and the error
-    would drive it further into the limit."""
+class PitchLoop(Protocol):
+    """A control law's pitch loop (harness/flight/laws/): pitch error e = θc - θ (deg), its
+    rate (deg/s), the sensed IAS (m/s) and the step (s) to the elevator command (deg, clipped
+    to the elevon limit; negative = trailing edge up = nose-up)."""
 
-    def __init__(self, gains: PitchGains, study: Study) -> None:
-        self.gains = gains
-        self.ias_min = study.pitch_pid.ias_min_mps
-        self.ias_max = study.pitch_pid.ias_max_mps
-        self.limit = study.servo.elevon_limit_deg
-        self.integral = 0.0
+    def update(
+        self, error_deg: float, error_rate_dps: float, ias_mps: float, dt_s: float
+    ) -> float: ...
 
-    def update(self, error_deg: float, error_rate_dps: float, ias_mps: float, dt_s: float) -> float:
-        g = self.gains
-        k = gain_schedule(ias_mps, g, self.ias_min, self.ias_max)
-        elevator = -k * (g.kp * error_deg + g.ki * self.integral + g.kd * error_rate_dps)
-        saturated = abs(elevator) >= self.limit
-        # A positive error demands nose-up, i.e. negative elevator: integrate unless that
-        # would push an already saturated command further.
-        if not saturated or (elevator > 0.0) == (error_deg > 0.0):
-            self.integral += error_deg * dt_s
-        lim = self.limit
-        return lim if elevator > lim else (-lim if elevator < -lim else elevator)
+
+class Sensed(NamedTuple):
+    """One step's sensed signals, what a command source sees: time since release (s), step
+    (s), body-x specific force (m/s²), θ and φ (deg), q and p (deg/s), IAS (m/s)."""
+
+    t_s: float
+    dt_s: float
+    ax_mps2: float
+    theta_deg: float
+    phi_deg: float
+    q_dps: float
+    p_dps: float
+    ias_mps: float
 
 
 class StageMachine:
@@ -136,12 +122,13 @@ class StagedSource:
 
 
 class PullUpController(StagedSource):
-    """The stage machine and its control laws; `update` maps sensed signals to commands."""
+    """The stage machine, its fixed loops and a control law's pitch loop `pitch` (stages 3-4);
+    `update` maps the sensed signals to commands."""
 
-    def __init__(self, gains: PitchGains, study: Study, period_s: float | None = None) -> None:
+    def __init__(self, pitch: PitchLoop, study: Study, period_s: float | None = None) -> None:
         s, r, h, c = study.stages, study.rate_loop, study.roll_hold, study.cruise
         self.period_s = period_s if period_s is not None else study.pitch_command.period_s
-        self.pid = VariablePid(gains, study)
+        self.pid = pitch
         self.machine = StageMachine(study)
         self.theta_cmd_deg = math.nan
         self._limit = study.servo.elevon_limit_deg
@@ -154,19 +141,10 @@ class PullUpController(StagedSource):
         self._roll_integral = 0.0
         self._ias_integral = 0.0
 
-    def update(
-        self,
-        t_s: float,
-        dt_s: float,
-        ax_mps2: float,
-        theta_deg: float,
-        phi_deg: float,
-        q_dps: float,
-        p_dps: float,
-        ias_mps: float,
-    ) -> tuple[float, float, float]:
+    def update(self, s: Sensed) -> tuple[float, float, float]:
         """Advance the stage machine and return (elevator deg, aileron deg, throttle 0..1)."""
-        stage = self.machine.advance(t_s, ax_mps2, theta_deg, ias_mps)
+        t_s, dt_s, _, theta_deg, phi_deg, q_dps, p_dps, ias_mps = s
+        stage = self.machine.advance(t_s, s.ax_mps2, theta_deg, ias_mps)
         if stage == 3:
             return self._pullup_law(t_s, dt_s, theta_deg, phi_deg, q_dps, p_dps, ias_mps)
         if stage == 4:
@@ -187,7 +165,7 @@ class PullUpController(StagedSource):
         return elevator, aileron, throttle
 
     def _pullup_law(self, t_s, dt_s, theta_deg, phi_deg, q_dps, p_dps, ias_mps):
-        """Stage 3: the variable PID tracks the half-cosine command at constant throttle.
+        """Stage 3: the law's pitch loop tracks the half-cosine command at constant throttle.
         de/dt = dθc/dt - dθ/dt, with the gyro's q standing for dθ/dt (wings level)."""
         t_cmd = t_s - self.machine.times[3]
         cmd, cmd_rate = pitch_command(self.machine.theta0_deg, t_cmd, self.period_s)

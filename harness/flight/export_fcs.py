@@ -4,12 +4,14 @@
 
 - `aircraft/<name>/`: a copy of the aircraft whose main file also includes
   `Systems/pullup_controller.xml` (generated from the study and the gains: stage logic, rate
-  loops, the variable-parameter pitch PID with K(V), the half-cosine command, roll hold, cruise
-  airspeed hold; the stage is `pullup/stage`), and `reset_drop.xml`, the release state;
+  loops, the half-cosine command, the gains' control law as it writes itself (its
+  `fcs_channel`, harness/flight/laws/), roll hold, cruise airspeed hold; the stage is
+  `pullup/stage`), and `reset_drop.xml`, the release state;
 - `scripts/pullup_drop.xml`: the nominal drop (tethered hang, release, four stages, end of run)
   logging CSV through `aircraft/<name>/output/csv.xml`.
 
-The XML controller reproduces `harness.flight.controller.PullUpController` step for step: it
+JSBSim's own property names come from harness/model/fcs_xml.py. The XML controller reproduces
+`harness.flight.controller.PullUpController` step for step: it
 runs ahead of the sensors system, so it reads the sensed signals of the previous step exactly as
 the Python loop does (commands set before `run()` from the sensors the previous step computed),
 and it sends zero commands on the first step after the initial conditions.
@@ -20,7 +22,7 @@ from __future__ import annotations
 import math
 import re
 import shutil
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -32,10 +34,30 @@ from harness.common.files import write_atomic, write_text_atomic
 from harness.common.paths import aircraft_dir
 from harness.config.gains import PitchGains
 from harness.config.study import StagesConfig, Study
+from harness.flight.laws import law_named
 from harness.flight.metrics import DropMetrics
 from harness.flight.simulation import DropSetup, DropSimulator
+from harness.model.fcs_xml import (
+    COMMAND_NORM,
+    ELEVATOR_DEG,
+    SIM_DT,
+    SIM_TIME,
+    TERMINATE,
+    climbing,
+    clip,
+    fcs_function,
+    ground_strike,
+    latch,
+    num,
+    prop,
+    select,
+    sensor,
+)
 from harness.model.jsbsim_adapter import InitialState, Scales, release_properties, si_log_frame
 
+THETA, IAS, AX, Q, P, PHI = (
+    sensor(n) for n in ("theta_deg", "ias_mps", "ax_mps2", "q_dps", "p_dps", "phi_deg")
+)
 CONTROLLER = "pullup_controller"
 SCRIPT = "pullup_drop"
 INITIAL = "reset_drop"
@@ -71,11 +93,6 @@ class Export:
 # -- the controller ---------------------------------------------------------------------------
 
 
-def _num(x: float) -> str:
-    """A float as XML text that reads back to the same double."""
-    return repr(float(x))
-
-
 # The study's numbers the controller uses, as (section, key); each becomes the declared property
 # pullup/param/<section>/<key with dashes>.
 PARAMETERS = (
@@ -91,8 +108,6 @@ PARAMETERS = (
     ("rate_loop", "q_kp_deg_per_dps"),
     ("rate_loop", "p_kp_deg_per_dps"),
     ("pitch_command", "period_s"),
-    ("pitch_pid", "ias_min_mps"),
-    ("pitch_pid", "ias_max_mps"),
     ("roll_hold", "kp"),
     ("roll_hold", "ki"),
     ("roll_hold", "kd"),
@@ -116,58 +131,24 @@ def _parameters(study: Study, gains: PitchGains) -> list[tuple[str, float, str]]
         (param(section, key), getattr(getattr(study, section), key), f"{section}.{key}")
         for section, key in PARAMETERS
     ]
-    return rows + [(f"pullup/gains/{k}", v, f"gain {k}") for k, v in asdict(gains).items()]
-
-
-def _p(name: str) -> str:
-    return f"<property>{name}</property>"
-
-
-def _v(x: float) -> str:
-    return f"<value>{_num(x)}</value>"
-
-
-def _fn(name: str, body: str, comment: str, extra: str = "") -> str:
-    """An fcs_function component."""
-    return (
-        f"    <!-- {comment} -->\n"
-        f'    <fcs_function name="{name}">\n'
-        f"      <function>\n        {body}\n      </function>{extra}\n"
-        f"    </fcs_function>\n"
-    )
-
-
-def _clip(lo: str, hi: str) -> str:
-    return f"\n      <clipto> <min>{lo}</min> <max>{hi}</max> </clipto>"
-
-
-def _latch(name: str, when: str, value: str, comment: str) -> str:
-    """A switch that keeps its own previous value until `when` (AND of conditions) holds."""
-    tests = "\n".join(f"        {c}" for c in when.split(";"))
-    return (
-        f"    <!-- {comment} -->\n"
-        f'    <switch name="{name}">\n'
-        f'      <default value="{name}"/>\n'
-        f'      <test logic="AND" value="{value}">\n{tests}\n      </test>\n'
-        f"    </switch>\n"
-    )
+    return rows + law_named(gains.law).fcs_parameters(gains, study)
 
 
 def _pullup_entry(stages: StagesConfig) -> str:
     """The stage-3 entry conditions after `stage-prev eq 2`: θ above the threshold (the paper),
     and the study's airspeed options (0 = off): a minimum sensed IAS with it, or a sensed IAS
     that enters stage 3 whatever θ (nested OR)."""
-    theta = "sensors/theta-deg gt pullup/param/stages/pullup-theta-deg"
+    theta = f"{THETA} gt pullup/param/stages/pullup-theta-deg"
     if stages.pullup_min_ias_mps > 0.0:
-        theta += f"\n        sensors/ias-mps ge {_num(stages.pullup_min_ias_mps)}"
+        theta += f"\n        {IAS} ge {num(stages.pullup_min_ias_mps)}"
     if stages.pullup_any_theta_ias_mps <= 0.0:
         return f"        {theta}\n"
     nested = theta.replace("\n        ", "\n            ")
     return (
         '        <test logic="OR">\n'
         f'          <test logic="AND">\n            {nested}\n          </test>\n'
-        f'          <test logic="AND">\n            sensors/ias-mps ge '
-        f"{_num(stages.pullup_any_theta_ias_mps)}\n          </test>\n"
+        f'          <test logic="AND">\n            {IAS} ge '
+        f"{num(stages.pullup_any_theta_ias_mps)}\n          </test>\n"
         "        </test>\n"
     )
 
@@ -177,14 +158,14 @@ def _stage_channel(stages: StagesConfig) -> str:
     entering = "pullup/stage eq {new}; pullup/stage-prev eq {old}"
     return (
         '  <channel name="stage logic">\n'
-        + _fn(
+        + fcs_function(
             "pullup/active",
-            "<gt> <property>simulation/sim-time-sec</property>"
-            " <product> <value>1.5</value> <property>simulation/dt</property> </product> </gt>",
+            f"<gt> <property>{SIM_TIME}</property>"
+            f" <product> <value>1.5</value> <property>{SIM_DT}</property> </product> </gt>",
             "1 from the second step on: the first step after the initial conditions sends zero"
             " commands (the sensors are valid only after one step)",
         )
-        + _fn(
+        + fcs_function(
             "pullup/stage-prev",
             "<max> <value>1</value> <property>pullup/stage</property> </max>",
             "the stage of the previous step (1 before the first)",
@@ -194,41 +175,41 @@ def _stage_channel(stages: StagesConfig) -> str:
         '      <default value="pullup/stage-prev"/>\n'
         '      <test logic="AND" value="2">\n'
         "        pullup/active eq 1\n        pullup/stage-prev eq 1\n"
-        "        sensors/ax-mps2 gt pullup/param/stages/release-ax-mps2\n      </test>\n"
+        f"        {AX} gt pullup/param/stages/release-ax-mps2\n      </test>\n"
         '      <test logic="AND" value="3">\n'
         "        pullup/active eq 1\n        pullup/stage-prev eq 2\n"
         + _pullup_entry(stages)
         + "      </test>\n"
         '      <test logic="AND" value="4">\n'
         "        pullup/active eq 1\n        pullup/stage-prev eq 3\n"
-        "        sensors/theta-deg gt pullup/param/stages/cruise-theta-deg\n"
-        "        sensors/ias-mps gt pullup/param/stages/cruise-ias-mps\n      </test>\n"
+        f"        {THETA} gt pullup/param/stages/cruise-theta-deg\n"
+        f"        {IAS} gt pullup/param/stages/cruise-ias-mps\n      </test>\n"
         "    </switch>\n"
-        + _latch(
+        + latch(
             "pullup/theta0-deg",
             entering.format(new=3, old=2),
-            "sensors/theta-deg",
+            f"{THETA}",
             "theta at stage-3 entry, deg (theta0 of the half-cosine)",
         )
-        + _latch(
+        + latch(
             "pullup/t3-s",
             entering.format(new=3, old=2),
-            "simulation/sim-time-sec",
+            f"{SIM_TIME}",
             "simulation time of stage-3 entry, s",
         )
-        + _latch(
+        + latch(
             "pullup/t4-s",
             entering.format(new=4, old=3),
-            "simulation/sim-time-sec",
+            f"{SIM_TIME}",
             "simulation time of stage-4 entry, s",
         )
-        + _fn(
+        + fcs_function(
             "pullup/done",
             "<and> <eq> <property>pullup/stage</property> <value>4</value> </eq>"
-            " <ge> <sum> <difference> <property>simulation/sim-time-sec</property>"
-            " <property>pullup/t4-s</property> </difference> <property>simulation/dt</property>"
+            f" <ge> <sum> <difference> <property>{SIM_TIME}</property>"
+            f" <property>pullup/t4-s</property> </difference> <property>{SIM_DT}</property>"
             " </sum> <property>pullup/param/simulation/cruise-hold-s</property> </ge>"
-            " <ge> <property>velocities/h-dot-fps</property> <value>0</value> </ge> </and>",
+            f" {climbing()} </and>",
             "1 once cruise has lasted simulation.cruise_hold_s and the climb rate is >= 0"
             " (the end of a run; the script stops on it)",
         )
@@ -237,23 +218,23 @@ def _stage_channel(stages: StagesConfig) -> str:
 
 
 def _rate_channel(limit: float) -> str:
-    lim = _clip(_num(-limit), _num(limit))
+    lim = clip(num(-limit), num(limit))
     return (
         '  <channel name="stage 2 rate loops">\n'
-        + _fn(
+        + fcs_function(
             "pullup/rate/elevator-deg",
             "<product> <value>-1</value>"
             " <property>pullup/param/rate_loop/q-kp-deg-per-dps</property> <difference>"
             " <property>pullup/param/stages/prep-q-cmd-dps</property>"
-            " <property>sensors/q-dps</property> </difference> </product>",
+            f" <property>{Q}</property> </difference> </product>",
             "pitch-rate P loop: nose-up rate demand gives trailing-edge-up (negative) elevator",
             lim,
         )
-        + _fn(
+        + fcs_function(
             "pullup/rate/aileron-deg",
             "<product> <property>pullup/param/rate_loop/p-kp-deg-per-dps</property> <difference>"
             " <property>pullup/param/stages/prep-p-cmd-dps</property>"
-            " <property>sensors/p-dps</property> </difference> </product>",
+            f" <property>{P}</property> </difference> </product>",
             "roll-rate P loop, aileron deg (+ = roll right)",
             lim,
         )
@@ -268,28 +249,28 @@ def _command_channel() -> str:
     w = f"<quotient> <product> <value>2</value> <pi/> </product> {period} </quotient>"
     in_stage3 = "<eq> <property>pullup/stage</property> <value>3</value> </eq>"
     cosine = (
-        f"<product> <value>0.5</value> {_p('pullup/theta0-deg')}"
+        f"<product> <value>0.5</value> {prop('pullup/theta0-deg')}"
         f" <sum> <value>1</value> <cos> <product> {w} {tau} </product> </cos> </sum> </product>"
     )
     rate = (
-        f"<product> <value>-0.5</value> {_p('pullup/theta0-deg')} {w}"
+        f"<product> <value>-0.5</value> {prop('pullup/theta0-deg')} {w}"
         f" <sin> <product> {w} {tau} </product> </sin> </product>"
     )
     return (
         '  <channel name="pitch command">\n'
-        + _fn(
+        + fcs_function(
             "pullup/cmd/tau-s",
-            "<difference> <property>simulation/sim-time-sec</property>"
+            f"<difference> <property>{SIM_TIME}</property>"
             " <property>pullup/t3-s</property> </difference>",
             "time since stage-3 entry, s",
         )
-        + _fn(
+        + fcs_function(
             "pullup/cmd/theta-deg",
             f"<ifthen> {in_stage3} <ifthen> <lt> {tau} {half} </lt> {cosine} <value>0</value>"
-            f" </ifthen> {_p('pullup/param/cruise/theta-cmd-deg')} </ifthen>",
+            f" </ifthen> {prop('pullup/param/cruise/theta-cmd-deg')} </ifthen>",
             "Eq. 12 half-cosine from theta0 to 0 over T/2 in stage 3; the cruise pitch in stage 4",
         )
-        + _fn(
+        + fcs_function(
             "pullup/cmd/theta-rate-dps",
             f"<ifthen> <and> {in_stage3} <lt> {tau} {half} </lt> </and> {rate}"
             " <value>0</value> </ifthen>",
@@ -299,141 +280,62 @@ def _command_channel() -> str:
     )
 
 
-def _pid_channel(limit: float) -> str:
-    ias = _p("sensors/ias-mps")
-    vmin, vmax = _p("pullup/param/pitch_pid/ias-min-mps"), _p("pullup/param/pitch_pid/ias-max-mps")
-    ka, kb, kc = (_p(f"pullup/gains/{k}") for k in ("ka", "kb", "kc"))
-    raw, err = _p("pullup/pid/raw-deg"), _p("pullup/pid/error-deg")
-    allowed = (
-        "<and> <ge> <property>pullup/stage</property> <value>3</value> </ge>"
-        f" <or> <lt> <abs> {raw} </abs> {_v(limit)} </lt>"
-        f" <eq> <gt> {raw} <value>0</value> </gt> <gt> {err} <value>0</value> </gt> </eq> </or>"
-        " </and>"
-    )
-    return (
-        '  <channel name="variable-parameter pitch PID">\n'
-        + _fn(
-            "pullup/pid/ias-clamped-mps",
-            f"<ifthen> <ge> {ka} <value>0</value> </ge> <min> <max> {ias} {vmin} </max> {vmax}"
-            f" </min> <max> {ias} {vmin} </max> </ifthen>",
-            "V of Eq. 11: IAS clamped below at the stall speed, above only when Ka >= 0, m/s",
-        )
-        + _fn(
-            "pullup/pid/k",
-            f"<max> <value>0</value> <sum> <product> {ka} <pow> <difference>"
-            f" <property>pullup/pid/ias-clamped-mps</property> {kb} </difference> <value>2</value>"
-            f" </pow> </product> {kc} </sum> </max>",
-            "Eq. 11 gain schedule K = Ka (V - Kb)^2 + Kc, floored at 0",
-        )
-        + _fn(
-            "pullup/pid/error-deg",
-            "<difference> <property>pullup/cmd/theta-deg</property>"
-            " <property>sensors/theta-deg</property> </difference>",
-            "pitch error e = theta_c - theta, deg",
-        )
-        + _fn(
-            "pullup/pid/error-rate-dps",
-            "<difference> <property>pullup/cmd/theta-rate-dps</property>"
-            " <property>sensors/q-dps</property> </difference>",
-            "de/dt = d(theta_c)/dt - q (the gyro's q stands for d(theta)/dt), deg/s",
-        )
-        + _fn(
-            "pullup/pid/raw-deg",
-            "<product> <value>-1</value> <property>pullup/pid/k</property> <sum>"
-            f" <product> {_p('pullup/gains/kp')} {err} </product>"
-            f" <product> {_p('pullup/gains/ki')} {_p('pullup/pid/integral')} </product>"
-            f" <product> {_p('pullup/gains/kd')} {_p('pullup/pid/error-rate-dps')} </product>"
-            " </sum> </product>",
-            "-K(V) (Kp e + Ki int(e) + Kd de/dt), deg, on the integral of the previous steps",
-        )
-        + _fn(
-            "pullup/pid/elevator-deg",
-            raw,
-            "the PID's elevator command, clipped to the elevon limit, deg",
-            _clip(_num(-limit), _num(limit)),
-        )
-        + _fn(
-            "pullup/pid/integral",
-            f"<sum> {_p('pullup/pid/integral')} <product> <ifthen> {allowed} <value>1</value>"
-            f" <value>0</value> </ifthen> {err} <property>simulation/dt</property> </product>"
-            " </sum>",
-            "int(e) dt, deg s, in stages 3-4 (conditional integration: held while the command"
-            " saturates and the error would drive it further)",
-        )
-        + "  </channel>\n"
-    )
-
-
 def _roll_channel(limit: float) -> str:
-    err = "<product> <value>-1</value> <property>sensors/phi-deg</property> </product>"
+    err = f"<product> <value>-1</value> <property>{PHI}</property> </product>"
     return (
         '  <channel name="roll hold">\n'
-        + _fn(
+        + fcs_function(
             "pullup/roll/integral",
             "<sum> <property>pullup/roll/integral</property> <product> <ge>"
             f" <property>pullup/stage</property> <value>3</value> </ge> {err}"
-            " <property>simulation/dt</property> </product> </sum>",
+            f" <property>{SIM_DT}</property> </product> </sum>",
             "integral of the roll error -phi in stages 3-4, deg s",
         )
-        + _fn(
+        + fcs_function(
             "pullup/roll/aileron-deg",
-            f"<sum> <product> {_p('pullup/param/roll_hold/kp')} {err} </product>"
-            f" <product> {_p('pullup/param/roll_hold/ki')} {_p('pullup/roll/integral')} </product>"
-            f" <product> <value>-1</value> {_p('pullup/param/roll_hold/kd')}"
-            f" {_p('sensors/p-dps')} </product> </sum>",
+            f"<sum> <product> {prop('pullup/param/roll_hold/kp')} {err} </product>"
+            f" <product> {prop('pullup/param/roll_hold/ki')}"
+            f" {prop('pullup/roll/integral')} </product>"
+            f" <product> <value>-1</value> {prop('pullup/param/roll_hold/kd')}"
+            f" {prop(P)} </product> </sum>",
             "wings-level roll PID, aileron deg",
-            _clip(_num(-limit), _num(limit)),
+            clip(num(-limit), num(limit)),
         )
         + "  </channel>\n"
     )
 
 
 def _speed_channel() -> str:
-    raw = _p("pullup/speed/throttle-raw")
+    raw = prop("pullup/speed/throttle-raw")
     err = (
         "<difference> <property>pullup/param/cruise/ias-cmd-mps</property>"
-        " <property>sensors/ias-mps</property> </difference>"
+        f" <property>{IAS}</property> </difference>"
     )
     return (
         '  <channel name="cruise airspeed hold">\n'
-        + _fn(
+        + fcs_function(
             "pullup/speed/throttle-raw",
-            f"<sum> {_p('pullup/param/stages/pullup-throttle')} <product>"
-            f" {_p('pullup/param/cruise/throttle-kp-per-mps')} {err} </product> <product>"
-            f" {_p('pullup/param/cruise/throttle-ki-per-m')} {_p('pullup/speed/integral')}"
+            f"<sum> {prop('pullup/param/stages/pullup-throttle')} <product>"
+            f" {prop('pullup/param/cruise/throttle-kp-per-mps')} {err} </product> <product>"
+            f" {prop('pullup/param/cruise/throttle-ki-per-m')} {prop('pullup/speed/integral')}"
             " </product> </sum>",
             "throttle PI around the pull-up throttle, on the integral of the previous steps",
         )
-        + _fn(
+        + fcs_function(
             "pullup/speed/integral",
-            f"<sum> {_p('pullup/speed/integral')} <product> <and> <eq>"
+            f"<sum> {prop('pullup/speed/integral')} <product> <and> <eq>"
             f" <property>pullup/stage</property> <value>4</value> </eq>"
             f" <gt> {raw} <value>0</value> </gt> <lt> {raw} <value>1</value> </lt> </and>"
-            f" {err} <property>simulation/dt</property> </product> </sum>",
+            f" {err} <property>{SIM_DT}</property> </product> </sum>",
             "integral of the airspeed error in stage 4 while the throttle is unsaturated, m",
         )
-        + _fn(
+        + fcs_function(
             "pullup/speed/throttle",
             raw,
             "cruise throttle, 0..1",
-            _clip("0", "1"),
+            clip("0", "1"),
         )
         + "  </channel>\n"
-    )
-
-
-def _select(name: str, default: str, cases: list[tuple[str, str]], comment: str) -> str:
-    """A switch picking `value` by stage; `cases` are (condition; ..., value)."""
-    tests = "".join(
-        f'      <test logic="AND" value="{value}">\n'
-        + "".join(f"        {c.strip()}\n" for c in cond.split(";"))
-        + "      </test>\n"
-        for cond, value in cases
-    )
-    return (
-        f"    <!-- {comment} -->\n"
-        f'    <switch name="{name}">\n      <default value="{default}"/>\n{tests}'
-        "    </switch>\n"
     )
 
 
@@ -446,17 +348,17 @@ def _output_channel(norm_deg: float) -> str:
 
     def surface(axis: str, stage3: str) -> str:
         cases = [(c, v.format(axis, stage3)) for c, v in surfaces]
-        return _select(f"pullup/{axis}-cmd-deg", "0", cases, f"{axis} command by stage, deg")
+        return select(f"pullup/{axis}-cmd-deg", "0", cases, f"{axis} command by stage, deg")
 
     def to_norm(axis: str) -> str:
         return (
             f'    <pure_gain name="pullup/{axis}-cmd-norm">\n'
             f"      <input>pullup/{axis}-cmd-deg</input>\n"
-            f"      <gain>{_num(1.0 / norm_deg)}</gain>\n"
-            f"      <output>fcs/{axis}-cmd-norm</output>\n    </pure_gain>\n"
+            f"      <gain>{num(1.0 / norm_deg)}</gain>\n"
+            f"      <output>{COMMAND_NORM[axis]}</output>\n    </pure_gain>\n"
         )
 
-    throttle = _select(
+    throttle = select(
         "pullup/throttle-cmd",
         "0",
         [
@@ -468,7 +370,7 @@ def _output_channel(norm_deg: float) -> str:
         "throttle by stage (stage 1 idles the motor so the propeller windmills later)",
     )
     throttle = throttle.replace(
-        "    </switch>\n", "      <output>fcs/throttle-cmd-norm</output>\n    </switch>\n"
+        "    </switch>\n", f"      <output>{COMMAND_NORM['throttle']}</output>\n    </switch>\n"
     )
     return (
         '  <channel name="commands">\n'
@@ -483,10 +385,10 @@ def _output_channel(norm_deg: float) -> str:
 
 def controller_xml(study: Study, gains: PitchGains, norm_deg: float = 30.0) -> str:
     """The pull-up controller as a JSBSim `<system>`; `norm_deg` is the surface deflection of a
-    unit `fcs/*-cmd-norm` command (the elevon mixer's gain)."""
+    unit normalised surface command (the elevon mixer's gain)."""
     limit = study.servo.elevon_limit_deg
     params = "".join(
-        f'  <property value="{_num(value)}"> {name} </property>  <!-- {key} -->\n'
+        f'  <property value="{num(value)}"> {name} </property>  <!-- {key} -->\n'
         for name, value, key in _parameters(study, gains)
     )
     header = (
@@ -495,8 +397,8 @@ def controller_xml(study: Study, gains: PitchGains, norm_deg: float = 30.0) -> s
         "  The four-stage pull-up controller of pullup-jsb as a JSBSim system, GENERATED by\n"
         "  `pullup-jsb export-fcs` from the study and the gains below (edit those, not this).\n"
         "  It must run before Systems/sensors.xml: it then reads the sensed signals of the\n"
-        "  previous step, as the Python controller does. Inputs sensors/*, outputs\n"
-        "  fcs/elevator-cmd-norm, fcs/aileron-cmd-norm, fcs/throttle-cmd-norm; the stage is\n"
+        "  previous step, as the Python controller does. Inputs: the sensed signals; outputs:\n"
+        f"  {', '.join(COMMAND_NORM.values())}; the stage is\n"
         "  pullup/stage (1 standby, 2 preparation, 3 pull-up, 4 cruise).\n"
         f"  Study: {Path(study.source).name or 'built-in'}; gains: {_gain_text(gains)}.\n"
         "-->\n"
@@ -509,7 +411,7 @@ def controller_xml(study: Study, gains: PitchGains, norm_deg: float = 30.0) -> s
         + _stage_channel(study.stages)
         + _rate_channel(limit)
         + _command_channel()
-        + _pid_channel(limit)
+        + law_named(gains.law).fcs_channel(gains, study)
         + _roll_channel(limit)
         + _speed_channel()
         + _output_channel(norm_deg)
@@ -518,7 +420,7 @@ def controller_xml(study: Study, gains: PitchGains, norm_deg: float = 30.0) -> s
 
 
 def _gain_text(gains: PitchGains) -> str:
-    return ", ".join(f"{k} = {v:.6g}" for k, v in zip(gains.__dataclass_fields__, gains.as_tuple()))
+    return f"law {gains.law}, " + ", ".join(f"{k} = {v:.6g}" for k, v in gains.items)
 
 
 # -- the root: aircraft copy, initial conditions, script ----------------------------------------
@@ -546,7 +448,7 @@ def initial_xml(state: InitialState) -> str:
         ("q", "DEG/SEC", state.q_dps),
         ("r", "DEG/SEC", state.r_dps),
     ]
-    body = "".join(f'  <{tag} unit="{unit}"> {_num(v)} </{tag}>\n' for tag, unit, v in rows)
+    body = "".join(f'  <{tag} unit="{unit}"> {num(v)} </{tag}>\n' for tag, unit, v in rows)
     return (
         '<?xml version="1.0" encoding="utf-8"?>\n'
         "<!-- Release state of the nominal drop (pullup-jsb export-fcs). -->\n"
@@ -564,7 +466,7 @@ def script_xml(study: Study, state: InitialState, directive: dict[str, str]) -> 
     hang, dt = study.release.hang_time_s, sim.dt_s
     props = release_properties(state, Scales(deadzone_deg=study.servo.deadzone_deg), tethered=True)
     declared = "".join(
-        f'    <property value="{_num(v)}"> {k} </property>\n' for k, v in props.items()
+        f'    <property value="{num(v)}"> {k} </property>\n' for k, v in props.items()
     )
     # Events are evaluated at the start of a step, after the clock advanced by one dt: the
     # release comes before the step that starts at t = hang (half a step of slack for rounding).
@@ -580,21 +482,21 @@ def script_xml(study: Study, state: InitialState, directive: dict[str, str]) -> 
 -->
 <runscript name="{SCRIPT}">
   <use aircraft="{name}" initialize="{INITIAL}"/>
-  <run start="0" end="{_num(hang + sim.time_limit_s - dt)}" dt="{_num(dt)}">
+  <run start="0" end="{num(hang + sim.time_limit_s - dt)}" dt="{num(dt)}">
 {declared}
     <event name="release">
-      <condition> simulation/sim-time-sec ge {_num(release_at)} </condition>
+      <condition> {SIM_TIME} ge {num(release_at)} </condition>
       <set name="pullup/tether/engaged" value="0"/>
       <notify/>
     </event>
     <event name="end of run">
       <condition> pullup/done eq 1 </condition>
-      <set name="simulation/terminate" value="1"/>
+      <set name="{TERMINATE}" value="1"/>
       <notify> <property>pullup/stage</property> </notify>
     </event>
     <event name="ground strike">
-      <condition> position/h-agl-ft le 0 </condition>
-      <set name="simulation/terminate" value="1"/>
+      <condition> {ground_strike()} </condition>
+      <set name="{TERMINATE}" value="1"/>
       <notify> <property>pullup/stage</property> </notify>
     </event>
   </run>
@@ -617,14 +519,14 @@ def include_controller(main_text: str, source: Path) -> str:
 
 
 def elevon_norm_deg(systems: Path) -> float:
-    """Deflection of a unit elevator command: the gain of `fcs/elevator-cmd-deg` in the
+    """Deflection of a unit elevator command: the gain of the elevator command in degrees in the
     elevons system."""
     path = systems / "elevons.xml"
     root = SafeET.parse(path).getroot()
     for gain in root.iter("pure_gain"):
-        if gain.get("name") == "fcs/elevator-cmd-deg":
+        if gain.get("name") == ELEVATOR_DEG:
             return float(gain.findtext("gain"))
-    raise ExportError(f"{path} has no pure_gain fcs/elevator-cmd-deg")
+    raise ExportError(f"{path} has no pure_gain {ELEVATOR_DEG}")
 
 
 def csv_directive(folder: Path) -> dict[str, str]:

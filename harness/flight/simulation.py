@@ -17,7 +17,8 @@ import pandas as pd
 from harness.common.errors import UserError, check_number, check_seed
 from harness.config.gains import PitchGains
 from harness.config.study import ReleaseConfig, Study, field_range, monte_carlo_range
-from harness.flight.controller import PullUpController, Stage, StageMachine
+from harness.flight.controller import Sensed, Stage, StageMachine
+from harness.flight.laws import command_source
 from harness.flight.metrics import DropMetrics, violated_criterion
 from harness.model.jsbsim_adapter import (
     TRUTH_NAMES,
@@ -70,7 +71,8 @@ class DropSetup:
 class CommandSource(Protocol):
     """What flies the aircraft in a drop: the pull-up controller, or a log's command playback.
 
-    `update` maps the sensed signals of one step to (elevator deg, aileron deg, throttle 0..1);
+    `update` maps the sensed signals of one step (a `Sensed` record) to (elevator deg, aileron
+    deg, throttle 0..1);
     `machine` is the four-stage logic that source advances; `theta_cmd_deg` the pitch command
     (NaN when there is none)."""
 
@@ -83,17 +85,7 @@ class CommandSource(Protocol):
     @property
     def stage_times(self) -> dict[int, float]: ...
 
-    def update(
-        self,
-        t_s: float,
-        dt_s: float,
-        ax_mps2: float,
-        theta_deg: float,
-        phi_deg: float,
-        q_dps: float,
-        p_dps: float,
-        ias_mps: float,
-    ) -> tuple[float, float, float]: ...
+    def update(self, sensed: Sensed) -> tuple[float, float, float]: ...
 
 
 @dataclass
@@ -196,8 +188,9 @@ class DropSimulator:
         record: bool = False,
         source: CommandSource | None = None,
     ) -> DropResult:
-        """Fly one drop; with `record`, the result carries the per-step time series. `source`
-        replaces the pull-up controller (built from `gains`) as what commands the aircraft."""
+        """Fly one drop; with `record`, the result carries the per-step time series. What
+        commands the aircraft is `source`, or else the pull-up controller of the gains' control
+        law (harness/flight/laws/)."""
         try:
             return self._run(gains, setup, record, source)
         except (ArithmeticError, ValueError) as exc:  # numerical trouble inside our loop
@@ -255,7 +248,7 @@ class DropSimulator:
         )
         if hang <= 0.0:  # no hang: idle the motor on the frozen release state instead
             ac.idle_frozen(study.stages.standby_throttle, study.release.hang_time_s)
-        ctrl = source if source is not None else PullUpController(gains, study, setup.period_s)
+        ctrl = source if source is not None else command_source(gains, study, setup.period_s)
         metrics = DropMetrics(release_alt_m=initial.altitude_m)
         stop_early = (
             sim.stop_when_decided if setup.stop_when_decided is None else setup.stop_when_decided
@@ -325,7 +318,7 @@ class _Loop:
                     ax, _az, theta, phi, q, p, ias = sensed()
                     if not abs(q) < max_rate or not abs(p) < max_rate:  # NaN fails too
                         return f"diverged: body rate {q:.4g}, {p:.4g} deg/s at t = {t:.2f} s"
-                    commands = update(t, dt, ax, theta, phi, q, p, ias)
+                    commands = update(Sensed(t, dt, ax, theta, phi, q, p, ias))
                     set_commands(*commands)
                     if machine.stage == pullup:
                         error = ctrl.theta_cmd_deg - theta

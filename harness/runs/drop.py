@@ -6,13 +6,13 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from harness.common.files import output_dir, write_csv_atomic, write_json_atomic, write_text_atomic
-from harness.config.gains import PitchGains, load_gains
+from harness.config.gains import PitchGains
+from harness.config.study import Study, load_study
+from harness.flight.laws import check_gains, load_gains
+from harness.flight.simulation import DropResult, DropSetup, DropSimulator, case_factor, check_setup
 from harness.logs import COLUMNS, LogMetadata
 from harness.logs.schema import sidecar_path
 from harness.runs.monte_carlo import SampleRef, sample_setup
-from harness.common.paths import default_gains_path
-from harness.flight.simulation import DropResult, DropSetup, DropSimulator, case_factor, check_setup
-from harness.config.study import Study, load_study
 
 # Columns of timeseries.csv, in order: the canonical flight-log channels first (docs/log-schema.md),
 # then the simulation's own.
@@ -34,6 +34,7 @@ class DropJob:
     case: str = "nominal"
     setup: DropSetup = field(default_factory=DropSetup)
     mc_sample: SampleRef | None = None  # fly this Monte Carlo sample instead of case and setup
+    law: str | None = None  # the control law (None: the gains file's, else the paper's)
 
 
 @dataclass
@@ -49,8 +50,8 @@ def run_drop_job(job: DropJob) -> DropOutcome:
     """Load, validate and fly one drop, recording its time series: the job's case and setup,
     or the Monte Carlo sample it names (flown exactly as `monte-carlo` flew it)."""
     study = load_study(job.study_path)
-    gains = load_gains(job.gains_path or default_gains_path())
-    gains.check_bounds(study.genes)
+    gains = load_gains(job.gains_path, job.law)
+    check_gains(study, gains)
     if job.mc_sample is not None:
         setup = sample_setup(study, gains, job.mc_sample)
     else:
@@ -89,7 +90,10 @@ def write_drop_outputs(
     write_csv_atomic(paths[0], frame[list(TIMESERIES_COLUMNS)])
     paths.insert(1, sidecar_path(paths[0]))
     write_text_atomic(paths[1], timeseries_metadata(outcome).to_json() + "\n")
-    write_json_atomic(paths[2], outcome.result.summary() | {"gains": outcome.gains.__dict__})
+    gains = outcome.gains
+    write_json_atomic(
+        paths[2], outcome.result.summary() | {"law": gains.law, "gains": gains.as_dict()}
+    )
     if plot:
         from harness.common.figures import save_figure
         from harness.flight.plots import Trace, drop_figure

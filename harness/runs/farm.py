@@ -2,13 +2,14 @@
 
 `Farm.run(tasks)` returns one `CaseOutcome` per task, in order, whatever executor flies them
 (any `concurrent.futures.Executor`; a local process pool by default, `dask_pool(address)` for a
-Dask cluster). Outcomes are cached by (genes, case), so elites and clones are never flown twice.
+Dask cluster). Outcomes are cached by (law, genes, case), so elites and clones are never flown
+twice.
 Tasks are dispatched in chunks (about `CHUNKS_PER_WORKER` per worker and batch, so that the
 study crosses to a worker once per chunk and a worker is rarely idle waiting for the next task).
 A task that raises, or whose worker dies (taking its chunk with it), is retried once, alone; a
 second failure becomes a failed outcome with the reason, and the run goes on. Results never
 depend on the worker count, the chunks or the scheduling: each drop is a pure function of
-(study, genes, case).
+(study, law, genes, case).
 """
 
 from __future__ import annotations
@@ -33,12 +34,12 @@ from typing import Any
 
 from harness.common.errors import UserError
 from harness.common.lifecycle import COMMAND_PID_ENV, adopt_worker
-from harness.runs.tasks import CaseOutcome, FollowUp, SimTask, gains_of
-from harness.flight.simulation import DropSetup, DropSimulator
 from harness.config.study import Study
+from harness.flight.simulation import DropSetup, DropSimulator
+from harness.runs.tasks import CaseOutcome, FollowUp, SimTask
 
 Fly = Callable[[Study, SimTask], CaseOutcome]
-Key = tuple[tuple[float, ...], str]
+Key = tuple[str, tuple[float, ...], str]
 
 _LOCAL = threading.local()
 CHUNKS_PER_WORKER = 4  # chunks per worker of each batch of ready tasks
@@ -76,7 +77,7 @@ def fly(study: Study, task: SimTask) -> CaseOutcome:
     to its end, so its metrics are complete; a failed one only needs its reason)."""
     setup = task.setup if task.setup is not None else DropSetup(factor=task.factor)
     setup = replace(setup, stop_when_decided=True)
-    return CaseOutcome.from_result(worker_simulator(study).run(gains_of(task.genes), setup))
+    return CaseOutcome.from_result(worker_simulator(study).run(task.gains(), setup))
 
 
 def fly_chunk(
@@ -144,8 +145,8 @@ class Farm:
     def run_staged(self, first: Sequence[SimTask], follow: FollowUp) -> list[list[CaseOutcome]]:
         """Per first task, its outcome and then those of the tasks `follow(task, outcome)` asks
         for. A follow-up is submitted as soon as its first task is done (no barrier between the
-        stages). Each distinct (genes, case) flies at most once; everything else is a cache hit,
-        counted from the chains, so the counters do not depend on the timing."""
+        stages). Each distinct (law, genes, case) flies at most once; everything else is a cache
+        hit, counted from the chains, so the counters do not depend on the timing."""
         flown_before = len(self.cache)
         inflight: dict[Future[list[CaseOutcome | None]], list[tuple[SimTask, int]]] = {}
         ready: list[tuple[SimTask, int]] = []  # task, stage 0 or 1: to dispatch
@@ -248,18 +249,19 @@ class Farm:
         self._broken = False
 
     def cache_entries(self, start: int = 0) -> list[list[Any]]:
-        """The cache as plain data, [[genes...], case, outcome dict] per entry, from entry
+        """The cache as plain data, [law, [genes...], case, outcome dict] per entry, from entry
         `start` on (entries are only ever appended, in a stable order)."""
         items = itertools.islice(self.cache.items(), start, None)
-        return [[list(genes), case, o.to_dict()] for (genes, case), o in items]
+        return [[law, list(genes), case, o.to_dict()] for (law, genes, case), o in items]
 
     def load_cache(self, entries: list[list[Any]]) -> None:
-        for genes, case, outcome in entries:
-            self.cache[(tuple(float(g) for g in genes), str(case))] = CaseOutcome.from_dict(outcome)
+        for law, genes, case, outcome in entries:
+            key = (str(law), tuple(float(g) for g in genes), str(case))
+            self.cache[key] = CaseOutcome.from_dict(outcome)
 
 
 def _key(task: SimTask) -> Key:
-    return (task.genes, task.case)
+    return (task.law, task.genes, task.case)
 
 
 def _no_follow_up(task: SimTask, outcome: CaseOutcome) -> tuple[SimTask, ...]:

@@ -30,16 +30,16 @@ import numpy as np
 import pandas as pd
 
 from harness.common.errors import UserError, check_seed
-from harness.runs.farm import executor_factory, worker_simulator
-from harness.common.files import write_csv_atomic, write_json_atomic
-from harness.config.gains import PitchGains, load_gains
-from harness.model.jsbsim_adapter import Scales, SensorNoise
-from harness.config.noise_mode import NoiseMode
-from harness.common.paths import default_gains_path
 from harness.common.figures import save_figure
+from harness.common.files import write_csv_atomic, write_json_atomic
+from harness.config.gains import PitchGains
+from harness.config.noise_mode import NoiseMode
+from harness.config.study import RobustConfig, Study, load_study
+from harness.flight.laws import check_gains, load_gains
 from harness.flight.plots import DROP_PANELS, Trace, drop_figure
 from harness.flight.simulation import DropResult, DropSetup, DropSimulator
-from harness.config.study import RobustConfig, Study, load_study
+from harness.model.jsbsim_adapter import Scales, SensorNoise
+from harness.runs.farm import executor_factory, worker_simulator
 
 METRICS = ("az_max_mps2", "vi_max_mps", "hd_max_m", "alpha_max_deg")
 """The four Table 9 metrics (m/s², m/s, m, deg), named as in `run-drop --json`."""
@@ -488,6 +488,7 @@ class MonteCarloJob:
     noise: NoiseMode = NoiseMode.awgn
     workers: int | None = None
     scheduler: str | None = None
+    law: str | None = None  # the control law (None: the gains file's, else the paper's)
 
 
 @dataclass
@@ -503,11 +504,13 @@ class MonteCarloResult:
     wall_s: float
 
 
-def load_inputs(study_path: Path | None, gains_path: Path | None) -> tuple[Study, PitchGains]:
-    """The study and the gains (checked against the study's bounds)."""
+def load_inputs(
+    study_path: Path | None, gains_path: Path | None, law: str | None = None
+) -> tuple[Study, PitchGains]:
+    """The study and the gains of `law` (checked against the law's bounds in the study)."""
     study = load_study(study_path)
-    gains = load_gains(gains_path or default_gains_path())
-    gains.check_bounds(study.genes)
+    gains = load_gains(gains_path, law)
+    check_gains(study, gains)
     return study, gains
 
 
@@ -520,7 +523,7 @@ def run_monte_carlo(
     import time
 
     started = time.perf_counter()
-    study, gains = load_inputs(job.study_path, job.gains_path)
+    study, gains = load_inputs(job.study_path, job.gains_path, job.law)
     runs = job.runs if job.runs is not None else study.monte_carlo.runs
     make_executor = executor_factory(study, job.workers, job.scheduler)
     samples = draw_samples(study, gains, job.seed, runs, job.noise)
@@ -551,7 +554,7 @@ def write_outputs(result: MonteCarloResult, out: Path) -> list[Path]:
         result.summary.as_dict()
         | {"seed": job.seed, "noise": job.noise.value, "noise_sd": noise_sd(result.outcomes),
            "wall_s": result.wall_s, "study": result.study.source,
-           "gains": asdict(result.gains)},
+           "law": result.gains.law, "gains": result.gains.as_dict()},
     )  # fmt: skip
     s = result.summary
     title = (

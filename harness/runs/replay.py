@@ -26,8 +26,8 @@ import numpy as np
 import pandas as pd
 from matplotlib.lines import Line2D
 
-from harness.flight.controller import Stage, StagedSource, StageMachine
 from harness.common.errors import UserError, check_number
+from harness.common.figures import save_figure
 from harness.common.files import (
     output_dir,
     parse_json,
@@ -36,12 +36,12 @@ from harness.common.files import (
     write_json_atomic,
 )
 from harness.config.gains import PitchGains
-from harness.model.jsbsim_adapter import InitialState
-from harness.logs import COMMANDS, FlightLog, SurfaceMapping, detect_format, read_log
-from harness.common.figures import save_figure
+from harness.config.study import ReleaseConfig, Study, field_range, monte_carlo_range
+from harness.flight.controller import Sensed, Stage, StagedSource, StageMachine
 from harness.flight.plots import DROP_PANELS, Trace, drop_figure
 from harness.flight.simulation import DropResult, DropSetup, DropSimulator
-from harness.config.study import ReleaseConfig, Study, field_range, monte_carlo_range
+from harness.logs import COMMANDS, FlightLog, SurfaceMapping, detect_format, read_log
+from harness.model.jsbsim_adapter import InitialState
 
 MODES = ("closed", "open")
 
@@ -240,10 +240,11 @@ class CommandPlayback(StagedSource):
         self._t = np.asarray(t_s, dtype=float)
         self._commands = [tuple(float(x) for x in row) for row in commands]
 
-    def update(self, t_s, dt_s, ax_mps2, theta_deg, phi_deg, q_dps, p_dps, ias_mps):
-        """Advance the stage machine; return the held log command at t_s."""
-        self.machine.advance(t_s, ax_mps2, theta_deg, ias_mps)
-        i = int(np.searchsorted(self._t, t_s + 1e-9, side="right")) - 1
+    def update(self, sensed: Sensed) -> tuple[float, float, float]:
+        """Advance the stage machine; return the held log command at the sensed time."""
+        s = sensed
+        self.machine.advance(s.t_s, s.ax_mps2, s.theta_deg, s.ias_mps)
+        i = int(np.searchsorted(self._t, s.t_s + 1e-9, side="right")) - 1
         return self._commands[max(i, 0)]
 
 

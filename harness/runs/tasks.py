@@ -1,6 +1,6 @@
-"""A drop the farm flies and what it reports back: the task (decoded genes, the case, its
-perturbation factor or a whole scenario drop) and the case's outcome (pass/fail, the reason,
-the four metrics of Table 2)."""
+"""A drop the farm flies and what it reports back: the task (a control law, its decoded genes,
+the case, its perturbation factor or a whole scenario drop) and the case's outcome (pass/fail,
+the reason, the four metrics of Table 2)."""
 
 from __future__ import annotations
 
@@ -8,8 +8,9 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from harness.config.gains import PitchGains
+from harness.config.gains import DEFAULT_LAW, PitchGains
 from harness.config.study import OBJECTIVE_NAMES
+from harness.flight.laws import law_named
 from harness.flight.simulation import DropResult, DropSetup
 
 METRIC_NAMES = OBJECTIVE_NAMES[1:]
@@ -59,13 +60,18 @@ class CaseOutcome:
 
 @dataclass(frozen=True)
 class SimTask:
-    """One drop to fly: decoded genes (kp … kc), the case name and its perturbation factor;
-    `setup` the whole drop of a robust scenario (None: the case's factor alone)."""
+    """One drop to fly: decoded genes (in the order of `law`'s genes), the case name and its
+    perturbation factor; `setup` the whole drop of a robust scenario (None: the case's factor
+    alone); `law` the control law (harness/flight/laws/)."""
 
     genes: tuple[float, ...]
     case: str
     factor: float
     setup: DropSetup | None = None
+    law: str = DEFAULT_LAW
+
+    def gains(self) -> PitchGains:
+        return law_named(self.law).gains(self.genes)
 
 
 FollowUp = Callable[[SimTask, CaseOutcome], Sequence[SimTask]]
@@ -73,7 +79,3 @@ Runner = Callable[[Sequence[SimTask], FollowUp], list[list[CaseOutcome]]]
 """Flies first tasks and the follow-ups each asks for once its outcome is known; returns one
 chain of outcomes per first task (the farm's `run_staged`)."""
 
-
-def gains_of(genes: Sequence[float]) -> PitchGains:
-    """The pitch gains of decoded genes in GENE_NAMES order."""
-    return PitchGains(*(float(g) for g in genes))

@@ -31,8 +31,9 @@ import pandas as pd
 from harness.common.errors import UserError
 from harness.common.files import read_user_file, write_json_atomic
 from harness.common.paths import data_dir, default_gains_path
-from harness.config.gains import PitchGains, gains_from_mapping, load_gains, save_gains
+from harness.config.gains import PitchGains, gains_text, save_gains
 from harness.config.study import Study, load_study
+from harness.flight.laws import gains_from_mapping, load_gains
 from harness.nsga2 import TIMING_KEYS
 from harness.runs.farm import make_farm
 from harness.runs.monte_carlo import MonteCarloJob, NoiseMode, run_monte_carlo
@@ -358,7 +359,7 @@ class TuneRun:
         return {
             "counters": result.counters,
             "tune_elapsed_s": result.elapsed_s,
-            "best": asdict(result.best) if result.best else None,
+            "best": result.best.as_dict() if result.best else None,
         }
 
 
@@ -376,7 +377,7 @@ def gains_path(ctx: Context, which: str | PitchGains, folder: Path) -> tuple[Pat
         path = folder / "gains.json"
         if not path.exists():
             save_gains(which, path, source=f"{ctx.plan.source.name}: runs.replay_gains")
-        return path, f"given in the plan ({_gains_text(which)})"
+        return path, f"given in the plan ({gains_text(which)})"
     tuned = tuned_gains(ctx) if which == "tuned" else None
     if tuned is not None:
         return tuned, f"tuned: best gains of Strategy B, seed {ctx.plan.sizes.seeds[0]}"
@@ -386,8 +387,6 @@ def gains_path(ctx: Context, which: str | PitchGains, folder: Path) -> tuple[Pat
     return default_gains_path(), note
 
 
-def _gains_text(gains: PitchGains) -> str:
-    return ", ".join(f"{k} {v:.4g}" for k, v in asdict(gains).items())
 
 
 @dataclass(frozen=True)
@@ -441,7 +440,8 @@ class MonteCarloRun:
 
         result = run_monte_carlo(job, on_done=advance)
         write_mc_outputs(result, ctx.folder(self.name))
-        return {"gains": note, "gains_values": asdict(result.gains), "mc_wall_s": result.wall_s}
+        values = result.gains.as_dict()
+        return {"gains": note, "gains_values": values, "mc_wall_s": result.wall_s}
 
 
 @dataclass(frozen=True)
@@ -567,7 +567,7 @@ def _identity(run: SubRun, ctx: Context) -> dict[str, Any]:
 
 
 def _plain(gains: str | PitchGains) -> str | dict[str, float]:
-    return asdict(gains) if isinstance(gains, PitchGains) else gains
+    return gains.as_dict() if isinstance(gains, PitchGains) else gains
 
 
 def read_marker(run: SubRun, ctx: Context) -> dict[str, Any] | None:

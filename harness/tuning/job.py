@@ -28,23 +28,28 @@ import pandas as pd
 from harness.common.errors import UserError, check_seed
 from harness.common.files import finite_or_none, write_text_atomic
 from harness.common.paths import default_study_path
-from harness.config.gains import PitchGains, save_gains
-from harness.config.study import GENE_NAMES, OBJECTIVE_NAMES, RobustConfig, Study
+from harness.config.gains import DEFAULT_LAW, PitchGains, save_gains
+from harness.config.study import OBJECTIVE_NAMES, RobustConfig, Study
 from harness.nsga2 import NSGA2, TIMING_KEYS, NSGA2State, state_from_dict, state_to_dict
 from harness.runs.farm import Farm
 from harness.runs.monte_carlo import scenario_setups
-from harness.runs.tasks import gains_of
 from harness.tuning.plots import write_tuning_figures
 from harness.tuning.problem import DropProblem
 
 CHECKPOINT_FORMAT = "pullup-jsb tune checkpoint"
-CHECKPOINT_VERSION = 1
+CHECKPOINT_VERSION = 2  # 2: the control law in the config and the cache keys
 HISTORY, RUNTIME, CHECKPOINT = "history.csv", "runtime.csv", "checkpoint.json"
 PARETO, BEST = "pareto.csv", "best_gains.json"
-HISTORY_COLUMNS = (
-    "generation", "individual", "mode", "ps_position", "rank", "crowding", "fc",
-    *GENE_NAMES, *OBJECTIVE_NAMES, "bits",
-)  # fmt: skip
+
+
+def history_columns(genes: tuple[str, ...]) -> tuple[str, ...]:
+    """The columns of history.csv and pareto.csv for a law's genes."""
+    return (
+        "generation", "individual", "mode", "ps_position", "rank", "crowding", "fc",
+        *genes, *OBJECTIVE_NAMES, "bits",
+    )  # fmt: skip
+
+
 COUNTERS = ("simulations", "cache_hits", "retries", "failures")
 RUNTIME_COLUMNS = (
     "generation", "mode", "n_evaluated", *COUNTERS, *(f"t_{k}_s" for k in TIMING_KEYS),
@@ -59,7 +64,8 @@ class TuneError(UserError):
 @dataclass(frozen=True)
 class TuneConfig:
     """What decides a run's result (the worker count and scheduler do not); `robust` the
-    scenario settings of a robust run (None: the paper's three cases)."""
+    scenario settings of a robust run (None: the paper's three cases); `law` the control law
+    tuned (harness/flight/laws/)."""
 
     strategy: str
     priority: str
@@ -67,6 +73,7 @@ class TuneConfig:
     n_generations: int
     seed: int
     robust: RobustConfig | None = None
+    law: str = DEFAULT_LAW
 
     def __post_init__(self) -> None:
         check_seed(self.seed)
@@ -86,6 +93,7 @@ def tune_config(
         "pop_size": study.ga.population,
         "n_generations": study.ga.generations,
         "seed": DEFAULT_SEED,
+        "law": DEFAULT_LAW,
     }
     chosen = {k: v if given.get(k) is None else given[k] for k, v in defaults.items()}
     return TuneConfig(**chosen, robust=robust)
@@ -97,7 +105,10 @@ def resumed_options(out: Path, given: dict[str, Any]) -> tuple[TuneConfig, str |
     path = Path(out) / CHECKPOINT
     data = _read_checkpoint(path)
     saved = data.get("config")
-    kinds = {"strategy": str, "priority": str, "pop_size": int, "n_generations": int, "seed": int}
+    kinds = {
+        "strategy": str, "priority": str, "pop_size": int, "n_generations": int, "seed": int,
+        "law": str,
+    }  # fmt: skip
     if not (
         isinstance(saved, dict)
         and set(saved) - {"robust"} == set(kinds)  # no "robust": a run from before it
@@ -211,8 +222,10 @@ class TuneJob:
             config.priority,
             scenario_setups(study, robust) if robust else (),
             worst_metrics=robust is not None and robust.metrics == "worst",
+            law=config.law,
         )
-        self.columns = (*HISTORY_COLUMNS, "scenario_seed") if robust else HISTORY_COLUMNS
+        columns = history_columns(self.problem.law.genes)
+        self.columns = (*columns, "scenario_seed") if robust else columns
         settings = self.problem.settings(config.strategy, config.pop_size, config.n_generations)
         self.schedule = self.problem.schedule(config.n_generations)
         self.algorithm = NSGA2(
@@ -290,7 +303,7 @@ class TuneJob:
         """One row per individual of a generation, columns HISTORY_COLUMNS (and the scenario
         seed of a robust run)."""
         frame = pd.DataFrame(self.algorithm.records(state))
-        names = {f"x{j}": n for j, n in enumerate(GENE_NAMES)}
+        names = {f"x{j}": n for j, n in enumerate(self.problem.law.genes)}
         names.update({f"f{j}": n for j, n in enumerate(OBJECTIVE_NAMES)})
         frame = frame.rename(columns=names)
         if self.config.robust:
@@ -390,7 +403,7 @@ class TuneJob:
         )
         gains = objectives = None
         if best is not None:
-            gains = gains_of(self.algorithm.encoding.decode(state.bits)[best])
+            gains = self.problem.law.gains(self.algorithm.encoding.decode(state.bits)[best])
             objectives = tuple(float(v) for v in state.F[best])
             save_gains(
                 gains,
@@ -423,8 +436,9 @@ class TuneJob:
             if c.robust
             else ""
         )
+        law = "" if c.law == DEFAULT_LAW else f" --law {c.law}"
         return (
-            f"pullup-jsb tune{study} --strategy {c.strategy} --priority {c.priority} --pop "
+            f"pullup-jsb tune{study}{law} --strategy {c.strategy} --priority {c.priority} --pop "
             f"{c.pop_size} --gens {c.n_generations} --seed {c.seed}{robust} (generation "
             f"{state.generation}, individual {best})"
         )

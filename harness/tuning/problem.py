@@ -1,4 +1,5 @@
-"""The drop problem: six genes (Table 1) → five objectives over the perturbation cases (§3.2).
+"""The drop problem: a control law's genes (the paper's six, Table 1, by default) → five
+objectives over the perturbation cases (§3.2).
 
 An individual's objectives are f = (rp, a_z,max, V_I,max, H_d,max, α_max): rp = N_max / N_pass
 over the cases of its epoch, and the four metrics of the NOMINAL case. The nominal case runs
@@ -20,7 +21,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from harness.common.errors import UserError
-from harness.config.study import GENE_NAMES, OBJECTIVE_NAMES, GaConfig, Study, field_range
+from harness.config.gains import DEFAULT_LAW
+from harness.config.study import OBJECTIVE_NAMES, GaConfig, Study, field_range
+from harness.flight.laws import law_for
 from harness.flight.simulation import DropSetup
 from harness.nsga2 import ModeSettings, NSGA2Settings
 from harness.nsga2.selection import round_half_up
@@ -57,15 +60,19 @@ class DropProblem:
         priority: str = "paper",
         scenarios: Sequence[DropSetup] = (),
         worst_metrics: bool = False,
+        law: str = DEFAULT_LAW,
     ) -> None:
         """`scenarios`: the drops of the robust scenario cases (none: the paper's problem);
-        `worst_metrics`: objectives 2-5 are the worst over the passed cases."""
+        `worst_metrics`: objectives 2-5 are the worst over the passed cases; `law`: the
+        control law whose genes are tuned (harness/flight/laws/)."""
         if priority not in study.objectives.priorities:
             names = ", ".join(study.objectives.priorities)
             raise ProblemError(f"unknown priority {priority!r}; the study defines {names}")
         self.study, self.priority, self.worst_metrics = study, priority, worst_metrics
-        self.lower = tuple(study.genes[name][0] for name in GENE_NAMES)
-        self.upper = tuple(study.genes[name][1] for name in GENE_NAMES)
+        self.law = law_for(study, law)
+        bounds = self.law.bounds(study)
+        self.lower = tuple(bounds[name][0] for name in self.law.genes)
+        self.upper = tuple(bounds[name][1] for name in self.law.genes)
         cases = study.perturbation.cases
         self.scenarios = {f"scenario-{k}": setup for k, setup in enumerate(scenarios)}
         self.cases = (NOMINAL, *(name for name in cases if name != NOMINAL), *self.scenarios)
@@ -114,9 +121,10 @@ class DropProblem:
 
     def task(self, genes: Sequence[float], case: str) -> SimTask:
         genes = tuple(float(g) for g in genes)
+        law = self.law.name
         if case in self.scenarios:
-            return SimTask(genes, case, 0.0, self.scenarios[case])
-        return SimTask(genes, case, self.study.perturbation.cases[case])
+            return SimTask(genes, case, 0.0, self.scenarios[case], law)
+        return SimTask(genes, case, self.study.perturbation.cases[case], law=law)
 
     def objectives(self, outcomes: Sequence[CaseOutcome], n_cases: int) -> np.ndarray:
         """f = (rp, metrics) from the outcomes flown (nominal first) of `n_cases`: the nominal
@@ -131,7 +139,7 @@ class DropProblem:
         return np.array([n_cases / len(passed), *metrics])
 
     def evaluate(self, X: np.ndarray, cases: Sequence[str], run: Runner) -> np.ndarray:
-        """Objectives (n, 5) of decoded genes X (n, 6): every nominal drop, and the other cases
+        """Objectives (n, 5) of decoded genes X (n, genes): every nominal drop, and the other cases
         of each individual as soon as its nominal drop has passed."""
 
         def follow(task: SimTask, outcome: CaseOutcome) -> list[SimTask]:

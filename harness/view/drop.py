@@ -7,7 +7,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from harness.config.study import GENE_NAMES, load_study
+from harness.config.study import load_study
 from harness.tuning.plots import METRIC_PANELS
 from harness.view.page import Page, Section, code_block, fmt, html_table, read_json, read_table
 from harness.view.panels import (
@@ -59,7 +59,9 @@ def build(folder: Path, study_path: Path | None) -> Page:
     gains = summary.get("gains")
     below = ""
     if isinstance(gains, dict):
-        below = "<h3>gains</h3>" + code_block(json.dumps({k: gains.get(k) for k in GENE_NAMES}))
+        law = summary.get("law")
+        text = json.dumps(({"law": law} if law else {}) | gains)
+        below = "<h3>gains</h3>" + code_block(text)
     return Page(
         f"pull-up drop: {verdict}",
         f"{folder} — timeseries.csv, {len(frame)} samples",

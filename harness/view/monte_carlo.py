@@ -14,8 +14,9 @@ import numpy as np
 import pandas as pd
 
 from harness.common.paths import default_gains_path, default_study_path
-from harness.config.gains import load_gains
-from harness.config.study import GENE_NAMES, load_study
+from harness.config.gains import DEFAULT_LAW
+from harness.config.study import load_study
+from harness.flight.laws import load_gains
 from harness.runs.monte_carlo import METRICS, summarise
 from harness.tuning.plots import METRIC_PANELS
 from harness.view.page import (
@@ -287,8 +288,9 @@ def rerun_command(summary: dict) -> tuple[str, str]:
     if study and Path(study).resolve() != default_study_path().resolve():
         command += f" --study {shlex.quote(str(study))}"
     gains = summary.get("gains")
-    shipped = load_gains(default_gains_path()).__dict__
-    if isinstance(gains, dict) and any(gains.get(k) != shipped[k] for k in GENE_NAMES):
-        text = json.dumps({k: gains.get(k) for k in GENE_NAMES})
+    law = summary.get("law", DEFAULT_LAW)
+    shipped = load_gains(default_gains_path()).as_dict()
+    if isinstance(gains, dict) and (law != DEFAULT_LAW or gains != shipped):
+        text = json.dumps({"law": law} | gains)
         return f"echo '{text}' > mc-gains.json && {command} --gains mc-gains.json", text
     return command, ""

@@ -1,4 +1,4 @@
-"""The page of a `tune` folder: parallel coordinates of the five objectives and six genes over
+"""The page of a `tune` folder: parallel coordinates of the five objectives and the law's genes over
 the final Ps (every generation by a toggle), a scatter of any two objectives coloured by rank
 or generation, the rp counts per generation (the paper's Fig. 7), and the selected
 individual: its values, its gains as JSON, the `run-drop --gains` command that re-flies it and,
@@ -15,8 +15,9 @@ import numpy as np
 import pandas as pd
 
 from harness.common.paths import default_study_path
-from harness.config.gains import PitchGains
-from harness.config.study import GENE_NAMES, OBJECTIVE_NAMES, Study, load_study
+from harness.config.gains import DEFAULT_LAW
+from harness.config.study import OBJECTIVE_NAMES, Study, load_study
+from harness.flight.laws import ControlLaw, law_named
 from harness.flight.simulation import DropSetup, DropSimulator, case_factor
 from harness.tuning.job import CHECKPOINT, HISTORY, study_digest
 from harness.tuning.plots import METRIC_PANELS, RP_VALUES
@@ -49,19 +50,24 @@ from harness.view.panels import (
 
 OBJECTIVE_LABELS = dict((("rp", "rp"), *METRIC_PANELS))
 SERIES_COLUMNS = ("t_s", *(c for c, _ in DROP_PANELS), "theta_cmd_deg")
-HISTORY_NEEDED = ("generation", "individual", "ps_position", "rank", *GENE_NAMES, *OBJECTIVE_NAMES)
+
+
+def history_needed(genes: tuple[str, ...]) -> tuple[str, ...]:
+    """The history.csv columns view reads, for a law's genes."""
+    return ("generation", "individual", "ps_position", "rank", *genes, *OBJECTIVE_NAMES)
 
 
 @dataclass(frozen=True)
 class TuneRun:
     """A tuning folder as view reads it: its history, the study, the run's configuration (from
-    its checkpoint) and the study option that re-flies with that study."""
+    its checkpoint, with its control law) and the study option that re-flies with that study."""
 
     folder: Path
     history: pd.DataFrame
     study: Study
     config: dict
     study_option: str
+    law: ControlLaw
 
     @property
     def failed_value(self) -> float:
@@ -74,10 +80,11 @@ def final_ps_of(history: pd.DataFrame) -> pd.DataFrame:
     return last[last["ps_position"] >= 0].sort_values("ps_position")
 
 
-def read_history(path: Path) -> pd.DataFrame:
-    """history.csv with every column view needs, complete generations only (a file cut short
-    is a ViewError)."""
-    frame = read_table(path, HISTORY_NEEDED, complete=HISTORY_NEEDED, text=("bits",))
+def read_history(path: Path, genes: tuple[str, ...]) -> pd.DataFrame:
+    """history.csv with every column view needs (`genes`: the law's), complete generations
+    only (a file cut short is a ViewError)."""
+    needed = history_needed(genes)
+    frame = read_table(path, needed, complete=needed, text=("bits",))
     sizes = frame.groupby("generation").size()
     if sizes.nunique() > 1:
         short = int(sizes.idxmin())
@@ -92,9 +99,11 @@ def read_history(path: Path) -> pd.DataFrame:
 
 def read_run(folder: Path, study_path: Path | None) -> TuneRun:
     """Read a tuning folder and check that `study_path` is the study it was tuned with."""
-    history = read_history(folder / HISTORY)
-    study = load_study(study_path)
     checkpoint = read_json(folder / CHECKPOINT)
+    config = checkpoint.get("config") or {}
+    law = law_named(str(config.get("law", DEFAULT_LAW)))
+    history = read_history(folder / HISTORY, law.genes)
+    study = load_study(study_path)
     if checkpoint.get("study_sha256") != study_digest(study):
         given = study_path or default_study_path()
         raise ViewError(
@@ -102,7 +111,7 @@ def read_run(folder: Path, study_path: Path | None) -> TuneRun:
             "with --study"
         )
     option = "" if study_path is None else f" --study {shlex.quote(str(study_path))}"
-    return TuneRun(folder, history, study, checkpoint.get("config") or {}, option)
+    return TuneRun(folder, history, study, config, option, law)
 
 
 def build(folder: Path, study_path: Path | None) -> Page:
@@ -111,9 +120,9 @@ def build(folder: Path, study_path: Path | None) -> Page:
     ok = run.history[run.history["rp"] < run.failed_value]
     ps = final_ps_of(run.history)
     ps_ok = ps[ps["rp"] < run.failed_value]
-    flown = fly_members(run.study, ps)
+    flown = fly_members(run.study, run.law, ps)
     figures = {
-        "parcoords": parcoords_figure(ps_ok, ok),
+        "parcoords": parcoords_figure(ps_ok, ok, run.law.genes),
         "scatter": scatter_figure(ok, ps_ok),
         "rp_counts": rp_counts_figure(run.history, run.failed_value),
         "member_drop": member_drop_figure(),
@@ -165,21 +174,21 @@ def build(folder: Path, study_path: Path | None) -> Page:
 
 
 # -- flying the final Ps ------------------------------------------------------------------------
-def genes_of(row: dict) -> tuple[float, ...]:
-    return tuple(float(row[name]) for name in GENE_NAMES)
+def genes_of(row: dict, genes: tuple[str, ...]) -> tuple[float, ...]:
+    return tuple(float(row[name]) for name in genes)
 
 
-def fly_members(study: Study, ps: pd.DataFrame) -> dict[tuple[float, ...], dict]:
+def fly_members(study: Study, law: ControlLaw, ps: pd.DataFrame) -> dict[tuple[float, ...], dict]:
     """The nominal drop of every distinct gene set of the final Ps, as the page's series (at
     ≤ 50 Hz, stage lines included), with the drop's summary under 'summary'."""
     simulator = DropSimulator(study)
     setup = DropSetup(factor=case_factor(study, NOMINAL), stop_when_decided=False)
     flown: dict[tuple[float, ...], dict] = {}
     for row in rows_of(ps):
-        genes = genes_of(row)
+        genes = genes_of(row, law.genes)
         if genes in flown:
             continue
-        result = simulator.run(PitchGains(*genes), setup, record=True)
+        result = simulator.run(law.gains(genes), setup, record=True)
         frame = result.timeseries
         assert frame is not None
         shapes = stage_shapes(stage_times(frame), len(DROP_PANELS))
@@ -202,7 +211,7 @@ def member_selection(run: TuneRun, ps: pd.DataFrame, flown: dict) -> Selection:
         key = key_of(row)
         if row["rp"] >= run.failed_value and key not in ps_keys:
             continue
-        drop = flown.get(genes_of(row)) if key in ps_keys else None
+        drop = flown.get(genes_of(row, run.law.genes)) if key in ps_keys else None
         if drop is not None:
             series[key] = {k: v for k, v in drop.items() if k != "summary"}
         records[key] = record_of(run, row, drop)
@@ -230,7 +239,7 @@ def _objective_text(row: dict) -> str:
 def record_of(run: TuneRun, row: dict, drop: dict | None) -> Record:
     """One individual: generation, rank, objectives; its gains and the command that flies it."""
     g, i = int(row["generation"]), int(row["individual"])
-    gains = {name: float(row[name]) for name in GENE_NAMES}
+    gains = {"law": run.law.name, **{name: float(row[name]) for name in run.law.genes}}
     name = f"gains-g{g}-i{i}.json"
     text = json.dumps(gains)
     command = (
@@ -260,14 +269,14 @@ def record_of(run: TuneRun, row: dict, drop: dict | None) -> Record:
 
 
 # -- figures ------------------------------------------------------------------------------------
-def _dimensions(frame: pd.DataFrame) -> list[dict]:
-    names = (*OBJECTIVE_NAMES, *GENE_NAMES)
+def _dimensions(frame: pd.DataFrame, genes: tuple[str, ...]) -> list[dict]:
+    names = (*OBJECTIVE_NAMES, *genes)
     return [
         {"label": OBJECTIVE_LABELS.get(n, n), "values": frame[n].to_numpy(float)} for n in names
     ]
 
 
-def parcoords_figure(ps: pd.DataFrame, every: pd.DataFrame):
+def parcoords_figure(ps: pd.DataFrame, every: pd.DataFrame, genes: tuple[str, ...]):
     """Parallel coordinates of objectives and genes: the final Ps (coloured by rp) and, by the
     buttons, every individual of every generation (coloured by generation)."""
     import plotly.graph_objects as go
@@ -279,7 +288,7 @@ def parcoords_figure(ps: pd.DataFrame, every: pd.DataFrame):
     ):
         fig.add_trace(
             go.Parcoords(
-                dimensions=_dimensions(frame),
+                dimensions=_dimensions(frame, genes),
                 visible=visible,
                 line=dict(
                     color=frame[color].to_numpy(float),

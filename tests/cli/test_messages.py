@@ -14,8 +14,8 @@ from typer.testing import CliRunner
 from harness.cli import app
 from harness.cli.tune import _advance
 from harness.common import paths
-from harness.common.paths import default_gains_path
-from harness.config.gains import gains_text, load_gains
+from harness.config.gains import gains_text
+from harness.flight.laws import load_gains
 from harness.tuning.job import CHECKPOINT, GenerationReport, TuneConfig, TuneError, resumed_options
 from tests.conftest import REPO
 
@@ -69,7 +69,7 @@ def test_the_progress_bar_counts_generations_from_one() -> None:
 
 
 def test_gains_print_as_six_named_numbers() -> None:
-    text = gains_text(load_gains(default_gains_path()))
+    text = gains_text(load_gains())
     assert text.startswith("kp ") and "PitchGains" not in text and text.count(", ") == 5
 
 
@@ -85,18 +85,20 @@ def test_readme_says_what_tunes_exit_1_means() -> None:
 
 def _checkpoint(folder: Path, **config: object) -> Path:
     folder.mkdir()
-    data = {"format": "pullup-jsb tune checkpoint", "version": 1, "study_source": "s.toml",
+    data = {"format": "pullup-jsb tune checkpoint", "version": 2, "study_source": "s.toml",
             "config": {"strategy": "A", "priority": "D", "pop_size": 8, "n_generations": 5,
-                       "seed": 4} | config}  # fmt: skip
+                       "seed": 4, "law": "fixed-pid"} | config}  # fmt: skip
     (folder / CHECKPOINT).write_text(json.dumps(data))
     return folder
 
 
 def test_resume_reads_the_runs_options_and_refuses_a_different_one(tmp_path: Path) -> None:
     out = _checkpoint(tmp_path / "t")
-    none = dict.fromkeys(("strategy", "priority", "pop_size", "n_generations", "seed"))
+    none = dict.fromkeys(("strategy", "priority", "pop_size", "n_generations", "seed", "law"))
     config, study = resumed_options(out, none)
-    assert config == TuneConfig("A", "D", 8, 5, 4) and study == "s.toml"
+    assert config == TuneConfig("A", "D", 8, 5, 4, law="fixed-pid") and study == "s.toml"
+    with pytest.raises(TuneError, match="made with law = 'fixed-pid', not 'variable-pid'"):
+        resumed_options(out, none | {"law": "variable-pid"})
     assert resumed_options(out, none | {"seed": 4})[0] == config  # the same value is fine
     with pytest.raises(TuneError, match="made with pop_size = 8, not 10; drop the option"):
         resumed_options(out, none | {"pop_size": 10})

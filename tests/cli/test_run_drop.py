@@ -71,11 +71,14 @@ def test_bad_input_is_one_sentence_and_exit_code_2(tmp_path):
     assert "gain kp = 9 is outside" in _error(["--gains", str(far)])
     assert "unknown case 'sideways'" in _error(["--case", "sideways"])
     study = tmp_path / "study.toml"
-    study.write_text(default_study_path().read_text().replace("[genes]", "[genes]\nkq = [0, 1]"))
-    assert "unknown gene kq" in _error(["--study", str(study)])
+    paper = default_study_path().read_text()
+    study.write_text(paper.replace("[laws.fixed-pid]", "[laws.fixed-pid]\nkq = [0, 1]"))
+    assert "unknown key laws.fixed-pid.kq" in _error(["--study", str(study)])
     bounds = tmp_path / "bounds.toml"
     bounds.write_text(default_study_path().read_text().replace("kp = [0.01, 5.0]", "kp = [5, 1]"))
-    assert _error(["--study", str(bounds)]).endswith("genes.kp must be [min, max] with min < max")
+    assert _error(["--study", str(bounds)]).endswith(
+        "laws.variable-pid.kp must be [min, max] with min < max"
+    )
     assert "hang time -1 s must be 0 or within [0.25, 600] s" in _error(["--hang-time", "-1"])
     assert "wind speed -5 m/s must be within [0, 100] m/s" in _error(["--wind-speed", "-5"])
     assert "release altitude nan m must be above the ground" in _error(["--release-alt", "nan"])

@@ -28,7 +28,7 @@ def test_paper_defaults_match_the_spec(study):
     assert study.stages.pullup_throttle == 0.8
     assert (study.success.az_max_mps2, study.success.vi_max_mps) == (40.0, 60.0)
     assert (study.success.hd_max_m, study.success.alpha_max_deg) == (200.0, 10.0)
-    assert study.genes["ka"] == (-0.03, 0.1)
+    assert study.laws["variable-pid"]["ka"] == [-0.03, 0.1]
     assert study.objectives.priorities["paper"] == (1000.0, 100.0, 10.0, 1.0, 100.0)
     assert study.perturbation.cases == {"nominal": 0.0, "plus": 0.2, "minus": -0.2}
     assert (study.ga.population, study.ga.generations, study.ga.bits_per_gene) == (40, 90, 9)
@@ -60,7 +60,6 @@ def test_study_is_frozen(study):
         ("population = 40", "population = 40.5", "ga.population"),
         ("pullup_throttle = 0.8", "pullup_throttle = 1.8", "stages.pullup_throttle"),
         ("hang_time_s = 0.5", "hang_time_s = 0.1", "release.hang_time_s"),
-        ("kp = [0.01, 5.0]", "kp = [5.0, 0.01]", "genes.kp"),
         ("stop_when_decided = false", "stop_when_decided = 0", "simulation.stop_when_decided"),
         ("time_limit_s = 40.0", "# removed", "simulation.time_limit_s"),
         ('name = "tandem_uav"', 'name = "../../etc"', "aircraft.name"),
@@ -86,7 +85,8 @@ def test_robust_study_is_the_paper_study_with_three_options(study):
     stages = dataclasses.replace(
         study.stages, pullup_min_ias_mps=22.0, pullup_any_theta_ias_mps=30.0
     )
-    assert robust.stages.pullup_min_ias_mps == study.pitch_pid.ias_min_mps == 22.0  # stall
+    ias_min = study.laws["variable-pid"]["ias_min_mps"]
+    assert robust.stages.pullup_min_ias_mps == ias_min == 22.0  # stall
     assert (study.stages.pullup_min_ias_mps, study.stages.pullup_any_theta_ias_mps) == (0, 0)
     expected = dataclasses.replace(
         study, stages=stages, robust=dataclasses.replace(study.robust, metrics="worst")

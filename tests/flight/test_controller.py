@@ -8,19 +8,18 @@ import math
 import pytest
 
 from harness.config.gains import PitchGains
-from harness.flight.controller import (
-    PullUpController,
-    Stage,
-    StageMachine,
-    VariablePid,
-    gain_schedule,
-    pitch_command,
-)
+from harness.flight.controller import Sensed, Stage, StageMachine, pitch_command
+from harness.flight.laws import LAWS
+from harness.flight.laws.variable_pid import gain_schedule
 
 
 def gains(**kw: float) -> PitchGains:
     base = {"kp": 1.0, "ki": 0.0, "kd": 0.0, "ka": 0.0, "kb": 30.0, "kc": 1.0}
-    return PitchGains(**{**base, **kw})
+    return PitchGains.of("variable-pid", {**base, **kw})
+
+
+def pid_of(g: PitchGains, study):
+    return LAWS["variable-pid"].pitch_loop(g, study)
 
 
 @pytest.mark.parametrize(
@@ -35,7 +34,7 @@ def gains(**kw: float) -> PitchGains:
     ],
 )
 def test_gain_schedule(ka, kc, ias, expected):
-    assert gain_schedule(ias, gains(ka=ka, kc=kc), 22.0, 60.0) == pytest.approx(expected)
+    assert gain_schedule(ias, ka, 30.0, kc, 22.0, 60.0) == pytest.approx(expected)
 
 
 def test_half_cosine_command():
@@ -49,14 +48,14 @@ def test_half_cosine_command():
 
 
 def test_pid_sign_and_terms(study):
-    pid = VariablePid(gains(kp=0.5, ki=0.2, kd=0.1, ka=0.0, kc=2.0), study)
+    pid = pid_of(gains(kp=0.5, ki=0.2, kd=0.1, ka=0.0, kc=2.0), study)
     # K = 2: δe = -2 (0.5·4 + 0.2·0 + 0.1·1) before integrating this sample
     assert pid.update(4.0, 1.0, 30.0, 0.01) == pytest.approx(-2 * (2.0 + 0.1))
     assert pid.integral == pytest.approx(0.04)
 
 
 def test_pid_anti_windup_holds_the_integrator_while_saturated(study):
-    pid = VariablePid(gains(kp=1.0, ki=1.0), study)
+    pid = pid_of(gains(kp=1.0, ki=1.0), study)
     for _ in range(100):
         assert pid.update(100.0, 0.0, 30.0, 0.01) == -study.servo.elevon_limit_deg
     assert pid.integral == 0.0
@@ -102,15 +101,17 @@ def test_stage_3_on_airspeed_alone_when_the_study_sets_it(study):
 
 
 def test_controller_signs_by_stage(study):
-    c = PullUpController(gains(kc=1.0), study)
-    assert c.update(0.0, 0.005, -9.8, -90, 0, 0, 0, 0) == (0, 0, study.stages.standby_throttle)
-    elevator, aileron, throttle = c.update(0.1, 0.005, 0.0, -90, 0, 0, 0, 0)
+    c = LAWS["variable-pid"].source(gains(kc=1.0), study)
+    assert c.update(Sensed(0.0, 0.005, -9.8, -90, 0, 0, 0, 0)) == (
+        0, 0, study.stages.standby_throttle
+    )  # fmt: skip
+    elevator, aileron, throttle = c.update(Sensed(0.1, 0.005, 0.0, -90, 0, 0, 0, 0))
     # stage 2: nose-up rate demand -> trailing edge up (negative), throttle of the stage
     assert elevator == pytest.approx(-study.rate_loop.q_kp_deg_per_dps * 15.0)
     assert throttle == study.stages.prep_throttle
-    c.update(0.2, 0.005, 0.0, -65, 0, 0, 0, 25)  # stage 3, theta0 = -65
-    elevator, _, throttle = c.update(1.7, 0.005, 0.0, -65, 0, 0, 0, 25)
+    c.update(Sensed(0.2, 0.005, 0.0, -65, 0, 0, 0, 25))  # stage 3, theta0 = -65
+    elevator, _, throttle = c.update(Sensed(1.7, 0.005, 0.0, -65, 0, 0, 0, 25))
     assert c.theta_cmd_deg > -65  # the command rises towards 0
     assert elevator < 0 and throttle == study.stages.pullup_throttle
-    _, aileron, _ = c.update(1.8, 0.005, 0.0, -60, 10.0, 0, 0, 25)
+    _, aileron, _ = c.update(Sensed(1.8, 0.005, 0.0, -60, 10.0, 0, 0, 25))
     assert aileron < 0  # right wing down -> roll left

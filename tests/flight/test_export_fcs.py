@@ -31,7 +31,7 @@ from harness.flight.export_fcs import (
     param,
     read_drop_log,
 )
-from harness.flight.simulation import DropSetup
+from harness.flight.simulation import DropSetup, DropSimulator
 from harness.model.aircraft_check import check_aircraft
 
 REPO = Path(__file__).resolve().parents[2]
@@ -117,21 +117,22 @@ def _parameters(path: Path) -> dict[str, float]:
 def test_controller_numbers_come_from_the_study_and_the_gains(tmp_path, study):
     """Change every number the controller uses: the exported XML carries the new ones."""
     stages = dataclasses.replace(study.stages, prep_q_cmd_dps=12.5, pullup_theta_deg=-65.0)
-    pid = dataclasses.replace(study.pitch_pid, ias_min_mps=21.0)
-    other = dataclasses.replace(study, stages=stages, pitch_pid=pid)
-    gains = PitchGains(kp=0.3, ki=0.001, kd=0.01, ka=-0.002, kb=30.0, kc=0.4)
+    laws = {**study.laws, "variable-pid": {**study.laws["variable-pid"], "ias_min_mps": 21.0}}
+    other = dataclasses.replace(study, stages=stages, laws=laws)
+    values = {"kp": 0.3, "ki": 0.001, "kd": 0.01, "ka": -0.002, "kb": 30.0, "kc": 0.4}
+    gains = PitchGains.of("variable-pid", values)
     export = export_fcs(other, gains, tmp_path / "root")
     params = _parameters(export.root / "aircraft" / study.aircraft.name / "Systems"
                          / f"{CONTROLLER}.xml")  # fmt: skip
     assert params["pullup/param/stages/prep-q-cmd-dps"] == 12.5
     assert params["pullup/param/stages/pullup-theta-deg"] == -65.0
-    assert params["pullup/param/pitch_pid/ias-min-mps"] == 21.0
+    assert params["pullup/param/laws/ias-min-mps"] == 21.0
+    assert params["pullup/param/laws/ias-max-mps"] == study.laws["variable-pid"]["ias_max_mps"]
     assert params["pullup/param/pitch_command/period-s"] == study.pitch_command.period_s
     for section, key in PARAMETERS:  # and every other number is the study's
-        if (section, key) not in {("stages", "prep_q_cmd_dps"), ("stages", "pullup_theta_deg"),
-                                  ("pitch_pid", "ias_min_mps")}:  # fmt: skip
+        if (section, key) not in {("stages", "prep_q_cmd_dps"), ("stages", "pullup_theta_deg")}:
             assert params[param(section, key)] == getattr(getattr(study, section), key)
-    for name, value in dataclasses.asdict(gains).items():
+    for name, value in values.items():
         assert params[f"pullup/gains/{name}"] == value
 
 
@@ -184,8 +185,6 @@ def test_a_stage_3_airspeed_minimum_is_exported_and_delays_the_pull_up_as_in_pyt
     """The study option `stages.pullup_min_ias_mps` (0 in the paper's study: no test in the
     XML): with 30 m/s the XML controller enters stage 3 when the Python one does, later than
     without the minimum."""
-    from harness.flight.simulation import DropSimulator
-
     assert "sensors/ias-mps ge" not in controller_text(study, default_gains, tmp_path / "paper")
     gated = dataclasses.replace(
         study, stages=dataclasses.replace(study.stages, pullup_min_ias_mps=30.0)
@@ -209,8 +208,6 @@ def controller_text(study, gains, out: Path) -> str:
 def test_a_stage_3_entry_on_airspeed_alone_is_exported_as_in_python(tmp_path, study, default_gains):
     """`stages.pullup_any_theta_ias_mps` = 15 m/s enters stage 3 before θ passes −70° in the
     nominal drop; the XML controller (nested OR test) enters when the Python one does."""
-    from harness.flight.simulation import DropSimulator
-
     stages = dataclasses.replace(study.stages, pullup_any_theta_ias_mps=15.0)
     early = dataclasses.replace(study, stages=stages)
     export = export_fcs(early, default_gains, tmp_path / "root")
@@ -220,3 +217,33 @@ def test_a_stage_3_entry_on_airspeed_alone_is_exported_as_in_python(tmp_path, st
     paper = DropSimulator(study).run(default_gains, DropSetup()).metrics.stage_times_s[3]
     assert py < paper - 0.2
     assert xml == pytest.approx(py, abs=2 * study.simulation.dt_s)
+
+
+FIXED = PitchGains.of("fixed-pid", {"kp": 0.044, "ki": 0.009, "kd": 0.02})
+
+
+def test_the_fixed_law_writes_its_own_system_without_a_schedule(tmp_path, study):
+    """The fixed-gain law's channel: the same PID with no K(V) (no airspeed in its pitch
+    loop), its three genes and none of the variable law's parameters."""
+    text = controller_text(study, FIXED, tmp_path / "root")
+    assert '<channel name="fixed-gain pitch PID">' in text
+    assert "pullup/pid/k" not in text and "ias-clamped" not in text
+    params = _parameters(tmp_path / "root" / "aircraft" / study.aircraft.name / "Systems"
+                         / f"{CONTROLLER}.xml")  # fmt: skip
+    genes = {k.rsplit("/", 1)[1]: v for k, v in params.items() if k.startswith("pullup/gains/")}
+    assert genes == FIXED.as_dict()
+    assert not any(k.startswith("pullup/param/laws/") for k in params)
+
+
+@needs_jsbsim
+def test_xml_fixed_law_flies_the_nominal_drop_like_the_python_one(tmp_path, study):
+    """Standalone JSBSim with the fixed-gain law's system: every metric within 2 % of the
+    Python loop flying the same law."""
+    export = export_fcs(study, FIXED, tmp_path / "root")
+    fly(export.root, export.script, f"--simulation-rate={round(1.0 / study.simulation.dt_s)}")
+    frame = read_drop_log(export.log)
+    xml = metric_values(log_metrics(frame, study.release.altitude_m))
+    python = DropSimulator(study).run(FIXED, DropSetup())
+    assert python.success and frame["stage"].iloc[-1] == 4
+    for key, value in metric_values(python.metrics).items():
+        assert xml[key] == pytest.approx(value, rel=REL_TOL), key

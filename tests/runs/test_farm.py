@@ -10,13 +10,12 @@ import numpy as np
 import pytest
 
 from harness.common.errors import UserError
+from harness.config.study import load_study
+from harness.flight.laws import load_gains
+from harness.flight.simulation import DropSetup, DropSimulator
 from harness.runs.farm import Farm, local_pool, make_farm
-from harness.config.gains import load_gains
-from harness.common.paths import default_gains_path
 from harness.runs.tasks import CaseOutcome, SimTask
 from harness.tuning.problem import DropProblem
-from harness.flight.simulation import DropSetup, DropSimulator
-from harness.config.study import load_study
 
 STUDY = load_study()
 DIE, RAISE, FLAKY = 666.0, 777.0, 888.0
@@ -110,7 +109,7 @@ def test_chunks_give_the_same_outcomes_and_a_dead_chunk_is_retried_task_by_task(
 def test_farm_flies_what_a_fresh_simulator_flies():
     """The worker's reused instance gives a fresh instance's outcome; a passing early-stopping
     drop has the metrics of the full drop run-drop flies."""
-    gains = load_gains(default_gains_path())
+    gains = load_gains()
     problem = DropProblem(STUDY)
     with make_farm(STUDY, workers=1) as farm:
         out = farm.run([problem.task(gains.as_tuple(), case) for case in problem.cases])

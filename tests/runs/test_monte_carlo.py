@@ -16,6 +16,7 @@ from typer.testing import CliRunner
 import harness.runs.monte_carlo as mc
 from harness.cli import app
 from harness.config.gains import PitchGains
+from harness.flight.simulation import DropSetup, case_scales
 from harness.model.jsbsim_adapter import (
     SENSED,
     TRUTH_NAMES,
@@ -34,7 +35,6 @@ from harness.runs.monte_carlo import (
     summarise,
     wilson_interval,
 )
-from harness.flight.simulation import DropSetup, case_scales
 
 runner = CliRunner()
 
@@ -113,7 +113,8 @@ def test_awgn_noise_is_matlabs_awgn_of_a_0_dbw_signal(study, default_gains):
     noise = noise_levels(study, default_gains, NoiseMode.awgn)
     assert (noise.theta_deg, noise.q_dps, noise.ias_mps) == pytest.approx((0.8913,) * 3, abs=1e-4)
     assert noise.theta_deg**2 == pytest.approx(10 ** (-study.monte_carlo.snr_db / 10), rel=1e-12)
-    assert noise == noise_levels(study, PitchGains(1.0, 0.01, 0.01, 0.0, 30.0, 1.0), NoiseMode.awgn)
+    other = PitchGains.of("fixed-pid", {"kp": 1.0, "ki": 0.01, "kd": 0.01})
+    assert noise == noise_levels(study, other, NoiseMode.awgn)
     assert noise.ax_mps2 == noise.az_mps2 == noise.phi_deg == noise.p_dps == 0.0
 
 

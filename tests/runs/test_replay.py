@@ -16,11 +16,12 @@ import pytest
 from typer.testing import CliRunner
 
 from harness.cli import app
-from harness.flight.controller import Stage
-from harness.runs.drop import DropJob, run_drop_job, write_drop_outputs
-from harness.model.jsbsim_adapter import Atmosphere, InitialState, JSBSimAircraft
-from harness.logs import COLUMNS, FlightLog, read_log, write_csv
 from harness.common.paths import data_dir
+from harness.flight.controller import Stage
+from harness.flight.simulation import DropSetup, DropSimulator
+from harness.logs import COLUMNS, FlightLog, read_log, write_csv
+from harness.model.jsbsim_adapter import Atmosphere, InitialState, JSBSimAircraft
+from harness.runs.drop import DropJob, run_drop_job, write_drop_outputs
 from harness.runs.replay import (
     COMPARISON_COLUMNS,
     SIDE_COLUMNS,
@@ -38,7 +39,6 @@ from harness.runs.replay import (
     replay,
     stage_column,
 )
-from harness.flight.simulation import DropSetup, DropSimulator
 from tests.logs.conftest import FIXTURE_DIR
 from tests.logs.writers import synthetic_drop, write_dataflash, write_ulog
 

@@ -122,8 +122,9 @@ def test_settings_come_from_the_study_file(problem):
     assert s.priority.crossover_prob == raw["ga"]["priority_crossover"]
     assert s.priority.mutation_prob == raw["ga"]["priority_mutation"]
     assert s.importance == tuple(raw["objectives"]["priorities"]["paper"])
-    assert problem.lower == tuple(v[0] for v in raw["genes"].values())
-    assert problem.upper == tuple(v[1] for v in raw["genes"].values())
+    genes = [v for v in raw["laws"]["variable-pid"].values() if isinstance(v, list)]
+    assert problem.lower == tuple(v[0] for v in genes) and len(genes) == 6
+    assert problem.upper == tuple(v[1] for v in genes)
 
 
 def test_priority_variant_changes_importance():

@@ -19,11 +19,10 @@ from typer.testing import CliRunner
 
 from harness.cli import app
 from harness.common.paths import default_study_path
-from harness.config.gains import load_gains
 from harness.config.study import NoiseMode, RobustConfig, load_study
+from harness.flight.laws import LAWS, load_gains
 from harness.runs.farm import make_farm
 from harness.runs.monte_carlo import draw_samples, fly_sample
-from harness.runs.tasks import gains_of
 from harness.tuning.job import TuneConfig, TuneError, TuneJob, choose_best, read_history
 
 CONFIG = TuneConfig("B", "paper", pop_size=8, n_generations=6, seed=3)
@@ -291,11 +290,11 @@ def test_robust_scenarios_are_the_monte_carlo_samples_of_the_scenario_seed(
     Monte Carlo run of that sample, and, when it passed, exactly its metrics."""
     study = load_study(study_file)
     checkpoint = json.loads((robust_reference / "checkpoint.json").read_text())
-    flown = [e for e in checkpoint["cache"] if e[1].startswith("scenario-")]
-    genes, case, outcome = next(e for e in flown if e[2]["success"])
+    flown = [e for e in checkpoint["cache"] if e[2].startswith("scenario-")]
+    law, genes, case, outcome = next(e for e in flown if e[3]["success"])
     k = int(case.split("-")[1])
     sample = draw_samples(study, None, ROBUST.scenario_seed, k + 1, NoiseMode.awgn)[k]
-    row = fly_sample(study, gains_of(genes), sample).row
+    row = fly_sample(study, LAWS[law].gains(genes), sample).row
     assert row["success"] is True
     for name in ("az_max_mps2", "vi_max_mps", "hd_max_m", "alpha_max_deg"):
         assert row[name] == outcome[name], name

@@ -11,8 +11,8 @@ from pathlib import Path
 
 import pytest
 
-from harness.common.paths import data_dir, default_gains_path
-from harness.config.gains import load_gains
+from harness.common.paths import data_dir
+from harness.flight.laws import load_gains
 from harness.runs.drop import DropJob, run_drop_job, write_drop_outputs
 from harness.runs.farm import make_farm
 from harness.runs.monte_carlo import MonteCarloJob, NoiseMode, run_monte_carlo
@@ -47,7 +47,7 @@ def runs(tmp_path_factory, study) -> Runs:
     result = run_monte_carlo(MonteCarloJob(runs=MC_RUNS, noise=NoiseMode.mems, workers=1))
     write_mc_outputs(result, mc)
     rp = root / "replay"
-    gains = load_gains(default_gains_path())
+    gains = load_gains()
     write_replay_outputs(replay(read_replay_log(SAMPLE_LOG), study, gains), rp)
     paper = root / "study"
     for name, folder in (("tune-B-paper-seed3", tune), ("monte-carlo-mems", mc),
