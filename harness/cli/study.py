@@ -141,3 +141,41 @@ def priority(
         f"{len(study_run.markers) - len(study_run.skipped)} run now"
     )
     console.print(f"wrote {report}")
+
+
+@study_app.command("laws")
+@user_errors(interrupted=_continue_hint)
+def laws(
+    out: Annotated[
+        Path,
+        typer.Option(help="Study folder: REPORT.md, figures, tables; the sub-runs under OUT/runs."),
+    ] = Path("docs/reproduction/laws"),
+    workers: WorkersOption = None,
+    quick: Annotated[bool, typer.Option("--quick", help="The plan's tiny [quick] sizes.")] = False,
+    plan: Annotated[
+        Path | None, typer.Option(help="Plan TOML (default: data/studies/laws.toml).")
+    ] = None,
+    report_only: Annotated[
+        bool, typer.Option("--report-only", help="Run nothing: report the finished sub-runs.")
+    ] = False,
+) -> None:
+    """Tune each control law (the paper's variable PID, the fixed-gain PID) with the same
+    budget and seeds, fly each run's chosen gains through the same Monte Carlo, and write
+    OUT/REPORT.md: does the airspeed schedule pay off, by how much, where (Welch's t across
+    seeds, Wilson intervals)? Killed and run again, it continues: finished sub-runs are
+    skipped, a tuning run resumes."""
+    from harness.common.files import check_writable
+    from harness.studies.laws_report import write_laws_report
+    from harness.studies.laws_study import load_laws_plan, run_laws_study
+
+    the_plan = load_laws_plan(plan, quick=quick)
+    check_writable(out)
+    print_sources(the_plan.study)
+    with SubRunBar("study laws") as bar:
+        study_run = run_laws_study(the_plan, out, workers, bar, run=not report_only)
+    report = write_laws_report(study_run)
+    console.print(
+        f"{len(study_run.skipped)} sub-runs already finished, "
+        f"{len(study_run.markers) - len(study_run.skipped)} run now"
+    )
+    console.print(f"wrote {report}")

@@ -1,0 +1,448 @@
+"""The report of `pullup-jsb study laws` (harness/studies/laws_study.py): REPORT.md, its tables
+(CSV) and figures in the study folder.
+
+Statistics: the final Ps (the breeding parents of the last generation that passed their
+nominal drop, paper §3) is summarised per seed by its mean a_z, V_I, H_d, α; two laws are
+compared across seeds by Welch's t (harness/studies/verdicts.py). A Monte Carlo success rate
+carries its 95 % Wilson interval (pooled over the seeds: every seed's gains fly the same
+samples); two laws' pooled rates are compared by Fisher's exact test. Where the schedule pays
+off: each Monte Carlo factor split at its median, the success rate of each law on either side,
+and the gains over airspeed (Kp·K(V), Eq. 11) of every tuned set.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+from datetime import datetime, timezone
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from harness.common.figures import pyplot, save_figure
+from harness.common.files import write_csv_atomic, write_text_atomic
+from harness.config.study import OBJECTIVE_NAMES
+from harness.flight.laws import LAWS, load_gains
+from harness.flight.laws.variable_pid import gain_schedule
+from harness.runs.monte_carlo import wilson_interval
+from harness.studies.laws_study import LawMonteCarlo, LawsRun, tune_runs
+from harness.studies.reproduction import final_ps
+from harness.studies.verdicts import Value, welch_p
+from harness.tuning.job import BEST, HISTORY, read_history
+
+METRICS = OBJECTIVE_NAMES[1:]
+LABELS = {
+    "az_max_mps2": "a_z,max (m/s²)",
+    "vi_max_mps": "V_I,max (m/s)",
+    "hd_max_m": "H_d,max (m)",
+    "alpha_max_deg": "α_max (°)",
+}
+FACTORS = {
+    "aero_scale": "aerodynamic coefficients ×",
+    "mass_inertia_scale": "mass and inertia ×",
+    "thrust_scale": "thrust ×",
+    "deadzone_scale": "servo dead zone ×",
+    "release_theta_deg": "release pitch (°)",
+    "headwind_mps": "headwind (m/s; tailwind < 0)",
+    "turbulence_mps": "turbulence reference wind (m/s)",
+}
+IAS_RANGE = (22.0, 60.0)  # m/s: the variable law's clamp in the paper's study, for the figure
+
+
+def seed_rows(study_run: LawsRun) -> pd.DataFrame:
+    """One row per finished tuning run: the final Ps' size and mean metrics, the chosen gains
+    and their objectives (NaN when nothing passed)."""
+    plan, rows = study_run.plan, []
+    failed = plan.study.objectives.failed_value
+    for run in tune_runs(plan):
+        if run.name not in study_run.markers:
+            continue
+        folder = study_run.folder(run.name)
+        history = read_history(folder / HISTORY)
+        ps = final_ps(history, failed)
+        row: dict[str, Any] = {"law": run.law, "seed": run.seed, "n_ps_passed": len(ps)}
+        row["ps_rp1_share"] = float((ps["rp"] == 1.0).mean()) if len(ps) else 0.0
+        for metric in METRICS:
+            row[f"ps_{metric}"] = float(ps[metric].mean()) if len(ps) else math.nan
+        row.update(_best(folder, history))
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def _best(folder: Path, history: pd.DataFrame) -> dict[str, Any]:
+    """The chosen gains (best_gains.json) and their objectives, read from their history row
+    (the file's source names its generation and individual)."""
+    path = folder / BEST
+    if not path.is_file():
+        return {}
+    gains = load_gains(path)
+    source = json.loads(path.read_text(encoding="utf-8"))["source"]
+    g, i = (int(x) for x in re.search(r"generation (\d+), individual (\d+)", source).groups())
+    row = history[(history["generation"] == g) & (history["individual"] == i)].iloc[0]
+    out = {f"gain_{k}": v for k, v in gains.items}
+    return out | {f"best_{k}": float(row[k]) for k in OBJECTIVE_NAMES}
+
+
+def mc_rows(study_run: LawsRun) -> pd.DataFrame:
+    """One row per Monte Carlo sample flown, with its law and tuning seed."""
+    frames = []
+    for run in tune_runs(study_run.plan):
+        name = LawMonteCarlo(run).name
+        if name in study_run.markers:
+            frame = pd.read_csv(study_run.folder(name) / "samples.csv")
+            frames.append(frame.assign(law=run.law, seed=run.seed))
+    if not frames:
+        return pd.DataFrame()
+    table = pd.concat(frames, ignore_index=True)
+    sign = np.where(table["wind_from"] == "head", 1.0, -1.0)
+    return table.assign(headwind_mps=sign * table["wind_mps"])
+
+
+def _value(values: pd.Series) -> Value:
+    v = pd.to_numeric(values, errors="coerce").dropna()
+    sd = float(v.std(ddof=1)) if len(v) > 1 else 0.0
+    return Value(float(v.mean()) if len(v) else math.nan, sd, len(v))
+
+
+def compare_table(seeds: pd.DataFrame, columns: dict[str, str], laws: tuple[str, ...]):
+    """Per column: each law's mean ± sd over seeds, and each other law against the first by
+    Welch's t (Δ = other − first; negative = lower)."""
+    rows = []
+    first, *others = laws
+    for column, label in columns.items():
+        by_law = {law: _value(seeds.loc[seeds["law"] == law, column]) for law in laws}
+        row: dict[str, Any] = {"quantity": label}
+        for law in laws:
+            v = by_law[law]
+            row[f"{law}_mean"], row[f"{law}_sd"], row[f"{law}_n"] = v.mean, v.sd, v.n
+        for law in others:
+            row[f"delta_{law}"] = by_law[law].mean - by_law[first].mean
+            row[f"p_{law}"] = welch_p(by_law[law], by_law[first])
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def success_table(mc: pd.DataFrame, laws: tuple[str, ...]) -> pd.DataFrame:
+    """Per law and seed, and pooled per law: successes, runs, rate and its Wilson interval."""
+    rows = []
+    for law in laws:
+        mine = mc[mc["law"] == law]
+        if mine.empty:  # no run of this law passed: no gains to fly
+            continue
+        groups = [(str(seed), frame) for seed, frame in mine.groupby("seed")]
+        for seed, frame in [*groups, ("pooled", mine)]:
+            k, n = int(frame["success"].astype(bool).sum()), len(frame)
+            low, high = wilson_interval(k, n)
+            rows.append(
+                {"law": law, "seed": seed, "successes": k, "runs": n,
+                 "rate": k / n if n else math.nan, "wilson_low": low, "wilson_high": high}
+            )  # fmt: skip
+    return pd.DataFrame(rows)
+
+
+def fisher_p(table: pd.DataFrame, a: str, b: str) -> float:
+    """Fisher's exact test (two-sided) of two laws' pooled success counts."""
+    from scipy import stats
+
+    pooled = table[table["seed"] == "pooled"].set_index("law")
+    if a not in pooled.index or b not in pooled.index:
+        return math.nan
+    cells = [[int(pooled.at[x, "successes"]), int(pooled.at[x, "runs"] - pooled.at[x, "successes"])]
+             for x in (a, b)]  # fmt: skip
+    return float(stats.fisher_exact(cells).pvalue)
+
+
+def where_table(mc: pd.DataFrame, laws: tuple[str, ...]) -> pd.DataFrame:
+    """Each Monte Carlo factor split at its median (the samples are the same for every law):
+    each law's success rate below and above it, with Wilson intervals."""
+    rows = []
+    for factor, label in FACTORS.items():
+        median = float(mc[factor].median())
+        for side, pick in (("≤ median", mc[factor] <= median), ("> median", mc[factor] > median)):
+            row: dict[str, Any] = {"factor": label, "side": side, "median": median}
+            for law in laws:
+                frame = mc[pick & (mc["law"] == law)]
+                k, n = int(frame["success"].astype(bool).sum()), len(frame)
+                row[f"{law}_rate"] = k / n if n else math.nan
+                row[f"{law}_low"], row[f"{law}_high"] = wilson_interval(k, n)
+            rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def failure_reasons(mc: pd.DataFrame) -> pd.DataFrame:
+    """Failed Monte Carlo runs per law by reason (the criterion or event named first)."""
+    failed = mc[~mc["success"].astype(bool)]
+    kinds = failed["reason"].astype(str).str.split(r" [=<>(]| at ", regex=True).str[0]
+    return failed.assign(kind=kinds).groupby(["law", "kind"]).size().rename("runs").reset_index()
+
+
+# -- figures ------------------------------------------------------------------------------------
+def gain_figure(seeds: pd.DataFrame, laws: tuple[str, ...]):
+    """The proportional gain the pitch loop applies over airspeed, Kp·K(V) (Eq. 11), of every
+    tuned gain set: a curve for a scheduled law, a flat line for a fixed one."""
+    plt = pyplot()
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
+    v = np.linspace(15.0, 60.0, 181)
+    colors = dict(zip(laws, ("tab:blue", "tab:orange", "tab:green", "tab:red")))
+    for _, row in seeds.dropna(subset=["gain_kp"]).iterrows():
+        law, label = row["law"], f"{row['law']} seed {row['seed']}"
+        k = np.ones_like(v)
+        if "gain_ka" in row and not math.isnan(row.get("gain_ka", math.nan)):
+            ka, kb, kc = row["gain_ka"], row["gain_kb"], row["gain_kc"]
+            k = np.array([gain_schedule(x, ka, kb, kc, *IAS_RANGE) for x in v])
+        for ax, gain, name in ((axes[0], "gain_kp", "Kp·K(V)"), (axes[1], "gain_kd", "Kd·K(V)")):
+            ax.plot(v, row[gain] * k, color=colors[law], label=label, alpha=0.8)
+            ax.set_xlabel("indicated airspeed V (m/s)")
+            ax.set_ylabel(f"{name} (deg elevator per deg{'/s' if 'd' in gain[-1] else ''})")
+    axes[0].set_title("proportional gain over airspeed")
+    axes[1].set_title("derivative gain over airspeed")
+    axes[0].legend(fontsize=7)
+    for ax in axes:
+        ax.axvspan(*IAS_RANGE, color="0.9", zorder=0)
+        ax.grid(alpha=0.3)
+    fig.suptitle("Tuned gains of each law and seed (grey: the IAS clamp of K(V), 22-60 m/s)")
+    fig.tight_layout()
+    return fig
+
+
+def final_ps_figure(seeds: pd.DataFrame, mc_success: pd.DataFrame, laws: tuple[str, ...]):
+    """Per metric: each seed's final-Ps mean by law; and each seed's Monte Carlo success rate
+    with its Wilson interval."""
+    plt = pyplot()
+    fig, axes = plt.subplots(1, 5, figsize=(15, 3.6))
+    x = np.arange(len(laws))
+    for ax, metric in zip(axes, METRICS):
+        for i, law in enumerate(laws):
+            values = seeds.loc[seeds["law"] == law, f"ps_{metric}"].dropna()
+            ax.scatter(np.full(len(values), i), values, color="tab:blue", zorder=3)
+            if len(values):
+                ax.hlines(values.mean(), i - 0.25, i + 0.25, color="k")
+        ax.set_title(f"final Ps: {LABELS[metric]}", fontsize=9)
+    per_seed = mc_success[mc_success["seed"] != "pooled"]
+    for i, law in enumerate(laws):
+        mine = per_seed[per_seed["law"] == law]
+        err = [mine["rate"] - mine["wilson_low"], mine["wilson_high"] - mine["rate"]]
+        offsets = np.linspace(-0.2, 0.2, max(1, len(mine)))
+        axes[4].errorbar(i + offsets[: len(mine)], mine["rate"], yerr=err, fmt="o", capsize=3)
+    axes[4].set_title("Monte Carlo success (95 % Wilson)", fontsize=9)
+    axes[4].set_ylim(-0.02, 1.02)
+    for ax in axes:
+        ax.set_xticks(x, laws, fontsize=8)
+        ax.set_xlim(-0.6, len(laws) - 0.4)
+        ax.grid(alpha=0.3)
+    fig.suptitle("Each law tuned with the same budget and seeds (one point per seed)")
+    fig.tight_layout()
+    return fig
+
+
+# -- the report ---------------------------------------------------------------------------------
+def _pm(mean: float, sd: float, digits: int = 2) -> str:
+    if not math.isfinite(mean):
+        return "—"
+    return f"{mean:.{digits}f} ± {sd:.{digits}f}" if sd else f"{mean:.{digits}f}"
+
+
+def _verdict(delta: float, p: float, alpha: float, lower_better: bool = True) -> str:
+    if not (math.isfinite(delta) and math.isfinite(p)) or p >= alpha:
+        return "inconclusive"
+    better = delta > 0 if lower_better else delta < 0  # delta = other law − the paper's
+    return "the paper's law is better" if better else "the other law is better"
+
+
+def _compare_markdown(table: pd.DataFrame, laws: tuple[str, ...], alpha: float, digits=2) -> list:
+    first, *others = laws
+    head = ["quantity", *(f"{law} (mean ± sd, n)" for law in laws)]
+    for law in others:
+        head += [f"Δ {law} − {first}", "Welch p", "verdict"]
+    lines = [_row(head), _row(["---"] * len(head))]
+    for _, r in table.iterrows():
+        cells = [r["quantity"]]
+        cells += [f"{_pm(r[f'{x}_mean'], r[f'{x}_sd'], digits)} ({int(r[f'{x}_n'])})" for x in laws]
+        for law in others:
+            lower_better = not r["quantity"].startswith("rp = 1")
+            cells += [
+                f"{r[f'delta_{law}']:+.{digits}f}",
+                f"{r[f'p_{law}']:.3g}",
+                _verdict(r[f"delta_{law}"], r[f"p_{law}"], alpha, lower_better),
+            ]
+        lines.append(_row(cells))
+    return lines
+
+
+def _row(cells: list[Any]) -> str:
+    return "| " + " | ".join(str(c) for c in cells) + " |"
+
+
+def write_laws_report(study_run: LawsRun) -> Path:
+    """Write REPORT.md, the CSV tables and the figures into the study folder."""
+    plan, out = study_run.plan, study_run.out
+    laws = plan.laws
+    seeds = seed_rows(study_run)
+    mc = mc_rows(study_run)
+    ps_columns = {f"ps_{m}": f"final Ps mean {LABELS[m]}" for m in METRICS}
+    ps_columns["ps_rp1_share"] = "rp = 1 share of the final Ps"
+    best_columns = {f"best_{m}": f"chosen gains, nominal {LABELS[m]}" for m in METRICS}
+    ps_table = compare_table(seeds, ps_columns, laws) if len(seeds) else pd.DataFrame()
+    best_table = compare_table(seeds, best_columns, laws) if "best_rp" in seeds else pd.DataFrame()
+    success = success_table(mc, laws) if len(mc) else pd.DataFrame()
+    where = where_table(mc, laws) if len(mc) else pd.DataFrame()
+    out.mkdir(parents=True, exist_ok=True)
+    for name, table in (("seeds.csv", seeds), ("final_ps.csv", ps_table),
+                        ("mc_success.csv", success), ("mc_where.csv", where)):  # fmt: skip
+        write_csv_atomic(out / name, table)
+    if len(seeds) and "gain_kp" in seeds:
+        save_figure(gain_figure(seeds, laws), out / "fig_gains_over_airspeed.png")
+    if len(seeds) and len(success):
+        save_figure(final_ps_figure(seeds, success, laws), out / "fig_final_ps_and_mc.png")
+    text = _markdown(study_run, seeds, ps_table, best_table, success, where, mc)
+    path = out / "REPORT.md"
+    write_text_atomic(path, text)
+    return path
+
+
+def _markdown(study_run, seeds, ps_table, best_table, success, where, mc) -> str:
+    plan = study_run.plan
+    laws, alpha, s = plan.laws, plan.alpha, plan.sizes
+    first, *others = laws
+    wall = sum(float(m.get("wall_s", 0.0)) for m in study_run.markers.values()) / 60.0
+    when = datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    scale = "quick" if plan.quick else "full"
+    lines = [
+        "# Does the airspeed schedule pay off? The paper's variable PID against a fixed-gain PID",
+        "",
+        f"Written by `pullup-jsb study laws --out {study_run.out}` on {when} from plan "
+        f"`{plan.source.name}` ({scale}): study `{plan.study_path.name}`, laws "
+        f"{', '.join(laws)}, strategy {plan.strategy}, priority {plan.priority}, population "
+        f"{s.population} × {s.generations} generations, seeds {list(s.seeds)}; Monte Carlo of "
+        f"each run's chosen gains: {s.mc_runs} runs, seed {plan.mc_seed} (no tuning run uses "
+        f"it), noise {plan.mc_noise.value}; sub-runs' wall time {wall:.1f} min. Every number "
+        "comes from the sub-runs listed at the end.",
+        "",
+        "The laws (harness/flight/laws/): "
+        + "; ".join(
+            f"**{law}**, {LAWS[law].title}, genes {', '.join(LAWS[law].genes)}" for law in laws
+        )
+        + ". The same stages, rate loops, command, roll hold and cruise fly both (paper "
+        "§2.2); only the pitch loop of stages 3-4 differs. The paper (§1, §2.3) argues that "
+        "fixed-parameter controllers cannot pull up well, but shows no fixed-gain controller "
+        "tuned with the same budget: this is that comparison.",
+        "",
+        f"Statistics: per seed, the mean of the final Ps (Ps of the last generation that "
+        f"passed its nominal drop); laws compared across seeds by Welch's t, a difference with "
+        f"p ≥ {alpha:g} is inconclusive. Monte Carlo success rates with 95 % Wilson intervals, "
+        "pooled rates compared by Fisher's exact test.",
+        "",
+        "## Answer",
+        "",
+        *_answer(ps_table, success, where, laws, alpha),
+        "",
+        "## Final Ps (the tuning result)",
+        "",
+    ]
+    if len(ps_table):
+        lines += _compare_markdown(ps_table, laws, alpha)
+    if len(best_table):
+        lines += ["", "The chosen gains of each run (best_gains.json, nominal case):", ""]
+        lines += _compare_markdown(best_table, laws, alpha)
+    lines += ["", "![final Ps and Monte Carlo](fig_final_ps_and_mc.png)", ""]
+    lines += ["## Tuned gains", "", *_gains_lines(seeds, laws), ""]
+    lines += ["![gains over airspeed](fig_gains_over_airspeed.png)", ""]
+    lines += ["## Monte Carlo of the chosen gains", "", *_success_lines(success, laws), ""]
+    if len(success) and others:
+        for law in others:
+            p = fisher_p(success, first, law)
+            lines.append(f"Pooled success, {law} against {first}: Fisher's exact p = {p:.3g}.")
+        lines.append("")
+    if len(mc):
+        lines += ["Failed runs by reason:", "", "| law | reason | runs |", "|---|---|---|"]
+        lines += [_row([r.law, r.kind, r.runs]) for r in failure_reasons(mc).itertuples()]
+        lines += ["", "## Where: success by Monte Carlo factor (split at the median)", ""]
+        lines += _where_lines(where, laws)
+    lines += ["", "## Sub-runs", "", "| sub-run | command | wall (s) |", "|---|---|---|"]
+    for name, marker in study_run.markers.items():
+        lines.append(_row([name, f"`{marker.get('command', '')}`", f"{marker['wall_s']:.0f}"]))
+    return "\n".join(lines) + "\n"
+
+
+def _answer(ps_table, success, where, laws, alpha) -> list[str]:
+    """The verdicts in a few sentences, every one with its statistic."""
+    first, *others = laws
+    out = []
+    if len(ps_table):
+        for law in others:
+            for _, r in ps_table.iterrows():
+                lower_better = not r["quantity"].startswith("rp = 1")
+                verdict = _verdict(r[f"delta_{law}"], r[f"p_{law}"], alpha, lower_better)
+                out.append(
+                    f"- {r['quantity']}: {first} {_pm(r[f'{first}_mean'], r[f'{first}_sd'])}, "
+                    f"{law} {_pm(r[f'{law}_mean'], r[f'{law}_sd'])} (Δ {r[f'delta_{law}']:+.2f}, "
+                    f"Welch p {r[f'p_{law}']:.3g}): **{verdict}**."
+                )
+    if len(success):
+        pooled = success[success["seed"] == "pooled"].set_index("law")
+        for law in pooled.index:
+            r = pooled.loc[law]
+            out.append(
+                f"- Monte Carlo success of {law}: {int(r.successes)}/{int(r.runs)} = "
+                f"{r.rate:.1%} (95 % Wilson {r.wilson_low:.1%}–{r.wilson_high:.1%})."
+            )
+        for law in others:
+            out.append(f"- Pooled success {law} vs {first}: Fisher p = "
+                       f"{fisher_p(success, first, law):.3g}.")  # fmt: skip
+    if len(where):
+        out += _where_summary(where, laws)
+    return out or ["- No sub-run has finished yet."]
+
+
+def _where_summary(where: pd.DataFrame, laws: tuple[str, ...]) -> list[str]:
+    """The factor sides where the laws' success rates differ beyond both Wilson intervals."""
+    first, *others = laws
+    out = []
+    for law in others:
+        apart = where[(where[f"{first}_low"] > where[f"{law}_high"])
+                      | (where[f"{law}_low"] > where[f"{first}_high"])]  # fmt: skip
+        if apart.empty:
+            out.append(
+                f"- Where: on no side of any Monte Carlo factor do {first} and {law} differ "
+                "beyond their 95 % Wilson intervals."
+            )
+        for _, r in apart.iterrows():
+            out.append(
+                f"- Where: {r['factor']} {r['side']} ({r['median']:.3g}): {first} "
+                f"{r[f'{first}_rate']:.0%}, {law} {r[f'{law}_rate']:.0%} (Wilson intervals apart)."
+            )
+    return out
+
+
+def _gains_lines(seeds: pd.DataFrame, laws: tuple[str, ...]) -> list[str]:
+    genes = [g for law in laws for g in LAWS[law].genes]
+    genes = list(dict.fromkeys(genes))
+    head = ["law", "seed", *genes, "rp", *(LABELS[m] for m in METRICS)]
+    lines = [_row(head), _row(["---"] * len(head))]
+    for _, r in seeds.iterrows():
+        cells = [r["law"], r["seed"]]
+        cells += [f"{r[f'gain_{g}']:.4g}" if pd.notna(r.get(f"gain_{g}")) else "" for g in genes]
+        cells += [f"{r.get(f'best_{m}', math.nan):.4g}" for m in OBJECTIVE_NAMES]
+        lines.append(_row(cells))
+    return lines
+
+
+def _success_lines(success: pd.DataFrame, laws: tuple[str, ...]) -> list[str]:
+    lines = [_row(["law", "tuning seed", "success", "rate (95 % Wilson)"]), "|---|---|---|---|"]
+    for r in success.itertuples():
+        lines.append(_row([r.law, r.seed, f"{r.successes}/{r.runs}",
+                           f"{r.rate:.1%} ({r.wilson_low:.1%}–{r.wilson_high:.1%})"]))  # fmt: skip
+    return lines
+
+
+def _where_lines(where: pd.DataFrame, laws: tuple[str, ...]) -> list[str]:
+    head = ["factor", "side (median)", *(f"{law} success (95 % Wilson)" for law in laws)]
+    lines = [_row(head), _row(["---"] * len(head))]
+    for _, r in where.iterrows():
+        cells = [r["factor"], f"{r['side']} ({r['median']:.3g})"]
+        cells += [f"{r[f'{x}_rate']:.0%} ({r[f'{x}_low']:.0%}–{r[f'{x}_high']:.0%})" for x in laws]
+        lines.append(_row(cells))
+    return lines

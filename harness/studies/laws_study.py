@@ -1,0 +1,305 @@
+"""Control laws compared at the same tuning budget, in one resumable run (`pullup-jsb study
+laws`): does the airspeed schedule K(V) of the paper's pitch PID (§2.3, Eq. 11) pay off?
+
+A plan (`data/studies/laws.toml`, validated on load) names the laws (harness/flight/laws/), one
+strategy and importance vector, the seeds and sizes, and the Monte Carlo (paper §4.2) that
+each tuned gain set flies. Sub-runs, each in `OUT/runs/NAME` (git-ignored): a `pullup-jsb tune
+--law LAW --seed S` per law and seed, then a `pullup-jsb monte-carlo` of that run's
+best_gains.json. A finished sub-run leaves `done.json` and is skipped when the study runs
+again; an unfinished tuning run resumes from its checkpoint. `harness.studies.laws_report`
+reads the folders back.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+from harness.common.files import read_user_file, write_json_atomic
+from harness.config.noise_mode import NoiseMode
+from harness.config.study import Study, load_study
+from harness.flight.laws import LAWS, law_for
+from harness.runs.farm import Farm, executor_factory
+from harness.runs.monte_carlo import MonteCarloJob, run_monte_carlo, write_outputs
+from harness.studies.priority_study import SharedPool
+from harness.studies.reproduction import (
+    DONE,
+    RUNS_DIR,
+    NoProgress,
+    PlanError,
+    Progress,
+    _integer,
+    _list,
+    _number,
+    _section,
+    _text,
+    shown,
+)
+from harness.tuning.job import BEST, CHECKPOINT, TuneConfig, TuneJob
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+DONE_FORMAT = "pullup-jsb study laws sub-run"
+
+
+def default_laws_plan_path() -> Path:
+    from harness.common.paths import data_dir
+
+    return data_dir() / "studies" / "laws.toml"
+
+
+@dataclass(frozen=True)
+class LawSizes:
+    seeds: tuple[int, ...]
+    population: int
+    generations: int
+    mc_runs: int
+
+
+@dataclass(frozen=True)
+class LawsPlan:
+    """A loaded plan: the study, the laws (the paper's first), strategy and priority, sizes
+    (full or quick), the Monte Carlo seed and noise, Welch's t level."""
+
+    source: Path
+    study_path: Path
+    study: Study
+    quick: bool
+    laws: tuple[str, ...]
+    strategy: str
+    priority: str
+    sizes: LawSizes
+    mc_seed: int
+    mc_noise: NoiseMode
+    alpha: float
+
+
+_SIZES = {
+    "seeds": _list(_integer(0)),
+    "population": _integer(4, 100000),
+    "generations": _integer(1, 100000),
+    "mc_runs": _integer(1, 1_000_000),
+}
+_MC = {"seed": _integer(0, 2147483646), "noise": _text(tuple(m.value for m in NoiseMode))}
+
+
+def load_laws_plan(path: Path | None = None, quick: bool = False) -> LawsPlan:
+    """Read and validate a plan; `quick` takes its [quick] sizes."""
+    path = Path(path) if path is not None else default_laws_plan_path()
+    try:
+        raw = tomllib.loads(read_user_file(path, "plan file", PlanError))
+    except tomllib.TOMLDecodeError as exc:
+        raise PlanError(f"plan file {path} is not valid TOML: {exc}") from None
+    try:
+        return _build(path, raw, quick)
+    except PlanError as exc:
+        raise PlanError(f"plan file {path}: {exc}") from None
+
+
+def _build(path: Path, raw: dict[str, Any], quick: bool) -> LawsPlan:
+    any_value = dict.fromkeys(("full", "quick", "monte_carlo", "findings"), lambda v, k: v)
+    schema = {
+        "study": _text(),
+        "laws": _list(_text(tuple(LAWS))),
+        "strategy": _text(("A", "B")),
+        "priority": _text(),
+    }
+    top = _section(raw, "top level", schema | any_value)
+    study_path = (path.parent / top["study"]).resolve()
+    study = load_study(study_path)
+    for law in top["laws"]:
+        law_for(study, law)  # the study must define every law's table
+    if len(top["laws"]) < 2:
+        raise PlanError("laws needs at least two laws to compare")
+    if top["priority"] not in study.objectives.priorities:
+        raise PlanError(f"priority {top['priority']!r} is not in the study's priorities")
+    sizes = LawSizes(**_section(top["quick" if quick else "full"], "sizes", _SIZES))
+    mc = _section(top["monte_carlo"], "monte_carlo", _MC)
+    if mc["seed"] in sizes.seeds:
+        raise PlanError(f"monte_carlo.seed {mc['seed']} is a tuning seed; pick an unused one")
+    findings = _section(top["findings"], "findings", {"alpha": _number(0.0, 1.0)})
+    return LawsPlan(
+        path, study_path, study, quick, top["laws"], top["strategy"], top["priority"], sizes,
+        mc["seed"], NoiseMode(mc["noise"]), findings["alpha"],
+    )  # fmt: skip
+
+
+@dataclass(frozen=True)
+class LawTune:
+    """One tuning run: a law and a seed."""
+
+    law: str
+    seed: int
+
+    @property
+    def name(self) -> str:
+        return f"tune-{self.law}-seed{self.seed}"
+
+    def config(self, plan: LawsPlan) -> TuneConfig:
+        s = plan.sizes
+        return TuneConfig(
+            plan.strategy, plan.priority, s.population, s.generations, self.seed, law=self.law
+        )
+
+    def identity(self, plan: LawsPlan) -> dict[str, Any]:
+        config = asdict(self.config(plan))
+        return {"name": self.name, "study": str(plan.study_path), "config": config}
+
+    def command(self, plan: LawsPlan, folder: Path) -> str:
+        c = self.config(plan)
+        return (
+            f"pullup-jsb tune --study {shown(plan.study_path)} --law {c.law} --strategy "
+            f"{c.strategy} --priority {c.priority} --pop {c.pop_size} --gens {c.n_generations} "
+            f"--seed {c.seed} --out {shown(folder)}"
+        )
+
+
+@dataclass(frozen=True)
+class LawMonteCarlo:
+    """The Monte Carlo of one tuning run's chosen gains."""
+
+    tune: LawTune
+
+    @property
+    def name(self) -> str:
+        return f"mc-{self.tune.law}-seed{self.tune.seed}"
+
+    def identity(self, plan: LawsPlan) -> dict[str, Any]:
+        return {
+            "name": self.name,
+            "study": str(plan.study_path),
+            "tune": self.tune.identity(plan),
+            "runs": plan.sizes.mc_runs,
+            "seed": plan.mc_seed,
+            "noise": plan.mc_noise.value,
+        }
+
+    def command(self, plan: LawsPlan, gains: Path, folder: Path) -> str:
+        return (
+            f"pullup-jsb monte-carlo --study {shown(plan.study_path)} --gains {shown(gains)} "
+            f"--runs {plan.sizes.mc_runs} --seed {plan.mc_seed} --noise {plan.mc_noise.value} "
+            f"--out {shown(folder)}"
+        )
+
+
+def tune_runs(plan: LawsPlan) -> list[LawTune]:
+    """Seed by seed, every law: a study stopped early has whole seeds to compare."""
+    return [LawTune(law, seed) for seed in plan.sizes.seeds for law in plan.laws]
+
+
+@dataclass
+class LawsRun:
+    """A study run: the plan, its folder, the finished sub-runs' markers (by name), the names
+    this invocation skipped as finished, and its wall time (s)."""
+
+    plan: LawsPlan
+    out: Path
+    markers: dict[str, dict[str, Any]]
+    skipped: list[str]
+    wall_s: float
+
+    def folder(self, name: str) -> Path:
+        return self.out / RUNS_DIR / name
+
+
+def read_marker(identity: dict[str, Any], folder: Path) -> dict[str, Any] | None:
+    """The done marker of a finished sub-run, None if unfinished; another plan's is an error."""
+    path = folder / DONE
+    if not path.exists():
+        return None
+    try:
+        marker = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    if marker.get("format") != DONE_FORMAT or {k: marker.get(k) for k in identity} != identity:
+        raise PlanError(f"{folder} holds a sub-run made with another plan; choose another --out")
+    return marker
+
+
+def _marker(identity: dict[str, Any], command: str, started: float, **extra: Any) -> dict:
+    wall = time.perf_counter() - started
+    return {"format": DONE_FORMAT, **identity, "command": command, "wall_s": wall, **extra}
+
+
+def run_tune(run: LawTune, plan: LawsPlan, folder: Path, pool: SharedPool, progress) -> dict:
+    """Run (or resume) one tuning run and write its done marker."""
+    started = time.perf_counter()
+    job = TuneJob(plan.study, run.config(plan), Farm(plan.study, lambda: pool), folder)
+    result = job.run((folder / CHECKPOINT).exists(), lambda r: progress.step(r.generation + 1))
+    command = run.command(plan, folder)
+    marker = _marker(run.identity(plan), command, started, passed=result.best is not None)
+    write_json_atomic(folder / DONE, marker)
+    return marker
+
+
+def run_monte_carlo_of(run: LawMonteCarlo, plan: LawsPlan, tuned: Path, folder: Path, workers):
+    """Fly the Monte Carlo of a tuning run's best_gains.json and write its done marker."""
+    started = time.perf_counter()
+    gains = tuned / BEST
+    job = MonteCarloJob(
+        plan.study_path, gains, plan.sizes.mc_runs, plan.mc_seed, plan.mc_noise, workers,
+        law=run.tune.law,
+    )  # fmt: skip
+    result = run_monte_carlo(job)
+    folder.mkdir(parents=True, exist_ok=True)
+    write_outputs(result, folder)
+    marker = _marker(run.identity(plan), run.command(plan, gains, folder), started)
+    write_json_atomic(folder / DONE, marker)
+    return marker
+
+
+def run_laws_study(
+    plan: LawsPlan,
+    out: Path,
+    workers: int | None = None,
+    progress: Progress | None = None,
+    run: bool = True,
+) -> LawsRun:
+    """Run every unfinished sub-run (none with `run` False: only read the finished ones): the
+    tuning runs, then the Monte Carlo of each one whose best individual passed."""
+    progress = progress or NoProgress()
+    started = time.perf_counter()
+    result = LawsRun(plan, Path(out), {}, [], 0.0)
+    tunes = tune_runs(plan)
+    count = 2 * len(tunes)
+    pool: SharedPool | None = None
+    try:
+        for index, sub in enumerate(tunes):
+            folder = result.folder(sub.name)
+            marker = read_marker(sub.identity(plan), folder)
+            if marker is None and not run:
+                continue
+            progress.begin(sub.name, plan.sizes.generations, index, count)
+            if marker is None:
+                pool = pool or SharedPool(executor_factory(plan.study, workers))
+                marker = run_tune(sub, plan, folder, pool, progress)
+            else:
+                result.skipped.append(sub.name)
+            progress.end(sub.name, sub.name in result.skipped)
+            result.markers[sub.name] = marker
+    finally:
+        if pool is not None:
+            pool.close()
+    for index, sub in enumerate(tunes, start=len(tunes)):
+        mc = LawMonteCarlo(sub)
+        folder = result.folder(mc.name)
+        marker = read_marker(mc.identity(plan), folder)
+        tuned = result.markers.get(sub.name)
+        if marker is None and not (run and tuned and tuned.get("passed")):
+            continue
+        progress.begin(mc.name, 1, index, count)
+        if marker is None:
+            marker = run_monte_carlo_of(mc, plan, result.folder(sub.name), folder, workers)
+        else:
+            result.skipped.append(mc.name)
+        progress.end(mc.name, mc.name in result.skipped)
+        result.markers[mc.name] = marker
+    result.wall_s = time.perf_counter() - started
+    return result

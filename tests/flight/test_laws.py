@@ -1,0 +1,104 @@
+"""The control laws as plug-ins: found by their module, gene schemas from their own study
+tables (validated by key), and the fixed-gain law is the paper's PID with K ≡ 1 (Eq. 11 with
+Ka = 0, Kc = 1), flown step for step."""
+
+from __future__ import annotations
+
+import dataclasses
+import sys
+from pathlib import Path
+
+import pytest
+
+from harness.common.paths import data_dir, default_study_path
+from harness.config.gains import PitchGains
+from harness.config.study import StudyError, load_study
+from harness.flight.laws import LAWS, LawError, check_study_laws, law_for, law_named
+from harness.flight.simulation import DropSetup
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+
+def _edited(tmp_path: Path, old: str, new: str) -> Path:
+    text = default_study_path().read_text(encoding="utf-8")
+    assert old in text, old
+    path = tmp_path / "study.toml"
+    path.write_text(text.replace(old, new, 1), encoding="utf-8")
+    return path
+
+
+def test_the_laws_and_their_genes():
+    assert list(LAWS) == ["variable-pid", "fixed-pid"]  # the paper's first
+    assert LAWS["variable-pid"].genes == ("kp", "ki", "kd", "ka", "kb", "kc")
+    assert LAWS["fixed-pid"].genes == ("kp", "ki", "kd")
+    assert LAWS["fixed-pid"].units["kp"] == "deg elevator per deg"
+    with pytest.raises(LawError, match="unknown law 'lqr'; the laws are variable-pid, fixed-pid"):
+        law_named("lqr")
+
+
+def test_bounds_come_from_each_laws_table(study):
+    raw = tomllib.loads(default_study_path().read_text(encoding="utf-8"))["laws"]
+    for name, law in LAWS.items():
+        bounds = law.bounds(study)
+        assert bounds == {g: tuple(raw[name][g]) for g in law.genes}
+    assert LAWS["variable-pid"].bounds(study)["ka"] == (-0.03, 0.1)  # Table 1
+    assert LAWS["fixed-pid"].bounds(study)["kd"] == (0.0001, 0.02)  # Table 1's Kd
+
+
+@pytest.mark.parametrize("name", sorted(p.name for p in (data_dir() / "studies").glob("*.toml")))
+def test_every_shipped_study_keeps_loading(name):
+    path = data_dir() / "studies" / name
+    if "[aircraft]" not in path.read_text(encoding="utf-8"):
+        pytest.skip(f"{name} is a plan, not a study")
+    study = load_study(path)
+    check_study_laws(study)
+    assert law_for(study).name == "variable-pid"
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "message"),
+    [
+        ("kp = [0.01, 5.0]", "kp = [5.0, 0.01]", r"laws\.variable-pid\.kp must be \[min, max\]"),
+        ("kc = [0.0, 5.0]", "kc = [0.0, 5.0]\nkq = [0, 1]", r"unknown key laws\.variable-pid\.kq"),
+        ("ias_max_mps = 60.0", 'ias_max_mps = "fast"', r"laws\.variable-pid\.ias_max_mps must"),
+        ("ias_max_mps = 60.0", "ias_max_mps = 20.0", r"ias_max_mps must exceed .*ias_min_mps"),
+        ("kd = [0.0001, 0.02]\n\n", "\n\n", r"missing key laws\.fixed-pid\.kd"),
+        ("[laws.fixed-pid]", "[laws.bang-bang]", r"unknown law \[laws\.bang-bang\]"),
+    ],
+)
+def test_bad_law_tables_name_their_key(tmp_path, old, new, message):
+    study = load_study(_edited(tmp_path, old, new))  # the laws validate their own tables
+    with pytest.raises(StudyError, match=message) as info:
+        law_for(study)
+    assert "\n" not in str(info.value) and "study file" in str(info.value)
+
+
+def test_a_study_without_the_laws_table(tmp_path, study):
+    laws = {k: v for k, v in study.laws.items() if k != "fixed-pid"}
+    with pytest.raises(StudyError, match=r"no \[laws\.fixed-pid\] table"):
+        law_for(dataclasses.replace(study, laws=laws), "fixed-pid")
+
+
+def test_fixed_law_is_the_variable_law_with_a_unit_schedule(simulator):
+    """K(V) = Ka (V - Kb)^2 + Kc is 1 at every airspeed with Ka = 0, Kc = 1: the two laws must
+    then fly the same drop, bit for bit (the Python loops), in every case."""
+    pid = {"kp": 0.044, "ki": 0.009, "kd": 0.02}
+    fixed = PitchGains.of("fixed-pid", pid)
+    variable = PitchGains.of("variable-pid", pid | {"ka": 0.0, "kb": 31.0, "kc": 1.0})
+    for factor in (0.0, 0.2, -0.2):
+        a = simulator.run(fixed, DropSetup(factor=factor), record=True)
+        b = simulator.run(variable, DropSetup(factor=factor), record=True)
+        assert a.summary() == b.summary()
+        assert a.timeseries.equals(b.timeseries)
+    assert a.success
+
+
+def test_the_schedule_changes_the_drop(simulator, default_gains):
+    """The shipped variable-PID gains flown without their schedule (K ≡ 1) fly another drop."""
+    g = default_gains
+    fixed = PitchGains.of("fixed-pid", {k: g[k] for k in ("kp", "ki", "kd")})
+    a, b = simulator.run(fixed, DropSetup()), simulator.run(default_gains, DropSetup())
+    assert a.metrics.az_max_mps2 != b.metrics.az_max_mps2
