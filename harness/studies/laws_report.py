@@ -292,7 +292,7 @@ def write_laws_report(study_run: LawsRun) -> Path:
     out.mkdir(parents=True, exist_ok=True)
     for name, table in (("seeds.csv", seeds), ("final_ps.csv", ps_table),
                         ("mc_success.csv", success), ("mc_where.csv", where)):  # fmt: skip
-        write_csv_atomic(out / name, table)
+        write_csv_atomic(out / name, table, float_format=None)
     if len(seeds) and "gain_kp" in seeds:
         save_figure(gain_figure(seeds, laws), out / "fig_gains_over_airspeed.png")
     if len(seeds) and len(success):

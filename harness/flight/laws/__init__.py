@@ -73,6 +73,8 @@ def law_gains_path(law: str) -> Path:
 def load_gains(path: str | Path | None = None, law: str | None = None) -> PitchGains:
     """A gains file (None: the shipped gains of `law`, the default law's when None); with
     `law`, the file must hold that law's genes."""
+    if law is not None:
+        law_named(law)
     if path is None:
         path = law_gains_path(law or DEFAULT_LAW)
         if not Path(path).is_file():
