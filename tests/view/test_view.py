@@ -17,6 +17,28 @@ from harness.view import ViewError, detect_kind, write_view
 from harness.view.tune import final_ps_of, read_history
 from tests.conftest import REPO
 
+VARIABLE = ("kp", "ki", "kd", "ka", "kb", "kc")
+
+
+def test_the_tune_page_of_the_fixed_law_shows_its_genes(study, tmp_path):
+    """A tune of the fixed-gain law: its records hold its three genes and its name (so the
+    saved JSON re-flies with run-drop --gains), its parallel coordinates its genes."""
+    from harness.runs.farm import make_farm
+    from harness.tuning.job import TuneConfig, TuneJob
+
+    folder = tmp_path / "tune-fixed"
+    with make_farm(study, 1) as farm:
+        TuneJob(study, TuneConfig("B", "paper", 6, 2, 2, law="fixed-pid"), farm, folder).run()
+    out = tmp_path / "tune.html"
+    write_view(folder, out)
+    data = embedded(out, "view-data")
+    assert data["records"]
+    for record in data["records"].values():
+        gains = json.loads(record["json"])
+        assert gains.keys() == {"law", "kp", "ki", "kd"} and gains["law"] == "fixed-pid"
+    text = out.read_text(encoding="utf-8")
+    assert '"label":"kd"' in text.replace(" ", "") and '"label":"ka"' not in text.replace(" ", "")
+
 
 def embedded(path, element_id: str) -> dict:
     """The JSON of one <script type="application/json"> element of a page."""
@@ -53,14 +75,15 @@ def test_the_tune_page_flies_each_final_ps_member_to_its_history_objectives(runs
     out = tmp_path / "tune.html"
     write_view(runs.tune, out)
     data = embedded(out, "view-data")
-    ps = final_ps_of(read_history(runs.tune / "history.csv"))
+    ps = final_ps_of(read_history(runs.tune / "history.csv", VARIABLE))
     passing = ps[ps["rp"] < 100]
     assert len(passing) >= 2
     for row in passing.itertuples():
         key = f"{row.generation}-{row.individual}"
         record = data["records"][key]
-        assert json.loads(record["json"]) == {g: getattr(row, g) for g in
-                                              ("kp", "ki", "kd", "ka", "kb", "kc")}  # fmt: skip
+        assert json.loads(record["json"]) == {"law": "variable-pid"} | {
+            g: getattr(row, g) for g in VARIABLE
+        }
         assert f"--gains {record['jsonName']}" in record["command"]
         hd = float(re.search(r"H_d ([0-9.]+) m", record["note"]).group(1))
         assert hd == pytest.approx(row.hd_max_m, abs=1e-3)
