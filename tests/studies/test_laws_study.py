@@ -74,7 +74,7 @@ def test_every_law_and_seed_is_tuned_and_its_gains_fly_the_monte_carlo(finished)
 
 
 def test_the_reports_statistics_recomputed_from_the_sub_runs(finished):
-    plan, study_run, report = finished
+    _, study_run, _ = finished
     out = study_run.out
     seeds = pd.read_csv(out / "seeds.csv")
     for row in seeds.itertuples():  # the final Ps means, from history.csv by hand
@@ -109,7 +109,7 @@ def test_a_second_run_skips_every_finished_sub_run(finished):
 
 
 def test_plan_errors_name_their_key(tmp_path):
-    with pytest.raises(PlanError, match="monte_carlo.seed 1 is a tuning seed"):
+    with pytest.raises(PlanError, match=r"monte_carlo\.seed 1 is a tuning seed"):
         load_laws_plan(_plan(tmp_path, mc_seed=1))
     path = _plan(tmp_path)
     path.write_text(path.read_text().replace('"fixed-pid"]', '"lqr"]'))
