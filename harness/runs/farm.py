@@ -7,7 +7,9 @@ twice.
 Tasks are dispatched in chunks (about `CHUNKS_PER_WORKER` per worker and batch, so that the
 study crosses to a worker once per chunk and a worker is rarely idle waiting for the next task).
 A task that raises, or whose worker dies (taking its chunk with it), is retried once, alone; a
-second failure becomes a failed outcome with the reason, and the run goes on. Results never
+second failure becomes a failed outcome with the reason, and the run goes on. This is the one
+retry engine of the harness: the Monte Carlo (harness/runs/monte_carlo.py) flies its samples
+through a farm too, with its own `fly`, `key` and `failed`. Results never
 depend on the worker count, the chunks or the scheduling: each drop is a pure function of
 (study, law, genes, case).
 """
@@ -19,7 +21,7 @@ import math
 import multiprocessing
 import os
 import threading
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Hashable, Sequence
 from concurrent.futures import (
     FIRST_COMPLETED,
     BrokenExecutor,
@@ -119,9 +121,16 @@ class Farm:
         executor_factory: Callable[[], Executor],
         fly: Fly = fly,
         workers: int | None = None,
+        key: Callable[[Any], Hashable] | None = None,
+        failed: Callable[[Any, str], Any] | None = None,
     ) -> None:
+        """`fly(study, task)` flies one task on a worker (a module-level function); `key` a
+        task's cache key (default: law, genes, case of a `SimTask`); `failed(task, reason)` the
+        outcome of a task that failed twice (default: a failed `CaseOutcome`)."""
         self.study, self._factory, self._fly = study, executor_factory, fly
         self.workers = workers
+        self._key = key or _key
+        self._failed = failed or (lambda task, reason: CaseOutcome.failed(reason))
         self._executor: Executor | None = executor_factory()
         self._broken = False
         self.cache: dict[Key, CaseOutcome] = {}
@@ -138,15 +147,25 @@ class Farm:
             self._executor.shutdown(wait=True, cancel_futures=True)
             self._executor = None
 
-    def run(self, tasks: Sequence[SimTask]) -> list[CaseOutcome]:
+    def run(
+        self, tasks: Sequence[SimTask], on_done: Callable[[int], None] | None = None
+    ) -> list[CaseOutcome]:
         """Outcomes of `tasks` in order; cached ones (and repeats within the batch) are hits."""
-        return [chain[0] for chain in self.run_staged(tasks, _no_follow_up)]
+        return [chain[0] for chain in self.run_staged(tasks, _no_follow_up, on_done)]
 
-    def run_staged(self, first: Sequence[SimTask], follow: FollowUp) -> list[list[CaseOutcome]]:
+    def run_staged(
+        self,
+        first: Sequence[SimTask],
+        follow: FollowUp,
+        on_done: Callable[[int], None] | None = None,
+    ) -> list[list[CaseOutcome]]:
         """Per first task, its outcome and then those of the tasks `follow(task, outcome)` asks
         for. A follow-up is submitted as soon as its first task is done (no barrier between the
-        stages). Each distinct (law, genes, case) flies at most once; everything else is a cache
-        hit, counted from the chains, so the counters do not depend on the timing."""
+        stages). Each distinct key (law, genes, case) flies at most once; everything else is a
+        cache hit, counted from the chains, so the counters do not depend on the timing.
+        `on_done(k)`: k more tasks have their outcome."""
+        done_count = on_done or (lambda n: None)
+        _key = self._key
         flown_before = len(self.cache)
         inflight: dict[Future[list[CaseOutcome | None]], list[tuple[SimTask, int]]] = {}
         ready: list[tuple[SimTask, int]] = []  # task, stage 0 or 1: to dispatch
@@ -177,6 +196,7 @@ class Farm:
             if not inflight:  # retries run alone: a second failure is the task's own
                 task, stage = failed.pop(0)
                 self.cache[_key(task)] = self._retry(task)
+                done_count(1)
                 want(task, stage)
                 dispatch()
                 continue
@@ -190,6 +210,7 @@ class Farm:
                         continue
                     self.cache[_key(task)] = outcome
                     want(task, stage)
+                done_count(sum(o is not None for o in outcomes))
             dispatch()
         return self._chains(first, follow, len(self.cache) - flown_before)
 
@@ -201,9 +222,10 @@ class Farm:
 
     def _chains(self, first: Sequence[SimTask], follow: FollowUp, n_flown: int):
         chains = []
+        key = self._key
         for task in first:
-            outcome = self.cache[_key(task)]
-            chains.append([outcome, *(self.cache[_key(t)] for t in follow(task, outcome))])
+            outcome = self.cache[key(task)]
+            chains.append([outcome, *(self.cache[key(t)] for t in follow(task, outcome))])
         self.stats.simulations += n_flown
         self.stats.cache_hits += sum(map(len, chains)) - n_flown
         return chains
@@ -217,7 +239,7 @@ class Farm:
         self._heal()
         if outcome is None:
             self.stats.failures += 1
-            return CaseOutcome.failed(f"evaluation failed twice: {_describe(future.exception())}")
+            return self._failed(task, f"evaluation failed twice: {_describe(future.exception())}")
         return outcome
 
     def _result(self, future: Future[list[CaseOutcome | None]]) -> list[CaseOutcome | None] | None:
@@ -340,8 +362,13 @@ def executor_factory(
     return local_pool(study, n)
 
 
+def local_workers(workers: int | None, scheduler: str | None) -> int | None:
+    """The worker count chunks are sized for: the local one (default all cores); None on a
+    Dask cluster, whose size may change (one task a chunk)."""
+    return None if scheduler else (workers if workers is not None else os.cpu_count() or 1)
+
+
 def make_farm(study: Study, workers: int | None = None, scheduler: str | None = None) -> Farm:
-    """A farm on the executors of `executor_factory`, chunked for the local worker count (on a
-    Dask cluster, whose size may change, one task a chunk)."""
-    local = None if scheduler else (workers if workers is not None else os.cpu_count() or 1)
-    return Farm(study, executor_factory(study, workers, scheduler), workers=local)
+    """A farm on the executors of `executor_factory`, chunked for the local worker count."""
+    factory = executor_factory(study, workers, scheduler)
+    return Farm(study, factory, workers=local_workers(workers, scheduler))

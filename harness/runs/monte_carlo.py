@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from concurrent.futures import Executor, as_completed
+from concurrent.futures import Executor
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -39,7 +39,7 @@ from harness.flight.laws import check_gains, load_gains
 from harness.flight.plots import DROP_PANELS, Trace, drop_figure
 from harness.flight.simulation import DropResult, DropSetup, DropSimulator
 from harness.model.jsbsim_adapter import Scales, SensorNoise
-from harness.runs.farm import executor_factory, worker_simulator
+from harness.runs.farm import Farm, executor_factory, local_workers, worker_simulator
 
 METRICS = ("az_max_mps2", "vi_max_mps", "hd_max_m", "alpha_max_deg")
 """The four Table 9 metrics (m/s², m/s, m, deg), named as in `run-drop --json`."""
@@ -257,14 +257,17 @@ def fly_sample(study: Study, gains: PitchGains, sample: Sample) -> SampleOutcome
     return outcome_of(sample, result)
 
 
-def fly_chunk(study: Study, gains: PitchGains, samples: Sequence[Sample]) -> list[SampleOutcome]:
-    """Worker side: fly a chunk of samples."""
-    return [fly_sample(study, gains, sample) for sample in samples]
+@dataclass(frozen=True)
+class SampleTask:
+    """One sample to fly with one gain set: what the farm sends a worker (and its cache key)."""
+
+    gains: PitchGains
+    sample: Sample
 
 
-def chunks(samples: Sequence[Sample], size: int) -> list[list[Sample]]:
-    """Consecutive chunks of at most `size` samples."""
-    return [list(samples[i : i + size]) for i in range(0, len(samples), size)]
+def fly_task(study: Study, task: SampleTask) -> SampleOutcome:
+    """Worker side (the farm's `fly`): one sample."""
+    return fly_sample(study, task.gains, task.sample)
 
 
 def run_samples(
@@ -272,52 +275,22 @@ def run_samples(
     gains: PitchGains,
     samples: Sequence[Sample],
     make_executor: Callable[[], Executor],
-    chunk_size: int = 4,
+    workers: int | None = None,
     on_done: Callable[[int], None] = lambda n: None,
 ) -> list[SampleOutcome]:
-    """Fly `samples` in chunks; outcomes in sample order. `on_done(k)` reports k more samples
-    finished. A chunk whose worker raises or dies (which breaks a process pool for every chunk
-    still pending) is flown again, sample by sample, on a fresh executor; a sample that fails
-    there too is a failed sample with the reason, and the others go on."""
-    by_index: dict[int, SampleOutcome] = {}
-    first = chunks(samples, chunk_size)
-    retry = _fly_round(study, gains, first, make_executor, by_index, on_done)
-    _fly_round(study, gains, chunks(retry, 1), make_executor, by_index, on_done, final=True)
-    return [by_index[s.index] for s in samples]
-
-
-def _fly_round(
-    study: Study,
-    gains: PitchGains,
-    work: list[list[Sample]],
-    make_executor: Callable[[], Executor],
-    by_index: dict[int, SampleOutcome],
-    on_done: Callable[[int], None],
-    final: bool = False,
-) -> list[Sample]:
-    """Fly `work` on one executor into `by_index`; return the samples of the chunks whose
-    worker failed (or, when `final`, record them as failed samples)."""
-    if not work:
-        return []
-    failed: list[Sample] = []
-    executor = make_executor()
-    try:
-        futures = {executor.submit(fly_chunk, study, gains, chunk): chunk for chunk in work}
-        for future in as_completed(futures):
-            chunk = futures[future]
-            try:
-                outcomes = future.result()
-            except Exception as exc:  # the worker died or could not run the chunk
-                if not final:
-                    failed += chunk
-                    continue
-                reason = f"worker failed twice: {type(exc).__name__}: {exc}".rstrip(": ")
-                outcomes = [failed_outcome(sample, reason) for sample in chunk]
-            by_index.update((o.row["index"], o) for o in outcomes)  # type: ignore[misc]
-            on_done(len(chunk))
-    finally:
-        executor.shutdown(wait=True, cancel_futures=True)
-    return failed
+    """Fly `samples` through the farm's retry engine (harness/runs/farm.py), chunked for
+    `workers` workers (None: one sample a chunk); outcomes in sample order. `on_done(k)`
+    reports k more samples finished. A chunk whose worker raises or dies is flown again,
+    sample by sample, on a healthy executor; a sample that fails there too is a failed sample
+    with the reason, and the others go on."""
+    tasks = [SampleTask(gains, sample) for sample in samples]
+    farm = Farm(
+        study, make_executor, fly_task, workers,
+        key=lambda task: task.sample.index,
+        failed=lambda task, reason: failed_outcome(task.sample, reason),
+    )  # fmt: skip
+    with farm:
+        return farm.run(tasks, on_done)  # type: ignore[arg-type, return-value]
 
 
 # -- Table 9 ----------------------------------------------------------------------------------
@@ -528,7 +501,8 @@ def run_monte_carlo(
     make_executor = executor_factory(study, job.workers, job.scheduler)
     samples = draw_samples(study, gains, job.seed, runs, job.noise)
     on_start(len(samples))
-    outcomes = run_samples(study, gains, samples, make_executor, on_done=on_done)
+    workers = local_workers(job.workers, job.scheduler)
+    outcomes = run_samples(study, gains, samples, make_executor, workers, on_done)
     table = samples_table(outcomes)
     wall = time.perf_counter() - started
     return MonteCarloResult(study, gains, job, outcomes, table, summarise(table), wall)

@@ -255,7 +255,7 @@ def test_a_sample_whose_evaluation_raises_is_a_failed_sample(study, default_gain
             return super().run(gains, setup, record, source)
 
     monkeypatch.setattr(mc, "worker_simulator", Flaky)  # a fresh one per sample (threads)
-    outcomes = run_samples(study, default_gains, samples, _threads, chunk_size=1)
+    outcomes = run_samples(study, default_gains, samples, _threads)
     assert [o.row["index"] for o in outcomes] == [0, 1, 2]
     assert outcomes[1].row["success"] is False
     assert "RuntimeError: JSBSim exploded" in outcomes[1].row["reason"]
@@ -264,30 +264,31 @@ def test_a_sample_whose_evaluation_raises_is_a_failed_sample(study, default_gain
 
 
 def _dying_on(monkeypatch, index: int, times: int) -> list[int]:
-    """Make the worker of any chunk holding sample `index` raise its first `times` times;
-    return the list of the chunk sizes flown."""
-    real, calls, sizes = mc.fly_chunk, [0], []
+    """Make the worker flying sample `index` raise its first `times` times (as a worker that
+    dies does, to the farm); return the indices flown, in order of the attempts."""
+    real, calls, flown = mc.fly_task, [0], []
 
-    def dying(study, gains, chunk):
-        sizes.append(len(chunk))
-        if any(s.index == index for s in chunk) and calls[0] < times:
+    def dying(study, task):
+        flown.append(task.sample.index)
+        if task.sample.index == index and calls[0] < times:
             calls[0] += 1
             raise OSError("worker killed")
-        return real(study, gains, chunk)
+        return real(study, task)
 
-    monkeypatch.setattr(mc, "fly_chunk", dying)
-    return sizes
+    monkeypatch.setattr(mc, "fly_task", dying)
+    return flown
 
 
-def test_a_chunk_whose_worker_died_is_flown_again_sample_by_sample(
-    study, default_gains, monkeypatch
-):
+def test_a_sample_whose_worker_died_is_flown_again_alone(study, default_gains, monkeypatch):
+    """Monte Carlo flies through the farm's retry engine: the sample is flown again and its
+    outcome is the one it would have had (the same as flying without the failure)."""
     samples = [draw_sample(study, SensorNoise(), 0, i) for i in range(4)]
-    sizes = _dying_on(monkeypatch, 2, times=1)
+    clean = run_samples(study, default_gains, samples, _threads, workers=1)
+    flown = _dying_on(monkeypatch, 2, times=1)
     done = []
-    outcomes = run_samples(study, default_gains, samples, _threads, 2, done.append)
-    assert sum(done) == 4 and sorted(sizes) == [1, 1, 2, 2]
-    assert all("worker" not in str(o.row["reason"]) for o in outcomes)
+    outcomes = run_samples(study, default_gains, samples, _threads, 1, done.append)
+    assert sum(done) == 4 and sorted(flown) == [0, 1, 2, 2, 3]
+    assert [o.row for o in outcomes] == [o.row for o in clean]
     assert [o.row["index"] for o in outcomes] == [0, 1, 2, 3]
 
 
@@ -298,9 +299,9 @@ def test_a_sample_whose_worker_dies_twice_fails_alone(study, default_gains, monk
     outcomes = run_samples(study, default_gains, samples, _threads, 2, done.append)
     assert sum(done) == 4
     reasons = [str(o.row["reason"]) for o in outcomes]
-    assert reasons[2] == "worker failed twice: OSError: worker killed"
-    assert outcomes[2].row["success"] is False
-    assert all("worker" not in r for i, r in enumerate(reasons) if i != 2)
+    assert reasons[2] == "evaluation failed twice: OSError: worker killed"
+    assert outcomes[2].row["success"] is False and outcomes[2].row["hd_max_m"] is None
+    assert all("failed twice" not in r for i, r in enumerate(reasons) if i != 2)
 
 
 # -- Table 9 ----------------------------------------------------------------------------------
