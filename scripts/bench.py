@@ -27,9 +27,8 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-from harness.common.paths import default_gains_path
-from harness.config.gains import load_gains
 from harness.config.study import load_study
+from harness.flight.laws import load_gains
 from harness.flight.simulation import DropSetup, DropSimulator
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -98,7 +97,7 @@ def main() -> int:
         simulation=replace(study.simulation, time_limit_s=DROP_S, cruise_hold_s=DROP_S),
     )
     sim = DropSimulator(study)
-    gains = load_gains(default_gains_path())
+    gains = load_gains()
     loop_drop(sim, gains)  # warm-up
     inside, rest, loop, drop_cpu = [], [], [], []
     for _ in range(args.repeats):

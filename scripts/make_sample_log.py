@@ -20,9 +20,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from harness.common.paths import default_gains_path
-from harness.config.gains import PitchGains, load_gains
+from harness.config.gains import PitchGains
 from harness.config.study import Study, load_study
+from harness.flight.laws import load_gains
 from harness.flight.simulation import DropSetup, DropSimulator
 from harness.logs import COLUMNS, COMMANDS, FlightLog, LogMetadata, write_csv
 from harness.model.jsbsim_adapter import Scales, SensorNoise
@@ -112,7 +112,7 @@ def metadata(
 
 def main(argv: list[str] | None = None) -> None:
     args = parse_args(sys.argv[1:] if argv is None else argv)
-    gains = load_gains(default_gains_path())
+    gains = load_gains()
     study, frame = fly(args, gains)
     log = FlightLog(as_log(frame, study.simulation.dt_s, args.rate, args.seed),
                     metadata(args, study, gains, args.rate))  # fmt: skip

@@ -32,10 +32,14 @@ import numpy as np
 import pandas as pd
 
 from harness.common.files import write_csv_atomic
-from harness.config.gains import PitchGains, save_gains
-from harness.config.study import GENE_NAMES, Study, load_study
-from harness.flight.controller import gain_schedule
+from harness.config.gains import GainsError, save_gains
+from harness.config.study import Study, load_study
+from harness.flight.laws import LAWS
+from harness.flight.laws.variable_pid import gain_schedule
 from harness.flight.simulation import DropSetup, DropSimulator
+
+LAW = LAWS["variable-pid"]  # the paper's law: its six genes
+GENE_NAMES = LAW.genes
 
 _SIM: DropSimulator | None = None
 TRACKING_WEIGHT = 100.0  # as the paper's importance of a_z and alpha
@@ -50,7 +54,7 @@ def _init(study_path: str) -> None:
 def _fly_all(genes: tuple[float, ...]) -> dict[str, object]:
     """Fly one gain set in every case (stopping at the first failing case)."""
     assert _SIM is not None
-    gains = PitchGains(*genes)
+    gains = LAW.gains(genes)
     row: dict[str, object] = dict(zip(GENE_NAMES, genes))
     passed = True
     for case, factor in _SIM.study.perturbation.cases.items():
@@ -88,17 +92,20 @@ def parse_fixed(items: list[str], study: Study) -> dict[str, float]:
         if name not in GENE_NAMES:
             raise SystemExit(f"--fix {item}: unknown gene {name!r}")
         fixed[name] = float(value)
-        PitchGains(**{g: fixed.get(g, study.genes[g][0]) for g in GENE_NAMES}).check_bounds(
-            study.genes
-        )
+        bounds = LAW.bounds(study)
+        try:
+            LAW.gains([fixed.get(g, bounds[g][0]) for g in GENE_NAMES]).check_bounds(bounds)
+        except GainsError as exc:
+            raise SystemExit(f"--fix {item}: {exc}") from None
     return fixed
 
 
 def active_everywhere(row: dict[str, object], study: Study) -> bool:
     """K(V) > 0 over the whole IAS clamp range of the gain schedule."""
-    gains = PitchGains(*(float(row[g]) for g in GENE_NAMES))
-    lo, hi = study.pitch_pid.ias_min_mps, study.pitch_pid.ias_max_mps
-    return all(gain_schedule(v, gains, lo, hi) > 0.0 for v in np.linspace(lo, hi, 77))
+    ka, kb, kc = (float(row[g]) for g in ("ka", "kb", "kc"))
+    section = LAW.section(study)
+    lo, hi = section.ias_min_mps, section.ias_max_mps
+    return all(gain_schedule(v, ka, kb, kc, lo, hi) > 0.0 for v in np.linspace(lo, hi, 77))
 
 
 def score(row: dict[str, object], study: Study) -> float:
@@ -132,8 +139,9 @@ def main() -> int:
     args = parser.parse_args()
     study = load_study(args.study)
     fixed = parse_fixed(args.fix, study)
-    lo = np.array([fixed.get(g, study.genes[g][0]) for g in GENE_NAMES])
-    hi = np.array([fixed.get(g, study.genes[g][1]) for g in GENE_NAMES])
+    bounds = LAW.bounds(study)
+    lo = np.array([fixed.get(g, bounds[g][0]) for g in GENE_NAMES])
+    hi = np.array([fixed.get(g, bounds[g][1]) for g in GENE_NAMES])
     rng = np.random.default_rng(args.seed)
     start = time.perf_counter()
     with ProcessPoolExecutor(args.workers, initializer=_init, initargs=(study.source,)) as pool:
@@ -162,7 +170,7 @@ def main() -> int:
     n_pass = int(table.loc[table.phase == "random", "passes_all"].sum())
     if not math.isfinite(score(best, study)):
         raise SystemExit(f"no sampled gain set qualified (see {args.out}/search.csv)")
-    gains = PitchGains(*(float(best[g]) for g in GENE_NAMES))
+    gains = LAW.gains([float(best[g]) for g in GENE_NAMES])
     fixes = "".join(f" --fix {item}" for item in args.fix)
     save_gains(
         gains,

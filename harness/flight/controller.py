@@ -143,8 +143,8 @@ class PullUpController(StagedSource):
 
     def update(self, s: Sensed) -> tuple[float, float, float]:
         """Advance the stage machine and return (elevator deg, aileron deg, throttle 0..1)."""
-        t_s, dt_s, _, theta_deg, phi_deg, q_dps, p_dps, ias_mps = s
-        stage = self.machine.advance(t_s, s.ax_mps2, theta_deg, ias_mps)
+        t_s, dt_s, ax_mps2, theta_deg, phi_deg, q_dps, p_dps, ias_mps = s
+        stage = self.machine.advance(t_s, ax_mps2, theta_deg, ias_mps)
         if stage == 3:
             return self._pullup_law(t_s, dt_s, theta_deg, phi_deg, q_dps, p_dps, ias_mps)
         if stage == 4:
