@@ -12,20 +12,17 @@ reads the folders back.
 
 from __future__ import annotations
 
-import json
-import sys
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
-from harness.common.files import read_user_file, write_json_atomic
+from harness.common.files import write_json_atomic
 from harness.config.noise_mode import NoiseMode
 from harness.config.study import Study, load_study
 from harness.flight.laws import LAWS, law_for
 from harness.runs.farm import Farm, executor_factory
 from harness.runs.monte_carlo import MonteCarloJob, run_monte_carlo, write_outputs
-from harness.studies.priority_study import SharedPool
 from harness.studies.reproduction import (
     DONE,
     RUNS_DIR,
@@ -39,12 +36,8 @@ from harness.studies.reproduction import (
     _text,
     shown,
 )
+from harness.studies.subruns import SharedPool, SubRunBook, load_toml_plan, read_done
 from harness.tuning.job import BEST, CHECKPOINT, TuneConfig, TuneJob
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover
-    import tomli as tomllib
 
 DONE_FORMAT = "pullup-jsb study laws sub-run"
 
@@ -93,14 +86,7 @@ _MC = {"seed": _integer(0, 2147483646), "noise": _text(tuple(m.value for m in No
 def load_laws_plan(path: Path | None = None, quick: bool = False) -> LawsPlan:
     """Read and validate a plan; `quick` takes its [quick] sizes."""
     path = Path(path) if path is not None else default_laws_plan_path()
-    try:
-        raw = tomllib.loads(read_user_file(path, "plan file", PlanError))
-    except tomllib.TOMLDecodeError as exc:
-        raise PlanError(f"plan file {path} is not valid TOML: {exc}") from None
-    try:
-        return _build(path, raw, quick)
-    except PlanError as exc:
-        raise PlanError(f"plan file {path}: {exc}") from None
+    return load_toml_plan(path, lambda raw: _build(path, raw, quick))
 
 
 def _build(path: Path, raw: dict[str, Any], quick: bool) -> LawsPlan:
@@ -210,17 +196,7 @@ class LawsRun:
 
 
 def read_marker(identity: dict[str, Any], folder: Path) -> dict[str, Any] | None:
-    """The done marker of a finished sub-run, None if unfinished; another plan's is an error."""
-    path = folder / DONE
-    if not path.exists():
-        return None
-    try:
-        marker = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        return None
-    if marker.get("format") != DONE_FORMAT or {k: marker.get(k) for k in identity} != identity:
-        raise PlanError(f"{folder} holds a sub-run made with another plan; choose another --out")
-    return marker
+    return read_done(folder, DONE_FORMAT, identity)
 
 
 def _marker(identity: dict[str, Any], command: str, started: float, **extra: Any) -> dict:
@@ -268,38 +244,25 @@ def run_laws_study(
     started = time.perf_counter()
     result = LawsRun(plan, Path(out), {}, [], 0.0)
     tunes = tune_runs(plan)
-    count = 2 * len(tunes)
-    pool: SharedPool | None = None
-    try:
+    book = SubRunBook(result.markers, result.skipped, progress, 2 * len(tunes))
+    with SharedPool(executor_factory(plan.study, workers)) as pool:
         for index, sub in enumerate(tunes):
             folder = result.folder(sub.name)
+
+            def tune(sub=sub, folder=folder) -> dict[str, Any]:
+                return run_tune(sub, plan, folder, pool, progress)
+
             marker = read_marker(sub.identity(plan), folder)
-            if marker is None and not run:
-                continue
-            progress.begin(sub.name, plan.sizes.generations, index, count)
-            if marker is None:
-                pool = pool or SharedPool(executor_factory(plan.study, workers))
-                marker = run_tune(sub, plan, folder, pool, progress)
-            else:
-                result.skipped.append(sub.name)
-            progress.end(sub.name, sub.name in result.skipped)
-            result.markers[sub.name] = marker
-    finally:
-        if pool is not None:
-            pool.close()
+            book.visit(sub.name, marker, index, plan.sizes.generations, tune if run else None)
     for index, sub in enumerate(tunes, start=len(tunes)):
-        mc = LawMonteCarlo(sub)
+        mc, tuned = LawMonteCarlo(sub), result.folder(sub.name)
         folder = result.folder(mc.name)
+
+        def fly(mc=mc, tuned=tuned, folder=folder) -> dict[str, Any]:
+            return run_monte_carlo_of(mc, plan, tuned, folder, workers)
+
+        passed = result.markers.get(sub.name, {}).get("passed", False)
         marker = read_marker(mc.identity(plan), folder)
-        tuned = result.markers.get(sub.name)
-        if marker is None and not (run and tuned and tuned.get("passed")):
-            continue
-        progress.begin(mc.name, 1, index, count)
-        if marker is None:
-            marker = run_monte_carlo_of(mc, plan, result.folder(sub.name), folder, workers)
-        else:
-            result.skipped.append(mc.name)
-        progress.end(mc.name, mc.name in result.skipped)
-        result.markers[mc.name] = marker
+        book.visit(mc.name, marker, index, 1, fly if run and passed else None)
     result.wall_s = time.perf_counter() - started
     return result

@@ -14,12 +14,9 @@ reads the folders back.
 
 from __future__ import annotations
 
-import json
 import re
-import sys
 import time
 from collections.abc import Callable
-from concurrent.futures import Executor
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
@@ -41,12 +38,8 @@ from harness.studies.reproduction import (
     load_plan,
     shown,
 )
+from harness.studies.subruns import SharedPool, SubRunBook, load_toml_plan, read_done
 from harness.tuning.job import CHECKPOINT, TuneConfig, TuneJob
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover
-    import tomli as tomllib
 
 DONE_FORMAT = "pullup-jsb study priority sub-run"
 READING_KEYS = {
@@ -142,14 +135,7 @@ _CRITERIA = {k: _number(0.0, 1.0) for k in ("alpha", "share_high", "stable_band"
 def load_priority_plan(path: Path | None = None, quick: bool = False) -> PriorityPlan:
     """Read and validate a plan; `quick` takes its [quick] sizes."""
     path = Path(path) if path is not None else default_priority_plan_path()
-    try:
-        raw = tomllib.loads(read_user_file(path, "plan file", PlanError))
-    except tomllib.TOMLDecodeError as exc:
-        raise PlanError(f"plan file {path} is not valid TOML: {exc}") from None
-    try:
-        return _build(path, raw, quick)
-    except PlanError as exc:
-        raise PlanError(f"plan file {path}: {exc}") from None
+    return load_toml_plan(path, lambda raw: _build(path, raw, quick))
 
 
 def _build(path: Path, raw: dict[str, Any], quick: bool) -> PriorityPlan:
@@ -273,37 +259,7 @@ class PriorityRun:
 
 def read_marker(run: ReadingRun, plan: PriorityPlan, folder: Path) -> dict[str, Any] | None:
     """The done marker of a finished sub-run, None if unfinished; another plan's is an error."""
-    path = folder / DONE
-    if not path.exists():
-        return None
-    try:
-        marker = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        return None
-    mine = run.identity(plan)
-    if marker.get("format") != DONE_FORMAT or {k: marker.get(k) for k in mine} != mine:
-        raise PlanError(f"{folder} holds a sub-run made with another plan; choose another --out")
-    return marker
-
-
-class SharedPool(Executor):
-    """One worker pool for every sub-run: starting workers costs seconds each on a loaded
-    machine, and the readings differ only in [ga], which the workers never see (they fly the
-    plan's study). A farm that heals a broken pool shuts it down: a fresh one replaces it."""
-
-    def __init__(self, make: Callable[[], Executor]) -> None:
-        self._make = make
-        self._pool = make()
-
-    def submit(self, fn, /, *args, **kwargs):  # type: ignore[override]
-        return self._pool.submit(fn, *args, **kwargs)
-
-    def shutdown(self, wait: bool = True, *, cancel_futures: bool = False) -> None:
-        self._pool.shutdown(wait=wait, cancel_futures=cancel_futures)
-        self._pool = self._make()
-
-    def close(self) -> None:
-        self._pool.shutdown(wait=True, cancel_futures=True)
+    return read_done(folder, DONE_FORMAT, run.identity(plan))
 
 
 def run_one(
@@ -347,23 +303,15 @@ def run_priority_study(
     started = time.perf_counter()
     result = PriorityRun(plan, Path(out), {}, [], 0.0)
     runs = sub_runs(plan)
-    pool: SharedPool | None = None
-    try:
+    book = SubRunBook(result.markers, result.skipped, progress, len(runs))
+    with SharedPool(executor_factory(plan.study, workers)) as pool:
         for index, sub in enumerate(runs):
             folder = result.folder(sub)
+
+            def go(sub=sub, folder=folder) -> dict[str, Any]:
+                return run_one(sub, plan, folder, pool, progress.step)
+
             marker = read_marker(sub, plan, folder)
-            if marker is None and not run:
-                continue
-            progress.begin(sub.name, plan.sizes.generations, index, len(runs))
-            if marker is None:
-                pool = pool or SharedPool(executor_factory(plan.study, workers))
-                marker = run_one(sub, plan, folder, pool, progress.step)
-            else:
-                result.skipped.append(sub.name)
-            progress.end(sub.name, sub.name in result.skipped)
-            result.markers[sub.name] = marker
-    finally:
-        if pool is not None:
-            pool.close()
+            book.visit(sub.name, marker, index, plan.sizes.generations, go if run else None)
     result.wall_s = time.perf_counter() - started
     return result

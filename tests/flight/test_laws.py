@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import dataclasses
 import sys
-from pathlib import Path
 
 import pytest
 
@@ -15,19 +14,12 @@ from harness.config.gains import PitchGains
 from harness.config.study import StudyError, load_study
 from harness.flight.laws import LAWS, LawError, check_study_laws, law_for, law_named
 from harness.flight.simulation import DropSetup
+from tests.config.test_study import _edited
 
 if sys.version_info >= (3, 11):
     import tomllib
 else:  # pragma: no cover
     import tomli as tomllib
-
-
-def _edited(tmp_path: Path, old: str, new: str) -> Path:
-    text = default_study_path().read_text(encoding="utf-8")
-    assert old in text, old
-    path = tmp_path / "study.toml"
-    path.write_text(text.replace(old, new, 1), encoding="utf-8")
-    return path
 
 
 def test_the_laws_and_their_genes():
