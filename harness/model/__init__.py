@@ -1,5 +1,6 @@
 """The JSBSim boundary: the only code that creates `jsbsim.FGFDMExec`, knows JSBSim's property
-names and converts its English units to SI (`jsbsim_adapter`), the level trim (`trim`), and the
+names and converts its English units to SI (`jsbsim_adapter`), the components and JSBSim
+property names of generated flight-control XML (`fcs_xml`), the level trim (`trim`), and the
 aircraft checks and calibration tables (`aircraft_check`, `aircraft_info`).
 
 May import: `harness.common`, `harness.config`.
