@@ -300,7 +300,7 @@ class TuneJob:
 
     # -- rows ---------------------------------------------------------------------------------
     def history_frame(self, state: NSGA2State) -> pd.DataFrame:
-        """One row per individual of a generation, columns HISTORY_COLUMNS (and the scenario
+        """One row per individual of a generation, columns `history_columns` (and the scenario
         seed of a robust run)."""
         frame = pd.DataFrame(self.algorithm.records(state))
         names = {f"x{j}": n for j, n in enumerate(self.problem.law.genes)}
