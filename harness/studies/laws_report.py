@@ -29,7 +29,7 @@ from harness.flight.laws import LAWS, load_gains
 from harness.flight.laws.variable_pid import gain_schedule
 from harness.runs.monte_carlo import wilson_interval
 from harness.studies.laws_study import LawMonteCarlo, LawsRun, tune_runs
-from harness.studies.reproduction import final_ps
+from harness.studies.reproduction import failure_kind, final_ps
 from harness.studies.verdicts import Value, welch_p
 from harness.tuning.job import BEST, HISTORY, read_history
 
@@ -49,6 +49,7 @@ FACTORS = {
     "headwind_mps": "headwind (m/s; tailwind < 0)",
     "turbulence_mps": "turbulence reference wind (m/s)",
 }
+HIGHER_BETTER = ("rp = 1 share", "Monte Carlo success rate")  # quantities where more is better
 IAS_RANGE = (22.0, 60.0)  # m/s: the variable law's clamp in the paper's study, for the figure
 
 
@@ -173,10 +174,42 @@ def where_table(mc: pd.DataFrame, laws: tuple[str, ...]) -> pd.DataFrame:
 
 
 def failure_reasons(mc: pd.DataFrame) -> pd.DataFrame:
-    """Failed Monte Carlo runs per law by reason (the criterion or event named first)."""
+    """Failed Monte Carlo runs per law by the criterion or event that failed them."""
     failed = mc[~mc["success"].astype(bool)]
-    kinds = failed["reason"].astype(str).str.split(r" [=<>(]| at ", regex=True).str[0]
+    kinds = failed["reason"].astype(str).map(failure_kind)
     return failed.assign(kind=kinds).groupby(["law", "kind"]).size().rename("runs").reset_index()
+
+
+def common_failures(mc: pd.DataFrame) -> tuple[int, int]:
+    """(samples that fail with every tuned gain set of every law, samples flown): failures
+    no law's tuning avoids (the samples are the same for every gain set)."""
+    ok = mc.groupby("index")["success"].apply(lambda s: bool(s.astype(bool).any()))
+    return int((~ok).sum()), len(ok)
+
+
+def mc_seed_columns(mc: pd.DataFrame) -> pd.DataFrame:
+    """Per law and tuning seed: the Monte Carlo success rate and each metric's mean over the
+    successful runs."""
+    rows = []
+    for (law, seed), frame in mc.groupby(["law", "seed"], sort=False):
+        ok = frame[frame["success"].astype(bool)]
+        row = {"law": law, "seed": seed, "mc_rate": float(frame["success"].astype(bool).mean())}
+        rows.append(row | {f"mc_{m}": float(ok[m].mean()) for m in METRICS})
+    return pd.DataFrame(rows)
+
+
+def schedule_rows(seeds: pd.DataFrame) -> list[dict[str, float]]:
+    """Per tuned gain set of a scheduled law: where K(V) is lowest (V = Kb, clamped) and how
+    much larger it is at the stall speed and at 50 m/s (Eq. 11)."""
+    rows = []
+    for _, r in seeds.dropna(subset=["gain_kb"]).iterrows() if "gain_kb" in seeds else ():
+        k = lambda v, r=r: gain_schedule(v, r["gain_ka"], r["gain_kb"], r["gain_kc"], *IAS_RANGE)  # noqa: E731
+        v_min = min(max(r["gain_kb"], IAS_RANGE[0]), IAS_RANGE[1])
+        low = k(v_min)
+        rows.append({"seed": r["seed"], "v_min": v_min, "k_min": low,
+                     "k22": k(22.0) / low if low else math.inf,
+                     "k50": k(50.0) / low if low else math.inf})  # fmt: skip
+    return rows
 
 
 # -- figures ------------------------------------------------------------------------------------
@@ -262,7 +295,7 @@ def _compare_markdown(table: pd.DataFrame, laws: tuple[str, ...], alpha: float, 
         cells = [r["quantity"]]
         cells += [f"{_pm(r[f'{x}_mean'], r[f'{x}_sd'], digits)} ({int(r[f'{x}_n'])})" for x in laws]
         for law in others:
-            lower_better = not r["quantity"].startswith("rp = 1")
+            lower_better = not r["quantity"].startswith(HIGHER_BETTER)
             cells += [
                 f"{r[f'delta_{law}']:+.{digits}f}",
                 f"{r[f'p_{law}']:.3g}",
@@ -288,26 +321,38 @@ def write_laws_report(study_run: LawsRun) -> Path:
     ps_table = compare_table(seeds, ps_columns, laws) if len(seeds) else pd.DataFrame()
     best_table = compare_table(seeds, best_columns, laws) if "best_rp" in seeds else pd.DataFrame()
     success = success_table(mc, laws) if len(mc) else pd.DataFrame()
+    mc_columns = {"mc_rate": "Monte Carlo success rate"}
+    mc_columns |= {f"mc_{m}": f"Monte Carlo mean {LABELS[m]} (successful runs)" for m in METRICS}
+    mc_table = compare_table(mc_seed_columns(mc), mc_columns, laws) if len(mc) else pd.DataFrame()
     where = where_table(mc, laws) if len(mc) else pd.DataFrame()
     out.mkdir(parents=True, exist_ok=True)
     for name, table in (("seeds.csv", seeds), ("final_ps.csv", ps_table),
-                        ("mc_success.csv", success), ("mc_where.csv", where)):  # fmt: skip
+                        ("mc_success.csv", success), ("mc_seeds.csv", mc_table),
+                        ("mc_where.csv", where)):  # fmt: skip
         write_csv_atomic(out / name, table, float_format=None)
     if len(seeds) and "gain_kp" in seeds:
         save_figure(gain_figure(seeds, laws), out / "fig_gains_over_airspeed.png")
     if len(seeds) and len(success):
         save_figure(final_ps_figure(seeds, success, laws), out / "fig_final_ps_and_mc.png")
-    text = _markdown(study_run, seeds, ps_table, best_table, success, where, mc)
+    tables = {"ps": ps_table, "best": best_table, "mc": mc_table}
+    text = _markdown(study_run, seeds, tables, success, where, mc)
     path = out / "REPORT.md"
     write_text_atomic(path, text)
     return path
 
 
-def _markdown(study_run, seeds, ps_table, best_table, success, where, mc) -> str:
+def _wall_s(marker: dict[str, Any]) -> float:
+    """A sub-run's compute time: a tuning run's own elapsed time (across resumes), else the
+    marker's wall time."""
+    return float(marker.get("tune_elapsed_s", marker.get("wall_s", 0.0)))
+
+
+def _markdown(study_run, seeds, tables, success, where, mc) -> str:
     plan = study_run.plan
     laws, alpha, s = plan.laws, plan.alpha, plan.sizes
     first, *others = laws
-    wall = sum(float(m.get("wall_s", 0.0)) for m in study_run.markers.values()) / 60.0
+    ps_table, best_table, mc_table = tables["ps"], tables["best"], tables["mc"]
+    wall = sum(_wall_s(m) for m in study_run.markers.values()) / 60.0
     when = datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     scale = "quick" if plan.quick else "full"
     lines = [
@@ -318,7 +363,7 @@ def _markdown(study_run, seeds, ps_table, best_table, success, where, mc) -> str
         f"{', '.join(laws)}, strategy {plan.strategy}, priority {plan.priority}, population "
         f"{s.population} × {s.generations} generations, seeds {list(s.seeds)}; Monte Carlo of "
         f"each run's chosen gains: {s.mc_runs} runs, seed {plan.mc_seed} (no tuning run uses "
-        f"it), noise {plan.mc_noise.value}; sub-runs' wall time {wall:.1f} min. Every number "
+        f"it), noise {plan.mc_noise.value}; sub-runs' compute time {wall:.1f} min. Every number "
         "comes from the sub-runs listed at the end.",
         "",
         "The laws (harness/flight/laws/): "
@@ -337,7 +382,7 @@ def _markdown(study_run, seeds, ps_table, best_table, success, where, mc) -> str
         "",
         "## Answer",
         "",
-        *_answer(ps_table, success, where, laws, alpha),
+        *_answer(ps_table, mc_table, success, where, laws, alpha),
         "",
         "## Final Ps (the tuning result)",
         "",
@@ -349,32 +394,40 @@ def _markdown(study_run, seeds, ps_table, best_table, success, where, mc) -> str
         lines += _compare_markdown(best_table, laws, alpha)
     lines += ["", "![final Ps and Monte Carlo](fig_final_ps_and_mc.png)", ""]
     lines += ["## Tuned gains", "", *_gains_lines(seeds, laws), ""]
-    lines += ["![gains over airspeed](fig_gains_over_airspeed.png)", ""]
+    lines += ["![gains over airspeed](fig_gains_over_airspeed.png)", "", *_schedule_lines(seeds)]
     lines += ["## Monte Carlo of the chosen gains", "", *_success_lines(success, laws), ""]
+    if len(mc_table):
+        lines += ["Per tuning seed (mean ± sd over the seeds):", ""]
+        lines += [*_compare_markdown(mc_table, laws, alpha), ""]
     if len(success) and others:
         for law in others:
             p = fisher_p(success, first, law)
             lines.append(f"Pooled success, {law} against {first}: Fisher's exact p = {p:.3g}.")
         lines.append("")
     if len(mc):
-        lines += ["Failed runs by reason:", "", "| law | reason | runs |", "|---|---|---|"]
+        lines += ["Failed runs by the criterion or event that failed them:", ""]
+        lines += ["| law | failed on | runs |", "|---|---|---|"]
         lines += [_row([r.law, r.kind, r.runs]) for r in failure_reasons(mc).itertuples()]
+        common, flown = common_failures(mc)
+        lines += ["", f"{common} of the {flown} samples fail with every tuned gain set of "
+                  "every law: failures no tuning of either law avoids."]  # fmt: skip
         lines += ["", "## Where: success by Monte Carlo factor (split at the median)", ""]
         lines += _where_lines(where, laws)
-    lines += ["", "## Sub-runs", "", "| sub-run | command | wall (s) |", "|---|---|---|"]
+    lines += ["", "## Sub-runs", "", "| sub-run | command | compute (s) |", "|---|---|---|"]
     for name, marker in study_run.markers.items():
-        lines.append(_row([name, f"`{marker.get('command', '')}`", f"{marker['wall_s']:.0f}"]))
+        lines.append(_row([name, f"`{marker.get('command', '')}`", f"{_wall_s(marker):.0f}"]))
     return "\n".join(lines) + "\n"
 
 
-def _answer(ps_table, success, where, laws, alpha) -> list[str]:
+def _answer(ps_table, mc_table, success, where, laws, alpha) -> list[str]:
     """The verdicts in a few sentences, every one with its statistic."""
     first, *others = laws
     out = []
-    if len(ps_table):
+    compared = pd.concat([ps_table, mc_table.iloc[:1]]) if len(mc_table) else ps_table
+    if len(compared):
         for law in others:
-            for _, r in ps_table.iterrows():
-                lower_better = not r["quantity"].startswith("rp = 1")
+            for _, r in compared.iterrows():
+                lower_better = not r["quantity"].startswith(HIGHER_BETTER)
                 verdict = _verdict(r[f"delta_{law}"], r[f"p_{law}"], alpha, lower_better)
                 out.append(
                     f"- {r['quantity']}: {first} {_pm(r[f'{first}_mean'], r[f'{first}_sd'])}, "
@@ -428,6 +481,22 @@ def _gains_lines(seeds: pd.DataFrame, laws: tuple[str, ...]) -> list[str]:
         cells += [f"{r.get(f'best_{m}', math.nan):.4g}" for m in OBJECTIVE_NAMES]
         lines.append(_row(cells))
     return lines
+
+
+def _schedule_lines(seeds: pd.DataFrame) -> list[str]:
+    rows = schedule_rows(seeds)
+    if not rows:
+        return []
+    lines = [
+        "The tuned schedules K(V) (Eq. 11): where K is lowest, and how much larger it is at the "
+        "stall speed (22 m/s) and at 50 m/s:",
+        "",
+        "| seed | V of the lowest K (m/s) | lowest K | K(22)/lowest | K(50)/lowest |",
+        "|---|---|---|---|---|",
+    ]
+    lines += [_row([r["seed"], f"{r['v_min']:.1f}", f"{r['k_min']:.3g}", f"{r['k22']:.3g}",
+                    f"{r['k50']:.3g}"]) for r in rows]  # fmt: skip
+    return [*lines, ""]
 
 
 def _success_lines(success: pd.DataFrame, laws: tuple[str, ...]) -> list[str]:

@@ -210,7 +210,10 @@ def run_tune(run: LawTune, plan: LawsPlan, folder: Path, pool: SharedPool, progr
     job = TuneJob(plan.study, run.config(plan), Farm(plan.study, lambda: pool), folder)
     result = job.run((folder / CHECKPOINT).exists(), lambda r: progress.step(r.generation + 1))
     command = run.command(plan, folder)
-    marker = _marker(run.identity(plan), command, started, passed=result.best is not None)
+    marker = _marker(
+        run.identity(plan), command, started,
+        passed=result.best is not None, tune_elapsed_s=result.elapsed_s,
+    )  # fmt: skip
     write_json_atomic(folder / DONE, marker)
     return marker
 
