@@ -17,7 +17,7 @@ from typer.testing import CliRunner
 
 from harness.cli import app
 from harness.common.paths import data_dir
-from harness.flight.controller import Stage
+from harness.flight.controller import Sensed, Stage
 from harness.flight.simulation import DropSetup, DropSimulator
 from harness.logs import COLUMNS, FlightLog, read_log, write_csv
 from harness.model.jsbsim_adapter import Atmosphere, InitialState, JSBSimAircraft
@@ -86,10 +86,12 @@ def test_a_log_that_never_hangs_or_never_lets_go_has_no_release(study):
 def test_playback_holds_the_latest_command(study):
     source = CommandPlayback(study, np.array([0.0, 1.0, 2.0]), np.array([[1, 0, 0], [2, 0, 0],
                                                                           [3, 0, 0.5]]))
-    held = [source.update(t, 0.005, -9.8, -90, 0, 0, 0, 0)[0] for t in (0.0, 0.99, 1.0, 7.0)]
+    held = [
+        source.update(Sensed(t, 0.005, -9.8, -90, 0, 0, 0, 0))[0] for t in (0.0, 0.99, 1.0, 7.0)
+    ]
     assert held == [1, 1, 2, 3]
     assert source.stage == Stage.RELEASE_STANDBY and math.isnan(source.theta_cmd_deg)
-    source.update(8.0, 0.005, 0.0, -90, 0, 0, 0, 0)
+    source.update(Sensed(8.0, 0.005, 0.0, -90, 0, 0, 0, 0))
     assert source.stage_times == {2: 8.0}
 
 

@@ -11,6 +11,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
+from harness.flight.laws import LAWS
 from harness.view import write_view
 from harness.view.tune import final_ps_of, read_history
 
@@ -107,7 +108,7 @@ def test_tune_page_selecting_a_member_shows_its_drop(browser, runs, tmp_path):
     assert page.plots() == 4  # parallel coordinates, scatter, drop panels, Fig. 7
     assert page.page.locator("#parcoords .parcoords").count() >= 1
     assert page.page.locator("#rp_counts .barlayer .trace").count() == 4
-    ps = final_ps_of(read_history(runs.tune / "history.csv"))
+    ps = final_ps_of(read_history(runs.tune / "history.csv", LAWS["variable-pid"].genes))
     passing = ps[ps["rp"] < 100]
     for row in passing.iloc[[0, -1]].itertuples():
         key = f"{row.generation}-{row.individual}"
