@@ -17,7 +17,6 @@ from __future__ import annotations
 import re
 import time
 from collections.abc import Callable
-from concurrent.futures import Executor
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -38,6 +37,7 @@ from harness.studies.reproduction import (
     share,
     tune_command,
 )
+from harness.studies.subruns import SharedPool, SubRunBook
 from harness.tuning.job import TuneConfig, TuneJob
 
 DONE_FORMAT = "pullup-jsb study priority sub-run"
@@ -260,26 +260,6 @@ def read_marker(run: ReadingRun, plan: PriorityPlan, folder: Path) -> dict[str, 
     return read_done(folder, DONE_FORMAT, run.identity(plan))
 
 
-class SharedPool(Executor):
-    """One worker pool for every sub-run: starting workers costs seconds each on a loaded
-    machine, and the readings differ only in [ga], which the workers never see (they fly the
-    plan's study). A farm that heals a broken pool shuts it down: a fresh one replaces it."""
-
-    def __init__(self, make: Callable[[], Executor]) -> None:
-        self._make = make
-        self._pool = make()
-
-    def submit(self, fn, /, *args, **kwargs):  # type: ignore[override]
-        return self._pool.submit(fn, *args, **kwargs)
-
-    def shutdown(self, wait: bool = True, *, cancel_futures: bool = False) -> None:
-        self._pool.shutdown(wait=wait, cancel_futures=cancel_futures)
-        self._pool = self._make()
-
-    def close(self) -> None:
-        self._pool.shutdown(wait=True, cancel_futures=True)
-
-
 def run_one(
     run: ReadingRun,
     plan: PriorityPlan,
@@ -321,23 +301,15 @@ def run_priority_study(
     started = time.perf_counter()
     result = PriorityRun(plan, Path(out), {}, [], 0.0)
     runs = sub_runs(plan)
-    pool: SharedPool | None = None
-    try:
+    book = SubRunBook(result.markers, result.skipped, progress, len(runs))
+    with SharedPool(executor_factory(plan.study, workers)) as pool:
         for index, sub in enumerate(runs):
             folder = result.folder(sub)
+
+            def go(sub=sub, folder=folder) -> dict[str, Any]:
+                return run_one(sub, plan, folder, pool, progress.step)
+
             marker = read_marker(sub, plan, folder)
-            if marker is None and not run:
-                continue
-            progress.begin(sub.name, plan.sizes.generations, index, len(runs))
-            if marker is None:
-                pool = pool or SharedPool(executor_factory(plan.study, workers))
-                marker = run_one(sub, plan, folder, pool, progress.step)
-            else:
-                result.skipped.append(sub.name)
-            progress.end(sub.name, sub.name in result.skipped)
-            result.markers[sub.name] = marker
-    finally:
-        if pool is not None:
-            pool.close()
+            book.visit(sub.name, marker, index, plan.sizes.generations, go if run else None)
     result.wall_s = time.perf_counter() - started
     return result
