@@ -30,7 +30,7 @@ import pandas as pd
 from harness.common.errors import UserError
 from harness.common.files import write_json_atomic
 from harness.common.paths import data_dir, default_gains_path
-from harness.config.gains import PitchGains, gains_text, save_gains
+from harness.config.gains import DEFAULT_LAW, PitchGains, gains_text, save_gains
 from harness.config.study import Study, load_study, read_toml_file, table_field
 from harness.flight.laws import gains_from_mapping, load_gains
 from harness.nsga2 import TIMING_KEYS
@@ -547,6 +547,8 @@ def read_done(folder: Path, kind: str, mine: dict[str, Any]) -> dict[str, Any] |
     except (OSError, ValueError):
         return None
     theirs = {k: marker.get(k) for k in mine}
+    if "law" in mine.get("config", {}) and isinstance(theirs.get("config"), dict):
+        theirs["config"] = {"law": DEFAULT_LAW, **theirs["config"]}  # from before control laws
     if marker.get("format") != kind or theirs != mine:
         raise PlanError(f"{folder} holds a sub-run made with another plan ({theirs}); choose "
                         "another --out")  # fmt: skip

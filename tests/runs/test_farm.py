@@ -95,15 +95,16 @@ def test_a_dying_worker_is_replaced_and_its_task_recorded_as_failed():
 
 def test_chunks_give_the_same_outcomes_and_a_dead_chunk_is_retried_task_by_task():
     """16 ready tasks on a farm sized for one worker go in chunks of 4 (CHUNKS_PER_WORKER);
-    the chunk whose worker dies takes its 3 siblings down, and each of its 4 tasks is retried
-    alone: the siblings pass, the dying one is the only failure."""
+    the chunk whose worker dies takes its 3 siblings down (and every chunk the broken pool had
+    not finished: how many depends on timing), and each of their tasks is retried alone: the
+    siblings pass, the dying one is the only failure."""
     kps = [float(k) for k in range(1, 16)]
     with Farm(STUDY, local_pool(STUDY, 2), fly=fake_fly, workers=1) as farm:
         assert farm._chunk_size(16) == 4
         out = farm.run([task(k) for k in kps[:5]] + [task(DIE)] + [task(k) for k in kps[5:]])
     assert [o.success for o in out] == [True] * 5 + [False] + [True] * 10
     assert [o.az_max_mps2 for o in out if o.success] == kps
-    assert (farm.stats.retries, farm.stats.failures) == (4, 1)
+    assert farm.stats.retries in (4, 8, 12, 16) and farm.stats.failures == 1
 
 
 def test_farm_flies_what_a_fresh_simulator_flies():

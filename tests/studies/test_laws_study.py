@@ -113,5 +113,5 @@ def test_plan_errors_name_their_key(tmp_path):
         load_laws_plan(_plan(tmp_path, mc_seed=1))
     path = _plan(tmp_path)
     path.write_text(path.read_text().replace('"fixed-pid"]', '"lqr"]'))
-    with pytest.raises(PlanError, match=r"laws\[1\] must be a non-empty string \(one of"):
+    with pytest.raises(PlanError, match=r"laws\[1\] = 'lqr' must be one of variable-pid"):
         load_laws_plan(path)
