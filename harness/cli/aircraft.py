@@ -25,7 +25,9 @@ if TYPE_CHECKING:  # the library is imported by each command itself, when it run
     from harness.config.study import Study
     from harness.model.aircraft_info import AircraftInfo
 
-aircraft_app = typer.Typer(help="Check and describe the aircraft model.", no_args_is_help=True)
+aircraft_app = typer.Typer(
+    help="Check, describe, generate and adapt aircraft models.", no_args_is_help=True
+)
 app.add_typer(aircraft_app, name="aircraft")
 
 PathArg = Annotated[
@@ -132,6 +134,59 @@ def trim_table(i: AircraftInfo, altitude_m: float) -> Table:
                 f"{r.tas_mps:g}", f"{r.alpha_deg:.2f}", f"{r.elevator_deg:.2f}", f"{r.throttle:.3f}"
             )
     return table
+
+
+@aircraft_app.command("new")
+@user_errors(interrupted=out_untouched)
+def new(
+    geometry: Annotated[Path, typer.Option(help="Geometry file (TOML, SI), e.g. data/geometry/.")],
+    out: Annotated[Path, typer.Option(help="Aircraft folder to write, named after the aircraft.")],
+    study_out: Annotated[
+        Path | None, typer.Option(help="Starter study to write (default: OUT/study.toml).")
+    ] = None,
+    force: ForceOption = False,
+) -> None:
+    """Generate a complete JSBSim aircraft folder from a geometry file (AeroSandbox buildup,
+    AVL, APC propeller, database motor) and a starter study from the paper's."""
+    import datetime
+
+    from harness.common.files import staged_output, write_text_atomic
+    from harness.common.paths import default_study_path
+    from harness.config.study import load_study
+    from harness.model.generate.folder import build_aircraft, check_out_name, check_study_out
+    from harness.model.generate.geometry import load_geometry
+
+    geo = load_geometry(geometry)
+    check_out_name(geo, out)
+    study_path = study_out or out / "study.toml"
+    if study_out is not None:
+        check_study_out(study_path, force)
+    paper = load_study(None)
+    with staged_output(out, "aircraft new", force) as stage:
+        made = build_aircraft(geo, stage.path, default_study_path().read_text("utf-8"),
+                              paper.simulation.dt_s, paper.servo.elevon_limit_deg,
+                              datetime.date.today().isoformat())
+        if study_out is None:
+            write_text_atomic(stage.path / "study.toml", made.study_text)
+    if study_out is not None:
+        write_text_atomic(study_path, made.study_text)
+    console.print(summary_table(made.info))
+    console.print(trim_table(made.info, 0.0))
+    sp = made.speeds
+    console.print(
+        f"wrote {out} ({len(made.generated.files)} files) and the starter study {study_path}: "
+        f"pitch_pid.ias_min_mps {sp.ias_min_mps:g}, stages.cruise_ias_mps {sp.cruise_ias_mps:g}, "
+        f"cruise.ias_cmd_mps {sp.ias_cmd_mps:g}",
+        highlight=False,
+        markup=False,
+    )
+    if out.resolve() != aircraft_dir(geo.name).resolve():
+        console.print(
+            f"note: studies fly aircraft under {aircraft_dir(geo.name).parent}; copy {out} there "
+            "to fly it with --study",
+            highlight=False,
+            markup=False,
+        )
 
 
 @app.command("export-fcs")

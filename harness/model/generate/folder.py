@@ -15,13 +15,15 @@ from __future__ import annotations
 import math
 import re
 import shutil
+import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
-from harness.common.files import write_text_atomic
+from harness.common.files import OutputError, check_writable, write_text_atomic
 from harness.common.paths import aircraft_dir
+from harness.model.aircraft_info import AircraftInfo, aircraft_info
 from harness.model.generate import airframe, propulsion, systems, writers
-from harness.model.generate.geometry import Geometry
+from harness.model.generate.geometry import Geometry, GeometryError
 from harness.model.generate.writers import fmt, location
 
 #: The systems every harness aircraft carries unchanged, copied from the reference aircraft.
@@ -131,7 +133,7 @@ MAIN = """<?xml version="1.0" encoding="utf-8"?>
 {contacts}  </ground_reactions>
 
   <external_reactions>
-    <!-- The tether of the hang phase at the propeller nut, and the holding moments of the
+    <!-- The tether of the hang phase at the release fitting, and the holding moments of the
          carrier's release fitting (computed in Systems/tether.xml; zero once released). -->
 {tether}    <!-- Thrust perturbation: adds (pullup/scale/thrust - 1) times the propeller thrust
          along body x, at the propeller: a scaled-thrust case needs no edit of the engine
@@ -186,8 +188,9 @@ def _contacts(geo: Geometry) -> str:
 
 
 def _tether(geo: Geometry) -> str:
-    """The tether forces at the propeller nut and the release fitting's holding moments."""
-    loc = location(None, geo.propeller.x_m, 0, 0)
+    """The tether forces at the release fitting (x = release_x_m on the axis) and its holding
+    moments."""
+    loc = location(None, geo.release_x_m, 0, 0)
     forces = (("tether", "force-lbs", (0, 0, -1)), ("tether-north", "force-north-lbs", (1, 0, 0)),
               ("tether-east", "force-east-lbs", (0, 1, 0)))
     out = "".join(TETHER_FORCE.format(name=n, prop=p, loc=loc, dx=d[0], dy=d[1], dz=d[2])
@@ -263,7 +266,7 @@ def new_aircraft(geo: Geometry, folder: Path, date: str) -> Generated:
     """Write a complete aircraft folder `folder` (named after the aircraft) for `geo`."""
     folder = Path(folder)
     src = Path(geo.source)
-    by = f"pullup-jsb aircraft new --geometry {src.name}"
+    by = f"pullup-jsb aircraft new from {src.name}"  # no "--" inside an XML comment
     gen = generate_airframe(geo, folder / "data", folder, by)
     files = gen.files + generate_propulsion(geo, folder / "data", folder, by)
     if geo.source:
@@ -331,3 +334,61 @@ def starter_study(paper_text: str, name: str, speeds: StudySpeeds, note: str) ->
                                 ("cruise", "ias_cmd_mps", speeds.ias_cmd_mps)):
         text = set_key(text, section, key, fmt(value) if value % 1 else f"{value:.1f}")
     return f"# Starter study of {name}: {note}\n" + text
+
+
+# -- the whole command: generate, measure, starter study ---------------------------------------
+
+
+@dataclass
+class NewAircraft:
+    """What `aircraft new` made: the generation, the JSBSim model's measured figures and the
+    starter study's text and speeds."""
+
+    generated: Generated
+    info: AircraftInfo
+    speeds: StudySpeeds
+    study_text: str
+
+
+def measure(folder: Path, name: str, dt_s: float, limit_deg: float,
+            speeds: tuple[float, ...]) -> AircraftInfo:
+    """`aircraft info` of aircraft `name` in a folder anywhere (of any name): JSBSim wants
+    <root>/aircraft/<name>, so the folder is copied into a temporary root."""
+    with tempfile.TemporaryDirectory() as tmp:
+        copy = Path(tmp) / "aircraft" / name
+        shutil.copytree(folder, copy)
+        return aircraft_info(copy, dt_s, limit_deg, speeds)
+
+
+def build_aircraft(geo: Geometry, folder: Path, paper_text: str, dt_s: float,
+                   limit_deg: float, date: str) -> NewAircraft:
+    """Generate the folder, measure stall and trim on its JSBSim model, and derive the starter
+    study from `paper_text` (data/studies/paper.toml)."""
+    gen = new_aircraft(geo, folder, date)
+    v_trim = geo.trim_speed_mps
+    info = measure(folder, geo.name, dt_s, limit_deg, (v_trim,))
+    row = info.trim[0]
+    if math.isnan(row.alpha_deg):
+        raise GeometryError(f"aircraft.trim_speed_mps = {v_trim:g} does not trim in level flight "
+                            "on the generated model (elevator travel or full throttle reached)")
+    speeds = study_speeds(info.stall_speed_mps, v_trim)
+    note = (f"K(V) clamped at its measured 1-g stall speed {info.stall_speed_mps:.2f} m/s, stage "
+            f"4 at {STAGE4_OVER_STALL:.4g} x stall, cruise at its level trim speed (pullup-jsb "
+            "aircraft new); every other key as data/studies/paper.toml.")
+    return NewAircraft(gen, info, speeds, starter_study(paper_text, geo.name, speeds, note))
+
+
+def check_out_name(geo: Geometry, out: Path) -> None:
+    """GeometryError unless the output folder is named after the aircraft (JSBSim finds
+    <name>/<name>.xml)."""
+    if Path(out).name != geo.name:
+        raise GeometryError(f"--out {out} must be a folder named after aircraft.name = "
+                            f"{geo.name!r} (JSBSim loads <name>/<name>.xml)")
+
+
+def check_study_out(path: Path, force: bool) -> None:
+    """OutputError when the starter study would replace a file without `force`, or cannot be
+    written."""
+    if Path(path).exists() and not force:
+        raise OutputError(f"{path} exists; pass --force to replace it")
+    check_writable(Path(path).parent)

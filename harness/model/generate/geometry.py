@@ -9,8 +9,10 @@ the `downwash_from` of a wing ahead of it (tandem rear wing, horizontal tail). `
 names the surfaces whose planforms make S_ref and c_ref and the one whose span is b_ref;
 `[fuselage]` is a body of revolution; `[[mass]]` the mass build-up (one item is moved to balance
 the aircraft at the target static margin, one may take the remainder of the total mass);
-`[propeller]` an APC propeller of the setuav-pythrust data and `[motor]` a motor of its
-database. docs/aircraft-interface.md describes every key; data/geometry/ holds examples.
+`[aircraft] release_x_m` is where the carrier's release fitting holds the aircraft (default
+the propeller nut); `[propeller]` an APC propeller of the setuav-pythrust data and
+`[motor]` a motor of its database. docs/aircraft-interface.md describes every key;
+data/geometry/ holds examples.
 Every mistake is a GeometryError naming the key.
 """
 
@@ -163,6 +165,7 @@ class Geometry:
     table_speed_mps: float
     trim_speed_mps: float
     wing_trip_xtr: float
+    release_x_m: float
     surfaces: tuple[Surface, ...]
     reference_surfaces: tuple[str, ...]
     span_surface: str
@@ -416,7 +419,7 @@ def parse_geometry(raw: dict, source: str = "") -> Geometry:
         table_speed_mps=ac.number("table_speed_mps", lo=5.0, hi=100.0),
         trim_speed_mps=ac.number("trim_speed_mps", lo=5.0, hi=100.0),
         wing_trip_xtr=ac.number("wing_trip_xtr", 0.30, lo=0.0, hi=1.0),
-        surfaces=surfaces,
+        release_x_m=ac.number("release_x_m", prop.x_m), surfaces=surfaces,
         reference_surfaces=refs, span_surface=span, fuselage=fuselage, masses=masses,
         propeller=prop, motor=motor, source=source, raw=raw)
     for t in (ac, ref, top):
