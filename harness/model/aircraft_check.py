@@ -5,8 +5,9 @@ Systems files against JSBSimSystem.xsd, by libxml2 as upstream's `xmllint --sche
 (well-formed, no entities), `loads` (JSBSim loads the model and runs its initial conditions),
 `properties` (every property a function or component reads exists after the load),
 `breakpoints` (table breakpoints strictly increasing), `alpha-range` (α tables span ±180°),
-`mass` (mass and inertia positive, principal moments obey the triangle inequalities) and
-`output` (no `<output>` directive in the model: it belongs in a directive file).
+`mass` (mass and inertia positive, principal moments obey the triangle inequalities),
+`output` (no `<output>` directive in the model: it belongs in a directive file) and
+`interface` (what the harness needs from the aircraft, docs/aircraft-interface.md).
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ from defusedxml import DefusedXmlException
 from defusedxml.ElementTree import DefusedXMLParser
 
 from harness.common.errors import UserError
+from harness.model.interface import check_interface
 from harness.model.jsbsim_adapter import mass_properties  # also silences the JSBSim banner
 
 SCHEMA_TOP, SCHEMA_SYSTEM = "JSBSim.xsd", "JSBSimSystem.xsd"
@@ -168,6 +170,8 @@ def check_aircraft(path: Path, schema_dir: Path | None = None) -> CheckReport:
         report.findings += check_tables(file, tree)
     report.findings += check_mass_values(main, main_root)
     report.findings += check_no_output(main, main_root)
+    report.findings += [Finding(g.path, g.line, "interface", g.message)
+                        for g in check_interface(main, main_root, trees, fdm)]
     report.findings.sort(key=lambda f: (str(f.path), f.line or 0))
     return report
 

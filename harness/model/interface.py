@@ -1,0 +1,126 @@
+"""The aircraft interface: what the harness needs from a JSBSim aircraft
+(docs/aircraft-interface.md).
+
+`REQUIREMENTS` lists each property the harness reads or writes, what it is for and which system
+file the harness can supply (`pullup-jsb aircraft adapt` adds those); `check_interface` reports
+what a loaded aircraft lacks against it, each finding naming file and line.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from xml.etree.ElementTree import Element
+
+import jsbsim
+
+POINT_MASSES = 6  # the mass-and-inertia perturbation scales six point masses (jsbsim_adapter)
+
+
+@dataclass(frozen=True)
+class Requirement:
+    """A property of the interface: its name, what the harness does with it, and the system
+    file (under Systems/) that provides it, or "" when the aircraft itself must."""
+
+    prop: str
+    purpose: str
+    system: str = ""
+
+
+REQUIREMENTS = (
+    Requirement("fcs/elevator-cmd-norm", "pitch command the harness writes (+1 = 30 deg TED)"),
+    Requirement("fcs/aileron-cmd-norm", "roll command the harness writes (+1 = roll right)"),
+    Requirement("fcs/throttle-cmd-norm", "throttle command the harness writes (0..1)"),
+    Requirement("fcs/elevator-cmd-deg", "degrees of a unit pitch command (export-fcs reads its "
+                "gain)", "elevons"),
+    Requirement("fcs/elevon-left-pos-deg", "left surface deflection the harness logs (elevator "
+                "+ aileron)", "elevons"),
+    Requirement("fcs/elevon-right-pos-deg", "right surface deflection the harness logs "
+                "(elevator - aileron)", "elevons"),
+    Requirement("pullup/servo/deadzone-deg", "servo dead zone the perturbation cases scale",
+                "elevons"),
+    Requirement("pullup/scale/aero", "factor on every aerodynamic coefficient (perturbation)",
+                "perturbation"),
+    Requirement("pullup/scale/thrust", "factor on the propeller thrust (perturbation)",
+                "perturbation"),
+    Requirement("pullup/tether/engaged", "release fitting of the hang phase (1 = held)",
+                "tether"),
+    Requirement("pullup/tether/anchor-alt-ft", "release fitting's anchor altitude", "tether"),
+    Requirement("pullup/tether/theta-rad", "release fitting's hold pitch", "tether"),
+    Requirement("pullup/tether/phi-rad", "release fitting's hold roll", "tether"),
+    *(Requirement(f"sensors/{s}", "sensed signal the pull-up logic flies on", "sensors")
+      for s in ("ax-mps2", "az-mps2", "theta-deg", "phi-deg", "q-dps", "p-dps", "ias-mps")),
+    *(Requirement(f"sensors/noise/{s}", "sensor noise standard deviation the harness sets",
+                  "sensors")
+      for s in ("ax-sd-mps2", "az-sd-mps2", "theta-sd-deg", "phi-sd-deg", "q-sd-dps",
+                "p-sd-dps", "ias-sd-mps")),
+    Requirement("propulsion/engine[0]/propeller-rpm", "propeller speed (logged; the ESC "
+                "freewheels on it)"),
+    Requirement("fcs/esc-throttle-norm", "zero-throttle ESC: the motor freewheels instead of "
+                "braking", "esc"),
+)
+
+
+@dataclass(frozen=True)
+class Gap:
+    """One thing an aircraft lacks: the file and line to look at, and what is missing."""
+
+    path: Path
+    line: int | None
+    message: str
+
+
+def _line(element: Element | None) -> int | None:
+    return getattr(element, "sourceline", None) if element is not None else None
+
+
+def missing_properties(fdm: jsbsim.FGFDMExec) -> list[Requirement]:
+    """The requirements whose property the loaded model lacks."""
+    pm = fdm.get_property_manager()
+    return [r for r in REQUIREMENTS if not pm.hasNode(r.prop)]
+
+
+def _reads(fn: Element, shared: dict[str, Element]) -> set[str]:
+    """Every property a function reads, the pre-functions it reads expanded."""
+    out: set[str] = set()
+    for p in fn.iter("property"):
+        name = (p.text or "").strip()
+        out |= _reads(shared[name], shared) if name in shared and shared[name] is not fn else {name}
+    return out
+
+
+def unscaled_functions(aero: Element) -> list[Element]:
+    """The coefficient functions of an <aerodynamics> element that do not read
+    pullup/scale/aero (directly or through a pre-function)."""
+    shared = {fn.get("name"): fn for fn in aero.findall("function")}
+    return [fn for axis in aero.findall("axis") for fn in axis.findall("function")
+            if "pullup/scale/aero" not in _reads(fn, shared)]
+
+
+def check_interface(main: Path, main_root: Element, trees: dict[Path, Element],
+                    fdm: jsbsim.FGFDMExec | None) -> list[Gap]:
+    """What the aircraft lacks against the interface: properties (at the main file's <system>
+    list, naming the system the harness would add), unscaled aerodynamic functions (their own
+    line), the six point masses, the sensors include that export-fcs needs."""
+    gaps = []
+    systems = main_root.findall("system")
+    anchor = _line(systems[-1] if systems else main_root)
+    if fdm is not None:
+        for r in missing_properties(fdm):
+            fix = f" (the harness's Systems/{r.system}.xml provides it)" if r.system else ""
+            gaps.append(Gap(main, anchor, f"no {r.prop}: {r.purpose}{fix}"))
+    for path, root in trees.items():
+        aero = root if root.tag == "aerodynamics" else root.find("aerodynamics")
+        if aero is not None:
+            gaps += [Gap(path, _line(fn), f"function {fn.get('name')} is not multiplied by "
+                         "pullup/scale/aero (the aerodynamic perturbation)")
+                     for fn in unscaled_functions(aero)]
+    masses = main_root.findall("mass_balance/pointmass")
+    if len(masses) != POINT_MASSES:
+        gaps.append(Gap(main, _line(main_root.find("mass_balance")),
+                        f"{len(masses)} point masses, not {POINT_MASSES} carrying all the mass "
+                        "(the mass-and-inertia perturbation scales six)"))
+    if not any(s.get("file") == "sensors" for s in systems):
+        gaps.append(Gap(main, anchor, 'no <system file="sensors"/> (export-fcs puts the '
+                        "controller just before it)"))
+    return gaps
