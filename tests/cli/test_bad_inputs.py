@@ -23,6 +23,7 @@ SAMPLE_LOG = data_dir() / "logs" / "sample_drop.csv"
 GAINS = json.loads(default_gains_path().read_text(encoding="utf-8"))
 GAIN_KEYS = ("kp", "ki", "kd", "ka", "kb", "kc")
 STUDY = default_study_path().read_text(encoding="utf-8")
+GEOMETRY = (data_dir() / "geometry" / "tandem_uav.toml").read_text(encoding="utf-8")
 BIG = "99999999999999999999"
 
 
@@ -56,6 +57,12 @@ FILES: dict[str, str | bytes | None] = {
     "study_odd_pop.toml": STUDY.replace("population = 40", "population = 41", 1),
     "study_aircraft.toml": STUDY.replace('name = "tandem_uav"', 'name = "../tandem_uav"', 1),
     "study_empty.toml": "",
+    "geo_no_surface.toml": GEOMETRY.replace('surfaces = ["front", "rear"]',
+                                            'surfaces = ["front", "canard"]', 1),
+    "geo_negative_span.toml": GEOMETRY.replace("span_m = 0.990", "span_m = -0.990", 1),
+    "geo_unknown.toml": GEOMETRY.replace("[fuselage]", "[fuselage]\nwidth_m = 0.1", 1),
+    "geo_not_toml.toml": "[aircraft\nname = 1",
+    "geo_ok.toml": GEOMETRY,
     "study_folder": None,
     "log_empty.csv": "",
     "log_no_columns.csv": "t_s,alt_m\n0,620\n0.02,619.9\n",
@@ -212,6 +219,20 @@ CASES: list[tuple[list[str], str, str | None]] = [
     (["aircraft", "info", "--v-step", "1e-6"], "more than 1000", "aircraft info"),
     (["aircraft", "info", "--v-max", "inf"], "trim speeds", "aircraft info"),
     (["aircraft", "info", "--v-min", "-1"], "trim speeds", "aircraft info"),
+    # geometry files (aircraft new; the database and static-margin cases, which need the
+    # generation tools, are in tests/model/test_generate.py)
+    (["aircraft", "new", "--geometry", B("geo_no_surface.toml"), "--out", B("o/tandem_uav")],
+     "reference.surfaces: 'canard' is not a surface", None),
+    (["aircraft", "new", "--geometry", B("geo_negative_span.toml"), "--out", B("o/tandem_uav")],
+     "surface[1].span_m = -0.99 must be > 0", None),
+    (["aircraft", "new", "--geometry", B("geo_unknown.toml"), "--out", B("o/tandem_uav")],
+     "unknown key fuselage.width_m", None),
+    (["aircraft", "new", "--geometry", B("geo_not_toml.toml"), "--out", B("o/tandem_uav")],
+     "not valid TOML", None),
+    (["aircraft", "new", "--geometry", B("none.toml"), "--out", B("o/tandem_uav")],
+     "does not exist", None),
+    (["aircraft", "new", "--geometry", B("geo_ok.toml"), "--out", B("o/other")],
+     "named after aircraft.name", None),
     # aircraft folders
     (["aircraft", "check", B("none")], "does not exist", None),
     (["aircraft", "info", B("none")], "does not exist", "aircraft info"),
@@ -278,7 +299,7 @@ def test_the_suite_covers_every_command() -> None:
     commands = {c[0][0] if c[0][0] not in ("aircraft", "study") else " ".join(c[0][:2])
                 for c in CASES}  # fmt: skip
     expected = {"run-drop", "tune", "monte-carlo", "replay", "aircraft check", "aircraft info",
-                "export-fcs", "study paper"}  # fmt: skip
+                "aircraft new", "export-fcs", "study paper"}  # fmt: skip
     assert commands == expected and len(CASES) >= 60
 
 

@@ -1,0 +1,207 @@
+"""Aircraft generation from geometry files (harness/model/generate): the geometry file read
+against hand calculations and the committed tandem UAV, the generated systems equal to the
+tandem's hand-made ones, the starter study, the shipped wing-and-tail aircraft, bad geometry."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import re
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from harness.cli import app
+from harness.common.paths import aircraft_dir, data_dir, default_study_path
+from harness.config.study import load_study
+from harness.model.aircraft_check import check_aircraft
+from harness.model.generate import systems
+from harness.model.generate.airframe import groups, inertia, mass_components
+from harness.model.generate.folder import set_key, starter_study, study_speeds
+from harness.model.generate.geometry import GeometryError, load_geometry, parse_geometry
+
+try:
+    import tomllib
+except ModuleNotFoundError:  # Python 3.10
+    import tomli as tomllib
+
+GEOMETRY = data_dir() / "geometry"
+TANDEM = GEOMETRY / "tandem_uav.toml"
+WINGTAIL = GEOMETRY / "wingtail_uav.toml"
+TANDEM_JSON = json.loads((data_dir() / "aero" / "geometry.json").read_text())
+runner = CliRunner()
+
+
+def _has(*modules: str) -> bool:
+    return all(importlib.util.find_spec(m) is not None for m in modules)
+
+
+def test_tandem_reference_values_are_those_of_its_committed_model() -> None:
+    """S_ref = front + rear planform, b_ref = front span, c_ref their area-weighted chord (by
+    hand: 1.357*0.070 + 0.990*0.057 = 0.15142 m^2), equal to the committed geometry.json."""
+    geo = load_geometry(TANDEM)
+    assert geo.s_ref == pytest.approx(1.357 * 0.070 + 0.990 * 0.057, rel=1e-12)
+    assert geo.s_ref == pytest.approx(TANDEM_JSON["S_ref_m2"], rel=1e-9)
+    assert geo.b_ref == 1.357
+    c = (1.357 * 0.070**2 + 0.990 * 0.057**2) / geo.s_ref
+    assert geo.c_ref == pytest.approx(c, rel=1e-12) == pytest.approx(TANDEM_JSON["c_ref_m"])
+    assert geo.downwash is not None and [s.name for s in geo.downwash] == ["front", "rear"]
+    assert [g.name for g in groups(geo)] == ["elevon_left", "elevon_right"]
+
+
+def test_mass_buildup_lands_the_cg_on_the_target_and_matches_the_committed_tandem() -> None:
+    geo = load_geometry(TANDEM)
+    for target in (0.30, 0.354325258):
+        mp = inertia(mass_components(geo, target))
+        assert mp["mass_kg"] == pytest.approx(5.65, rel=1e-12)
+        assert mp["x_cg_m"] == pytest.approx(target, abs=1e-12)
+    mp = inertia(mass_components(geo, TANDEM_JSON["x_cg_m"]))
+    for key, ref in (("ixx", "Ixx_kg_m2"), ("iyy", "Iyy_kg_m2"), ("izz", "Izz_kg_m2")):
+        assert mp[key] == pytest.approx(TANDEM_JSON[ref], rel=1e-6)
+
+
+def test_generated_systems_are_the_tandem_uavs_own() -> None:
+    """The servo and ESC systems generated for the tandem geometry are byte for byte the ones
+    the tandem UAV flies (so a generated aircraft gets the same servo, dead zone and ESC)."""
+    geo = load_geometry(TANDEM)
+    folder = aircraft_dir("tandem_uav") / "Systems"
+    assert systems.elevons_xml(geo) == (folder / "elevons.xml").read_text()
+    if _has("pythrust"):
+        assert systems.esc_xml(geo) == (folder / "esc.xml").read_text()
+
+
+def test_wingtail_servos_drive_elevator_and_ailerons_and_log_equivalent_elevons() -> None:
+    geo = load_geometry(WINGTAIL)
+    root = ET.fromstring(systems.elevons_xml(geo))
+    actuators = [a.findtext("output") for a in root.iter("actuator")]
+    assert actuators == ["fcs/aileron-pos-deg", "fcs/elevator-pos-deg"]
+    summers = {s.get("name"): [i.text for i in s.findall("input")] for s in root.iter("summer")}
+    assert summers["fcs/elevon-left-pos-deg"] == ["fcs/elevator-pos-deg", "fcs/aileron-pos-deg"]
+    assert summers["fcs/elevon-right-pos-deg"] == ["fcs/elevator-pos-deg",
+                                                   "-fcs/aileron-pos-deg"]
+
+
+def test_shipped_wingtail_uav_is_clean_and_calibrated() -> None:
+    """The committed wing-and-tail aircraft passes every check, the interface included, and its
+    tables give the 10 % target static margin and a 2-6 kg mass."""
+    report = check_aircraft(aircraft_dir("wingtail_uav"))
+    assert report.ok, "\n".join(map(str, report.findings))
+    geo = json.loads((aircraft_dir("wingtail_uav") / "data" / "geometry.json").read_text())
+    assert 2.0 <= geo["mass_kg"] <= 6.0
+    assert geo["static_margin_mac"] == pytest.approx(0.10, abs=0.005)
+    assert geo["x_np_m"] > geo["x_cg_m"]
+    assert abs(geo["trim_22_m_s"]["elevon_deg"]) < 10.0
+
+
+def test_set_key_keeps_the_comment_and_touches_only_its_section() -> None:
+    text = "[a]\nx = 1.0   # one\n[b]\nx = 2.0  # two\n"
+    assert set_key(text, "b", "x", "3.5") == "[a]\nx = 1.0   # one\n[b]\nx = 3.5  # two\n"
+    with pytest.raises(ValueError, match="b.y"):
+        set_key(text, "b", "y", "1")
+
+
+def test_starter_study_is_the_papers_with_the_speed_keys_of_the_aircraft() -> None:
+    """Stall 12.85 -> clamp 12.8 (rounded to 0.1), stage 4 at 25/22 x 12.85 = 14.6, cruise at
+    the trim speed; every other key as paper.toml (its sections carry over)."""
+    speeds = study_speeds(12.85, 22.0)
+    assert (speeds.ias_min_mps, speeds.cruise_ias_mps, speeds.ias_cmd_mps) == (12.9, 14.6, 22.0)
+    paper = default_study_path().read_text()
+    text = starter_study(paper, "wingtail_uav", speeds, "test")
+    new, old = tomllib.loads(text), tomllib.loads(paper)
+    assert new["aircraft"]["name"] == "wingtail_uav"
+    assert new["pitch_pid"]["ias_min_mps"] == 12.9
+    assert new["stages"]["cruise_ias_mps"] == 14.6
+    assert new["cruise"]["ias_cmd_mps"] == 22.0
+    for section in ("aircraft", "pitch_pid", "stages", "cruise"):
+        for table in (new, old):
+            table.pop(section)
+    assert new == old
+
+
+def test_shipped_wingtail_study_loads_and_follows_its_aircraft() -> None:
+    study = load_study(data_dir() / "studies" / "wingtail_uav.toml")
+    assert study.aircraft.name == "wingtail_uav"
+    assert study.pitch_pid.ias_min_mps < 22.0  # its own, slower stall
+    paper = load_study(None)
+    assert study.genes == paper.genes and study.success == paper.success
+
+
+def _raw(path: Path) -> dict:
+    return tomllib.loads(path.read_text())
+
+
+@pytest.mark.parametrize(("change", "key"), [
+    (lambda r: r.pop("surface"), "missing key surface"),
+    (lambda r: r["reference"].update(surfaces=["front", "canard"]), "reference.surfaces"),
+    (lambda r: r["surface"][1].update(downwash_from="canard"), "surface.downwash_from"),
+    (lambda r: r["surface"][0].update(span_m=-1.357), "surface[0].span_m"),
+    (lambda r: r["surface"][0].pop("root_chord_m"), "surface[0].root_chord_m"),
+    (lambda r: r["surface"][1]["control"][0].update(role="flap"), "control[0].role"),
+    (lambda r: r["surface"][1]["control"][0].update(y_inner_m=0.6), "y_outer_m"),
+    (lambda r: r["aircraft"].update(wingspan=2.0), "aircraft.wingspan"),
+    (lambda r: r["mass"][-1].update(balance=False), "balance"),
+    (lambda r: r["aircraft"].update(mass_kg=2.0), "aircraft.mass_kg"),
+])
+def test_bad_geometry_names_the_key(change, key: str) -> None:
+    raw = _raw(TANDEM)
+    change(raw)
+    with pytest.raises(GeometryError, match=re.escape(key)):
+        parse_geometry(raw)
+
+
+def _new(tmp_path: Path, geometry: Path) -> object:
+    out = tmp_path / "tandem_uav"
+    return runner.invoke(app, ["aircraft", "new", "--geometry", str(geometry), "--out", str(out)])
+
+
+@pytest.mark.skipif(not _has("pythrust"), reason="setuav-pythrust not installed")
+def test_cli_propeller_not_in_the_database_is_exit_2(tmp_path: Path) -> None:
+    geo = tmp_path / "bad.toml"
+    geo.write_text(TANDEM.read_text().replace('apc = "APC_14x8.5E"', 'apc = "APC_99x9E"'))
+    result = _new(tmp_path, geo)
+    assert result.exit_code == 2 and "Traceback" not in result.output
+    assert "propeller.apc = 'APC_99x9E' is not in the setuav-pythrust" in result.stderr
+    assert not (tmp_path / "tandem_uav").exists()
+
+
+@pytest.mark.skipif(not _has("aerosandbox", "optvl", "pythrust"), reason="needs [aerogen]")
+def test_cli_unreachable_static_margin_is_exit_2(tmp_path: Path) -> None:
+    """A 0.5 c_ref margin with a 0.2 kg balance item would need it ~0.7 m ahead of the nose."""
+    text = TANDEM.read_text().replace("static_margin = 0.10", "static_margin = 0.5")
+    geo = tmp_path / "bad.toml"
+    geo.write_text(text.replace("mass_kg = 1.50", "mass_kg = 0.20"))
+    result = _new(tmp_path, geo)
+    assert result.exit_code == 2 and "Traceback" not in result.output
+    assert "aircraft.static_margin = 0.5 is unreachable" in result.stderr
+    assert "battery_6s" in result.stderr and not (tmp_path / "tandem_uav").exists()
+
+
+def _numbers(text: str) -> np.ndarray:
+    return np.array([float(t) for t in re.findall(r"-?\d+\.?\d*(?:[eE][-+]?\d+)?", text)])
+
+
+@pytest.mark.aerogen
+@pytest.mark.skipif(not _has("aerosandbox", "optvl", "pythrust"), reason="needs [aerogen]")
+def test_wingtail_regenerates_from_its_geometry_file(tmp_path: Path) -> None:
+    """`aircraft new` on the shipped geometry file rewrites the committed folder: every file
+    byte for byte but the main file's creation date, and the same starter study."""
+    out = tmp_path / "wingtail_uav"
+    study = tmp_path / "study.toml"
+    result = runner.invoke(app, ["aircraft", "new", "--geometry", str(WINGTAIL), "--out",
+                                 str(out), "--study-out", str(study)])
+    assert result.exit_code == 0, result.output
+    committed = aircraft_dir("wingtail_uav")
+    names = sorted(p.relative_to(committed) for p in committed.rglob("*") if p.is_file()
+                   and p.name != ".pullup-jsb.json")
+    assert names == sorted(p.relative_to(out) for p in out.rglob("*") if p.is_file()
+                           and p.name != ".pullup-jsb.json")
+    date = re.compile(r"<filecreationdate>.*</filecreationdate>")
+    for rel in names:
+        a, b = (committed / rel).read_bytes(), (out / rel).read_bytes()
+        if rel.name == "wingtail_uav.xml":
+            a, b = (date.sub("", x.decode()) for x in (a, b))
+        assert a == b, rel
+    assert study.read_text() == (data_dir() / "studies" / "wingtail_uav.toml").read_text()
