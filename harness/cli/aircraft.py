@@ -189,6 +189,27 @@ def new(
         )
 
 
+@aircraft_app.command("adapt")
+@user_errors(interrupted=out_untouched)
+def adapt_command(
+    path: Annotated[Path, typer.Argument(help="An existing JSBSim aircraft folder.")],
+    out: Annotated[Path, typer.Option(help="JSBSim root to write: OUT/aircraft/<name>/.")],
+    force: ForceOption = False,
+) -> None:
+    """Copy a JSBSim aircraft and add what the harness needs (docs/aircraft-interface.md):
+    its systems, the perturbation factors, six point masses; print every change."""
+    from harness.common.files import staged_output
+    from harness.model.generate.adapt import adapt
+
+    with staged_output(out, "aircraft adapt", force) as stage:
+        changes = adapt(path, stage.path / "aircraft" / Path(path).resolve().name)
+    moved = out / "aircraft" / Path(path).resolve().name
+    for change in changes:
+        console.print(f"- {change}".replace(str(stage.path), str(out)), highlight=False,
+                      markup=False)
+    console.print(f"wrote {moved}", highlight=False, markup=False)
+
+
 @app.command("export-fcs")
 @user_errors(interrupted=out_untouched)
 def export(

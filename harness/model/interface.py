@@ -56,9 +56,11 @@ REQUIREMENTS = (
                 "p-sd-dps", "ias-sd-mps")),
     Requirement("propulsion/engine[0]/propeller-rpm", "propeller speed (logged; the ESC "
                 "freewheels on it)"),
-    Requirement("fcs/esc-throttle-norm", "zero-throttle ESC: the motor freewheels instead of "
-                "braking", "esc"),
 )
+#: Only for an electric engine 0 (JSBSim's brushless_dc_motor shorts its coil at throttle 0).
+ESC = Requirement("fcs/esc-throttle-norm", "zero-throttle ESC: the motor freewheels instead of "
+                  "braking", "esc")
+ELECTRIC = ("brushless_dc_motor", "electric_engine")
 
 
 @dataclass(frozen=True)
@@ -74,10 +76,11 @@ def _line(element: Element | None) -> int | None:
     return getattr(element, "sourceline", None) if element is not None else None
 
 
-def missing_properties(fdm: jsbsim.FGFDMExec) -> list[Requirement]:
-    """The requirements whose property the loaded model lacks."""
+def missing_properties(fdm: jsbsim.FGFDMExec, electric: bool) -> list[Requirement]:
+    """The requirements whose property the loaded model lacks (the ESC's only when the engine
+    is `electric`)."""
     pm = fdm.get_property_manager()
-    return [r for r in REQUIREMENTS if not pm.hasNode(r.prop)]
+    return [r for r in (*REQUIREMENTS, *([ESC] if electric else ())) if not pm.hasNode(r.prop)]
 
 
 def _reads(fn: Element, shared: dict[str, Element]) -> set[str]:
@@ -105,8 +108,9 @@ def check_interface(main: Path, main_root: Element, trees: dict[Path, Element],
     gaps = []
     systems = main_root.findall("system")
     anchor = _line(systems[-1] if systems else main_root)
+    electric = any(t.tag in ELECTRIC for t in trees.values())
     if fdm is not None:
-        for r in missing_properties(fdm):
+        for r in missing_properties(fdm, electric):
             fix = f" (the harness's Systems/{r.system}.xml provides it)" if r.system else ""
             gaps.append(Gap(main, anchor, f"no {r.prop}: {r.purpose}{fix}"))
     for path, root in trees.items():
@@ -115,11 +119,13 @@ def check_interface(main: Path, main_root: Element, trees: dict[Path, Element],
             gaps += [Gap(path, _line(fn), f"function {fn.get('name')} is not multiplied by "
                          "pullup/scale/aero (the aerodynamic perturbation)")
                      for fn in unscaled_functions(aero)]
+    mb = main_root.find("mass_balance")
     masses = main_root.findall("mass_balance/pointmass")
-    if len(masses) != POINT_MASSES:
-        gaps.append(Gap(main, _line(main_root.find("mass_balance")),
-                        f"{len(masses)} point masses, not {POINT_MASSES} carrying all the mass "
-                        "(the mass-and-inertia perturbation scales six)"))
+    empty = float(mb.findtext("emptywt") or 0) if mb is not None else 0.0
+    if len(masses) < POINT_MASSES or empty != 0.0:
+        gaps.append(Gap(main, _line(mb), f"the empty mass is not carried by the first "
+                        f"{POINT_MASSES} point masses (emptywt {empty:g}, {len(masses)} point "
+                        "masses): the mass-and-inertia perturbation scales those six"))
     if not any(s.get("file") == "sensors" for s in systems):
         gaps.append(Gap(main, anchor, 'no <system file="sensors"/> (export-fcs puts the '
                         "controller just before it)"))

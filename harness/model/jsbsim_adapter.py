@@ -109,6 +109,15 @@ INTEGRATORS = tuple(
 )
 
 
+def si_value(value: float, unit: str, quantity: str) -> float:
+    """A number of a JSBSim XML element with its unit attribute, in SI (quantity: length,
+    mass or inertia); ValueError on a unit JSBSim does not know for it."""
+    factors = UNIT_SI[quantity]
+    if unit.upper() not in factors:
+        raise ValueError(f"unit {unit!r} is not a {quantity} unit ({', '.join(factors)})")
+    return value * factors[unit.upper()]
+
+
 @dataclass(frozen=True)
 class InitialState:
     """Release state: position, attitude (deg), body velocity (m/s) and rates (deg/s).
@@ -481,6 +490,13 @@ class MassProperties:
 
 SLUG_FT2 = SLUG * FT * FT  # kg·m² per slug·ft²
 INCH = FT / 12.0  # metres per inch
+LBM = 0.45359237  # kilograms per pound (mass)
+#: SI factor of each JSBSim unit attribute, by quantity (JSBSim's defaults are the English ones).
+UNIT_SI = {
+    "length": {"IN": INCH, "FT": FT, "M": 1.0},
+    "mass": {"LBS": LBM, "KG": 1.0, "SLUG": SLUG},
+    "inertia": {"SLUG*FT2": SLUG_FT2, "KG*M2": 1.0},
+}
 
 
 def mass_properties(fdm: jsbsim.FGFDMExec) -> MassProperties:

@@ -209,12 +209,13 @@ def main_xml(geo: Geometry, des: airframe.Design, date: str) -> str:
         prop=geo.propeller.jsbsim_name)
 
 
-def copy_harness_files(folder: Path, name: str) -> list[Path]:
-    """The harness's own systems and the output directives, as the reference aircraft ships
-    them (the CSV directive's comments name the new aircraft)."""
+def copy_harness_files(folder: Path, name: str,
+                       names: tuple[str, ...] = HARNESS_SYSTEMS) -> list[Path]:
+    """The harness's own systems `names` and the output directives, as the reference aircraft
+    ships them (the CSV directive's comments name the new aircraft)."""
     ref = aircraft_dir(REFERENCE_AIRCRAFT)
     out = []
-    for sys_name in HARNESS_SYSTEMS:
+    for sys_name in names:
         dst = folder / "Systems" / f"{sys_name}.xml"
         dst.parent.mkdir(parents=True, exist_ok=True)
         shutil.copyfile(ref / "Systems" / f"{sys_name}.xml", dst)

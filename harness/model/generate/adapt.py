@@ -1,0 +1,277 @@
+"""`pullup-jsb aircraft adapt`: a copy of an existing JSBSim aircraft that satisfies the aircraft
+interface (docs/aircraft-interface.md), the user's files otherwise as they were.
+
+Every change is an insertion or a small text edit of the copy, listed in the returned `changes`:
+the engine and system files the model pulls from its JSBSim root copied in (self-contained
+folder), the harness's systems added (perturbation, release fitting, sensors) with an
+`elevons` system that logs the model's own surfaces as the equivalent elevons, every
+aerodynamic function multiplied by `pullup/scale/aero`, the thrust-scale force and the release
+fitting's tether at the empty CG, the empty mass and inertia moved into six point masses (the
+mass-and-inertia perturbation scales them), <output> elements moved to directive files.
+"""
+
+from __future__ import annotations
+
+import re
+import shutil
+from pathlib import Path
+from xml.etree.ElementTree import Element
+
+from harness.common.errors import UserError
+from harness.model.aircraft_check import check_aircraft, model_folder, parse
+from harness.model.generate.airframe import point_mass_offsets
+from harness.model.generate.folder import (
+    HARNESS_SYSTEMS,
+    REFERENCE_AIRCRAFT,
+    copy_harness_files,
+)
+from harness.model.generate.writers import fmt, location
+from harness.model.interface import unscaled_functions
+from harness.model.jsbsim_adapter import si_value
+
+SCALE = "<property>pullup/scale/aero</property>"
+ADDED_SYSTEMS = tuple(s for s in HARNESS_SYSTEMS if s != "contacts")  # contacts retract gear
+
+
+class AdaptError(UserError):
+    """An aircraft that cannot be adapted."""
+
+
+ELEVONS = """<?xml version="1.0" encoding="utf-8"?>
+<!--
+  The harness's view of this aircraft's control surfaces (pullup-jsb aircraft adapt).
+  The harness commands fcs/elevator-cmd-norm and fcs/aileron-cmd-norm (the model's own flight
+  control turns them into surface deflections), reads the unit command's degrees from
+  fcs/elevator-cmd-deg and logs fcs/elevon-left-pos-deg / fcs/elevon-right-pos-deg, here the
+  equivalent elevons of the model's surfaces: elevator + aileron, elevator - aileron.
+  pullup/servo/deadzone-deg is declared for the perturbation cases but acts on nothing: the
+  model's own actuators have no dead zone.
+-->
+<system name="elevons">
+  <property value="0.5"> pullup/servo/deadzone-deg </property>
+  <channel name="pullup-jsb interface">
+    <pure_gain name="fcs/elevator-cmd-deg">
+      <input>fcs/elevator-cmd-norm</input>
+      <gain>30</gain>
+    </pure_gain>
+    <summer name="fcs/elevon-left-pos-deg">
+      <input>fcs/elevator-pos-deg</input>
+      <input>{left}</input>
+    </summer>
+    <summer name="fcs/elevon-right-pos-deg">
+      <input>fcs/elevator-pos-deg</input>
+      <input>{right}</input>
+    </summer>
+  </channel>
+</system>
+"""
+
+EXTERNAL = """    <!-- pullup-jsb aircraft adapt: the release fitting's tether at the empty CG and
+         its holding moments (Systems/tether.xml), and the thrust perturbation of engine 0. -->
+{forces}"""
+
+
+def _text_with_lines(path: Path) -> list[str]:
+    return path.read_text("utf-8").splitlines(keepends=True)
+
+
+def wrap_aero_functions(lines: list[str], aero: Element) -> int:
+    """Multiply every unscaled coefficient function by pullup/scale/aero, in place: a property
+    line after the function's first <product> tag, or its body put in a <product>. Returns the
+    number of functions changed."""
+    todo = sorted(unscaled_functions(aero), key=lambda fn: fn.sourceline, reverse=True)
+    for fn in todo:
+        i = fn.sourceline - 1
+        body = [c for c in fn if c.tag != "description"]
+        if body and body[0].tag == "product":
+            j = body[0].sourceline - 1
+            lines[j] = re.sub(r"(<product\s*>)", rf"\1 {SCALE}", lines[j], count=1)
+        else:
+            k = next(n for n in range(i, len(lines)) if "</function>" in lines[n])
+            lines[k] = lines[k].replace("</function>", "</product></function>", 1)
+            j = body[0].sourceline - 1
+            lines[j] = re.sub(r"(\s*)<", rf"\1<product> {SCALE} <", lines[j], count=1)
+    return len(todo)
+
+
+def _value(el: Element | None, default_unit: str, kind: str) -> float:
+    if el is None or not (el.text or "").strip():
+        return 0.0
+    return si_value(float(el.text), el.get("unit", default_unit), kind)
+
+
+def six_point_masses(mb: Element) -> tuple[str, dict[str, float]]:
+    """Six equal point masses at the empty CG reproducing the empty mass and Ixx, Iyy, Izz
+    (SI) of a <mass_balance>: the pointmass XML and the figures."""
+    m = _value(mb.find("emptywt"), "LBS", "mass")
+    ixx, iyy, izz = (_value(mb.find(k), "SLUG*FT2", "inertia") for k in ("ixx", "iyy", "izz"))
+    loc = mb.find("location")
+    unit = loc.get("unit", "IN") if loc is not None else "M"
+    x, y, z = (si_value(float(loc.findtext(c) or 0), unit, "length") if loc is not None else 0.0
+               for c in "xyz")
+    if m <= 0 or min(iyy + izz - ixx, ixx + izz - iyy, ixx + iyy - izz) <= 0:
+        raise AdaptError("mass_balance: the empty mass and inertia cannot be carried by six "
+                         "point masses (a positive emptywt and a physical Ixx, Iyy, Izz needed)")
+    a, b, c = point_mass_offsets(m, ixx, iyy, izz)
+    pts = [("inertia-fwd", x - a, y, z), ("inertia-aft", x + a, y, z),
+           ("inertia-left", x, y - b, z), ("inertia-right", x, y + b, z),
+           ("inertia-down", x, y, z - c), ("inertia-up", x, y, z + c)]
+    xml = ("    <!-- pullup-jsb aircraft adapt: the empty mass and its Ixx, Iyy, Izz as six equal "
+           "point masses\n         (the mass-and-inertia perturbation scales them). -->\n")
+    xml += "".join(f'    <pointmass name="{n}"> <weight unit="KG"> {fmt(m / 6)} </weight>\n'
+                   f"      {location(None, px, py, pz)} </pointmass>\n" for n, px, py, pz in pts)
+    return xml, {"mass_kg": m, "ixx": ixx, "iyy": iyy, "izz": izz, "x": x, "y": y, "z": z}
+
+
+def _zero(lines: list[str], el: Element | None) -> None:
+    """Set a one-line element's value to 0."""
+    if el is not None:
+        i = el.sourceline - 1
+        lines[i] = re.sub(rf"(<{el.tag}[^>]*>)[^<]*(</{el.tag}>)", r"\g<1> 0 \g<2>", lines[i])
+
+
+def _external(cg: tuple[float, float, float], prop: tuple[float, float, float]) -> str:
+    """The tether forces and moments and the thrust-scale force."""
+    loc = location(None, *cg)
+    out = []
+    for name, p, d in (("tether", "force-lbs", "0 0 -1"), ("tether-north", "force-north-lbs",
+                       "1 0 0"), ("tether-east", "force-east-lbs", "0 1 0")):
+        dx, dy, dz = d.split()
+        out.append(f'    <force name="{name}" frame="LOCAL">\n      <function> <product> '
+                   "<property>pullup/tether/engaged</property>\n        <property>pullup/"
+                   f"tether/{p}</property> </product> </function>\n      {loc}\n      <direction>"
+                   f" <x> {dx} </x> <y> {dy} </y> <z> {dz} </z> </direction>\n    </force>\n")
+    for axis, d in (("x", "1 0 0"), ("y", "0 1 0"), ("z", "0 0 1")):
+        dx, dy, dz = d.split()
+        out.append(f'    <moment name="tether-hold-{axis}" frame="BODY">\n      <function> '
+                   "<product> <property>pullup/tether/engaged</property>\n        <property>"
+                   f"pullup/tether/moment-{axis}-lbsft</property> </product> </function>\n"
+                   f"      <direction> <x> {dx} </x> <y> {dy} </y> <z> {dz} </z> </direction>\n"
+                   "    </moment>\n")
+    out.append('    <force name="thrust-scale" frame="BODY">\n      <function> <product> '
+               "<difference> <property>pullup/scale/thrust</property> <value>1</value> "
+               "</difference>\n        <property>propulsion/engine[0]/thrust-lbs</property> "
+               f"</product> </function>\n      {location(None, *prop)}\n      <direction> <x> 1 "
+               "</x> <y> 0 </y> <z> 0 </z> </direction>\n    </force>\n")
+    return EXTERNAL.format(forces="".join(out))
+
+
+def _line_of(lines: list[str], pattern: str) -> int | None:
+    rx = re.compile(pattern)
+    return next((i for i, ln in enumerate(lines) if rx.search(ln)), None)
+
+
+def _copy_pulled_files(root: Element, src: Path, out: Path, changes: list[str]) -> None:
+    """Engine, thruster and system files the model takes from its JSBSim root, copied in."""
+    jsb_root = src.parents[1]
+    for el in root.iter():
+        name = el.get("file")
+        if name is None or el.tag not in ("engine", "thruster", "system"):
+            continue
+        sub, shared = ("Systems", "systems") if el.tag == "system" else ("Engines", "engine")
+        file = name if name.endswith(".xml") else f"{name}.xml"
+        if (out / sub / file).is_file():
+            continue
+        origin = jsb_root / shared / file
+        if not origin.is_file():
+            raise AdaptError(f"{src.name}.xml pulls in {file}, found neither in {src / sub} nor "
+                             f"in {jsb_root / shared}")
+        (out / sub).mkdir(exist_ok=True)
+        shutil.copyfile(origin, out / sub / file)
+        changes.append(f"copied {shared}/{file} of the JSBSim root into {sub}/ (self-contained)")
+
+
+def _move_outputs(lines: list[str], out: Path, changes: list[str]) -> list[str]:
+    """<output> elements of the main file moved to output/model-N.xml directive files."""
+    text = "".join(lines)
+    found = list(re.finditer(r"[ \t]*<output\b[^>]*?(/>|>.*?</output>)[ \t]*\n?", text, re.S))
+    for n, m in enumerate(found):
+        directive = out / "output" / f"model-{n}.xml"
+        directive.parent.mkdir(exist_ok=True)
+        directive.write_text('<?xml version="1.0" encoding="utf-8"?>\n' + m.group(0).strip()
+                             + "\n", encoding="utf-8")
+        changes.append(f"moved an <output> element of the main file to {directive.name} "
+                       "(an output inside the model makes a farm's instances collide)")
+    for m in reversed(found):
+        text = text[:m.start()] + text[m.end():]
+    return text.splitlines(keepends=True)
+
+
+def _aileron_inputs(root: Element) -> tuple[str, str]:
+    """(left, right) aileron position inputs of the equivalent elevons (deg)."""
+    outputs = {(o.text or "").strip() for o in root.iter("output")}
+    if {"fcs/left-aileron-pos-rad", "fcs/right-aileron-pos-rad"} <= outputs:
+        return "fcs/left-aileron-pos-deg", "fcs/right-aileron-pos-deg"
+    return "fcs/left-aileron-pos-deg", "-fcs/left-aileron-pos-deg"
+
+
+def adapt(path: Path, out: Path) -> list[str]:
+    """Write the adapted copy of the aircraft at `path` into `out` (named after the aircraft);
+    return what was changed, one sentence each."""
+    folder, main = model_folder(path)
+    out = Path(out)
+    if out.name != folder.name:
+        raise AdaptError(f"--out {out} must be a folder named {folder.name!r} (JSBSim loads "
+                         "<name>/<name>.xml)")
+    root = parse(main)
+    mb = root.find("mass_balance")
+    if mb is None:
+        raise AdaptError(f"{main.name} has no <mass_balance>")
+    points, figures = six_point_masses(mb)
+    shutil.copytree(folder, out, dirs_exist_ok=True)
+    changes: list[str] = [f"copied {folder} to {out}"]
+    _copy_pulled_files(root, folder, out, changes)
+    lines = _text_with_lines(out / main.name)
+    # in-place edits first (the parsed line numbers hold), insertions last, from the bottom up
+    aero = root.find("aerodynamics")
+    if aero is not None and aero.get("file") is None:
+        n = wrap_aero_functions(lines, aero)
+        changes.append(f"multiplied {n} aerodynamic functions by pullup/scale/aero")
+    elif aero is not None:
+        aero_path = out / f"{aero.get('file').removesuffix('.xml')}.xml"
+        aero_lines = _text_with_lines(aero_path)
+        n = wrap_aero_functions(aero_lines, parse(aero_path))
+        aero_path.write_text("".join(aero_lines), encoding="utf-8")
+        changes.append(f"multiplied {n} aerodynamic functions of {aero_path.name} by "
+                       "pullup/scale/aero")
+    for tag in ("emptywt", "ixx", "iyy", "izz"):
+        _zero(lines, mb.find(tag))
+    anchor = _line_of(lines, r"<flight_control\b|<autopilot\b|<system\b|<aerodynamics\b")
+    inserts = [(anchor, "".join(f'  <system file="{s}"/>  <!-- pullup-jsb aircraft adapt -->\n'
+                                for s in (*ADDED_SYSTEMS, "elevons")))]
+    changes.append("added the harness's systems " + ", ".join(f"Systems/{s}.xml" for s in
+                   ADDED_SYSTEMS) + " and Systems/elevons.xml (logged equivalent elevons, the "
+                   "unit command's degrees, the dead-zone property)")
+    cg = (figures["x"], figures["y"], figures["z"])
+    thruster = root.find("propulsion/engine/thruster/location")
+    prop = tuple(si_value(float(thruster.findtext(c) or 0), thruster.get("unit", "IN"),
+                          "length") for c in "xyz") if thruster is not None else cg
+    ext = root.find("external_reactions")
+    block = _external(cg, prop)
+    if ext is not None:
+        inserts.append((ext.sourceline, block))
+    else:
+        at = _line_of(lines, r"<propulsion\b") or anchor
+        inserts.append((at, f"  <external_reactions>\n{block}  </external_reactions>\n"))
+    changes.append("added the release fitting's tether forces and holding moments at the empty "
+                   f"CG ({', '.join(f'{v:.3f}' for v in cg)} m) and the thrust-scale force of "
+                   "engine 0")
+    inserts.append((mb.sourceline, points))
+    changes.append(f"mass_balance: the empty mass {figures['mass_kg']:.2f} kg and Ixx, Iyy, Izz "
+                   f"({figures['ixx']:.1f}, {figures['iyy']:.1f}, {figures['izz']:.1f} kg m2) "
+                   "moved into six point masses first in the list (emptywt and Ixx..Izz set to "
+                   "0, Ixz and the other point masses kept)")
+    for at, text in sorted(inserts, key=lambda t: t[0], reverse=True):
+        lines.insert(at, text)
+    lines = _move_outputs(lines, out, changes)
+    (out / main.name).write_text("".join(lines), encoding="utf-8")
+    left, right = _aileron_inputs(root)
+    (out / "Systems").mkdir(exist_ok=True)
+    (out / "Systems" / "elevons.xml").write_text(ELEVONS.format(left=left, right=right),
+                                                 encoding="utf-8")
+    copy_harness_files(out, folder.name, ADDED_SYSTEMS)
+    changes.append("copied the harness's output directives output/csv.xml and "
+                   f"output/flightgear.xml (as {REFERENCE_AIRCRAFT} ships them)")
+    report = check_aircraft(out)
+    changes += [f"still to do: {f}" for f in report.findings]
+    return changes

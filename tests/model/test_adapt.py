@@ -1,0 +1,93 @@
+"""`aircraft adapt` on a model shipped inside the jsbsim wheel (read from the installed package,
+never copied into the repository): the copy satisfies the interface, flies the same mass,
+CG and inertia, scales its aerodynamics by pullup/scale/aero, and keeps the user's files."""
+
+from __future__ import annotations
+
+import difflib
+import re
+from pathlib import Path
+
+import jsbsim
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from harness.cli import app
+from harness.model.aircraft_check import check_aircraft, load_model
+from harness.model.jsbsim_adapter import mass_properties
+
+WHEEL = Path(jsbsim.get_default_root_dir()) / "aircraft" / "c172x"
+pytestmark = pytest.mark.skipif(not WHEEL.is_dir(), reason="the jsbsim wheel has no c172x")
+
+
+@pytest.fixture(scope="module")
+def adapted(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, str]:
+    out = tmp_path_factory.mktemp("adapt") / "root"
+    result = CliRunner().invoke(app, ["aircraft", "adapt", str(WHEEL), "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    return out / "aircraft" / "c172x", result.output
+
+
+def test_the_copy_satisfies_the_interface_and_the_original_does_not(adapted) -> None:
+    folder, output = adapted
+    before = [f for f in check_aircraft(WHEEL).findings if f.check == "interface"]
+    after = [f for f in check_aircraft(folder).findings if f.check == "interface"]
+    assert len(before) >= 20 and after == []
+    assert "multiplied 32 aerodynamic functions by pullup/scale/aero" in output
+    assert "six point masses" in output
+
+
+def _loaded(folder: Path) -> jsbsim.FGFDMExec:
+    """The adapted copy, loaded from its own folder (engines and systems inside it)."""
+    fdm, ran, findings = load_model(folder)
+    assert ran, findings
+    return fdm
+
+
+def _original() -> jsbsim.FGFDMExec:
+    """The wheel's model, loaded from the wheel's JSBSim root."""
+    fdm = jsbsim.FGFDMExec(str(WHEEL.parents[1]), None)
+    fdm.set_debug_level(0)
+    assert fdm.load_model("c172x")
+    fdm.run_ic()
+    return fdm
+
+
+def test_mass_cg_and_inertia_are_unchanged(adapted) -> None:
+    """The empty mass moved into six point masses: JSBSim's totals are the original's."""
+    a, b = mass_properties(_original()), mass_properties(_loaded(adapted[0]))
+    assert b.mass_kg == pytest.approx(a.mass_kg, rel=1e-7)
+    assert np.allclose(b.cg_m, a.cg_m, atol=1e-6)
+    assert np.allclose(b.inertia_kg_m2, a.inertia_kg_m2, rtol=1e-6, atol=1e-6)
+
+
+def test_aerodynamics_scale_with_the_perturbation_factor(adapted) -> None:
+    fdm = _loaded(adapted[0])
+    fdm["ic/vc-kts"] = 90.0
+    fdm["ic/alpha-deg"] = 4.0
+    fdm.run_ic()
+    lift = fdm["aero/coefficient/CLwbh"]
+    fdm["pullup/scale/aero"] = 0.5
+    fdm.run_ic()
+    assert lift != 0.0
+    assert fdm["aero/coefficient/CLwbh"] == pytest.approx(0.5 * lift, rel=1e-9)
+
+
+def test_the_users_files_are_otherwise_as_they_were(adapted) -> None:
+    """Every file of the original folder is byte-identical in the copy except the main file,
+    whose only removed lines are its <output> elements, the four zeroed mass values and the
+    opening <product> lines that gained the perturbation factor."""
+    folder = adapted[0]
+    for path in WHEEL.rglob("*"):
+        if path.is_file() and path.name != "c172x.xml":
+            assert (folder / path.relative_to(WHEEL)).read_bytes() == path.read_bytes()
+    old = (WHEEL / "c172x.xml").read_text().splitlines()
+    new = (folder / "c172x.xml").read_text().splitlines()
+    removed = [ln for ln in difflib.ndiff(old, new) if ln.startswith("- ")]
+    outputs = re.findall(r"<output\b.*?</output>", (WHEEL / "c172x.xml").read_text(), re.S)
+    n_output = sum(block.count("\n") + 1 for block in outputs)
+    mass = [ln for ln in removed if re.search(r"<(emptywt|ixx|iyy|izz)\b", ln)]
+    product = [ln for ln in removed if ln[2:].strip() == "<product>"]
+    assert len(mass) == 4 and len(product) == 32
+    assert len(removed) == n_output + len(mass) + len(product)
