@@ -199,6 +199,19 @@ def read_user_file(path: Path, what: str, error: type[Exception]) -> str:
         raise error(f"{what} {path} cannot be read: {exc.strerror}") from None
 
 
+def read_user_toml(path: Path, what: str, error: type[Exception]) -> dict:
+    """The parsed TOML of a file a user named, or `error` with one sentence saying why not."""
+    try:
+        import tomllib
+    except ModuleNotFoundError:  # Python 3.10
+        import tomli as tomllib
+    text = read_user_file(path, what, error)
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise error(f"{what} {path} is not valid TOML: {exc}") from None
+
+
 def _umask() -> int:
     mask = os.umask(0)
     os.umask(mask)

@@ -99,7 +99,7 @@ def test_shipped_wingtail_uav_is_clean_and_calibrated() -> None:
 def test_set_key_keeps_the_comment_and_touches_only_its_section() -> None:
     text = "[a]\nx = 1.0   # one\n[b]\nx = 2.0  # two\n"
     assert set_key(text, "b", "x", "3.5") == "[a]\nx = 1.0   # one\n[b]\nx = 3.5  # two\n"
-    with pytest.raises(ValueError, match="b.y"):
+    with pytest.raises(ValueError, match=r"b\.y"):
         set_key(text, "b", "y", "1")
 
 

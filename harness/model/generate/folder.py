@@ -247,6 +247,14 @@ Files: `{name}.xml` (main file), `aerodynamics.xml`, `Engines/` and `Systems/ele
 `Systems/esc.xml` generated from the geometry; `Systems/perturbation.xml`, `tether.xml`,
 `sensors.xml`, `contacts.xml` and `output/` are the harness's own, as shipped with
 aircraft/tandem_uav; `data/` holds the tables as CSV, `geometry.json` and `propeller.png`.
+
+## Assumptions: the geometry file
+
+Every dimension, mass and choice below is an assumption of the geometry file, with its reason
+in the comments.
+
+```toml
+{geometry}```
 """
 
 
@@ -260,7 +268,8 @@ def readme(geo: Geometry, gen: Generated, source: str) -> str:
         stall=des.stall["stall_speed_m_s"],
         sm=100 * airframe.static_margin(gen.tables.alpha, st["CL"], st["Cm"]),
         v_trim=geo.trim_speed_mps, alpha=des.trim["alpha_deg"], elev=des.trim["elevon_deg"],
-        mass=des.mass["mass_kg"], x_cg=des.cg[0])
+        mass=des.mass["mass_kg"], x_cg=des.cg[0],
+        geometry=Path(geo.source).read_text("utf-8") if geo.source else "")
 
 
 def new_aircraft(geo: Geometry, folder: Path, date: str) -> Generated:

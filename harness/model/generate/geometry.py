@@ -23,12 +23,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from harness.common.errors import UserError
-from harness.common.files import read_user_file
-
-try:
-    import tomllib
-except ModuleNotFoundError:  # Python 3.10
-    import tomli as tomllib
+from harness.common.files import read_user_toml
 
 ROLES = ("elevon", "elevator", "aileron")
 MASS_KINDS = ("point", "tube", "plate", "rod_z", "propeller", "box")
@@ -436,11 +431,7 @@ def parse_geometry(raw: dict, source: str = "") -> Geometry:
 def load_geometry(path: str | Path) -> Geometry:
     """Read and validate a geometry file."""
     path = Path(path)
-    text = read_user_file(path, "geometry file", GeometryError)
-    try:
-        raw = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise GeometryError(f"geometry file {path} is not valid TOML: {exc}") from None
+    raw = read_user_toml(path, "geometry file", GeometryError)
     try:
         return parse_geometry(raw, str(path))
     except GeometryError as exc:
