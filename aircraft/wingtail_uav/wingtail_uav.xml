@@ -20,7 +20,7 @@
     <wingarea unit="M2"> 0.28 </wingarea>
     <wingspan unit="M"> 1.6 </wingspan>
     <chord unit="M"> 0.175 </chord>
-    <location name="AERORP" unit="M"> <x> 0.442423121 </x> <y> 0 </y> <z> 0.00828571429 </z> </location>
+    <location name="AERORP" unit="M"> <x> 0.42859115 </x> <y> 0 </y> <z> 0.00828571429 </z> </location>
     <location name="EYEPOINT" unit="M"> <x> 0.1 </x> <y> 0 </y> <z> 0 </z> </location>
     <location name="VRP" unit="M"> <x> 0 </x> <y> 0 </y> <z> 0 </z> </location>
   </metrics>
@@ -29,26 +29,26 @@
   <!-- BEGIN GENERATED mass_balance -->
   <mass_balance>
     <!-- Six equal point masses (+-a, +-b, +-c about the CG) carry ALL the mass and
-         reproduce Ixx=0.135835803, Iyy=0.247552602, Izz=0.376684507 kg m2 (Ixz = 0,
+         reproduce Ixx=0.135835803, Iyy=0.229674463, Izz=0.358806369 kg m2 (Ixz = 0,
          symmetric-distribution assumption). Scaling every
          inertia/pointmass-weight-lbs[i] by k scales mass and inertia by k. -->
     <ixx unit="KG*M2"> 0 </ixx>
     <iyy unit="KG*M2"> 0 </iyy>
     <izz unit="KG*M2"> 0 </izz>
     <emptywt unit="KG"> 0 </emptywt>
-    <location name="CG" unit="M"> <x> 0.442423121 </x> <y> 0 </y> <z> 0.00828571429 </z> </location>
+    <location name="CG" unit="M"> <x> 0.42859115 </x> <y> 0 </y> <z> 0.00828571429 </z> </location>
     <pointmass name="inertia-fwd"> <weight unit="KG"> 0.7 </weight>
-      <location unit="M"> <x> 0.024776095 </x> <y> 0 </y> <z> 0.00828571429 </z> </location> </pointmass>
+      <location unit="M"> <x> 0.0265228243 </x> <y> 0 </y> <z> 0.00828571429 </z> </location> </pointmass>
     <pointmass name="inertia-aft"> <weight unit="KG"> 0.7 </weight>
-      <location unit="M"> <x> 0.860070146 </x> <y> 0 </y> <z> 0.00828571429 </z> </location> </pointmass>
+      <location unit="M"> <x> 0.830659477 </x> <y> 0 </y> <z> 0.00828571429 </z> </location> </pointmass>
     <pointmass name="inertia-left"> <weight unit="KG"> 0.7 </weight>
-      <location unit="M"> <x> 0.442423121 </x> <y> -0.307622048 </y> <z> 0.00828571429 </z> </location> </pointmass>
+      <location unit="M"> <x> 0.42859115 </x> <y> -0.307622048 </y> <z> 0.00828571429 </z> </location> </pointmass>
     <pointmass name="inertia-right"> <weight unit="KG"> 0.7 </weight>
-      <location unit="M"> <x> 0.442423121 </x> <y> 0.307622048 </y> <z> 0.00828571429 </z> </location> </pointmass>
+      <location unit="M"> <x> 0.42859115 </x> <y> 0.307622048 </y> <z> 0.00828571429 </z> </location> </pointmass>
     <pointmass name="inertia-down"> <weight unit="KG"> 0.7 </weight>
-      <location unit="M"> <x> 0.442423121 </x> <y> 0 </y> <z> -0.040645351 </z> </location> </pointmass>
+      <location unit="M"> <x> 0.42859115 </x> <y> 0 </y> <z> -0.040645351 </z> </location> </pointmass>
     <pointmass name="inertia-up"> <weight unit="KG"> 0.7 </weight>
-      <location unit="M"> <x> 0.442423121 </x> <y> 0 </y> <z> 0.0572167796 </z> </location> </pointmass>
+      <location unit="M"> <x> 0.42859115 </x> <y> 0 </y> <z> 0.0572167796 </z> </location> </pointmass>
   </mass_balance>
   <!-- END GENERATED mass_balance -->
 

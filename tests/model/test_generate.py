@@ -85,14 +85,19 @@ def test_wingtail_servos_drive_elevator_and_ailerons_and_log_equivalent_elevons(
 
 
 def test_shipped_wingtail_uav_is_clean_and_calibrated() -> None:
-    """The committed wing-and-tail aircraft passes every check, the interface included, and its
-    tables give the 10 % target static margin and a 2-6 kg mass."""
+    """The committed wing-and-tail aircraft passes every check, the interface included; its
+    tables give the 10 % target static margin, positive breakpoint to breakpoint over alpha
+    -2..7 deg, within 2 points of AVL's independent vortex-lattice neutral point, and a 2-6 kg
+    mass."""
     report = check_aircraft(aircraft_dir("wingtail_uav"))
     assert report.ok, "\n".join(map(str, report.findings))
     geo = json.loads((aircraft_dir("wingtail_uav") / "data" / "geometry.json").read_text())
     assert 2.0 <= geo["mass_kg"] <= 6.0
     assert geo["static_margin_mac"] == pytest.approx(0.10, abs=0.005)
     assert geo["x_np_m"] > geo["x_cg_m"]
+    assert geo["static_margin_avl_mac"] == pytest.approx(geo["static_margin_mac"], abs=0.02)
+    local = [v for a, v in geo["local_static_margin_mac"].items() if -2 <= float(a) <= 7]
+    assert len(local) == 9 and min(local) > 0.03  # mid-points -1.5 .. 6.5 deg
     assert abs(geo["trim_22_m_s"]["elevon_deg"]) < 10.0
 
 
