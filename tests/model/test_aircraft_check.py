@@ -244,3 +244,24 @@ def test_mass_problems_against_textbook_cases():
     assert mass_problems(1.0, plate) == []
     assert "triangle" in mass_problems(1.0, np.diag([1.0, 1.0, 2.5]))[0]
     assert "total mass" in mass_problems(0.0, plate)[0]
+
+
+def test_planted_interface_gaps(copy: Path):
+    """A term that skips the aerodynamic perturbation is reported at its own line; a model
+    without the harness's sensors system at the main file's system list, naming the system
+    that provides each missing property (docs/aircraft-interface.md)."""
+    aero = copy / "aerodynamics.xml"
+    lines = lines_of(aero)
+    fn = line_after(lines, 0, 'name="aero/coefficient/CL_alpha"')
+    shared = line_after(lines, fn, "pullup/aero/qS-lbs")
+    lines[shared] = lines[shared].replace("pullup/aero/qS-lbs", "aero/qbar-psf")
+    write_lines(aero, lines)
+    main = copy / f"{NAME}.xml"
+    line, _ = replace_line(main, '<system file="sensors"/>', "")
+    report = check_aircraft(copy)
+    gaps = [f for f in report.findings if f.check == "interface"]
+    assert [f.line for f in gaps if f.path == aero] == [fn + 1]
+    assert "aero/coefficient/CL_alpha is not multiplied by pullup/scale/aero" in gaps[0].message
+    missing = [f.message for f in gaps if f.path == main]
+    assert any("no sensors/theta-deg" in m and "Systems/sensors.xml" in m for m in missing)
+    assert any('no <system file="sensors"/>' in m for m in missing)
