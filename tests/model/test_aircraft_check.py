@@ -257,7 +257,7 @@ def test_planted_interface_gaps(copy: Path):
     lines[shared] = lines[shared].replace("pullup/aero/qS-lbs", "aero/qbar-psf")
     write_lines(aero, lines)
     main = copy / f"{NAME}.xml"
-    line, _ = replace_line(main, '<system file="sensors"/>', "")
+    replace_line(main, '<system file="sensors"/>', "")
     report = check_aircraft(copy)
     gaps = [f for f in report.findings if f.check == "interface"]
     assert [f.line for f in gaps if f.path == aero] == [fn + 1]
