@@ -109,15 +109,6 @@ INTEGRATORS = tuple(
 )
 
 
-def si_value(value: float, unit: str, quantity: str) -> float:
-    """A number of a JSBSim XML element with its unit attribute, in SI (quantity: length,
-    mass or inertia); ValueError on a unit JSBSim does not know for it."""
-    factors = UNIT_SI[quantity]
-    if unit.upper() not in factors:
-        raise ValueError(f"unit {unit!r} is not a {quantity} unit ({', '.join(factors)})")
-    return value * factors[unit.upper()]
-
-
 @dataclass(frozen=True)
 class InitialState:
     """Release state: position, attitude (deg), body velocity (m/s) and rates (deg/s).
@@ -497,6 +488,15 @@ UNIT_SI = {
     "mass": {"LBS": LBM, "KG": 1.0, "SLUG": SLUG},
     "inertia": {"SLUG*FT2": SLUG_FT2, "KG*M2": 1.0},
 }
+
+
+def si_value(value: float, unit: str, quantity: str) -> float:
+    """A number of a JSBSim XML element with its unit attribute, in SI (quantity: length,
+    mass or inertia); ValueError on a unit JSBSim does not know for it."""
+    factors = UNIT_SI[quantity]
+    if unit.upper() not in factors:
+        raise ValueError(f"unit {unit!r} is not a {quantity} unit ({', '.join(factors)})")
+    return value * factors[unit.upper()]
 
 
 def mass_properties(fdm: jsbsim.FGFDMExec) -> MassProperties:

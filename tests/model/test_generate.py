@@ -109,7 +109,7 @@ def test_set_key_keeps_the_comment_and_touches_only_its_section() -> None:
 
 
 def test_starter_study_is_the_papers_with_the_speed_keys_of_the_aircraft() -> None:
-    """Stall 12.85 -> clamp 12.8 (rounded to 0.1), stage 4 at 25/22 x 12.85 = 14.6, cruise at
+    """Stall 12.85 -> clamp 12.9 (to 0.1 m/s, half up), stage 4 at 25/22 x 12.85 = 14.6, cruise at
     the trim speed; every other key as paper.toml (its sections carry over)."""
     speeds = study_speeds(12.85, 22.0)
     assert (speeds.ias_min_mps, speeds.cruise_ias_mps, speeds.ias_cmd_mps) == (12.9, 14.6, 22.0)

@@ -46,7 +46,7 @@
       <input>fcs/elevon-left-cmd-deg</input>
       <width>pullup/servo/deadzone-deg</width>
     </deadband>
-    <!-- Servo dynamics: second order, wn = 40 rad/s, zeta = 0.7 (paper Fig. 2). -->
+    <!-- Servo dynamics: second order, wn = 40 rad/s, zeta = 0.7 (docs/design.md §3.1, paper Fig. 2). -->
     <second_order_filter name="fcs/elevon-left-servo-deg">
       <input>fcs/elevon-left-deadzone-deg</input>
       <c1>0</c1> <c2>0</c2> <c3>1600</c3>
@@ -77,7 +77,7 @@
       <input>fcs/elevon-right-cmd-deg</input>
       <width>pullup/servo/deadzone-deg</width>
     </deadband>
-    <!-- Servo dynamics: second order, wn = 40 rad/s, zeta = 0.7 (paper Fig. 2). -->
+    <!-- Servo dynamics: second order, wn = 40 rad/s, zeta = 0.7 (docs/design.md §3.1, paper Fig. 2). -->
     <second_order_filter name="fcs/elevon-right-servo-deg">
       <input>fcs/elevon-right-deadzone-deg</input>
       <c1>0</c1> <c2>0</c2> <c3>1600</c3>

@@ -46,7 +46,7 @@
       <input>fcs/aileron-cmd-deg</input>
       <width>pullup/servo/deadzone-deg</width>
     </deadband>
-    <!-- Servo dynamics: second order, wn = 40 rad/s, zeta = 0.7 (paper Fig. 2). -->
+    <!-- Servo dynamics: second order, wn = 40 rad/s, zeta = 0.7 (docs/design.md §3.1, paper Fig. 2). -->
     <second_order_filter name="fcs/aileron-servo-deg">
       <input>fcs/aileron-deadzone-deg</input>
       <c1>0</c1> <c2>0</c2> <c3>1600</c3>
@@ -76,7 +76,7 @@
       <input>fcs/elevator-cmd-deg</input>
       <width>pullup/servo/deadzone-deg</width>
     </deadband>
-    <!-- Servo dynamics: second order, wn = 40 rad/s, zeta = 0.7 (paper Fig. 2). -->
+    <!-- Servo dynamics: second order, wn = 40 rad/s, zeta = 0.7 (docs/design.md §3.1, paper Fig. 2). -->
     <second_order_filter name="fcs/elevator-servo-deg">
       <input>fcs/elevator-deadzone-deg</input>
       <c1>0</c1> <c2>0</c2> <c3>1600</c3>

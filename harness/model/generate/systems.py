@@ -57,6 +57,8 @@ SERVO_OUTPUTS = """  Outputs: {outputs}, positive trailing edge down
   ({aileron}). The harness logs fcs/elevon-left-pos-deg and fcs/elevon-right-pos-deg: here the
   equivalent elevons, elevator +- aileron (paper Eq. 10 with JSBSim's aileron sign)."""
 
+SERVO_COMMENT = ("    <!-- Servo dynamics: second order, wn = 40 rad/s, zeta = 0.7 "
+                 "(docs/design.md §3.1, paper Fig. 2). -->")
 SERVO = """
   <channel name="{channel}">
     <!-- {mix_comment} -->
@@ -68,7 +70,7 @@ SERVO = """
       <input>fcs/{stem}-cmd-deg</input>
       <width>pullup/servo/deadzone-deg</width>
     </deadband>
-    <!-- Servo dynamics: second order, wn = 40 rad/s, zeta = 0.7 (paper Fig. 2). -->
+{servo_comment}
     <second_order_filter name="fcs/{stem}-servo-deg">
       <input>fcs/{stem}-deadzone-deg</input>
       <c1>0</c1> <c2>0</c2> <c3>1600</c3>
@@ -112,14 +114,14 @@ def _servo_channels(c: Control) -> str:
     """The servo channel(s) of one control surface."""
     if c.role == "elevon":
         return "".join(SERVO.format(
-            channel=f"{side} {c.name}", stem=f"{c.name}-{side}",
+            channel=f"{side} {c.name}", stem=f"{c.name}-{side}", servo_comment=SERVO_COMMENT,
             mix_comment=f"Mixer (paper Eq. 10 with JSBSim's aileron sign): {side} = elevator "
                         f"{sign} aileron, deg.",
             inputs=_inputs("fcs/elevator-cmd-deg", f"{'' if sign == '+' else '-'}"
                            "fcs/aileron-cmd-deg"))
             for side, sign in (("left", "+"), ("right", "-")))
     command = "elevator" if c.role == "elevator" else "aileron"
-    return SERVO.format(channel=c.name, stem=c.name,
+    return SERVO.format(channel=c.name, stem=c.name, servo_comment=SERVO_COMMENT,
                         mix_comment=f"{c.name.capitalize()} command = the {command} command, deg.",
                         inputs=_inputs(f"fcs/{command}-cmd-deg"))
 
