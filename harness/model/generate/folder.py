@@ -19,6 +19,7 @@ import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
+from harness.common.errors import UserError
 from harness.common.files import OutputError, check_writable, write_text_atomic
 from harness.common.paths import aircraft_dir
 from harness.model.aircraft_info import AircraftInfo, aircraft_info
@@ -320,18 +321,22 @@ def study_speeds(stall_mps: float, trim_mps: float) -> StudySpeeds:
                        ias_cmd_mps=r(trim_mps))
 
 
+class StarterStudyError(UserError):
+    """The paper's study text lacks a key the starter study sets."""
+
+
 def set_key(text: str, section: str, key: str, value: str) -> str:
     """`text` (TOML) with `key`'s value in `[section]` replaced, its comment kept."""
     head = re.search(rf"^\[{re.escape(section)}\][^\n]*\n", text, re.M)
     if head is None:
-        raise ValueError(f"the study text has no [{section}] section")
+        raise StarterStudyError(f"the study text has no [{section}] section")
     end = re.search(r"^\[", text[head.end():], re.M)
     stop = head.end() + (end.start() if end else len(text) - head.end())
     body = text[head.end():stop]
     new, n = re.subn(rf"^({re.escape(key)}\s*=\s*)(\"[^\"]*\"|[^\s#]+)", lambda m: m.group(1)
                      + value, body, count=1, flags=re.M)
     if n != 1:
-        raise ValueError(f"the study text has no {section}.{key}")
+        raise StarterStudyError(f"the study text has no {section}.{key}")
     return text[:head.end()] + new + text[stop:]
 
 
