@@ -210,3 +210,14 @@ def test_wingtail_regenerates_from_its_geometry_file(tmp_path: Path) -> None:
             a, b = (date.sub("", x.decode()) for x in (a, b))
         assert a == b, rel
     assert study.read_text() == (data_dir() / "studies" / "wingtail_uav.toml").read_text()
+
+
+def test_a_missing_generation_tool_is_one_sentence(monkeypatch: pytest.MonkeyPatch) -> None:
+    from harness.model.generate import tools
+
+    def absent(name: str):
+        raise ImportError(name)
+
+    monkeypatch.setattr(tools.importlib, "import_module", absent)
+    with pytest.raises(tools.ToolMissing, match=r"needs aerosandbox==4\.2\.10 \(install"):
+        tools.require("aerosandbox")
