@@ -131,7 +131,7 @@ def test_shipped_wingtail_study_loads_and_follows_its_aircraft() -> None:
     assert study.aircraft.name == "wingtail_uav"
     assert study.pitch_pid.ias_min_mps < 22.0  # its own, slower stall
     paper = load_study(None)
-    assert study.genes == paper.genes and study.success == paper.success
+    assert study.success == paper.success and study.ga == paper.ga
 
 
 def _raw(path: Path) -> dict:
