@@ -101,6 +101,16 @@ def test_shipped_wingtail_uav_is_clean_and_calibrated() -> None:
     assert abs(geo["trim_22_m_s"]["elevon_deg"]) < 10.0
 
 
+SCHEMA = Path(__file__).resolve().parents[2].parent / "shared" / "jsbsim-schema"
+
+
+@pytest.mark.skipif(not (SCHEMA / "JSBSim.xsd").is_file() or not _has("lxml"),
+                    reason="JSBSim schema folder ../shared/jsbsim-schema or lxml not available")
+def test_shipped_wingtail_uav_is_schema_valid() -> None:
+    report = check_aircraft(aircraft_dir("wingtail_uav"), SCHEMA)
+    assert report.ok, "\n".join(map(str, report.findings))
+
+
 def test_set_key_keeps_the_comment_and_touches_only_its_section() -> None:
     text = "[a]\nx = 1.0   # one\n[b]\nx = 2.0  # two\n"
     assert set_key(text, "b", "x", "3.5") == "[a]\nx = 1.0   # one\n[b]\nx = 3.5  # two\n"
