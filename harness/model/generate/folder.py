@@ -1,0 +1,409 @@
+"""A complete aircraft folder from a geometry file, and its starter study.
+
+`generate_airframe` and `generate_propulsion` write the generated tables and model files
+(aerodynamics.xml, Engines/);
+`new_aircraft` a whole self-contained JSBSim aircraft folder that satisfies the aircraft
+interface (docs/aircraft-interface.md): the main file, the generated systems (servos, ESC), the
+harness's own systems (perturbation, release fitting, sensors, contacts) and the output
+directives as shipped with aircraft/tandem_uav, a README and the tables under `data/`.
+`starter_study` is data/studies/paper.toml's text with the speed-dependent keys set from the new
+aircraft's measured stall speed and trim.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import shutil
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+from harness.common.errors import UserError
+from harness.common.files import OutputError, check_writable, write_text_atomic
+from harness.common.paths import aircraft_dir
+from harness.model.aircraft_info import AircraftInfo, aircraft_info
+from harness.model.generate import airframe, propulsion, systems, writers
+from harness.model.generate.geometry import Geometry, GeometryError
+from harness.model.generate.writers import fmt, location
+
+#: The systems every harness aircraft carries unchanged, copied from the reference aircraft.
+HARNESS_SYSTEMS = ("perturbation", "tether", "sensors", "contacts")
+REFERENCE_AIRCRAFT = "tandem_uav"
+OUTPUT_DIRECTIVES = ("csv.xml", "flightgear.xml")
+
+
+@dataclass
+class Generated:
+    """A generation's design, tables and the files written."""
+
+    design: airframe.Design
+    tables: airframe.Tables
+    files: list[Path]
+
+
+def generate_airframe(geo: Geometry, tables_dir: Path, folder: Path,
+                      generated_by: str) -> Generated:
+    """Airframe tables (CSV, geometry.json, README) under `tables_dir`, aerodynamics.xml in the
+    aircraft `folder`; `generated_by` names the generator in the files."""
+    propulsion.check_database(geo)  # fail on a bad propeller or motor before the long part
+    des = airframe.design(geo)
+    tab = airframe.make_tables(geo, des)
+    files = writers.write_csvs(geo, tables_dir, tab)
+    files.append(writers.write(tables_dir / "geometry.json", writers.geometry_json(geo, des, tab)))
+    files.append(writers.write(tables_dir / "README.md", writers.tables_readme(geo, generated_by)))
+    files.append(writers.write(folder / "aerodynamics.xml",
+                               writers.aerodynamics_xml(geo, tab, generated_by)))
+    return Generated(design=des, tables=tab, files=files)
+
+
+def generate_propulsion(geo: Geometry, tables_dir: Path, folder: Path,
+                        generated_by: str) -> list[Path]:
+    """propeller.csv and propeller.png under `tables_dir`, the propeller and motor files in the
+    aircraft folder's Engines/."""
+    table, params = propulsion.build_table(geo.propeller)
+    files = [writers.write(tables_dir / "propeller.csv", propulsion.csv_text(table))]
+    png = tables_dir / "propeller.png"
+    propulsion.write_png(png, table, geo.propeller)
+    files.append(png)
+    engines = folder / "Engines"
+    files.append(writers.write(engines / f"{geo.propeller.jsbsim_name}.xml",
+                               propulsion.propeller_xml(geo.propeller, table, params,
+                                                        generated_by)))
+    files.append(writers.write(engines / f"{geo.motor.jsbsim_name}.xml",
+                               propulsion.motor_xml(geo.motor, generated_by)))
+    return files
+
+
+def update_main_file(text: str, geo: Geometry, des: airframe.Design) -> str:
+    """A main aircraft file's text with its generated metrics and mass_balance blocks renewed."""
+    text = writers.replace_block(text, "metrics", writers.metrics_xml(geo, des.cg))
+    return writers.replace_block(text, "mass_balance", writers.mass_balance_xml(des.mass))
+
+
+CONTACT = """    <contact type="STRUCTURE" name="{name}">
+      {loc}
+      <static_friction> 0.8 </static_friction> <dynamic_friction> 0.5 </dynamic_friction>
+      <spring_coeff unit="N/M"> 3000 </spring_coeff>
+      <damping_coeff unit="N/M/SEC"> 150 </damping_coeff>
+      <retractable> 1 </retractable>
+    </contact>
+"""
+
+TETHER_FORCE = """    <force name="{name}" frame="LOCAL">
+      <function> <product> <property>pullup/tether/engaged</property>
+        <property>pullup/tether/{prop}</property> </product> </function>
+      {loc}
+      <direction> <x> {dx} </x> <y> {dy} </y> <z> {dz} </z> </direction>
+    </force>
+"""
+
+HOLD_MOMENT = """    <moment name="tether-hold-{axis}" frame="BODY">
+      <function> <product> <property>pullup/tether/engaged</property>
+        <property>pullup/tether/moment-{axis}-lbsft</property> </product> </function>
+      <direction> <x> {dx} </x> <y> {dy} </y> <z> {dz} </z> </direction>
+    </moment>
+"""
+
+MAIN = """<?xml version="1.0" encoding="utf-8"?>
+<!--
+  {name}: generated by pullup-jsb aircraft new from {source}.
+  Structural frame: x aft from the nose tip, y right, z up; SI units throughout (unit attributes).
+  Regenerate from the geometry file rather than editing the numbers (README.md beside this file).
+-->
+<fdm_config name="{name}" version="2.0" release="BETA"
+            xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
+            xsi:noNamespaceSchemaLocation="http://jsbsim.sourceforge.net/JSBSim.xsd">
+
+  <fileheader>
+    <author>pullup-jsb aircraft new</author>
+    <filecreationdate>{date}</filecreationdate>
+    <version>0.1</version>
+    <description>{title}</description>
+  </fileheader>
+
+  <!-- BEGIN GENERATED metrics -->
+{metrics}  <!-- END GENERATED metrics -->
+
+  <!-- BEGIN GENERATED mass_balance -->
+{mass}  <!-- END GENERATED mass_balance -->
+
+  <ground_reactions>
+    <!-- Structural contact points only (nose, wing tips, tail): the model never lands wheels.
+         Retractable so that Systems/contacts.xml evaluates them only near the ground. -->
+{contacts}  </ground_reactions>
+
+  <external_reactions>
+    <!-- The tether of the hang phase at the release fitting, and the holding moments of the
+         carrier's release fitting (computed in Systems/tether.xml; zero once released). -->
+{tether}    <!-- Thrust perturbation: adds (pullup/scale/thrust - 1) times the propeller thrust
+         along body x, at the propeller: a scaled-thrust case needs no edit of the engine
+         files. -->
+    <force name="thrust-scale" frame="BODY">
+      <function>
+        <product>
+          <difference> <property>pullup/scale/thrust</property> <value>1</value> </difference>
+          <property>propulsion/engine[0]/thrust-lbs</property>
+        </product>
+      </function>
+      {prop_loc}
+      <direction> <x> 1 </x> <y> 0 </y> <z> 0 </z> </direction>
+    </force>
+  </external_reactions>
+
+  <!-- Electric motor (Engines/{motor}.xml, setuav-pythrust database) driving the propeller
+       (Engines/{prop}.xml, APC data extended past zero thrust); thrust along +x body.
+       No tank: JSBSim's brushless_dc_motor ignores fuel. Zero throttle is the freewheeling
+       ESC of Systems/esc.xml. -->
+  <propulsion>
+    <engine file="{motor}">
+      <thruster file="{prop}">
+        {prop_loc}
+        <orient unit="DEG"> <roll> 0 </roll> <pitch> 0 </pitch> <yaw> 0 </yaw> </orient>
+        <sense> 1 </sense>
+      </thruster>
+    </engine>
+  </propulsion>
+
+  <system file="perturbation"/>
+  <system file="tether"/>
+  <system file="sensors"/>
+  <system file="elevons"/>
+  <system file="esc"/>
+  <system file="contacts"/>
+
+  <aerodynamics file="aerodynamics"/>
+
+</fdm_config>
+"""
+
+
+def _contacts(geo: Geometry) -> str:
+    """Nose, wing tips (of the span surface) and tail contacts, below the fuselage axis."""
+    r, wing = geo.fuselage.radius_m, geo.surface(geo.span_surface)
+    x_tip, y_tip, z_tip, c_tip = wing.section(wing.half_span_m)
+    pts = (("NOSE", 0.0, 0.0, -r), ("LEFT_TIP", x_tip + c_tip / 2, -y_tip, z_tip),
+           ("RIGHT_TIP", x_tip + c_tip / 2, y_tip, z_tip),
+           ("TAIL", geo.fuselage.length_m, 0.0, -r))
+    return "".join(CONTACT.format(name=n, loc=location(None, x, y, z)) for n, x, y, z in pts)
+
+
+def _tether(geo: Geometry) -> str:
+    """The tether forces at the release fitting (x = release_x_m on the axis) and its holding
+    moments."""
+    loc = location(None, geo.release_x_m, 0, 0)
+    forces = (("tether", "force-lbs", (0, 0, -1)), ("tether-north", "force-north-lbs", (1, 0, 0)),
+              ("tether-east", "force-east-lbs", (0, 1, 0)))
+    out = "".join(TETHER_FORCE.format(name=n, prop=p, loc=loc, dx=d[0], dy=d[1], dz=d[2])
+                  for n, p, d in forces)
+    axes = (("x", (1, 0, 0)), ("y", (0, 1, 0)), ("z", (0, 0, 1)))
+    return out + "".join(HOLD_MOMENT.format(axis=a, dx=d[0], dy=d[1], dz=d[2]) for a, d in axes)
+
+
+def main_xml(geo: Geometry, des: airframe.Design, date: str) -> str:
+    """The main aircraft file of a generated aircraft."""
+    return MAIN.format(
+        name=geo.name, source=Path(geo.source).name or "its geometry file", date=date,
+        title=geo.title, metrics=writers.metrics_xml(geo, des.cg),
+        mass=writers.mass_balance_xml(des.mass), contacts=_contacts(geo), tether=_tether(geo),
+        prop_loc=location(None, geo.propeller.x_m, 0, 0), motor=geo.motor.jsbsim_name,
+        prop=geo.propeller.jsbsim_name)
+
+
+def copy_harness_files(folder: Path, name: str,
+                       names: tuple[str, ...] = HARNESS_SYSTEMS) -> list[Path]:
+    """The harness's own systems `names` and the output directives, as the reference aircraft
+    ships them (the CSV directive's comments name the new aircraft)."""
+    ref = aircraft_dir(REFERENCE_AIRCRAFT)
+    out = []
+    for sys_name in names:
+        dst = folder / "Systems" / f"{sys_name}.xml"
+        dst.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(ref / "Systems" / f"{sys_name}.xml", dst)
+        out.append(dst)
+    for directive in OUTPUT_DIRECTIVES:
+        text = (ref / "output" / directive).read_text("utf-8")
+        out.append(writers.write(folder / "output" / directive,
+                                 text.replace(REFERENCE_AIRCRAFT, name)))
+    return out
+
+
+README = """# {name}
+
+{title}
+
+Generated by `pullup-jsb aircraft new --geometry {source}`: every dimension, mass and
+assumption is in that geometry file (copied to `data/geometry.toml` here); the method is that of
+aircraft/tandem_uav/README.md (AeroSandbox AeroBuildup with NeuralFoil sections over
+alpha -180..180 deg{downwash}, AVL rate derivatives, the APC propeller data extended past zero
+thrust, a setuav-pythrust database motor). docs/aircraft-interface.md lists what the harness
+needs from the folder.
+
+Calibration at a glance (the generator's tables, sea level): 1-g stall {stall:.1f} m/s, static
+margin {sm:.1f} % MAC, level trim at {v_trim:g} m/s with alpha {alpha:.1f} deg and pitch control
+{elev:.2f} deg; mass {mass:.3f} kg, CG x = {x_cg:.4f} m. `pullup-jsb aircraft info` measures the
+same on the JSBSim model.
+
+Files: `{name}.xml` (main file), `aerodynamics.xml`, `Engines/` and `Systems/elevons.xml`,
+`Systems/esc.xml` generated from the geometry; `Systems/perturbation.xml`, `tether.xml`,
+`sensors.xml`, `contacts.xml` and `output/` are the harness's own, as shipped with
+aircraft/tandem_uav; `data/` holds the tables as CSV, `geometry.json` and `propeller.png`.
+
+## Assumptions: the geometry file
+
+Every dimension, mass and choice below is an assumption of the geometry file, with its reason
+in the comments.
+
+```toml
+{geometry}```
+"""
+
+
+def readme(geo: Geometry, gen: Generated, source: str) -> str:
+    """README.md of a generated aircraft folder."""
+    des, st = gen.design, gen.tables.static
+    pair = geo.downwash
+    downwash = f", the {pair[1].title} in the {pair[0].title}'s downwash" if pair else ""
+    return README.format(
+        name=geo.name, title=geo.title, source=source, downwash=downwash,
+        stall=des.stall["stall_speed_m_s"],
+        sm=100 * airframe.static_margin(gen.tables.alpha, st["CL"], st["Cm"]),
+        v_trim=geo.trim_speed_mps, alpha=des.trim["alpha_deg"], elev=des.trim["elevon_deg"],
+        mass=des.mass["mass_kg"], x_cg=des.cg[0],
+        geometry=Path(geo.source).read_text("utf-8") if geo.source else "")
+
+
+def new_aircraft(geo: Geometry, folder: Path, date: str) -> Generated:
+    """Write a complete aircraft folder `folder` (named after the aircraft) for `geo`."""
+    folder = Path(folder)
+    src = Path(geo.source)
+    by = f"pullup-jsb aircraft new from {src.name}"  # no "--" inside an XML comment
+    gen = generate_airframe(geo, folder / "data", folder, by)
+    files = gen.files + generate_propulsion(geo, folder / "data", folder, by)
+    if geo.source:
+        dst = folder / "data" / "geometry.toml"
+        write_text_atomic(dst, src.read_text("utf-8"))
+        files.append(dst)
+    files.append(writers.write(folder / f"{geo.name}.xml", main_xml(geo, gen.design, date)))
+    files.append(writers.write(folder / "Systems" / "elevons.xml", systems.elevons_xml(geo)))
+    files.append(writers.write(folder / "Systems" / "esc.xml", systems.esc_xml(geo)))
+    files += copy_harness_files(folder, geo.name)
+    files.append(writers.write(folder / "README.md", readme(geo, gen, src.name)))
+    gen.files = files
+    return gen
+
+
+# -- the starter study -------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class StudySpeeds:
+    """The speed-dependent study keys of an aircraft [m/s]: K(V) lower clamp (the stall speed),
+    stage-4 airspeed threshold and the cruise airspeed (a trimmed level-flight speed)."""
+
+    ias_min_mps: float
+    cruise_ias_mps: float
+    ias_cmd_mps: float
+
+
+#: paper.toml's speeds relative to the paper's 22 m/s stall: stage 4 at 25 m/s.
+STAGE4_OVER_STALL = 25.0 / 22.0
+
+
+def study_speeds(stall_mps: float, trim_mps: float) -> StudySpeeds:
+    """The speed keys from a measured stall speed and a trimmed cruise speed [m/s] (rounded to
+    0.1 m/s): K(V) clamped at the stall, stage 4 at the paper's ratio to the stall (25/22), cruise
+    at the trim speed."""
+    def r(v: float) -> float:
+        return math.floor(v * 10 + 0.5) / 10
+
+    return StudySpeeds(ias_min_mps=r(stall_mps), cruise_ias_mps=r(stall_mps * STAGE4_OVER_STALL),
+                       ias_cmd_mps=r(trim_mps))
+
+
+class StarterStudyError(UserError):
+    """The paper's study text lacks a key the starter study sets."""
+
+
+def set_key(text: str, section: str, key: str, value: str) -> str:
+    """`text` (TOML) with `key`'s value in `[section]` replaced, its comment kept."""
+    head = re.search(rf"^\[{re.escape(section)}\][^\n]*\n", text, re.M)
+    if head is None:
+        raise StarterStudyError(f"the study text has no [{section}] section")
+    end = re.search(r"^\[", text[head.end():], re.M)
+    stop = head.end() + (end.start() if end else len(text) - head.end())
+    body = text[head.end():stop]
+    new, n = re.subn(rf"^({re.escape(key)}\s*=\s*)(\"[^\"]*\"|[^\s#]+)", lambda m: m.group(1)
+                     + value, body, count=1, flags=re.M)
+    if n != 1:
+        raise StarterStudyError(f"the study text has no {section}.{key}")
+    return text[:head.end()] + new + text[stop:]
+
+
+def starter_study(paper_text: str, name: str, speeds: StudySpeeds, note: str) -> str:
+    """paper.toml's text for aircraft `name`: its name and speed keys substituted, a header line
+    saying where they come from; every other section as the paper's."""
+    text = set_key(paper_text, "aircraft", "name", f'"{name}"')
+    for section, key, value in (("laws.variable-pid", "ias_min_mps", speeds.ias_min_mps),
+                                ("stages", "cruise_ias_mps", speeds.cruise_ias_mps),
+                                ("cruise", "ias_cmd_mps", speeds.ias_cmd_mps)):
+        text = set_key(text, section, key, fmt(value) if value % 1 else f"{value:.1f}")
+    return f"# Starter study of {name}: {note}\n" + text
+
+
+# -- the whole command: generate, measure, starter study ---------------------------------------
+
+
+@dataclass
+class NewAircraft:
+    """What `aircraft new` made: the generation, the JSBSim model's measured figures and the
+    starter study's text and speeds."""
+
+    generated: Generated
+    info: AircraftInfo
+    speeds: StudySpeeds
+    study_text: str
+
+
+def measure(folder: Path, name: str, dt_s: float, limit_deg: float,
+            speeds: tuple[float, ...]) -> AircraftInfo:
+    """`aircraft info` of aircraft `name` in a folder anywhere (of any name): JSBSim wants
+    <root>/aircraft/<name>, so the folder is copied into a temporary root."""
+    with tempfile.TemporaryDirectory() as tmp:
+        copy = Path(tmp) / "aircraft" / name
+        shutil.copytree(folder, copy)
+        return aircraft_info(copy, dt_s, limit_deg, speeds)
+
+
+def build_aircraft(geo: Geometry, folder: Path, paper_text: str, dt_s: float,
+                   limit_deg: float, date: str) -> NewAircraft:
+    """Generate the folder, measure stall and trim on its JSBSim model, and derive the starter
+    study from `paper_text` (data/studies/paper.toml)."""
+    gen = new_aircraft(geo, folder, date)
+    v_trim = geo.trim_speed_mps
+    info = measure(folder, geo.name, dt_s, limit_deg, (v_trim,))
+    row = info.trim[0]
+    if math.isnan(row.alpha_deg):
+        raise GeometryError(f"aircraft.trim_speed_mps = {v_trim:g} does not trim in level flight "
+                            "on the generated model (elevator travel or full throttle reached)")
+    speeds = study_speeds(info.stall_speed_mps, v_trim)
+    note = (f"K(V) clamped at its measured 1-g stall speed {info.stall_speed_mps:.2f} m/s, stage "
+            f"4 at {STAGE4_OVER_STALL:.4g} x stall, cruise at its level trim speed (pullup-jsb "
+            "aircraft new); every other key as data/studies/paper.toml.")
+    return NewAircraft(gen, info, speeds, starter_study(paper_text, geo.name, speeds, note))
+
+
+def check_out_name(geo: Geometry, out: Path) -> None:
+    """GeometryError unless the output folder is named after the aircraft (JSBSim finds
+    <name>/<name>.xml)."""
+    if Path(out).name != geo.name:
+        raise GeometryError(f"--out {out} must be a folder named after aircraft.name = "
+                            f"{geo.name!r} (JSBSim loads <name>/<name>.xml)")
+
+
+def check_study_out(path: Path, force: bool) -> None:
+    """OutputError when the starter study would replace a file without `force`, or cannot be
+    written."""
+    if Path(path).exists() and not force:
+        raise OutputError(f"{path} exists; pass --force to replace it")
+    check_writable(Path(path).parent)
