@@ -20,7 +20,7 @@ from typing import Any
 from harness.common.errors import SEED_MAX
 from harness.common.files import write_json_atomic
 from harness.config.noise_mode import NoiseMode
-from harness.config.study import Study, load_study, read_toml_file, table_field
+from harness.config.study import Study, load_study, table_field
 from harness.flight.laws import LAWS, law_for
 from harness.runs.farm import Farm, executor_factory
 from harness.runs.monte_carlo import MonteCarloJob, run_monte_carlo, write_outputs
@@ -32,6 +32,7 @@ from harness.studies.reproduction import (
     PlanError,
     Progress,
     read_done,
+    read_plan,
     seed_list,
     share,
     shown,
@@ -108,11 +109,7 @@ class LawsPlan:
 def load_laws_plan(path: Path | None = None, quick: bool = False) -> LawsPlan:
     """Read and validate a plan; `quick` takes its [quick] sizes."""
     path = Path(path) if path is not None else default_laws_plan_path()
-    raw = read_toml_file(path, LawsPlanFile, "plan file", PlanError)
-    try:
-        return _build(path, raw, quick)
-    except PlanError as exc:
-        raise PlanError(f"plan file {path}: {exc}") from None
+    return read_plan(path, LawsPlanFile, lambda raw: _build(path, raw, quick))
 
 
 def _build(path: Path, raw: LawsPlanFile, quick: bool) -> LawsPlan:

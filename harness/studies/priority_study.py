@@ -22,7 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from harness.common.files import read_user_file, write_json_atomic, write_text_atomic
-from harness.config.study import Study, load_study, read_toml_file, table_field
+from harness.config.study import Study, load_study, table_field
 from harness.runs.farm import Farm, executor_factory
 from harness.studies.reproduction import (
     DONE,
@@ -32,6 +32,7 @@ from harness.studies.reproduction import (
     Progress,
     load_plan,
     read_done,
+    read_plan,
     run_tune_job,
     seed_list,
     share,
@@ -144,11 +145,7 @@ class PriorityPlan:
 def load_priority_plan(path: Path | None = None, quick: bool = False) -> PriorityPlan:
     """Read and validate a plan; `quick` takes its [quick] sizes."""
     path = Path(path) if path is not None else default_priority_plan_path()
-    raw = read_toml_file(path, PriorityPlanFile, "plan file", PlanError)
-    try:
-        return _build(path, raw, quick)
-    except PlanError as exc:
-        raise PlanError(f"plan file {path}: {exc}") from None
+    return read_plan(path, PriorityPlanFile, lambda raw: _build(path, raw, quick))
 
 
 def _build(path: Path, raw: PriorityPlanFile, quick: bool) -> PriorityPlan:

@@ -22,7 +22,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field, fields, make_dataclass, replace
 from datetime import datetime, timezone
 from pathlib import Path
-from typing import Any, Protocol
+from typing import Any, Protocol, TypeVar
 
 import numpy as np
 import pandas as pd
@@ -50,6 +50,8 @@ from harness.tuning.job import (
     read_history,
 )
 
+F = TypeVar("F")
+P = TypeVar("P")
 RUNS_DIR = "runs"  # sub-run folders under --out (the top-level .gitignore ignores runs/)
 DONE = "done.json"
 INVOCATIONS = "invocations.json"
@@ -218,9 +220,15 @@ class Plan:
 def load_plan(path: Path | None = None, quick: bool = False, seeds: int | None = None) -> Plan:
     """Read and validate a plan; `quick` takes its [quick] sizes, `seeds` N the A/B seeds 1..N."""
     path = Path(path) if path is not None else default_plan_path()
-    raw = read_toml_file(path, PlanFile, "plan file", PlanError)
+    return read_plan(path, PlanFile, lambda raw: _build_plan(path, raw, quick, seeds))
+
+
+def read_plan(path: Path, cls: type[F], build: Callable[[F], P]) -> P:
+    """A plan file read into its file dataclass `cls` (the study file's one validator) and
+    built by `build`; every mistake one PlanError sentence naming the file and the key."""
+    raw = read_toml_file(path, cls, "plan file", PlanError)
     try:
-        return _build_plan(path, raw, quick, seeds)
+        return build(raw)
     except PlanError as exc:
         raise PlanError(f"plan file {path}: {exc}") from None
 

@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="utf-8"?>
 <!--
   Perturbation factors (pullup-jsb).
-  A perturbation case (SPEC §4: nominal, +20 %, -20 %) sets these properties; no XML edit needed.
+  A perturbation case (docs/design.md §3.4: nominal, +20 %, -20 %) sets these properties; no XML edit needed.
   Mass and inertia are scaled through the six inertia point masses (inertia/pointmass-weight-lbs[i]).
 -->
 <system name="perturbation">

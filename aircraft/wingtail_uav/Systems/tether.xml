@@ -4,7 +4,7 @@
   pullup/tether/engaged = 1 (the harness sets it; 0 = released, the default).
   The UAV hangs by its propeller nut (the tether force of the main file acts there) and the
   fitting holds it at the release attitude pullup/tether/theta-rad, phi-rad, so that a perturbed
-  release attitude (SPEC 4: -108 / -72 deg) is what the UAV has at release:
+  release attitude (docs/design.md §3.4: -108 / -72 deg) is what the UAV has at release:
   - force: standard weight plus a critically damped vertical spring (omega 10 rad/s) to the
     anchor altitude pullup/tether/anchor-alt-ft, and a horizontal damper against drift in wind;
   - moment: I * (omega^2 * (g_hold x g) - 2 omega * rate), omega = 20 rad/s, critically damped,
