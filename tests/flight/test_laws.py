@@ -40,12 +40,20 @@ def test_bounds_come_from_each_laws_table(study):
     assert LAWS["fixed-pid"].bounds(study)["kd"] == (0.0001, 0.02)  # Table 1's Kd
 
 
-@pytest.mark.parametrize("name", sorted(p.name for p in (data_dir() / "studies").glob("*.toml")))
+SHIPPED_STUDIES = sorted(
+    p.name
+    for p in (data_dir() / "studies").glob("*.toml")
+    if "[aircraft]" in p.read_text(encoding="utf-8")  # the others are study plans
+)
+
+
+def test_the_shipped_studies_are_found():
+    assert {"paper.toml", "robust.toml", "wingtail_uav.toml"} <= set(SHIPPED_STUDIES)
+
+
+@pytest.mark.parametrize("name", SHIPPED_STUDIES)
 def test_every_shipped_study_keeps_loading(name):
-    path = data_dir() / "studies" / name
-    if "[aircraft]" not in path.read_text(encoding="utf-8"):
-        pytest.skip(f"{name} is a plan, not a study")
-    study = load_study(path)
+    study = load_study(data_dir() / "studies" / name)
     check_study_laws(study)
     assert law_for(study).name == "variable-pid"
 
