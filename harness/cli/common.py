@@ -7,7 +7,7 @@ import os
 import sys
 from collections.abc import Callable
 from pathlib import Path
-from typing import Annotated, TypeVar
+from typing import TYPE_CHECKING, Annotated, TypeVar
 
 import typer
 from rich.console import Console
@@ -15,7 +15,9 @@ from rich.markup import escape
 
 from harness.common.errors import UserError
 from harness.common.paths import aircraft_dir, shadowed_checkout_note
-from harness.config.study import Study
+
+if TYPE_CHECKING:
+    from harness.config.study import Study
 
 EXIT_BROKEN_PIPE = 141  # 128 + SIGPIPE: what a shell reports for a reader that went away
 
