@@ -60,11 +60,6 @@ def table_field(
     return field(metadata=meta)
 
 
-def in_range(lo: float | None = None, hi: float | None = None, *, open_lo: bool = False) -> Any:
-    """Field metadata: the closed (or left-open) interval a number must lie in."""
-    return table_field(lo, hi, open_lo=open_lo)
-
-
 def _choice(*values: str) -> Any:
     """Field metadata: the words a text value may take."""
     return table_field(choices=values)
@@ -87,11 +82,11 @@ class AircraftConfig:
 class SimulationConfig:
     """[simulation]: step, time limit, end of run, ground, divergence, early stop."""
 
-    dt_s: float = in_range(0.0, 0.05, open_lo=True)
-    time_limit_s: float = in_range(1.0, 600.0)
-    cruise_hold_s: float = in_range(0.0, 60.0)
-    ground_alt_m: float = in_range(-500.0, 10000.0)
-    max_rate_dps: float = in_range(0.0, 1e5, open_lo=True)
+    dt_s: float = table_field(0.0, 0.05, open_lo=True)
+    time_limit_s: float = table_field(1.0, 600.0)
+    cruise_hold_s: float = table_field(0.0, 60.0)
+    ground_alt_m: float = table_field(-500.0, 10000.0)
+    max_rate_dps: float = table_field(0.0, 1e5, open_lo=True)
     stop_when_decided: bool
 
 
@@ -99,80 +94,80 @@ class SimulationConfig:
 class ReleaseConfig:
     """[release]: the nominal release state (paper §2.2) and the tethered hang."""
 
-    altitude_m: float = in_range(1.0, 20000.0)
-    phi_deg: float = in_range(-180.0, 180.0)
-    theta_deg: float = in_range(-180.0, 180.0)
-    psi_deg: float = in_range(-360.0, 360.0)
-    hang_time_s: float = in_range(MIN_HANG_S, 600.0)
+    altitude_m: float = table_field(1.0, 20000.0)
+    phi_deg: float = table_field(-180.0, 180.0)
+    theta_deg: float = table_field(-180.0, 180.0)
+    psi_deg: float = table_field(-360.0, 360.0)
+    hang_time_s: float = table_field(MIN_HANG_S, 600.0)
 
 
 @dataclass(frozen=True)
 class StagesConfig:
     """[stages]: thresholds, commands and throttles of the four stages (paper §2.2, Fig. 3)."""
 
-    standby_throttle: float = in_range(0.0, 1.0)
-    release_ax_mps2: float = in_range(-9.8, 9.8)
-    prep_q_cmd_dps: float = in_range(-200.0, 200.0)
-    prep_p_cmd_dps: float = in_range(-200.0, 200.0)
-    prep_throttle: float = in_range(0.0, 1.0)
-    pullup_theta_deg: float = in_range(-90.0, 0.0)
-    pullup_min_ias_mps: float = in_range(0.0, 100.0)
-    pullup_any_theta_ias_mps: float = in_range(0.0, 100.0)
-    pullup_throttle: float = in_range(0.0, 1.0)
-    cruise_theta_deg: float = in_range(-90.0, 45.0)
-    cruise_ias_mps: float = in_range(0.0, 100.0)
+    standby_throttle: float = table_field(0.0, 1.0)
+    release_ax_mps2: float = table_field(-9.8, 9.8)
+    prep_q_cmd_dps: float = table_field(-200.0, 200.0)
+    prep_p_cmd_dps: float = table_field(-200.0, 200.0)
+    prep_throttle: float = table_field(0.0, 1.0)
+    pullup_theta_deg: float = table_field(-90.0, 0.0)
+    pullup_min_ias_mps: float = table_field(0.0, 100.0)
+    pullup_any_theta_ias_mps: float = table_field(0.0, 100.0)
+    pullup_throttle: float = table_field(0.0, 1.0)
+    cruise_theta_deg: float = table_field(-90.0, 45.0)
+    cruise_ias_mps: float = table_field(0.0, 100.0)
 
 
 @dataclass(frozen=True)
 class RateLoopConfig:
     """[rate_loop]: stage-2 pitch- and roll-rate P gains."""
 
-    q_kp_deg_per_dps: float = in_range(0.0, 10.0)
-    p_kp_deg_per_dps: float = in_range(0.0, 10.0)
+    q_kp_deg_per_dps: float = table_field(0.0, 10.0)
+    p_kp_deg_per_dps: float = table_field(0.0, 10.0)
 
 
 @dataclass(frozen=True)
 class PitchCommandConfig:
     """[pitch_command]: the period T of the half-cosine command (Eq. 12)."""
 
-    period_s: float = in_range(0.1, 120.0)
+    period_s: float = table_field(0.1, 120.0)
 
 
 @dataclass(frozen=True)
 class RollHoldConfig:
     """[roll_hold]: the fixed-gain roll-angle PID (aileron deg per deg)."""
 
-    kp: float = in_range(0.0, 100.0)
-    ki: float = in_range(0.0, 100.0)
-    kd: float = in_range(0.0, 100.0)
+    kp: float = table_field(0.0, 100.0)
+    ki: float = table_field(0.0, 100.0)
+    kd: float = table_field(0.0, 100.0)
 
 
 @dataclass(frozen=True)
 class CruiseConfig:
     """[cruise]: stage 4's pitch command and airspeed-hold throttle gains."""
 
-    theta_cmd_deg: float = in_range(-30.0, 45.0)
-    ias_cmd_mps: float = in_range(0.0, 100.0)
-    throttle_kp_per_mps: float = in_range(0.0, 10.0)
-    throttle_ki_per_m: float = in_range(0.0, 10.0)
+    theta_cmd_deg: float = table_field(-30.0, 45.0)
+    ias_cmd_mps: float = table_field(0.0, 100.0)
+    throttle_kp_per_mps: float = table_field(0.0, 10.0)
+    throttle_ki_per_m: float = table_field(0.0, 10.0)
 
 
 @dataclass(frozen=True)
 class ServoConfig:
     """[servo]: nominal dead-zone width and elevon travel."""
 
-    deadzone_deg: float = in_range(0.0, 30.0)
-    elevon_limit_deg: float = in_range(0.0, 90.0, open_lo=True)
+    deadzone_deg: float = table_field(0.0, 30.0)
+    elevon_limit_deg: float = table_field(0.0, 90.0, open_lo=True)
 
 
 @dataclass(frozen=True)
 class SuccessConfig:
     """[success]: the success limits of Table 2."""
 
-    az_max_mps2: float = in_range(0.0, None, open_lo=True)
-    vi_max_mps: float = in_range(0.0, None, open_lo=True)
-    hd_max_m: float = in_range(0.0, None, open_lo=True)
-    alpha_max_deg: float = in_range(0.0, 180.0, open_lo=True)
+    az_max_mps2: float = table_field(0.0, None, open_lo=True)
+    vi_max_mps: float = table_field(0.0, None, open_lo=True)
+    hd_max_m: float = table_field(0.0, None, open_lo=True)
+    alpha_max_deg: float = table_field(0.0, 180.0, open_lo=True)
 
 
 @dataclass(frozen=True)
@@ -191,7 +186,7 @@ class PerturbationConfig:
 class ObjectivesConfig:
     """[objectives]: the failed value and the importance vectors (Tables 3, 7)."""
 
-    failed_value: float = in_range(0.0, None, open_lo=True)
+    failed_value: float = table_field(0.0, None, open_lo=True)
     priorities: dict[str, tuple[float, ...]]
 
 
@@ -202,14 +197,14 @@ class GaConfig:
     "constrained"."""
 
     population: int = table_field(4, 100000, even=True)  # Ps is half, children come in pairs
-    generations: int = in_range(1, 100000)
-    bits_per_gene: int = in_range(2, 30)
-    nominal_only_fraction: float = in_range(0.0, 1.0)
-    normal_crossover: float = in_range(0.0, 1.0)
-    normal_mutation: float = in_range(0.0, 1.0)
-    priority_crossover: float = in_range(0.0, 1.0)
-    priority_mutation: float = in_range(0.0, 1.0)
-    tournament_fraction: float = in_range(0.0, 1.0, open_lo=True)
+    generations: int = table_field(1, 100000)
+    bits_per_gene: int = table_field(2, 30)
+    nominal_only_fraction: float = table_field(0.0, 1.0)
+    normal_crossover: float = table_field(0.0, 1.0)
+    normal_mutation: float = table_field(0.0, 1.0)
+    priority_crossover: float = table_field(0.0, 1.0)
+    priority_mutation: float = table_field(0.0, 1.0)
+    tournament_fraction: float = table_field(0.0, 1.0, open_lo=True)
     segment_scores: tuple[float, ...]
     fc_role: str = _choice("parents", "survival")
     segments: str = _choice("range", "rank")
@@ -220,21 +215,21 @@ class GaConfig:
 class MemsNoiseConfig:
     """Realistic MEMS sensor noise, standard deviations in physical units."""
 
-    theta_deg: float = in_range(0.0, 90.0)
-    q_dps: float = in_range(0.0, 1000.0)
-    ias_mps: float = in_range(0.0, 100.0)
+    theta_deg: float = table_field(0.0, 90.0)
+    q_dps: float = table_field(0.0, 1000.0)
+    ias_mps: float = table_field(0.0, 100.0)
 
 
 @dataclass(frozen=True)
 class Table9Config:
     """The paper's Monte Carlo result (Table 9): runs, extremes over them, success rate."""
 
-    runs: int = in_range(1, 1_000_000)
-    az_max_mps2: float = in_range(0.0, None)
-    vi_max_mps: float = in_range(0.0, None)
-    hd_max_m: float = in_range(0.0, None)
-    alpha_max_deg: float = in_range(0.0, None)
-    success_rate: float = in_range(0.0, 1.0)
+    runs: int = table_field(1, 1_000_000)
+    az_max_mps2: float = table_field(0.0, None)
+    vi_max_mps: float = table_field(0.0, None)
+    hd_max_m: float = table_field(0.0, None)
+    alpha_max_deg: float = table_field(0.0, None)
+    success_rate: float = table_field(0.0, 1.0)
 
 
 @dataclass(frozen=True)
@@ -246,13 +241,13 @@ class MonteCarloConfig:
     Dryden reference wind at 6 m; turbulence_start_s its start after release; snr_db the
     paper's noise level."""
 
-    runs: int = in_range(1, 1_000_000)
+    runs: int = table_field(1, 1_000_000)
     factor: tuple[float, ...]
     wind_mps: tuple[float, ...]
-    headwind_probability: float = in_range(0.0, 1.0)
+    headwind_probability: float = table_field(0.0, 1.0)
     turbulence_mps: tuple[float, ...]
     turbulence_start_s: tuple[float, ...]
-    snr_db: float = in_range(-100.0, 200.0)
+    snr_db: float = table_field(-100.0, 200.0)
     mems: MemsNoiseConfig
     paper: Table9Config
 
@@ -269,8 +264,8 @@ class RobustConfig:
     scenarios for every individual. `metrics`: the four objectives after rp are the nominal
     case's ("nominal", the paper's) or the worst over every passed case ("worst")."""
 
-    scenarios: int = in_range(1, 10_000)
-    scenario_seed: int = in_range(0, SEED_MAX)
+    scenarios: int = table_field(1, 10_000)
+    scenario_seed: int = table_field(0, SEED_MAX)
     noise: str = _choice(*ROBUST_NOISE)
     metrics: str = _choice("nominal", "worst")
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from harness.config.gains import PitchGains
-from harness.config.study import Study, StudyError, gene_bounds, in_range
+from harness.config.study import Study, StudyError, gene_bounds, table_field
 from harness.flight.laws.base import ControlLaw, gene_property, law_property
 from harness.flight.laws.pid import Pid, pid_xml
 from harness.model.fcs_xml import fcs_function, prop, sensor
@@ -27,8 +27,8 @@ class Section:
     ka: tuple[float, ...] = gene_bounds("1/(m/s)^2")
     kb: tuple[float, ...] = gene_bounds("m/s")
     kc: tuple[float, ...] = gene_bounds("1")
-    ias_min_mps: float = in_range(0.0, 200.0)
-    ias_max_mps: float = in_range(0.0, 200.0)
+    ias_min_mps: float = table_field(0.0, 200.0)
+    ias_max_mps: float = table_field(0.0, 200.0)
 
 
 def gain_schedule(
