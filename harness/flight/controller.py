@@ -142,13 +142,26 @@ class PullUpController(StagedSource):
         self._ias_integral = 0.0
 
     def update(self, s: Sensed) -> tuple[float, float, float]:
-        """Advance the stage machine and return (elevator deg, aileron deg, throttle 0..1)."""
+        """Advance the stage machine and return (elevator deg, aileron deg, throttle 0..1).
+
+        Stages 3-4: the law's pitch loop tracks θc (stage 3 the half-cosine of Eq. 12 at
+        constant throttle, stage 4 the climb-to-recover command with airspeed held by throttle),
+        roll held level. de/dt = dθc/dt - dθ/dt, the gyro's q standing for dθ/dt (wings level).
+        """
         t_s, dt_s, ax_mps2, theta_deg, phi_deg, q_dps, p_dps, ias_mps = s
-        stage = self.machine.advance(t_s, ax_mps2, theta_deg, ias_mps)
-        if stage == 3:
-            return self._pullup_law(t_s, dt_s, theta_deg, phi_deg, q_dps, p_dps, ias_mps)
-        if stage == 4:
-            return self._cruise_law(dt_s, theta_deg, phi_deg, q_dps, p_dps, ias_mps)
+        machine = self.machine
+        stage = machine.advance(t_s, ax_mps2, theta_deg, ias_mps)
+        if stage >= 3:
+            if stage == 3:
+                t_cmd = t_s - machine.times[3]
+                cmd, cmd_rate = pitch_command(machine.theta0_deg, t_cmd, self.period_s)
+                throttle = self._pullup_throttle
+            else:
+                cmd, cmd_rate = self._cruise[0], 0.0
+                throttle = self._airspeed_hold(ias_mps, dt_s)
+            self.theta_cmd_deg = cmd
+            elevator = self.pid.update(cmd - theta_deg, cmd_rate - q_dps, ias_mps, dt_s)
+            return elevator, self._roll_hold(phi_deg, p_dps, dt_s), throttle
         if stage == 2:
             return self._rate_loops(q_dps, p_dps)
         return self._standby
@@ -163,21 +176,6 @@ class PullUpController(StagedSource):
         elevator = lim if elevator > lim else (-lim if elevator < -lim else elevator)
         aileron = lim if aileron > lim else (-lim if aileron < -lim else aileron)
         return elevator, aileron, throttle
-
-    def _pullup_law(self, t_s, dt_s, theta_deg, phi_deg, q_dps, p_dps, ias_mps):
-        """Stage 3: the law's pitch loop tracks the half-cosine command at constant throttle.
-        de/dt = dθc/dt - dθ/dt, with the gyro's q standing for dθ/dt (wings level)."""
-        t_cmd = t_s - self.machine.times[3]
-        cmd, cmd_rate = pitch_command(self.machine.theta0_deg, t_cmd, self.period_s)
-        self.theta_cmd_deg = cmd
-        elevator = self.pid.update(cmd - theta_deg, cmd_rate - q_dps, ias_mps, dt_s)
-        return elevator, self._roll_hold(phi_deg, p_dps, dt_s), self._pullup_throttle
-
-    def _cruise_law(self, dt_s, theta_deg, phi_deg, q_dps, p_dps, ias_mps):
-        """Stage 4: climb-to-recover pitch command, airspeed held by throttle."""
-        cmd = self.theta_cmd_deg = self._cruise[0]
-        elevator = self.pid.update(cmd - theta_deg, 0.0 - q_dps, ias_mps, dt_s)
-        return elevator, self._roll_hold(phi_deg, p_dps, dt_s), self._airspeed_hold(ias_mps, dt_s)
 
     def _roll_hold(self, phi_deg: float, p_dps: float, dt_s: float) -> float:
         kp, ki, kd = self._roll_gains

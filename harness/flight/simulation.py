@@ -300,11 +300,11 @@ class _Loop:
         lim = self.study.success
         lim_az, lim_vi, lim_hd = lim.az_max_mps2, lim.vi_max_mps, lim.hd_max_m
         lim_alpha = lim.alpha_max_deg
-        machine, isfinite = ctrl.machine, math.isfinite
+        machine, isfinite, new_sensed = ctrl.machine, math.isfinite, tuple.__new__
         record, commands = self.record, self.commands
         stop_early, pullup, cruise = self.stop_early, PULLUP, CRUISE
         sensed, watched, set_commands, advance = ac.sensed, ac.watched, ac.set_commands, ac.step
-        update = ctrl.update
+        update, cruise_hold_s, cruise_from_s = ctrl.update, sim.cruise_hold_s, math.inf
         az_max, t_az, vi_max, t_vi, hd_max, t_hd, alpha_max, t_alpha = (
             m.az_max_mps2, m.t_az_max_s, m.vi_max_mps, m.t_vi_max_s,
             m.hd_max_m, m.t_hd_max_s, m.alpha_max_deg, m.t_alpha_max_s,
@@ -322,9 +322,10 @@ class _Loop:
                     turbulence_on = True
                 if step > first_step:  # the sensors are valid from the second step on
                     ax, _az, theta, phi, q, p, ias = sensed()
-                    if not abs(q) < max_rate or not abs(p) < max_rate:  # NaN fails too
+                    if not (-max_rate < q < max_rate and -max_rate < p < max_rate):  # NaN too
                         return f"diverged: body rate {q:.4g}, {p:.4g} deg/s at t = {t:.2f} s"
-                    commands = update(Sensed(t, dt, ax, theta, phi, q, p, ias))
+                    # tuple.__new__ makes the same Sensed record as Sensed(...), a call cheaper
+                    commands = update(new_sensed(Sensed, (t, dt, ax, theta, phi, q, p, ias)))
                     set_commands(*commands)
                     if machine.stage == pullup:
                         error = ctrl.theta_cmd_deg - theta
@@ -340,13 +341,13 @@ class _Loop:
                 if tethered:
                     continue
                 stage = machine.stage
-                if abs(az) > az_max:  # the running extremes of DropMetrics.update
+                if az > az_max or -az > az_max:  # the running extremes of DropMetrics.update
                     az_max, t_az = abs(az), t_now
                 if ias_true > vi_max:
                     vi_max, t_vi = ias_true, t_now
                 if release - alt > hd_max:
                     hd_max, t_hd = release - alt, t_now
-                if stage >= pullup and abs(alpha) > alpha_max:
+                if stage >= pullup and (alpha > alpha_max or -alpha > alpha_max):
                     alpha_max, t_alpha = abs(alpha), t_now
                 if alt <= ground:
                     return f"hit the ground at t = {t_now:.2f} s in stage {int(stage)}"
@@ -358,8 +359,11 @@ class _Loop:
                 ):
                     decided = True  # a criterion is broken: the verdict names it
                     break
-                if stage == cruise and self._cruise_done(t_now, climb):
-                    break
+                if stage == cruise:  # the run ends cruise_hold_s into cruise, once it climbs
+                    if cruise_from_s == math.inf:
+                        cruise_from_s = ctrl.stage_times[int(cruise)]
+                    if t_now - cruise_from_s >= cruise_hold_s and climb >= 0.0:
+                        break
         finally:  # the extremes and the tracking sums back into the metrics
             self.t = t_now
             (m.az_max_mps2, m.t_az_max_s, m.vi_max_mps, m.t_vi_max_s,
@@ -368,10 +372,6 @@ class _Loop:
             )  # fmt: skip
             m.track_sq_sum_deg2, m.track_samples = sq_sum, samples
         return (violated_criterion(m, lim) or "") if decided else self._verdict()
-
-    def _cruise_done(self, t_s: float, climb_mps: float) -> bool:
-        held = t_s - self.ctrl.stage_times[int(Stage.MISSION_CRUISE)]
-        return held >= self.study.simulation.cruise_hold_s and climb_mps >= 0.0
 
     def _verdict(self) -> str:
         if self.ctrl.stage != Stage.MISSION_CRUISE:

@@ -49,11 +49,11 @@ class VariablePid(Pid):
 
     def __init__(self, gains: PitchGains, section: Section, limit_deg: float) -> None:
         super().__init__(gains, limit_deg)
-        self.schedule = (gains["ka"], gains["kb"], gains["kc"])
+        self.ka, self.kb, self.kc = gains["ka"], gains["kb"], gains["kc"]
         self.ias_min, self.ias_max = section.ias_min_mps, section.ias_max_mps
 
     def update(self, error_deg: float, error_rate_dps: float, ias_mps: float, dt_s: float) -> float:
-        k = gain_schedule(ias_mps, *self.schedule, self.ias_min, self.ias_max)
+        k = gain_schedule(ias_mps, self.ka, self.kb, self.kc, self.ias_min, self.ias_max)
         return self.command(k, error_deg, error_rate_dps, dt_s)
 
 
