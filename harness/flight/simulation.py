@@ -297,12 +297,16 @@ class _Loop:
         last_step = round(sim.time_limit_s / dt)
         tethered, turbulence_on = True, False
         ground, max_rate, release = sim.ground_alt_m, sim.max_rate_dps, m.release_alt_m
-        lim = self.study.success
-        lim_az, lim_vi, lim_hd = lim.az_max_mps2, lim.vi_max_mps, lim.hd_max_m
-        lim_alpha = lim.alpha_max_deg
+        lim, inf = self.study.success, math.inf
+        # a run that stops once decided stops at these (a limit reached); else it never stops
+        stop_az, stop_vi, stop_hd, stop_alpha = (
+            (lim.az_max_mps2, lim.vi_max_mps, lim.hd_max_m, lim.alpha_max_deg)
+            if self.stop_early
+            else (inf, inf, inf, inf)
+        )
         machine, isfinite, new_sensed = ctrl.machine, math.isfinite, tuple.__new__
         record, commands = self.record, self.commands
-        stop_early, pullup, cruise = self.stop_early, PULLUP, CRUISE
+        pullup, cruise = PULLUP, CRUISE
         sensed, watched, set_commands, advance = ac.sensed, ac.watched, ac.set_commands, ac.step
         update, cruise_hold_s, cruise_from_s = ctrl.update, sim.cruise_hold_s, math.inf
         az_max, t_az, vi_max, t_vi, hd_max, t_hd, alpha_max, t_alpha = (
@@ -341,24 +345,24 @@ class _Loop:
                 if tethered:
                     continue
                 stage = machine.stage
-                if az > az_max or -az > az_max:  # the running extremes of DropMetrics.update
+                # The running extremes of DropMetrics.update, each checked against its stop
+                # limit when it grows (the values are finite here).
+                if az > az_max or -az > az_max:
                     az_max, t_az = abs(az), t_now
+                    decided = decided or az_max >= stop_az
                 if ias_true > vi_max:
                     vi_max, t_vi = ias_true, t_now
+                    decided = decided or vi_max >= stop_vi
                 if release - alt > hd_max:
                     hd_max, t_hd = release - alt, t_now
+                    decided = decided or hd_max >= stop_hd
                 if stage >= pullup and (alpha > alpha_max or -alpha > alpha_max):
                     alpha_max, t_alpha = abs(alpha), t_now
+                    decided = decided or alpha_max >= stop_alpha
                 if alt <= ground:
                     return f"hit the ground at t = {t_now:.2f} s in stage {int(stage)}"
-                if stop_early and not (
-                    az_max < lim_az
-                    and vi_max < lim_vi
-                    and hd_max < lim_hd
-                    and alpha_max < lim_alpha
-                ):
-                    decided = True  # a criterion is broken: the verdict names it
-                    break
+                if decided:
+                    break  # a criterion is broken: the verdict names it
                 if stage == cruise:  # the run ends cruise_hold_s into cruise, once it climbs
                     if cruise_from_s == math.inf:
                         cruise_from_s = ctrl.stage_times[int(cruise)]
