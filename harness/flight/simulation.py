@@ -307,7 +307,7 @@ class _Loop:
         machine, isfinite, new_sensed = ctrl.machine, math.isfinite, tuple.__new__
         record, commands = self.record, self.commands
         pullup, cruise = PULLUP, CRUISE
-        sensed, watched, set_commands, advance = ac.sensed, ac.watched, ac.set_commands, ac.step
+        observe, set_commands, advance = ac.observe, ac.set_commands, ac.step
         update, cruise_hold_s, cruise_from_s = ctrl.update, sim.cruise_hold_s, math.inf
         az_max, t_az, vi_max, t_vi, hd_max, t_hd, alpha_max, t_alpha = (
             m.az_max_mps2, m.t_az_max_s, m.vi_max_mps, m.t_vi_max_s,
@@ -315,6 +315,7 @@ class _Loop:
         )  # fmt: skip
         sq_sum, samples = m.track_sq_sum_deg2, m.track_samples
         t_now, decided = 0.0, False
+        ax = theta = phi = q = p = ias = math.nan  # sensed after each step, used in the next
         try:
             for step in range(first_step, last_step):
                 t = step * dt
@@ -325,7 +326,6 @@ class _Loop:
                     ac.start_turbulence()
                     turbulence_on = True
                 if step > first_step:  # the sensors are valid from the second step on
-                    ax, _az, theta, phi, q, p, ias = sensed()
                     if not (-max_rate < q < max_rate and -max_rate < p < max_rate):  # NaN too
                         return f"diverged: body rate {q:.4g}, {p:.4g} deg/s at t = {t:.2f} s"
                     # tuple.__new__ makes the same Sensed record as Sensed(...), a call cheaper
@@ -339,7 +339,7 @@ class _Loop:
                     self._record(t, commands)
                 advance()
                 t_now = t + dt
-                alt, ias_true, alpha, az, climb = watched()
+                alt, ias_true, alpha, az, climb, ax, _az, theta, phi, q, p, ias = observe()
                 if not isfinite(alt + ias_true + alpha + az):
                     return f"diverged: non-finite state at t = {t_now:.2f} s"
                 if tethered:

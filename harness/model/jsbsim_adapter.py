@@ -94,7 +94,7 @@ TRUTH_NAMES = (
 
 # The few true values the runner folds into the metrics every step, in this order:
 # altitude (ft), IAS (ft/s), alpha (deg), body-z load factor (g), climb rate (ft/s); `watched`
-# returns them as m, m/s, deg, m/s² (specific force) and m/s.
+# (`observe`) returns them as m, m/s, deg, m/s² (specific force) and m/s.
 WATCHED = (
     "position/h-sl-ft",
     "velocities/vc-fps",
@@ -227,26 +227,26 @@ class JSBSimAircraft:
 
     def _bind_loop(self) -> None:
         """The per-step calls of the closed loop, bound to cached property nodes: `step`,
-        `sensed`, `watched` and `set_commands` (plain closures, no per-step lookups)."""
-        get = [self._node(n).get_double_value for n in (*SENSED, *WATCHED)]
-        ax, az, theta, phi, q, p, ias, h, vc, alpha, nz, hdot = get
+        `observe` and `set_commands` (plain closures, no per-step lookups)."""
+        get = [self._node(n).get_double_value for n in (*WATCHED, *SENSED)]
+        h, vc, alpha, nz, hdot, ax, az, theta, phi, q, p, ias = get
         elevator = self._node("fcs/elevator-cmd-norm").set_double_value
         aileron = self._node("fcs/aileron-cmd-norm").set_double_value
         throttle_cmd = self._throttle
         lim = self.surface_limit_deg
 
-        def sensed() -> tuple[float, ...]:
-            """The sensed signals, in the order of `SENSED` (SI and degrees).
+        def observe() -> tuple[float, ...]:
+            """After a step, in SI and degrees: the values of `WATCHED` (altitude m, IAS m/s,
+            alpha deg, body-z specific force m/s², climb rate m/s), then the sensed signals in
+            the order of `SENSED`.
 
-            The FCS computes them at the start of each step from the state the previous step
-            left, so after step k they describe the state after step k-1 (one step of sensor
-            latency); they are valid only after the first step."""
-            return ax(), az(), theta(), phi(), q(), p(), ias()
-
-        def watched() -> tuple[float, ...]:
-            """The values of `WATCHED` in SI: altitude m, IAS m/s, alpha deg, body-z specific
-            force m/s², climb rate m/s."""
-            return h() * FT, vc() * FT, alpha(), nz() * -G0, hdot() * FT
+            The FCS computes the sensed signals at the start of each step from the state the
+            previous step left, so after step k they describe the state after step k-1 (one
+            step of sensor latency); they are valid only after the first step."""
+            return (
+                h() * FT, vc() * FT, alpha(), nz() * -G0, hdot() * FT,
+                ax(), az(), theta(), phi(), q(), p(), ias(),
+            )  # fmt: skip
 
         def set_commands(elevator_deg: float, aileron_deg: float, throttle: float) -> None:
             """Elevator and aileron commands in degrees (JSBSim signs: + elevator = TE down,
@@ -256,7 +256,7 @@ class JSBSimAircraft:
             throttle_cmd(throttle)
 
         self.step = self.fdm.run  # advance one time step; False when JSBSim itself stops
-        self.sensed, self.watched, self.set_commands = sensed, watched, set_commands
+        self.observe, self.set_commands = observe, set_commands
 
     # -- set-up -------------------------------------------------------------------------------
     def reset(

@@ -100,14 +100,14 @@ def test_a_low_release_hits_the_ground(simulator, default_gains):
 def test_a_nan_state_is_a_failed_run_not_an_exception(study, default_gains, monkeypatch):
     sim = DropSimulator(study)
     calls = {"n": 0}
-    real = sim.aircraft.watched
+    real = sim.aircraft.observe
 
     def poisoned() -> list[float]:
         calls["n"] += 1
         values = real()
         return [math.nan, *values[1:]] if calls["n"] > 300 else values
 
-    monkeypatch.setattr(sim.aircraft, "watched", poisoned)
+    monkeypatch.setattr(sim.aircraft, "observe", poisoned)
     result = sim.run(default_gains, DropSetup())
     assert not result.success
     assert result.reason.startswith("diverged: non-finite state")
