@@ -7,7 +7,6 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
 import typer
-from rich.table import Table
 
 from harness.cli import app
 from harness.cli.common import (
@@ -18,11 +17,14 @@ from harness.cli.common import (
     console,
     out_untouched,
     print_sources,
+    titled_table,
     user_errors,
 )
 from harness.common.paths import aircraft_dir
 
 if TYPE_CHECKING:  # the library is imported by each command itself, when it runs
+    from rich.table import Table
+
     from harness.config.study import Study
     from harness.model.aircraft_info import AircraftInfo
 
@@ -114,7 +116,7 @@ def summary_table(i: AircraftInfo) -> Table:
         ("neutral point x", f"{i.neutral_point_x_m:.4f} m"),
         ("static margin", f"{100 * i.static_margin_mac:.1f} % MAC"),
     )
-    table = Table(title=f"{i.name}: the JSBSim model", title_justify="left")
+    table = titled_table(f"{i.name}: the JSBSim model")
     table.add_column("quantity")
     table.add_column("value", justify="right")
     for row in rows:
@@ -124,7 +126,7 @@ def summary_table(i: AircraftInfo) -> Table:
 
 def trim_table(i: AircraftInfo, altitude_m: float) -> Table:
     """The level-flight trim table."""
-    table = Table(title=f"level-flight trim at {altitude_m:g} m", title_justify="left")
+    table = titled_table(f"level-flight trim at {altitude_m:g} m")
     for column in ("TAS (m/s)", "α (°)", "elevon (°)", "throttle"):
         table.add_column(column, justify="right")
     for r in i.trim:

@@ -17,6 +17,8 @@ from harness.common.errors import UserError
 from harness.common.paths import aircraft_dir, shadowed_checkout_note
 
 if TYPE_CHECKING:
+    from rich.table import Table
+
     from harness.config.study import Study
 
 EXIT_BROKEN_PIPE = 141  # 128 + SIGPIPE: what a shell reports for a reader that went away
@@ -63,6 +65,14 @@ SchedulerOption = Annotated[
 ForceOption = Annotated[
     bool, typer.Option("--force", help="Replace an earlier run of this command in OUT.")
 ]
+
+
+def titled_table(title: str) -> Table:
+    """A rich table with its title on the left (rich.table is loaded when a command draws
+    one, not by `--help`)."""
+    from rich.table import Table
+
+    return Table(title=title, title_justify="left")
 
 
 def user_errors(

@@ -8,7 +8,6 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
 import typer
-from rich.table import Table
 
 from harness.cli import app
 from harness.cli.common import (
@@ -20,14 +19,17 @@ from harness.cli.common import (
     err_console,
     out_untouched,
     print_sources,
+    titled_table,
     user_errors,
 )
 from harness.cli.view import print_view_hint
 from harness.config.noise_mode import NoiseMode
 
 if TYPE_CHECKING:  # the library is imported by the command itself, when it runs
+    from rich.table import Table
+
     from harness.runs.drop import DropOutcome
-    from harness.runs.monte_carlo import SampleRef
+    from harness.runs.samples import SampleRef
 
 
 class WindFrom(str, Enum):
@@ -101,7 +103,7 @@ def run_drop(
 
 
 def _sample_ref(seed: int | None, index: int | None, noise: NoiseMode) -> SampleRef | None:
-    from harness.runs.monte_carlo import MonteCarloError, SampleRef
+    from harness.runs.samples import MonteCarloError, SampleRef
 
     if seed is None and index is None:
         return None
@@ -114,7 +116,7 @@ def metrics_table(outcome: DropOutcome, case: str) -> Table:
     """The drop's metrics beside the success limits, and its stage entry times."""
     s, limits = outcome.result.summary(), outcome.study.success
     verdict = "[green]success[/]" if outcome.result.success else f"[red]failed[/]: {s['reason']}"
-    table = Table(title=f"drop, {case} case: {verdict}", title_justify="left")
+    table = titled_table(f"drop, {case} case: {verdict}")
     for column in ("metric", "value", "limit", "at t (s)"):
         table.add_column(column, justify="left" if column == "metric" else "right")
     rows = (

@@ -7,8 +7,6 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
 import typer
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
-from rich.table import Table
 
 from harness.cli import app
 from harness.cli.common import (
@@ -21,12 +19,16 @@ from harness.cli.common import (
     console,
     out_untouched,
     print_sources,
+    titled_table,
     user_errors,
 )
 from harness.cli.view import print_view_hint
 from harness.config.noise_mode import NoiseMode
 
 if TYPE_CHECKING:  # the library is imported by the command itself, when it runs
+    from rich.progress import Progress
+    from rich.table import Table
+
     from harness.runs.monte_carlo import Extreme, MonteCarloResult
 
 # (metric key, Table 9 label, key of the paper's value in [monte_carlo.paper])
@@ -89,6 +91,8 @@ def monte_carlo(
 
 
 def _progress() -> Progress:
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
+
     return Progress(
         "[progress.description]{task.description}",
         BarColumn(),
@@ -103,9 +107,7 @@ def table9(result: MonteCarloResult) -> Table:
     """The extremes over all runs and over the successful ones beside the paper's (all of its
     runs succeeded), and the success rate with its 95 % Wilson interval."""
     s, paper = result.summary, result.study.monte_carlo.paper
-    table = Table(
-        title=f"Table 9: {s.runs} runs, noise {result.job.noise.value}", title_justify="left"
-    )
+    table = titled_table(f"Table 9: {s.runs} runs, noise {result.job.noise.value}")
     columns = ("metric", "max, all runs", "run", "max, successful", "run", f"paper ({paper.runs})")
     for column in columns:
         table.add_column(column, justify="left" if column == "metric" else "right")
@@ -128,7 +130,7 @@ def _by_metric(extremes: Sequence[Extreme]) -> dict[str, tuple[str, str]]:
 
 def worst_runs(result: MonteCarloResult) -> Table:
     """The failed runs with their reasons (the first few), else the run of each extreme."""
-    table = Table(title="worst runs", title_justify="left")
+    table = titled_table("worst runs")
     table.add_column("index", justify="right")
     table.add_column("why")
     failures = result.summary.failures

@@ -8,7 +8,6 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
 import typer
-from rich.table import Table
 
 from harness.cli import app
 from harness.cli.common import (
@@ -18,11 +17,14 @@ from harness.cli.common import (
     console,
     out_untouched,
     print_sources,
+    titled_table,
     user_errors,
 )
 from harness.cli.view import print_view_hint
 
 if TYPE_CHECKING:  # the library is imported by the command itself, when it runs
+    from rich.table import Table
+
     from harness.runs.replay import Replay
 
 
@@ -86,7 +88,7 @@ def replay_command(
 def table10(rp: Replay) -> Table:
     """The paper's Table 10: each metric of the simulation and the log, bias and times."""
     verdict = "" if rp.result.success else f" (simulation: {rp.result.reason})"
-    table = Table(title=f"Table 10, {rp.name}, {rp.mode} loop{verdict}", title_justify="left")
+    table = titled_table(f"Table 10, {rp.name}, {rp.mode} loop{verdict}")
     for column in ("metric", "sim", "log", "bias", "t sim (s)", "t log (s)"):
         table.add_column(column, justify="left" if column == "metric" else "right")
     for r in rp.rows:
@@ -98,7 +100,7 @@ def table10(rp: Replay) -> Table:
 
 def fit_table(rp: Replay) -> Table:
     """Per-channel fit statistics on the log's time grid."""
-    table = Table(title="fit, simulation against log", title_justify="left")
+    table = titled_table("fit, simulation against log")
     for column in ("channel", "samples", "RMSE", "NRMSE", "Theil's U"):
         table.add_column(column, justify="left" if column == "channel" else "right")
     for row in rp.fit.itertuples(index=False):

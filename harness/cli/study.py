@@ -3,21 +3,16 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
-from rich.progress import (
-    BarColumn,
-    MofNCompleteColumn,
-    Progress,
-    TaskID,
-    TextColumn,
-    TimeElapsedColumn,
-)
 
 from harness.cli import app
 from harness.cli.common import WorkersOption, console, print_sources, user_errors
 from harness.cli.view import print_view_hint
+
+if TYPE_CHECKING:
+    from rich.progress import TaskID
 
 study_app = typer.Typer(help="Reproduce a paper's studies in one command.", no_args_is_help=True)
 app.add_typer(study_app, name="study")
@@ -74,6 +69,14 @@ class SubRunBar:
     """Two bars: the sub-runs of the study, and the steps of the current one."""
 
     def __init__(self, title: str = "study paper") -> None:
+        from rich.progress import (
+            BarColumn,
+            MofNCompleteColumn,
+            Progress,
+            TextColumn,
+            TimeElapsedColumn,
+        )
+
         self.title = title
         self.progress = Progress(
             TextColumn("[bold]{task.description}"),

@@ -8,7 +8,6 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
 import typer
-from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
 from harness.cli import app
 from harness.cli.common import (
@@ -24,6 +23,8 @@ from harness.cli.common import (
 from harness.cli.view import print_view_hint
 
 if TYPE_CHECKING:  # the library is imported by the command itself, when it runs
+    from rich.progress import Progress
+
     from harness.tuning.job import GenerationReport, TuneResult
 
 
@@ -118,6 +119,14 @@ def tune(
 
 
 def _progress() -> Progress:
+    from rich.progress import (
+        BarColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
+
     return Progress(
         TextColumn("[bold]generation {task.fields[gen]}"),
         BarColumn(),

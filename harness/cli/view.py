@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import shlex
-import webbrowser
 from pathlib import Path
 from typing import Annotated
 
@@ -50,4 +49,6 @@ def view(
         line = f"wrote {page.path} ({page.kind}, {size}, {took})"
         console.print(escape(line), soft_wrap=True, highlight=False)
     if open_page:
+        import webbrowser
+
         webbrowser.open(result.path.resolve().as_uri())

@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+import csv
 import json
 import math
 import os
 import shutil
 import tempfile
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
@@ -245,3 +246,19 @@ def write_csv_atomic(
     """Write a DataFrame as CSV (no index) atomically; `float_format` None writes the shortest
     text that reads back to the same float."""
     write_atomic(path, lambda tmp: frame.to_csv(tmp, index=False, float_format=float_format))
+
+
+def write_rows_csv_atomic(
+    path: Path, header: Sequence[str], rows: Iterable[Sequence[float]], float_format: str = "%.6g"
+) -> None:
+    """Write rows of floats as CSV atomically, byte for byte as `write_csv_atomic` writes a
+    float DataFrame (pandas' `to_csv`: `float_format % value`, NaN as an empty field, the same
+    csv quoting and line ending), without importing pandas."""
+
+    def write(tmp: Path) -> None:
+        with tmp.open("w", encoding="utf-8", newline="") as f:
+            out = csv.writer(f, lineterminator=os.linesep)
+            out.writerow(header)
+            out.writerows(["" if v != v else float_format % v for v in row] for row in rows)
+
+    write_atomic(path, write)

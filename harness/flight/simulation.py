@@ -9,10 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Protocol
-
-import numpy as np
-import pandas as pd
+from typing import TYPE_CHECKING, Protocol
 
 from harness.common.errors import UserError, check_number, check_seed
 from harness.config.gains import PitchGains
@@ -20,6 +17,7 @@ from harness.config.study import ReleaseConfig, Study, StudyError, field_range, 
 from harness.flight.controller import Sensed, Stage, StageMachine
 from harness.flight.laws import command_source
 from harness.flight.metrics import DropMetrics, violated_criterion
+from harness.flight.timeseries import TimeSeries
 from harness.model.jsbsim_adapter import (
     TRUTH_NAMES,
     Atmosphere,
@@ -28,6 +26,9 @@ from harness.model.jsbsim_adapter import (
     Scales,
     SensorNoise,
 )
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 
 class CaseError(UserError):
@@ -101,7 +102,13 @@ class DropResult:
     metrics: DropMetrics
     end_s: float
     steps: int
-    timeseries: pd.DataFrame | None = None
+    series: TimeSeries | None = None  # the per-step record of `DropSimulator.run(record=True)`
+
+    @property
+    def timeseries(self) -> pd.DataFrame | None:
+        """The recorded time series as a DataFrame (pandas is imported on first use), or None
+        when the run was not recorded."""
+        return None if self.series is None else self.series.frame
 
     def summary(self) -> dict[str, object]:
         """Plain-data summary (the `run-drop --json` object)."""
@@ -266,7 +273,7 @@ class DropSimulator:
         result = DropResult(success, reason, metrics, loop.t, steps)
         metrics.stage_times_s = dict(ctrl.stage_times)
         if record:
-            result.timeseries = pd.DataFrame(np.asarray(loop.rows), columns=list(RECORD_COLUMNS))
+            result.series = TimeSeries(RECORD_COLUMNS, loop.rows)
         return result
 
 

@@ -4,17 +4,18 @@
     log = read_log("flight.ulg")          # or .BIN (ArduPilot DataFlash) or .csv
     log.data["theta_deg"], log.metadata.channel_sources
 
+The readers (and pandas, which they need) are imported when a log is read: the schema and
+its sidecar alone, e.g. for writing a simulated run's log, load neither.
+
 May import: `harness.common`.
 """
 
 from __future__ import annotations
 
+import importlib
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from harness.logs import dataflash, ulog
-from harness.logs.assemble import DEFAULT_RATE_HZ
-from harness.logs.csv_reader import read_csv_log
-from harness.logs.dataflash import read_dataflash
 from harness.logs.mapping import SurfaceChannel, SurfaceMapping
 from harness.logs.schema import (
     COLUMNS,
@@ -28,7 +29,11 @@ from harness.logs.schema import (
     validate,
     write_csv,
 )
-from harness.logs.ulog import read_ulog
+
+if TYPE_CHECKING:
+    from harness.logs.csv_reader import read_csv_log
+    from harness.logs.dataflash import read_dataflash
+    from harness.logs.ulog import read_ulog
 
 __all__ = [
     "COLUMNS", "COMMANDS", "FORMATS", "REQUIRED", "FlightLog", "LogError", "LogMetadata",
@@ -37,6 +42,14 @@ __all__ = [
 ]
 
 FORMATS = ("ulog", "dataflash", "csv")
+_READERS = {"read_csv_log": "csv_reader", "read_dataflash": "dataflash", "read_ulog": "ulog"}
+
+
+def __getattr__(name: str) -> object:
+    """A reader, imported from its module on first use."""
+    if name not in _READERS:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    return getattr(importlib.import_module(f"{__name__}.{_READERS[name]}"), name)
 _EXTENSIONS = {".ulg": "ulog", ".bin": "dataflash", ".csv": "csv"}
 
 
@@ -49,6 +62,8 @@ def _require_file(path: Path) -> None:
 
 def detect_format(path: str | Path) -> str:
     """'ulog', 'dataflash' or 'csv' from the magic bytes, else from the extension."""
+    from harness.logs import dataflash, ulog
+
     path = Path(path)
     _require_file(path)
     with path.open("rb") as fh:
@@ -73,6 +88,11 @@ def read_log(path: str | Path, format: str = "auto",
     mapping: a SurfaceMapping for ULog/DataFlash commands, or a {canonical: csv column} dict.
     rate_hz: output rate (Hz); binary logs default to 50 Hz, CSVs are kept as written.
     """
+    from harness.logs.assemble import DEFAULT_RATE_HZ
+    from harness.logs.csv_reader import read_csv_log
+    from harness.logs.dataflash import read_dataflash
+    from harness.logs.ulog import read_ulog
+
     fmt = detect_format(path) if format == "auto" else format
     if fmt not in FORMATS:
         raise LogError(f"the log format '{format}' is unknown: use one of {FORMATS} or 'auto'.")

@@ -1,4 +1,7 @@
-"""Canonical flight-log schema: a wide, SI, uniformly sampled DataFrame plus a JSON sidecar."""
+"""Canonical flight-log schema: a wide, SI, uniformly sampled DataFrame plus a JSON sidecar.
+
+The column names and the sidecar need no pandas; it is imported by what builds or reads a frame.
+"""
 
 from __future__ import annotations
 
@@ -7,13 +10,15 @@ import json
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
 
 from harness.common.errors import UserError
 from harness.common.files import write_csv_atomic, write_text_atomic
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 
 class LogError(UserError):
@@ -104,6 +109,8 @@ def validate(data: pd.DataFrame) -> tuple[str, ...]:
 
 def conform(data: pd.DataFrame) -> tuple[pd.DataFrame, tuple[str, ...]]:
     """Validate, add missing optional channels as NaN, keep canonical columns in order."""
+    import pandas as pd
+
     missing = validate(data)
     out = pd.DataFrame({c: data[c].astype(float) if c in data else np.nan for c in COLUMNS})
     return out.reset_index(drop=True), missing
@@ -175,6 +182,8 @@ def uniform_grid(t_start: float, t_end: float, rate_hz: float) -> np.ndarray:
 
 def resample(log: FlightLog, rate_hz: float) -> FlightLog:
     """Resample onto a uniform grid at rate_hz (Hz), from the first to the last sample."""
+    import pandas as pd
+
     t = log.data["t_s"].to_numpy(dtype=float)
     grid = uniform_grid(t[0], t[-1], rate_hz)
     cols = {c: resample_channel(c, t, log.data[c].to_numpy(), grid) for c in COLUMNS[1:]}
@@ -198,6 +207,8 @@ def write_csv(log: FlightLog, path: str | os.PathLike[str]) -> Path:
 
 def read_canonical_csv(path: str | os.PathLike[str]) -> FlightLog:
     """Read a canonical CSV and, when present, its `.meta.json` sidecar."""
+    import pandas as pd
+
     p = Path(path)
     try:
         data = pd.read_csv(p)

@@ -13,11 +13,14 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import defusedxml.ElementTree as SafeET
-import pandas
 
 from harness.common.paths import jsbsim_root
+
+if TYPE_CHECKING:
+    import pandas
 
 os.environ.setdefault("JSBSIM_DEBUG", "0")  # silence the constructor banner in every process
 import jsbsim
@@ -471,6 +474,8 @@ def si_log_frame(raw: pandas.DataFrame, channels: dict[str, str]) -> pandas.Data
     """A JSBSim CSV log (columns named by property, with or without JSBSim's `/fdm/jsbsim/`
     prefix) in SI: the `TRUTH` properties become the `TRUTH_NAMES` columns, each property of
     `channels` (already SI) is renamed to its value."""
+    import pandas
+
     raw = raw.rename(columns=lambda c: c.strip().removeprefix("/fdm/jsbsim/"))
     out = pandas.DataFrame(index=raw.index)
     for (prop, factor), name in zip(TRUTH, TRUTH_NAMES):

@@ -1,6 +1,6 @@
 """Jobs made of drops: the worker farm that flies them on local processes or a Dask cluster
-(`farm`), the run-drop job (`drop`), the Monte Carlo of paper §4.2 (`monte_carlo`) and the
-flight-log replay (`replay`).
+(`farm`), the run-drop job (`drop`), the Monte Carlo of paper §4.2 (its draws in `samples`, the
+job in `monte_carlo`) and the flight-log replay (`replay`).
 
 May import: `harness.common`, `harness.config`, `harness.model`, `harness.flight`, `harness.logs`.
 """

@@ -5,14 +5,19 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
-from harness.common.files import output_dir, write_csv_atomic, write_json_atomic, write_text_atomic
+from harness.common.files import (
+    output_dir,
+    write_json_atomic,
+    write_rows_csv_atomic,
+    write_text_atomic,
+)
 from harness.config.gains import PitchGains
 from harness.config.study import Study, load_study
 from harness.flight.laws import check_gains, load_gains
 from harness.flight.simulation import DropResult, DropSetup, DropSimulator, case_factor, check_setup
 from harness.logs import COLUMNS, LogMetadata
 from harness.logs.schema import sidecar_path
-from harness.runs.monte_carlo import SampleRef, sample_setup
+from harness.runs.samples import SampleRef, sample_setup
 
 # Columns of timeseries.csv, in order: the canonical flight-log channels first (docs/log-schema.md),
 # then the simulation's own.
@@ -81,13 +86,13 @@ def write_drop_outputs(
     outcome: DropOutcome, out: Path, title: str, plot: bool = True
 ) -> list[Path]:
     """Write timeseries.csv (with its flight-log sidecar timeseries.meta.json), summary.json
-    and, with `plot`, drop.png into `out`; return their paths. (matplotlib is imported only to
-    draw the figure.)"""
+    and, with `plot`, drop.png into `out`; return their paths. (Only the figure needs pandas
+    and matplotlib: each is imported when it is drawn.)"""
     output_dir(out)
-    frame = outcome.result.timeseries
-    assert frame is not None
+    series = outcome.result.series
+    assert series is not None
     paths = [out / "timeseries.csv", out / "summary.json"]
-    write_csv_atomic(paths[0], frame[list(TIMESERIES_COLUMNS)])
+    write_rows_csv_atomic(paths[0], TIMESERIES_COLUMNS, series.select(TIMESERIES_COLUMNS))
     paths.insert(1, sidecar_path(paths[0]))
     write_text_atomic(paths[1], timeseries_metadata(outcome).to_json() + "\n")
     gains = outcome.gains
@@ -99,5 +104,5 @@ def write_drop_outputs(
         from harness.flight.plots import Trace, drop_figure
 
         paths.append(out / "drop.png")
-        save_figure(drop_figure([Trace(frame)], title=title), paths[3])
+        save_figure(drop_figure([Trace(series.frame)], title=title), paths[3])
     return paths

@@ -39,7 +39,7 @@ from harness.nsga2 import (
     state_to_dict,
 )
 from harness.runs.farm import Farm
-from harness.runs.monte_carlo import scenario_setups
+from harness.runs.samples import scenario_setups
 from harness.tuning.plots import write_tuning_figures
 from harness.tuning.problem import DropProblem
 

@@ -1,4 +1,6 @@
-"""The command line answers at once: importing it loads none of the heavy libraries."""
+"""The command line answers at once: `--help` loads none of the library, and `run-drop --json
+--no-plot` flies and writes its files without pandas or matplotlib. Behaviour, not timing: each
+case runs in a fresh interpreter and reports which modules it loaded."""
 
 from __future__ import annotations
 
@@ -7,56 +9,111 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 REPO = Path(__file__).resolve().parents[2]
-HEAVY = ("matplotlib", "pandas", "jsbsim", "lxml", "numpy")
+HEAVY = ("matplotlib", "pandas", "jsbsim", "lxml", "numpy", "scipy", "pydantic")
+RENDER = ("rich.table", "rich.progress")  # imported by the functions that draw tables and bars
+# What `pullup-jsb --help` may load of ours: the command modules, their shared options and the
+# two small modules whose names they offer as choices and defaults.
+HELP_MODULES = {"harness", "harness.common", "harness.common.errors", "harness.common.paths",
+                "harness.config", "harness.config.noise_mode"}  # fmt: skip
+HELP_CODE = (
+    "from typer.testing import CliRunner\nfrom harness.cli import app\n"
+    "r = CliRunner().invoke(app, {args!r})\nassert r.exit_code == 0, r.output\n"
+    "for name in {names!r}:\n    assert name in r.output, name"
+)
+COMMANDS = ("run-drop", "tune", "monte-carlo", "replay", "aircraft", "export-fcs", "study", "view")
 
 
-def _loaded_after(code: str) -> dict[str, bool]:
-    """Which HEAVY modules a fresh interpreter has loaded after running `code`."""
-    report = f"print(json.dumps({{m: m in sys.modules for m in {HEAVY!r}}}))"
-    probe = f"{code}\nimport json, sys\n{report}"
+def _loaded_after(code: str, cwd: Path = REPO) -> set[str]:
+    """The modules a fresh interpreter has loaded after running `code`."""
+    probe = f"{code}\nimport json, sys\nprint(json.dumps(sorted(sys.modules)))"
     out = subprocess.run(
-        [sys.executable, "-c", probe], cwd=REPO, capture_output=True, text=True, check=True
+        [sys.executable, "-c", probe], cwd=cwd, capture_output=True, text=True, check=True
     )
-    return json.loads(out.stdout.strip().splitlines()[-1])
+    return set(json.loads(out.stdout.strip().splitlines()[-1]))
 
 
-def test_importing_the_cli_loads_no_heavy_library() -> None:
-    """`import harness.cli` (what `pullup-jsb --help` needs) loads no plotting, table or
-    simulation library; each command imports its own when it runs."""
-    assert _loaded_after("import harness.cli") == {m: False for m in HEAVY}
+def _present(loaded: set[str], names: tuple[str, ...]) -> set[str]:
+    return {n for n in names if n in loaded}
 
 
-def test_help_lists_every_command_without_heavy_libraries() -> None:
-    """`pullup-jsb --help` renders every command while loading none of them."""
-    code = (
-        "import contextlib, io\nfrom typer.testing import CliRunner\nfrom harness.cli import app\n"
-        "r = CliRunner().invoke(app, ['--help'])\nassert r.exit_code == 0, r.output\n"
-        "for name in ('run-drop', 'tune', 'monte-carlo', 'replay', 'aircraft', 'export-fcs', "
-        "'study'):\n    assert name in r.output, name"
-    )
-    assert _loaded_after(code) == {m: False for m in HEAVY}
+def _ours(loaded: set[str]) -> set[str]:
+    """The harness modules loaded, the command modules aside."""
+    return {m for m in loaded if m.split(".")[0] == "harness" and not m.startswith("harness.cli")}
 
 
-def test_the_probe_sees_a_heavy_import() -> None:
-    """The probe itself is not blind: a module that imports the simulation loads JSBSim."""
-    loaded = _loaded_after("import harness.flight.simulation")
-    assert loaded["jsbsim"] and loaded["pandas"]
+def test_importing_the_cli_loads_neither_library_nor_renderers() -> None:
+    """`import harness.cli` loads no plotting, numeric, table or progress-bar module and none
+    of the library beyond the names the options offer."""
+    loaded = _loaded_after("import harness.cli")
+    assert _present(loaded, HEAVY + RENDER) == set()
+    assert _ours(loaded) == HELP_MODULES
 
 
-def test_run_drop_no_plot_skips_the_figure_and_matplotlib(tmp_path: Path) -> None:
-    """`run-drop --json --no-plot` writes the time series and the summary (the same summary as
-    with the figure) but no drop.png, and never loads matplotlib."""
-    code = (
+@pytest.mark.parametrize(
+    ("args", "names"),
+    [(["--help"], COMMANDS), (["run-drop", "--help"], ("--mc-noise", "--no-plot", "--json"))],
+)
+def test_help_loads_none_of_the_library(args: list[str], names: tuple[str, ...]) -> None:
+    """`pullup-jsb --help` lists every command, `run-drop --help` its options, and neither
+    loads the simulation, pandas or matplotlib (only typer's own help page: rich, and for a
+    subcommand typer's option coercion, pydantic)."""
+    loaded = _loaded_after(HELP_CODE.format(args=args, names=names))
+    assert _present(loaded, ("matplotlib", "pandas", "jsbsim", "lxml", "numpy", "scipy")) == set()
+    assert _ours(loaded) == HELP_MODULES
+
+
+def test_the_probe_sees_the_heavy_imports(tmp_path: Path) -> None:
+    """The probe is not blind: `run-drop` with its figure loads matplotlib and pandas (the
+    figure draws the time series' DataFrame)."""
+    loaded = _loaded_after(_cli_drop(tmp_path, []))
+    assert _present(loaded, ("matplotlib", "pandas", "jsbsim")) == {
+        "matplotlib", "pandas", "jsbsim",
+    }  # fmt: skip
+    assert (tmp_path / "drop.png").stat().st_size > 10_000
+
+
+def _cli_drop(out: Path, options: list[str]) -> str:
+    """Code running `pullup-jsb run-drop --json OPTIONS --out OUT` in-process, its stdout saved
+    as OUT.json (exit 0 or 1: the drop ran, whatever its verdict)."""
+    args = ["run-drop", "--json", *options, "--out", str(out)]
+    return (
         "from typer.testing import CliRunner\nfrom harness.cli import app\n"
-        f"args = ['run-drop', '--json', '--no-plot', '--out', {str(tmp_path)!r}]\n"
-        "r = CliRunner().invoke(app, args)\nassert r.exit_code == 0, r.output\n"
-        f"open({str(tmp_path / 'stdout.json')!r}, 'w').write(r.stdout)"
+        f"r = CliRunner().invoke(app, {args!r})\nassert r.exit_code in (0, 1), r.output\n"
+        f"open({str(out) + '.json'!r}, 'w').write(r.stdout)"
+    )
+
+
+@pytest.mark.parametrize("options", [[], ["--mc-seed", "3", "--mc-index", "5"]])
+def test_run_drop_no_plot_loads_neither_pandas_nor_matplotlib(
+    tmp_path: Path, options: list[str]
+) -> None:
+    """`run-drop --json --no-plot` (also re-flying a Monte Carlo sample) writes the time series,
+    its sidecar and the summary (the object it prints) but no figure, flying JSBSim without
+    loading pandas, matplotlib, lxml or scipy."""
+    out = tmp_path / "drop"
+    loaded = _loaded_after(_cli_drop(out, ["--no-plot", *options]))
+    assert _present(loaded, ("matplotlib", "pandas", "lxml", "scipy")) == set()
+    assert "jsbsim" in loaded
+    assert sorted(p.name for p in out.iterdir()) == [
+        ".pullup-jsb.json", "summary.json", "timeseries.csv", "timeseries.meta.json",
+    ]  # fmt: skip
+    assert (out / "timeseries.csv").stat().st_size > 10_000
+    summary = json.loads((out / "summary.json").read_text())
+    printed = json.loads(Path(f"{out}.json").read_text())
+    assert {k: summary[k] for k in printed} == printed
+
+
+def test_the_drop_library_path_loads_no_pydantic(tmp_path: Path) -> None:
+    """The library side of `run-drop --no-plot` (load, fly, write) needs none of pydantic
+    either: the one `run-drop` loads comes from typer's option coercion."""
+    code = (
+        "from pathlib import Path\n"
+        "from harness.runs.drop import DropJob, run_drop_job, write_drop_outputs\n"
+        f"write_drop_outputs(run_drop_job(DropJob()), Path({str(tmp_path)!r}), 'drop', plot=False)"
     )
     loaded = _loaded_after(code)
-    assert not loaded["matplotlib"] and loaded["jsbsim"]
-    assert not (tmp_path / "drop.png").exists()
-    assert (tmp_path / "timeseries.csv").stat().st_size > 10_000
-    summary = json.loads((tmp_path / "summary.json").read_text())
-    printed = json.loads((tmp_path / "stdout.json").read_text())
-    assert summary["success"] is True and summary["hd_max_m"] == printed["hd_max_m"]
+    assert _present(loaded, HEAVY) == {"jsbsim", "numpy"}
+    assert (tmp_path / "timeseries.csv").exists()

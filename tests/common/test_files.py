@@ -1,13 +1,17 @@
 """Output folders (harness/common/files.py): checked writable before the work, written whole or
-not at all, an earlier run replaced only when asked; user JSON without duplicate keys."""
+not at all, an earlier run replaced only when asked; user JSON without duplicate keys; float
+CSVs written without pandas as pandas writes them."""
 
 from __future__ import annotations
 
 import json
+import math
 import os
 import subprocess
 from pathlib import Path
 
+import numpy as np
+import pandas as pd
 import pytest
 
 from harness.common.errors import UserError
@@ -19,6 +23,8 @@ from harness.common.files import (
     marked_command,
     parse_json,
     staged_output,
+    write_csv_atomic,
+    write_rows_csv_atomic,
 )
 
 
@@ -134,3 +140,26 @@ def test_user_json_refuses_a_duplicate_key() -> None:
 def test_the_marker_is_plain_json(tmp_path: Path) -> None:
     claim_output(tmp_path / "o", "tune")
     assert json.loads((tmp_path / "o" / MARKER).read_text()) == {"command": "tune"}
+
+
+# Values whose text is easy to get wrong: NaN (an empty field), ±inf, −0, subnormal and huge
+# magnitudes, exponent thresholds of %g, integers stored as floats, rounding at the 6th digit.
+AWKWARD = [
+    math.nan, math.inf, -math.inf, -0.0, 0.0, 5e-324, 1e-300, 1.7976931348623157e308,
+    1e-5, 1e-4, 0.0001234565, 123456.5, 999999.5, 1e6, 1e16, 3.0, -2.0, 0.1, 1 / 3,
+]  # fmt: skip
+
+
+@pytest.mark.parametrize("float_format", ["%.6g", "%.9g", "%.3f"])
+def test_rows_csv_is_pandas_to_csv_byte_for_byte(tmp_path: Path, float_format: str) -> None:
+    """`write_rows_csv_atomic` against pandas' own `to_csv` (through `write_csv_atomic`) as the
+    reference, on awkward values and on random ones of every magnitude."""
+    rng = np.random.default_rng(7)
+    noise = rng.standard_normal((50, 3)) * 10.0 ** rng.integers(-12, 12, (50, 3))
+    rows = [[a, -a, a * 1e3] for a in AWKWARD] + noise.tolist()
+    header = ["t_s", "alt_m", "q_dps"]
+    write_rows_csv_atomic(tmp_path / "rows.csv", header, rows, float_format)
+    reference = pd.DataFrame(np.asarray(rows), columns=header)
+    write_csv_atomic(tmp_path / "pandas.csv", reference, float_format=float_format)
+    assert (tmp_path / "rows.csv").read_bytes() == (tmp_path / "pandas.csv").read_bytes()
+    assert b",," in (tmp_path / "rows.csv").read_bytes()  # the NaN row is in the comparison

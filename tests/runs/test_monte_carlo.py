@@ -28,13 +28,12 @@ from harness.model.jsbsim_adapter import (
 from harness.runs.monte_carlo import (
     MonteCarloJob,
     NoiseMode,
-    draw_sample,
-    noise_levels,
     run_monte_carlo,
     run_samples,
     summarise,
     wilson_interval,
 )
+from harness.runs.samples import draw_sample, noise_levels
 
 runner = CliRunner()
 

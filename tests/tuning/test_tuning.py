@@ -22,7 +22,8 @@ from harness.common.paths import default_study_path
 from harness.config.study import NoiseMode, RobustConfig, load_study
 from harness.flight.laws import LAWS, load_gains
 from harness.runs.farm import make_farm
-from harness.runs.monte_carlo import draw_samples, fly_sample
+from harness.runs.monte_carlo import fly_sample
+from harness.runs.samples import draw_samples
 from harness.tuning.job import TuneConfig, TuneError, TuneJob, choose_best, read_history
 
 CONFIG = TuneConfig("B", "paper", pop_size=8, n_generations=6, seed=3)

@@ -1,0 +1,182 @@
+"""The Monte Carlo samples of paper §4.2 (docs/monte-carlo.md): what each run draws, and the
+sensor noise of each mode. A module of its own, without the farm, the tables and the figures of
+`harness.runs.monte_carlo`, so that `run-drop --mc-seed/--mc-index` re-flies one sample without
+loading them.
+
+Each sample draws, independently and uniformly within the study's `[monte_carlo]` ranges: one
+perturbation factor per quantity of `[perturbation]` (aerodynamics, mass and inertia, thrust,
+servo dead zone, release pitch; scale 1 + factor), the steady wind speed and whether it blows
+from ahead (probability `headwind_probability`) or behind the release heading, the Dryden
+reference wind at 6 m and the time after release at which the turbulence starts, and JSBSim's
+random seed (sensor noise and turbulence draws). Sample i is a pure function of (study, seed,
+i) — and of the gains in the `snr-measured` noise mode — through
+`numpy.random.default_rng([seed, i])`, so it does not depend on the number of samples, the
+worker count or the order in which the workers fly them.
+
+Sensor noise (zero-mean Gaussian, white at the 200 Hz controller rate, added by the JSBSim
+sensor channels of `Systems/sensors.xml`) acts on the controller's θ, q and V_I inputs:
+- `snr`: the paper's signal-to-noise ratio. σ of a channel = RMS of that channel's true signal
+  over the nominal drop (release to end, same gains) / 10^(SNR/20); at 1 dB σ ≈ 0.89 RMS.
+- `mems`: realistic MEMS sensor levels in physical units (`[monte_carlo.mems]`).
+- `off`: no noise.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from harness.common.errors import UserError, check_seed
+from harness.config.gains import PitchGains
+from harness.config.noise_mode import NoiseMode
+from harness.config.study import RobustConfig, Study
+from harness.flight.simulation import DropSetup, DropSimulator
+from harness.model.jsbsim_adapter import Scales, SensorNoise
+
+NOISE_CHANNELS = ("theta_deg", "q_dps", "ias_mps")
+"""The controller inputs that carry noise (θ deg, q deg/s, V_I m/s)."""
+
+
+class MonteCarloError(UserError):
+    """A Monte Carlo request that cannot be carried out (bad seed, index or count)."""
+
+
+@dataclass(frozen=True)
+class SampleRef:
+    """Names one sample: the Monte Carlo seed, its index and the noise mode."""
+
+    seed: int
+    index: int
+    noise: NoiseMode = NoiseMode.awgn
+
+
+@dataclass(frozen=True)
+class Sample:
+    """One draw. Scales are dimensionless multipliers (1 = nominal), release pitch in deg,
+    wind and turbulence reference wind in m/s, turbulence start in s after release, noise σ in
+    deg, deg/s and m/s; `jsbsim_seed` seeds JSBSim's noise and turbulence."""
+
+    index: int
+    aero_scale: float
+    mass_inertia_scale: float
+    thrust_scale: float
+    deadzone_scale: float
+    release_theta_deg: float
+    wind_mps: float
+    wind_from: str
+    turbulence_mps: float
+    turbulence_start_s: float
+    noise_theta_deg: float
+    noise_q_dps: float
+    noise_ias_mps: float
+    jsbsim_seed: int
+
+    def setup(self, study: Study) -> DropSetup:
+        """The drop this sample flies (the study's release otherwise)."""
+        scales = Scales(
+            aero=self.aero_scale,
+            mass_inertia=self.mass_inertia_scale,
+            thrust=self.thrust_scale,
+            deadzone_deg=study.servo.deadzone_deg * self.deadzone_scale,
+        )
+        noise = SensorNoise(
+            theta_deg=self.noise_theta_deg, q_dps=self.noise_q_dps, ias_mps=self.noise_ias_mps
+        )
+        return DropSetup(
+            scales=scales,
+            release_theta_deg=self.release_theta_deg,
+            wind_speed_mps=self.wind_mps,
+            wind_from=self.wind_from,
+            turbulence_mps=self.turbulence_mps,
+            turbulence_start_s=self.turbulence_start_s,
+            noise=noise,
+            seed=self.jsbsim_seed,
+            stop_when_decided=False,  # complete metrics: Table 9 reports every run's extremes
+        )
+
+
+def draw_sample(study: Study, noise: SensorNoise, seed: int, index: int) -> Sample:
+    """Sample `index` of Monte Carlo `seed`: a pure function of (study, noise, seed, index).
+
+    The five factors are always drawn, in a fixed order, so that switching a quantity off in
+    `[perturbation]` (scale 1) leaves every other draw unchanged."""
+    check_seed(seed, "the Monte Carlo seed")
+    if index < 0:
+        raise MonteCarloError(f"the sample index must be >= 0, not {index}")
+    mc, on = study.monte_carlo, study.perturbation
+    rng = np.random.default_rng([seed, index])
+    aero, mass, thrust, deadzone, theta = (float(f) for f in rng.uniform(*mc.factor, size=5))
+    wind = rng.uniform(*mc.wind_mps)
+    from_ahead = rng.random() < mc.headwind_probability
+    turbulence = rng.uniform(*mc.turbulence_mps)
+    turbulence_start = rng.uniform(*mc.turbulence_start_s)
+    jsbsim_seed = int(rng.integers(0, 2**30))
+    return Sample(
+        index=index,
+        aero_scale=1.0 + aero if on.aero else 1.0,
+        mass_inertia_scale=1.0 + mass if on.mass_inertia else 1.0,
+        thrust_scale=1.0 + thrust if on.thrust else 1.0,
+        deadzone_scale=1.0 + deadzone if on.deadzone else 1.0,
+        release_theta_deg=study.release.theta_deg * (1.0 + theta if on.release_theta else 1.0),
+        wind_mps=float(wind),
+        wind_from="head" if from_ahead else "tail",
+        turbulence_mps=float(turbulence),
+        turbulence_start_s=float(turbulence_start),
+        noise_theta_deg=noise.theta_deg,
+        noise_q_dps=noise.q_dps,
+        noise_ias_mps=noise.ias_mps,
+        jsbsim_seed=jsbsim_seed,
+    )
+
+
+def nominal_rms(study: Study, gains: PitchGains) -> dict[str, float]:
+    """RMS of each noisy channel's true signal over the calm, noiseless nominal drop, from
+    release to its end (θ deg, q deg/s, V_I m/s)."""
+    frame = DropSimulator(study).run(gains, DropSetup(), record=True).timeseries
+    assert frame is not None
+    after = frame[frame["t_s"] >= 0.0]
+    return {c: float(np.sqrt(np.mean(after[c].to_numpy() ** 2))) for c in NOISE_CHANNELS}
+
+
+def noise_levels(study: Study, gains: PitchGains | None, mode: NoiseMode) -> SensorNoise:
+    """The sensor noise σ of a noise mode (see the module docstring); only `snr-measured`
+    needs the gains."""
+    if mode == NoiseMode.off:
+        return SensorNoise()
+    if mode == NoiseMode.mems:
+        mems = study.monte_carlo.mems
+        return SensorNoise(theta_deg=mems.theta_deg, q_dps=mems.q_dps, ias_mps=mems.ias_mps)
+    ratio = 10.0 ** (study.monte_carlo.snr_db / 20.0)  # amplitude ratio of the SNR in dB
+    if mode == NoiseMode.awgn:  # signal power 0 dBW: unit RMS in the signal's own unit
+        return SensorNoise(**{c: 1.0 / ratio for c in NOISE_CHANNELS})
+    if gains is None:
+        raise MonteCarloError("snr-measured noise depends on the gains; give them")
+    return SensorNoise(**{c: rms / ratio for c, rms in nominal_rms(study, gains).items()})
+
+
+def draw_samples(
+    study: Study, gains: PitchGains | None, seed: int, count: int, mode: NoiseMode
+) -> list[Sample]:
+    """Samples 0 .. count-1 of Monte Carlo `seed` (gains: see `noise_levels`)."""
+    if count < 1:
+        raise MonteCarloError(f"the number of runs must be at least 1, not {count}")
+    check_seed(seed, "the Monte Carlo seed")
+    noise = noise_levels(study, gains, mode)
+    return [draw_sample(study, noise, seed, i) for i in range(count)]
+
+
+def scenario_setups(study: Study, robust: RobustConfig) -> list[DropSetup]:
+    """The drops of robust tuning's scenarios: samples 0 .. scenarios-1 of Monte Carlo seed
+    `scenario_seed` with the noise mode of `robust` (the same for every individual)."""
+    samples = draw_samples(
+        study, None, robust.scenario_seed, robust.scenarios, NoiseMode(robust.noise)
+    )
+    return [sample.setup(study) for sample in samples]
+
+
+def sample_setup(study: Study, gains: PitchGains, ref: SampleRef) -> DropSetup:
+    """The drop of one named sample, for re-flying it alone (`run-drop --mc-seed/--mc-index`)."""
+    return draw_sample(study, noise_levels(study, gains, ref.noise), ref.seed, ref.index).setup(
+        study
+    )

@@ -1,0 +1,104 @@
+"""Benchmark of the command line's answer time: wall time of fresh `pullup-jsb` processes.
+
+Prints, each beside its target, the best (and the median) wall time of N runs of
+`pullup-jsb --help`, `pullup-jsb run-drop --help` and `pullup-jsb run-drop --json --no-plot`,
+and, as the floor they stand on, the bare Python start-up and `python -c "import typer"`. The
+commands are run in turn, one of each per round (interleaved, so that a load change on this
+shared machine hits them all alike), with the checkout given first on PYTHONPATH; the 1-minute
+load average is printed before and after. Several `--checkout`s (e.g. the main branch's and
+this one) are timed side by side in the same rounds.
+
+    python scripts/bench_cli.py [--repeats 10] [--checkout PATH ...]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+# The floor of any typer command's --help: typer with its rich help page, nothing of ours.
+TYPER_HELLO = "import typer\napp = typer.Typer()\napp.command()(lambda: None)\napp()"
+
+# (label, arguments after the interpreter, target wall s or None for a floor)
+COMMANDS = (
+    ("python start-up", ["-c", "pass"], None),
+    ('python -c "import typer"', ["-c", "import typer"], None),
+    ("a one-command typer app --help", ["-c", TYPER_HELLO, "--help"], None),
+    ("pullup-jsb --help", ["-m", "harness.cli", "--help"], 0.3),
+    ("pullup-jsb run-drop --help", ["-m", "harness.cli", "run-drop", "--help"], 0.3),
+    (
+        "pullup-jsb run-drop --json --no-plot",
+        ["-m", "harness.cli", "run-drop", "--json", "--no-plot", "--out", "{out}"],
+        0.5,
+    ),
+)
+
+
+def wall_s(args: list[str], env: dict[str, str], cwd: Path) -> float:
+    """Wall seconds of one fresh interpreter running `args` (its output discarded)."""
+    start = time.perf_counter()
+    subprocess.run(
+        [sys.executable, *args], env=env, cwd=cwd, check=True,
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+    )  # fmt: skip
+    return time.perf_counter() - start
+
+
+def measure(repeats: int, checkouts: list[Path]) -> dict[tuple[Path, str], list[float]]:
+    """Wall times of every command of every checkout, `repeats` interleaved rounds (after one
+    warm-up round that fills the file cache and the bytecode caches)."""
+    times: dict[tuple[Path, str], list[float]] = {}
+    with tempfile.TemporaryDirectory(prefix="bench-cli.") as scratch:
+        for round_ in range(repeats + 1):
+            for n, checkout in enumerate(checkouts):
+                env = os.environ | {"PYTHONPATH": str(checkout)}
+                for label, args, _ in COMMANDS:
+                    out = Path(scratch) / f"drop-{n}-{round_}"
+                    took = wall_s([a.format(out=out) for a in args], env, Path(scratch))
+                    if round_:
+                        times.setdefault((checkout, label), []).append(took)
+    return times
+
+
+def report(times: dict[tuple[Path, str], list[float]], checkout: Path) -> str:
+    """One line a command of `checkout`: best and median wall time, the target and verdict."""
+    lines = [f"{'command':40s} {'best':>8s} {'median':>8s}  target"]
+    for label, _, target in COMMANDS:
+        runs = times[checkout, label]
+        best, median = min(runs), statistics.median(runs)
+        goal = "(floor)" if target is None else f"< {target:g} s " + (
+            "met" if best < target else "NOT met"
+        )
+        lines.append(f"{label:40s} {best:7.3f}s {median:7.3f}s  {goal}")
+    return "\n".join(lines)
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=10)
+    parser.add_argument(
+        "--checkout", type=Path, action="append",
+        help="pullup-jsb checkout to time; repeat to compare (default: this one)",
+    )  # fmt: skip
+    args = parser.parse_args()
+    checkouts = [c.resolve() for c in args.checkout or [Path(__file__).resolve().parents[1]]]
+    before = os.getloadavg()[0]
+    times = measure(args.repeats, checkouts)
+    for checkout in checkouts:
+        print(f"checkout {checkout}, best of {args.repeats} interleaved runs")
+        print(report(times, checkout))
+    print(
+        f"1-min load average: {before:.2f} before, {os.getloadavg()[0]:.2f} after, on "
+        f"{os.cpu_count()} cores"
+    )
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

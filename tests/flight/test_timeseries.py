@@ -1,0 +1,43 @@
+"""The recorded time series (harness/flight/timeseries.py): plain rows, a DataFrame on demand."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from harness.flight.simulation import RECORD_COLUMNS, DropSetup
+from harness.flight.timeseries import TimeSeries
+
+
+def test_select_picks_columns_by_name_in_the_order_asked() -> None:
+    series = TimeSeries(("t_s", "alt_m", "q_dps"), [[0.0, 620.0, 1.5], [0.005, 619.9, math.nan]])
+    assert len(series) == 2
+    picked = series.select(["q_dps", "t_s"])
+    assert picked[0] == [1.5, 0.0] and picked[1][1] == 0.005 and math.isnan(picked[1][0])
+    with pytest.raises(KeyError, match="theta_deg"):
+        series.select(["theta_deg"])
+
+
+def test_frame_is_the_float_dataframe_of_the_rows_built_once() -> None:
+    rows = [[1, 0.5, math.nan], [2, -0.0, 1e300]]
+    series = TimeSeries(("stage", "a", "b"), rows)
+    expected = pd.DataFrame({"stage": [1.0, 2.0], "a": [0.5, -0.0], "b": [math.nan, 1e300]})
+    pd.testing.assert_frame_equal(series.frame, expected)
+    assert series.frame is series.frame  # cached: built on first use only
+
+
+def test_a_recorded_drop_keeps_every_step_as_a_row(simulator, default_gains) -> None:
+    """The record holds one row per step with the record's columns; its frame is that of the
+    rows (what the drop recorded before the record existed: a DataFrame of `loop.rows`)."""
+    result = simulator.run(default_gains, DropSetup(), record=True)
+    series = result.series
+    assert series is not None and series.columns == RECORD_COLUMNS
+    assert len(series) == result.steps
+    assert result.timeseries is series.frame
+    assert np.array_equal(series.frame.to_numpy(), np.asarray(series.rows), equal_nan=True)
+    t = series.frame["t_s"].to_numpy()
+    assert t[0] < 0.0 < t[-1] and np.all(np.diff(t) > 0)
+    assert simulator.run(default_gains, DropSetup()).series is None
