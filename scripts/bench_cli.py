@@ -2,7 +2,8 @@
 
 Prints, each beside its target, the best (and the median) wall time of N runs of
 `pullup-jsb --help`, `pullup-jsb run-drop --help` and `pullup-jsb run-drop --json --no-plot`,
-and, as the floor they stand on, the bare Python start-up and `python -c "import typer"`. The
+and the floors they stand on: the bare Python start-up, `import typer`, a one-command typer
+app's help page and run, and the same drop flown and written through the library alone. The
 commands are run in turn, one of each per round (interleaved, so that a load change on this
 shared machine hits them all alike), with the checkout given first on PYTHONPATH; the 1-minute
 load average is printed before and after. Several `--checkout`s (e.g. the main branch's and
@@ -22,14 +23,24 @@ import tempfile
 import time
 from pathlib import Path
 
-# The floor of any typer command's --help: typer with its rich help page, nothing of ours.
+# A one-command typer app: its --help is the floor of any typer help page (typer with rich),
+# running it the floor of any typer command (typer's option coercion loads pydantic).
 TYPER_HELLO = "import typer\napp = typer.Typer()\napp.command()(lambda: None)\napp()"
+# The drop of `run-drop --json --no-plot` through the library alone, without the command line.
+LIBRARY_DROP = (
+    "import json, sys\nfrom pathlib import Path\n"
+    "from harness.runs.drop import DropJob, run_drop_job, write_drop_outputs\n"
+    "o = run_drop_job(DropJob())\nwrite_drop_outputs(o, Path(sys.argv[1]), 'drop', plot=False)\n"
+    "print(json.dumps(o.result.summary()))"
+)
 
 # (label, arguments after the interpreter, target wall s or None for a floor)
 COMMANDS = (
     ("python start-up", ["-c", "pass"], None),
     ('python -c "import typer"', ["-c", "import typer"], None),
-    ("a one-command typer app --help", ["-c", TYPER_HELLO, "--help"], None),
+    ("one-command typer app --help", ["-c", TYPER_HELLO, "--help"], None),
+    ("one-command typer app, run", ["-c", TYPER_HELLO], None),
+    ("the same drop, library only (no CLI)", ["-c", LIBRARY_DROP, "{out}"], None),
     ("pullup-jsb --help", ["-m", "harness.cli", "--help"], 0.3),
     ("pullup-jsb run-drop --help", ["-m", "harness.cli", "run-drop", "--help"], 0.3),
     (
@@ -58,8 +69,8 @@ def measure(repeats: int, checkouts: list[Path]) -> dict[tuple[Path, str], list[
         for round_ in range(repeats + 1):
             for n, checkout in enumerate(checkouts):
                 env = os.environ | {"PYTHONPATH": str(checkout)}
-                for label, args, _ in COMMANDS:
-                    out = Path(scratch) / f"drop-{n}-{round_}"
+                for k, (label, args, _) in enumerate(COMMANDS):
+                    out = Path(scratch) / f"drop-{n}-{round_}-{k}"
                     took = wall_s([a.format(out=out) for a in args], env, Path(scratch))
                     if round_:
                         times.setdefault((checkout, label), []).append(took)

@@ -253,12 +253,20 @@ def write_rows_csv_atomic(
 ) -> None:
     """Write rows of floats as CSV atomically, byte for byte as `write_csv_atomic` writes a
     float DataFrame (pandas' `to_csv`: `float_format % value`, NaN as an empty field, the same
-    csv quoting and line ending), without importing pandas."""
+    csv quoting and line ending), without importing pandas. `float_format` is a %-format of one
+    number (its text never needs quoting)."""
+    line = ",".join([float_format] * len(header)) + os.linesep
 
     def write(tmp: Path) -> None:
         with tmp.open("w", encoding="utf-8", newline="") as f:
             out = csv.writer(f, lineterminator=os.linesep)
             out.writerow(header)
-            out.writerows(["" if v != v else float_format % v for v in row] for row in rows)
+            for row in rows:
+                text = line % tuple(row)  # a whole row at once (Python writes NaN as "nan")
+                if "nan" in text:  # NaN is an empty field, quoted as csv quotes one
+                    fields = text.removesuffix(os.linesep).split(",")
+                    out.writerow(["" if field == "nan" else field for field in fields])
+                else:
+                    f.write(text)
 
     write_atomic(path, write)

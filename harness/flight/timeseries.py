@@ -10,6 +10,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
+from operator import itemgetter
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
@@ -26,11 +27,13 @@ class TimeSeries:
     def __len__(self) -> int:
         return len(self.rows)
 
-    def select(self, columns: Sequence[str]) -> list[list[float]]:
+    def select(self, columns: Sequence[str]) -> list[tuple[float, ...]]:
         """The rows with only `columns`, in that order (KeyError names an unknown one)."""
         where = {name: j for j, name in enumerate(self.columns)}
-        picked = [where[name] for name in columns]
-        return [[row[j] for j in picked] for row in self.rows]
+        pick = itemgetter(*[where[name] for name in columns])
+        if len(columns) == 1:  # itemgetter of one index gives the value, not a tuple
+            return [(pick(row),) for row in self.rows]
+        return [pick(row) for row in self.rows]
 
     @cached_property
     def frame(self) -> pd.DataFrame:

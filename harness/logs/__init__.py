@@ -16,7 +16,6 @@ import importlib
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from harness.logs.mapping import SurfaceChannel, SurfaceMapping
 from harness.logs.schema import (
     COLUMNS,
     COMMANDS,
@@ -33,6 +32,7 @@ from harness.logs.schema import (
 if TYPE_CHECKING:
     from harness.logs.csv_reader import read_csv_log
     from harness.logs.dataflash import read_dataflash
+    from harness.logs.mapping import SurfaceChannel, SurfaceMapping
     from harness.logs.ulog import read_ulog
 
 __all__ = [
@@ -42,14 +42,19 @@ __all__ = [
 ]
 
 FORMATS = ("ulog", "dataflash", "csv")
-_READERS = {"read_csv_log": "csv_reader", "read_dataflash": "dataflash", "read_ulog": "ulog"}
+_LAZY = {  # name: the module defining it, imported on first use
+    "read_csv_log": "csv_reader", "read_dataflash": "dataflash", "read_ulog": "ulog",
+    "SurfaceChannel": "mapping", "SurfaceMapping": "mapping",
+}  # fmt: skip
 
 
 def __getattr__(name: str) -> object:
-    """A reader, imported from its module on first use."""
-    if name not in _READERS:
+    """A reader or the surface mapping, imported from its module on first use."""
+    if name not in _LAZY:
         raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    return getattr(importlib.import_module(f"{__name__}.{_READERS[name]}"), name)
+    return getattr(importlib.import_module(f"{__name__}.{_LAZY[name]}"), name)
+
+
 _EXTENSIONS = {".ulg": "ulog", ".bin": "dataflash", ".csv": "csv"}
 
 

@@ -163,3 +163,12 @@ def test_rows_csv_is_pandas_to_csv_byte_for_byte(tmp_path: Path, float_format: s
     write_csv_atomic(tmp_path / "pandas.csv", reference, float_format=float_format)
     assert (tmp_path / "rows.csv").read_bytes() == (tmp_path / "pandas.csv").read_bytes()
     assert b",," in (tmp_path / "rows.csv").read_bytes()  # the NaN row is in the comparison
+
+
+def test_a_one_column_rows_csv_quotes_an_empty_field_as_pandas_does(tmp_path: Path) -> None:
+    """csv writes a row of one empty field as `""` (else it would read back as no row)."""
+    rows = [[1.5], [math.nan], [-math.inf]]
+    write_rows_csv_atomic(tmp_path / "rows.csv", ["x"], rows)
+    write_csv_atomic(tmp_path / "pandas.csv", pd.DataFrame(rows, columns=["x"]))
+    assert (tmp_path / "rows.csv").read_bytes() == (tmp_path / "pandas.csv").read_bytes()
+    assert b'""' in (tmp_path / "rows.csv").read_bytes()

@@ -16,7 +16,8 @@ def test_select_picks_columns_by_name_in_the_order_asked() -> None:
     series = TimeSeries(("t_s", "alt_m", "q_dps"), [[0.0, 620.0, 1.5], [0.005, 619.9, math.nan]])
     assert len(series) == 2
     picked = series.select(["q_dps", "t_s"])
-    assert picked[0] == [1.5, 0.0] and picked[1][1] == 0.005 and math.isnan(picked[1][0])
+    assert picked[0] == (1.5, 0.0) and picked[1][1] == 0.005 and math.isnan(picked[1][0])
+    assert series.select(["alt_m"]) == [(620.0,), (619.9,)]
     with pytest.raises(KeyError, match="theta_deg"):
         series.select(["theta_deg"])
 
