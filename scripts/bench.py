@@ -16,6 +16,9 @@ With `--breakdown`: where a bare step goes (scripts/breakdown.py), the model wit
 and each group of aerodynamic terms removed in turn, against JSBSim's own c172p.
 
     python scripts/bench.py [--repeats 7] [--breakdown]
+
+The command line's answer time (`pullup-jsb --help`, `run-drop --json --no-plot`) is measured
+by scripts/bench_cli.py.
 """
 
 from __future__ import annotations

@@ -2,8 +2,9 @@
 
 Prints, each beside its target, the best (and the median) wall time of N runs of
 `pullup-jsb --help`, `pullup-jsb run-drop --help` and `pullup-jsb run-drop --json --no-plot`,
-and the floors they stand on: the bare Python start-up, `import typer`, a one-command typer
-app's help page and run, and the same drop flown and written through the library alone. The
+and the floors they stand on: the bare Python start-up, `import typer` (with rich's console,
+which typer's help page and every command's output use) beside `import harness.cli`, a
+one-command typer app's help page and run, and the same drop through the library alone. The
 commands are run in turn, one of each per round (interleaved, so that a load change on this
 shared machine hits them all alike), with the checkout given first on PYTHONPATH; the 1-minute
 load average is printed before and after. Several `--checkout`s (e.g. the main branch's and
@@ -38,6 +39,8 @@ LIBRARY_DROP = (
 COMMANDS = (
     ("python start-up", ["-c", "pass"], None),
     ('python -c "import typer"', ["-c", "import typer"], None),
+    ('python -c "import typer, rich.console"', ["-c", "import typer, rich.console"], None),
+    ('python -c "import harness.cli"', ["-c", "import harness.cli"], None),
     ("one-command typer app --help", ["-c", TYPER_HELLO, "--help"], None),
     ("one-command typer app, run", ["-c", TYPER_HELLO], None),
     ("the same drop, library only (no CLI)", ["-c", LIBRARY_DROP, "{out}"], None),
@@ -63,12 +66,16 @@ def wall_s(args: list[str], env: dict[str, str], cwd: Path) -> float:
 
 def measure(repeats: int, checkouts: list[Path]) -> dict[tuple[Path, str], list[float]]:
     """Wall times of every command of every checkout, `repeats` interleaved rounds (after one
-    warm-up round that fills the file cache and the bytecode caches)."""
+    warm-up round that fills the file cache and the bytecode caches: as an installed command
+    runs, whatever PYTHONDONTWRITEBYTECODE says, the caches kept in a scratch folder so that no
+    checkout is written to)."""
     times: dict[tuple[Path, str], list[float]] = {}
     with tempfile.TemporaryDirectory(prefix="bench-cli.") as scratch:
+        cache = str(Path(scratch) / "pycache")
         for round_ in range(repeats + 1):
             for n, checkout in enumerate(checkouts):
-                env = os.environ | {"PYTHONPATH": str(checkout)}
+                env = os.environ | {"PYTHONPATH": str(checkout), "PYTHONPYCACHEPREFIX": cache}
+                env.pop("PYTHONDONTWRITEBYTECODE", None)
                 for k, (label, args, _) in enumerate(COMMANDS):
                     out = Path(scratch) / f"drop-{n}-{round_}-{k}"
                     took = wall_s([a.format(out=out) for a in args], env, Path(scratch))

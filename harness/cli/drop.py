@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from enum import Enum
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
@@ -69,6 +68,8 @@ def run_drop(
     """Simulate one airdrop and the four-stage pull-up; write timeseries.csv, summary.json and
     drop.png (the paper's Fig. 16 panels) into OUT. With --mc-seed and --mc-index, fly that
     `monte-carlo` sample (its draws replace the case, wind, turbulence and seed options)."""
+    import json
+
     from harness.common.files import staged_output
     from harness.flight.simulation import DropSetup
     from harness.runs.drop import DropJob, run_drop_job, write_drop_outputs

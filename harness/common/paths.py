@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import hashlib
 from pathlib import Path
 
 _PACKAGE_DIR = Path(__file__).resolve().parents[1]
@@ -78,6 +77,8 @@ def shadowed_checkout_note(study_path: Path, cwd: Path | None = None) -> str | N
 
 def _tree_digest(folder: Path) -> str:
     """SHA-256 over the relative names and bytes of every file under `folder`."""
+    import hashlib  # only when an installed copy may hide a checkout (not for --help)
+
     digest = hashlib.sha256()
     for path in sorted(p for p in folder.rglob("*") if p.is_file()):
         digest.update(str(path.relative_to(folder)).encode())

@@ -16,7 +16,7 @@ from typer.testing import CliRunner
 import harness.runs.monte_carlo as mc
 from harness.cli import app
 from harness.config.gains import PitchGains
-from harness.flight.simulation import DropSetup, case_scales
+from harness.flight.simulation import DropSetup, DropSimulator, case_scales
 from harness.model.jsbsim_adapter import (
     SENSED,
     TRUTH_NAMES,
@@ -247,7 +247,7 @@ def _threads():
 def test_a_sample_whose_evaluation_raises_is_a_failed_sample(study, default_gains, monkeypatch):
     samples = [draw_sample(study, SensorNoise(), 0, i) for i in range(3)]
 
-    class Flaky(mc.DropSimulator):
+    class Flaky(DropSimulator):
         def run(self, gains, setup, record=False, source=None):
             if setup.seed == samples[1].jsbsim_seed:
                 raise RuntimeError("JSBSim exploded")
