@@ -4,7 +4,8 @@ Prints, each beside its target, the best (and the median) wall time of N runs of
 `pullup-jsb --help`, `pullup-jsb run-drop --help` and `pullup-jsb run-drop --json --no-plot`,
 and the floors they stand on: the bare Python start-up, `import typer` (with rich's console,
 which typer's help page and every command's output use) beside `import harness.cli`, a
-one-command typer app's help page and run, and the same drop through the library alone. The
+one-command typer app's help page and run, `import jsbsim` (it loads numpy) and the same drop
+through the library alone. The
 commands are run in turn, one of each per round (interleaved, so that a load change on this
 shared machine hits them all alike), with the checkout given first on PYTHONPATH; the 1-minute
 load average is printed before and after. Several `--checkout`s (e.g. the main branch's and
@@ -43,6 +44,7 @@ COMMANDS = (
     ('python -c "import harness.cli"', ["-c", "import harness.cli"], None),
     ("one-command typer app --help", ["-c", TYPER_HELLO, "--help"], None),
     ("one-command typer app, run", ["-c", TYPER_HELLO], None),
+    ('python -c "import jsbsim"', ["-c", "import jsbsim"], None),
     ("the same drop, library only (no CLI)", ["-c", LIBRARY_DROP, "{out}"], None),
     ("pullup-jsb --help", ["-m", "harness.cli", "--help"], 0.3),
     ("pullup-jsb run-drop --help", ["-m", "harness.cli", "run-drop", "--help"], 0.3),
