@@ -11,7 +11,7 @@ shared machine hits them all alike), with the checkout given first on PYTHONPATH
 load average is printed before and after. Several `--checkout`s (e.g. the main branch's and
 this one) are timed side by side in the same rounds.
 
-    python scripts/bench_cli.py [--repeats 10] [--checkout PATH ...]
+    python scripts/bench_cli.py [--repeats 10] [--checkout PATH ...] [--only TEXT]
 """
 
 from __future__ import annotations
@@ -66,7 +66,9 @@ def wall_s(args: list[str], env: dict[str, str], cwd: Path) -> float:
     return time.perf_counter() - start
 
 
-def measure(repeats: int, checkouts: list[Path]) -> dict[tuple[Path, str], list[float]]:
+def measure(
+    repeats: int, checkouts: list[Path], commands: tuple = COMMANDS
+) -> dict[tuple[Path, str], list[float]]:
     """Wall times of every command of every checkout, `repeats` interleaved rounds (after one
     warm-up round that fills the file cache and the bytecode caches: as an installed command
     runs, whatever PYTHONDONTWRITEBYTECODE says, the caches kept in a scratch folder so that no
@@ -78,7 +80,7 @@ def measure(repeats: int, checkouts: list[Path]) -> dict[tuple[Path, str], list[
             for n, checkout in enumerate(checkouts):
                 env = os.environ | {"PYTHONPATH": str(checkout), "PYTHONPYCACHEPREFIX": cache}
                 env.pop("PYTHONDONTWRITEBYTECODE", None)
-                for k, (label, args, _) in enumerate(COMMANDS):
+                for k, (label, args, _) in enumerate(commands):
                     out = Path(scratch) / f"drop-{n}-{round_}-{k}"
                     took = wall_s([a.format(out=out) for a in args], env, Path(scratch))
                     if round_:
@@ -86,10 +88,12 @@ def measure(repeats: int, checkouts: list[Path]) -> dict[tuple[Path, str], list[
     return times
 
 
-def report(times: dict[tuple[Path, str], list[float]], checkout: Path) -> str:
+def report(
+    times: dict[tuple[Path, str], list[float]], checkout: Path, commands: tuple = COMMANDS
+) -> str:
     """One line a command of `checkout`: best and median wall time, the target and verdict."""
     lines = [f"{'command':40s} {'best':>8s} {'median':>8s}  target"]
-    for label, _, target in COMMANDS:
+    for label, _, target in commands:
         runs = times[checkout, label]
         best, median = min(runs), statistics.median(runs)
         goal = "(floor)" if target is None else f"< {target:g} s " + (
@@ -106,13 +110,15 @@ def main() -> int:
         "--checkout", type=Path, action="append",
         help="pullup-jsb checkout to time; repeat to compare (default: this one)",
     )  # fmt: skip
+    parser.add_argument("--only", default="", help="time only the commands whose label has this")
     args = parser.parse_args()
+    commands = tuple(c for c in COMMANDS if args.only in c[0])
     checkouts = [c.resolve() for c in args.checkout or [Path(__file__).resolve().parents[1]]]
     before = os.getloadavg()[0]
-    times = measure(args.repeats, checkouts)
+    times = measure(args.repeats, checkouts, commands)
     for checkout in checkouts:
         print(f"checkout {checkout}, best of {args.repeats} interleaved runs")
-        print(report(times, checkout))
+        print(report(times, checkout, commands))
     print(
         f"1-min load average: {before:.2f} before, {os.getloadavg()[0]:.2f} after, on "
         f"{os.cpu_count()} cores"
