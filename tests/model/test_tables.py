@@ -67,7 +67,11 @@ def test_every_function_scaled_and_axes_complete() -> None:
     shared = {fn.get("name"): fn for fn in root.findall("function")}
     assert shared
     coefficients = [fn for ax in root.findall("axis") for fn in ax.findall("function")]
-    assert len(coefficients) == 30
+    # 6 alpha tables, 3 beta terms, 9 rate-damping terms and one increment per elevon on each axis
+    # but the side force: a symmetric elevon's is zero at every point, so it is not written
+    names = {fn.get("name").removeprefix("aero/coefficient/") for fn in coefficients}
+    assert len(coefficients) == len(names) == 6 + 3 + 9 + 2 * 5
+    assert not names & {"CY_elevon_left", "CY_elevon_right"}
     for fn in coefficients:
         reads = _reads(fn, shared)
         assert reads.count("pullup/scale/aero") == 1, fn.get("name")
