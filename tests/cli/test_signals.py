@@ -23,6 +23,12 @@ LINGER_S = 5.0  # the most a child may outlive its killed parent
 pytestmark = pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs Linux /proc")
 
 
+def _as_a_terminal_starts_it() -> None:
+    """Ctrl-C's default disposition, as a terminal's foreground job has it (a suite run in
+    the background by a non-interactive shell inherits SIGINT ignored)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def start(args: list[str], cwd: Path) -> subprocess.Popen:
     env = os.environ | {"PYTHONPATH": str(REPO)}
     return subprocess.Popen(
@@ -33,6 +39,7 @@ def start(args: list[str], cwd: Path) -> subprocess.Popen:
         stderr=subprocess.PIPE,
         text=True,
         start_new_session=True,  # session id = pid: its processes stay findable
+        preexec_fn=_as_a_terminal_starts_it,
     )
 
 
