@@ -173,7 +173,7 @@ def _axis_functions(geo: Geometry, key: str, tab: Tables) -> str:
                              _table_1d(a, tab.beta[f"{key}_beta"]), BETA_CLAMPED))
     for g in groups(geo):
         if not any(v for d in ELEVON_BREAKPOINTS_DEG for v in tab.controls[g.name][d][key]):
-            continue  # zero at every point (a symmetric surface's side force): nothing to add
+            continue  # zero at every point (e.g. a symmetric elevator's side force): nothing to add
         out.append(_function(f"{key}_{g.name}", f"{key} increment, {g.label} [rad]. Source: "
                              f"{src}, deflections {ELEVON_BREAKPOINTS_DEG[0]:g}.."
                              f"{ELEVON_BREAKPOINTS_DEG[-1]:g} deg.", scale,
