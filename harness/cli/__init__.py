@@ -13,6 +13,8 @@ import sys
 import typer
 from typer.core import TyperGroup
 
+from harness.cli.common import print_error
+
 # click's exceptions, or the copy typer vendors (typer >= 0.26), found from a public name
 _errors = sys.modules[typer.BadParameter.__module__]
 
@@ -31,8 +33,7 @@ class OneSentenceGroup(TyperGroup):
             code = super().main(*args, **kwargs)  # typer's help page (exits)
         except _errors.UsageError as exc:
             where = f" (see {exc.ctx.command_path} --help)" if exc.ctx else ""
-            message = exc.format_message().replace("Value error, ", "")  # pydantic's prefix
-            typer.echo(f"error: {message}{where}", err=True)
+            print_error(f"{exc.format_message()}{where}")
             sys.exit(2)
         except typer.Abort:
             typer.echo("Aborted!", err=True)

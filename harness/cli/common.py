@@ -5,7 +5,7 @@ from __future__ import annotations
 import functools
 import os
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, TypeVar
 
@@ -67,12 +67,16 @@ ForceOption = Annotated[
 ]
 
 
-def titled_table(title: str) -> Table:
-    """A rich table with its title on the left (rich.table is loaded when a command draws
-    one, not by `--help`)."""
+def titled_table(title: str, columns: Sequence[str] = ()) -> Table:
+    """A rich table with its title on the left and `columns`, the first (the row's name)
+    left-aligned, the others right-aligned (rich.table is loaded when a command draws one,
+    not by `--help`)."""
     from rich.table import Table
 
-    return Table(title=title, title_justify="left")
+    table = Table(title=title, title_justify="left")
+    for k, column in enumerate(columns):
+        table.add_column(column, justify="left" if k == 0 else "right")
+    return table
 
 
 def user_errors(
@@ -91,8 +95,7 @@ def user_errors(
             sys.stdout.flush()
             return result
         except UserError as exc:  # anything else is a bug and keeps its traceback
-            message = escape(str(exc))  # a "[min, max]" in the text is not markup
-            err_console.print(f"[bold red]error:[/] {message}", highlight=False, soft_wrap=True)
+            print_error(str(exc))
             raise typer.Exit(2) from None
         except KeyboardInterrupt:
             hint = f"; {interrupted(**kwargs)}" if interrupted else ""
@@ -102,6 +105,12 @@ def user_errors(
             _quiet_exit_on_broken_pipe()
 
     return wrapper  # type: ignore[return-value]
+
+
+def print_error(message: str) -> None:
+    """A user mistake's one sentence on stderr, `error: ...`."""
+    text = escape(message)  # a "[min, max]" in the text is not markup
+    err_console.print(f"[bold red]error:[/] {text}", highlight=False, soft_wrap=True)
 
 
 def out_untouched(out: Path | None = None, **_: object) -> str:

@@ -117,9 +117,7 @@ def metrics_table(outcome: DropOutcome, case: str) -> Table:
     """The drop's metrics beside the success limits, and its stage entry times."""
     s, limits = outcome.result.summary(), outcome.study.success
     verdict = "[green]success[/]" if outcome.result.success else f"[red]failed[/]: {s['reason']}"
-    table = titled_table(f"drop, {case} case: {verdict}")
-    for column in ("metric", "value", "limit", "at t (s)"):
-        table.add_column(column, justify="left" if column == "metric" else "right")
+    table = titled_table(f"drop, {case} case: {verdict}", ("metric", "value", "limit", "at t (s)"))
     rows = (
         ("a_z,max (m/s²)", "az_max_mps2", limits.az_max_mps2, "t_az_max_s"),
         ("V_I,max (m/s)", "vi_max_mps", limits.vi_max_mps, "t_vi_max_s"),

@@ -107,10 +107,8 @@ def table9(result: MonteCarloResult) -> Table:
     """The extremes over all runs and over the successful ones beside the paper's (all of its
     runs succeeded), and the success rate with its 95 % Wilson interval."""
     s, paper = result.summary, result.study.monte_carlo.paper
-    table = titled_table(f"Table 9: {s.runs} runs, noise {result.job.noise.value}")
     columns = ("metric", "max, all runs", "run", "max, successful", "run", f"paper ({paper.runs})")
-    for column in columns:
-        table.add_column(column, justify="left" if column == "metric" else "right")
+    table = titled_table(f"Table 9: {s.runs} runs, noise {result.job.noise.value}", columns)
     every, ok = _by_metric(s.extremes), _by_metric(s.extremes_successful)
     for key, label, paper_key in TABLE9_ROWS:
         table.add_row(

@@ -88,9 +88,8 @@ def replay_command(
 def table10(rp: Replay) -> Table:
     """The paper's Table 10: each metric of the simulation and the log, bias and times."""
     verdict = "" if rp.result.success else f" (simulation: {rp.result.reason})"
-    table = titled_table(f"Table 10, {rp.name}, {rp.mode} loop{verdict}")
-    for column in ("metric", "sim", "log", "bias", "t sim (s)", "t log (s)"):
-        table.add_column(column, justify="left" if column == "metric" else "right")
+    columns = ("metric", "sim", "log", "bias", "t sim (s)", "t log (s)")
+    table = titled_table(f"Table 10, {rp.name}, {rp.mode} loop{verdict}", columns)
     for r in rp.rows:
         bias = "—" if math.isnan(r.bias_pct) else f"{r.bias_pct:+.1f} %"
         table.add_row(r.label, _fmt(r.sim), _fmt(r.log), bias, _fmt(r.t_max_sim_s),
@@ -100,9 +99,8 @@ def table10(rp: Replay) -> Table:
 
 def fit_table(rp: Replay) -> Table:
     """Per-channel fit statistics on the log's time grid."""
-    table = titled_table("fit, simulation against log")
-    for column in ("channel", "samples", "RMSE", "NRMSE", "Theil's U"):
-        table.add_column(column, justify="left" if column == "channel" else "right")
+    columns = ("channel", "samples", "RMSE", "NRMSE", "Theil's U")
+    table = titled_table("fit, simulation against log", columns)
     for row in rp.fit.itertuples(index=False):
         table.add_row(row.channel, str(row.samples), _fmt(row.rmse, 3), _fmt(row.nrmse, 3),
                       _fmt(row.theil_u, 3))  # fmt: skip

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import sys
 import typing
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -18,13 +17,7 @@ from pathlib import Path
 from typing import Any, TypeVar
 
 from harness.common.errors import SEED_MAX, UserError
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover
-    import tomli as tomllib
-
-from harness.common.files import read_user_file
+from harness.common.files import read_user_toml
 from harness.common.paths import aircraft_dir, default_study_path
 from harness.config.noise_mode import NoiseMode
 
@@ -305,20 +298,10 @@ def load_study(path: str | Path | None = None) -> Study:
     return dataclasses.replace(study, source=str(path))
 
 
-def build_section(cls: type[T], raw: object, where: str) -> T:
-    """A study table `where` as dataclass `cls`, checked like every study table (unknown key,
-    missing key, wrong type, out of range: StudyError naming the key)."""
-    return table_of(cls, raw, where)
-
-
 def read_toml_file(path: Path, cls: type[T], what: str, error: type[UserError]) -> T:
     """A TOML file read into dataclass `cls` by `table_of`; unreadable, not TOML or not valid is
     one `error` sentence naming `what` (e.g. "study file"), the file and the key."""
-    text = read_user_file(path, what, error)
-    try:
-        raw = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise error(f"{what} {path} is not valid TOML: {exc}") from None
+    raw = read_user_toml(path, what, error)
     try:
         return table_of(cls, raw, error=error)
     except error as exc:

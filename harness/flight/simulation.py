@@ -315,7 +315,7 @@ class _Loop:
         record, commands = self.record, self.commands
         pullup, cruise = PULLUP, CRUISE
         observe, set_commands, advance = ac.observe, ac.set_commands, ac.step
-        update, cruise_hold_s, cruise_from_s = ctrl.update, sim.cruise_hold_s, math.inf
+        update, cruise_hold_s, cruise_from_s = ctrl.update, sim.cruise_hold_s, inf
         az_max, t_az, vi_max, t_vi, hd_max, t_hd, alpha_max, t_alpha = (
             m.az_max_mps2, m.t_az_max_s, m.vi_max_mps, m.t_vi_max_s,
             m.hd_max_m, m.t_hd_max_s, m.alpha_max_deg, m.t_alpha_max_s,
@@ -371,7 +371,7 @@ class _Loop:
                 if decided:
                     break  # a criterion is broken: the verdict names it
                 if stage == cruise:  # the run ends cruise_hold_s into cruise, once it climbs
-                    if cruise_from_s == math.inf:
+                    if cruise_from_s == inf:
                         cruise_from_s = ctrl.stage_times[int(cruise)]
                     if t_now - cruise_from_s >= cruise_hold_s and climb >= 0.0:
                         break

@@ -22,7 +22,6 @@ COMMAND_NORM = {
 }
 """The normalised commands the aircraft's FCS reads (elevator and aileron: deflection over the
 elevon mixer's `norm_deg`; throttle 0..1)."""
-ELEVATOR_DEG = "fcs/elevator-cmd-deg"  # the elevon mixer's elevator command, deg
 
 _SENSORS = {name.split("/", 1)[1].replace("-", "_"): name for name in SENSED}
 

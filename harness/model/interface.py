@@ -14,7 +14,7 @@ from xml.etree.ElementTree import Element
 
 import jsbsim
 
-POINT_MASSES = 6  # the mass-and-inertia perturbation scales six point masses (jsbsim_adapter)
+from harness.model.jsbsim_adapter import POINT_MASSES
 
 
 @dataclass(frozen=True)

@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING
 
 import defusedxml.ElementTree as SafeET
 
+from harness.common.errors import UserError
 from harness.common.paths import jsbsim_root
 
 if TYPE_CHECKING:
@@ -115,16 +116,28 @@ INTEGRATORS = tuple(
 )
 
 
+ELEVATOR_DEG = "fcs/elevator-cmd-deg"  # the elevon mixer's elevator command, deg
+
+
+class AircraftFileError(UserError):
+    """An aircraft folder without what the harness reads from it."""
+
+
 def elevon_norm_deg(systems: Path) -> float:
     """Elevon deflection (deg) of a unit `fcs/elevator-cmd-norm`: the gain of
     `fcs/elevator-cmd-deg` in the aircraft's Systems/elevons.xml, its servo travel (the one
-    place of the aircraft's elevon limit)."""
+    place of the aircraft's elevon limit; docs/aircraft-interface.md)."""
     path = systems / "elevons.xml"
-    root = SafeET.parse(path).getroot()
+    try:
+        root = SafeET.parse(path).getroot()
+    except (OSError, SafeET.ParseError) as exc:
+        raise AircraftFileError(
+            f"{path} cannot be read ({exc}): the harness reads the elevon travel there"
+        ) from None
     for gain in root.iter("pure_gain"):
-        if gain.get("name") == "fcs/elevator-cmd-deg":
+        if gain.get("name") == ELEVATOR_DEG:
             return float(gain.findtext("gain"))
-    raise ValueError(f"{path} has no pure_gain fcs/elevator-cmd-deg")
+    raise AircraftFileError(f"{path} has no pure_gain {ELEVATOR_DEG} (the elevon travel)")
 
 
 @dataclass(frozen=True)
@@ -426,7 +439,7 @@ class JSBSimAircraft:
                 mass_kg=fdm["inertia/mass-slugs"] * SLUG,
             )
 
-    # -- reading (sensed, watched: bound by _bind_loop) ---------------------------------------
+    # -- reading (observe: bound by _bind_loop) ----------------------------------------------
     def truth(self) -> list[float]:
         """The true state, in the order of `TRUTH_NAMES` (SI and degrees)."""
         return [get() * k for get, k in self._truth]

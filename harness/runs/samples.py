@@ -15,7 +15,10 @@ worker count or the order in which the workers fly them.
 
 Sensor noise (zero-mean Gaussian, white at the 200 Hz controller rate, added by the JSBSim
 sensor channels of `Systems/sensors.xml`) acts on the controller's θ, q and V_I inputs:
-- `snr`: the paper's signal-to-noise ratio. σ of a channel = RMS of that channel's true signal
+- `awgn` (default): the paper's SNR read as MATLAB's `awgn(x, snr)` reads it (signal power
+  0 dBW): σ = 10^(-SNR/20) in the signal's own unit; at 1 dB σ = 0.891° on θ, 0.891 °/s on q,
+  0.891 m/s on V_I.
+- `snr-measured`: `awgn(x, snr, 'measured')`: σ of a channel = RMS of that channel's true signal
   over the nominal drop (release to end, same gains) / 10^(SNR/20); at 1 dB σ ≈ 0.89 RMS.
 - `mems`: realistic MEMS sensor levels in physical units (`[monte_carlo.mems]`).
 - `off`: no noise.

@@ -54,7 +54,7 @@ class LawSizes:
     """Tuning seeds (the same for every law), GA sizes, Monte Carlo drops per tuned gain set."""
 
     seeds: tuple[int, ...] = seed_list()
-    population: int = table_field(4, 100000)
+    population: int = table_field(4, 100000, even=True)  # as the study's [ga] population
     generations: int = table_field(1, 100000)
     mc_runs: int = table_field(1, 1_000_000)
 

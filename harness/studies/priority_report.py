@@ -26,6 +26,7 @@ import pandas as pd
 from harness.common.figures import save_figure
 from harness.common.files import write_csv_atomic, write_text_atomic
 from harness.runs.tasks import METRIC_NAMES
+from harness.studies.markdown import md_table
 from harness.studies.priority_study import PriorityPlan, PriorityRun, ReadingRun, sub_runs
 from harness.studies.reproduction import final_ps, rp1_share, shown, stable_generation
 from harness.tuning.job import HISTORY, read_history
@@ -413,12 +414,6 @@ def variants_figure(t: PriorityTables, plan: PriorityPlan) -> plt.Figure:
 
 
 # -- markdown -----------------------------------------------------------------------------------
-def md_table(header: Sequence[str], rows: Sequence[Sequence[object]]) -> str:
-    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
-    return "\n".join(lines)
-
-
 MARK = {"yes": "**yes**", "no": "**no**", "inconclusive": "inconclusive", "n/a": "n/a"}
 
 

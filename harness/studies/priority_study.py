@@ -83,7 +83,7 @@ class Reading:
 @dataclass(frozen=True)
 class PrioritySizes:
     seeds: tuple[int, ...] = seed_list()
-    population: int = table_field(4, 100000)
+    population: int = table_field(4, 100000, even=True)  # as the study's [ga] population
     generations: int = table_field(1, 100000)
 
 

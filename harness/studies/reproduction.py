@@ -27,7 +27,7 @@ from typing import Any, Protocol, TypeVar
 import numpy as np
 import pandas as pd
 
-from harness.common.errors import UserError
+from harness.common.errors import SEED_MAX, UserError
 from harness.common.files import write_json_atomic
 from harness.common.paths import data_dir, default_gains_path
 from harness.config.gains import DEFAULT_LAW, PitchGains, gains_text, save_gains
@@ -74,7 +74,7 @@ NOISE_MODES = tuple(m.value for m in NoiseMode)
 
 def seed_list() -> Any:
     """A plan's list of tuning seeds: distinct integers ≥ 0."""
-    return table_field(0, 10**9, distinct=True)
+    return table_field(0, SEED_MAX, distinct=True)
 
 
 @dataclass(frozen=True)
@@ -83,7 +83,7 @@ class Sizes:
 
     seeds: tuple[int, ...] = seed_list()
     variant_seeds: tuple[int, ...] = seed_list()
-    population: int = table_field(4, 100000)
+    population: int = table_field(4, 100000, even=True)  # as the study's [ga] population
     generations: int = table_field(1, 100000)
     mc_runs: int = table_field(1, 1_000_000)
 
@@ -108,7 +108,7 @@ class Runs:
     strategies: tuple[str, ...] = table_field(choices=("A", "B"), distinct=True)
     variants: tuple[str, ...] = table_field(distinct=True)
     variant_strategy: str = table_field(choices=("A", "B"))
-    mc_seed: int = table_field(0, 10**9)
+    mc_seed: int = table_field(0, SEED_MAX)
     mc_noise: tuple[str, ...] = table_field(choices=NOISE_MODES, distinct=True)
     mc_gains: str = table_field(choices=GAINS)
     mc_robust_gains: Path

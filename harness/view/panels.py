@@ -143,14 +143,14 @@ def stage_times(frame: pd.DataFrame) -> dict[int, float]:
     return {int(stage[i]): float(t[i]) for i in changes}
 
 
-def drop_panels(style: Style, channels: Sequence[Channel] = DROP_PANELS, frame=None):
+def drop_panels(style: Style, frame: pd.DataFrame | None = None):
     """The Fig. 16 panels of one drop: its traces in `style`, θc, and its stage changes (empty
     traces the page fills when `frame` is None)."""
-    fig = panels_figure(channels)
-    add_side(fig, frame, channels, style)
-    add_command(fig, frame, channels)
+    fig = panels_figure(DROP_PANELS)
+    add_side(fig, frame, DROP_PANELS, style)
+    add_command(fig, frame, DROP_PANELS)
     if frame is not None:
-        fig.update_layout(shapes=stage_shapes(frame, len(channels)))
+        fig.update_layout(shapes=stage_shapes(frame, len(DROP_PANELS)))
     return fig
 
 

@@ -38,7 +38,6 @@ def test_a_recorded_drop_keeps_every_step_as_a_row(simulator, default_gains) -> 
     assert series is not None and series.columns == RECORD_COLUMNS
     assert len(series) == result.steps
     assert result.timeseries is series.frame
-    assert np.array_equal(series.frame.to_numpy(), np.asarray(series.rows), equal_nan=True)
     t = series.frame["t_s"].to_numpy()
     assert t[0] < 0.0 < t[-1] and np.all(np.diff(t) > 0)
     assert simulator.run(default_gains, DropSetup()).series is None

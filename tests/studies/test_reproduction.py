@@ -373,6 +373,7 @@ def test_a_synthetic_log_gives_no_direction():
 
 def test_every_reason_states_numbers():
     items = findings(paper_tables(sd=50.0, swap_ab=True), load_plan().criteria)
+    assert any(f.reason for f in items)
     assert all(any(ch.isdigit() for ch in f.reason) for f in items if f.reason)
 
 

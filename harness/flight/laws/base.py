@@ -16,7 +16,7 @@ from collections.abc import Sequence
 from typing import Any, ClassVar
 
 from harness.config.gains import PitchGains
-from harness.config.study import Study, StudyError, build_section
+from harness.config.study import Study, StudyError, table_of
 from harness.flight.controller import PitchLoop, PullUpController
 from harness.model.fcs_xml import channel
 
@@ -49,7 +49,7 @@ class ControlLaw(ABC):
         if raw is None:
             raise StudyError(f"study file {study.source}: no [{where}] table for law {self.name}")
         try:
-            section = build_section(self.Section, raw, where)
+            section = table_of(self.Section, raw, where)
             self.check(section)
         except StudyError as exc:
             raise StudyError(f"study file {study.source}: {exc}") from None
