@@ -58,66 +58,47 @@
   <!-- END GENERATED mass_balance -->
 
   <ground_reactions>
-    <!-- Structural contact points only (nose, wing tips, tail): the model never lands wheels.
-         Retractable so that Systems/contacts.xml evaluates them only near the ground. -->
+    <!-- Structural contact points only (nose, wing tips, tail): the model never lands wheels. -->
     <contact type="STRUCTURE" name="NOSE">
       <location unit="M"> <x> 0.0 </x> <y> 0 </y> <z> -0.04 </z> </location>
       <static_friction> 0.8 </static_friction> <dynamic_friction> 0.5 </dynamic_friction>
       <spring_coeff unit="N/M"> 3000 </spring_coeff> <damping_coeff unit="N/M/SEC"> 150 </damping_coeff>
-      <retractable> 1 </retractable>
     </contact>
     <contact type="STRUCTURE" name="LEFT_TIP">
       <location unit="M"> <x> 0.25 </x> <y> -0.68 </y> <z> 0 </z> </location>
       <static_friction> 0.8 </static_friction> <dynamic_friction> 0.5 </dynamic_friction>
       <spring_coeff unit="N/M"> 3000 </spring_coeff> <damping_coeff unit="N/M/SEC"> 150 </damping_coeff>
-      <retractable> 1 </retractable>
     </contact>
     <contact type="STRUCTURE" name="RIGHT_TIP">
       <location unit="M"> <x> 0.25 </x> <y> 0.68 </y> <z> 0 </z> </location>
       <static_friction> 0.8 </static_friction> <dynamic_friction> 0.5 </dynamic_friction>
       <spring_coeff unit="N/M"> 3000 </spring_coeff> <damping_coeff unit="N/M/SEC"> 150 </damping_coeff>
-      <retractable> 1 </retractable>
     </contact>
     <contact type="STRUCTURE" name="TAIL">
       <location unit="M"> <x> 0.828 </x> <y> 0 </y> <z> -0.04 </z> </location>
       <static_friction> 0.8 </static_friction> <dynamic_friction> 0.5 </dynamic_friction>
       <spring_coeff unit="N/M"> 3000 </spring_coeff> <damping_coeff unit="N/M/SEC"> 150 </damping_coeff>
-      <retractable> 1 </retractable>
     </contact>
   </ground_reactions>
 
+  <!-- BEGIN GENERATED external_reactions -->
   <external_reactions>
-    <!-- The tether of the hang phase at the propeller nut, and the holding moments of the
-         carrier's release fitting (computed in Systems/tether.xml; zero once released). -->
+    <!-- The carrier's release fitting during the hang phase (Systems/tether.xml): the tether's
+         pull at the fitting (LOCAL north, east, down) and the fitting's holding moment (BODY
+         l, m, n). The system writes their components external_reactions/tether/x, y, z and
+         external_reactions/tether-hold/l, m, n while the UAV hangs; their magnitude is
+         pullup/tether/engaged, so both are zero once released. -->
     <force name="tether" frame="LOCAL">
-      <function> <product> <property>pullup/tether/engaged</property> <property>pullup/tether/force-lbs</property> </product> </function>
+      <function> <property>pullup/tether/engaged</property> </function>
       <location unit="M"> <x> 0.86 </x> <y> 0 </y> <z> 0 </z> </location>
       <direction> <x> 0 </x> <y> 0 </y> <z> -1 </z> </direction>
     </force>
-    <force name="tether-north" frame="LOCAL">
-      <function> <product> <property>pullup/tether/engaged</property> <property>pullup/tether/force-north-lbs</property> </product> </function>
-      <location unit="M"> <x> 0.86 </x> <y> 0 </y> <z> 0 </z> </location>
-      <direction> <x> 1 </x> <y> 0 </y> <z> 0 </z> </direction>
-    </force>
-    <force name="tether-east" frame="LOCAL">
-      <function> <product> <property>pullup/tether/engaged</property> <property>pullup/tether/force-east-lbs</property> </product> </function>
-      <location unit="M"> <x> 0.86 </x> <y> 0 </y> <z> 0 </z> </location>
-      <direction> <x> 0 </x> <y> 1 </y> <z> 0 </z> </direction>
-    </force>
-    <moment name="tether-hold-x" frame="BODY">
-      <function> <product> <property>pullup/tether/engaged</property> <property>pullup/tether/moment-x-lbsft</property> </product> </function>
+    <moment name="tether-hold" frame="BODY">
+      <function> <property>pullup/tether/engaged</property> </function>
       <direction> <x> 1 </x> <y> 0 </y> <z> 0 </z> </direction>
     </moment>
-    <moment name="tether-hold-y" frame="BODY">
-      <function> <product> <property>pullup/tether/engaged</property> <property>pullup/tether/moment-y-lbsft</property> </product> </function>
-      <direction> <x> 0 </x> <y> 1 </y> <z> 0 </z> </direction>
-    </moment>
-    <moment name="tether-hold-z" frame="BODY">
-      <function> <product> <property>pullup/tether/engaged</property> <property>pullup/tether/moment-z-lbsft</property> </product> </function>
-      <direction> <x> 0 </x> <y> 0 </y> <z> 1 </z> </direction>
-    </moment>
-    <!-- Thrust perturbation: adds (pullup/scale/thrust - 1) times the propeller thrust along
-         body x, at the propeller, so a scaled-thrust case needs no edit of the engine files. -->
+    <!-- Thrust perturbation: adds (pullup/scale/thrust - 1) times the thrust of engine 0 along
+         body x, at its propeller: a scaled-thrust case needs no edit of the engine files. -->
     <force name="thrust-scale" frame="BODY">
       <function>
         <product>
@@ -129,6 +110,7 @@
       <direction> <x> 1 </x> <y> 0 </y> <z> 0 </z> </direction>
     </force>
   </external_reactions>
+  <!-- END GENERATED external_reactions -->
 
   <!-- BEGIN propulsion -->
   <!-- Electric pusher: Torcster A4130/8-360 brushless motor (Engines/a4130_360kv.xml) driving an
@@ -153,7 +135,6 @@
   <system file="sensors"/>
   <system file="elevons"/>
   <system file="esc"/>
-  <system file="contacts"/>
 
   <aerodynamics file="aerodynamics"/>
 

@@ -67,11 +67,15 @@ def test_every_function_scaled_and_axes_complete() -> None:
     shared = {fn.get("name"): fn for fn in root.findall("function")}
     assert shared
     coefficients = [fn for ax in root.findall("axis") for fn in ax.findall("function")]
-    # 6 alpha tables, 3 beta terms, 9 rate-damping terms and one increment per elevon on each axis
-    # but the side force: a symmetric elevon's is zero at every point, so it is not written
+    # CD, CL, Cm (alpha), 3 beta terms, 9 rate-damping terms and one increment per elevon on each
+    # axis but the side force. On a symmetric aircraft CY, Cl, Cn at beta = 0 are the buildup's
+    # rounding noise and a symmetric elevon's side force is zero: those tables are not written.
     names = {fn.get("name").removeprefix("aero/coefficient/") for fn in coefficients}
-    assert len(coefficients) == len(names) == 6 + 3 + 9 + 2 * 5
-    assert not names & {"CY_elevon_left", "CY_elevon_right"}
+    assert len(coefficients) == len(names) == 3 + 3 + 9 + 2 * 5
+    assert not names & {"CY_alpha", "Cl_alpha", "Cn_alpha", "CY_elevon_left", "CY_elevon_right"}
+    static = np.genfromtxt(REPO / "data" / "aero" / "static.csv", delimiter=",", names=True)
+    assert all(np.abs(static[f"{k}_1"]).max() < 1e-15 for k in ("CY", "Cl", "Cn"))
+    assert np.abs(static["CL_1"]).max() > 1.0  # the threshold is far below a real coefficient
     for fn in coefficients:
         reads = _reads(fn, shared)
         assert reads.count("pullup/scale/aero") == 1, fn.get("name")

@@ -11,6 +11,10 @@
     where g and g_hold are the unit gravity vectors in body axes now and at the hold attitude,
     plus the exact cancellation of the tether force's moment about the CG (so the hold does
     not sag); the heading about the vertical is only damped.
+  The channel writes the force's LOCAL components into external_reactions/tether/x, y, z and
+  the moment's body components into external_reactions/tether-hold/l, m, n: one force and one
+  moment of the main file, whose magnitude is pullup/tether/engaged (zero once released, when
+  this channel no longer runs).
   All inputs are state current at the start of a step, so a reset instance flies as a fresh one.
 -->
 <system name="tether">
@@ -53,11 +57,13 @@
       <function>
         <product> <value>-20</value> <property>inertia/mass-slugs</property> <property>velocities/v-north-fps</property> </product>
       </function>
+      <output>external_reactions/tether/x</output>
     </fcs_function>
     <fcs_function name="pullup/tether/force-east-lbs">
       <function>
         <product> <value>-20</value> <property>inertia/mass-slugs</property> <property>velocities/v-east-fps</property> </product>
       </function>
+      <output>external_reactions/tether/y</output>
     </fcs_function>
     <!-- Pull of the tether, lbf: the standard weight plus a critically damped spring
          (omega = 10 rad/s) that holds the CG at pullup/tether/anchor-alt-ft. -->
@@ -79,6 +85,11 @@
         </product>
       </function>
     </fcs_function>
+    <pure_gain name="pullup/tether/force-down-lbs">
+      <input>pullup/tether/force-lbs</input>
+      <gain>-1</gain>
+      <output>external_reactions/tether/z</output>
+    </pure_gain>
     <!-- Holding moment about body x, lbf ft: stiffness and damping scaled by the inertia,
          plus the cancellation of the tether's own moment T (arm x g). -->
     <fcs_function name="pullup/tether/moment-x-lbsft">
@@ -108,6 +119,7 @@
           </sum>
         </product>
       </function>
+      <output>external_reactions/tether-hold/l</output>
     </fcs_function>
     <!-- Holding moment about body y, lbf ft: stiffness and damping scaled by the inertia,
          plus the cancellation of the tether's own moment T (arm x g). -->
@@ -138,6 +150,7 @@
           </sum>
         </product>
       </function>
+      <output>external_reactions/tether-hold/m</output>
     </fcs_function>
     <!-- Holding moment about body z, lbf ft: stiffness and damping scaled by the inertia,
          plus the cancellation of the tether's own moment T (arm x g). -->
@@ -168,6 +181,7 @@
           </sum>
         </product>
       </function>
+      <output>external_reactions/tether-hold/n</output>
     </fcs_function>
   </channel>
 </system>

@@ -19,18 +19,16 @@ from xml.etree.ElementTree import Element
 
 from harness.common.errors import UserError
 from harness.model.aircraft_check import check_aircraft, model_folder, parse
-from harness.model.generate.airframe import point_mass_offsets
 from harness.model.generate.folder import (
     HARNESS_SYSTEMS,
     REFERENCE_AIRCRAFT,
     copy_harness_files,
 )
-from harness.model.generate.writers import fmt, location
+from harness.model.generate.writers import harness_reactions_xml, point_masses_xml
 from harness.model.interface import unscaled_functions
 from harness.model.jsbsim_adapter import si_value
 
 SCALE = "<property>pullup/scale/aero</property>"
-ADDED_SYSTEMS = tuple(s for s in HARNESS_SYSTEMS if s != "contacts")  # contacts retract gear
 
 
 class AdaptError(UserError):
@@ -66,9 +64,8 @@ ELEVONS = """<?xml version="1.0" encoding="utf-8"?>
 </system>
 """
 
-EXTERNAL = """    <!-- pullup-jsb aircraft adapt: the release fitting's tether at the empty CG and
-         its holding moments (Systems/tether.xml), and the thrust perturbation of engine 0. -->
-{forces}"""
+ADAPT_NOTE = ("    <!-- pullup-jsb aircraft adapt: the release fitting at the empty CG, the "
+              "thrust-scale force at engine 0's propeller. -->\n")
 
 
 def _text_with_lines(path: Path) -> list[str]:
@@ -112,14 +109,9 @@ def six_point_masses(mb: Element) -> tuple[str, dict[str, float]]:
     if m <= 0 or min(iyy + izz - ixx, ixx + izz - iyy, ixx + iyy - izz) <= 0:
         raise AdaptError("mass_balance: the empty mass and inertia cannot be carried by six "
                          "point masses (a positive emptywt and a physical Ixx, Iyy, Izz needed)")
-    a, b, c = point_mass_offsets(m, ixx, iyy, izz)
-    pts = [("inertia-fwd", x - a, y, z), ("inertia-aft", x + a, y, z),
-           ("inertia-left", x, y - b, z), ("inertia-right", x, y + b, z),
-           ("inertia-down", x, y, z - c), ("inertia-up", x, y, z + c)]
     xml = ("    <!-- pullup-jsb aircraft adapt: the empty mass and its Ixx, Iyy, Izz as six equal "
            "point masses\n         (the mass-and-inertia perturbation scales them). -->\n")
-    xml += "".join(f'    <pointmass name="{n}"> <weight unit="KG"> {fmt(m / 6)} </weight>\n'
-                   f"      {location(None, px, py, pz)} </pointmass>\n" for n, px, py, pz in pts)
+    xml += point_masses_xml(m, (x, y, z), (ixx, iyy, izz))
     return xml, {"mass_kg": m, "ixx": ixx, "iyy": iyy, "izz": izz, "x": x, "y": y, "z": z}
 
 
@@ -128,32 +120,6 @@ def _zero(lines: list[str], el: Element | None) -> None:
     if el is not None:
         i = el.sourceline - 1
         lines[i] = re.sub(rf"(<{el.tag}[^>]*>)[^<]*(</{el.tag}>)", r"\g<1> 0 \g<2>", lines[i])
-
-
-def _external(cg: tuple[float, float, float], prop: tuple[float, float, float]) -> str:
-    """The tether forces and moments and the thrust-scale force."""
-    loc = location(None, *cg)
-    out = []
-    for name, p, d in (("tether", "force-lbs", "0 0 -1"), ("tether-north", "force-north-lbs",
-                       "1 0 0"), ("tether-east", "force-east-lbs", "0 1 0")):
-        dx, dy, dz = d.split()
-        out.append(f'    <force name="{name}" frame="LOCAL">\n      <function> <product> '
-                   "<property>pullup/tether/engaged</property>\n        <property>pullup/"
-                   f"tether/{p}</property> </product> </function>\n      {loc}\n      <direction>"
-                   f" <x> {dx} </x> <y> {dy} </y> <z> {dz} </z> </direction>\n    </force>\n")
-    for axis, d in (("x", "1 0 0"), ("y", "0 1 0"), ("z", "0 0 1")):
-        dx, dy, dz = d.split()
-        out.append(f'    <moment name="tether-hold-{axis}" frame="BODY">\n      <function> '
-                   "<product> <property>pullup/tether/engaged</property>\n        <property>"
-                   f"pullup/tether/moment-{axis}-lbsft</property> </product> </function>\n"
-                   f"      <direction> <x> {dx} </x> <y> {dy} </y> <z> {dz} </z> </direction>\n"
-                   "    </moment>\n")
-    out.append('    <force name="thrust-scale" frame="BODY">\n      <function> <product> '
-               "<difference> <property>pullup/scale/thrust</property> <value>1</value> "
-               "</difference>\n        <property>propulsion/engine[0]/thrust-lbs</property> "
-               f"</product> </function>\n      {location(None, *prop)}\n      <direction> <x> 1 "
-               "</x> <y> 0 </y> <z> 0 </z> </direction>\n    </force>\n")
-    return EXTERNAL.format(forces="".join(out))
 
 
 def _line_of(lines: list[str], pattern: str) -> int | None:
@@ -238,22 +204,22 @@ def adapt(path: Path, out: Path) -> list[str]:
         _zero(lines, mb.find(tag))
     anchor = _line_of(lines, r"<flight_control\b|<autopilot\b|<system\b|<aerodynamics\b")
     inserts = [(anchor, "".join(f'  <system file="{s}"/>  <!-- pullup-jsb aircraft adapt -->\n'
-                                for s in (*ADDED_SYSTEMS, "elevons")))]
+                                for s in (*HARNESS_SYSTEMS, "elevons")))]
     changes.append("added the harness's systems " + ", ".join(f"Systems/{s}.xml" for s in
-                   ADDED_SYSTEMS) + " and Systems/elevons.xml (logged equivalent elevons, the "
+                   HARNESS_SYSTEMS) + " and Systems/elevons.xml (logged equivalent elevons, the "
                    "unit command's degrees, the dead-zone property)")
     cg = (figures["x"], figures["y"], figures["z"])
     thruster = root.find("propulsion/engine/thruster/location")
     prop = tuple(si_value(float(thruster.findtext(c) or 0), thruster.get("unit", "IN"),
                           "length") for c in "xyz") if thruster is not None else cg
     ext = root.find("external_reactions")
-    block = _external(cg, prop)
+    block = ADAPT_NOTE + harness_reactions_xml(cg, prop)
     if ext is not None:
         inserts.append((ext.sourceline, block))
     else:
         at = _line_of(lines, r"<propulsion\b") or anchor
         inserts.append((at, f"  <external_reactions>\n{block}  </external_reactions>\n"))
-    changes.append("added the release fitting's tether forces and holding moments at the empty "
+    changes.append("added the release fitting's tether force and holding moment at the empty "
                    f"CG ({', '.join(f'{v:.3f}' for v in cg)} m) and the thrust-scale force of "
                    "engine 0")
     inserts.append((mb.sourceline, points))
@@ -269,7 +235,7 @@ def adapt(path: Path, out: Path) -> list[str]:
     (out / "Systems").mkdir(exist_ok=True)
     (out / "Systems" / "elevons.xml").write_text(ELEVONS.format(left=left, right=right),
                                                  encoding="utf-8")
-    copy_harness_files(out, folder.name, ADDED_SYSTEMS)
+    copy_harness_files(out, folder.name)
     changes.append("copied the harness's output directives output/csv.xml and "
                    f"output/flightgear.xml (as {REFERENCE_AIRCRAFT} ships them)")
     report = check_aircraft(out)

@@ -4,7 +4,7 @@
 (aerodynamics.xml, Engines/);
 `new_aircraft` a whole self-contained JSBSim aircraft folder that satisfies the aircraft
 interface (docs/aircraft-interface.md): the main file, the generated systems (servos, ESC), the
-harness's own systems (perturbation, release fitting, sensors, contacts) and the output
+harness's own systems (perturbation, release fitting, sensors) and the output
 directives as shipped with aircraft/tandem_uav, a README and the tables under `data/`.
 `starter_study` is data/studies/paper.toml's text with the speed-dependent keys set from the new
 aircraft's measured stall speed and trim.
@@ -28,7 +28,7 @@ from harness.model.generate.geometry import Geometry, GeometryError
 from harness.model.generate.writers import fmt, location
 
 #: The systems every harness aircraft carries unchanged, copied from the reference aircraft.
-HARNESS_SYSTEMS = ("perturbation", "tether", "sensors", "contacts")
+HARNESS_SYSTEMS = ("perturbation", "tether", "sensors")
 REFERENCE_AIRCRAFT = "tandem_uav"
 OUTPUT_DIRECTIVES = ("csv.xml", "flightgear.xml")
 
@@ -76,9 +76,17 @@ def generate_propulsion(geo: Geometry, tables_dir: Path, folder: Path,
 
 
 def update_main_file(text: str, geo: Geometry, des: airframe.Design) -> str:
-    """A main aircraft file's text with its generated metrics and mass_balance blocks renewed."""
+    """A main aircraft file's text with its generated metrics, mass_balance and
+    external_reactions blocks renewed."""
     text = writers.replace_block(text, "metrics", writers.metrics_xml(geo, des.cg))
-    return writers.replace_block(text, "mass_balance", writers.mass_balance_xml(des.mass))
+    text = writers.replace_block(text, "mass_balance", writers.mass_balance_xml(des.mass))
+    return writers.replace_block(text, "external_reactions", _external_reactions(geo))
+
+
+def _external_reactions(geo: Geometry) -> str:
+    """The release fitting (x = release_x_m on the axis) and the thrust-scale force at the
+    propeller."""
+    return writers.external_reactions_xml((geo.release_x_m, 0, 0), (geo.propeller.x_m, 0, 0))
 
 
 CONTACT = """    <contact type="STRUCTURE" name="{name}">
@@ -86,23 +94,7 @@ CONTACT = """    <contact type="STRUCTURE" name="{name}">
       <static_friction> 0.8 </static_friction> <dynamic_friction> 0.5 </dynamic_friction>
       <spring_coeff unit="N/M"> 3000 </spring_coeff>
       <damping_coeff unit="N/M/SEC"> 150 </damping_coeff>
-      <retractable> 1 </retractable>
     </contact>
-"""
-
-TETHER_FORCE = """    <force name="{name}" frame="LOCAL">
-      <function> <product> <property>pullup/tether/engaged</property>
-        <property>pullup/tether/{prop}</property> </product> </function>
-      {loc}
-      <direction> <x> {dx} </x> <y> {dy} </y> <z> {dz} </z> </direction>
-    </force>
-"""
-
-HOLD_MOMENT = """    <moment name="tether-hold-{axis}" frame="BODY">
-      <function> <product> <property>pullup/tether/engaged</property>
-        <property>pullup/tether/moment-{axis}-lbsft</property> </product> </function>
-      <direction> <x> {dx} </x> <y> {dy} </y> <z> {dz} </z> </direction>
-    </moment>
 """
 
 MAIN = """<?xml version="1.0" encoding="utf-8"?>
@@ -129,27 +121,11 @@ MAIN = """<?xml version="1.0" encoding="utf-8"?>
 {mass}  <!-- END GENERATED mass_balance -->
 
   <ground_reactions>
-    <!-- Structural contact points only (nose, wing tips, tail): the model never lands wheels.
-         Retractable so that Systems/contacts.xml evaluates them only near the ground. -->
+    <!-- Structural contact points only (nose, wing tips, tail): the model never lands wheels. -->
 {contacts}  </ground_reactions>
 
-  <external_reactions>
-    <!-- The tether of the hang phase at the release fitting, and the holding moments of the
-         carrier's release fitting (computed in Systems/tether.xml; zero once released). -->
-{tether}    <!-- Thrust perturbation: adds (pullup/scale/thrust - 1) times the propeller thrust
-         along body x, at the propeller: a scaled-thrust case needs no edit of the engine
-         files. -->
-    <force name="thrust-scale" frame="BODY">
-      <function>
-        <product>
-          <difference> <property>pullup/scale/thrust</property> <value>1</value> </difference>
-          <property>propulsion/engine[0]/thrust-lbs</property>
-        </product>
-      </function>
-      {prop_loc}
-      <direction> <x> 1 </x> <y> 0 </y> <z> 0 </z> </direction>
-    </force>
-  </external_reactions>
+  <!-- BEGIN GENERATED external_reactions -->
+{external}  <!-- END GENERATED external_reactions -->
 
   <!-- Electric motor (Engines/{motor}.xml, setuav-pythrust database) driving the propeller
        (Engines/{prop}.xml, APC data extended past zero thrust); thrust along +x body.
@@ -170,7 +146,6 @@ MAIN = """<?xml version="1.0" encoding="utf-8"?>
   <system file="sensors"/>
   <system file="elevons"/>
   <system file="esc"/>
-  <system file="contacts"/>
 
   <aerodynamics file="aerodynamics"/>
 
@@ -188,35 +163,23 @@ def _contacts(geo: Geometry) -> str:
     return "".join(CONTACT.format(name=n, loc=location(None, x, y, z)) for n, x, y, z in pts)
 
 
-def _tether(geo: Geometry) -> str:
-    """The tether forces at the release fitting (x = release_x_m on the axis) and its holding
-    moments."""
-    loc = location(None, geo.release_x_m, 0, 0)
-    forces = (("tether", "force-lbs", (0, 0, -1)), ("tether-north", "force-north-lbs", (1, 0, 0)),
-              ("tether-east", "force-east-lbs", (0, 1, 0)))
-    out = "".join(TETHER_FORCE.format(name=n, prop=p, loc=loc, dx=d[0], dy=d[1], dz=d[2])
-                  for n, p, d in forces)
-    axes = (("x", (1, 0, 0)), ("y", (0, 1, 0)), ("z", (0, 0, 1)))
-    return out + "".join(HOLD_MOMENT.format(axis=a, dx=d[0], dy=d[1], dz=d[2]) for a, d in axes)
-
-
 def main_xml(geo: Geometry, des: airframe.Design, date: str) -> str:
     """The main aircraft file of a generated aircraft."""
     return MAIN.format(
         name=geo.name, source=Path(geo.source).name or "its geometry file", date=date,
         title=geo.title, metrics=writers.metrics_xml(geo, des.cg),
-        mass=writers.mass_balance_xml(des.mass), contacts=_contacts(geo), tether=_tether(geo),
+        mass=writers.mass_balance_xml(des.mass), contacts=_contacts(geo),
+        external=_external_reactions(geo),
         prop_loc=location(None, geo.propeller.x_m, 0, 0), motor=geo.motor.jsbsim_name,
         prop=geo.propeller.jsbsim_name)
 
 
-def copy_harness_files(folder: Path, name: str,
-                       names: tuple[str, ...] = HARNESS_SYSTEMS) -> list[Path]:
-    """The harness's own systems `names` and the output directives, as the reference aircraft
-    ships them (the CSV directive's comments name the new aircraft)."""
+def copy_harness_files(folder: Path, name: str) -> list[Path]:
+    """The harness's own systems and the output directives, as the reference aircraft ships
+    them (the CSV directive's comments name the new aircraft)."""
     ref = aircraft_dir(REFERENCE_AIRCRAFT)
     out = []
-    for sys_name in names:
+    for sys_name in HARNESS_SYSTEMS:
         dst = folder / "Systems" / f"{sys_name}.xml"
         dst.parent.mkdir(parents=True, exist_ok=True)
         shutil.copyfile(ref / "Systems" / f"{sys_name}.xml", dst)
@@ -246,7 +209,7 @@ same on the JSBSim model.
 
 Files: `{name}.xml` (main file), `aerodynamics.xml`, `Engines/` and `Systems/elevons.xml`,
 `Systems/esc.xml` generated from the geometry; `Systems/perturbation.xml`, `tether.xml`,
-`sensors.xml`, `contacts.xml` and `output/` are the harness's own, as shipped with
+`sensors.xml` and `output/` are the harness's own, as shipped with
 aircraft/tandem_uav; `data/` holds the tables as CSV, `geometry.json` and `propeller.png`.
 
 ## Assumptions: the geometry file

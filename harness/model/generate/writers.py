@@ -39,6 +39,11 @@ RATE_OF = {"p": ("aero/bi2vel", "velocities/p-aero-rad_sec"),
            "q": ("aero/ci2vel", "velocities/q-aero-rad_sec"),
            "r": ("aero/bi2vel", "velocities/r-aero-rad_sec")}
 IND = "          "
+#: Coefficient values below this [-] are rounding noise, not physics: a symmetric aircraft's
+#: lateral coefficients at beta = 0 come out of the buildup as about 1e-17, where a real
+#: coefficient is 1e-4 or more. A table with no value above it is not written (it adds nothing
+#: but a lookup per step).
+NEGLIGIBLE_COEFFICIENT = 1e-12
 
 
 def fmt(v: float) -> str:
@@ -159,33 +164,42 @@ def source_text(geo: Geometry) -> str:
     return src + (f", {geo.downwash[1].title} at alpha-eps" if geo.downwash else "")
 
 
+def _negligible(values: np.ndarray) -> bool:
+    """True when no coefficient value [-] reaches NEGLIGIBLE_COEFFICIENT."""
+    return bool(np.all(np.abs(values) < NEGLIGIBLE_COEFFICIENT))
+
+
 def _axis_functions(geo: Geometry, key: str, tab: Tables) -> str:
-    """All functions summed on the axis of coefficient `key`."""
-    a, out, scale = tab.alpha, [], SCALE_OF[LENGTH_OF[key]][0]
+    """All functions summed on the axis of coefficient `key`, each but those whose table is
+    negligible (a symmetric aircraft's CY, Cl, Cn at beta = 0, a symmetric elevator's side
+    force)."""
+    a, terms, scale = tab.alpha, [], SCALE_OF[LENGTH_OF[key]][0]
     src, speed = source_text(geo), geo.table_speed_mps
     clean = "elevons" if all(c.role == "elevon" for _, c in geo.controls) else "controls"
-    out.append(_function(f"{key}_alpha", f"{key}(alpha), beta=0, {clean} 0. Source: {src}, "
-                         f"V={speed:g} m/s sea level.", scale, _table_1d(a, tab.static[key])))
+    terms.append((tab.static[key], _function(
+        f"{key}_alpha", f"{key}(alpha), beta=0, {clean} 0. Source: {src}, "
+        f"V={speed:g} m/s sea level.", scale, _table_1d(a, tab.static[key]))))
     if key in ("CY", "Cl", "Cn"):
-        out.append(_function(f"{key}_beta", f"d{key}/dbeta [1/rad] x beta clamped to "
-                             f"+-{BETA_CLAMP_RAD} rad. Source: {src}, central difference "
-                             f"beta=+-{BETA_STEP_DEG:g} deg.", scale,
-                             _table_1d(a, tab.beta[f"{key}_beta"]), BETA_CLAMPED))
+        beta = tab.beta[f"{key}_beta"]
+        terms.append((beta, _function(
+            f"{key}_beta", f"d{key}/dbeta [1/rad] x beta clamped to +-{BETA_CLAMP_RAD} rad. "
+            f"Source: {src}, central difference beta=+-{BETA_STEP_DEG:g} deg.", scale,
+            _table_1d(a, beta), BETA_CLAMPED)))
     for g in groups(geo):
-        if not any(v for d in ELEVON_BREAKPOINTS_DEG for v in tab.controls[g.name][d][key]):
-            continue  # zero at every point (e.g. a symmetric elevator's side force): nothing to add
-        out.append(_function(f"{key}_{g.name}", f"{key} increment, {g.label} [rad]. Source: "
-                             f"{src}, deflections {ELEVON_BREAKPOINTS_DEG[0]:g}.."
-                             f"{ELEVON_BREAKPOINTS_DEG[-1]:g} deg.", scale,
-                             _table_2d(a, tab.controls[g.name], key, g.prop)))
+        values = np.array([tab.controls[g.name][d][key] for d in ELEVON_BREAKPOINTS_DEG])
+        terms.append((values, _function(
+            f"{key}_{g.name}", f"{key} increment, {g.label} [rad]. Source: {src}, deflections "
+            f"{ELEVON_BREAKPOINTS_DEG[0]:g}..{ELEVON_BREAKPOINTS_DEG[-1]:g} deg.", scale,
+            _table_2d(a, tab.controls[g.name], key, g.prop))))
     for dk in DAMPING_KEYS:
         if dk.split("_")[0] == key:
             rate = dk.split("_")[1]
-            out.append(_function(f"{dk}", f"{key} per unit {rate}-hat ({rate}*len/2V). Source: "
-                                 f"AVL (optvl {TOOLS['optvl']}) vortex lattice, stability axes "
-                                 "at alpha=2 deg, faded post-stall as documented.", scale,
-                                 _table_1d(a, tab.damping[dk]), rate=RATE_OF[rate]))
-    return "".join(out)
+            terms.append((tab.damping[dk], _function(
+                f"{dk}", f"{key} per unit {rate}-hat ({rate}*len/2V). Source: AVL (optvl "
+                f"{TOOLS['optvl']}) vortex lattice, stability axes at alpha=2 deg, faded "
+                "post-stall as documented.", scale, _table_1d(a, tab.damping[dk]),
+                rate=RATE_OF[rate])))
+    return "".join(text for values, text in terms if not _negligible(np.asarray(values)))
 
 
 SIGN_TEXT = {"elevon": "Elevon sign: positive = trailing edge down (fcs/{name}-*-pos-rad).",
@@ -227,15 +241,23 @@ def metrics_xml(geo: Geometry, cg: tuple[float, float, float]) -> str:
             f"    {location('VRP', 0, 0, 0)}\n  </metrics>\n")
 
 
+def point_masses_xml(mass_kg: float, cg_m: tuple[float, float, float],
+                     inertia_kg_m2: tuple[float, float, float]) -> str:
+    """Six equal <pointmass> elements, +-a, +-b, +-c about `cg_m` [m] along x, y, z, that carry
+    `mass_kg` and reproduce its (Ixx, Iyy, Izz) `inertia_kg_m2` [kg m2]."""
+    x, y, z = cg_m
+    a, b, c = point_mass_offsets(mass_kg, *inertia_kg_m2)
+    pts = [("inertia-fwd", x - a, y, z), ("inertia-aft", x + a, y, z),
+           ("inertia-left", x, y - b, z), ("inertia-right", x, y + b, z),
+           ("inertia-down", x, y, z - c), ("inertia-up", x, y, z + c)]
+    return "".join(f'    <pointmass name="{n}"> <weight unit="KG"> {fmt(mass_kg / 6)} </weight>\n'
+                   f"      {location(None, px, py, pz)} </pointmass>\n" for n, px, py, pz in pts)
+
+
 def mass_balance_xml(mp: dict[str, float]) -> str:
     """The generated <mass_balance>: six equal point masses about the CG carry all mass."""
     m, x, z = mp["mass_kg"], mp["x_cg_m"], mp["z_cg_m"]
-    a, b, c = point_mass_offsets(m, mp["ixx"], mp["iyy"], mp["izz"])
-    pts = [("inertia-fwd", x - a, 0, z), ("inertia-aft", x + a, 0, z),
-           ("inertia-left", x, -b, z), ("inertia-right", x, b, z),
-           ("inertia-down", x, 0, z - c), ("inertia-up", x, 0, z + c)]
-    body = "".join(f'    <pointmass name="{n}"> <weight unit="KG"> {fmt(m / 6)} </weight>\n'
-                   f"      {location(None, px, py, pz)} </pointmass>\n" for n, px, py, pz in pts)
+    body = point_masses_xml(m, (x, 0, z), (mp["ixx"], mp["iyy"], mp["izz"]))
     return ("  <mass_balance>\n"
             "    <!-- Six equal point masses (+-a, +-b, +-c about the CG) carry ALL the mass and\n"
             f"         reproduce Ixx={fmt(mp['ixx'])}, Iyy={fmt(mp['iyy'])}, "
@@ -245,6 +267,51 @@ def mass_balance_xml(mp: dict[str, float]) -> str:
             '    <ixx unit="KG*M2"> 0 </ixx>\n    <iyy unit="KG*M2"> 0 </iyy>\n'
             '    <izz unit="KG*M2"> 0 </izz>\n    <emptywt unit="KG"> 0 </emptywt>\n'
             f"    {location('CG', x, 0, z)}\n{body}  </mass_balance>\n")
+
+
+HARNESS_REACTIONS = """\
+    <!-- The carrier's release fitting during the hang phase (Systems/tether.xml): the tether's
+         pull at the fitting (LOCAL north, east, down) and the fitting's holding moment (BODY
+         l, m, n). The system writes their components external_reactions/tether/x, y, z and
+         external_reactions/tether-hold/l, m, n while the UAV hangs; their magnitude is
+         pullup/tether/engaged, so both are zero once released. -->
+    <force name="tether" frame="LOCAL">
+      <function> <property>pullup/tether/engaged</property> </function>
+      {fitting}
+      <direction> <x> 0 </x> <y> 0 </y> <z> -1 </z> </direction>
+    </force>
+    <moment name="tether-hold" frame="BODY">
+      <function> <property>pullup/tether/engaged</property> </function>
+      <direction> <x> 1 </x> <y> 0 </y> <z> 0 </z> </direction>
+    </moment>
+    <!-- Thrust perturbation: adds (pullup/scale/thrust - 1) times the thrust of engine 0 along
+         body x, at its propeller: a scaled-thrust case needs no edit of the engine files. -->
+    <force name="thrust-scale" frame="BODY">
+      <function>
+        <product>
+          <difference> <property>pullup/scale/thrust</property> <value>1</value> </difference>
+          <property>propulsion/engine[0]/thrust-lbs</property>
+        </product>
+      </function>
+      {propeller}
+      <direction> <x> 1 </x> <y> 0 </y> <z> 0 </z> </direction>
+    </force>
+"""
+
+
+def harness_reactions_xml(fitting_m: tuple[float, float, float],
+                          propeller_m: tuple[float, float, float]) -> str:
+    """The external forces every harness aircraft carries: the release fitting's tether and
+    holding moment at `fitting_m` and the thrust-scale force at `propeller_m` [m, structural]."""
+    return HARNESS_REACTIONS.format(fitting=location(None, *fitting_m),
+                                    propeller=location(None, *propeller_m))
+
+
+def external_reactions_xml(fitting_m: tuple[float, float, float],
+                           propeller_m: tuple[float, float, float]) -> str:
+    """The generated <external_reactions> block (`harness_reactions_xml`)."""
+    return ("  <external_reactions>\n" + harness_reactions_xml(fitting_m, propeller_m)
+            + "  </external_reactions>\n")
 
 
 def replace_block(text: str, name: str, block: str) -> str:
