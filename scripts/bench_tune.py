@@ -96,6 +96,17 @@ def best(rows: list[dict[str, float]]) -> dict[str, float]:
     return min(rows, key=lambda row: row["wall_s"])
 
 
+def time_monte_carlo(runs: int, seed: int) -> None:
+    """Time a `runs`-run Monte Carlo (default noise) on 2 workers; print it beside its target."""
+    start = time.perf_counter()
+    run_monte_carlo(MonteCarloJob(runs=runs, seed=seed, workers=2))
+    wall = time.perf_counter() - start
+    print(
+        f"{runs}-run Monte Carlo on 2 workers: {wall:.1f} s wall (target <= "
+        f"{25 * runs / 1000:g} s); 1-min load average {os.getloadavg()[0]:.2f}"
+    )
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--seed", type=int, default=1)
@@ -142,6 +153,8 @@ def main() -> None:
                 print(f"{key:28}{one[key]:>12.4g}")
         target = 240 if robust else 12
         print(f"{counts[0]}-worker wall {one['wall_s']:.1f} s (target <= {target} s at 2 workers)")
+        if args.mc:
+            time_monte_carlo(args.mc, args.seed)
         return
     same = (args.out / "workers1" / "history.csv").read_bytes() == (
         args.out / "workers2" / "history.csv"
@@ -169,13 +182,7 @@ def main() -> None:
         f"the paper; identical histories: {same} (target True)"
     )
     if args.mc:
-        start = time.perf_counter()
-        run_monte_carlo(MonteCarloJob(runs=args.mc, seed=args.seed, workers=2))
-        wall = time.perf_counter() - start
-        print(
-            f"{args.mc}-run Monte Carlo on 2 workers: {wall:.1f} s wall (target <= "
-            f"{25 * args.mc / 1000:g} s); 1-min load average {os.getloadavg()[0]:.2f}"
-        )
+        time_monte_carlo(args.mc, args.seed)
 
 
 if __name__ == "__main__":

@@ -302,7 +302,7 @@ class _Loop:
         dt = sim.dt_s
         first_step = -round(self.hang_s / dt)
         last_step = round(sim.time_limit_s / dt)
-        tethered, turbulence_on = True, False
+        tethered, turbulence_on, turb_at_s = True, False, self.turb_at_s
         ground, max_rate, release = sim.ground_alt_m, sim.max_rate_dps, m.release_alt_m
         lim, inf = self.study.success, math.inf
         # a run that stops once decided stops at these (a limit reached); else it never stops
@@ -315,6 +315,7 @@ class _Loop:
         record, commands = self.record, self.commands
         pullup, cruise = PULLUP, CRUISE
         observe, set_commands, advance = ac.observe, ac.set_commands, ac.step
+        climb_rate = ac.climb_rate
         update, cruise_hold_s, cruise_from_s = ctrl.update, sim.cruise_hold_s, inf
         az_max, t_az, vi_max, t_vi, hd_max, t_hd, alpha_max, t_alpha = (
             m.az_max_mps2, m.t_az_max_s, m.vi_max_mps, m.t_vi_max_s,
@@ -329,7 +330,7 @@ class _Loop:
                 if tethered and t >= 0.0:
                     ac.set_tether(False)
                     tethered = False
-                if not turbulence_on and t >= self.turb_at_s:
+                if not turbulence_on and t >= turb_at_s:
                     ac.start_turbulence()
                     turbulence_on = True
                 if step > first_step:  # the sensors are valid from the second step on
@@ -346,7 +347,7 @@ class _Loop:
                     self._record(t, commands)
                 advance()
                 t_now = t + dt
-                alt, ias_true, alpha, az, climb, ax, _az, theta, phi, q, p, ias = observe()
+                alt, ias_true, alpha, az, ax, theta, phi, q, p, ias = observe()
                 if not isfinite(alt + ias_true + alpha + az):
                     return f"diverged: non-finite state at t = {t_now:.2f} s"
                 if tethered:
@@ -373,7 +374,7 @@ class _Loop:
                 if stage == cruise:  # the run ends cruise_hold_s into cruise, once it climbs
                     if cruise_from_s == inf:
                         cruise_from_s = ctrl.stage_times[int(cruise)]
-                    if t_now - cruise_from_s >= cruise_hold_s and climb >= 0.0:
+                    if t_now - cruise_from_s >= cruise_hold_s and climb_rate() >= 0.0:
                         break
         finally:  # the extremes and the tracking sums back into the metrics
             self.t = t_now

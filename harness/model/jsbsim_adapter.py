@@ -97,15 +97,17 @@ TRUTH_NAMES = (
 )
 
 # The few true values the runner folds into the metrics every step, in this order:
-# altitude (ft), IAS (ft/s), alpha (deg), body-z load factor (g), climb rate (ft/s); `watched`
-# (`observe`) returns them as m, m/s, deg, m/s² (specific force) and m/s.
+# altitude (ft), IAS (ft/s), alpha (deg), body-z load factor (g); `observe` returns them as m,
+# m/s, deg and m/s² (specific force).
 WATCHED = (
     "position/h-sl-ft",
     "velocities/vc-fps",
     "aero/alpha-deg",
     "accelerations/Nz",
-    "velocities/h-dot-fps",
 )
+# The sensed signals the controller reads every step (those of `Sensed`, in its order): all of
+# SENSED but the body-z specific force, which no stage uses.
+LOOP_SENSED = tuple(name for name in SENSED if name != "sensors/az-mps2")
 
 
 # The integrator switches of the equations of motion (0 = off freezes the state).
@@ -244,8 +246,9 @@ class JSBSimAircraft:
     def _bind_loop(self) -> None:
         """The per-step calls of the closed loop, bound to cached property nodes: `step`,
         `observe` and `set_commands` (plain closures, no per-step lookups)."""
-        get = [self._node(n).get_double_value for n in (*WATCHED, *SENSED)]
-        h, vc, alpha, nz, hdot, ax, az, theta, phi, q, p, ias = get
+        get = [self._node(n).get_double_value for n in (*WATCHED, *LOOP_SENSED)]
+        h, vc, alpha, nz, ax, theta, phi, q, p, ias = get
+        hdot = self._node("velocities/h-dot-fps").get_double_value
         elevator = self._node("fcs/elevator-cmd-norm").set_double_value
         aileron = self._node("fcs/aileron-cmd-norm").set_double_value
         throttle_cmd = self._throttle
@@ -253,16 +256,19 @@ class JSBSimAircraft:
 
         def observe() -> tuple[float, ...]:
             """After a step, in SI and degrees: the values of `WATCHED` (altitude m, IAS m/s,
-            alpha deg, body-z specific force m/s², climb rate m/s), then the sensed signals in
-            the order of `SENSED`.
+            alpha deg, body-z specific force m/s²), then the sensed signals of `LOOP_SENSED`.
 
             The FCS computes the sensed signals at the start of each step from the state the
             previous step left, so after step k they describe the state after step k-1 (one
             step of sensor latency); they are valid only after the first step."""
             return (
-                h() * FT, vc() * FT, alpha(), nz() * -G0, hdot() * FT,
-                ax(), az(), theta(), phi(), q(), p(), ias(),
+                h() * FT, vc() * FT, alpha(), nz() * -G0,
+                ax(), theta(), phi(), q(), p(), ias(),
             )  # fmt: skip
+
+        def climb_rate() -> float:
+            """The true climb rate after a step, m/s (read only where the runner needs it)."""
+            return hdot() * FT
 
         def set_commands(elevator_deg: float, aileron_deg: float, throttle: float) -> None:
             """Elevator and aileron commands in degrees (JSBSim signs: + elevator = TE down,
@@ -272,7 +278,7 @@ class JSBSimAircraft:
             throttle_cmd(throttle)
 
         self.step = self.fdm.run  # advance one time step; False when JSBSim itself stops
-        self.observe, self.set_commands = observe, set_commands
+        self.observe, self.climb_rate, self.set_commands = observe, climb_rate, set_commands
 
     # -- set-up -------------------------------------------------------------------------------
     def reset(
@@ -439,7 +445,7 @@ class JSBSimAircraft:
                 mass_kg=fdm["inertia/mass-slugs"] * SLUG,
             )
 
-    # -- reading (observe: bound by _bind_loop) ----------------------------------------------
+    # -- reading (observe, climb_rate: bound by _bind_loop) -----------------------------------
     def truth(self) -> list[float]:
         """The true state, in the order of `TRUTH_NAMES` (SI and degrees)."""
         return [get() * k for get, k in self._truth]

@@ -186,7 +186,7 @@ def test_regeneration_matches_committed(tmp_path: Path) -> None:
         airframe.generate(tmp_path)
     for rel in _generated_files(REPO):
         if rel.name == "tandem_uav.xml":
-            for blk in ("metrics", "mass_balance"):
+            for blk in ("metrics", "mass_balance", "external_reactions"):
                 ca, cb = (ET.parse(p).getroot().find(blk) for p in (REPO / rel, tmp_path / rel))
                 assert np.allclose(_numbers(ET.tostring(ca, encoding="unicode")),
                                    _numbers(ET.tostring(cb, encoding="unicode")),

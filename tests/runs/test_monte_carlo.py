@@ -20,7 +20,6 @@ from harness.flight.simulation import DropSetup, DropSimulator, case_scales
 from harness.model.jsbsim_adapter import (
     SENSED,
     TRUTH_NAMES,
-    WATCHED,
     InitialState,
     JSBSimAircraft,
     Scales,
@@ -185,7 +184,7 @@ def _sensed_minus_true(study, noise: SensorNoise, steps: int = 3000) -> dict[str
         before = ac.truth()
         ac.set_commands(-2.0, 0.5, 0.5)
         ac.step()
-        after, sensed = ac.truth(), ac.observe()[len(WATCHED) :]
+        after, sensed = ac.truth(), [ac.fdm[name] for name in SENSED]
         for c, value in zip(channels, sensed):
             true = before if c in READ_BEFORE_STEP else after
             rows[c].append(value - true[index[c]])
