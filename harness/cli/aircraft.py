@@ -166,8 +166,7 @@ def new(
         check_study_out(study_path, force)
     paper = load_study(None)
     with staged_output(out, "aircraft new", force) as stage:
-        made = build_aircraft(geo, stage.path, default_study_path().read_text("utf-8"),
-                              paper.simulation.dt_s, paper.servo.elevon_limit_deg,
+        made = build_aircraft(geo, stage.path, paper, default_study_path().read_text("utf-8"),
                               datetime.date.today().isoformat())
         if study_out is None:
             write_text_atomic(stage.path / "study.toml", made.study_text)
@@ -202,10 +201,12 @@ def adapt_command(
     """Copy a JSBSim aircraft and add what the harness needs (docs/aircraft-interface.md):
     its systems, the perturbation factors, six point masses; print every change."""
     from harness.common.files import staged_output
+    from harness.config.study import load_study
     from harness.model.generate.adapt import adapt
 
+    servo = load_study(None).servo
     with staged_output(out, "aircraft adapt", force) as stage:
-        changes = adapt(path, stage.path / "aircraft" / Path(path).resolve().name)
+        changes = adapt(path, stage.path / "aircraft" / Path(path).resolve().name, servo)
     moved = out / "aircraft" / Path(path).resolve().name
     for change in changes:
         console.print(f"- {change}".replace(str(stage.path), str(out)), highlight=False,

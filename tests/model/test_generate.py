@@ -20,7 +20,12 @@ from harness.config.study import load_study
 from harness.model.aircraft_check import check_aircraft
 from harness.model.generate import systems
 from harness.model.generate.airframe import groups, inertia, mass_components
-from harness.model.generate.folder import set_key, starter_study, study_speeds
+from harness.model.generate.folder import (
+    set_key,
+    stage4_over_stall,
+    starter_study,
+    study_speeds,
+)
 from harness.model.generate.geometry import GeometryError, load_geometry, parse_geometry
 
 try:
@@ -73,6 +78,27 @@ def test_generated_systems_are_the_tandem_uavs_own() -> None:
         assert systems.esc_xml(geo) == (folder / "esc.xml").read_text()
 
 
+def test_the_servo_table_sets_every_servo() -> None:
+    """A 20 rad/s, zeta 0.5 servo is the filter 400 / (s^2 + 20 s + 400); rate, travel and dead
+    zone land in every channel and in the unit command's degrees."""
+    raw = _raw(WINGTAIL)
+    raw["servo"] = {"natural_frequency_rad_s": 20.0, "damping_ratio": 0.5, "rate_limit_dps": 250.0,
+                    "travel_deg": 25.0, "deadzone_deg": 0.8}
+    root = ET.fromstring(systems.elevons_xml(parse_geometry(raw, str(WINGTAIL))))
+    filters = list(root.iter("second_order_filter"))
+    assert len(filters) == 2  # aileron and elevator
+    for f in filters:
+        assert [float(f.findtext(c)) for c in ("c1", "c2", "c3", "c4", "c5", "c6")] == [
+            0, 0, 400, 1, 20, 400]
+    for a in root.iter("actuator"):
+        assert float(a.findtext("rate_limit")) == 250.0
+        assert (float(a.findtext("clipto/min")), float(a.findtext("clipto/max"))) == (-25, 25)
+    assert {float(g.findtext("gain")) for g in root.iter("pure_gain")
+            if g.get("name").endswith("-cmd-deg")} == {25.0}
+    dead_zone = next(p for p in root.iter("property") if "deadzone" in p.text)
+    assert float(dead_zone.get("value")) == 0.8
+
+
 def test_wingtail_servos_drive_elevator_and_ailerons_and_log_equivalent_elevons() -> None:
     geo = load_geometry(WINGTAIL)
     root = ET.fromstring(systems.elevons_xml(geo))
@@ -121,9 +147,9 @@ def test_set_key_keeps_the_comment_and_touches_only_its_section() -> None:
 def test_starter_study_is_the_papers_with_the_speed_keys_of_the_aircraft() -> None:
     """Stall 12.85 -> clamp 12.9 (to 0.1 m/s, half up), stage 4 at 25/22 x 12.85 = 14.6, cruise at
     the trim speed; every other key as paper.toml (its sections carry over)."""
-    speeds = study_speeds(12.85, 22.0)
-    assert (speeds.ias_min_mps, speeds.cruise_ias_mps, speeds.ias_cmd_mps) == (12.9, 14.6, 22.0)
     paper = default_study_path().read_text()
+    speeds = study_speeds(12.85, 22.0, stage4_over_stall(load_study(None)))
+    assert (speeds.ias_min_mps, speeds.cruise_ias_mps, speeds.ias_cmd_mps) == (12.9, 14.6, 22.0)
     text = starter_study(paper, "wingtail_uav", speeds, "test")
     new, old = tomllib.loads(text), tomllib.loads(paper)
     assert new["aircraft"]["name"] == "wingtail_uav"
@@ -160,6 +186,9 @@ def _raw(path: Path) -> dict:
     (lambda r: r["aircraft"].update(wingspan=2.0), "aircraft.wingspan"),
     (lambda r: r["mass"][-1].update(balance=False), "balance"),
     (lambda r: r["aircraft"].update(mass_kg=2.0), "aircraft.mass_kg"),
+    (lambda r: r.pop("servo"), "missing key servo"),
+    (lambda r: r["servo"].update(damping_ratio=0.0), "servo.damping_ratio"),
+    (lambda r: r["servo"].update(travel=30.0), "unknown key servo.travel"),
 ])
 def test_bad_geometry_names_the_key(change, key: str) -> None:
     raw = _raw(TANDEM)

@@ -18,13 +18,14 @@ from pathlib import Path
 from xml.etree.ElementTree import Element
 
 from harness.common.errors import UserError
+from harness.config.study import ServoConfig
 from harness.model.aircraft_check import check_aircraft, model_folder, parse
 from harness.model.generate.folder import (
     HARNESS_SYSTEMS,
     REFERENCE_AIRCRAFT,
     copy_harness_files,
 )
-from harness.model.generate.writers import harness_reactions_xml, point_masses_xml
+from harness.model.generate.writers import fmt, harness_reactions_xml, point_masses_xml
 from harness.model.interface import unscaled_functions
 from harness.model.jsbsim_adapter import si_value
 
@@ -42,15 +43,16 @@ ELEVONS = """<?xml version="1.0" encoding="utf-8"?>
   control turns them into surface deflections), reads the unit command's degrees from
   fcs/elevator-cmd-deg and logs fcs/elevon-left-pos-deg / fcs/elevon-right-pos-deg, here the
   equivalent elevons of the model's surfaces: elevator + aileron, elevator - aileron.
-  pullup/servo/deadzone-deg is declared for the perturbation cases but acts on nothing: the
-  model's own actuators have no dead zone.
+  The unit command's degrees are the study's servo travel; pullup/servo/deadzone-deg (the study's
+  nominal width) is declared for the perturbation cases but acts on nothing: the model's own
+  actuators have no dead zone.
 -->
 <system name="elevons">
-  <property value="0.5"> pullup/servo/deadzone-deg </property>
+  <property value="{deadzone}"> pullup/servo/deadzone-deg </property>
   <channel name="pullup-jsb interface">
     <pure_gain name="fcs/elevator-cmd-deg">
       <input>fcs/elevator-cmd-norm</input>
-      <gain>30</gain>
+      <gain>{travel}</gain>
     </pure_gain>
     <summer name="fcs/elevon-left-pos-deg">
       <input>fcs/elevator-pos-deg</input>
@@ -171,9 +173,10 @@ def _aileron_inputs(root: Element) -> tuple[str, str]:
     return "fcs/left-aileron-pos-deg", "-fcs/left-aileron-pos-deg"
 
 
-def adapt(path: Path, out: Path) -> list[str]:
-    """Write the adapted copy of the aircraft at `path` into `out` (named after the aircraft);
-    return what was changed, one sentence each."""
+def adapt(path: Path, out: Path, servo: ServoConfig) -> list[str]:
+    """Write the adapted copy of the aircraft at `path` into `out` (named after the aircraft),
+    its elevons system declaring the study's `servo` travel and dead zone; return what was
+    changed, one sentence each."""
     folder, main = model_folder(path)
     out = Path(out)
     if out.name != folder.name:
@@ -233,8 +236,9 @@ def adapt(path: Path, out: Path) -> list[str]:
     (out / main.name).write_text("".join(lines), encoding="utf-8")
     left, right = _aileron_inputs(root)
     (out / "Systems").mkdir(exist_ok=True)
-    (out / "Systems" / "elevons.xml").write_text(ELEVONS.format(left=left, right=right),
-                                                 encoding="utf-8")
+    elevons = ELEVONS.format(left=left, right=right, travel=fmt(servo.elevon_limit_deg),
+                             deadzone=fmt(servo.deadzone_deg))
+    (out / "Systems" / "elevons.xml").write_text(elevons, encoding="utf-8")
     copy_harness_files(out, folder.name)
     changes.append("copied the harness's output directives output/csv.xml and "
                    f"output/flightgear.xml (as {REFERENCE_AIRCRAFT} ships them)")

@@ -22,6 +22,7 @@ from pathlib import Path
 from harness.common.errors import UserError
 from harness.common.files import OutputError, check_writable, write_text_atomic
 from harness.common.paths import aircraft_dir
+from harness.config.study import Study
 from harness.model.aircraft_info import AircraftInfo, aircraft_info
 from harness.model.generate import airframe, propulsion, systems, writers
 from harness.model.generate.geometry import Geometry, GeometryError
@@ -269,18 +270,20 @@ class StudySpeeds:
     ias_cmd_mps: float
 
 
-#: paper.toml's speeds relative to the paper's 22 m/s stall: stage 4 at 25 m/s.
-STAGE4_OVER_STALL = 25.0 / 22.0
+def stage4_over_stall(paper: Study) -> float:
+    """The paper study's stage-4 airspeed threshold over its stall speed, the K(V) lower clamp
+    (data/studies/paper.toml: 25 / 22 m/s)."""
+    return paper.stages.cruise_ias_mps / paper.laws["variable-pid"]["ias_min_mps"]
 
 
-def study_speeds(stall_mps: float, trim_mps: float) -> StudySpeeds:
+def study_speeds(stall_mps: float, trim_mps: float, stage4_ratio: float) -> StudySpeeds:
     """The speed keys from a measured stall speed and a trimmed cruise speed [m/s] (rounded to
-    0.1 m/s): K(V) clamped at the stall, stage 4 at the paper's ratio to the stall (25/22), cruise
-    at the trim speed."""
+    0.1 m/s): K(V) clamped at the stall, stage 4 at `stage4_ratio` times the stall (the paper's
+    `stage4_over_stall`), cruise at the trim speed."""
     def r(v: float) -> float:
         return math.floor(v * 10 + 0.5) / 10
 
-    return StudySpeeds(ias_min_mps=r(stall_mps), cruise_ias_mps=r(stall_mps * STAGE4_OVER_STALL),
+    return StudySpeeds(ias_min_mps=r(stall_mps), cruise_ias_mps=r(stall_mps * stage4_ratio),
                        ias_cmd_mps=r(trim_mps))
 
 
@@ -338,20 +341,23 @@ def measure(folder: Path, name: str, dt_s: float, limit_deg: float,
         return aircraft_info(copy, dt_s, limit_deg, speeds)
 
 
-def build_aircraft(geo: Geometry, folder: Path, paper_text: str, dt_s: float,
-                   limit_deg: float, date: str) -> NewAircraft:
-    """Generate the folder, measure stall and trim on its JSBSim model, and derive the starter
-    study from `paper_text` (data/studies/paper.toml)."""
+def build_aircraft(geo: Geometry, folder: Path, paper: Study, paper_text: str,
+                   date: str) -> NewAircraft:
+    """Generate the folder, measure stall and trim on its JSBSim model (at the `paper` study's
+    time step and surface limit), and derive the starter study from `paper_text`, the paper
+    study's text (data/studies/paper.toml)."""
     gen = new_aircraft(geo, folder, date)
     v_trim = geo.trim_speed_mps
-    info = measure(folder, geo.name, dt_s, limit_deg, (v_trim,))
+    info = measure(folder, geo.name, paper.simulation.dt_s, paper.servo.elevon_limit_deg,
+                   (v_trim,))
     row = info.trim[0]
     if math.isnan(row.alpha_deg):
         raise GeometryError(f"aircraft.trim_speed_mps = {v_trim:g} does not trim in level flight "
                             "on the generated model (elevator travel or full throttle reached)")
-    speeds = study_speeds(info.stall_speed_mps, v_trim)
+    ratio = stage4_over_stall(paper)
+    speeds = study_speeds(info.stall_speed_mps, v_trim, ratio)
     note = (f"K(V) clamped at its measured 1-g stall speed {info.stall_speed_mps:.2f} m/s, stage "
-            f"4 at {STAGE4_OVER_STALL:.4g} x stall, cruise at its level trim speed (pullup-jsb "
+            f"4 at {ratio:.4g} x stall, cruise at its level trim speed (pullup-jsb "
             "aircraft new); every other key as data/studies/paper.toml.")
     return NewAircraft(gen, info, speeds, starter_study(paper_text, geo.name, speeds, note))
 

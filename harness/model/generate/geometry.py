@@ -10,9 +10,9 @@ names the surfaces whose planforms make S_ref and c_ref and the one whose span i
 `[fuselage]` is a body of revolution; `[[mass]]` the mass build-up (one item is moved to balance
 the aircraft at the target static margin, one may take the remainder of the total mass);
 `[aircraft] release_x_m` is where the carrier's release fitting holds the aircraft (default
-the propeller nut); `[propeller]` an APC propeller of the setuav-pythrust data and
-`[motor]` a motor of its database. docs/aircraft-interface.md describes every key;
-data/geometry/ holds examples.
+the propeller nut); `[propeller]` an APC propeller of the setuav-pythrust data,
+`[motor]` a motor of its database and `[servo]` the servo of every control surface.
+docs/aircraft-interface.md describes every key; data/geometry/ holds examples.
 Every mistake is a GeometryError naming the key.
 """
 
@@ -150,6 +150,19 @@ class Motor:
 
 
 @dataclass(frozen=True)
+class Servo:
+    """Every control surface's servo (paper §2.1, Fig. 2): second order with natural frequency
+    [rad/s] and damping ratio, a rate limit [deg/s] and stops at +-travel [deg] (also the
+    degrees of a unit pilot command), behind a dead zone of total width [deg]."""
+
+    natural_frequency_rad_s: float
+    damping_ratio: float
+    rate_limit_dps: float
+    travel_deg: float
+    deadzone_deg: float
+
+
+@dataclass(frozen=True)
 class Geometry:
     """A whole geometry file."""
 
@@ -168,6 +181,7 @@ class Geometry:
     masses: tuple[MassItem, ...]
     propeller: Propeller
     motor: Motor
+    servo: Servo
     source: str = ""
     raw: dict = field(default_factory=dict, compare=False, repr=False)
 
@@ -297,6 +311,16 @@ def _control(t: _Table, half: float) -> Control:
     return c
 
 
+def _servo(t: _Table) -> Servo:
+    servo = Servo(natural_frequency_rad_s=t.number("natural_frequency_rad_s", lo=1.0, hi=1000.0),
+                  damping_ratio=t.number("damping_ratio", lo=0.05, hi=5.0),
+                  rate_limit_dps=t.number("rate_limit_dps", lo=1.0, hi=10000.0),
+                  travel_deg=t.number("travel_deg", lo=1.0, hi=90.0),
+                  deadzone_deg=t.number("deadzone_deg", lo=0.0, hi=10.0))
+    t.done()
+    return servo
+
+
 def _surface(t: _Table) -> Surface:
     vertical = t.flag("vertical")
     span = t.number("span_m", positive=True)
@@ -408,6 +432,7 @@ def parse_geometry(raw: dict, source: str = "") -> Geometry:
     motor = Motor(id=mot_t.text("id"), jsbsim_name=mot_t.text("jsbsim_name"),
                   volts=mot_t.number("volts", positive=True), note=mot_t.text("note"))
     mot_t.done()
+    servo = _servo(_Table(top._get("servo", _MISSING), "servo"))
     geo = Geometry(
         name=ac.text("name"), title=ac.text("title"), mass_kg=ac.number("mass_kg", positive=True),
         static_margin=ac.number("static_margin", lo=0.0, hi=0.5),
@@ -416,7 +441,7 @@ def parse_geometry(raw: dict, source: str = "") -> Geometry:
         wing_trip_xtr=ac.number("wing_trip_xtr", 0.30, lo=0.0, hi=1.0),
         release_x_m=ac.number("release_x_m", prop.x_m), surfaces=surfaces,
         reference_surfaces=refs, span_surface=span, fuselage=fuselage, masses=masses,
-        propeller=prop, motor=motor, source=source, raw=raw)
+        propeller=prop, motor=motor, servo=servo, source=source, raw=raw)
     for t in (ac, ref, top):
         t.done()
     if not geo.name.replace("_", "").replace("-", "").isalnum():

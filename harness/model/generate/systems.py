@@ -1,27 +1,28 @@
 """The generated systems of an aircraft: the control-surface servos (`Systems/elevons.xml`) and
 the zero-throttle ESC (`Systems/esc.xml`); docs/aircraft-interface.md says what each provides.
 
-The servo is the paper's (§2.1, Fig. 2): second order with wn = 40 rad/s, zeta = 0.7, 400 deg/s
-rate limit, +-30 deg stops, behind a dead zone of width pullup/servo/deadzone-deg.
+Every servo is the geometry file's `[servo]` (data/geometry/: the paper's, §2.1, Fig. 2): second
+order, a rate limit and stops, behind a dead zone of width pullup/servo/deadzone-deg.
 """
 
 from __future__ import annotations
 
-from harness.model.generate.geometry import Control, Geometry
+from harness.model.generate.geometry import Control, Geometry, Servo
 from harness.model.generate.propulsion import motor_data
+from harness.model.generate.writers import fmt
 
 HEADER = """<?xml version="1.0" encoding="utf-8"?>
 <!--
 {title}
   Inputs are JSBSim's standard pilot commands with JSBSim's signs:
-    fcs/elevator-cmd-norm  +1 = 30 deg trailing edge down on both elevons (pitches nose down)
-    fcs/aileron-cmd-norm   +1 = left elevon 30 deg down, right 30 deg up (rolls right)
+    fcs/elevator-cmd-norm  +1 = {travel} deg trailing edge down on both elevons (pitches nose down)
+    fcs/aileron-cmd-norm   +1 = left elevon {travel} deg down, right {travel} deg up (rolls right)
   plus the trims fcs/pitch-trim-cmd-norm and fcs/roll-trim-cmd-norm.
 {outputs}
 -->
 <system name="elevons">
-  <!-- Servo dead-zone total width, deg (nominal 0.5 deg; the perturbation cases scale it). -->
-  <property value="0.5"> pullup/servo/deadzone-deg </property>
+  <!-- Servo dead-zone total width, deg (nominal {dz} deg; the perturbation cases scale it). -->
+  <property value="{dz}"> pullup/servo/deadzone-deg </property>
 
   <channel name="pilot commands">
     <summer name="fcs/pitch-sum-norm">
@@ -31,7 +32,7 @@ HEADER = """<?xml version="1.0" encoding="utf-8"?>
     </summer>
     <pure_gain name="fcs/elevator-cmd-deg">
       <input>fcs/pitch-sum-norm</input>
-      <gain>30</gain>
+      <gain>{travel}</gain>
     </pure_gain>
     <summer name="fcs/roll-sum-norm">
       <input>fcs/aileron-cmd-norm</input>
@@ -40,7 +41,7 @@ HEADER = """<?xml version="1.0" encoding="utf-8"?>
     </summer>
     <pure_gain name="fcs/aileron-cmd-deg">
       <input>fcs/roll-sum-norm</input>
-      <gain>30</gain>
+      <gain>{travel}</gain>
     </pure_gain>
   </channel>
 """
@@ -57,13 +58,13 @@ SERVO_OUTPUTS = """  Outputs: {outputs}, positive trailing edge down
   ({aileron}). The harness logs fcs/elevon-left-pos-deg and fcs/elevon-right-pos-deg: here the
   equivalent elevons, elevator +- aileron (paper Eq. 10 with JSBSim's aileron sign)."""
 
-SERVO_COMMENT = ("    <!-- Servo dynamics: second order, wn = 40 rad/s, zeta = 0.7 "
+SERVO_COMMENT = ("    <!-- Servo dynamics: second order, wn = {wn} rad/s, zeta = {zeta} "
                  "(docs/design.md §3.1, paper Fig. 2). -->")
 SERVO = """
   <channel name="{channel}">
     <!-- {mix_comment} -->
     <summer name="fcs/{stem}-cmd-deg">
-{inputs}      <clipto> <min>-30</min> <max>30</max> </clipto>
+{inputs}      <clipto> <min>-{travel}</min> <max>{travel}</max> </clipto>
     </summer>
     <!-- Servo dead zone of total width pullup/servo/deadzone-deg. -->
     <deadband name="fcs/{stem}-deadzone-deg">
@@ -73,14 +74,14 @@ SERVO = """
 {servo_comment}
     <second_order_filter name="fcs/{stem}-servo-deg">
       <input>fcs/{stem}-deadzone-deg</input>
-      <c1>0</c1> <c2>0</c2> <c3>1600</c3>
-      <c4>1</c4> <c5>56</c5> <c6>1600</c6>
+      <c1>0</c1> <c2>0</c2> <c3>{wn2}</c3>
+      <c4>1</c4> <c5>{two_zeta_wn}</c5> <c6>{wn2}</c6>
     </second_order_filter>
-    <!-- Horn travel: 400 deg/s rate limit, +/-30 deg stops. -->
+    <!-- Horn travel: {rate} deg/s rate limit, +/-{travel} deg stops. -->
     <actuator name="fcs/{stem}-actuator">
       <input>fcs/{stem}-servo-deg</input>
-      <rate_limit>400</rate_limit>
-      <clipto> <min>-30</min> <max>30</max> </clipto>
+      <rate_limit>{rate}</rate_limit>
+      <clipto> <min>-{travel}</min> <max>{travel}</max> </clipto>
       <output>fcs/{stem}-pos-deg</output>
     </actuator>
     <pure_gain name="fcs/{stem}-pos-rad">
@@ -110,18 +111,29 @@ def _inputs(*props: str) -> str:
     return "".join(f"      <input>{p}</input>\n" for p in props)
 
 
-def _servo_channels(c: Control) -> str:
+def _servo_numbers(servo: Servo) -> dict[str, str]:
+    """The servo's numbers as written in the XML: wn^2 and 2 zeta wn of the second-order
+    filter's s-domain coefficients, the rate limit [deg/s] and the travel [deg]."""
+    wn, zeta = servo.natural_frequency_rad_s, servo.damping_ratio
+    return {"wn2": fmt(wn * wn), "two_zeta_wn": fmt(2 * zeta * wn),
+            "rate": fmt(servo.rate_limit_dps), "travel": fmt(servo.travel_deg)}
+
+
+def _servo_channels(c: Control, servo: Servo) -> str:
     """The servo channel(s) of one control surface."""
+    numbers = _servo_numbers(servo)
+    comment = SERVO_COMMENT.format(wn=fmt(servo.natural_frequency_rad_s),
+                                   zeta=fmt(servo.damping_ratio))
     if c.role == "elevon":
         return "".join(SERVO.format(
-            channel=f"{side} {c.name}", stem=f"{c.name}-{side}", servo_comment=SERVO_COMMENT,
+            channel=f"{side} {c.name}", stem=f"{c.name}-{side}", servo_comment=comment, **numbers,
             mix_comment=f"Mixer (paper Eq. 10 with JSBSim's aileron sign): {side} = elevator "
                         f"{sign} aileron, deg.",
             inputs=_inputs("fcs/elevator-cmd-deg", f"{'' if sign == '+' else '-'}"
                            "fcs/aileron-cmd-deg"))
             for side, sign in (("left", "+"), ("right", "-")))
     command = "elevator" if c.role == "elevator" else "aileron"
-    return SERVO.format(channel=c.name, stem=c.name, servo_comment=SERVO_COMMENT,
+    return SERVO.format(channel=c.name, stem=c.name, servo_comment=comment, **numbers,
                         mix_comment=f"{c.name.capitalize()} command = the {command} command, deg.",
                         inputs=_inputs(f"fcs/{command}-cmd-deg"))
 
@@ -129,19 +141,21 @@ def _servo_channels(c: Control) -> str:
 def elevons_xml(geo: Geometry) -> str:
     """Systems/elevons.xml: pilot-command scaling, then one servo per control surface."""
     controls = [(s, c) for s, c in geo.controls]
+    servo = {"travel": fmt(geo.servo.travel_deg), "dz": fmt(geo.servo.deadzone_deg)}
     if all(c.role == "elevon" for _, c in controls):
         s, c = controls[0]
         head = HEADER.format(title=ELEVON_TITLE.format(surface=s.title),
-                             outputs=ELEVON_OUTPUTS.format(name=c.name))
+                             outputs=ELEVON_OUTPUTS.format(name=c.name), **servo)
         tail = ""
     else:
         outs = ", ".join(f"fcs/{c.name}-pos-deg / -rad" for _, c in controls)
         ail = next(c.name for _, c in controls if c.role == "aileron")
         elev = next(c.name for _, c in controls if c.role == "elevator")
         head = HEADER.format(title=SERVO_TITLE, outputs=SERVO_OUTPUTS.format(
-            outputs=outs, aileron=f"fcs/{ail}-pos-deg: left trailing edge down, right up"))
+            outputs=outs, aileron=f"fcs/{ail}-pos-deg: left trailing edge down, right up"),
+            **servo)
         tail = EQUIVALENT.format(elevator=elev, aileron=ail)
-    body = "".join(_servo_channels(c) for _, c in controls)
+    body = "".join(_servo_channels(c, geo.servo) for _, c in controls)
     return head + body + tail + "</system>\n"
 
 
