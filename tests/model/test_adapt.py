@@ -15,7 +15,12 @@ from typer.testing import CliRunner
 
 from harness.cli import app
 from harness.model.aircraft_check import check_aircraft, load_model
-from harness.model.jsbsim_adapter import mass_properties
+from harness.model.jsbsim_adapter import (
+    TRUTH_NAMES,
+    InitialState,
+    JSBSimAircraft,
+    mass_properties,
+)
 
 WHEEL = Path(jsbsim.get_default_root_dir()) / "aircraft" / "c172x"
 pytestmark = pytest.mark.skipif(not WHEEL.is_dir(), reason="the jsbsim wheel has no c172x")
@@ -91,3 +96,23 @@ def test_the_users_files_are_otherwise_as_they_were(adapted) -> None:
     product = [ln for ln in removed if ln[2:].strip() == "<product>"]
     assert len(mass) == 4 and len(product) == 32
     assert len(removed) == n_output + len(mass) + len(product)
+
+
+def test_the_release_fitting_holds_the_adapted_copy_until_released(adapted) -> None:
+    """Hung nose-down on the fitting at 600 m, the adapted c172x stays put for 2 s (the tether
+    force and the holding moment act at its empty CG); released, it falls freely: 1/2 g t^2."""
+    ac = JSBSimAircraft("c172x", 0.005, root=adapted[0].parents[1])
+    ac.reset(InitialState(600.0, 0.0, -80.0, 90.0), tethered=True)
+    alt, theta = TRUTH_NAMES.index("alt_m"), TRUTH_NAMES.index("theta_deg")
+    hanging = []
+    for _ in range(400):
+        ac.step()
+        hanging.append(ac.truth())
+    alts = [row[alt] for row in hanging[200:]]
+    assert max(alts) - min(alts) < 0.01
+    assert all(abs(row[theta] + 80.0) < 0.1 for row in hanging[200:])
+    ac.set_tether(False)
+    start = ac.truth()[alt]
+    for _ in range(100):
+        ac.step()
+    assert start - ac.truth()[alt] == pytest.approx(0.5 * 9.81 * 0.5**2, rel=0.1)
