@@ -6,8 +6,8 @@
   (seeded by simulation/randomseed), so a seed reproduces a run exactly. The draws are made
   only while some standard deviation is above zero (sensors/noise/on); then every channel
   draws, in channel order, whether its own deviation is zero or not, so a noisy run takes the
-  same draws whichever channels carry noise. Without noise a channel is its true value (plus 0,
-  as the noisy sum with a zero deviation).
+  same draws whichever channels carry noise. Without noise a channel is its true value, the
+  value the noisy sum gives with a zero deviation (but for the sign of an exact zero).
   Accelerations are body-axis specific forces at the CG (accelerometer readings: hanging nose-down
   reads ax = -9.81 m/s2, level flight reads az = -9.81 m/s2).
 -->
@@ -48,7 +48,7 @@
             <product> <property>accelerations/Nx</property> <value>9.80665</value> </product>
             <product> <property>sensors/noise/ax-sd-mps2</property> <random/> </product>
           </sum>
-          <sum> <product> <property>accelerations/Nx</property> <value>9.80665</value> </product> <value>0</value> </sum>
+          <product> <property>accelerations/Nx</property> <value>9.80665</value> </product>
         </ifthen>
       </function>
     </fcs_function>
@@ -60,7 +60,7 @@
             <product> <property>accelerations/Nz</property> <value>-9.80665</value> </product>
             <product> <property>sensors/noise/az-sd-mps2</property> <random/> </product>
           </sum>
-          <sum> <product> <property>accelerations/Nz</property> <value>-9.80665</value> </product> <value>0</value> </sum>
+          <product> <property>accelerations/Nz</property> <value>-9.80665</value> </product>
         </ifthen>
       </function>
     </fcs_function>
@@ -72,7 +72,7 @@
             <property>attitude/theta-deg</property>
             <product> <property>sensors/noise/theta-sd-deg</property> <random/> </product>
           </sum>
-          <sum> <property>attitude/theta-deg</property> <value>0</value> </sum>
+          <property>attitude/theta-deg</property>
         </ifthen>
       </function>
     </fcs_function>
@@ -84,7 +84,7 @@
             <property>attitude/phi-deg</property>
             <product> <property>sensors/noise/phi-sd-deg</property> <random/> </product>
           </sum>
-          <sum> <property>attitude/phi-deg</property> <value>0</value> </sum>
+          <property>attitude/phi-deg</property>
         </ifthen>
       </function>
     </fcs_function>
@@ -96,7 +96,7 @@
             <product> <property>velocities/q-rad_sec</property> <value>57.29577951308232</value> </product>
             <product> <property>sensors/noise/q-sd-dps</property> <random/> </product>
           </sum>
-          <sum> <product> <property>velocities/q-rad_sec</property> <value>57.29577951308232</value> </product> <value>0</value> </sum>
+          <product> <property>velocities/q-rad_sec</property> <value>57.29577951308232</value> </product>
         </ifthen>
       </function>
     </fcs_function>
@@ -108,7 +108,7 @@
             <product> <property>velocities/p-rad_sec</property> <value>57.29577951308232</value> </product>
             <product> <property>sensors/noise/p-sd-dps</property> <random/> </product>
           </sum>
-          <sum> <product> <property>velocities/p-rad_sec</property> <value>57.29577951308232</value> </product> <value>0</value> </sum>
+          <product> <property>velocities/p-rad_sec</property> <value>57.29577951308232</value> </product>
         </ifthen>
       </function>
     </fcs_function>
@@ -124,7 +124,7 @@
             <product> <property>velocities/vc-fps</property> <value>0.3048</value> </product>
             <product> <property>sensors/noise/ias-sd-mps</property> <random/> </product>
           </sum>
-          <sum> <product> <property>velocities/vc-fps</property> <value>0.3048</value> </product> <value>0</value> </sum>
+          <product> <property>velocities/vc-fps</property> <value>0.3048</value> </product>
         </ifthen>
       </function>
     </fcs_function>
