@@ -153,9 +153,14 @@ def main() -> None:
                 print(f"{key:28}{one[key]:>12.4g}")
         target = 240 if robust else 12
         print(f"{counts[0]}-worker wall {one['wall_s']:.1f} s (target <= {target} s at 2 workers)")
-        if args.mc:
-            time_monte_carlo(args.mc, args.seed)
-        return
+    else:
+        report_pair(args, runs, controls)
+    if args.mc:
+        time_monte_carlo(args.mc, args.seed)
+
+
+def report_pair(args: argparse.Namespace, runs: dict, controls: list[float]) -> None:
+    """The 1- and 2-worker runs side by side, the speed-up and the histories' identity."""
     same = (args.out / "workers1" / "history.csv").read_bytes() == (
         args.out / "workers2" / "history.csv"
     ).read_bytes()
@@ -181,8 +186,6 @@ def main() -> None:
         f"{PAPER_EVALUATION_TOTAL_S / two['evaluation_total_s']:.0f}× faster evaluation than "
         f"the paper; identical histories: {same} (target True)"
     )
-    if args.mc:
-        time_monte_carlo(args.mc, args.seed)
 
 
 if __name__ == "__main__":

@@ -154,7 +154,6 @@ def new(
     import datetime
 
     from harness.common.files import staged_output, write_text_atomic
-    from harness.common.paths import default_study_path
     from harness.config.study import load_study
     from harness.model.generate.folder import build_aircraft, check_out_name, check_study_out
     from harness.model.generate.geometry import load_geometry
@@ -166,8 +165,7 @@ def new(
         check_study_out(study_path, force)
     paper = load_study(None)
     with staged_output(out, "aircraft new", force) as stage:
-        made = build_aircraft(geo, stage.path, paper, default_study_path().read_text("utf-8"),
-                              datetime.date.today().isoformat())
+        made = build_aircraft(geo, stage.path, paper, datetime.date.today().isoformat())
         if study_out is None:
             write_text_atomic(stage.path / "study.toml", made.study_text)
     if study_out is not None:

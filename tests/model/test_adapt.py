@@ -16,6 +16,7 @@ from typer.testing import CliRunner
 from harness.cli import app
 from harness.model.aircraft_check import check_aircraft, load_model
 from harness.model.jsbsim_adapter import (
+    G0,
     TRUTH_NAMES,
     InitialState,
     JSBSimAircraft,
@@ -115,4 +116,4 @@ def test_the_release_fitting_holds_the_adapted_copy_until_released(adapted) -> N
     start = ac.truth()[alt]
     for _ in range(100):
         ac.step()
-    assert start - ac.truth()[alt] == pytest.approx(0.5 * 9.81 * 0.5**2, rel=0.1)
+    assert start - ac.truth()[alt] == pytest.approx(0.5 * G0 * 0.5**2, rel=0.1)

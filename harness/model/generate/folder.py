@@ -341,11 +341,10 @@ def measure(folder: Path, name: str, dt_s: float, limit_deg: float,
         return aircraft_info(copy, dt_s, limit_deg, speeds)
 
 
-def build_aircraft(geo: Geometry, folder: Path, paper: Study, paper_text: str,
-                   date: str) -> NewAircraft:
+def build_aircraft(geo: Geometry, folder: Path, paper: Study, date: str) -> NewAircraft:
     """Generate the folder, measure stall and trim on its JSBSim model (at the `paper` study's
-    time step and surface limit), and derive the starter study from `paper_text`, the paper
-    study's text (data/studies/paper.toml)."""
+    time step and surface limit), and derive the starter study from the text of the `paper`
+    study's file (data/studies/paper.toml)."""
     gen = new_aircraft(geo, folder, date)
     v_trim = geo.trim_speed_mps
     info = measure(folder, geo.name, paper.simulation.dt_s, paper.servo.elevon_limit_deg,
@@ -359,6 +358,7 @@ def build_aircraft(geo: Geometry, folder: Path, paper: Study, paper_text: str,
     note = (f"K(V) clamped at its measured 1-g stall speed {info.stall_speed_mps:.2f} m/s, stage "
             f"4 at {ratio:.4g} x stall, cruise at its level trim speed (pullup-jsb "
             "aircraft new); every other key as data/studies/paper.toml.")
+    paper_text = Path(paper.source).read_text("utf-8")
     return NewAircraft(gen, info, speeds, starter_study(paper_text, geo.name, speeds, note))
 
 
