@@ -80,16 +80,22 @@ def info(
     out: Annotated[Path, typer.Option(help="Folder for aero.png.")] = Path("runs/aircraft"),
     force: ForceOption = False,
     altitude: Annotated[float, typer.Option(help="Trim-table altitude, m.")] = 0.0,
-    v_min: Annotated[float, typer.Option(help="Lowest trim-table speed, m/s.")] = 22.0,
-    v_max: Annotated[float, typer.Option(help="Highest trim-table speed, m/s.")] = 45.0,
+    v_min: Annotated[
+        float | None,
+        typer.Option(help="Lowest trim-table speed, m/s (default: the stall speed, rounded down)."),
+    ] = None,
+    v_max: Annotated[
+        float | None,
+        typer.Option(help="Highest trim-table speed, m/s (default: twice the stall speed)."),
+    ] = None,
     v_step: Annotated[float, typer.Option(help="Trim-table speed step, m/s.")] = 1.0,
 ) -> None:
     """Mass properties, reference geometry, stall speed, neutral point, static margin, a
-    level-flight trim table (default 22–45 m/s), and OUT/aero.png."""
+    level-flight trim table (by default from the stall speed to twice it), and OUT/aero.png."""
     from harness.common.files import staged_output
-    from harness.model.aircraft_info import aircraft_info, trim_speeds, write_aero_figure
+    from harness.model.aircraft_info import TrimSpeeds, aircraft_info, write_aero_figure
 
-    speeds = trim_speeds(v_min, v_max, v_step)
+    speeds = TrimSpeeds(v_min, v_max, v_step)
     with staged_output(out, "aircraft info", force) as stage:
         s, folder = _folder(path, study)
         limit = s.servo.elevon_limit_deg

@@ -43,7 +43,7 @@ FINE_ALPHA_DEG = np.arange(-20.0, 25.1, 1.0)
 STALL_ALPHA_DEG = np.arange(0.0, 20.01, 0.25)
 SM_ALPHA_DEG = (0.0, 6.0)  # the static margin's least-squares window
 CONTROL_STEP_DEG = 2.0
-TRIM_SPEEDS_MPS = tuple(float(v) for v in range(22, 46))
+TRIM_TOP_OVER_STALL = 2.0  # the default trim table ends at twice the stall speed
 TRIM_ALTITUDE_M = (  # from the study's lowest ground to its highest release, m
     field_range(SimulationConfig, "ground_alt_m")[0],
     field_range(ReleaseConfig, "altitude_m")[1],
@@ -57,15 +57,48 @@ class InfoError(UserError):
 
 def trim_speeds(v_min: float, v_max: float, step: float) -> tuple[float, ...]:
     """The trim-table speeds v_min, v_min + step, ... up to v_max (m/s)."""
-    finite = all(map(math.isfinite, (v_min, v_max, step)))
-    if not (finite and 0.0 < v_min <= v_max and step > 0.0):
-        raise InfoError(f"trim speeds need 0 < v_min <= v_max and step > 0, not {v_min:g}, "
-                        f"{v_max:g}, {step:g}")  # fmt: skip
+    _check_trim_range(v_min, v_max, step)
     count = math.floor((v_max - v_min) / step + 1e-9) + 1
     if count > MAX_TRIM_ROWS:
         raise InfoError(f"trim speeds {v_min:g} to {v_max:g} by {step:g} m/s make {count} rows, "
                         f"more than {MAX_TRIM_ROWS}")  # fmt: skip
     return tuple(v_min + i * step for i in range(count))
+
+
+def _check_trim_range(v_min: float, v_max: float, step: float) -> None:
+    finite = all(map(math.isfinite, (v_min, v_max, step)))
+    if not (finite and 0.0 < v_min <= v_max and step > 0.0):
+        raise InfoError(f"trim speeds need 0 < v_min <= v_max and step > 0, not {v_min:g}, "
+                        f"{v_max:g}, {step:g}")  # fmt: skip
+
+
+@dataclass(frozen=True)
+class TrimSpeeds:
+    """The trim table's speeds, m/s: v_min, v_min + step, ... up to v_max. A bound left None
+    comes from the measured 1-g stall speed: the whole m/s at or below it, and the whole m/s at
+    or above `TRIM_TOP_OVER_STALL` times it. The given numbers are checked at once."""
+
+    v_min_mps: float | None = None
+    v_max_mps: float | None = None
+    step_mps: float = 1.0
+
+    def __post_init__(self) -> None:
+        # a bound left None stands in as the other one (or as 1 m/s): only given numbers count
+        low, high = self.v_min_mps, self.v_max_mps
+        low = low if low is not None else (high if high is not None else 1.0)
+        _check_trim_range(low, high if high is not None else low, self.step_mps)
+
+    def at_stall(self, stall_mps: float) -> tuple[float, ...]:
+        """The speeds for an aircraft whose 1-g stall speed is `stall_mps`."""
+        low = self.v_min_mps if self.v_min_mps is not None else math.floor(stall_mps)
+        high = self.v_max_mps
+        if high is None:
+            high = math.ceil(TRIM_TOP_OVER_STALL * stall_mps)
+            if low > high:
+                raise InfoError(f"trim speeds: v_min {low:g} m/s is above the default v_max, "
+                                f"{high:g} m/s ({TRIM_TOP_OVER_STALL:g} × the stall speed "
+                                f"{stall_mps:.2f} m/s); give v_max as well")  # fmt: skip
+        return trim_speeds(low, high, self.step_mps)
 
 
 @dataclass(frozen=True)
@@ -197,11 +230,12 @@ def aircraft_info(
     path: Path,
     dt_s: float,
     limit_deg: float,
-    speeds: Sequence[float] = TRIM_SPEEDS_MPS,
+    speeds: Sequence[float] | TrimSpeeds = TrimSpeeds(),
     altitude_m: float = 0.0,
 ) -> AircraftInfo:
-    """Measure an aircraft folder's model (dt_s the JSBSim step, limit_deg the elevon travel);
-    a folder that `aircraft check` refuses is refused here too, with its first finding."""
+    """Measure an aircraft folder's model (dt_s the JSBSim step, limit_deg the elevon travel),
+    its trim table at `speeds` (m/s, or a range from its stall speed); a folder that `aircraft
+    check` refuses is refused here too, with its first finding."""
     check_number(altitude_m, "trim altitude", TRIM_ALTITUDE_M, " m")
     folder, _ = model_folder(path)
     report = check_aircraft(folder)
@@ -217,6 +251,8 @@ def aircraft_info(
     tunnel = _Tunnel(aircraft, geometry)
     sweep = aero_sweep(tunnel)
     cl_max, alpha_stall, v_stall = stall(tunnel, mass.mass_kg, limit_deg)
+    if isinstance(speeds, TrimSpeeds):
+        speeds = speeds.at_stall(v_stall)
     sm = static_margin(sweep)
     return AircraftInfo(
         name=folder.name,

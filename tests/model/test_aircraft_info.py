@@ -13,7 +13,7 @@ from typer.testing import CliRunner
 
 from harness.cli import app
 from harness.common.paths import aircraft_dir, data_dir
-from harness.model.aircraft_info import InfoError, aircraft_info, trim_speeds
+from harness.model.aircraft_info import InfoError, TrimSpeeds, aircraft_info, trim_speeds
 
 GEOMETRY = json.loads((data_dir() / "aero" / "geometry.json").read_text(encoding="utf-8"))
 SPEEDS = (22.0, 28.0, 40.0)  # below the stall speed, the cruise speed, beyond the propeller
@@ -113,3 +113,16 @@ def test_cli_info_prints_the_tables_and_writes_the_figure(tmp_path):
     assert result.exit_code == 0, result.output
     assert "static margin" in result.output and "stall speed" in result.output
     assert (tmp_path / "aero.png").stat().st_size > 20_000
+
+
+def test_default_trim_speeds_run_from_the_stall_speed_to_twice_it():
+    # by hand, for a 22.32 m/s stall: floor 22, ceil 44.64 = 45
+    assert TrimSpeeds().at_stall(22.32) == tuple(float(v) for v in range(22, 46))
+    assert TrimSpeeds(v_min_mps=30.0).at_stall(22.32) == tuple(float(v) for v in range(30, 46))
+    assert TrimSpeeds(v_max_mps=25.0, step_mps=2.0).at_stall(18.7) == (18.0, 20.0, 22.0, 24.0)
+    for bad in ({"v_min_mps": -1.0}, {"v_max_mps": math.inf}, {"step_mps": 0.0},
+                {"v_min_mps": 30.0, "v_max_mps": 20.0}):  # fmt: skip
+        with pytest.raises(InfoError, match="trim speeds need"):
+            TrimSpeeds(**bad)  # refused as given, before any measurement
+    with pytest.raises(InfoError, match="above the default v_max, 45 m/s"):
+        TrimSpeeds(v_min_mps=50.0).at_stall(22.32)
