@@ -15,9 +15,13 @@ at K = 8); `--workers 2` runs one worker count only, and with `--robust` the pap
 (same seed, the paper's study) beside it: the ratio of the two is what a loaded machine does
 not distort.
 
-A control measures this machine's own 1 → 2 process speed-up on pure Python work before each
-pair of runs; with `--repeats N` the 1- and 2-worker runs alternate and the fastest of each is
-reported.
+A control measures this machine's own 1 → 2 process speed-up on pure Python work before and
+after each pair of runs; each pair's speed-up is set against the mean of its two controls (the
+machine's speed drifts from minute to minute, so a pair is compared with its own moment). With
+`--repeats N` the pairs repeat: the table shows the fastest run of each worker count, and the
+speed-up line every pair's ratio and their median. The workers' busy share (time inside a drop
+over workers × wall) separates the farm's idle time from the machine's: what the workers wait
+for is the farm's (start-up, the parent's work between generations, a generation's last drops).
 
     python scripts/bench_tune.py [--seed 1] [--repeats 3] [--out runs/bench_tune] [--mc 1000]
     python scripts/bench_tune.py --robust --scenarios 8 --workers 2
@@ -28,6 +32,7 @@ from __future__ import annotations
 import argparse
 import os
 import shutil
+import statistics
 import time
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import replace
@@ -35,10 +40,11 @@ from pathlib import Path
 
 import pandas as pd
 
-from harness.config.study import load_study
+from harness.config.study import Study, load_study
 from harness.nsga2 import TIMING_KEYS
-from harness.runs.farm import make_farm
+from harness.runs.farm import Farm, executor_factory, fly
 from harness.runs.monte_carlo import MonteCarloJob, run_monte_carlo
+from harness.runs.tasks import CaseOutcome, SimTask
 from harness.tuning.job import RUNTIME, TuneConfig, TuneJob, robust_config
 
 # Paper Table 5: average seconds per generation of each step.
@@ -47,14 +53,37 @@ PAPER_STEP_S = {
     "comprehensive_fitness": 0.00039, "crossover_mutation": 0.0016,
 }  # fmt: skip
 PAPER_EVALUATION_TOTAL_S = 1221.0
+# The folder where each worker logs the wall-clock span of every drop it flies (set before the
+# first pool starts, so that the pool's forkserver and its workers inherit it).
+BUSY_DIR_ENV = "PULLUP_BENCH_BUSY_DIR"
+
+
+def timed_fly(study: Study, task: SimTask) -> CaseOutcome:
+    """The farm's `fly`, logging the drop's start and end (wall-clock s) to the worker's file."""
+    start = time.perf_counter()
+    outcome = fly(study, task)
+    end = time.perf_counter()
+    with open(Path(os.environ[BUSY_DIR_ENV]) / f"{os.getpid()}.txt", "a") as log:
+        log.write(f"{start} {end}\n")
+    return outcome
+
+
+def busy_seconds(folder: Path) -> float:
+    """Worker-seconds spent inside drops, summed over the logs of `timed_fly`."""
+    spans = (line.split() for log in folder.glob("*.txt") for line in log.read_text().splitlines())
+    return sum(float(end) - float(start) for start, end in spans)
 
 
 def run(config: TuneConfig, workers: int, out: Path, study_path: Path | None) -> dict[str, float]:
     """One tune job; wall time includes starting the workers."""
     shutil.rmtree(out, ignore_errors=True)
+    busy_dir = Path(os.environ[BUSY_DIR_ENV])
+    shutil.rmtree(busy_dir, ignore_errors=True)
+    busy_dir.mkdir(parents=True)
     study = load_study(study_path)
     start = time.perf_counter()
-    with make_farm(study, workers=workers) as farm:
+    factory = executor_factory(study, workers, None)
+    with Farm(study, factory, fly=timed_fly, workers=workers) as farm:
         result = TuneJob(study, config, farm, out).run()
     wall = time.perf_counter() - start
     c = result.counters
@@ -66,6 +95,7 @@ def run(config: TuneConfig, workers: int, out: Path, study_path: Path | None) ->
         "sims_per_s": c["simulations"] / wall,
         "cache_hit_rate": c["cache_hits"] / (c["cache_hits"] + c["simulations"]),
         "evaluation_total_s": runtime["t_evaluation_s"].sum(),
+        "workers_busy": busy_seconds(busy_dir) / (workers * wall),
     }
     row.update({k: runtime[f"t_{k}_s"].mean() for k in TIMING_KEYS})
     return row
@@ -120,6 +150,7 @@ def main() -> None:
     parser.add_argument("--workers", type=int, choices=(1, 2), default=None, help="only this")
     parser.add_argument("--mc", type=int, default=0, help="also time an N-run Monte Carlo")
     args = parser.parse_args()
+    os.environ[BUSY_DIR_ENV] = str((args.out / "busy").resolve())
     robust = robust_config(load_study(args.study), args.robust, args.scenarios)
     config = TuneConfig("B", "paper", args.pop, args.gens, args.seed, robust)
     counts = (args.workers,) if args.workers else (1, 2)
@@ -127,9 +158,10 @@ def main() -> None:
     paper_runs: list[dict[str, float]] = []  # --robust --workers N: the paper's tune beside it
     controls = []
     for _ in range(args.repeats):
-        controls.append(machine_speedup())
+        before = machine_speedup()
         for workers in counts:
             runs[workers].append(run(config, workers, args.out / f"workers{workers}", args.study))
+        controls.append((before + machine_speedup()) / 2)
         if robust and len(counts) == 1:
             paper = replace(config, robust=None)
             paper_runs.append(run(paper, counts[0], args.out / "paper", None))
@@ -173,16 +205,21 @@ def report_pair(args: argparse.Namespace, runs: dict, controls: list[float]) -> 
         ("sims_per_s", ".1f"),
         ("cache_hit_rate", ".1%"),
         ("evaluation_total_s", ".1f"),
+        ("workers_busy", ".1%"),
     ):
         paper = f"{PAPER_EVALUATION_TOTAL_S:.0f}" if key == "evaluation_total_s" else ""
         print(f"{key:28}{one[key]:>12{fmt}}{two[key]:>12{fmt}}{paper:>12}")
     for key in TIMING_KEYS:
         print(f"{'s/gen ' + key:28}{one[key]:>12.5f}{two[key]:>12.5f}{PAPER_STEP_S[key]:>12.5f}")
-    speedup, own = one["wall_s"] / two["wall_s"], max(controls)
+    pairs = [
+        (r1["wall_s"] / r2["wall_s"], own) for r1, r2, own in zip(runs[1], runs[2], controls)
+    ]
+    shares = [speedup / own for speedup, own in pairs]
     print(
-        f"speed-up 1 → 2 workers: {speedup:.2f}× = {speedup / own:.0%} of this machine's own "
-        f"pure-Python speed-up meanwhile ({', '.join(f'{c:.2f}×' for c in controls)}; target "
-        f">= 95 %); 2-worker wall {two['wall_s']:.1f} s (target <= 12 s); "
+        "speed-up 1 → 2 workers, each pair against this machine's own pure-Python speed-up "
+        f"meanwhile: {', '.join(f'{s:.2f}× of {own:.2f}× ({s / own:.0%})' for s, own in pairs)}; "
+        f"median {statistics.median(shares):.0%} (target >= 95 %); "
+        f"2-worker wall {two['wall_s']:.1f} s (target <= 12 s); "
         f"{PAPER_EVALUATION_TOTAL_S / two['evaluation_total_s']:.0f}× faster evaluation than "
         f"the paper; identical histories: {same} (target True)"
     )
