@@ -4,8 +4,11 @@
 (any `concurrent.futures.Executor`; a local process pool by default, `dask_pool(address)` for a
 Dask cluster). Outcomes are cached by (law, genes, case), so elites and clones are never flown
 twice.
-Tasks are dispatched in chunks (about `CHUNKS_PER_WORKER` per worker and batch, so that the
-study crosses to a worker once per chunk and a worker is rarely idle waiting for the next task).
+Tasks are dispatched in chunks, `QUEUED_PER_WORKER` chunks per local worker in flight and the
+other ready tasks waiting at home; each chunk takes 1 / (workers · `CHUNKS_PER_WORKER`) of the
+tasks still waiting, so chunks shrink as a batch drains (guided self-scheduling): the study
+crosses to a worker once per chunk, a worker always has its next chunk queued, and the workers
+finish a batch together instead of one waiting for the other's last big chunk.
 A task that raises, or whose worker dies (taking its chunk with it), is retried once, alone; a
 second failure becomes a failed outcome with the reason, and the run goes on. This is the one
 retry engine of the harness: the Monte Carlo (harness/runs/monte_carlo.py) flies its samples
@@ -21,6 +24,7 @@ import math
 import multiprocessing
 import os
 import threading
+from collections import deque
 from collections.abc import Callable, Hashable, Sequence
 from concurrent.futures import (
     FIRST_COMPLETED,
@@ -44,7 +48,8 @@ Fly = Callable[[Study, SimTask], CaseOutcome]
 Key = tuple[str, tuple[float, ...], str]
 
 _LOCAL = threading.local()
-CHUNKS_PER_WORKER = 4  # chunks per worker of each batch of ready tasks
+CHUNKS_PER_WORKER = 4  # a chunk takes 1 / (workers · this) of the tasks waiting
+QUEUED_PER_WORKER = 2  # chunks in flight per local worker: one flying, one queued
 
 
 class FarmError(UserError):
@@ -168,7 +173,8 @@ class Farm:
         _key = self._key
         flown_before = len(self.cache)
         inflight: dict[Future[list[CaseOutcome | None]], list[tuple[SimTask, int]]] = {}
-        ready: list[tuple[SimTask, int]] = []  # task, stage 0 or 1: to dispatch
+        ready: deque[tuple[SimTask, int]] = deque()  # task, stage 0 or 1: to dispatch
+        window = QUEUED_PER_WORKER * self.workers if self.workers else math.inf
         queued: set[Key] = set()  # submitted in this call (in flight, failed or cached)
         failed: list[tuple[SimTask, int]] = []
 
@@ -183,11 +189,9 @@ class Farm:
                 ready.append((task, stage))
 
         def dispatch() -> None:
-            size = self._chunk_size(len(ready))
-            for i in range(0, len(ready), size):
-                chunk = ready[i : i + size]
+            while ready and len(inflight) < window:
+                chunk = [ready.popleft() for _ in range(self._chunk_size(len(ready)))]
                 inflight[self._submit([t for t, _ in chunk])] = chunk
-            ready.clear()
 
         for task in first:
             want(task, 0)
@@ -215,7 +219,8 @@ class Farm:
         return self._chains(first, follow, len(self.cache) - flown_before)
 
     def _chunk_size(self, n_ready: int) -> int:
-        """Tasks a chunk of `n_ready` ready tasks: about CHUNKS_PER_WORKER chunks a worker."""
+        """Tasks of the next chunk while `n_ready` wait: 1 / (workers · CHUNKS_PER_WORKER) of
+        them, at least one (one on a Dask cluster)."""
         if not self.workers:
             return 1
         return max(1, math.ceil(n_ready / (self.workers * CHUNKS_PER_WORKER)))

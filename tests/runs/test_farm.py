@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import os
 import threading
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import Executor, Future, ThreadPoolExecutor
 
 import numpy as np
 import pytest
@@ -93,18 +93,58 @@ def test_a_dying_worker_is_replaced_and_its_task_recorded_as_failed():
         assert farm.run([task(4)])[0].success  # the farm goes on on a fresh pool
 
 
-def test_chunks_give_the_same_outcomes_and_a_dead_chunk_is_retried_task_by_task():
-    """16 ready tasks on a farm sized for one worker go in chunks of 4 (CHUNKS_PER_WORKER);
-    the chunk whose worker dies takes its 3 siblings down (and every chunk the broken pool had
+class SyncExecutor(Executor):
+    """Runs each chunk as it is submitted, so the farm's dispatch order is the only order, and
+    records the cases of every chunk."""
+
+    def __init__(self) -> None:
+        self.chunks: list[list[str]] = []
+
+    def submit(self, fn, /, *args, **kwargs):  # type: ignore[override]
+        self.chunks.append([t.case for t in args[2]])
+        future: Future = Future()
+        future.set_result(fn(*args, **kwargs))
+        return future
+
+
+def test_chunks_shrink_as_a_batch_drains():
+    """16 tasks on a farm sized for one worker (CHUNKS_PER_WORKER = 4): each chunk takes a
+    quarter of the tasks still waiting, rounded up: 16 → 4, 12 → 3, 9 → 3, 6 → 2, then ones."""
+    executor = SyncExecutor()
+    with Farm(STUDY, lambda: executor, fly=fake_fly, workers=1) as farm:
+        out = farm.run([task(float(k)) for k in range(1, 17)])
+    assert [o.az_max_mps2 for o in out] == list(range(1, 17))
+    assert [len(c) for c in executor.chunks] == [4, 3, 3, 2, 1, 1, 1, 1]
+
+
+def test_at_most_two_chunks_per_worker_are_in_flight():
+    """Six first tasks, each passing one asks for its 'plus' case; one worker, so at most
+    QUEUED_PER_WORKER = 2 chunks in flight. By hand: [N N] (a quarter of 6, rounded up) and
+    [N] go; once both are done, their follow-ups queue behind N4-N6, which go as [N N] and
+    [N]; then the six follow-ups: [P P], [P], then one by one."""
+
+    def follow(t: SimTask, outcome: CaseOutcome) -> list[SimTask]:
+        return [task(t.genes[0], "plus")]
+
+    executor = SyncExecutor()
+    with Farm(STUDY, lambda: executor, fly=fake_fly, workers=1) as farm:
+        chains = farm.run_staged([task(float(k)) for k in range(1, 7)], follow)
+    assert [[o.az_max_mps2 for o in chain] for chain in chains] == [[k, k] for k in range(1, 7)]
+    kinds = [" ".join(case[0].upper() for case in chunk) for chunk in executor.chunks]
+    assert kinds == ["N N", "N", "N N", "N", "P P", "P", "P", "P", "P"]
+
+
+def test_a_dead_chunk_is_retried_task_by_task():
+    """The chunk whose worker dies takes its siblings down (and every chunk the broken pool had
     not finished: how many depends on timing), and each of their tasks is retried alone: the
     siblings pass, the dying one is the only failure."""
     kps = [float(k) for k in range(1, 16)]
     with Farm(STUDY, local_pool(STUDY, 2), fly=fake_fly, workers=1) as farm:
-        assert farm._chunk_size(16) == 4
         out = farm.run([task(k) for k in kps[:5]] + [task(DIE)] + [task(k) for k in kps[5:]])
     assert [o.success for o in out] == [True] * 5 + [False] + [True] * 10
     assert [o.az_max_mps2 for o in out if o.success] == kps
-    assert farm.stats.retries in (4, 8, 12, 16) and farm.stats.failures == 1
+    # the dying task is the 6th: in the second chunk, of 3 (16 → 4, then 12 → 3)
+    assert farm.stats.retries >= 3 and farm.stats.failures == 1
 
 
 def test_farm_flies_what_a_fresh_simulator_flies():
