@@ -94,7 +94,8 @@ def _mark_stages(axes: Sequence[plt.Axes], frame: pd.DataFrame) -> None:
 
 def _legend_once(axes: Sequence[plt.Axes], traces: Sequence[Trace]) -> None:
     labelled = [tr for tr in traces if tr.label]
-    if 0 < len(labelled) <= 6:
+    handles, _ = axes[0].get_legend_handles_labels()  # none when no trace has the first panel
+    if 0 < len(labelled) <= 6 and handles:
         axes[0].legend(fontsize=8, loc="lower left")
     if any(map(_has_command, traces)):
         axes[3].legend(fontsize=8, loc="lower right")
