@@ -42,7 +42,7 @@ import pandas as pd
 
 from harness.config.study import Study, load_study
 from harness.nsga2 import TIMING_KEYS
-from harness.runs.farm import Farm, executor_factory, fly
+from harness.runs.farm import fly, make_farm
 from harness.runs.monte_carlo import MonteCarloJob, run_monte_carlo
 from harness.runs.tasks import CaseOutcome, SimTask
 from harness.tuning.job import RUNTIME, TuneConfig, TuneJob, robust_config
@@ -82,8 +82,7 @@ def run(config: TuneConfig, workers: int, out: Path, study_path: Path | None) ->
     busy_dir.mkdir(parents=True)
     study = load_study(study_path)
     start = time.perf_counter()
-    factory = executor_factory(study, workers, None)
-    with Farm(study, factory, fly=timed_fly, workers=workers) as farm:
+    with make_farm(study, workers, fly=timed_fly) as farm:
         result = TuneJob(study, config, farm, out).run()
     wall = time.perf_counter() - start
     c = result.counters

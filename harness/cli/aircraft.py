@@ -86,7 +86,9 @@ def info(
     ] = None,
     v_max: Annotated[
         float | None,
-        typer.Option(help="Highest trim-table speed, m/s (default: twice the stall speed)."),
+        typer.Option(
+            help="Highest trim-table speed, m/s (default: twice the stall speed, rounded up)."
+        ),
     ] = None,
     v_step: Annotated[float, typer.Option(help="Trim-table speed step, m/s.")] = 1.0,
 ) -> None:

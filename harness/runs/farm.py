@@ -373,7 +373,10 @@ def local_workers(workers: int | None, scheduler: str | None) -> int | None:
     return None if scheduler else (workers if workers is not None else os.cpu_count() or 1)
 
 
-def make_farm(study: Study, workers: int | None = None, scheduler: str | None = None) -> Farm:
-    """A farm on the executors of `executor_factory`, chunked for the local worker count."""
+def make_farm(
+    study: Study, workers: int | None = None, scheduler: str | None = None, fly: Fly = fly
+) -> Farm:
+    """A farm on the executors of `executor_factory`, chunked for the local worker count, whose
+    workers fly each task with `fly` (a module-level function)."""
     factory = executor_factory(study, workers, scheduler)
-    return Farm(study, factory, workers=local_workers(workers, scheduler))
+    return Farm(study, factory, fly=fly, workers=local_workers(workers, scheduler))

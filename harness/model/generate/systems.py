@@ -113,10 +113,11 @@ def _inputs(*props: str) -> str:
 
 def _servo_numbers(servo: Servo) -> dict[str, str]:
     """The servo's numbers as written in the XML: wn^2 and 2 zeta wn of the second-order
-    filter's s-domain coefficients, the rate limit [deg/s] and the travel [deg]."""
+    filter's s-domain coefficients, the rate limit [deg/s], the travel and the dead zone [deg]."""
     wn, zeta = servo.natural_frequency_rad_s, servo.damping_ratio
     return {"wn2": fmt(wn * wn), "two_zeta_wn": fmt(2 * zeta * wn),
-            "rate": fmt(servo.rate_limit_dps), "travel": fmt(servo.travel_deg)}
+            "rate": fmt(servo.rate_limit_dps), "travel": fmt(servo.travel_deg),
+            "dz": fmt(servo.deadzone_deg)}
 
 
 def _servo_channels(c: Control, servo: Servo) -> str:
@@ -141,7 +142,7 @@ def _servo_channels(c: Control, servo: Servo) -> str:
 def elevons_xml(geo: Geometry) -> str:
     """Systems/elevons.xml: pilot-command scaling, then one servo per control surface."""
     controls = [(s, c) for s, c in geo.controls]
-    servo = {"travel": fmt(geo.servo.travel_deg), "dz": fmt(geo.servo.deadzone_deg)}
+    servo = _servo_numbers(geo.servo)
     if all(c.role == "elevon" for _, c in controls):
         s, c = controls[0]
         head = HEADER.format(title=ELEVON_TITLE.format(surface=s.title),
