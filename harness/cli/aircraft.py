@@ -1,7 +1,5 @@
 """`pullup-jsb aircraft check|info` and `pullup-jsb export-fcs`: the model in JSBSim's own tools."""
 
-from __future__ import annotations
-
 import math
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
@@ -38,7 +36,7 @@ PathArg = Annotated[
 ]
 
 
-def _folder(path: Path | None, study: Path | None) -> tuple[Study, Path]:
+def _folder(path: Path | None, study: Path | None) -> "tuple[Study, Path]":
     """The study and the aircraft folder given, else the study's; says which are used."""
     from harness.config.study import load_study
 
@@ -62,12 +60,12 @@ def check(
 
     report = check_aircraft(_folder(path, study)[1], schema)
     for finding in report.findings:
-        console.print(str(finding), highlight=False, markup=False)
+        console().print(str(finding), highlight=False, markup=False)
     for note in report.notes:
-        console.print(f"note: {note}", highlight=False, markup=False)
+        console().print(f"note: {note}", highlight=False, markup=False)
     schema_text = " and the schema" if schema is not None else ""
     verdict = "clean" if report.ok else f"{len(report.findings)} finding(s)"
-    console.print(f"{report.folder}: {len(report.files)} files checked{schema_text}: {verdict}")
+    console().print(f"{report.folder}: {len(report.files)} files checked{schema_text}: {verdict}")
     if not report.ok:
         raise typer.Exit(1)
 
@@ -103,12 +101,12 @@ def info(
         limit = s.servo.elevon_limit_deg
         result = aircraft_info(folder, s.simulation.dt_s, limit, speeds, altitude)
         figure = stage.final([write_aero_figure(result, stage.path)])[0]
-    console.print(summary_table(result))
-    console.print(trim_table(result, altitude))
-    console.print(f"wrote {figure}")
+    console().print(summary_table(result))
+    console().print(trim_table(result, altitude))
+    console().print(f"wrote {figure}")
 
 
-def summary_table(i: AircraftInfo) -> Table:
+def summary_table(i: "AircraftInfo") -> "Table":
     """Mass, geometry, stall and stability figures."""
     j = i.mass.inertia_kg_m2
     rows = (
@@ -132,7 +130,7 @@ def summary_table(i: AircraftInfo) -> Table:
     return table
 
 
-def trim_table(i: AircraftInfo, altitude_m: float) -> Table:
+def trim_table(i: "AircraftInfo", altitude_m: float) -> "Table":
     """The level-flight trim table."""
     table = titled_table(f"level-flight trim at {altitude_m:g} m")
     for column in ("TAS (m/s)", "α (°)", "elevon (°)", "throttle"):
@@ -178,10 +176,10 @@ def new(
             write_text_atomic(stage.path / "study.toml", made.study_text)
     if study_out is not None:
         write_text_atomic(study_path, made.study_text)
-    console.print(summary_table(made.info))
-    console.print(trim_table(made.info, 0.0))
+    console().print(summary_table(made.info))
+    console().print(trim_table(made.info, 0.0))
     sp = made.speeds
-    console.print(
+    console().print(
         f"wrote {out} ({len(made.generated.files)} files) and the starter study {study_path}: "
         f"laws.variable-pid.ias_min_mps {sp.ias_min_mps:g}, "
         f"stages.cruise_ias_mps {sp.cruise_ias_mps:g}, cruise.ias_cmd_mps {sp.ias_cmd_mps:g}",
@@ -189,7 +187,7 @@ def new(
         markup=False,
     )
     if out.resolve() != aircraft_dir(geo.name).resolve():
-        console.print(
+        console().print(
             f"note: studies fly aircraft under {aircraft_dir(geo.name).parent}; copy {out} there "
             "to fly it with --study",
             highlight=False,
@@ -215,9 +213,9 @@ def adapt_command(
         changes = adapt(path, stage.path / "aircraft" / Path(path).resolve().name, servo)
     moved = out / "aircraft" / Path(path).resolve().name
     for change in changes:
-        console.print(f"- {change}".replace(str(stage.path), str(out)), highlight=False,
+        console().print(f"- {change}".replace(str(stage.path), str(out)), highlight=False,
                       markup=False)
-    console.print(f"wrote {moved}", highlight=False, markup=False)
+    console().print(f"wrote {moved}", highlight=False, markup=False)
 
 
 @app.command("export-fcs")
@@ -243,9 +241,9 @@ def export(
         g = load_gains(gains, law)
         check_gains(s, g)
         result = export_fcs(s, g, stage.path)
-    console.print(f"wrote {len(result.files)} files under {out}")
+    console().print(f"wrote {len(result.files)} files under {out}")
     rate = round(1.0 / s.simulation.dt_s)
-    console.print(
+    console().print(
         f"fly it: jsbsim --root={out} --script={result.script} --simulation-rate={rate}",
         highlight=False,
         markup=False,

@@ -1,6 +1,5 @@
-"""What every command shares: the user-error boundary and the console."""
-
-from __future__ import annotations
+"""What every command shares: the user-error boundary and the consoles (rich's, loaded on first
+use: `run-drop --json` prints without it)."""
 
 import functools
 import os
@@ -10,13 +9,12 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, TypeVar
 
 import typer
-from rich.console import Console
-from rich.markup import escape
 
 from harness.common.errors import UserError
 from harness.common.paths import aircraft_dir, shadowed_checkout_note
 
 if TYPE_CHECKING:
+    from rich.console import Console
     from rich.table import Table
 
     from harness.config.study import Study
@@ -24,20 +22,30 @@ if TYPE_CHECKING:
 EXIT_BROKEN_PIPE = 141  # 128 + SIGPIPE: what a shell reports for a reader that went away
 
 
-class _Console(Console):
-    """rich's console, but a closed stdout (`| head`) exits 141, not 1 (a failed pull-up)."""
+@functools.cache
+def console() -> "Console":
+    """rich's console on stdout, but a closed stdout (`| head`) exits 141, not 1 (a failed
+    pull-up)."""
+    from rich.console import Console
 
-    def on_broken_pipe(self) -> None:
-        _quiet_exit_on_broken_pipe()
+    class StdoutConsole(Console):
+        def on_broken_pipe(self) -> None:
+            _quiet_exit_on_broken_pipe()
+
+    return StdoutConsole()
+
+
+@functools.cache
+def err_console() -> "Console":
+    """rich's console on stderr."""
+    from rich.console import Console
+
+    return Console(stderr=True)
 
 
 def _quiet_exit_on_broken_pipe() -> None:
     os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # no error at the exit flush
     sys.exit(EXIT_BROKEN_PIPE)
-
-
-console = _Console()
-err_console = Console(stderr=True)
 
 F = TypeVar("F", bound=Callable[..., object])
 
@@ -67,7 +75,7 @@ ForceOption = Annotated[
 ]
 
 
-def titled_table(title: str, columns: Sequence[str] = ()) -> Table:
+def titled_table(title: str, columns: Sequence[str] = ()) -> "Table":
     """A rich table with its title on the left and `columns`, the first (the row's name)
     left-aligned, the others right-aligned (rich.table is loaded when a command draws one,
     not by `--help`)."""
@@ -99,7 +107,7 @@ def user_errors(
             raise typer.Exit(2) from None
         except KeyboardInterrupt:
             hint = f"; {interrupted(**kwargs)}" if interrupted else ""
-            err_console.print(f"interrupted{hint}", highlight=False, markup=False)
+            typer.echo(f"interrupted{hint}", err=True)
             sys.exit(130)
         except BrokenPipeError:
             _quiet_exit_on_broken_pipe()
@@ -109,8 +117,10 @@ def user_errors(
 
 def print_error(message: str) -> None:
     """A user mistake's one sentence on stderr, `error: ...`."""
+    from rich.markup import escape
+
     text = escape(message)  # a "[min, max]" in the text is not markup
-    err_console.print(f"[bold red]error:[/] {text}", highlight=False, soft_wrap=True)
+    err_console().print(f"[bold red]error:[/] {text}", highlight=False, soft_wrap=True)
 
 
 def out_untouched(out: Path | None = None, **_: object) -> str:
@@ -118,13 +128,11 @@ def out_untouched(out: Path | None = None, **_: object) -> str:
     return f"{out or 'the output folder'} was left as it was"
 
 
-def print_sources(study: Study, folder: Path | None = None, to: Console = console) -> None:
-    """Say which study file and aircraft folder (default: the study's) a command uses, and
-    when an installed copy hides a checkout's edited one."""
+def print_sources(study: "Study", folder: Path | None = None, stderr: bool = False) -> None:
+    """Say (on stdout, or `stderr`) which study file and aircraft folder (default: the study's)
+    a command uses, and when an installed copy hides a checkout's edited one."""
     folder = folder if folder is not None else aircraft_dir(study.aircraft.name)
-    to.print(
-        f"study {study.source}, aircraft {folder}", highlight=False, markup=False, soft_wrap=True
-    )
+    typer.echo(f"study {study.source}, aircraft {folder}", err=stderr)
     note = shadowed_checkout_note(Path(study.source))
     if note:
-        to.print(f"note: {note}", highlight=False, markup=False, soft_wrap=True)
+        typer.echo(f"note: {note}", err=stderr)

@@ -1,7 +1,5 @@
 """`pullup-jsb run-drop`: one airdrop, its metrics table, time series and figure."""
 
-from __future__ import annotations
-
 from enum import Enum
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
@@ -15,7 +13,6 @@ from harness.cli.common import (
     LawOption,
     StudyOption,
     console,
-    err_console,
     out_untouched,
     print_sources,
     titled_table,
@@ -92,18 +89,18 @@ def run_drop(
     paths = stage.final(paths)
     if as_json:
         typer.echo(json.dumps(outcome.result.summary()))
-        print_sources(outcome.study, to=err_console)  # stdout holds the JSON object alone
+        print_sources(outcome.study, stderr=True)  # stdout holds the JSON object alone
     else:
         print_sources(outcome.study)
-        console.print(metrics_table(outcome, case))
+        console().print(metrics_table(outcome, case))
         for path in paths:
-            console.print(f"wrote {path}")
+            console().print(f"wrote {path}")
         print_view_hint(out)
     if not outcome.result.success:
         raise typer.Exit(1)
 
 
-def _sample_ref(seed: int | None, index: int | None, noise: NoiseMode) -> SampleRef | None:
+def _sample_ref(seed: int | None, index: int | None, noise: NoiseMode) -> "SampleRef | None":
     from harness.runs.samples import MonteCarloError, SampleRef
 
     if seed is None and index is None:
@@ -113,7 +110,7 @@ def _sample_ref(seed: int | None, index: int | None, noise: NoiseMode) -> Sample
     return SampleRef(seed, index, noise)
 
 
-def metrics_table(outcome: DropOutcome, case: str) -> Table:
+def metrics_table(outcome: "DropOutcome", case: str) -> "Table":
     """The drop's metrics beside the success limits, and its stage entry times."""
     s, limits = outcome.result.summary(), outcome.study.success
     verdict = "[green]success[/]" if outcome.result.success else f"[red]failed[/]: {s['reason']}"

@@ -1,7 +1,5 @@
 """`pullup-jsb monte-carlo`: robustness runs (paper §4.2), samples.csv, envelope.png, Table 9."""
 
-from __future__ import annotations
-
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
@@ -82,15 +80,15 @@ def monte_carlo(
             )
         paths = stage.final(write_outputs(result, stage.path))
     print_sources(result.study)
-    console.print(table9(result))
-    console.print(worst_runs(result))
-    console.print(f"wall time {result.wall_s:.1f} s")
+    console().print(table9(result))
+    console().print(worst_runs(result))
+    console().print(f"wall time {result.wall_s:.1f} s")
     for path in paths:
-        console.print(f"wrote {path}")
+        console().print(f"wrote {path}")
     print_view_hint(out)
 
 
-def _progress() -> Progress:
+def _progress() -> "Progress":
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
 
     return Progress(
@@ -98,12 +96,12 @@ def _progress() -> Progress:
         BarColumn(),
         MofNCompleteColumn(),
         TimeElapsedColumn(),
-        console=console,
+        console=console(),
         transient=True,
     )
 
 
-def table9(result: MonteCarloResult) -> Table:
+def table9(result: "MonteCarloResult") -> "Table":
     """The extremes over all runs and over the successful ones beside the paper's (all of its
     runs succeeded), and the success rate with its 95 % Wilson interval."""
     s, paper = result.summary, result.study.monte_carlo.paper
@@ -122,11 +120,11 @@ def table9(result: MonteCarloResult) -> Table:
 NONE = ("—", "—")
 
 
-def _by_metric(extremes: Sequence[Extreme]) -> dict[str, tuple[str, str]]:
+def _by_metric(extremes: "Sequence[Extreme]") -> dict[str, tuple[str, str]]:
     return {e.metric: (f"{e.value:.2f}", str(e.index)) for e in extremes}
 
 
-def worst_runs(result: MonteCarloResult) -> Table:
+def worst_runs(result: "MonteCarloResult") -> "Table":
     """The failed runs with their reasons (the first few), else the run of each extreme."""
     table = titled_table("worst runs")
     table.add_column("index", justify="right")

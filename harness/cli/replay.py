@@ -1,7 +1,5 @@
 """`pullup-jsb replay`: a flight log against the simulation started from its release state."""
 
-from __future__ import annotations
-
 import math
 from enum import Enum
 from pathlib import Path
@@ -78,14 +76,14 @@ def replay_command(
         flight_log = read_replay_log(log, format.value, mapping)
         rp = replay(flight_log, the_study, the_gains, mode.value, wind, log.name)
         paths = stage.final(write_outputs(rp, stage.path))
-    console.print(table10(rp))
-    console.print(fit_table(rp))
+    console().print(table10(rp))
+    console().print(fit_table(rp))
     for path in paths:
-        console.print(f"wrote {path}")
+        console().print(f"wrote {path}")
     print_view_hint(out)
 
 
-def table10(rp: Replay) -> Table:
+def table10(rp: "Replay") -> "Table":
     """The paper's Table 10: each metric of the simulation and the log, bias and times."""
     verdict = "" if rp.result.success else f" (simulation: {rp.result.reason})"
     columns = ("metric", "sim", "log", "bias", "t sim (s)", "t log (s)")
@@ -97,7 +95,7 @@ def table10(rp: Replay) -> Table:
     return table
 
 
-def fit_table(rp: Replay) -> Table:
+def fit_table(rp: "Replay") -> "Table":
     """Per-channel fit statistics on the log's time grid."""
     columns = ("channel", "samples", "RMSE", "NRMSE", "Theil's U")
     table = titled_table("fit, simulation against log", columns)

@@ -1,7 +1,5 @@
 """`pullup-jsb study paper`: the paper's studies in one resumable run, and the report."""
 
-from __future__ import annotations
-
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
@@ -57,11 +55,11 @@ def paper(
     with SubRunBar() as bar:
         study_run = run_study(the_plan, out, workers, bar, run=not report_only)
     report = write_report(study_run)
-    console.print(
+    console().print(
         f"{len(study_run.skipped)} sub-runs already finished, "
         f"{len(study_run.markers) - len(study_run.skipped)} run now"
     )
-    console.print(f"wrote {report}")
+    console().print(f"wrote {report}")
     print_view_hint(out)
 
 
@@ -83,12 +81,12 @@ class SubRunBar:
             BarColumn(),
             MofNCompleteColumn(),
             TimeElapsedColumn(),
-            console=console,
+            console=console(),
         )
         self.overall: TaskID | None = None
         self.current: TaskID | None = None
 
-    def __enter__(self) -> SubRunBar:
+    def __enter__(self) -> "SubRunBar":
         self.progress.start()
         return self
 
@@ -142,11 +140,11 @@ def priority(
     with SubRunBar("study priority") as bar:
         study_run = run_priority_study(the_plan, out, workers, bar, run=not report_only)
     report = write_priority_report(study_run)
-    console.print(
+    console().print(
         f"{len(study_run.skipped)} sub-runs already finished, "
         f"{len(study_run.markers) - len(study_run.skipped)} run now"
     )
-    console.print(f"wrote {report}")
+    console().print(f"wrote {report}")
 
 
 @study_app.command("laws")
@@ -180,8 +178,8 @@ def laws(
     with SubRunBar("study laws") as bar:
         study_run = run_laws_study(the_plan, out, workers, bar, run=not report_only)
     report = write_laws_report(study_run)
-    console.print(
+    console().print(
         f"{len(study_run.skipped)} sub-runs already finished, "
         f"{len(study_run.markers) - len(study_run.skipped)} run now"
     )
-    console.print(f"wrote {report}")
+    console().print(f"wrote {report}")

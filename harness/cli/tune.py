@@ -1,7 +1,5 @@
 """`pullup-jsb tune`: the paper's improved NSGA-II on the evaluation farm, with a progress bar."""
 
-from __future__ import annotations
-
 import math
 from enum import Enum
 from pathlib import Path
@@ -118,7 +116,7 @@ def tune(
     _render(result)
 
 
-def _progress() -> Progress:
+def _progress() -> "Progress":
     from rich.progress import (
         BarColumn,
         Progress,
@@ -134,11 +132,11 @@ def _progress() -> Progress:
         TimeElapsedColumn(),
         TextColumn("ETA"),
         TimeRemainingColumn(),
-        console=console,
+        console=console(),
     )
 
 
-def _advance(bar: Progress, task: int, r: GenerationReport) -> None:
+def _advance(bar: "Progress", task: int, r: "GenerationReport") -> None:
     fc = "—" if math.isnan(r.best_fc) else f"{r.best_fc:g}"
     stats = (
         f"evaluations {r.simulations}  cache hits {r.cache_hits}  n(rp=1) {r.n_rp1}  "
@@ -149,24 +147,24 @@ def _advance(bar: Progress, task: int, r: GenerationReport) -> None:
     )
 
 
-def _render(result: TuneResult) -> None:
+def _render(result: "TuneResult") -> None:
     c = result.counters
     hits = c["cache_hits"] / max(1, c["cache_hits"] + c["simulations"])
     if result.resumed_from is not None:
-        console.print(f"resumed after generation {result.resumed_from}")
-    console.print(
+        console().print(f"resumed after generation {result.resumed_from}")
+    console().print(
         f"{c['simulations']} drops flown, cache hit rate {hits:.0%}, {c['failures']} failed "
         f"evaluations, {result.elapsed_s:.1f} s"
     )
     if result.best is None:
-        console.print("[red]no individual pulled up in its nominal case[/]")
+        console().print("[red]no individual pulled up in its nominal case[/]")
         raise typer.Exit(1)
     else:
         from harness.config.gains import gains_text
 
         objectives = ", ".join(f"{v:.4g}" for v in result.best_objectives or ())
-        console.print(f"best gains {gains_text(result.best)}", highlight=False)
-        console.print(f"objectives (rp, a_z, V_I, H_d, α) {objectives}", highlight=False)
-        console.print(f"→ {result.out / 'best_gains.json'}")
-    console.print(f"wrote {result.out}")
+        console().print(f"best gains {gains_text(result.best)}", highlight=False)
+        console().print(f"objectives (rp, a_z, V_I, H_d, α) {objectives}", highlight=False)
+        console().print(f"→ {result.out / 'best_gains.json'}")
+    console().print(f"wrote {result.out}")
     print_view_hint(result.out)

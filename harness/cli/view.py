@@ -1,13 +1,10 @@
 """`pullup-jsb view`: a run folder as one self-contained HTML page (plotly, offline)."""
 
-from __future__ import annotations
-
 import shlex
 from pathlib import Path
 from typing import Annotated
 
 import typer
-from rich.markup import escape
 
 from harness.cli import app
 from harness.cli.common import StudyOption, console, user_errors
@@ -17,7 +14,7 @@ def print_view_hint(folder: Path) -> None:
     """Print the line a long command ends with: how to look at its folder in a browser (never
     wrapped, so that it can be copied)."""
     line = f"look at it in a browser: pullup-jsb view {shlex.quote(str(folder))}"
-    console.print(escape(line), soft_wrap=True, highlight=False)
+    console().print(line, soft_wrap=True, highlight=False, markup=False)
 
 
 @app.command("view")
@@ -47,7 +44,7 @@ def view(
         size = f"{page.size_bytes / 1e6:.1f} MB"
         took = f"{page.seconds:.1f} s, CPU {page.cpu_seconds:.1f} s"
         line = f"wrote {page.path} ({page.kind}, {size}, {took})"
-        console.print(escape(line), soft_wrap=True, highlight=False)
+        console().print(line, soft_wrap=True, highlight=False, markup=False)
     if open_page:
         import webbrowser
 

@@ -7,13 +7,15 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import pytest
+import typer
 
 REPO = Path(__file__).resolve().parents[2]
 HEAVY = ("matplotlib", "pandas", "jsbsim", "lxml", "numpy", "scipy", "pydantic")
-RENDER = ("rich.table", "rich.progress")  # imported by the functions that draw tables and bars
+RENDER = ("rich",)  # imported by the functions that print through it, on first use
 # What `pullup-jsb --help` may load of ours: the command modules, their shared options and the
 # two small modules whose names they offer as choices and defaults.
 HELP_MODULES = {"harness", "harness.common", "harness.common.errors", "harness.common.paths",
@@ -45,8 +47,9 @@ def _ours(loaded: set[str]) -> set[str]:
 
 
 def test_importing_the_cli_loads_neither_library_nor_renderers() -> None:
-    """`import harness.cli` loads no plotting, numeric, table or progress-bar module and none
-    of the library beyond the names the options offer."""
+    """`import harness.cli` loads no plotting or numeric module, not rich (the consoles,
+    tables and progress bars are made on first use), and none of the library beyond the names
+    the options offer."""
     loaded = _loaded_after("import harness.cli")
     assert _present(loaded, HEAVY + RENDER) == set()
     assert _ours(loaded) == HELP_MODULES
@@ -58,11 +61,35 @@ def test_importing_the_cli_loads_neither_library_nor_renderers() -> None:
 )
 def test_help_loads_none_of_the_library(args: list[str], names: tuple[str, ...]) -> None:
     """`pullup-jsb --help` lists every command, `run-drop --help` its options, and neither
-    loads the simulation, pandas or matplotlib (only typer's own help page: rich, and for a
-    subcommand typer's option coercion, pydantic)."""
+    loads the simulation, pandas or matplotlib (only typer's own help page: rich)."""
     loaded = _loaded_after(HELP_CODE.format(args=args, names=names))
     assert _present(loaded, ("matplotlib", "pandas", "jsbsim", "lxml", "numpy", "scipy")) == set()
     assert _ours(loaded) == HELP_MODULES
+
+
+def _commands(group: typer.Typer) -> Iterator[Callable[..., object]]:
+    """Every command function registered on `group` and on the groups added to it."""
+    yield from (info.callback for info in group.registered_commands if info.callback)
+    for sub in group.registered_groups:
+        if sub.typer_instance is not None:
+            yield from _commands(sub.typer_instance)
+
+
+def test_command_signatures_are_evaluated_once_at_import() -> None:
+    """No command parameter is annotated by a string (what `from __future__ import
+    annotations` makes of them all), which typer would compile and evaluate again on every
+    invocation, `--help` included."""
+    from harness.cli import app
+
+    commands = list(_commands(app))
+    assert len(commands) >= len(COMMANDS)
+    strings = {
+        f"{f.__module__}.{f.__name__}({name})"
+        for f in commands
+        for name, annotation in f.__annotations__.items()
+        if isinstance(annotation, str)
+    }
+    assert strings == set()
 
 
 def test_the_probe_sees_the_heavy_imports(tmp_path: Path) -> None:
@@ -92,11 +119,11 @@ def test_run_drop_no_plot_loads_neither_pandas_nor_matplotlib(
 ) -> None:
     """`run-drop --json --no-plot` (also re-flying a Monte Carlo sample) writes the time series,
     its sidecar and the summary (the object it prints) but no figure, flying JSBSim without
-    loading pandas, matplotlib, lxml or scipy."""
+    loading pandas, matplotlib, lxml, scipy, pydantic or rich (its lines to stderr are plain
+    text)."""
     out = tmp_path / "drop"
     loaded = _loaded_after(_cli_drop(out, ["--no-plot", *options]))
-    assert _present(loaded, ("matplotlib", "pandas", "lxml", "scipy")) == set()
-    assert "jsbsim" in loaded
+    assert _present(loaded, HEAVY + RENDER) == {"jsbsim", "numpy"}
     assert sorted(p.name for p in out.iterdir()) == [
         ".pullup-jsb.json", "summary.json", "timeseries.csv", "timeseries.meta.json",
     ]  # fmt: skip
@@ -106,9 +133,9 @@ def test_run_drop_no_plot_loads_neither_pandas_nor_matplotlib(
     assert {k: summary[k] for k in printed} == printed
 
 
-def test_the_drop_library_path_loads_no_pydantic(tmp_path: Path) -> None:
-    """The library side of `run-drop --no-plot` (load, fly, write) needs none of pydantic
-    either: the one `run-drop` loads comes from typer's option coercion."""
+def test_the_drop_library_path_loads_only_jsbsim_and_numpy(tmp_path: Path) -> None:
+    """The library side of `run-drop --no-plot` (load, fly, write) loads JSBSim and the numpy
+    it needs, and nothing else heavy."""
     code = (
         "from pathlib import Path\n"
         "from harness.runs.drop import DropJob, run_drop_job, write_drop_outputs\n"
