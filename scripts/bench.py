@@ -10,7 +10,8 @@ and noisy), the best of the repeats:
   flight, so the same JSBSim work), less the timer's own cost; the closed loop is timed on an
   untimed drop;
 - from rest: `fdm.run()` alone from the release state with fixed zero commands (another flight:
-  no thrust, no surface motion).
+  no thrust, no surface motion); and the same flight with the loop's property reads and writes
+  (`observe`, `set_commands`) added to each step, the floor of any closed loop in Python.
 
 With `--breakdown`: where a bare step goes (scripts/breakdown.py), the model with each system
 and each group of aerodynamic terms removed in turn, against JSBSim's own c172p.
@@ -40,13 +41,22 @@ import breakdown
 DROP_S = 30.0
 
 
-def bare_step_us(sim: DropSimulator, steps: int) -> float:
-    """µs per `fdm.run()` with fixed commands, from the release state."""
+def bare_step_us(sim: DropSimulator, steps: int, exchange: bool = False) -> float:
+    """µs per `fdm.run()` with fixed (zero) commands, from the release state; with `exchange`,
+    each step also reads the loop's properties and writes the same commands again (`observe`,
+    `set_commands`): the same flight, and the floor of any closed loop on the jsbsim binding."""
     ac = sim.aircraft
     ac.reset(sim.initial_state(DropSetup()))
+    step, observe, command = ac.step, ac.observe, ac.set_commands
     start = time.process_time()
-    for _ in range(steps):
-        ac.step()
+    if exchange:
+        for _ in range(steps):
+            step()
+            observe()
+            command(0.0, 0.0, 0.0)
+    else:
+        for _ in range(steps):
+            step()
     return (time.process_time() - start) / steps * 1e6
 
 
@@ -102,7 +112,7 @@ def main() -> int:
     sim = DropSimulator(study)
     gains = load_gains()
     loop_drop(sim, gains)  # warm-up
-    inside, rest, loop, drop_cpu = [], [], [], []
+    inside, rest, exchange, loop, drop_cpu = [], [], [], [], []
     for _ in range(args.repeats):
         cpu, steps, _ = loop_drop(sim, gains)
         drop_cpu.append(cpu)
@@ -111,7 +121,8 @@ def main() -> int:
         # about one timer call falls inside each timed interval
         inside.append(in_run / steps * 1e6 - clock_pair_us(20_000) / 2)
         rest.append(bare_step_us(sim, steps))
-    b, r, lp, d = (min(x) for x in (inside, rest, loop, drop_cpu))
+        exchange.append(bare_step_us(sim, steps, exchange=True))
+    b, r, x, lp, d = (min(v) for v in (inside, rest, exchange, loop, drop_cpu))
     ours, c172p = breakdown.versus_c172p(repeats=args.repeats)
     print(f"model bare step (2000 ft, 60 kt): {ours:7.2f} µs, c172p {c172p:.2f} µs")
     print(f"model / c172p bare step:     {ours / c172p:7.2f} x   (target <= 1)")
@@ -120,6 +131,8 @@ def main() -> int:
     print(f"JSBSim step, closed loop:    {lp:7.2f} µs")
     print(f"loop / bare in flight:       {lp / b:7.2f} x   (target <= 1.2)")
     print(f"loop / bare from rest:       {lp / r:7.2f} x")
+    print(f"bare from rest + properties: {x:7.2f} µs (observe, set_commands: a loop's floor)")
+    print(f"  the same / bare from rest: {x / r:7.2f} x")
     print(f"one {DROP_S:g} s drop:              {d * 1e3:7.1f} ms CPU (target <= 30 ms)")
     print(f"drops per CPU-second:        {1.0 / d:7.1f}")
     print(
