@@ -19,9 +19,11 @@ A control measures this machine's own 1 → 2 process speed-up on pure Python wo
 after each pair of runs; each pair's speed-up is set against the mean of its two controls (the
 machine's speed drifts from minute to minute, so a pair is compared with its own moment). With
 `--repeats N` the pairs repeat: the table shows the fastest run of each worker count, and the
-speed-up line every pair's ratio and their median. The workers' busy share (time inside a drop
-over workers × wall) separates the farm's idle time from the machine's: what the workers wait
-for is the farm's (start-up, the parent's work between generations, a generation's last drops).
+speed-up line every pair's ratio and their median; a second line gives the same for the
+evaluation alone (the farm's dispatch) and the seconds spent outside it, which no number of
+workers shortens (Amdahl). The workers' busy share (time inside a drop over workers × wall)
+separates the farm's idle time from the machine's: what the workers wait for is the farm's
+(start-up, the parent's work between generations, a generation's last drops).
 
     python scripts/bench_tune.py [--seed 1] [--repeats 3] [--out runs/bench_tune] [--mc 1000]
     python scripts/bench_tune.py --robust --scenarios 8 --workers 2
@@ -210,19 +212,28 @@ def report_pair(args: argparse.Namespace, runs: dict, controls: list[float]) -> 
         print(f"{key:28}{one[key]:>12{fmt}}{two[key]:>12{fmt}}{paper:>12}")
     for key in TIMING_KEYS:
         print(f"{'s/gen ' + key:28}{one[key]:>12.5f}{two[key]:>12.5f}{PAPER_STEP_S[key]:>12.5f}")
-    pairs = [
-        (r1["wall_s"] / r2["wall_s"], own) for r1, r2, own in zip(runs[1], runs[2], controls)
-    ]
-    shares = [speedup / own for speedup, own in pairs]
     print(
-        "speed-up 1 → 2 workers, each pair against this machine's own pure-Python speed-up "
-        f"meanwhile: {', '.join(f'{s:.2f}× of {own:.2f}× ({s / own:.0%})' for s, own in pairs)}; "
-        f"median {statistics.median(shares):.0%} (target >= 95 %); "
+        f"speed-up 1 → 2 workers, each pair against this machine's own pure-Python speed-up "
+        f"meanwhile: {_against(runs, controls, 'wall_s')} (target >= 95 %); "
         f"2-worker wall {two['wall_s']:.1f} s (target <= 12 s); "
         f"{PAPER_EVALUATION_TOTAL_S / two['evaluation_total_s']:.0f}× faster evaluation than "
         f"the paper; identical histories: {same} (target True)"
     )
+    outside = [row["wall_s"] - row["evaluation_total_s"] for row in (one, two)]
+    print(
+        f"the evaluation alone (the farm's dispatch; runtime.csv's t_evaluation_s summed): "
+        f"{_against(runs, controls, 'evaluation_total_s')}; outside it (the workers' start, "
+        f"the parent's work between generations, the figures): {outside[0]:.1f} s on 1 worker, "
+        f"{outside[1]:.1f} s on 2"
+    )
 
+
+def _against(runs: dict, controls: list[float], key: str) -> str:
+    """Each pair's 1 → 2 worker speed-up of `key` against its control, and their median."""
+    pairs = [(r1[key] / r2[key], own) for r1, r2, own in zip(runs[1], runs[2], controls)]
+    shares = [speedup / own for speedup, own in pairs]
+    each = ", ".join(f"{s:.2f}× of {own:.2f}× ({s / own:.0%})" for s, own in pairs)
+    return f"{each}; median {statistics.median(shares):.0%}"
 
 if __name__ == "__main__":
     main()
