@@ -235,5 +235,6 @@ def _against(runs: dict, controls: list[float], key: str) -> str:
     each = ", ".join(f"{s:.2f}× of {own:.2f}× ({s / own:.0%})" for s, own in pairs)
     return f"{each}; median {statistics.median(shares):.0%}"
 
+
 if __name__ == "__main__":
     main()

@@ -89,15 +89,20 @@ class TrimSpeeds:
         _check_trim_range(low, high if high is not None else low, self.step_mps)
 
     def at_stall(self, stall_mps: float) -> tuple[float, ...]:
-        """The speeds for an aircraft whose 1-g stall speed is `stall_mps`."""
+        """The speeds for an aircraft whose 1-g stall speed is `stall_mps`; InfoError naming
+        the derived bound when it conflicts with the given one."""
         low = self.v_min_mps if self.v_min_mps is not None else math.floor(stall_mps)
         high = self.v_max_mps
         if high is None:
             high = math.ceil(TRIM_TOP_OVER_STALL * stall_mps)
-            if low > high:
+        if low > high:  # one bound is derived: two given ones were checked when made
+            stall_text = f"the stall speed {stall_mps:.2f} m/s"
+            if self.v_max_mps is None:
                 raise InfoError(f"trim speeds: v_min {low:g} m/s is above the default v_max, "
-                                f"{high:g} m/s ({TRIM_TOP_OVER_STALL:g} × the stall speed "
-                                f"{stall_mps:.2f} m/s); give v_max as well")  # fmt: skip
+                                f"{high:g} m/s ({TRIM_TOP_OVER_STALL:g} × {stall_text}); give "
+                                "v_max as well")  # fmt: skip
+            raise InfoError(f"trim speeds: v_max {high:g} m/s is below the default v_min, "
+                            f"{low:g} m/s ({stall_text}, rounded down); give v_min as well")
         return trim_speeds(low, high, self.step_mps)
 
 
@@ -182,8 +187,15 @@ def trimmed_cl(tunnel: _Tunnel, alpha_deg: float, limit_deg: float) -> float:
 
 
 def stall(tunnel: _Tunnel, mass_kg: float, limit_deg: float) -> tuple[float, float, float]:
-    """(trimmed CL_max, its α deg, the 1-g stall speed m/s at sea level)."""
+    """(trimmed CL_max, its α deg, the 1-g stall speed m/s at sea level); InfoError when no α
+    of the sweep trims with lift (the model cannot fly level at any speed)."""
     cls = np.array([trimmed_cl(tunnel, a, limit_deg) for a in STALL_ALPHA_DEG])
+    if not np.any(cls > 0.0):  # NaN: no trim inside the elevon travel
+        raise InfoError(
+            f"the model trims with positive lift at no α from {STALL_ALPHA_DEG[0]:g}° to "
+            f"{STALL_ALPHA_DEG[-1]:g}° within the elevon travel ±{limit_deg:g}°, so it has no "
+            "stall speed and cannot fly level"
+        )
     i = int(np.nanargmax(cls))
     v = math.sqrt(2.0 * mass_kg * G0 / (tunnel.rho_kg_m3() * tunnel.geometry.wing_area_m2 * cls[i]))
     return float(cls[i]), float(STALL_ALPHA_DEG[i]), v

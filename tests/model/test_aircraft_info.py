@@ -11,6 +11,7 @@ import pandas as pd
 import pytest
 from typer.testing import CliRunner
 
+import harness.model.aircraft_info as aircraft_info_module
 from harness.cli import app
 from harness.common.paths import aircraft_dir, data_dir
 from harness.model.aircraft_info import InfoError, TrimSpeeds, aircraft_info, trim_speeds
@@ -126,3 +127,14 @@ def test_default_trim_speeds_run_from_the_stall_speed_to_twice_it():
             TrimSpeeds(**bad)  # refused as given, before any measurement
     with pytest.raises(InfoError, match="above the default v_max, 45 m/s"):
         TrimSpeeds(v_min_mps=50.0).at_stall(22.32)
+    with pytest.raises(InfoError, match="below the default v_min, 22 m/s"):
+        TrimSpeeds(v_max_mps=10.0).at_stall(22.32)
+
+
+@pytest.mark.parametrize("cl", [math.nan, -0.2, 0.0])
+def test_a_model_without_trimmed_lift_is_refused_in_one_sentence(monkeypatch, cl):
+    """No trim inside the elevon travel (NaN) or no positive lift at any α: no stall speed, a
+    user's model mistake (the square root and argmax of the formula would raise)."""
+    monkeypatch.setattr(aircraft_info_module, "trimmed_cl", lambda *_: cl)
+    with pytest.raises(InfoError, match="positive lift at no α from 0° to 20°"):
+        aircraft_info_module.stall(None, 5.65, 30.0)
