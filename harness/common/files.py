@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import io
 import json
 import math
 import os
@@ -246,6 +247,16 @@ def write_csv_atomic(
     """Write a DataFrame as CSV (no index) atomically; `float_format` None writes the shortest
     text that reads back to the same float."""
     write_atomic(path, lambda tmp: frame.to_csv(tmp, index=False, float_format=float_format))
+
+
+def csv_lines(rows: Iterable[Sequence[object]]) -> list[str]:
+    """Rows as CSV lines without line ends, each field as pandas' `to_csv` writes it with no
+    float format: a float in its shortest round-trip text, NaN as an empty field, an int or a
+    string as it is, quoted as the csv module quotes (pandas writes through it too)."""
+    buffer = io.StringIO()
+    out = csv.writer(buffer, lineterminator="\n")
+    out.writerows(["" if value != value else value for value in row] for row in rows)
+    return buffer.getvalue().splitlines()
 
 
 def write_rows_csv_atomic(

@@ -14,7 +14,6 @@ history.csv and pareto.csv, in the checkpoint's config and in best_gains.json's 
 from __future__ import annotations
 
 import hashlib
-import io
 import json
 import time
 from collections.abc import Callable
@@ -26,7 +25,7 @@ import numpy as np
 import pandas as pd
 
 from harness.common.errors import UserError, check_seed
-from harness.common.files import finite_or_none, write_text_atomic
+from harness.common.files import csv_lines, finite_or_none, write_text_atomic
 from harness.common.paths import default_study_path
 from harness.config.gains import DEFAULT_LAW, PitchGains, save_gains
 from harness.config.study import OBJECTIVE_NAMES, RobustConfig, Study, check_value
@@ -233,6 +232,10 @@ class TuneJob:
         )
         columns = history_columns(self.problem.law.genes)
         self.columns = (*columns, "scenario_seed") if robust else columns
+        # the keys of `NSGA2.records` in the order of the columns (genes x0…, objectives f0…)
+        names = {n: f"x{j}" for j, n in enumerate(self.problem.law.genes)}
+        names |= {n: f"f{j}" for j, n in enumerate(OBJECTIVE_NAMES)}
+        self._record_keys = [names.get(column, column) for column in columns]
         settings = self.problem.settings(config.strategy, config.pop_size, config.n_generations)
         self.schedule = self.problem.schedule(config.n_generations)
         self.algorithm = NSGA2(
@@ -286,8 +289,8 @@ class TuneJob:
     def _commit(self, state: NSGA2State, started: float, progress) -> None:
         """Record one generation: history, runtime, then the checkpoint (in that order, so a
         checkpoint never refers to rows that are not written)."""
-        self._history.extend(_csv_lines(self.history_frame(state)))
-        self._runtime.extend(_csv_lines(self._runtime_frame(state, self._elapsed(started))))
+        self._history.extend(csv_lines(self.history_rows(state)))
+        self._runtime.append(csv_lines([self._runtime_row(state, self._elapsed(started))])[0])
         write_text_atomic(self.out / HISTORY, _csv_text(self.columns, self._history))
         write_text_atomic(self.out / RUNTIME, _csv_text(RUNTIME_COLUMNS, self._runtime))
         self._write_checkpoint(state, self._elapsed(started))
@@ -308,21 +311,16 @@ class TuneJob:
         )
 
     # -- rows ---------------------------------------------------------------------------------
-    def history_frame(self, state: NSGA2State) -> pd.DataFrame:
-        """One row per individual of a generation, columns `history_columns` (and the scenario
-        seed of a robust run)."""
-        frame = pd.DataFrame(self.algorithm.records(state))
-        names = {f"x{j}": n for j, n in enumerate(self.problem.law.genes)}
-        names.update({f"f{j}": n for j, n in enumerate(OBJECTIVE_NAMES)})
-        frame = frame.rename(columns=names)
-        if self.config.robust:
-            frame["scenario_seed"] = self.config.robust.scenario_seed
-        return frame[list(self.columns)]
+    def history_rows(self, state: NSGA2State) -> list[list[Any]]:
+        """One row per individual of a generation, in the order of `self.columns`."""
+        tail = [self.config.robust.scenario_seed] if self.config.robust else []
+        keys = self._record_keys
+        return [[record[k] for k in keys] + tail for record in self.algorithm.records(state)]
 
-    def _runtime_frame(self, state: NSGA2State, elapsed_s: float) -> pd.DataFrame:
+    def _runtime_row(self, state: NSGA2State, elapsed_s: float) -> list[Any]:
         row = generation_summary(state) | self.farm.stats.as_dict() | {"elapsed_s": elapsed_s}
         row |= {f"t_{k}_s": row.pop(f"t_{k}") for k in TIMING_KEYS}
-        return pd.DataFrame([row])[list(RUNTIME_COLUMNS)]
+        return [row[column] for column in RUNTIME_COLUMNS]
 
     # -- checkpoint ---------------------------------------------------------------------------
     def _identity(self) -> dict[str, Any]:
@@ -395,8 +393,7 @@ class TuneJob:
     # -- the end ------------------------------------------------------------------------------
     def _finish(self, state: NSGA2State, elapsed_s: float, resumed_from: int | None):
         self._write_checkpoint(state, elapsed_s)
-        front = self.pareto_frame(state)
-        write_text_atomic(self.out / PARETO, _csv_text(self.columns, _csv_lines(front)))
+        write_text_atomic(self.out / PARETO, _csv_text(self.columns, self.pareto_lines(state)))
         best = choose_best(
             state.F,
             state.rank,
@@ -421,10 +418,14 @@ class TuneJob:
             self.out, state, gains, objectives, elapsed_s, self.farm.stats.as_dict(), resumed_from
         )
 
-    def pareto_frame(self, state: NSGA2State) -> pd.DataFrame:
-        """The final first front, one row per distinct chromosome."""
-        frame = self.history_frame(state)
-        return frame[frame["rank"] == 0].drop_duplicates("bits").reset_index(drop=True)
+    def pareto_lines(self, state: NSGA2State) -> list[str]:
+        """The final first front as CSV lines, one per distinct chromosome (its first member)."""
+        rank, bits = self.columns.index("rank"), self.columns.index("bits")
+        front: dict[str, list[Any]] = {}
+        for row in self.history_rows(state):
+            if row[rank] == 0:
+                front.setdefault(row[bits], row)
+        return csv_lines(front.values())
 
     def _limits(self) -> tuple[float, ...]:
         s = self.study.success
@@ -485,13 +486,6 @@ def _objective_text(objectives: tuple[float, ...]) -> str:
 
 def _src(job: TuneJob) -> str:
     return job.study.source or "the given study"
-
-
-def _csv_lines(frame: pd.DataFrame) -> list[str]:
-    """Rows as CSV lines without header; floats in repr form (exact round trip)."""
-    buffer = io.StringIO()
-    frame.to_csv(buffer, index=False, header=False, lineterminator="\n")
-    return buffer.getvalue().splitlines()
 
 
 def _csv_text(columns: tuple[str, ...], lines: list[str]) -> str:

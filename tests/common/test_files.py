@@ -1,6 +1,6 @@
 """Output folders (harness/common/files.py): checked writable before the work, written whole or
 not at all, an earlier run replaced only when asked; user JSON without duplicate keys; float
-CSVs written without pandas as pandas writes them."""
+CSVs and mixed CSV rows written without pandas as pandas writes them."""
 
 from __future__ import annotations
 
@@ -20,6 +20,7 @@ from harness.common.files import (
     OutputError,
     check_writable,
     claim_output,
+    csv_lines,
     marked_command,
     parse_json,
     staged_output,
@@ -172,3 +173,20 @@ def test_a_one_column_rows_csv_quotes_an_empty_field_as_pandas_does(tmp_path: Pa
     write_csv_atomic(tmp_path / "pandas.csv", pd.DataFrame(rows, columns=["x"]))
     assert (tmp_path / "rows.csv").read_bytes() == (tmp_path / "pandas.csv").read_bytes()
     assert b'""' in (tmp_path / "rows.csv").read_bytes()
+
+
+def test_mixed_csv_lines_are_pandas_to_csv_byte_for_byte() -> None:
+    """`csv_lines` against pandas' `to_csv` with no float format (as the tune job's history.csv
+    was written): ints, strings that need quoting, bools and floats of every magnitude."""
+    rng = np.random.default_rng(11)
+    floats = rng.standard_normal(40) * 10.0 ** rng.integers(-20, 20, 40)
+    values = [*AWKWARD, *floats.tolist()]
+    words = ["normal", "a,b", 'say "hi"', "", "0011"]
+    rows = [
+        [i, words[i % len(words)], value, -value, i % 2 == 0] for i, value in enumerate(values)
+    ]
+    frame = pd.DataFrame(rows, columns=["i", "word", "x", "y", "flag"])
+    reference = frame.to_csv(index=False, header=False, lineterminator="\n").splitlines()
+    assert csv_lines(rows) == reference
+    assert any(line.startswith("0,normal,,") for line in reference)  # NaN is an empty field
+    assert any('"a,b"' in line for line in reference)  # quoting is in the comparison
