@@ -12,6 +12,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
+from matplotlib.collections import PolyCollection
 
 from harness.common.figures import save_figure
 
@@ -25,16 +26,20 @@ METRIC_PANELS = (
 RP_VALUES = (1.0, 1.5, 3.0)
 SHADE = "#f6d7b0"  # the paper's skin colour for adaptive-mode generations
 MEAN_COLOR, MIN_COLOR = "tab:blue", "tab:red"
+BAR_WIDTH = 0.85  # generations
 
 
 def rp_counts_figure(history: pd.DataFrame, failed_value: float) -> plt.Figure:
     """Fig. 7: number of individuals per rp value in each generation (stacked bars): the
-    paper's 1, 1.5, 3 and the failed value, and any other rp a robust run produces."""
+    paper's 1, 1.5, 3 and the failed value, and any other rp a robust run produces. Each rp
+    value's bars are one collection (a patch per bar would cost half a second to draw)."""
     gens = np.sort(history["generation"].unique())
     fig, ax = plt.subplots(figsize=(9, 4))
     bottom = np.zeros(len(gens))
     values = sorted({*RP_VALUES, *history["rp"].unique()} - {failed_value})
-    for value in (*values, failed_value):
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    left, right = gens - 0.5 * BAR_WIDTH, gens + 0.5 * BAR_WIDTH
+    for i, value in enumerate((*values, failed_value)):
         counts = (
             history[history["rp"] == value]
             .groupby("generation")
@@ -42,8 +47,14 @@ def rp_counts_figure(history: pd.DataFrame, failed_value: float) -> plt.Figure:
             .reindex(gens, fill_value=0)
             .to_numpy()
         )
-        ax.bar(gens, counts, bottom=bottom, width=0.85, label=f"rp = {value:g}")
-        bottom += counts
+        top = bottom + counts
+        corners = [(left, bottom), (left, top), (right, top), (right, bottom)]
+        bars = np.stack([np.column_stack(corner) for corner in corners], axis=1)
+        color = colors[i % len(colors)]
+        ax.add_collection(PolyCollection(bars, facecolor=color, lw=0, label=f"rp = {value:g}"))
+        bottom = top
+    ax.autoscale_view()
+    ax.set_ylim(0.0, max(bottom.max(), 1.0))  # the population fills the axes, as bars would
     ax.set_xlabel("generation")
     ax.set_ylabel("N_r (individuals)")
     ax.set_title("individuals per robustness value rp")

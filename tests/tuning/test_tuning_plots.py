@@ -1,5 +1,6 @@
-"""The tuning figures say what they show: Fig. 8 per-panel titles and y labels, statistics over
-the passing Ps members only; Fig. 10 visible with one generation, a note with none."""
+"""The tuning figures say what they show: Fig. 7 stacks each generation's count of every rp
+value; Fig. 8 per-panel titles and y labels, statistics over the passing Ps members only;
+Fig. 10 visible with one generation, a note with none."""
 
 from __future__ import annotations
 
@@ -7,7 +8,12 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from harness.tuning.plots import METRIC_PANELS, evolution_figure, final_ps_figure
+from harness.tuning.plots import (
+    METRIC_PANELS,
+    evolution_figure,
+    final_ps_figure,
+    rp_counts_figure,
+)
 
 FAILED = 100.0
 METRICS = [c for c, _ in METRIC_PANELS]
@@ -20,6 +26,28 @@ def history(rows: list[tuple[int, int, float, float]]) -> pd.DataFrame:
         frame[column] = frame["value"]
     frame["mode"] = "normal"
     return frame.drop(columns="value")
+
+
+def test_fig7_stacks_each_generations_count_of_every_rp_value() -> None:
+    """Generation 0: rp 1, 1, 100; generation 1: 1.5, 3, 2.25 (a robust run's value): each bar
+    spans its value's count on top of the values before it (1, 1.5, 2.25, 3, then failed)."""
+    rps = [(0, 1.0), (0, 1.0), (0, FAILED), (1, 1.5), (1, 3.0), (1, 2.25)]
+    fig = rp_counts_figure(history([(g, -1, rp, 0.0) for g, rp in rps]), FAILED)
+    ax = fig.axes[0]
+    spans = {}  # legend label -> [(bottom, top) per generation]
+    for bars in ax.collections:
+        spans[bars.get_label()] = [
+            (path.vertices[:, 1].min(), path.vertices[:, 1].max()) for path in bars.get_paths()
+        ]
+    assert spans == {
+        "rp = 1": [(0, 2), (0, 0)],
+        "rp = 1.5": [(2, 2), (0, 1)],
+        "rp = 2.25": [(2, 2), (1, 2)],
+        "rp = 3": [(2, 2), (2, 3)],
+        "rp = 100": [(2, 3), (3, 3)],
+    }
+    assert [t.get_text() for t in ax.get_legend().get_texts()] == list(spans)
+    assert ax.get_ylim() == (0.0, 3.0)
 
 
 def test_fig8_titles_and_labels_each_panel_and_ignores_failed_members() -> None:
