@@ -16,14 +16,18 @@ at K = 8); `--workers 2` runs one worker count only, and with `--robust` the pap
 not distort.
 
 A control measures this machine's own 1 → 2 process speed-up on pure Python work before and
-after each pair of runs; each pair's speed-up is set against the mean of its two controls (the
-machine's speed drifts from minute to minute, so a pair is compared with its own moment). With
+after each pair of runs (the median of seven alternations of one and two processes); each
+pair's speed-up is set against the mean of its two controls (the machine's speed drifts from
+minute to minute, so a pair is compared with its own moment). With
 `--repeats N` the pairs repeat: the table shows the fastest run of each worker count, and the
 speed-up line every pair's ratio and their median; a second line gives the same for the
 evaluation alone (the farm's dispatch) and the seconds spent outside it, which no number of
 workers shortens (Amdahl). The workers' busy share (time inside a drop over workers × wall)
 separates the farm's idle time from the machine's: what the workers wait for is the farm's
-(start-up, the parent's work between generations, a generation's last drops).
+(start-up, the parent's work between generations, a generation's last drops). Its ratio, two
+workers' share over one's, is the farm's own scaling: a machine that drifts slows the drops and
+the waits alike, so the ratio does not see it, where the controls of a VM whose second core is
+shared scatter by a third within a minute.
 
     python scripts/bench_tune.py [--seed 1] [--repeats 3] [--out runs/bench_tune] [--mc 1000]
     python scripts/bench_tune.py --robust --scenarios 8 --workers 2
@@ -109,17 +113,22 @@ def _spin(n: int) -> int:
     return total
 
 
-def machine_speedup(n_tasks: int = 8, size: int = 2_000_000) -> float:
+def machine_speedup(rounds: int = 7, size: int = 1_000_000) -> float:
     """The machine's own 1 → 2 process speed-up on pure Python work, measured now (a core busy
-    with someone else's job shows here as well)."""
-    walls = []
-    for workers in (1, 2):
-        with ProcessPoolExecutor(workers) as pool:
-            list(pool.map(_spin, [1] * workers))
-            start = time.perf_counter()
-            list(pool.map(_spin, [size] * n_tasks))
-            walls.append(time.perf_counter() - start)
-    return walls[0] / walls[1]
+    with someone else's job shows here as well): `rounds` alternations of the same work on one
+    process and on two, short enough that the machine's drift barely moves within a round; the
+    median of the rounds' ratios (one round caught in a slow moment does not decide)."""
+    with ProcessPoolExecutor(1) as one, ProcessPoolExecutor(2) as two:
+        list(one.map(_spin, [1])), list(two.map(_spin, [1, 1]))  # started before timing
+        ratios = []
+        for _ in range(rounds):
+            walls = []
+            for pool in (one, two):
+                start = time.perf_counter()
+                list(pool.map(_spin, [size] * 4))
+                walls.append(time.perf_counter() - start)
+            ratios.append(walls[0] / walls[1])
+    return statistics.median(ratios)
 
 
 def best(rows: list[dict[str, float]]) -> dict[str, float]:
@@ -225,6 +234,12 @@ def report_pair(args: argparse.Namespace, runs: dict, controls: list[float]) -> 
         f"{_against(runs, controls, 'evaluation_total_s')}; outside it (the workers' start, "
         f"the parent's work between generations, the figures): {outside[0]:.1f} s on 1 worker, "
         f"{outside[1]:.1f} s on 2"
+    )
+    busy = [r2["workers_busy"] / r1["workers_busy"] for r1, r2 in zip(runs[1], runs[2])]
+    print(
+        f"the farm's own scaling, each pair's busy share on 2 workers over that on 1 (what the "
+        f"farm loses to its serial parts and the generations' ends, whatever the machine's "
+        f"speed): {', '.join(f'{b:.1%}' for b in busy)}; median {statistics.median(busy):.1%}"
     )
 
 

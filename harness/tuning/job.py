@@ -290,7 +290,7 @@ class TuneJob:
         """Record one generation: history, runtime, then the checkpoint (in that order, so a
         checkpoint never refers to rows that are not written)."""
         self._history.extend(csv_lines(self.history_rows(state)))
-        self._runtime.append(csv_lines([self._runtime_row(state, self._elapsed(started))])[0])
+        self._runtime.extend(csv_lines([self._runtime_row(state, self._elapsed(started))]))
         write_text_atomic(self.out / HISTORY, _csv_text(self.columns, self._history))
         write_text_atomic(self.out / RUNTIME, _csv_text(RUNTIME_COLUMNS, self._runtime))
         self._write_checkpoint(state, self._elapsed(started))
