@@ -27,9 +27,11 @@ separates the farm's idle time from the machine's: what the workers wait for is 
 (start-up, the parent's work between generations, a generation's last drops). Its ratio, two
 workers' share over one's, is the farm's own scaling: a machine that drifts slows the drops and
 the waits alike, so the ratio does not see it, where the controls of a VM whose second core is
-shared scatter by a third within a minute.
+shared scatter by a third within a minute. `--no-figures` leaves out the figures the parent
+draws alone at the end: what remains is the evolution, the farm's part of the job.
 
     python scripts/bench_tune.py [--seed 1] [--repeats 3] [--out runs/bench_tune] [--mc 1000]
+    python scripts/bench_tune.py --repeats 3 --no-figures   # the evolution alone
     python scripts/bench_tune.py --robust --scenarios 8 --workers 2
 """
 
@@ -80,8 +82,10 @@ def busy_seconds(folder: Path) -> float:
     return sum(float(end) - float(start) for start, end in spans)
 
 
-def run(config: TuneConfig, workers: int, out: Path, study_path: Path | None) -> dict[str, float]:
-    """One tune job; wall time includes starting the workers."""
+def run(
+    config: TuneConfig, workers: int, out: Path, study_path: Path | None, figures: bool = True
+) -> dict[str, float]:
+    """One tune job; wall time includes starting the workers (and the figures, unless off)."""
     shutil.rmtree(out, ignore_errors=True)
     busy_dir = Path(os.environ[BUSY_DIR_ENV])
     shutil.rmtree(busy_dir, ignore_errors=True)
@@ -89,7 +93,7 @@ def run(config: TuneConfig, workers: int, out: Path, study_path: Path | None) ->
     study = load_study(study_path)
     start = time.perf_counter()
     with make_farm(study, workers, fly=timed_fly) as farm:
-        result = TuneJob(study, config, farm, out).run()
+        result = TuneJob(study, config, farm, out, figures).run()
     wall = time.perf_counter() - start
     c = result.counters
     runtime = pd.read_csv(out / RUNTIME)
@@ -159,6 +163,9 @@ def main() -> None:
     parser.add_argument("--scenarios", type=int, default=None, help="--robust: K")
     parser.add_argument("--workers", type=int, choices=(1, 2), default=None, help="only this")
     parser.add_argument("--mc", type=int, default=0, help="also time an N-run Monte Carlo")
+    parser.add_argument(
+        "--no-figures", action="store_true", help="the evolution alone: no figures at the end"
+    )
     args = parser.parse_args()
     os.environ[BUSY_DIR_ENV] = str((args.out / "busy").resolve())
     robust = robust_config(load_study(args.study), args.robust, args.scenarios)
@@ -170,7 +177,8 @@ def main() -> None:
     for _ in range(args.repeats):
         before = machine_speedup()
         for workers in counts:
-            runs[workers].append(run(config, workers, args.out / f"workers{workers}", args.study))
+            folder = args.out / f"workers{workers}"
+            runs[workers].append(run(config, workers, folder, args.study, not args.no_figures))
         controls.append((before + machine_speedup()) / 2)
         if robust and len(counts) == 1:
             paper = replace(config, robust=None)
