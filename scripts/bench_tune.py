@@ -123,7 +123,8 @@ def machine_speedup(rounds: int = 7, size: int = 1_000_000) -> float:
     process and on two, short enough that the machine's drift barely moves within a round; the
     median of the rounds' ratios (one round caught in a slow moment does not decide)."""
     with ProcessPoolExecutor(1) as one, ProcessPoolExecutor(2) as two:
-        list(one.map(_spin, [1])), list(two.map(_spin, [1, 1]))  # started before timing
+        list(one.map(_spin, [1]))  # the processes start before the timing
+        list(two.map(_spin, [1, 1]))
         ratios = []
         for _ in range(rounds):
             walls = []
@@ -237,17 +238,19 @@ def report_pair(args: argparse.Namespace, runs: dict, controls: list[float]) -> 
         f"the paper; identical histories: {same} (target True)"
     )
     outside = [row["wall_s"] - row["evaluation_total_s"] for row in (one, two)]
+    figures = "" if args.no_figures else ", the figures"
     print(
         f"the evaluation alone (the farm's dispatch; runtime.csv's t_evaluation_s summed): "
         f"{_against(runs, controls, 'evaluation_total_s')}; outside it (the workers' start, "
-        f"the parent's work between generations, the figures): {outside[0]:.1f} s on 1 worker, "
+        f"the parent's work between generations{figures}): {outside[0]:.1f} s on 1 worker, "
         f"{outside[1]:.1f} s on 2"
     )
     busy = [r2["workers_busy"] / r1["workers_busy"] for r1, r2 in zip(runs[1], runs[2])]
     print(
         f"the farm's own scaling, each pair's busy share on 2 workers over that on 1 (what the "
         f"farm loses to its serial parts and the generations' ends, whatever the machine's "
-        f"speed): {', '.join(f'{b:.1%}' for b in busy)}; median {statistics.median(busy):.1%}"
+        f"speed): {', '.join(f'{b:.1%}' for b in busy)}; median {statistics.median(busy):.1%} "
+        "(target >= 95 %)"
     )
 
 
