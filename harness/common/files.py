@@ -255,8 +255,12 @@ def csv_lines(rows: Iterable[Sequence[object]]) -> list[str]:
     string as it is, quoted as the csv module quotes (pandas writes through it too)."""
     buffer = io.StringIO()
     out = csv.writer(buffer, lineterminator="\n")
-    out.writerows(["" if value != value else value for value in row] for row in rows)
+    out.writerows([_nan_as_empty(value) for value in row] for row in rows)
     return buffer.getvalue().splitlines()
+
+
+def _nan_as_empty(value: object) -> object:
+    return "" if isinstance(value, float) and math.isnan(value) else value
 
 
 def write_rows_csv_atomic(
