@@ -99,8 +99,11 @@ def main() -> int:
     if args.breakdown:
         rows = breakdown.breakdown(repeats=args.repeats)
         print(breakdown.table(rows))
-        ours, c172p = rows[0][1], rows[-1][1]
-        print(f"model / c172p bare step: {ours / c172p:.2f} x   (target <= 1)")
+        flown = next(us for label, us in rows if label.endswith(breakdown.AS_FLOWN))
+        print(
+            f"model as a drop flies it / c172p bare step: {flown / rows[-1][1]:.2f} x"
+            "   (target <= 1)"
+        )
         print(f"1-min load average: {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
         return 0
     study = load_study()

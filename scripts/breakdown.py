@@ -25,10 +25,12 @@ os.environ.setdefault("JSBSIM_DEBUG", "0")
 import jsbsim
 
 from harness.common.paths import aircraft_dir, jsbsim_root
+from harness.model.jsbsim_adapter import airborne_aircraft_path
 
 NAME = "tandem_uav"
 IC = {"ic/h-sl-ft": 2000.0, "ic/vt-kts": 60.0, "ic/theta-deg": 0.0, "ic/psi-true-deg": 0.0}
 DT_S = 1.0 / 200.0
+AS_FLOWN = "(as a drop flies it)"  # the model without its contacts (airborne_aircraft_path)
 
 # Aerodynamic term groups: a term is a <product> holding a coefficient table.
 AERO_GROUPS: dict[str, Callable[[ET.Element], bool]] = {
@@ -138,7 +140,7 @@ def _removals() -> Iterator[tuple[str, Callable[[_Copy], None]]]:
         file = system.get("file")
         yield f"system: {file}", lambda c, f=file: c.remove_system(f)
     yield "external reactions", lambda c: c.remove("external_reactions")
-    yield "ground contacts", lambda c: c.empty("ground_reactions")
+    yield f"ground contacts {AS_FLOWN}", lambda c: c.empty("ground_reactions")
 
     def no_propulsion(c: _Copy) -> None:
         c.remove("propulsion")
@@ -161,7 +163,7 @@ def variants() -> Iterator[list[Variant]]:
     with tempfile.TemporaryDirectory(prefix="pullup-breakdown-") as tmp:
         root = Path(tmp)
         shutil.copytree(aircraft_dir(NAME), root / "aircraft" / NAME)
-        out = [Variant("full model", root, NAME)]
+        out = [Variant("full model (as JSBSim's tools load it)", root, NAME)]
         edits = list(_removals())
         for i, (label, edit) in enumerate(edits):
             copy = _Copy(root, f"variant{i}")
@@ -228,20 +230,22 @@ def breakdown(**kwargs: int) -> list[tuple[str, float]]:
 
 
 def versus_c172p(**kwargs: int) -> tuple[float, float]:
-    """µs/step of the shipped model and of c172p, measured interleaved (`measure`)."""
-    models = [
-        Variant("full model", jsbsim_root(), NAME),
-        Variant("c172p", Path(jsbsim.get_default_root_dir()), "c172p"),
-    ]
-    (_, ours), (_, c172p) = measure(models, **kwargs)
+    """µs/step of the shipped model as a drop loads it (`airborne_aircraft_path`) and of
+    c172p, measured interleaved (`measure`)."""
+    with airborne_aircraft_path(jsbsim_root(), NAME) as aircraft_path:
+        models = [
+            Variant(f"model {AS_FLOWN}", aircraft_path.parent, NAME),
+            Variant("c172p", Path(jsbsim.get_default_root_dir()), "c172p"),
+        ]
+        (_, ours), (_, c172p) = measure(models, **kwargs)
     return ours, c172p
 
 
 def table(rows: list[tuple[str, float]]) -> str:
     """The breakdown as text: µs/step of each variant and the share the removed part costs."""
     full = rows[0][1]
-    lines = [f"{'component removed':40}{'µs/step':>9}{'share':>8}"]
+    lines = [f"{'component removed':46}{'µs/step':>9}{'share':>8}"]
     for label, us in rows:
         share = "" if label.startswith(("c172p", "full")) else f"{1 - us / full:8.1%}"
-        lines.append(f"{label:40}{us:9.2f}{share:>8}")
+        lines.append(f"{label:46}{us:9.2f}{share:>8}")
     return "\n".join(lines)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 import os
+import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -21,6 +22,8 @@ from harness.common.errors import UserError
 from harness.common.paths import jsbsim_root
 
 if TYPE_CHECKING:
+    from xml.etree.ElementTree import ElementTree
+
     import pandas
 
 os.environ.setdefault("JSBSIM_DEBUG", "0")  # silence the constructor banner in every process
@@ -214,6 +217,53 @@ class FrozenFlight:
     mass_kg: float
 
 
+CONTACT_PROPERTY_PREFIXES = ("gear/", "contact/")  # JSBSim's properties of the contacts
+
+
+@contextmanager
+def airborne_aircraft_path(root: Path, aircraft: str) -> Iterator[Path]:
+    """The aircraft folder to load `aircraft` from for a drop: `root/aircraft` itself, or, when
+    the main file has ground contacts and no file of the aircraft names a contact property, the
+    `aircraft` folder of a temporary root holding a copy of the main file without them (every
+    other file of the aircraft linked to the original), removed on exit: load the model inside
+    (JSBSim reads its files at load).
+
+    A drop ends when the CG reaches the ground (harness/flight/simulation.py): the contacts
+    exist for JSBSim's own tools (landing, resting). Airborne, they add no force, but JSBSim
+    still finds each one's height above the ground every step (about 8 % of a drop's step); an
+    airborne flight without them is bit for bit the same. A failing drop that hits the ground
+    loses the contacts' spring forces over its last steps, when a point of the structure is
+    already below the ground and the CG not yet."""
+    folder = root / "aircraft" / aircraft
+    main = folder / f"{aircraft}.xml"
+    tree = SafeET.parse(main)
+    ground = tree.getroot().find("ground_reactions")
+    if ground is None or not (len(ground) or ground.get("file")):
+        yield root / "aircraft"
+        return
+    ground.clear()  # the element stays, empty: JSBSim requires one
+    if _names_contacts(folder, tree):
+        yield root / "aircraft"
+        return
+    with tempfile.TemporaryDirectory(prefix="pullup-airborne-") as tmp:
+        copy = Path(tmp) / "aircraft" / aircraft
+        copy.mkdir(parents=True)
+        for entry in folder.iterdir():
+            if entry != main:
+                (copy / entry.name).symlink_to(entry.resolve(), entry.is_dir())
+        tree.write(copy / main.name, encoding="utf-8", xml_declaration=True)
+        yield copy.parent
+
+
+def _names_contacts(folder: Path, main_without_contacts: ElementTree) -> bool:
+    """Whether a file of the aircraft other than its contacts names a contact's property (a
+    gear-retraction system, say): the contacts then stay."""
+    main = folder / f"{folder.name}.xml"
+    texts = [SafeET.tostring(main_without_contacts.getroot(), encoding="unicode")]
+    texts += [p.read_text(errors="replace") for p in folder.rglob("*.xml") if p != main]
+    return any(prefix in text for text in texts for prefix in CONTACT_PROPERTY_PREFIXES)
+
+
 class JSBSimAircraft:
     """A loaded aircraft in one reusable FGFDMExec, driven in SI units."""
 
@@ -226,11 +276,17 @@ class JSBSimAircraft:
         self._load()
 
     def _load(self) -> None:
-        """A fresh FGFDMExec with the aircraft, and the property nodes the loop reads."""
+        """A fresh FGFDMExec with the aircraft as a drop flies it (`airborne_aircraft_path`),
+        and the property nodes the loop reads."""
         self.fdm = jsbsim.FGFDMExec(str(self.root), None)
         self.fdm.set_debug_level(0)
         self.fdm.set_dt(self.dt_s)  # before load_model: filters are discretised at load
-        if not self.fdm.load_model(self.aircraft):
+        engines, systems = (str(self.root / folder) for folder in ("engine", "systems"))
+        with airborne_aircraft_path(self.root, self.aircraft) as aircraft_path:
+            loaded = self.fdm.load_model_with_paths(
+                self.aircraft, str(aircraft_path), engines, systems
+            )
+        if not loaded:
             raise RuntimeError(f"JSBSim could not load aircraft {self.aircraft!r}")
         pm = self.fdm.get_property_manager()
         self._node = lambda name: pm.get_node(name, False)

@@ -91,10 +91,14 @@ def test_seed_matters_only_with_noise(simulator, default_gains):
     assert noisy[0]["hd_max_m"] != noisy[1]["hd_max_m"]
 
 
-def test_a_low_release_hits_the_ground(simulator, default_gains):
-    result = simulator.run(default_gains, DropSetup(release_alt_m=30.0))
+@pytest.mark.parametrize("release_alt_m", [30.0, 100.0])
+def test_a_low_release_hits_the_ground(simulator, default_gains, release_alt_m):
+    result = simulator.run(default_gains, DropSetup(release_alt_m=release_alt_m))
     assert not result.success
     assert "hit the ground" in result.reason
+    # No impact is flown (the structural contacts are not loaded): the load is that of a
+    # pull-up cut short, inside the success limit (the contacts' springs read over 60 m/s²).
+    assert result.metrics.az_max_mps2 < simulator.study.success.az_max_mps2
 
 
 def test_a_nan_state_is_a_failed_run_not_an_exception(study, default_gains, monkeypatch):

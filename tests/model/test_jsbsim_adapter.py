@@ -1,0 +1,90 @@
+"""The JSBSim boundary's airborne copy: a drop loads the aircraft without its ground contacts
+(harness/model/jsbsim_adapter.py `airborne_aircraft_path`) and flies bit for bit as with them."""
+
+from __future__ import annotations
+
+import shutil
+from contextlib import contextmanager
+from pathlib import Path
+
+import defusedxml.ElementTree as SafeET
+import pytest
+
+from harness.common.paths import jsbsim_root
+from harness.flight.simulation import DropSetup, DropSimulator
+from harness.model import jsbsim_adapter
+from harness.model.jsbsim_adapter import JSBSimAircraft, airborne_aircraft_path
+
+NAME = "tandem_uav"
+
+
+def _children(main: Path) -> list[str]:
+    """The main file's top-level elements as text, but for the ground reactions."""
+    top = SafeET.parse(main).getroot()
+    return [SafeET.tostring(el) for el in top if el.tag != "ground_reactions"]
+
+
+def test_the_airborne_copy_only_empties_the_ground_reactions_and_is_gone_after_load() -> None:
+    folder = jsbsim_root() / "aircraft" / NAME
+    with airborne_aircraft_path(jsbsim_root(), NAME) as path:
+        copy = path / NAME
+        assert path != jsbsim_root() / "aircraft"
+        ground = SafeET.parse(copy / f"{NAME}.xml").getroot().find("ground_reactions")
+        assert ground is not None and len(ground) == 0 and not ground.attrib
+        assert _children(copy / f"{NAME}.xml") == _children(folder / f"{NAME}.xml")
+        others = sorted(p.name for p in folder.iterdir() if p.name != f"{NAME}.xml")
+        assert sorted(p.name for p in copy.iterdir() if p.name != f"{NAME}.xml") == others
+        assert all((copy / name).resolve() == (folder / name).resolve() for name in others)
+    assert not path.exists()
+
+
+def test_contacts_stay_when_a_file_of_the_aircraft_names_their_properties(tmp_path) -> None:
+    folder = tmp_path / "aircraft" / NAME
+    shutil.copytree(jsbsim_root() / "aircraft" / NAME, folder)
+    (folder / "Systems" / "gear.xml").write_text(
+        '<system name="gear"><fcs_function name="gear/down"><function>'
+        "<property>gear/unit[0]/WOW</property></function></fcs_function></system>"
+    )
+    with airborne_aircraft_path(tmp_path, NAME) as path:
+        assert path == tmp_path / "aircraft"
+
+
+def test_an_aircraft_without_contacts_loads_from_its_own_folder(tmp_path) -> None:
+    folder = tmp_path / "aircraft" / NAME
+    shutil.copytree(jsbsim_root() / "aircraft" / NAME, folder)
+    main = folder / f"{NAME}.xml"
+    text = main.read_text()
+    start, end = text.index("<ground_reactions>"), text.index("</ground_reactions>")
+    main.write_text(text[:start] + "<ground_reactions/>" + text[end + len("</ground_reactions>") :])
+    with airborne_aircraft_path(tmp_path, NAME) as path:
+        assert path == tmp_path / "aircraft"
+
+
+@pytest.fixture(scope="module")
+def with_contacts(study) -> DropSimulator:
+    """A simulator of the aircraft loaded as it is, contacts and all."""
+
+    @contextmanager
+    def as_it_is(root: Path, aircraft: str):
+        yield root / "aircraft"
+
+    patch = pytest.MonkeyPatch()
+    patch.setattr(jsbsim_adapter, "airborne_aircraft_path", as_it_is)
+    sim = DropSimulator(study)
+    sim.aircraft = JSBSimAircraft(NAME, study.simulation.dt_s)
+    patch.undo()
+    return sim
+
+
+@pytest.mark.parametrize("factor", [0.0, 0.2, -0.2])
+def test_a_drop_flies_bit_for_bit_as_with_the_contacts(
+    simulator, with_contacts, default_gains, factor
+) -> None:
+    assert with_contacts.aircraft.get("gear/num-units") == 4
+    assert simulator.aircraft.get("gear/num-units") == 0
+    setup = DropSetup(factor=factor)
+    lean = simulator.run(default_gains, setup, record=True)
+    full = with_contacts.run(default_gains, setup, record=True)
+    assert lean.success and full.success
+    assert lean.series.rows == full.series.rows
+    assert lean.summary() == full.summary()
