@@ -25,12 +25,12 @@ os.environ.setdefault("JSBSIM_DEBUG", "0")
 import jsbsim
 
 from harness.common.paths import aircraft_dir, jsbsim_root
-from harness.model.jsbsim_adapter import airborne_aircraft_path
+from harness.model.jsbsim_adapter import AirborneCopy
 
 NAME = "tandem_uav"
 IC = {"ic/h-sl-ft": 2000.0, "ic/vt-kts": 60.0, "ic/theta-deg": 0.0, "ic/psi-true-deg": 0.0}
 DT_S = 1.0 / 200.0
-AS_FLOWN = "(as a drop flies it)"  # the model without its contacts (airborne_aircraft_path)
+AS_FLOWN = "(as a drop flies it)"  # the model without its contacts (AirborneCopy)
 
 # Aerodynamic term groups: a term is a <product> holding a coefficient table.
 AERO_GROUPS: dict[str, Callable[[ET.Element], bool]] = {
@@ -230,9 +230,9 @@ def breakdown(**kwargs: int) -> list[tuple[str, float]]:
 
 
 def versus_c172p(**kwargs: int) -> tuple[float, float]:
-    """µs/step of the shipped model as a drop loads it (`airborne_aircraft_path`) and of
-    c172p, measured interleaved (`measure`)."""
-    with airborne_aircraft_path(jsbsim_root(), NAME) as aircraft_path:
+    """µs/step of the shipped model as a drop loads it (`AirborneCopy`) and of c172p,
+    measured interleaved (`measure`)."""
+    with AirborneCopy(jsbsim_root(), NAME).aircraft_path() as aircraft_path:
         models = [
             Variant(f"model {AS_FLOWN}", aircraft_path.parent, NAME),
             Variant("c172p", Path(jsbsim.get_default_root_dir()), "c172p"),

@@ -22,8 +22,6 @@ from harness.common.errors import UserError
 from harness.common.paths import jsbsim_root
 
 if TYPE_CHECKING:
-    from xml.etree.ElementTree import ElementTree
-
     import pandas
 
 os.environ.setdefault("JSBSIM_DEBUG", "0")  # silence the constructor banner in every process
@@ -220,13 +218,10 @@ class FrozenFlight:
 CONTACT_PROPERTY_PREFIXES = ("gear/", "contact/")  # JSBSim's properties of the contacts
 
 
-@contextmanager
-def airborne_aircraft_path(root: Path, aircraft: str) -> Iterator[Path]:
-    """The aircraft folder to load `aircraft` from for a drop: `root/aircraft` itself, or, when
-    the main file has ground contacts and no file of the aircraft names a contact property, the
-    `aircraft` folder of a temporary root holding a copy of the main file without them (every
-    other file of the aircraft linked to the original), removed on exit: load the model inside
-    (JSBSim reads its files at load).
+class AirborneCopy:
+    """The aircraft as a drop loads it: without its ground contacts, when its main file has
+    some and no file of the aircraft names a contact's property (a gear-retraction system,
+    say); else as it is.
 
     A drop ends when the CG reaches the ground (harness/flight/simulation.py): the contacts
     exist for JSBSim's own tools (landing, resting). Airborne, they add no force, but JSBSim
@@ -234,34 +229,47 @@ def airborne_aircraft_path(root: Path, aircraft: str) -> Iterator[Path]:
     airborne flight without them is bit for bit the same. A failing drop that hits the ground
     loses the contacts' spring forces over its last steps, when a point of the structure is
     already below the ground and the CG not yet."""
-    folder = root / "aircraft" / aircraft
-    main = folder / f"{aircraft}.xml"
+
+    def __init__(self, root: Path, aircraft: str) -> None:
+        self.root, self.aircraft = root, aircraft
+        self.main_xml = _main_without_contacts(root / "aircraft" / aircraft)
+
+    @contextmanager
+    def aircraft_path(self) -> Iterator[Path]:
+        """The aircraft folder to load from while the context lasts (JSBSim reads the files at
+        load): `root/aircraft` itself when the contacts stay, else the `aircraft` folder of a
+        temporary root holding the main file without them and every other file of the
+        aircraft as a link to the original, removed on exit."""
+        if self.main_xml is None:
+            yield self.root / "aircraft"
+            return
+        folder, main = self.root / "aircraft" / self.aircraft, f"{self.aircraft}.xml"
+        with tempfile.TemporaryDirectory(prefix="pullup-airborne-") as tmp:
+            copy = Path(tmp) / "aircraft" / self.aircraft
+            copy.mkdir(parents=True)
+            for entry in folder.iterdir():
+                if entry.name != main:
+                    (copy / entry.name).symlink_to(entry.resolve(), entry.is_dir())
+            (copy / main).write_bytes(self.main_xml)
+            yield copy.parent
+
+
+def _main_without_contacts(folder: Path) -> bytes | None:
+    """The aircraft's main file with its ground reactions emptied (JSBSim requires the element),
+    or None when it has no contacts or another part of the aircraft names a contact property."""
+    main = folder / f"{folder.name}.xml"
     tree = SafeET.parse(main)
     ground = tree.getroot().find("ground_reactions")
     if ground is None or not (len(ground) or ground.get("file")):
-        yield root / "aircraft"
-        return
-    ground.clear()  # the element stays, empty: JSBSim requires one
-    if _names_contacts(folder, tree):
-        yield root / "aircraft"
-        return
-    with tempfile.TemporaryDirectory(prefix="pullup-airborne-") as tmp:
-        copy = Path(tmp) / "aircraft" / aircraft
-        copy.mkdir(parents=True)
-        for entry in folder.iterdir():
-            if entry != main:
-                (copy / entry.name).symlink_to(entry.resolve(), entry.is_dir())
-        tree.write(copy / main.name, encoding="utf-8", xml_declaration=True)
-        yield copy.parent
-
-
-def _names_contacts(folder: Path, main_without_contacts: ElementTree) -> bool:
-    """Whether a file of the aircraft other than its contacts names a contact's property (a
-    gear-retraction system, say): the contacts then stay."""
-    main = folder / f"{folder.name}.xml"
-    texts = [SafeET.tostring(main_without_contacts.getroot(), encoding="unicode")]
-    texts += [p.read_text(errors="replace") for p in folder.rglob("*.xml") if p != main]
-    return any(prefix in text for text in texts for prefix in CONTACT_PROPERTY_PREFIXES)
+        return None
+    ground.clear()
+    xml = SafeET.tostring(tree.getroot(), encoding="utf-8", xml_declaration=True)
+    texts = [xml.decode()] + [
+        p.read_text(errors="replace") for p in folder.rglob("*.xml") if p != main
+    ]
+    if any(prefix in text for text in texts for prefix in CONTACT_PROPERTY_PREFIXES):
+        return None
+    return xml
 
 
 class JSBSimAircraft:
@@ -273,16 +281,17 @@ class JSBSimAircraft:
         self.root = root or jsbsim_root()
         self.surface_limit_deg = elevon_norm_deg(self.root / "aircraft" / aircraft / "Systems")
         self._turbulence_mps = 0.0
+        self._airborne = AirborneCopy(self.root, aircraft)  # prepared once: a reload is cheap
         self._load()
 
     def _load(self) -> None:
-        """A fresh FGFDMExec with the aircraft as a drop flies it (`airborne_aircraft_path`),
-        and the property nodes the loop reads."""
+        """A fresh FGFDMExec with the aircraft as a drop flies it (`AirborneCopy`), and the
+        property nodes the loop reads."""
         self.fdm = jsbsim.FGFDMExec(str(self.root), None)
         self.fdm.set_debug_level(0)
         self.fdm.set_dt(self.dt_s)  # before load_model: filters are discretised at load
         engines, systems = (str(self.root / folder) for folder in ("engine", "systems"))
-        with airborne_aircraft_path(self.root, self.aircraft) as aircraft_path:
+        with self._airborne.aircraft_path() as aircraft_path:
             loaded = self.fdm.load_model_with_paths(
                 self.aircraft, str(aircraft_path), engines, systems
             )

@@ -1,10 +1,9 @@
 """The JSBSim boundary's airborne copy: a drop loads the aircraft without its ground contacts
-(harness/model/jsbsim_adapter.py `airborne_aircraft_path`) and flies bit for bit as with them."""
+(harness/model/jsbsim_adapter.py `AirborneCopy`) and flies bit for bit as with them."""
 
 from __future__ import annotations
 
 import shutil
-from contextlib import contextmanager
 from pathlib import Path
 
 import defusedxml.ElementTree as SafeET
@@ -13,7 +12,7 @@ import pytest
 from harness.common.paths import jsbsim_root
 from harness.flight.simulation import DropSetup, DropSimulator
 from harness.model import jsbsim_adapter
-from harness.model.jsbsim_adapter import JSBSimAircraft, airborne_aircraft_path
+from harness.model.jsbsim_adapter import AirborneCopy
 
 NAME = "tandem_uav"
 
@@ -26,7 +25,7 @@ def _children(main: Path) -> list[str]:
 
 def test_the_airborne_copy_only_empties_the_ground_reactions_and_is_gone_after_load() -> None:
     folder = jsbsim_root() / "aircraft" / NAME
-    with airborne_aircraft_path(jsbsim_root(), NAME) as path:
+    with AirborneCopy(jsbsim_root(), NAME).aircraft_path() as path:
         copy = path / NAME
         assert path != jsbsim_root() / "aircraft"
         ground = SafeET.parse(copy / f"{NAME}.xml").getroot().find("ground_reactions")
@@ -45,7 +44,7 @@ def test_contacts_stay_when_a_file_of_the_aircraft_names_their_properties(tmp_pa
         '<system name="gear"><fcs_function name="gear/down"><function>'
         "<property>gear/unit[0]/WOW</property></function></fcs_function></system>"
     )
-    with airborne_aircraft_path(tmp_path, NAME) as path:
+    with AirborneCopy(tmp_path, NAME).aircraft_path() as path:
         assert path == tmp_path / "aircraft"
 
 
@@ -56,22 +55,16 @@ def test_an_aircraft_without_contacts_loads_from_its_own_folder(tmp_path) -> Non
     text = main.read_text()
     start, end = text.index("<ground_reactions>"), text.index("</ground_reactions>")
     main.write_text(text[:start] + "<ground_reactions/>" + text[end + len("</ground_reactions>") :])
-    with airborne_aircraft_path(tmp_path, NAME) as path:
+    with AirborneCopy(tmp_path, NAME).aircraft_path() as path:
         assert path == tmp_path / "aircraft"
 
 
 @pytest.fixture(scope="module")
 def with_contacts(study) -> DropSimulator:
     """A simulator of the aircraft loaded as it is, contacts and all."""
-
-    @contextmanager
-    def as_it_is(root: Path, aircraft: str):
-        yield root / "aircraft"
-
     patch = pytest.MonkeyPatch()
-    patch.setattr(jsbsim_adapter, "airborne_aircraft_path", as_it_is)
+    patch.setattr(jsbsim_adapter, "_main_without_contacts", lambda folder: None)
     sim = DropSimulator(study)
-    sim.aircraft = JSBSimAircraft(NAME, study.simulation.dt_s)
     patch.undo()
     return sim
 
