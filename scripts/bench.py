@@ -1,17 +1,19 @@
 """Benchmark of the drop simulation: JSBSim bare against the closed loop, side by side.
 
-Prints, each beside its target, the model's bare step against JSBSim's own c172p (same initial
-condition, lockstep in this process, scripts/breakdown.py), µs per JSBSim step bare and inside
-the closed loop (sensors, stage machine, PID, commands, metrics), their ratio, the CPU time of
-one 30 s drop and simulations per CPU-second, and the machine's load.
-"Bare" is measured two ways, interleaved with the closed loop in one run (this machine is shared
-and noisy), the best of the repeats:
-- in flight: the CPU time spent inside `fdm.run()` during a closed-loop drop itself (the same
-  flight, so the same JSBSim work), less the timer's own cost; the closed loop is timed on an
-  untimed drop;
-- from rest: `fdm.run()` alone from the release state with fixed zero commands (another flight:
-  no thrust, no surface motion); and the same flight with the loop's property reads and writes
-  (`observe`, `set_commands`) added to each step, the floor of any closed loop in Python.
+Prints, each beside its target, the model's bare step (as a drop loads it) against JSBSim's own
+c172p (same initial condition, lockstep in this process, scripts/breakdown.py), µs per JSBSim
+step bare and inside the closed loop (sensors, stage machine, PID, commands, metrics), their
+ratio, the CPU time of one 30 s drop and simulations per CPU-second, and the machine's load.
+"Bare" is the same flight without the controller: the closed-loop drop's commands, recorded
+once, are written before each `fdm.run()` of a replay from the same reset (the replay ends in
+the drop's final state bit for bit, or the benchmark stops); with the loop's property reads
+after each step (`observe`) it is the floor of any closed loop on the jsbsim binding. Each
+repeat flies the closed loop, the bare replay and the floor back to back (in alternating
+order): this machine is shared and its speed drifts from minute to minute, so a ratio is taken
+within each repeat and the median printed with the range; times are the best of the repeats.
+
+The absolute figures are also given on the machine the targets were set on, where c172p's bare
+step took 5.3 µs: scaled by the c172p step measured here in the same run.
 
 With `--breakdown`: where a bare step goes (scripts/breakdown.py), the model with each system
 and each group of aerodynamic terms removed in turn, against JSBSim's own c172p.
@@ -26,6 +28,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import statistics
 import sys
 import time
 from dataclasses import replace
@@ -33,7 +36,7 @@ from pathlib import Path
 
 from harness.config.study import load_study
 from harness.flight.laws import load_gains
-from harness.flight.simulation import DropSetup, DropSimulator
+from harness.flight.simulation import DropSetup, DropSimulator, case_scales
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import breakdown
@@ -41,54 +44,46 @@ import breakdown
 DROP_S = 30.0
 
 
-def bare_step_us(sim: DropSimulator, steps: int, exchange: bool = False) -> float:
-    """µs per `fdm.run()` with fixed (zero) commands, from the release state; with `exchange`,
-    each step also reads the loop's properties and writes the same commands again (`observe`,
-    `set_commands`): the same flight, and the floor of any closed loop on the jsbsim binding."""
+Command = tuple[float, float, float, float]  # t (s), elevator (deg), aileron (deg), throttle
+
+
+def recorded_drop(sim: DropSimulator, gains) -> tuple[list[Command], list[float]]:
+    """The commands of each step of one closed-loop drop flown for the whole time limit, and
+    the true state it ends in."""
+    result = sim.run(gains, DropSetup(stop_when_decided=False), record=True)
+    columns = ("t_s", "elevator_cmd_deg", "aileron_cmd_deg", "throttle_cmd")
+    return result.series.select(columns), sim.aircraft.truth()
+
+
+def replay(sim: DropSimulator, commands: list[Command], observe: bool = False) -> float:
+    """CPU seconds of the recorded drop flown bare: reset as the drop was, then each step's
+    commands and `fdm.run()`, the tether let go at release (with `observe`, also the loop's
+    property reads after each step)."""
     ac = sim.aircraft
-    ac.reset(sim.initial_state(DropSetup()))
-    step, observe, command = ac.step, ac.observe, ac.set_commands
+    ac.reset(sim.initial_state(DropSetup()), case_scales(sim.study, 0.0), tethered=True)
+    step, command, look, tethered = ac.step, ac.set_commands, ac.observe, True
     start = time.process_time()
-    if exchange:
-        for _ in range(steps):
-            step()
-            observe()
-            command(0.0, 0.0, 0.0)
-    else:
-        for _ in range(steps):
-            step()
-    return (time.process_time() - start) / steps * 1e6
+    for t, elevator, aileron, throttle in commands:
+        if tethered and t >= 0.0:
+            ac.set_tether(False)
+            tethered = False
+        command(elevator, aileron, throttle)
+        step()
+        if observe:
+            look()
+    return time.process_time() - start
 
 
-def loop_drop(sim: DropSimulator, gains, timed: bool = False) -> tuple[float, int, float]:
-    """CPU seconds and steps of one closed-loop drop flown for the whole time limit, and, when
-    `timed`, the CPU seconds spent inside `fdm.run()` during it (else 0)."""
-    ac, inside, untimed = sim.aircraft, [0], sim.aircraft.step
-    if timed:
-        run, clock = ac.fdm.run, time.process_time_ns
-
-        def timed_step() -> bool:
-            t0 = clock()
-            ok = run()
-            inside[0] += clock() - t0
-            return ok
-
-        ac.step = timed_step  # type: ignore[method-assign]
+def loop_drop(sim: DropSimulator, gains) -> float:
+    """CPU seconds of one closed-loop drop flown for the whole time limit."""
     start = time.process_time()
-    result = sim.run(gains, DropSetup(stop_when_decided=False))
-    cpu = time.process_time() - start
-    ac.step = untimed  # type: ignore[method-assign]
-    return cpu, result.steps, inside[0] * 1e-9
+    sim.run(gains, DropSetup(stop_when_decided=False))
+    return time.process_time() - start
 
 
-def clock_pair_us(n: int = 200_000) -> float:
-    """CPU µs of two back-to-back `process_time_ns` calls (the timer's own cost)."""
-    clock = time.process_time_ns
-    start = time.process_time()
-    for _ in range(n):
-        clock()
-        clock()
-    return (time.process_time() - start) / n * 1e6
+def spread(values: list[float]) -> str:
+    """The median of `values` and their range."""
+    return f"{statistics.median(values):.2f} x ({min(values):.2f}–{max(values):.2f})"
 
 
 def main() -> int:
@@ -114,33 +109,40 @@ def main() -> int:
     )
     sim = DropSimulator(study)
     gains = load_gains()
-    loop_drop(sim, gains)  # warm-up
-    inside, rest, exchange, loop, drop_cpu = [], [], [], [], []
-    for _ in range(args.repeats):
-        cpu, steps, _ = loop_drop(sim, gains)
-        drop_cpu.append(cpu)
-        loop.append(cpu / steps * 1e6)
-        _, steps, in_run = loop_drop(sim, gains, timed=True)
-        # about one timer call falls inside each timed interval
-        inside.append(in_run / steps * 1e6 - clock_pair_us(20_000) / 2)
-        rest.append(bare_step_us(sim, steps))
-        exchange.append(bare_step_us(sim, steps, exchange=True))
-    b, r, x, lp, d = (min(v) for v in (inside, rest, exchange, loop, drop_cpu))
+    commands, final = recorded_drop(sim, gains)
+    replay(sim, commands)
+    if sim.aircraft.truth() != final:
+        raise SystemExit("the replay did not fly the recorded drop: bare is not the same flight")
+    runs: dict[str, list[float]] = {"loop": [], "bare": [], "floor": []}
+    flights = {
+        "loop": lambda: loop_drop(sim, gains),
+        "bare": lambda: replay(sim, commands),
+        "floor": lambda: replay(sim, commands, observe=True),
+    }
+    for i in range(args.repeats):
+        for name in flights if i % 2 == 0 else reversed(flights):
+            runs[name].append(flights[name]())
+    us = {name: min(cpu) / len(commands) * 1e6 for name, cpu in runs.items()}
+    loop_ratio = [lp / b for lp, b in zip(runs["loop"], runs["bare"])]
+    floor_ratio = [f / b for f, b in zip(runs["floor"], runs["bare"])]
+    drop_ms = min(runs["loop"]) * 1e3
     ours, c172p = breakdown.versus_c172p(repeats=args.repeats)
+    there = breakdown.TARGETS_C172P_US / c172p
     print(f"model bare step (2000 ft, 60 kt): {ours:7.2f} µs, c172p {c172p:.2f} µs")
     print(f"model / c172p bare step:     {ours / c172p:7.2f} x   (target <= 1)")
-    print(f"JSBSim step, bare in flight: {b:7.2f} µs")
-    print(f"JSBSim step, bare from rest: {r:7.2f} µs")
-    print(f"JSBSim step, closed loop:    {lp:7.2f} µs")
-    print(f"loop / bare in flight:       {lp / b:7.2f} x   (target <= 1.2)")
-    print(f"loop / bare from rest:       {lp / r:7.2f} x")
-    print(f"bare from rest + properties: {x:7.2f} µs (observe, set_commands: a loop's floor)")
-    print(f"  the same / bare from rest: {x / r:7.2f} x")
-    print(f"one {DROP_S:g} s drop:              {d * 1e3:7.1f} ms CPU (target <= 30 ms)")
-    print(f"drops per CPU-second:        {1.0 / d:7.1f}")
+    print(f"JSBSim step, bare in flight: {us['bare']:7.2f} µs (the drop's commands replayed)")
+    print(f"  with the loop's reads:     {us['floor']:7.2f} µs (observe: a Python loop's floor)")
+    print(f"JSBSim step, closed loop:    {us['loop']:7.2f} µs")
+    print(f"loop / bare in flight:       {spread(loop_ratio)}   (target <= 1.2)")
+    print(f"floor / bare in flight:      {spread(floor_ratio)}")
     print(
-        f"1-min load average: {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores (best of "
-        f"{args.repeats} interleaved repeats)"
+        f"one {DROP_S:g} s drop:              {drop_ms:7.1f} ms CPU, {drop_ms * there:.1f} ms on "
+        f"the targets' machine (c172p {breakdown.TARGETS_C172P_US} µs there)   (target <= 30 ms)"
+    )
+    print(f"drops per CPU-second:        {1e3 / drop_ms:7.1f}")
+    print(
+        f"1-min load average: {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores (best and "
+        f"median of {args.repeats} repeats)"
     )
     return 0
 

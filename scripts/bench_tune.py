@@ -30,6 +30,11 @@ the waits alike, so the ratio does not see it, where the controls of a VM whose 
 shared scatter by a third within a minute. `--no-figures` leaves out the figures the parent
 draws alone at the end: what remains is the evolution, the farm's part of the job.
 
+The wall times are also given on the machine the targets were set on (c172p's bare step 5.3 µs
+there): scaled by c172p's bare step measured here just before and after the run
+(scripts/breakdown.py), one process, so the scale follows the machine's drift, not its second
+core's.
+
     python scripts/bench_tune.py [--seed 1] [--repeats 3] [--out runs/bench_tune] [--mc 1000]
     python scripts/bench_tune.py --repeats 3 --no-figures   # the evolution alone
     python scripts/bench_tune.py --robust --scenarios 8 --workers 2
@@ -41,6 +46,7 @@ import argparse
 import os
 import shutil
 import statistics
+import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import replace
@@ -54,6 +60,9 @@ from harness.runs.farm import fly, make_farm
 from harness.runs.monte_carlo import MonteCarloJob, run_monte_carlo
 from harness.runs.tasks import CaseOutcome, SimTask
 from harness.tuning.job import RUNTIME, TuneConfig, TuneJob, robust_config
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import breakdown
 
 # Paper Table 5: average seconds per generation of each step.
 PAPER_STEP_S = {
@@ -91,10 +100,12 @@ def run(
     shutil.rmtree(busy_dir, ignore_errors=True)
     busy_dir.mkdir(parents=True)
     study = load_study(study_path)
+    before = c172p_us()
     start = time.perf_counter()
     with make_farm(study, workers, fly=timed_fly) as farm:
         result = TuneJob(study, config, farm, out, figures).run()
     wall = time.perf_counter() - start
+    c172p = (before + c172p_us()) / 2
     c = result.counters
     runtime = pd.read_csv(out / RUNTIME)
     row = {
@@ -105,6 +116,7 @@ def run(
         "cache_hit_rate": c["cache_hits"] / (c["cache_hits"] + c["simulations"]),
         "evaluation_total_s": runtime["t_evaluation_s"].sum(),
         "workers_busy": busy_seconds(busy_dir) / (workers * wall),
+        "c172p_us": c172p,
     }
     row.update({k: runtime[f"t_{k}_s"].mean() for k in TIMING_KEYS})
     return row
@@ -136,6 +148,17 @@ def machine_speedup(rounds: int = 7, size: int = 1_000_000) -> float:
     return statistics.median(ratios)
 
 
+def c172p_us() -> float:
+    """c172p's bare step here now, µs (`breakdown.versus_c172p`)."""
+    return breakdown.versus_c172p(repeats=5)[1]
+
+
+def on_targets_machine(wall_s: float, c172p: float) -> str:
+    """A wall time here, and on the machine the targets were set on."""
+    there = wall_s * breakdown.TARGETS_C172P_US / c172p
+    return f"{wall_s:.1f} s ({there:.1f} s on the targets' machine)"
+
+
 def best(rows: list[dict[str, float]]) -> dict[str, float]:
     """The repeat with the shortest wall time (the least disturbed by other jobs)."""
     return min(rows, key=lambda row: row["wall_s"])
@@ -143,12 +166,15 @@ def best(rows: list[dict[str, float]]) -> dict[str, float]:
 
 def time_monte_carlo(runs: int, seed: int) -> None:
     """Time a `runs`-run Monte Carlo (default noise) on 2 workers; print it beside its target."""
+    before = c172p_us()
     start = time.perf_counter()
     run_monte_carlo(MonteCarloJob(runs=runs, seed=seed, workers=2))
     wall = time.perf_counter() - start
+    c172p = (before + c172p_us()) / 2
     print(
-        f"{runs}-run Monte Carlo on 2 workers: {wall:.1f} s wall (target <= "
-        f"{25 * runs / 1000:g} s); 1-min load average {os.getloadavg()[0]:.2f}"
+        f"{runs}-run Monte Carlo on 2 workers: {on_targets_machine(wall, c172p)} wall (target "
+        f"<= {25 * runs / 1000:g} s; c172p {c172p:.2f} µs here); 1-min load average "
+        f"{os.getloadavg()[0]:.2f}"
     )
 
 
@@ -203,7 +229,8 @@ def main() -> None:
             for key in keys:
                 print(f"{key:28}{one[key]:>12.4g}")
         target = 240 if robust else 12
-        print(f"{counts[0]}-worker wall {one['wall_s']:.1f} s (target <= {target} s at 2 workers)")
+        wall = on_targets_machine(one["wall_s"], one["c172p_us"])
+        print(f"{counts[0]}-worker wall {wall} (target <= {target} s at 2 workers)")
     else:
         report_pair(args, runs, controls)
     if args.mc:
@@ -225,6 +252,7 @@ def report_pair(args: argparse.Namespace, runs: dict, controls: list[float]) -> 
         ("cache_hit_rate", ".1%"),
         ("evaluation_total_s", ".1f"),
         ("workers_busy", ".1%"),
+        ("c172p_us", ".2f"),
     ):
         paper = f"{PAPER_EVALUATION_TOTAL_S:.0f}" if key == "evaluation_total_s" else ""
         print(f"{key:28}{one[key]:>12{fmt}}{two[key]:>12{fmt}}{paper:>12}")
@@ -233,7 +261,7 @@ def report_pair(args: argparse.Namespace, runs: dict, controls: list[float]) -> 
     print(
         f"speed-up 1 → 2 workers, each pair against this machine's own pure-Python speed-up "
         f"meanwhile: {_against(runs, controls, 'wall_s')} (target >= 95 %); "
-        f"2-worker wall {two['wall_s']:.1f} s (target <= 12 s); "
+        f"2-worker wall {on_targets_machine(two['wall_s'], two['c172p_us'])} (target <= 12 s); "
         f"{PAPER_EVALUATION_TOTAL_S / two['evaluation_total_s']:.0f}× faster evaluation than "
         f"the paper; identical histories: {same} (target True)"
     )

@@ -30,6 +30,9 @@ from harness.model.jsbsim_adapter import AirborneCopy
 NAME = "tandem_uav"
 IC = {"ic/h-sl-ft": 2000.0, "ic/vt-kts": 60.0, "ic/theta-deg": 0.0, "ic/psi-true-deg": 0.0}
 DT_S = 1.0 / 200.0
+# c172p's bare step (µs) on the machine the speed targets were set on: the unit that carries a
+# target in seconds over to this machine (scaled by c172p's step measured here, same run)
+TARGETS_C172P_US = 5.3
 AS_FLOWN = "(as a drop flies it)"  # the model without its contacts (AirborneCopy)
 
 # Aerodynamic term groups: a term is a <product> holding a coefficient table.
