@@ -1,8 +1,8 @@
 """The JSBSim boundary: the only module that knows JSBSim's English units and property names.
 
-One `JSBSimAircraft` holds one reusable `FGFDMExec` (creating one costs ~1.3 ms and prints a
-banner, so a process keeps one and resets it between runs). Everything that crosses this boundary
-is SI and degrees.
+One `JSBSimAircraft` holds one reusable `FGFDMExec` (loading one costs about 15 ms and prints a
+banner, so a process keeps one and resets it between runs, bit-identically to a fresh one).
+Everything that crosses this boundary is SI and degrees.
 """
 
 from __future__ import annotations
@@ -215,6 +215,8 @@ class FrozenFlight:
     mass_kg: float
 
 
+# The initial conditions every reset starts from (see the file).
+CANONICAL_IC = Path(__file__).with_name("canonical_ic.xml")
 CONTACT_PROPERTY_PREFIXES = ("gear/", "contact/")  # JSBSim's properties of the contacts
 
 
@@ -281,7 +283,6 @@ class JSBSimAircraft:
         self.root = root or jsbsim_root()
         self.surface_limit_deg = elevon_norm_deg(self.root / "aircraft" / aircraft / "Systems")
         self._turbulence_mps = 0.0
-        self._airborne = AirborneCopy(self.root, aircraft)  # prepared once: a reload is cheap
         self._load()
 
     def _load(self) -> None:
@@ -291,7 +292,7 @@ class JSBSimAircraft:
         self.fdm.set_debug_level(0)
         self.fdm.set_dt(self.dt_s)  # before load_model: filters are discretised at load
         engines, systems = (str(self.root / folder) for folder in ("engine", "systems"))
-        with self._airborne.aircraft_path() as aircraft_path:
+        with AirborneCopy(self.root, self.aircraft).aircraft_path() as aircraft_path:
             loaded = self.fdm.load_model_with_paths(
                 self.aircraft, str(aircraft_path), engines, systems
             )
@@ -306,7 +307,6 @@ class JSBSimAircraft:
         self._point_weights_lbs = [
             self.fdm[f"inertia/pointmass-weight-lbs[{i}]"] for i in range(POINT_MASSES)
         ]
-        self._moving_ic = False
 
     def _bind_loop(self) -> None:
         """The per-step calls of the closed loop, bound to cached property nodes: `step`,
@@ -354,19 +354,13 @@ class JSBSimAircraft:
         noise: SensorNoise = SensorNoise(),
         seed: int = 0,
         tethered: bool = False,
-        exact: bool = True,
     ) -> None:
-        """Reset the FDM to `initial` with the given case, weather, noise and random seed.
-        `exact` (the default) guarantees a run bit-identical to one on a fresh instance."""
-        moving = any((initial.u_mps, initial.v_mps, initial.w_mps, atmosphere.wind_speed_mps))
-        if exact and (self._moving_ic or moving):
-            # JSBSim's initial-condition object re-derives the wind from its last airspeed and
-            # ground velocity in every setter; after a moving start or a steady wind that
-            # carries ~1e-15 m/s of rounding into later runs. A fresh instance (~13 ms) keeps
-            # every run bit-identical to one on a fresh instance.
-            self._load()
-        self._moving_ic = moving
+        """Reset the FDM to `initial` with the given case, weather, noise and random seed: the
+        run is bit-identical to one on a fresh instance, whatever ran before."""
         fdm = self.fdm
+        # Zero airspeed and ground velocity exactly, as in a fresh instance (CANONICAL_IC):
+        # else a steady wind or a moving start leaves a residue in the initial conditions.
+        fdm.load_ic(str(CANONICAL_IC), False)
         fdm.reset_to_initial_conditions(2)  # re-initialise models, do not run the IC yet
         self._set_initial(initial)
         self._set_scales(scales)
@@ -487,10 +481,9 @@ class JSBSimAircraft:
             psi_deg=0.0,
             u_mps=tas_mps * math.cos(alpha),
             w_mps=tas_mps * math.sin(alpha),
-            ground_alt_m=altitude_m - 1000.0,  # keep the structural contacts off the ground
+            ground_alt_m=altitude_m - 1000.0,  # any contacts kept (AirborneCopy) stay clear
         )
-        # trim the airframe, not the servo; a wind-tunnel point needs no bit-exact reset
-        self.reset(initial, Scales(deadzone_deg=0.0), exact=False)
+        self.reset(initial, Scales(deadzone_deg=0.0))  # trim the airframe, not the servo
         with self._frozen():
             self.set_commands(elevator_deg, aileron_deg, throttle)
             for _ in range(max(1, round(settle_s / self.dt_s))):

@@ -81,3 +81,13 @@ def test_a_drop_flies_bit_for_bit_as_with_the_contacts(
     assert lean.success and full.success
     assert lean.series.rows == full.series.rows
     assert lean.summary() == full.summary()
+
+
+def test_a_windy_or_moving_start_resets_the_same_instance(simulator, default_gains) -> None:
+    """No reload after a steady wind or a moving start: the canonical initial conditions
+    (harness/model/canonical_ic.xml) clear what they leave, and the flights that follow stay
+    those of a fresh instance (tests/flight/test_simulation.py)."""
+    fdm = simulator.aircraft.fdm
+    simulator.run(default_gains, DropSetup(wind_speed_mps=6.0))
+    simulator.run(default_gains, DropSetup())
+    assert simulator.aircraft.fdm is fdm
