@@ -103,6 +103,8 @@ class DropResult:
     end_s: float
     steps: int
     series: TimeSeries | None = None  # the per-step record of `DropSimulator.run(record=True)`
+    # when recorded: each stage's entry row (RECORD_COLUMNS, the step that entered it)
+    entry_rows: dict[int, list[float]] = field(default_factory=dict)
 
     @property
     def timeseries(self) -> pd.DataFrame | None:
@@ -200,12 +202,16 @@ class DropSimulator:
         setup: DropSetup = DropSetup(),
         record: bool = False,
         source: CommandSource | None = None,
+        record_every: int = 1,
     ) -> DropResult:
-        """Fly one drop; with `record`, the result carries the per-step time series. What
-        commands the aircraft is `source`, or else the pull-up controller of the gains' control
-        law (harness/flight/laws/)."""
+        """Fly one drop; with `record`, the result carries the time series (every
+        `record_every`-th step from the first) and each stage's entry row. What commands the
+        aircraft is `source`, or else the pull-up controller of the gains' control law
+        (harness/flight/laws/)."""
+        if record_every < 1:
+            raise ValueError(f"record_every must be at least 1, not {record_every}")
         try:
-            return self._run(gains, setup, record, source)
+            return self._run(gains, setup, record and record_every, source)
         except (ArithmeticError, ValueError) as exc:  # numerical trouble inside our loop
             metrics = DropMetrics(release_alt_m=self._release_alt(setup))
             return DropResult(False, f"diverged: {exc}", metrics, math.nan, 0)
@@ -245,7 +251,7 @@ class DropSimulator:
         return Atmosphere(setup.wind_speed_mps, wind_from % 360.0, setup.turbulence_mps)
 
     def _run(
-        self, gains: PitchGains, setup: DropSetup, record: bool, source: CommandSource | None
+        self, gains: PitchGains, setup: DropSetup, record: int, source: CommandSource | None
     ) -> DropResult:
         study, sim = self.study, self.study.simulation
         ac = self.aircraft
@@ -274,6 +280,7 @@ class DropSimulator:
         metrics.stage_times_s = dict(ctrl.stage_times)
         if record:
             result.series = TimeSeries(RECORD_COLUMNS, loop.rows)
+            result.entry_rows = loop.entry_rows
         return result
 
 
@@ -291,7 +298,8 @@ class _Loop:
     def __init__(self, ac, ctrl, metrics, study: Study, hang_s, turb_start_s, stop_early, record):
         self.ac, self.ctrl, self.metrics, self.study = ac, ctrl, metrics, study
         self.hang_s, self.turb_at_s = hang_s, turb_start_s
-        self.stop_early, self.record = stop_early, record
+        self.stop_early, self.record = stop_early, record  # record: every how many steps (0 off)
+        self.entry_rows: dict[int, list[float]] = {}
         self.t, self.rows = 0.0, []
         self.commands = (0.0, 0.0, 0.0)  # until the first sensed sample
 
@@ -344,7 +352,7 @@ class _Loop:
                         sq_sum += error * error
                         samples += 1
                 if record:
-                    self._record(t, commands)
+                    self._record(step - first_step, t, commands)
                 advance()
                 t_now = t + dt
                 alt, ias_true, alpha, az, ax, theta, phi, q, p, ias = observe()
@@ -391,9 +399,18 @@ class _Loop:
             return f"never reached cruise: stage {int(self.ctrl.stage)} at the {limit:g} s limit"
         return violated_criterion(self.metrics, self.study.success) or ""
 
-    def _record(self, t: float, commands: tuple[float, float, float]) -> None:
-        """One row of the time series: the state at time t and the commands that follow it."""
+    def _record(self, index: int, t: float, commands: tuple[float, float, float]) -> None:
+        """The row of step `index` (from 0): the state at time t and the commands that follow
+        it, kept in the series every `record`-th step and as its stage's entry row when the
+        step entered a stage."""
+        stage = int(self.ctrl.stage)
+        entered, kept = stage not in self.entry_rows, index % self.record == 0
+        if not (entered or kept):
+            return
         truth = self.ac.truth()
         truth[0] = t
-        stage, theta_cmd = int(self.ctrl.stage), self.ctrl.theta_cmd_deg
-        self.rows.append([stage, *truth, theta_cmd, *commands])
+        row = [stage, *truth, self.ctrl.theta_cmd_deg, *commands]
+        if entered:
+            self.entry_rows[stage] = row
+        if kept:
+            self.rows.append(row)

@@ -17,9 +17,11 @@ from harness.common.files import write_csv_atomic, write_json_atomic
 from harness.config.gains import PitchGains
 from harness.config.noise_mode import NoiseMode
 from harness.config.study import Study, load_study
+from harness.flight.controller import Stage
 from harness.flight.laws import check_gains, load_gains
 from harness.flight.plots import DROP_PANELS, Trace, drop_figure
-from harness.flight.simulation import DropResult
+from harness.flight.simulation import RECORD_COLUMNS, DropResult
+from harness.flight.timeseries import TimeSeries
 from harness.runs.farm import Farm, executor_factory, local_workers, worker_simulator
 from harness.runs.samples import NOISE_CHANNELS, Sample, draw_samples
 
@@ -52,26 +54,22 @@ class SampleOutcome:
 
 
 def outcome_of(sample: Sample, result: DropResult) -> SampleOutcome:
-    """The row and the figure trace of a flown sample; the row also holds the true state at
-    stage-3 entry (`pullup_*`, see `pullup_entry`)."""
+    """The row and the figure trace of a sample flown with `record_every=FIGURE_EVERY`; the row
+    also holds the true state at stage-3 entry (`pullup_*`, see `pullup_entry`)."""
     summary = result.summary()
-    frame = result.timeseries
-    entry = pullup_entry(frame, summary["t_pullup_s"])  # type: ignore[arg-type]
-    if frame is not None:
-        frame = frame.loc[::FIGURE_EVERY, list(FIGURE_COLUMNS)].reset_index(drop=True)
-    return SampleOutcome(asdict(sample) | summary | entry, frame)
+    frame = None
+    if result.series is not None:
+        frame = TimeSeries(FIGURE_COLUMNS, result.series.select(FIGURE_COLUMNS)).frame
+    return SampleOutcome(asdict(sample) | summary | pullup_entry(result), frame)
 
 
-def pullup_entry(frame: pd.DataFrame | None, t_pullup_s: float | None) -> dict[str, float]:
-    """The true state at stage-3 entry (the recorded step of the entry time): IAS m/s, α deg,
-    θ deg, q deg/s; NaN when the drop never entered stage 3."""
-    values = dict.fromkeys(ENTRY_COLUMNS, math.nan)
-    if frame is not None and t_pullup_s is not None:
-        at = int(np.searchsorted(frame["t_s"].to_numpy(), t_pullup_s - 1e-9))
-        if at < len(frame):
-            row = frame.iloc[at]
-            values = {f"pullup_{c}": float(row[c]) for c in ENTRY_STATE}
-    return values
+def pullup_entry(result: DropResult) -> dict[str, float]:
+    """The true state at stage-3 entry (the recorded row of the step that entered it): IAS
+    m/s, α deg, θ deg, q deg/s; NaN when the drop was not recorded or never entered stage 3."""
+    row = result.entry_rows.get(int(Stage.PULLUP_CONTROL))
+    if row is None:
+        return dict.fromkeys(ENTRY_COLUMNS, math.nan)
+    return {f"pullup_{c}": float(row[RECORD_COLUMNS.index(c)]) for c in ENTRY_STATE}
 
 
 def failed_outcome(sample: Sample, reason: str) -> SampleOutcome:
@@ -86,7 +84,8 @@ def fly_sample(study: Study, gains: PitchGains, sample: Sample) -> SampleOutcome
     instance flies bit-identically to a fresh one, so a sample re-flown alone gives exactly its
     metrics). An exception fails the sample."""
     try:
-        result = worker_simulator(study).run(gains, sample.setup(study), record=True)
+        simulator = worker_simulator(study)
+        result = simulator.run(gains, sample.setup(study), record=True, record_every=FIGURE_EVERY)
     except Exception as exc:  # a broken evaluation is a failed sample, not a crashed run
         return failed_outcome(sample, f"evaluation error: {type(exc).__name__}: {exc}")
     return outcome_of(sample, result)

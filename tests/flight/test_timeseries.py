@@ -41,3 +41,22 @@ def test_a_recorded_drop_keeps_every_step_as_a_row(simulator, default_gains) -> 
     t = series.frame["t_s"].to_numpy()
     assert t[0] < 0.0 < t[-1] and np.all(np.diff(t) > 0)
     assert simulator.run(default_gains, DropSetup()).series is None
+
+
+def test_every_kth_step_and_each_stages_entry_row(simulator, default_gains) -> None:
+    """`record_every=k` keeps rows 0, k, 2k, ... of the full record (the Monte Carlo's figure
+    traces), and each stage's entry row is the full record's first row of that stage (the
+    state at stage-3 entry of samples.csv) whatever k."""
+    setup = DropSetup(factor=0.2)
+    full = simulator.run(default_gains, setup, record=True)
+    sparse = simulator.run(default_gains, setup, record=True, record_every=4)
+    assert sparse.series.rows == full.series.rows[::4]
+    first_rows = {}
+    for row in full.series.rows:
+        first_rows.setdefault(int(row[0]), row)
+    assert sorted(first_rows) == [1, 2, 3, 4]
+    assert sparse.entry_rows == full.entry_rows == first_rows
+    assert sparse.summary() == full.summary()
+    assert simulator.run(default_gains, setup).entry_rows == {}  # nothing recorded
+    with pytest.raises(ValueError, match="record_every"):
+        simulator.run(default_gains, setup, record=True, record_every=0)

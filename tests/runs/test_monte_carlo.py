@@ -248,10 +248,10 @@ def test_a_sample_whose_evaluation_raises_is_a_failed_sample(study, default_gain
     samples = [draw_sample(study, SensorNoise(), 0, i) for i in range(3)]
 
     class Flaky(DropSimulator):
-        def run(self, gains, setup, record=False, source=None):
+        def run(self, gains, setup, *args, **kwargs):
             if setup.seed == samples[1].jsbsim_seed:
                 raise RuntimeError("JSBSim exploded")
-            return super().run(gains, setup, record, source)
+            return super().run(gains, setup, *args, **kwargs)
 
     monkeypatch.setattr(mc, "worker_simulator", Flaky)  # a fresh one per sample (threads)
     outcomes = run_samples(study, default_gains, samples, _threads)
