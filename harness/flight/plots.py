@@ -41,16 +41,8 @@ def drop_figure(traces: Sequence[Trace], title: str = "") -> plt.Figure:
     fig, axes = pyplot().subplots(4, 2, figsize=(11, 11), sharex=True)
     flat = axes.ravel()
     for ax, (column, label) in zip(flat, DROP_PANELS):
-        for tr in traces:
-            if column in tr.frame:
-                ax.plot(
-                    tr.frame["t_s"],
-                    tr.frame[column],
-                    color=tr.color,
-                    alpha=tr.alpha,
-                    lw=tr.linewidth,
-                    label=tr.label or None,
-                )
+        for bundle in _bundles([tr for tr in traces if column in tr.frame]):
+            _draw(ax, bundle, column)
         ax.set_ylabel(label)
         ax.grid(True, alpha=0.3)
     theta_ax = flat[3]
@@ -71,6 +63,38 @@ def drop_figure(traces: Sequence[Trace], title: str = "") -> plt.Figure:
         fig.suptitle(title)
     fig.tight_layout()
     return fig
+
+
+def _bundles(traces: Sequence[Trace]) -> list[list[Trace]]:
+    """Runs of traces drawn alike: each a trace and the unlabelled ones after it in its colour,
+    opacity and width (a Monte Carlo's hundreds of runs are a few bundles)."""
+    bundles: list[list[Trace]] = []
+    for tr in traces:
+        head = bundles[-1][0] if bundles else None
+        alike = head is not None and (head.color, head.alpha, head.linewidth) == (
+            tr.color, tr.alpha, tr.linewidth
+        )
+        if alike and not tr.label:
+            bundles[-1].append(tr)
+        else:
+            bundles.append([tr])
+    return bundles
+
+
+def _draw(ax: plt.Axes, bundle: list[Trace], column: str) -> None:
+    """A bundle's traces of `column` against time: one line, or one collection of lines (a
+    line per trace costs a Monte Carlo's envelope most of its drawing time)."""
+    head = bundle[0]
+    style = {"color": head.color, "alpha": head.alpha, "label": head.label or None}
+    if len(bundle) == 1:
+        ax.plot(head.frame["t_s"], head.frame[column], lw=head.linewidth, **style)
+        return
+    from matplotlib.collections import LineCollection
+
+    lines = [tr.frame[["t_s", column]].to_numpy() for tr in bundle]
+    ends = {"capstyle": "projecting", "joinstyle": "round"}  # as a line (Line2D) draws them
+    ax.add_collection(LineCollection(lines, linewidths=head.linewidth, zorder=2, **ends, **style))
+    ax.autoscale_view()
 
 
 def _mark_stages(axes: Sequence[plt.Axes], frame: pd.DataFrame) -> None:

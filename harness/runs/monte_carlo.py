@@ -4,7 +4,7 @@ harness/runs/samples.py flown on the farm, their table, Table 9's extremes and t
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import Executor
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -13,7 +13,7 @@ import numpy as np
 import pandas as pd
 
 from harness.common.figures import save_figure
-from harness.common.files import write_csv_atomic, write_json_atomic
+from harness.common.files import write_csv_atomic, write_json_atomic, write_rows_csv_atomic
 from harness.config.gains import PitchGains
 from harness.config.noise_mode import NoiseMode
 from harness.config.study import Study, load_study
@@ -198,14 +198,15 @@ def samples_table(outcomes: Sequence[SampleOutcome]) -> pd.DataFrame:
     return pd.DataFrame([o.row for o in outcomes])
 
 
-def trajectories_table(outcomes: Sequence[SampleOutcome]) -> pd.DataFrame:
-    """trajectories.csv: the decimated time series of every flown sample (the Fig. 15 traces,
-    every FIGURE_EVERY-th step), one row per sample and time, the sample's `index` first."""
-    frames = [o.frame.assign(index=o.row["index"]) for o in outcomes if o.frame is not None]
-    columns = ["index", *FIGURE_COLUMNS]
-    if not frames:
-        return pd.DataFrame(columns=columns)
-    return pd.concat(frames, ignore_index=True)[columns]
+def trajectory_rows(outcomes: Sequence[SampleOutcome]) -> Iterator[tuple[float, ...]]:
+    """trajectories.csv's rows: the decimated time series of every flown sample (the Fig. 15
+    traces, every FIGURE_EVERY-th step), one row per sample and time, the sample's `index`
+    first (under a million, it prints as an int in %.6g)."""
+    for o in outcomes:
+        if o.frame is not None:
+            index = o.row["index"]
+            for values in o.frame[list(FIGURE_COLUMNS)].itertuples(index=False, name=None):
+                yield (index, *values)
 
 
 def envelope_figure(outcomes: Sequence[SampleOutcome], title: str):
@@ -355,7 +356,7 @@ def write_outputs(result: MonteCarloResult, out: Path) -> list[Path]:
     names = ("samples.csv", "summary.json", "envelope.png", "success_map.png", "trajectories.csv")
     paths = [out / name for name in names]
     write_csv_atomic(paths[0], result.table, float_format=None)
-    write_csv_atomic(paths[4], trajectories_table(result.outcomes))
+    write_rows_csv_atomic(paths[4], ("index", *FIGURE_COLUMNS), trajectory_rows(result.outcomes))
     job = result.job
     write_json_atomic(
         paths[1],

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
+from matplotlib.colors import to_rgb
 
 from harness.common.paths import data_dir
 from harness.flight.plots import Trace, drop_figure
@@ -44,6 +45,26 @@ def test_the_smaller_group_of_the_envelope_is_drawn_last_and_visible() -> None:
         return SampleOutcome({"success": success}, frame)
 
     fig = envelope_figure([outcome(False)] * 40 + [outcome(True)] * 2, "t")
-    lines = fig.axes[0].get_lines()
-    assert [ln.get_color() for ln in lines[-2:]] == ["C0", "C0"]  # the 2 successes on top
-    assert lines[-1].get_alpha() == 0.9 and lines[0].get_alpha() == 0.25
+    failed, successful = fig.axes[0].collections  # one collection of lines per group
+    assert len(failed.get_segments()) == 40 and len(successful.get_segments()) == 2
+    assert to_rgb(successful.get_edgecolor()[0]) == to_rgb("C0")  # the 2 successes on top
+    assert successful.get_alpha() == 0.9 and failed.get_alpha() == 0.25
+    assert _legend_labels(fig.axes[0]) == ["failed (40)", "successful (2)"]
+
+
+def test_a_bundle_of_traces_is_drawn_as_its_lines_would_be() -> None:
+    """Alike traces are one collection: the same points, colour, opacity, width and line ends
+    as a line per trace, and the same axis limits."""
+    frames = [_frame(0.0).assign(theta_deg=lambda f, k=k: f.theta_deg * k) for k in (1, 2, 3)]
+    one_each = drop_figure([Trace(f, name, "C3", 0.5, 1.0) for f, name in zip(frames, "abc")])
+    bundle = drop_figure([Trace(f, "a" if i == 0 else "", "C3", 0.5, 1.0) for i, f in
+                          enumerate(frames)])  # fmt: skip
+    assert len(one_each.axes[3].collections) == 0  # labelled traces stay lines
+    (lines,) = bundle.axes[3].collections
+    for segment, frame in zip(lines.get_segments(), frames):
+        np.testing.assert_array_equal(segment, frame[["t_s", "theta_deg"]].to_numpy())
+    assert lines.get_alpha() == 0.5 and list(lines.get_linewidth()) == [1.0]
+    assert lines.get_capstyle() == "projecting" and lines.get_joinstyle() == "round"
+    for panel in range(7):
+        assert bundle.axes[panel].get_xlim() == one_each.axes[panel].get_xlim()
+        assert bundle.axes[panel].get_ylim() == one_each.axes[panel].get_ylim()
