@@ -26,7 +26,10 @@ from defusedxml.ElementTree import DefusedXMLParser
 
 from harness.common.errors import UserError
 from harness.model.interface import check_interface
-from harness.model.jsbsim_adapter import mass_properties  # also silences the JSBSim banner
+from harness.model.jsbsim_adapter import (  # the adapter also silences the JSBSim banner
+    jsbsim_logger,
+    mass_properties,
+)
 
 SCHEMA_TOP, SCHEMA_SYSTEM = "JSBSim.xsd", "JSBSimSystem.xsd"
 ALPHA_SPAN = {"aero/alpha-deg": 180.0, "aero/alpha-rad": math.pi}
@@ -281,24 +284,21 @@ class _CaptureLogger(jsbsim.FGLogger):
 def load_model(folder: Path) -> tuple[jsbsim.FGFDMExec | None, bool, list[Finding]]:
     """Load the model from its JSBSim root and run its initial conditions: (the FDM if it
     loaded, whether the initial conditions ran, JSBSim's errors as findings)."""
-    logger, previous = _CaptureLogger(), jsbsim.get_logger()
-    jsbsim.set_logger(logger)
     main = folder / f"{folder.name}.xml"
     fdm, ran, error = None, False, None
-    try:
-        fdm = jsbsim.FGFDMExec(str(folder.parent), None)
-        fdm.set_debug_level(0)
-        # the folder may sit anywhere: JSBSim is told where the aircraft, engines, systems are
-        paths = (str(folder.parent), str(folder / "Engines"), str(folder / "Systems"))
-        if not fdm.load_model_with_paths(folder.name, *paths):
-            fdm, error = None, "JSBSim could not load the model"
-        else:
-            fdm.run_ic()
-            ran = True
-    except jsbsim.BaseError as exc:
-        error = " ".join(str(exc).split()) or "JSBSim raised an error"
-    finally:
-        jsbsim.set_logger(previous)
+    with jsbsim_logger(_CaptureLogger()) as logger:
+        try:
+            fdm = jsbsim.FGFDMExec(str(folder.parent), None)
+            fdm.set_debug_level(0)
+            # the folder may sit anywhere: JSBSim is told where the aircraft, engines, systems are
+            paths = (str(folder.parent), str(folder / "Engines"), str(folder / "Systems"))
+            if not fdm.load_model_with_paths(folder.name, *paths):
+                fdm, error = None, "JSBSim could not load the model"
+            else:
+                fdm.run_ic()
+                ran = True
+        except jsbsim.BaseError as exc:
+            error = " ".join(str(exc).split()) or "JSBSim raised an error"
     errors = [r for r in logger.records if r[0] >= int(jsbsim.LogLevel.ERROR) and r[3].strip()]
     located = [r for r in errors if r[1]]  # JSBSim's unlocated errors only echo these
     findings = [

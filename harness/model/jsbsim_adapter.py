@@ -126,6 +126,9 @@ class AircraftFileError(UserError):
     """An aircraft folder without what the harness reads from it."""
 
 
+CHECK_IT = "; `pullup-jsb aircraft check %s` lists what is wrong"  # a folder's path
+
+
 def elevon_norm_deg(systems: Path) -> float:
     """Elevon deflection (deg) of a unit `fcs/elevator-cmd-norm`: the gain of
     `fcs/elevator-cmd-deg` in the aircraft's Systems/elevons.xml, its servo travel (the one
@@ -260,7 +263,10 @@ def _main_without_contacts(folder: Path) -> bytes | None:
     """The aircraft's main file with its ground reactions emptied (JSBSim requires the element),
     or None when it has no contacts or another part of the aircraft names a contact property."""
     main = folder / f"{folder.name}.xml"
-    tree = SafeET.parse(main)
+    try:
+        tree = SafeET.parse(main)
+    except (OSError, SafeET.ParseError) as exc:
+        raise AircraftFileError(f"{main} cannot be read ({exc}){CHECK_IT % folder}") from None
     ground = tree.getroot().find("ground_reactions")
     if ground is None or not (len(ground) or ground.get("file")):
         return None
@@ -272,6 +278,18 @@ def _main_without_contacts(folder: Path) -> bytes | None:
     if any(prefix in text for text in texts for prefix in CONTACT_PROPERTY_PREFIXES):
         return None
     return xml
+
+
+@contextmanager
+def jsbsim_logger(logger: jsbsim.FGLogger) -> Iterator[jsbsim.FGLogger]:
+    """JSBSim's messages go to `logger` while the context lasts (a plain `FGLogger` drops
+    them), then to the logger before."""
+    previous = jsbsim.get_logger()
+    jsbsim.set_logger(logger)
+    try:
+        yield logger
+    finally:
+        jsbsim.set_logger(previous)
 
 
 class JSBSimAircraft:
@@ -292,12 +310,21 @@ class JSBSimAircraft:
         self.fdm.set_debug_level(0)
         self.fdm.set_dt(self.dt_s)  # before load_model: filters are discretised at load
         engines, systems = (str(self.root / folder) for folder in ("engine", "systems"))
-        with AirborneCopy(self.root, self.aircraft).aircraft_path() as aircraft_path:
-            loaded = self.fdm.load_model_with_paths(
-                self.aircraft, str(aircraft_path), engines, systems
-            )
+        # JSBSim's own messages would name the airborne copy's temporary file and lines:
+        # `aircraft check` reports them on the aircraft's own files instead
+        with (
+            jsbsim_logger(jsbsim.FGLogger()),
+            AirborneCopy(self.root, self.aircraft).aircraft_path() as path,
+        ):
+            try:
+                loaded = self.fdm.load_model_with_paths(self.aircraft, str(path), engines, systems)
+            except jsbsim.BaseError:
+                loaded = False
         if not loaded:
-            raise RuntimeError(f"JSBSim could not load aircraft {self.aircraft!r}")
+            folder = self.root / "aircraft" / self.aircraft
+            raise AircraftFileError(
+                f"JSBSim could not load aircraft {self.aircraft!r}{CHECK_IT % folder}"
+            )
         pm = self.fdm.get_property_manager()
         self._node = lambda name: pm.get_node(name, False)
         self._truth = [(self._node(n).get_double_value, k) for n, k in TRUTH]

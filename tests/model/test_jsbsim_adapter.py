@@ -9,10 +9,11 @@ from pathlib import Path
 import defusedxml.ElementTree as SafeET
 import pytest
 
+from harness.common.errors import UserError
 from harness.common.paths import jsbsim_root
 from harness.flight.simulation import DropSetup, DropSimulator
 from harness.model import jsbsim_adapter
-from harness.model.jsbsim_adapter import AirborneCopy
+from harness.model.jsbsim_adapter import AirborneCopy, AircraftFileError, JSBSimAircraft
 
 NAME = "tandem_uav"
 
@@ -21,6 +22,12 @@ def _children(main: Path) -> list[str]:
     """The main file's top-level elements as text, but for the ground reactions."""
     top = SafeET.parse(main).getroot()
     return [SafeET.tostring(el) for el in top if el.tag != "ground_reactions"]
+
+
+def _copy(tmp_path: Path) -> Path:
+    folder = tmp_path / "aircraft" / NAME
+    shutil.copytree(jsbsim_root() / "aircraft" / NAME, folder)
+    return folder
 
 
 def test_the_airborne_copy_only_empties_the_ground_reactions_and_is_gone_after_load() -> None:
@@ -38,8 +45,7 @@ def test_the_airborne_copy_only_empties_the_ground_reactions_and_is_gone_after_l
 
 
 def test_contacts_stay_when_a_file_of_the_aircraft_names_their_properties(tmp_path) -> None:
-    folder = tmp_path / "aircraft" / NAME
-    shutil.copytree(jsbsim_root() / "aircraft" / NAME, folder)
+    folder = _copy(tmp_path)
     (folder / "Systems" / "gear.xml").write_text(
         '<system name="gear"><fcs_function name="gear/down"><function>'
         "<property>gear/unit[0]/WOW</property></function></fcs_function></system>"
@@ -49,9 +55,7 @@ def test_contacts_stay_when_a_file_of_the_aircraft_names_their_properties(tmp_pa
 
 
 def test_an_aircraft_without_contacts_loads_from_its_own_folder(tmp_path) -> None:
-    folder = tmp_path / "aircraft" / NAME
-    shutil.copytree(jsbsim_root() / "aircraft" / NAME, folder)
-    main = folder / f"{NAME}.xml"
+    main = _copy(tmp_path) / f"{NAME}.xml"
     text = main.read_text()
     start, end = text.index("<ground_reactions>"), text.index("</ground_reactions>")
     main.write_text(text[:start] + "<ground_reactions/>" + text[end + len("</ground_reactions>") :])
@@ -91,3 +95,25 @@ def test_a_windy_or_moving_start_resets_the_same_instance(simulator, default_gai
     simulator.run(default_gains, DropSetup(wind_speed_mps=6.0))
     simulator.run(default_gains, DropSetup())
     assert simulator.aircraft.fdm is fdm
+
+
+def test_an_unreadable_main_file_is_one_sentence(tmp_path) -> None:
+    main = _copy(tmp_path) / f"{NAME}.xml"
+    main.write_text(main.read_text() + "<oops")
+    with pytest.raises(AircraftFileError, match=r"cannot be read .*aircraft check") as error:
+        JSBSimAircraft(NAME, 0.005, root=tmp_path)
+    assert isinstance(error.value, UserError) and str(main) in str(error.value)
+
+
+def test_a_model_jsbsim_cannot_load_is_one_sentence_and_jsbsim_stays_quiet(
+    tmp_path, capfd
+) -> None:
+    """JSBSim's messages would name the airborne copy's temporary file: the sentence points to
+    `aircraft check`, which reads the aircraft's own files."""
+    main = _copy(tmp_path) / f"{NAME}.xml"
+    main.write_text(main.read_text().replace('file="aerodynamics"', 'file="missing"'))
+    loads = f"could not load aircraft '{NAME}'.*aircraft check"
+    with pytest.raises(AircraftFileError, match=loads):
+        JSBSimAircraft(NAME, 0.005, root=tmp_path)
+    printed = capfd.readouterr()
+    assert printed.out == "" and printed.err == ""
