@@ -149,8 +149,8 @@ def machine_speedup(rounds: int = 7, size: int = 1_000_000) -> float:
 
 
 def c172p_us() -> float:
-    """c172p's bare step here now, µs (`breakdown.versus_c172p`)."""
-    return breakdown.versus_c172p(repeats=5)[1]
+    """c172p's bare step here now, µs (`breakdown.c172p_us`)."""
+    return breakdown.c172p_us(repeats=5)
 
 
 def on_targets_machine(wall_s: float, c172p: float) -> str:

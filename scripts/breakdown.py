@@ -18,7 +18,7 @@ import time
 import xml.etree.ElementTree as ET
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 os.environ.setdefault("JSBSIM_DEBUG", "0")
@@ -64,6 +64,9 @@ class Variant:
     label: str
     root: Path
     aircraft: str
+
+
+C172P = Variant("c172p", Path(jsbsim.get_default_root_dir()), "c172p")
 
 
 def _declared(system: ET.Element) -> dict[str, str]:
@@ -178,7 +181,7 @@ def variants() -> Iterator[list[Variant]]:
             edit(core)
         core.save()
         out.append(Variant("without all of the above", root, core.name))
-        out.append(Variant("c172p (JSBSim's own)", Path(jsbsim.get_default_root_dir()), "c172p"))
+        out.append(replace(C172P, label="c172p (JSBSim's own)"))
         yield out
 
 
@@ -236,12 +239,14 @@ def versus_c172p(**kwargs: int) -> tuple[float, float]:
     """µs/step of the shipped model as a drop loads it (`AirborneCopy`) and of c172p,
     measured interleaved (`measure`)."""
     with AirborneCopy(jsbsim_root(), NAME).aircraft_path() as aircraft_path:
-        models = [
-            Variant(f"model {AS_FLOWN}", aircraft_path.parent, NAME),
-            Variant("c172p", Path(jsbsim.get_default_root_dir()), "c172p"),
-        ]
+        models = [Variant(f"model {AS_FLOWN}", aircraft_path.parent, NAME), C172P]
         (_, ours), (_, c172p) = measure(models, **kwargs)
     return ours, c172p
+
+
+def c172p_us(**kwargs: int) -> float:
+    """µs/step of c172p alone (`measure`): this machine's speed now."""
+    return measure([C172P], **kwargs)[0][1]
 
 
 def table(rows: list[tuple[str, float]]) -> str:

@@ -68,13 +68,12 @@ def drop_figure(traces: Sequence[Trace], title: str = "") -> plt.Figure:
 def _bundles(traces: Sequence[Trace]) -> list[list[Trace]]:
     """Runs of traces drawn alike: each a trace and the unlabelled ones after it in its colour,
     opacity and width (a Monte Carlo's hundreds of runs are a few bundles)."""
+    def style(tr: Trace) -> tuple[str, float, float]:
+        return tr.color, tr.alpha, tr.linewidth
+
     bundles: list[list[Trace]] = []
     for tr in traces:
-        head = bundles[-1][0] if bundles else None
-        alike = head is not None and (head.color, head.alpha, head.linewidth) == (
-            tr.color, tr.alpha, tr.linewidth
-        )
-        if alike and not tr.label:
+        if bundles and not tr.label and style(bundles[-1][0]) == style(tr):
             bundles[-1].append(tr)
         else:
             bundles.append([tr])

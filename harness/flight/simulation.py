@@ -211,7 +211,7 @@ class DropSimulator:
         if record_every < 1:
             raise ValueError(f"record_every must be at least 1, not {record_every}")
         try:
-            return self._run(gains, setup, record and record_every, source)
+            return self._run(gains, setup, record_every if record else 0, source)
         except (ArithmeticError, ValueError) as exc:  # numerical trouble inside our loop
             metrics = DropMetrics(release_alt_m=self._release_alt(setup))
             return DropResult(False, f"diverged: {exc}", metrics, math.nan, 0)
@@ -253,6 +253,7 @@ class DropSimulator:
     def _run(
         self, gains: PitchGains, setup: DropSetup, record: int, source: CommandSource | None
     ) -> DropResult:
+        """`run`'s drop; `record`: keep every how many steps (0: none)."""
         study, sim = self.study, self.study.simulation
         ac = self.aircraft
         hang = setup.hang_time_s if setup.hang_time_s is not None else study.release.hang_time_s

@@ -13,7 +13,12 @@ from harness.common.errors import UserError
 from harness.common.paths import jsbsim_root
 from harness.flight.simulation import DropSetup, DropSimulator
 from harness.model import jsbsim_adapter
-from harness.model.jsbsim_adapter import AirborneCopy, AircraftFileError, JSBSimAircraft
+from harness.model.jsbsim_adapter import (
+    AirborneCopy,
+    AircraftFileError,
+    InitialState,
+    JSBSimAircraft,
+)
 
 NAME = "tandem_uav"
 
@@ -92,9 +97,10 @@ def test_a_windy_or_moving_start_resets_the_same_instance(simulator, default_gai
     (harness/model/canonical_ic.xml) clear what they leave, and the flights that follow stay
     those of a fresh instance (tests/flight/test_simulation.py)."""
     fdm = simulator.aircraft.fdm
-    simulator.run(default_gains, DropSetup(wind_speed_mps=6.0))
-    simulator.run(default_gains, DropSetup())
-    assert simulator.aircraft.fdm is fdm
+    moving = InitialState(600.0, 2.0, -75.0, 80.0, u_mps=3.0, q_dps=5.0)
+    for setup in (DropSetup(wind_speed_mps=6.0), DropSetup(initial=moving), DropSetup()):
+        simulator.run(default_gains, setup)
+        assert simulator.aircraft.fdm is fdm
 
 
 def test_an_unreadable_main_file_is_one_sentence(tmp_path) -> None:
