@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 import os
 import tempfile
+import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -280,16 +281,23 @@ def _main_without_contacts(folder: Path) -> bytes | None:
     return xml
 
 
+QUIET = jsbsim.FGLogger()  # a plain FGLogger drops JSBSim's messages; it lives as long as we do
+_LOGGER_SWAP = threading.RLock()  # JSBSim has one logger a process
+
+
 @contextmanager
 def jsbsim_logger(logger: jsbsim.FGLogger) -> Iterator[jsbsim.FGLogger]:
-    """JSBSim's messages go to `logger` while the context lasts (a plain `FGLogger` drops
-    them), then to the logger before."""
-    previous = jsbsim.get_logger()
-    jsbsim.set_logger(logger)
-    try:
-        yield logger
-    finally:
-        jsbsim.set_logger(previous)
+    """JSBSim's messages go to `logger` while the context lasts, then to the logger before.
+    One thread at a time: two interleaved swaps (threads loading models at once, as a farm on
+    threads does) restore a logger whose context has ended, and JSBSim aborted the process on
+    it (tests/runs/test_monte_carlo.py, a sample whose evaluation raises)."""
+    with _LOGGER_SWAP:
+        previous = jsbsim.get_logger()
+        jsbsim.set_logger(logger)
+        try:
+            yield logger
+        finally:
+            jsbsim.set_logger(previous)
 
 
 class JSBSimAircraft:
@@ -313,7 +321,7 @@ class JSBSimAircraft:
         # JSBSim's own messages would name the airborne copy's temporary file and lines:
         # `aircraft check` reports them on the aircraft's own files instead
         with (
-            jsbsim_logger(jsbsim.FGLogger()),
+            jsbsim_logger(QUIET),
             AirborneCopy(self.root, self.aircraft).aircraft_path() as path,
         ):
             try:
