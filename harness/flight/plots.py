@@ -68,6 +68,7 @@ def drop_figure(traces: Sequence[Trace], title: str = "") -> plt.Figure:
 def _bundles(traces: Sequence[Trace]) -> list[list[Trace]]:
     """Runs of traces drawn alike: each a trace and the unlabelled ones after it in its colour,
     opacity and width (a Monte Carlo's hundreds of runs are a few bundles)."""
+
     def style(tr: Trace) -> tuple[str, float, float]:
         return tr.color, tr.alpha, tr.linewidth
 
@@ -88,9 +89,13 @@ def _draw(ax: plt.Axes, bundle: list[Trace], column: str) -> None:
     if len(bundle) == 1:
         ax.plot(head.frame["t_s"], head.frame[column], lw=head.linewidth, **style)
         return
+    import numpy as np
     from matplotlib.collections import LineCollection
 
-    lines = [tr.frame[["t_s", column]].to_numpy() for tr in bundle]
+    # column by column: a two-column selection costs pandas a new index and frame (1.5 ms)
+    lines = [
+        np.column_stack((tr.frame["t_s"].to_numpy(), tr.frame[column].to_numpy())) for tr in bundle
+    ]
     ends = {"capstyle": "projecting", "joinstyle": "round"}  # as a line (Line2D) draws them
     ax.add_collection(LineCollection(lines, linewidths=head.linewidth, zorder=2, **ends, **style))
     ax.autoscale_view()

@@ -7,6 +7,7 @@ import math
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import Executor
 from dataclasses import asdict, dataclass, field
+from itertools import repeat
 from pathlib import Path
 
 import numpy as np
@@ -203,10 +204,8 @@ def trajectory_rows(outcomes: Sequence[SampleOutcome]) -> Iterator[tuple[float, 
     traces, every FIGURE_EVERY-th step), one row per sample and time, the sample's `index`
     first (under a million, it prints as an int in %.6g)."""
     for o in outcomes:
-        if o.frame is not None:
-            index = o.row["index"]
-            for values in o.frame[list(FIGURE_COLUMNS)].itertuples(index=False, name=None):
-                yield (index, *values)
+        if o.frame is not None:  # column by column: pandas' itertuples costs twice the printing
+            yield from zip(repeat(o.row["index"]), *(o.frame[c].tolist() for c in FIGURE_COLUMNS))
 
 
 def envelope_figure(outcomes: Sequence[SampleOutcome], title: str):
