@@ -7,8 +7,9 @@ ratio, the CPU time of one 30 s drop and simulations per CPU-second, and the mac
 "Bare" is the same flight without the controller: the closed-loop drop's commands, recorded
 once, are written before each `fdm.run()` of a replay from the same reset (the replay ends in
 the drop's final state bit for bit, or the benchmark stops); with the loop's property reads
-after each step (`observe`) it is the floor of any closed loop on the jsbsim binding. Each
-repeat flies the closed loop, the bare replay and the floor back to back (in alternating
+after each step (`observe`) it is the floor of any closed loop on the jsbsim binding; played
+back through the drop's own loop (`DropSimulator.run` with a playback source), it is the loop's
+cost without the controller's. Each repeat flies the four back to back (in alternating
 order): this machine is shared and its speed drifts from minute to minute, so a ratio is taken
 within each repeat and the median printed with the range; times are the best of the repeats.
 
@@ -27,6 +28,7 @@ by scripts/bench_cli.py.
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import statistics
 import sys
@@ -34,7 +36,8 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-from harness.config.study import load_study
+from harness.config.study import Study, load_study
+from harness.flight.controller import Sensed, StagedSource, StageMachine
 from harness.flight.laws import load_gains
 from harness.flight.simulation import DropSetup, DropSimulator, case_scales
 
@@ -74,10 +77,29 @@ def replay(sim: DropSimulator, commands: list[Command], observe: bool = False) -
     return time.process_time() - start
 
 
-def loop_drop(sim: DropSimulator, gains) -> float:
-    """CPU seconds of one closed-loop drop flown for the whole time limit."""
+class Playback(StagedSource):
+    """The recorded drop's commands played back step by step through the drop's own loop, the
+    stage machine advanced on the sensed signals: the loop's work without the controller's."""
+
+    def __init__(self, study: Study, commands: list[Command]) -> None:
+        self.machine = StageMachine(study)
+        self.theta_cmd_deg = math.nan
+        played = iter([command[1:] for command in commands[1:]])  # from the second step on
+        advance, following = self.machine.advance, played.__next__
+
+        def update(s: Sensed) -> tuple[float, float, float]:
+            advance(s.t_s, s.ax_mps2, s.theta_deg, s.ias_mps)
+            return following()
+
+        self.update = update
+
+
+def loop_drop(sim: DropSimulator, gains, commands: list[Command] | None = None) -> float:
+    """CPU seconds of one closed-loop drop flown for the whole time limit (with `commands`,
+    the drop's loop flying them back instead of the controller's)."""
+    source = None if commands is None else Playback(sim.study, commands)
     start = time.process_time()
-    sim.run(gains, DropSetup(stop_when_decided=False))
+    sim.run(gains, DropSetup(stop_when_decided=False), source=source)
     return time.process_time() - start
 
 
@@ -110,21 +132,22 @@ def main() -> int:
     sim = DropSimulator(study)
     gains = load_gains()
     commands, final = recorded_drop(sim, gains)
-    replay(sim, commands)
-    if sim.aircraft.truth() != final:
-        raise SystemExit("the replay did not fly the recorded drop: bare is not the same flight")
-    runs: dict[str, list[float]] = {"loop": [], "bare": [], "floor": []}
+    for fly_back in (lambda: replay(sim, commands), lambda: loop_drop(sim, gains, commands)):
+        fly_back()
+        if sim.aircraft.truth() != final:
+            raise SystemExit("a replay did not fly the recorded drop: it is not the same flight")
     flights = {
         "loop": lambda: loop_drop(sim, gains),
         "bare": lambda: replay(sim, commands),
         "floor": lambda: replay(sim, commands, observe=True),
+        "played": lambda: loop_drop(sim, gains, commands),
     }
+    runs: dict[str, list[float]] = {name: [] for name in flights}
     for i in range(args.repeats):
         for name in flights if i % 2 == 0 else reversed(flights):
             runs[name].append(flights[name]())
     us = {name: min(cpu) / len(commands) * 1e6 for name, cpu in runs.items()}
-    loop_ratio = [lp / b for lp, b in zip(runs["loop"], runs["bare"])]
-    floor_ratio = [f / b for f, b in zip(runs["floor"], runs["bare"])]
+    ratio = {name: [x / b for x, b in zip(cpu, runs["bare"])] for name, cpu in runs.items()}
     drop_ms = min(runs["loop"]) * 1e3
     ours, c172p = breakdown.versus_c172p(repeats=args.repeats)
     there = breakdown.TARGETS_C172P_US / c172p
@@ -132,9 +155,11 @@ def main() -> int:
     print(f"model / c172p bare step:     {ours / c172p:7.2f} x   (target <= 1)")
     print(f"JSBSim step, bare in flight: {us['bare']:7.2f} µs (the drop's commands replayed)")
     print(f"  with the loop's reads:     {us['floor']:7.2f} µs (observe: a Python loop's floor)")
+    print(f"  in the drop's loop:        {us['played']:7.2f} µs (the commands played back)")
     print(f"JSBSim step, closed loop:    {us['loop']:7.2f} µs")
-    print(f"loop / bare in flight:       {spread(loop_ratio)}   (target <= 1.2)")
-    print(f"floor / bare in flight:      {spread(floor_ratio)}")
+    print(f"loop / bare in flight:       {spread(ratio['loop'])}   (target <= 1.2)")
+    print(f"floor / bare in flight:      {spread(ratio['floor'])}")
+    print(f"played back / bare:          {spread(ratio['played'])} (the loop without controller)")
     print(
         f"one {DROP_S:g} s drop:              {drop_ms:7.1f} ms CPU, {drop_ms * there:.1f} ms on "
         f"the targets' machine (c172p {breakdown.TARGETS_C172P_US} µs there)   (target <= 30 ms)"
