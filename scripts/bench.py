@@ -8,10 +8,11 @@ ratio, the CPU time of one 30 s drop and simulations per CPU-second, and the mac
 once, are written before each `fdm.run()` of a replay from the same reset (the replay ends in
 the drop's final state bit for bit, or the benchmark stops); with the loop's property reads
 after each step (`observe`) it is the floor of any closed loop on the jsbsim binding; played
-back through the drop's own loop (`DropSimulator.run` with a playback source), it is the loop's
-cost without the controller's. Each repeat flies the four back to back (in alternating
-order): this machine is shared and its speed drifts from minute to minute, so a ratio is taken
-within each repeat and the median printed with the range; times are the best of the repeats.
+back through the drop's own loop (`DropSimulator.run` with a log replay's `CommandPlayback`),
+it is the loop's cost without the controller's. Each repeat flies the four back to back (in
+alternating order): this machine is shared and its speed drifts from minute to minute, so a
+ratio is taken within each repeat and the median printed with the range; times are the best of
+the repeats.
 
 The absolute figures are also given on the machine the targets were set on, where c172p's bare
 step took 5.3 µs: scaled by the c172p step measured here in the same run.
@@ -28,7 +29,6 @@ by scripts/bench_cli.py.
 from __future__ import annotations
 
 import argparse
-import math
 import os
 import statistics
 import sys
@@ -36,10 +36,10 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-from harness.config.study import Study, load_study
-from harness.flight.controller import Sensed, StagedSource, StageMachine
+from harness.config.study import load_study
 from harness.flight.laws import load_gains
 from harness.flight.simulation import DropSetup, DropSimulator, case_scales
+from harness.runs.replay import CommandPlayback
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import breakdown
@@ -77,27 +77,13 @@ def replay(sim: DropSimulator, commands: list[Command], observe: bool = False) -
     return time.process_time() - start
 
 
-class Playback(StagedSource):
-    """The recorded drop's commands played back step by step through the drop's own loop, the
-    stage machine advanced on the sensed signals: the loop's work without the controller's."""
-
-    def __init__(self, study: Study, commands: list[Command]) -> None:
-        self.machine = StageMachine(study)
-        self.theta_cmd_deg = math.nan
-        played = iter([command[1:] for command in commands[1:]])  # from the second step on
-        advance, following = self.machine.advance, played.__next__
-
-        def update(s: Sensed) -> tuple[float, float, float]:
-            advance(s.t_s, s.ax_mps2, s.theta_deg, s.ias_mps)
-            return following()
-
-        self.update = update
-
-
 def loop_drop(sim: DropSimulator, gains, commands: list[Command] | None = None) -> float:
     """CPU seconds of one closed-loop drop flown for the whole time limit (with `commands`,
     the drop's loop flying them back instead of the controller's)."""
-    source = None if commands is None else Playback(sim.study, commands)
+    source = None
+    if commands is not None:  # a log replay's playback, stage machine and all
+        times, played = zip(*((t, command) for t, *command in commands))
+        source = CommandPlayback(sim.study, times, played)
     start = time.process_time()
     sim.run(gains, DropSetup(stop_when_decided=False), source=source)
     return time.process_time() - start

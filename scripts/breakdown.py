@@ -25,7 +25,7 @@ os.environ.setdefault("JSBSIM_DEBUG", "0")
 import jsbsim
 
 from harness.common.paths import aircraft_dir, jsbsim_root
-from harness.model.jsbsim_adapter import AirborneCopy
+from harness.model.jsbsim_adapter import airborne_aircraft
 
 NAME = "tandem_uav"
 IC = {"ic/h-sl-ft": 2000.0, "ic/vt-kts": 60.0, "ic/theta-deg": 0.0, "ic/psi-true-deg": 0.0}
@@ -33,7 +33,7 @@ DT_S = 1.0 / 200.0
 # c172p's bare step (µs) on the machine the speed targets were set on: the unit that carries a
 # target in seconds over to this machine (scaled by c172p's step measured here, same run)
 TARGETS_C172P_US = 5.3
-AS_FLOWN = "(as a drop flies it)"  # the model without its contacts (AirborneCopy)
+AS_FLOWN = "(as a drop flies it)"  # the model without its contacts (airborne_aircraft)
 
 # Aerodynamic term groups: a term is a <product> holding a coefficient table.
 AERO_GROUPS: dict[str, Callable[[ET.Element], bool]] = {
@@ -236,9 +236,9 @@ def breakdown(**kwargs: int) -> list[tuple[str, float]]:
 
 
 def versus_c172p(**kwargs: int) -> tuple[float, float]:
-    """µs/step of the shipped model as a drop loads it (`AirborneCopy`) and of c172p,
+    """µs/step of the shipped model as a drop loads it (`airborne_aircraft`) and of c172p,
     measured interleaved (`measure`)."""
-    with AirborneCopy(jsbsim_root(), NAME).aircraft_path() as aircraft_path:
+    with airborne_aircraft(jsbsim_root(), NAME) as aircraft_path:
         models = [Variant(f"model {AS_FLOWN}", aircraft_path.parent, NAME), C172P]
         (_, ours), (_, c172p) = measure(models, **kwargs)
     return ours, c172p

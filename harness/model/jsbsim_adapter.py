@@ -224,40 +224,35 @@ CANONICAL_IC = Path(__file__).with_name("canonical_ic.xml")
 CONTACT_PROPERTY_PREFIXES = ("gear/", "contact/")  # JSBSim's properties of the contacts
 
 
-class AirborneCopy:
-    """The aircraft as a drop loads it: without its ground contacts, when its main file has
-    some and no file of the aircraft names a contact's property (a gear-retraction system,
-    say); else as it is.
+@contextmanager
+def airborne_aircraft(root: Path, aircraft: str) -> Iterator[Path]:
+    """The aircraft folder a drop loads from while the context lasts (JSBSim reads the files at
+    load): the aircraft without its ground contacts, when its main file has some and no file of
+    the aircraft names a contact's property (a gear-retraction system, say); else as it is.
 
     A drop ends when the CG reaches the ground (harness/flight/simulation.py): the contacts
     exist for JSBSim's own tools (landing, resting). Airborne, they add no force, but JSBSim
     still finds each one's height above the ground every step (about 8 % of a drop's step); an
     airborne flight without them is bit for bit the same. A failing drop that hits the ground
     loses the contacts' spring forces over its last steps, when a point of the structure is
-    already below the ground and the CG not yet."""
+    already below the ground and the CG not yet.
 
-    def __init__(self, root: Path, aircraft: str) -> None:
-        self.root, self.aircraft = root, aircraft
-        self.main_xml = _main_without_contacts(root / "aircraft" / aircraft)
-
-    @contextmanager
-    def aircraft_path(self) -> Iterator[Path]:
-        """The aircraft folder to load from while the context lasts (JSBSim reads the files at
-        load): `root/aircraft` itself when the contacts stay, else the `aircraft` folder of a
-        temporary root holding the main file without them and every other file of the
-        aircraft as a link to the original, removed on exit."""
-        if self.main_xml is None:
-            yield self.root / "aircraft"
-            return
-        folder, main = self.root / "aircraft" / self.aircraft, f"{self.aircraft}.xml"
-        with tempfile.TemporaryDirectory(prefix="pullup-airborne-") as tmp:
-            copy = Path(tmp) / "aircraft" / self.aircraft
-            copy.mkdir(parents=True)
-            for entry in folder.iterdir():
-                if entry.name != main:
-                    (copy / entry.name).symlink_to(entry.resolve(), entry.is_dir())
-            (copy / main).write_bytes(self.main_xml)
-            yield copy.parent
+    Without contacts, the folder is the `aircraft` folder of a temporary root holding the main
+    file without them and every other file of the aircraft as a link to the original, removed
+    on exit; else `root/aircraft` itself."""
+    folder, main = root / "aircraft" / aircraft, f"{aircraft}.xml"
+    main_xml = _main_without_contacts(folder)
+    if main_xml is None:
+        yield root / "aircraft"
+        return
+    with tempfile.TemporaryDirectory(prefix="pullup-airborne-") as tmp:
+        copy = Path(tmp) / "aircraft" / aircraft
+        copy.mkdir(parents=True)
+        for entry in folder.iterdir():
+            if entry.name != main:
+                (copy / entry.name).symlink_to(entry.resolve(), entry.is_dir())
+        (copy / main).write_bytes(main_xml)
+        yield copy.parent
 
 
 def _main_without_contacts(folder: Path) -> bytes | None:
@@ -312,8 +307,8 @@ class JSBSimAircraft:
         self._load()
 
     def _load(self) -> None:
-        """A fresh FGFDMExec with the aircraft as a drop flies it (`AirborneCopy`), and the
-        property nodes the loop reads."""
+        """A fresh FGFDMExec with the aircraft as a drop flies it (`airborne_aircraft`), and
+        the property nodes the loop reads."""
         self.fdm = jsbsim.FGFDMExec(str(self.root), None)
         self.fdm.set_debug_level(0)
         self.fdm.set_dt(self.dt_s)  # before load_model: filters are discretised at load
@@ -322,7 +317,7 @@ class JSBSimAircraft:
         # `aircraft check` reports them on the aircraft's own files instead
         with (
             jsbsim_logger(QUIET),
-            AirborneCopy(self.root, self.aircraft).aircraft_path() as path,
+            airborne_aircraft(self.root, self.aircraft) as path,
         ):
             try:
                 loaded = self.fdm.load_model_with_paths(self.aircraft, str(path), engines, systems)
@@ -516,7 +511,7 @@ class JSBSimAircraft:
             psi_deg=0.0,
             u_mps=tas_mps * math.cos(alpha),
             w_mps=tas_mps * math.sin(alpha),
-            ground_alt_m=altitude_m - 1000.0,  # any contacts kept (AirborneCopy) stay clear
+            ground_alt_m=altitude_m - 1000.0,  # any contacts kept (airborne_aircraft) stay clear
         )
         self.reset(initial, Scales(deadzone_deg=0.0))  # trim the airframe, not the servo
         with self._frozen():

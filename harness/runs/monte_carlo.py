@@ -202,7 +202,7 @@ def samples_table(outcomes: Sequence[SampleOutcome]) -> pd.DataFrame:
 def trajectory_rows(outcomes: Sequence[SampleOutcome]) -> Iterator[tuple[float, ...]]:
     """trajectories.csv's rows: the decimated time series of every flown sample (the Fig. 15
     traces, every FIGURE_EVERY-th step), one row per sample and time, the sample's `index`
-    first (under a million, it prints as an int in %.6g)."""
+    first (it prints as an int in %.6g below a million, the study's limit on runs)."""
     for o in outcomes:
         if o.frame is not None:  # column by column: pandas' itertuples costs twice the printing
             yield from zip(repeat(o.row["index"]), *(o.frame[c].tolist() for c in FIGURE_COLUMNS))

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -234,18 +235,24 @@ class CommandPlayback(StagedSource):
     t_s: command times (s since release); commands: rows of (elevator deg, aileron deg,
     throttle 0..1)."""
 
-    def __init__(self, study: Study, t_s: np.ndarray, commands: np.ndarray) -> None:
+    def __init__(
+        self, study: Study, t_s: Sequence[float], commands: Sequence[Sequence[float]]
+    ) -> None:
         self.machine = StageMachine(study)
         self.theta_cmd_deg = math.nan
-        self._t = np.asarray(t_s, dtype=float)
+        self._t = [float(t) for t in t_s]
         self._commands = [tuple(float(x) for x in row) for row in commands]
+        self._due = 1  # the first command whose time has not come yet
 
     def update(self, sensed: Sensed) -> tuple[float, float, float]:
-        """Advance the stage machine; return the held log command at the sensed time."""
+        """Advance the stage machine; return the held log command at the sensed time (a drop's
+        sensed times only grow, so the held command only moves forward)."""
         s = sensed
         self.machine.advance(s.t_s, s.ax_mps2, s.theta_deg, s.ias_mps)
-        i = int(np.searchsorted(self._t, s.t_s + 1e-9, side="right")) - 1
-        return self._commands[max(i, 0)]
+        t, now = self._t, s.t_s + 1e-9
+        while self._due < len(t) and t[self._due] <= now:
+            self._due += 1
+        return self._commands[self._due - 1]
 
 
 def playback(log: Flight, study: Study) -> CommandPlayback:

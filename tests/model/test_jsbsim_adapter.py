@@ -1,5 +1,5 @@
 """The JSBSim boundary's airborne copy: a drop loads the aircraft without its ground contacts
-(harness/model/jsbsim_adapter.py `AirborneCopy`) and flies bit for bit as with them."""
+(harness/model/jsbsim_adapter.py `airborne_aircraft`) and flies bit for bit as with them."""
 
 from __future__ import annotations
 
@@ -14,10 +14,10 @@ from harness.common.paths import jsbsim_root
 from harness.flight.simulation import DropSetup, DropSimulator
 from harness.model import jsbsim_adapter
 from harness.model.jsbsim_adapter import (
-    AirborneCopy,
     AircraftFileError,
     InitialState,
     JSBSimAircraft,
+    airborne_aircraft,
 )
 
 NAME = "tandem_uav"
@@ -37,7 +37,7 @@ def _copy(tmp_path: Path) -> Path:
 
 def test_the_airborne_copy_only_empties_the_ground_reactions_and_is_gone_after_load() -> None:
     folder = jsbsim_root() / "aircraft" / NAME
-    with AirborneCopy(jsbsim_root(), NAME).aircraft_path() as path:
+    with airborne_aircraft(jsbsim_root(), NAME) as path:
         copy = path / NAME
         assert path != jsbsim_root() / "aircraft"
         ground = SafeET.parse(copy / f"{NAME}.xml").getroot().find("ground_reactions")
@@ -55,7 +55,7 @@ def test_contacts_stay_when_a_file_of_the_aircraft_names_their_properties(tmp_pa
         '<system name="gear"><fcs_function name="gear/down"><function>'
         "<property>gear/unit[0]/WOW</property></function></fcs_function></system>"
     )
-    with AirborneCopy(tmp_path, NAME).aircraft_path() as path:
+    with airborne_aircraft(tmp_path, NAME) as path:
         assert path == tmp_path / "aircraft"
 
 
@@ -64,7 +64,7 @@ def test_an_aircraft_without_contacts_loads_from_its_own_folder(tmp_path) -> Non
     text = main.read_text()
     start, end = text.index("<ground_reactions>"), text.index("</ground_reactions>")
     main.write_text(text[:start] + "<ground_reactions/>" + text[end + len("</ground_reactions>") :])
-    with AirborneCopy(tmp_path, NAME).aircraft_path() as path:
+    with airborne_aircraft(tmp_path, NAME) as path:
         assert path == tmp_path / "aircraft"
 
 
