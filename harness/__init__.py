@@ -13,9 +13,23 @@ says which; tests/test_layers.py checks it):
 - `tuning`  the drop problem and the tuning job
 - `studies` plans of many runs and their reports
 - `view`    the browser pages
+- `api`     the library API: the commands as Python functions (docs/api.md), re-exported here
 - `cli`     the `pullup-jsb` command
 
 docs/design.md describes the architecture and the data flow from the CLI to JSBSim.
 """
 
 __version__ = "0.1.0"
+
+API = ("fly", "monte_carlo", "tune", "replay", "tune_history")
+"""The functions of `harness.api` that `harness` re-exports (`harness.fly(...)`)."""
+
+
+def __getattr__(name: str) -> object:
+    """`harness.fly` and the other API functions, imported on first use (the command line
+    imports `harness` without loading the library)."""
+    if name in API:
+        from harness import api
+
+        return getattr(api, name)
+    raise AttributeError(f"module 'harness' has no attribute {name!r}")

@@ -21,8 +21,9 @@ ALLOWED = {
     "tuning": {"common", "config", "model", "flight", "runs", "nsga2"},
     "studies": {"common", "config", "model", "flight", "logs", "runs", "nsga2", "tuning"},
     "view": {"common", "config", "model", "flight", "logs", "runs", "nsga2", "tuning", "studies"},
+    "api": {"common", "config", "model", "flight", "logs", "runs", "nsga2", "tuning"},
     "cli": {"common", "config", "model", "flight", "logs", "runs", "nsga2", "tuning", "studies",
-            "view"},
+            "view", "api"},
 }
 
 

@@ -47,6 +47,7 @@ def _quiet_exit_on_broken_pipe() -> None:
     os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # no error at the exit flush
     sys.exit(EXIT_BROKEN_PIPE)
 
+
 F = TypeVar("F", bound=Callable[..., object])
 
 # Options several commands share.
@@ -70,6 +71,10 @@ SchedulerOption = Annotated[
 ]
 
 
+AcmiOption = Annotated[
+    Path | None,
+    typer.Option(help="Also write the flight as a Tacview ACMI 2.2 file (--force replaces it)."),
+]
 ForceOption = Annotated[
     bool, typer.Option("--force", help="Replace an earlier run of this command in OUT.")
 ]

@@ -8,6 +8,7 @@ import typer
 
 from harness.cli import app
 from harness.cli.common import (
+    AcmiOption,
     ForceOption,
     GainsOption,
     LawOption,
@@ -24,7 +25,7 @@ from harness.config.noise_mode import NoiseMode
 if TYPE_CHECKING:  # the library is imported by the command itself, when it runs
     from rich.table import Table
 
-    from harness.runs.drop import DropOutcome
+    from harness.api import Drop
     from harness.runs.samples import SampleRef
 
 
@@ -61,15 +62,16 @@ def run_drop(
     force: ForceOption = False,
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object only.")] = False,
     plot: Annotated[bool, typer.Option(help="Write drop.png (--no-plot skips the figure).")] = True,
+    acmi: AcmiOption = None,
 ) -> None:
     """Simulate one airdrop and the four-stage pull-up; write timeseries.csv, summary.json and
     drop.png (the paper's Fig. 16 panels) into OUT. With --mc-seed and --mc-index, fly that
-    `monte-carlo` sample (its draws replace the case, wind, turbulence and seed options)."""
+    `monte-carlo` sample (its draws replace the case, wind, turbulence and seed options).
+    --acmi FILE also writes the flight for Tacview (ACMI 2.2)."""
     import json
 
-    from harness.common.files import staged_output
+    from harness.api import fly
     from harness.flight.simulation import DropSetup
-    from harness.runs.drop import DropJob, run_drop_job, write_drop_outputs
 
     setup = DropSetup(
         release_alt_m=release_alt,
@@ -82,21 +84,18 @@ def run_drop(
     mc = _sample_ref(mc_seed, mc_index, mc_noise)
     if mc is not None:
         case = f"Monte Carlo seed {mc.seed} sample {mc.index}"
-    with staged_output(out, "run-drop", force) as stage:
-        outcome = run_drop_job(DropJob(study, gains, case, setup, mc, law))
-        title = f"pull-up drop, {case} case"
-        paths = write_drop_outputs(outcome, stage.path, title=title, plot=plot)
-    paths = stage.final(paths)
+    drop = fly(study, gains, law=law, case=case, setup=setup, mc_seed=mc_seed, mc_index=mc_index,
+               mc_noise=mc_noise.value, out=out, force=force, plot=plot, acmi=acmi)  # fmt: skip
     if as_json:
-        typer.echo(json.dumps(outcome.result.summary()))
-        print_sources(outcome.study, stderr=True)  # stdout holds the JSON object alone
+        typer.echo(json.dumps(drop.result.summary()))
+        print_sources(drop.study, stderr=True)  # stdout holds the JSON object alone
     else:
-        print_sources(outcome.study)
-        console().print(metrics_table(outcome, case))
-        for path in paths:
+        print_sources(drop.study)
+        console().print(metrics_table(drop, case))
+        for path in drop.paths:
             console().print(f"wrote {path}")
         print_view_hint(out)
-    if not outcome.result.success:
+    if not drop.success:
         raise typer.Exit(1)
 
 
@@ -110,10 +109,10 @@ def _sample_ref(seed: int | None, index: int | None, noise: NoiseMode) -> "Sampl
     return SampleRef(seed, index, noise)
 
 
-def metrics_table(outcome: "DropOutcome", case: str) -> "Table":
+def metrics_table(drop: "Drop", case: str) -> "Table":
     """The drop's metrics beside the success limits, and its stage entry times."""
-    s, limits = outcome.result.summary(), outcome.study.success
-    verdict = "[green]success[/]" if outcome.result.success else f"[red]failed[/]: {s['reason']}"
+    s, limits = drop.result.summary(), drop.study.success
+    verdict = "[green]success[/]" if drop.success else f"[red]failed[/]: {s['reason']}"
     table = titled_table(f"drop, {case} case: {verdict}", ("metric", "value", "limit", "at t (s)"))
     rows = (
         ("a_z,max (m/s²)", "az_max_mps2", limits.az_max_mps2, "t_az_max_s"),

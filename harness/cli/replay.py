@@ -9,6 +9,7 @@ import typer
 
 from harness.cli import app
 from harness.cli.common import (
+    AcmiOption,
     ForceOption,
     GainsOption,
     StudyOption,
@@ -58,15 +59,20 @@ def replay_command(
         Path | None, typer.Option(help="Output folder (default runs/replay/LOGNAME-MODE).")
     ] = None,
     force: ForceOption = False,
+    acmi: AcmiOption = None,
 ) -> None:
     """Replay LOG against the simulation started from the log's own release state; print the
-    paper's Table 10 and write comparison.csv, fit.csv and overlay.png into OUT."""
+    paper's Table 10 and write comparison.csv, fit.csv and overlay.png into OUT (--acmi FILE:
+    both sides for Tacview)."""
     from harness.common.files import staged_output
     from harness.config.study import load_study
     from harness.flight.laws import check_gains, load_gains
+    from harness.runs.acmi import check_acmi_path, write_acmi
     from harness.runs.replay import Wind, read_replay_log, replay, write_outputs
 
     wind = Wind(wind_speed, wind_from)
+    if acmi is not None:
+        check_acmi_path(acmi, force)
     out = out or Path("runs/replay") / f"{log.stem}-{mode.value}"
     with staged_output(out, "replay", force) as stage:
         the_study = load_study(study)
@@ -76,6 +82,9 @@ def replay_command(
         flight_log = read_replay_log(log, format.value, mapping)
         rp = replay(flight_log, the_study, the_gains, mode.value, wind, log.name)
         paths = stage.final(write_outputs(rp, stage.path))
+    if acmi is not None:
+        sides = [("simulation", rp.sim.frame), ("flight log", rp.log.frame)]
+        paths.append(write_acmi(acmi, sides, the_study, f"replay of {rp.name}"))
     console().print(table10(rp))
     console().print(fit_table(rp))
     for path in paths:

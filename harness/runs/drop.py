@@ -56,12 +56,25 @@ def run_drop_job(job: DropJob) -> DropOutcome:
     or the Monte Carlo sample it names (flown exactly as `monte-carlo` flew it)."""
     study = load_study(job.study_path)
     gains = load_gains(job.gains_path, job.law)
+    return fly_drop(study, gains, job.case, job.setup, job.mc_sample)
+
+
+def fly_drop(
+    study: Study,
+    gains: PitchGains,
+    case: str = "nominal",
+    setup: DropSetup | None = None,
+    mc_sample: SampleRef | None = None,
+) -> DropOutcome:
+    """Validate and fly one drop of loaded inputs, recording its time series: the case and
+    setup, or the Monte Carlo sample `mc_sample` names (flown exactly as `monte-carlo` flew it)."""
     check_gains(study, gains)
-    if job.mc_sample is not None:
-        setup = sample_setup(study, gains, job.mc_sample)
+    if mc_sample is not None:
+        setup = sample_setup(study, gains, mc_sample)
     else:
-        check_setup(study, job.setup)
-        setup = replace(job.setup, factor=case_factor(study, job.case))
+        setup = setup or DropSetup()
+        check_setup(study, setup)
+        setup = replace(setup, factor=case_factor(study, case))
     result = DropSimulator(study).run(gains, setup, record=True)
     return DropOutcome(study, gains, result)
 

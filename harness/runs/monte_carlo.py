@@ -4,6 +4,7 @@ harness/runs/samples.py flown on the farm, their table, Table 9's extremes and t
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import Executor
 from dataclasses import asdict, dataclass, field
@@ -326,11 +327,25 @@ def run_monte_carlo(
     on_start: Callable[[int], None] = lambda total: None,
     on_done: Callable[[int], None] = lambda n: None,
 ) -> MonteCarloResult:
-    """Draw and fly the job's samples; `on_start(total)` once, then `on_done(k)` per chunk."""
-    import time
-
+    """Load the job's study and gains, draw and fly its samples; `on_start(total)` once, then
+    `on_done(k)` per chunk."""
     started = time.perf_counter()
     study, gains = load_inputs(job.study_path, job.gains_path, job.law)
+    return fly_monte_carlo(study, gains, job, on_start, on_done, started)
+
+
+def fly_monte_carlo(
+    study: Study,
+    gains: PitchGains,
+    job: MonteCarloJob,
+    on_start: Callable[[int], None] = lambda total: None,
+    on_done: Callable[[int], None] = lambda n: None,
+    started: float | None = None,
+) -> MonteCarloResult:
+    """Draw and fly the job's samples with a loaded study and gains (the job's own paths and
+    law unused); the wall time counts from `started` (a `time.perf_counter()`, default now)."""
+    started = time.perf_counter() if started is None else started
+    check_gains(study, gains)
     runs = job.runs if job.runs is not None else study.monte_carlo.runs
     make_executor = executor_factory(study, job.workers, job.scheduler)
     samples = draw_samples(study, gains, job.seed, runs, job.noise)
