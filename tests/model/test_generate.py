@@ -7,10 +7,11 @@ from __future__ import annotations
 import importlib.util
 import json
 import re
+import subprocess
+import sys
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
-import numpy as np
 import pytest
 from typer.testing import CliRunner
 
@@ -27,6 +28,7 @@ from harness.model.generate.folder import (
     study_speeds,
 )
 from harness.model.generate.geometry import GeometryError, load_geometry, parse_geometry
+from tests.model.regeneration import BLAS_VARIANTS, assert_same_file, environment
 
 try:
     import tomllib
@@ -224,20 +226,19 @@ def test_cli_unreachable_static_margin_is_exit_2(tmp_path: Path) -> None:
     assert "battery_6s" in result.stderr and not (tmp_path / "tandem_uav").exists()
 
 
-def _numbers(text: str) -> np.ndarray:
-    return np.array([float(t) for t in re.findall(r"-?\d+\.?\d*(?:[eE][-+]?\d+)?", text)])
-
-
 @pytest.mark.aerogen
 @pytest.mark.skipif(not _has("aerosandbox", "optvl", "pythrust"), reason="needs [aerogen]")
-def test_wingtail_regenerates_from_its_geometry_file(tmp_path: Path) -> None:
+@pytest.mark.parametrize("variant", list(BLAS_VARIANTS))
+def test_wingtail_regenerates_from_its_geometry_file(tmp_path: Path, variant: str) -> None:
     """`aircraft new` on the shipped geometry file rewrites the committed folder: every file
-    byte for byte but the main file's creation date, and the same starter study."""
+    byte for byte (propeller.png by its pixels) but the main file's creation date, and the same
+    starter study; under the default BLAS and under one thread on another kernel."""
     out = tmp_path / "wingtail_uav"
     study = tmp_path / "study.toml"
-    result = runner.invoke(app, ["aircraft", "new", "--geometry", str(WINGTAIL), "--out",
-                                 str(out), "--study-out", str(study)])
-    assert result.exit_code == 0, result.output
+    cmd = [sys.executable, "-m", "harness.cli", "aircraft", "new", "--geometry", str(WINGTAIL),
+           "--out", str(out), "--study-out", str(study)]
+    result = subprocess.run(cmd, capture_output=True, text=True, env=environment(variant))
+    assert result.returncode == 0, result.stdout + result.stderr
     committed = aircraft_dir("wingtail_uav")
     names = sorted(p.relative_to(committed) for p in committed.rglob("*") if p.is_file()
                    and p.name != ".pullup-jsb.json")
@@ -245,10 +246,11 @@ def test_wingtail_regenerates_from_its_geometry_file(tmp_path: Path) -> None:
                            and p.name != ".pullup-jsb.json")
     date = re.compile(r"<filecreationdate>.*</filecreationdate>")
     for rel in names:
-        a, b = (committed / rel).read_bytes(), (out / rel).read_bytes()
         if rel.name == "wingtail_uav.xml":
-            a, b = (date.sub("", x.decode()) for x in (a, b))
-        assert a == b, rel
+            a, b = (date.sub("", p.read_text()) for p in (committed / rel, out / rel))
+            assert a == b, rel
+        else:
+            assert_same_file(committed / rel, out / rel)
     assert study.read_text() == (data_dir() / "studies" / "wingtail_uav.toml").read_text()
 
 

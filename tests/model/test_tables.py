@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import contextlib
 import csv
 import importlib.util
 import json
@@ -14,20 +13,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from tests.model.regeneration import BLAS_VARIANTS, assert_same_file, environment
+
 REPO = Path(__file__).resolve().parents[2]
 AERO_XML = REPO / "aircraft" / "tandem_uav" / "aerodynamics.xml"
 MAIN_XML = REPO / "aircraft" / "tandem_uav" / "tandem_uav.xml"
 GEOMETRY = REPO / "data" / "aero" / "geometry.json"
-REL_TOL, ABS_TOL = 1e-6, 1e-9
-
-
-def _numbers(text: str) -> list[float]:
-    """All numeric tokens of a text [-]."""
-    out = []
-    for tok in text.replace(",", " ").split():
-        with contextlib.suppress(ValueError):
-            out.append(float(tok))
-    return out
 
 
 def _alpha_rows(table: ET.Element) -> np.ndarray:
@@ -148,50 +139,23 @@ def test_documented_static_margin_is_that_of_the_tables() -> None:
     assert geo["x_np_m"] > geo["x_cg_m"]
 
 
-def _compare(committed: Path, fresh: Path) -> None:
-    """Numeric tokens equal within REL_TOL/ABS_TOL; non-numeric text identical."""
-    a, b = committed.read_text(), fresh.read_text()
-    na, nb = _numbers(a), _numbers(b)
-    assert len(na) == len(nb), committed
-    assert np.allclose(na, nb, rtol=REL_TOL, atol=ABS_TOL), committed
-
-
 def _generated_files(root: Path) -> list[Path]:
-    """The airframe generator's CSV/JSON/XML files, relative to the root."""
-    names = ("static.csv", "beta.csv", "elevon_left.csv", "elevon_right.csv", "damping.csv",
-             "geometry.json")
-    rel = [Path("data/aero") / n for n in names]
-    ac = Path("aircraft/tandem_uav")
-    rel += [ac / "aerodynamics.xml", ac / "tandem_uav.xml"]
-    return sorted(rel)
+    """Every file scripts/generate_tables.py writes, relative to the root."""
+    return sorted(p.relative_to(root) for p in root.rglob("*") if p.is_file())
 
 
 @pytest.mark.aerogen
-def test_regeneration_matches_committed(tmp_path: Path) -> None:
-    """Regenerating with scripts/generate_tables.py reproduces every committed table.
-
-    Tolerance: every numeric token within rel 1e-6 / abs 1e-9 (numpy.allclose) of the
-    committed value. Only the generated blocks of tandem_uav.xml are compared.
-    """
-    for mod in ("aerosandbox", "optvl"):
+@pytest.mark.parametrize("variant", list(BLAS_VARIANTS))
+def test_regeneration_matches_committed(tmp_path: Path, variant: str) -> None:
+    """Regenerating with scripts/generate_tables.py reproduces every committed table byte for
+    byte (propeller.png by its pixels), under the default BLAS and under one thread on another
+    kernel: the write rule (harness/model/generate/writers.py) leaves no machine round-off."""
+    for mod in ("aerosandbox", "optvl", "pythrust"):
         if importlib.util.find_spec(mod) is None:
             pytest.skip(f"{mod} not installed (pip install .[aerogen])")
-    if (REPO / "scripts" / "tables" / "propeller.py").exists():
-        cmd = [sys.executable, str(REPO / "scripts" / "generate_tables.py"), "--out", str(tmp_path)]
-        subprocess.run(cmd, check=True, capture_output=True)
-    else:
-        sys.path.insert(0, str(REPO / "scripts"))
-        from tables import airframe
-
-        airframe.generate(tmp_path)
-    for rel in _generated_files(REPO):
-        if rel.name == "tandem_uav.xml":
-            for blk in ("metrics", "mass_balance", "external_reactions"):
-                ca, cb = (ET.parse(p).getroot().find(blk) for p in (REPO / rel, tmp_path / rel))
-                assert np.allclose(_numbers(ET.tostring(ca, encoding="unicode")),
-                                   _numbers(ET.tostring(cb, encoding="unicode")),
-                                   rtol=REL_TOL, atol=ABS_TOL)
-            continue
-        _compare(REPO / rel, tmp_path / rel)
-    with (tmp_path / "data" / "aero" / "static.csv").open() as fh:
-        assert next(csv.reader(fh))[0] == "alpha_deg"
+    cmd = [sys.executable, str(REPO / "scripts" / "generate_tables.py"), "--out", str(tmp_path)]
+    subprocess.run(cmd, check=True, capture_output=True, env=environment(variant))
+    written = _generated_files(tmp_path)
+    assert Path("data/aero/static.csv") in written and len(written) == 13
+    for rel in written:
+        assert_same_file(REPO / rel, tmp_path / rel)

@@ -49,7 +49,7 @@ def generate_airframe(geo: Geometry, tables_dir: Path, folder: Path,
     aircraft `folder`; `generated_by` names the generator in the files."""
     propulsion.check_database(geo)  # fail on a bad propeller or motor before the long part
     des = airframe.design(geo)
-    tab = airframe.make_tables(geo, des)
+    tab = writers.quantized_tables(airframe.make_tables(geo, des))
     files = writers.write_csvs(geo, tables_dir, tab)
     files.append(writers.write(tables_dir / "geometry.json", writers.geometry_json(geo, des, tab)))
     files.append(writers.write(tables_dir / "README.md", writers.tables_readme(geo, generated_by)))

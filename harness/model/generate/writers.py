@@ -1,7 +1,25 @@
 """Text of the generated airframe files: tidy CSV tables, geometry.json, aerodynamics.xml and the
 generated <metrics> / <mass_balance> blocks of the main aircraft file.
 
-Every number passes through `fmt` (9 significant digits, no -0), so the output is byte-stable.
+The files depend on the geometry file and the pinned tools only, not on the machine (CPU, BLAS
+kernel, thread count), whose round-off differs in the last bits (measured: up to 4e-14 of a
+table's largest entry between two machines, 3e-17 in a table that is zero in exact
+arithmetic). The write rule, stated once here and in docs/aircraft-interface.md:
+
+- Coefficient tables (`quantized_tables`, one table = one coefficient over all its alpha and
+  deflection breakpoints, a CSV column): every entry is rounded to TABLE_DIGITS significant
+  digits at the table's scale S (its largest |entry|), i.e. to a multiple of
+  10**(floor(log10 S) - TABLE_DIGITS + 1). That step, 1e-6..1e-5 of S, is three orders below
+  what the buildup resolves (NeuralFoil and AVL agree with each other to ~1e-3) and eight
+  above the round-off, so a regeneration elsewhere lands on the same step except with a
+  probability of ~1e-8 an entry. An entry below half a step is written 0 (the round-off-zero
+  tolerance, 5e-7 S at most); a table with S below TABLE_FLOOR is round-off in full and all 0.
+  The rounded tables are the ones every file (CSV, aerodynamics.xml, the margins of
+  geometry.json) is written from, so they agree with each other exactly.
+- geometry.json's numbers (`_rounded`): SCALAR_DIGITS significant digits, |v| < SCALAR_FLOOR
+  written 0 (a trim residual of 1e-12 is the Newton iteration's round-off).
+- Every other number (breakpoints, geometry, masses, the main file's blocks) passes through
+  `fmt`: 9 significant digits, no -0.
 """
 
 from __future__ import annotations
@@ -39,17 +57,66 @@ RATE_OF = {"p": ("aero/bi2vel", "velocities/p-aero-rad_sec"),
            "q": ("aero/ci2vel", "velocities/q-aero-rad_sec"),
            "r": ("aero/bi2vel", "velocities/r-aero-rad_sec")}
 IND = "          "
-#: Coefficient values below this [-] are rounding noise, not physics: a symmetric aircraft's
-#: lateral coefficients at beta = 0 come out of the buildup as about 1e-17, where a real
-#: coefficient is 1e-4 or more. A table with no value above it is not written (it adds nothing
-#: but a lookup per step).
-NEGLIGIBLE_COEFFICIENT = 1e-12
+#: Significant digits of a coefficient table at its own scale (module docstring): the step
+#: 1e-6..1e-5 of the table's largest |entry| is far below the buildup's ~1e-3 accuracy and far
+#: above the machines' round-off (4e-14 of it).
+TABLE_DIGITS = 6
+#: A coefficient table whose largest |entry| [-] is below this is round-off in full, written 0
+#: and, in aerodynamics.xml, not written at all (it adds nothing but a lookup per step): a
+#: symmetric aircraft's CY, Cl, Cn at beta = 0 come out of the buildup at about 1e-17, the
+#: smallest real table of the shipped aircraft has entries of 1e-2.
+TABLE_FLOOR = 1e-9
+#: Significant digits of geometry.json's numbers: the geometry file's values and the reference
+#: values the main file repeats to 1e-6 relative, trim, stall and AVL figures to 1e-7.
+SCALAR_DIGITS = 7
+#: A geometry.json number below this (in its SI unit or dimensionless) is round-off: the trim's
+#: Cm residual (1e-12 after the Newton iteration); every real figure is above 1e-4.
+SCALAR_FLOOR = 1e-9
 
 
 def fmt(v: float) -> str:
     """Fixed float format for every generated number (9 significant digits, no -0)."""
     s = f"{float(v):.9g}"
     return "0" if s in ("-0", "0") else s
+
+
+def quantize(values: np.ndarray) -> np.ndarray:
+    """One coefficient table [-] on its resolution step: TABLE_DIGITS significant digits at its
+    largest |entry| S (entries below half a step become 0), all 0 when S < TABLE_FLOOR.
+    Python's `round` rounds the binary value correctly to the decimal step, so the result
+    prints back exactly and symmetric tables stay symmetric (round(-x) = -round(x))."""
+    v = np.asarray(values, dtype=float)
+    scale = float(np.max(np.abs(v), initial=0.0))
+    if scale < TABLE_FLOOR:
+        return np.zeros_like(v)
+    decimals = TABLE_DIGITS - 1 - math.floor(math.log10(scale))
+    return np.array([round(float(x), decimals) + 0.0 for x in v.ravel()]).reshape(v.shape)
+
+
+def _quantize_columns(table: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """Each column of a 1-D table family on its own step."""
+    return {k: quantize(v) for k, v in table.items()}
+
+
+def _quantize_group(inc: dict[float, dict[str, np.ndarray]]) -> dict[float, dict[str, np.ndarray]]:
+    """A control group's increments: each coefficient's 2-D table (alpha x deflection) on one
+    step."""
+    cols = list(inc)
+    out: dict[float, dict[str, np.ndarray]] = {d: {} for d in cols}
+    for key in next(iter(inc.values())):
+        q = quantize(np.array([inc[d][key] for d in cols]))
+        for i, d in enumerate(cols):
+            out[d][key] = q[i]
+    return out
+
+
+def quantized_tables(tab: Tables) -> Tables:
+    """The tables as every file writes them: each coefficient table on its resolution step
+    (`quantize`); the alpha breakpoints as they are."""
+    return Tables(alpha=tab.alpha, static=_quantize_columns(tab.static),
+                  beta=_quantize_columns(tab.beta),
+                  controls={g: _quantize_group(inc) for g, inc in tab.controls.items()},
+                  damping=_quantize_columns(tab.damping))
 
 
 def write(path: Path, text: str) -> Path:
@@ -165,8 +232,8 @@ def source_text(geo: Geometry) -> str:
 
 
 def _negligible(values: np.ndarray) -> bool:
-    """True when no coefficient value [-] reaches NEGLIGIBLE_COEFFICIENT."""
-    return bool(np.all(np.abs(values) < NEGLIGIBLE_COEFFICIENT))
+    """True when a (quantized) table is zero throughout: its scale was below TABLE_FLOOR."""
+    return not np.any(values)
 
 
 def _axis_functions(geo: Geometry, key: str, tab: Tables) -> str:
@@ -377,9 +444,10 @@ def _local_margins(tab: Tables) -> dict[str, float]:
 
 
 def _rounded(obj):
-    """Recursively pass floats through fmt() so the JSON is byte-stable."""
+    """Recursively round floats to SCALAR_DIGITS significant digits, those below SCALAR_FLOOR
+    to 0, so the JSON is byte-stable."""
     if isinstance(obj, float):
-        return float(fmt(obj))
+        return 0.0 if abs(obj) < SCALAR_FLOOR else float(f"{obj:.{SCALAR_DIGITS}g}")
     if isinstance(obj, dict):
         return {k: _rounded(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
