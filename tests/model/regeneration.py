@@ -24,8 +24,10 @@ GENERIC_KERNEL = (
 )
 BLAS_VARIANTS = {"default": {}, "one-thread-generic-kernel": {**ONE_THREAD, **GENERIC_KERNEL}}
 #: A PNG is compared by its pixels [0..1 RGBA], not its bytes: the encoder's zlib (Pillow's) is
-#: not pinned and compresses the same pixels to other bytes. This RMS allows another FreeType's
-#: text antialiasing; a curve moved by a pixel gives several times more.
+#: not pinned and compresses the same pixels to other bytes. This RMS allows a few antialiased
+#: text pixels to differ; measured on propeller.png, C_T 1 % larger gives 7.5/255, C_T 0.004
+#: higher (under 2 pixels) 6.5/255, one of its points 0.01 off in C_P 1.2/255 (its data are in
+#: propeller.csv, compared byte for byte).
 PNG_RMS = 1.0 / 255
 
 

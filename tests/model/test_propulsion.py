@@ -18,6 +18,8 @@ import pytest
 os.environ["JSBSIM_DEBUG"] = "0"
 import jsbsim
 
+from tests.model.regeneration import assert_same_file
+
 REPO = Path(__file__).resolve().parents[2]
 AIRCRAFT = REPO / "aircraft" / "tandem_uav"
 TABLE = REPO / "data" / "aero" / "propeller.csv"
@@ -172,7 +174,8 @@ def test_stopped_prop_does_not_start_windmilling(root: Path) -> None:
 
 
 def test_generator_is_deterministic(tmp_path: Path) -> None:
-    """Two regenerations give identical bytes, equal to the committed files."""
+    """Two regenerations give identical bytes, equal to the committed files (propeller.png by
+    its pixels: its bytes depend on the PNG encoder's zlib, tests/model/regeneration.py)."""
     import sys
 
     sys.path.insert(0, str(REPO / "scripts"))
@@ -182,5 +185,4 @@ def test_generator_is_deterministic(tmp_path: Path) -> None:
     second = propeller.generate(tmp_path / "b")
     for p, q in zip(first, second, strict=True):
         assert p.read_bytes() == q.read_bytes()
-        committed = REPO / p.relative_to(tmp_path / "a")
-        assert committed.read_bytes() == p.read_bytes(), committed
+        assert_same_file(REPO / p.relative_to(tmp_path / "a"), p)

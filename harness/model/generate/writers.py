@@ -493,4 +493,8 @@ about the CG (= AERORP); reference values S_ref, b_ref, c_ref are in geometry.js
   `static_margin_fit_alpha_deg`); `local_static_margin_mac` the breakpoint-to-breakpoint value.
 - `propeller.csv`, `propeller.png`: the propeller's C_T and C_P against J (APC data and the
   extension past zero thrust).
+
+Numbers: each coefficient table (column) has {TABLE_DIGITS} significant digits at its own scale
+(its largest |entry|); entries below half that step are round-off and written 0, a column
+whose largest entry is below {TABLE_FLOOR:g} is 0 throughout (docs/aircraft-interface.md).
 """
