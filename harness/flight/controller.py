@@ -38,19 +38,11 @@ def pitch_command(theta0_deg: float, t_s: float, period_s: float) -> tuple[float
     return 0.5 * theta0_deg * (1.0 + cos(w * t_s)), -0.5 * theta0_deg * w * sin(w * t_s)
 
 
-class PitchLoop(Protocol):
-    """A control law's pitch loop (harness/flight/laws/): pitch error e = θc - θ (deg), its
-    rate (deg/s), the sensed IAS (m/s) and the step (s) to the elevator command (deg, clipped
-    to the elevon limit; negative = trailing edge up = nose-up)."""
-
-    def update(
-        self, error_deg: float, error_rate_dps: float, ias_mps: float, dt_s: float
-    ) -> float: ...
-
-
 class Sensed(NamedTuple):
-    """One step's sensed signals, what a command source sees: time since release (s), step
-    (s), body-x specific force (m/s²), θ and φ (deg), q and p (deg/s), IAS (m/s)."""
+    """One step's sensed signals, what a command source sees: the frame's (time since release
+    (s), step (s), body-x specific force (m/s²), θ and φ (deg), q and p (deg/s), IAS (m/s)),
+    then `extra`, the values of the extra signals the source declares, in its order
+    (harness/model/signals.py: name, unit and sensor model of each)."""
 
     t_s: float
     dt_s: float
@@ -60,6 +52,16 @@ class Sensed(NamedTuple):
     q_dps: float
     p_dps: float
     ias_mps: float
+    extra: tuple[float, ...] = ()
+
+
+class PitchLoop(Protocol):
+    """A control law's pitch loop (harness/flight/laws/): pitch error e = θc - θ (deg), its
+    rate dθc/dt - q (deg/s) and the step's sensed signals (`Sensed`; its `extra` holds the
+    signals the law declares) to the elevator command (deg, clipped to the elevon limit;
+    negative = trailing edge up = nose-up)."""
+
+    def update(self, error_deg: float, error_rate_dps: float, s: Sensed) -> float: ...
 
 
 class StageMachine:
@@ -123,10 +125,19 @@ class StagedSource:
 
 class PullUpController(StagedSource):
     """The stage machine, its fixed loops and a control law's pitch loop `pitch` (stages 3-4);
-    `update` maps the sensed signals to commands."""
+    `update` maps the sensed signals to commands. `signals`: the extra signals the pitch loop
+    reads (its law's declaration), `reader` the law's name for messages."""
 
-    def __init__(self, pitch: PitchLoop, study: Study, period_s: float | None = None) -> None:
+    def __init__(
+        self,
+        pitch: PitchLoop,
+        study: Study,
+        period_s: float | None = None,
+        signals: tuple[str, ...] = (),
+        reader: str = "the controller",
+    ) -> None:
         s, r, h, c = study.stages, study.rate_loop, study.roll_hold, study.cruise
+        self.signals, self.reader = signals, reader  # the pitch loop's extra signals
         self.period_s = period_s if period_s is not None else study.pitch_command.period_s
         self.pid = pitch
         self.machine = StageMachine(study)
@@ -148,7 +159,7 @@ class PullUpController(StagedSource):
         constant throttle, stage 4 the climb-to-recover command with airspeed held by throttle),
         roll held level. de/dt = dθc/dt - dθ/dt, the gyro's q standing for dθ/dt (wings level).
         """
-        t_s, dt_s, ax_mps2, theta_deg, phi_deg, q_dps, p_dps, ias_mps = s
+        t_s, dt_s, ax_mps2, theta_deg, phi_deg, q_dps, p_dps, ias_mps, _ = s
         machine = self.machine
         stage = machine.advance(t_s, ax_mps2, theta_deg, ias_mps)
         if stage >= 3:
@@ -160,7 +171,7 @@ class PullUpController(StagedSource):
                 cmd, cmd_rate = self._cruise[0], 0.0
                 throttle = self._airspeed_hold(ias_mps, dt_s)
             self.theta_cmd_deg = cmd
-            elevator = self.pid.update(cmd - theta_deg, cmd_rate - q_dps, ias_mps, dt_s)
+            elevator = self.pid.update(cmd - theta_deg, cmd_rate - q_dps, s)
             return elevator, self._roll_hold(phi_deg, p_dps, dt_s), throttle
         if stage == 2:
             return self._rate_loops(q_dps, p_dps)

@@ -75,10 +75,13 @@ class CommandSource(Protocol):
     `update` maps the sensed signals of one step (a `Sensed` record) to (elevator deg, aileron
     deg, throttle 0..1);
     `machine` is the four-stage logic that source advances; `theta_cmd_deg` the pitch command
-    (NaN when there is none)."""
+    (NaN when there is none); `signals` the extra sensed signals (harness/model/signals.py) it
+    reads in `Sensed.extra`, in that order, `reader` who reads them (for messages)."""
 
     machine: StageMachine
     theta_cmd_deg: float
+    signals: tuple[str, ...]
+    reader: str
 
     @property
     def stage(self) -> Stage: ...
@@ -212,6 +215,8 @@ class DropSimulator:
             raise ValueError(f"record_every must be at least 1, not {record_every}")
         try:
             return self._run(gains, setup, record_every if record else 0, source)
+        except UserError:
+            raise  # a request that cannot be flown (a signal the aircraft lacks), not a flight
         except (ArithmeticError, ValueError) as exc:  # numerical trouble inside our loop
             metrics = DropMetrics(release_alt_m=self._release_alt(setup))
             return DropResult(False, f"diverged: {exc}", metrics, math.nan, 0)
@@ -258,6 +263,8 @@ class DropSimulator:
         ac = self.aircraft
         hang = setup.hang_time_s if setup.hang_time_s is not None else study.release.hang_time_s
         initial = self.initial_state(setup)
+        ctrl = source if source is not None else command_source(gains, study, setup.period_s)
+        ac.read_signals(ctrl.signals, ctrl.reader)
         ac.reset(
             initial,
             setup.scales if setup.scales is not None else case_scales(study, setup.factor),
@@ -268,7 +275,6 @@ class DropSimulator:
         )
         if hang <= 0.0:  # no hang: idle the motor on the frozen release state instead
             ac.idle_frozen(study.stages.standby_throttle, study.release.hang_time_s)
-        ctrl = source if source is not None else command_source(gains, study, setup.period_s)
         metrics = DropMetrics(release_alt_m=initial.altitude_m)
         stop_early = (
             sim.stop_when_decided if setup.stop_when_decided is None else setup.stop_when_decided
@@ -333,6 +339,7 @@ class _Loop:
         sq_sum, samples = m.track_sq_sum_deg2, m.track_samples
         t_now, decided = 0.0, False
         ax = theta = phi = q = p = ias = math.nan  # sensed after each step, used in the next
+        extra: tuple[float, ...] = ()  # the extra signals the command source declares
         try:
             for step in range(first_step, last_step):
                 t = step * dt
@@ -346,7 +353,7 @@ class _Loop:
                     if not (-max_rate < q < max_rate and -max_rate < p < max_rate):  # NaN too
                         return f"diverged: body rate {q:.4g}, {p:.4g} deg/s at t = {t:.2f} s"
                     # tuple.__new__ makes the same Sensed record as Sensed(...), a call cheaper
-                    commands = update(new_sensed(Sensed, (t, dt, ax, theta, phi, q, p, ias)))
+                    commands = update(new_sensed(Sensed, (t, dt, ax, theta, phi, q, p, ias, extra)))
                     set_commands(*commands)
                     if machine.stage == pullup:
                         error = ctrl.theta_cmd_deg - theta
@@ -356,7 +363,7 @@ class _Loop:
                     self._record(step - first_step, t, commands)
                 advance()
                 t_now = t + dt
-                alt, ias_true, alpha, az, ax, theta, phi, q, p, ias = observe()
+                alt, ias_true, alpha, az, ax, theta, phi, q, p, ias, extra = observe()
                 if not isfinite(alt + ias_true + alpha + az):
                     return f"diverged: non-finite state at t = {t_now:.2f} s"
                 if tethered:

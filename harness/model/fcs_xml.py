@@ -5,12 +5,13 @@ their systems from these).
 
 The controller's own properties (`pullup/...`) and the aircraft's sensed signals
 (`sensors/...`, SI, computed by the aircraft's Systems/sensors.xml) are the harness's names;
-`sensor("theta_deg")` names a sensed signal by its field of `harness.flight.controller.Sensed`.
+`sensor("theta_deg")` names a sensed signal by its name in the signal table
+(harness/model/signals.py).
 """
 
 from __future__ import annotations
 
-from harness.model.jsbsim_adapter import SENSED
+from harness.model.signals import property_of
 
 SIM_TIME = "simulation/sim-time-sec"  # s
 SIM_DT = "simulation/dt"  # s
@@ -23,12 +24,9 @@ COMMAND_NORM = {
 """The normalised commands the aircraft's FCS reads (elevator and aileron: deflection over the
 elevon mixer's `norm_deg`; throttle 0..1)."""
 
-_SENSORS = {name.split("/", 1)[1].replace("-", "_"): name for name in SENSED}
-
-
 def sensor(name: str) -> str:
-    """The property of a sensed signal named as in SI (`theta_deg`, `q_dps`, `ias_mps`, ...)."""
-    return _SENSORS[name]
+    """The property of a sensed signal named as in SI (`theta_deg`, `q_dps`, `alpha_deg`, ...)."""
+    return property_of(name)
 
 
 def climbing() -> str:

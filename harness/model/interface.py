@@ -15,6 +15,7 @@ from xml.etree.ElementTree import Element
 import jsbsim
 
 from harness.model.jsbsim_adapter import POINT_MASSES
+from harness.model.signals import FRAME
 
 
 @dataclass(frozen=True)
@@ -48,12 +49,11 @@ REQUIREMENTS = (
     Requirement("pullup/tether/anchor-alt-ft", "release fitting's anchor altitude", "tether"),
     Requirement("pullup/tether/theta-rad", "release fitting's hold pitch", "tether"),
     Requirement("pullup/tether/phi-rad", "release fitting's hold roll", "tether"),
-    *(Requirement(f"sensors/{s}", "sensed signal the pull-up logic flies on", "sensors")
-      for s in ("ax-mps2", "az-mps2", "theta-deg", "phi-deg", "q-dps", "p-dps", "ias-mps")),
-    *(Requirement(f"sensors/noise/{s}", "sensor noise standard deviation the harness sets",
+    *(Requirement(s.prop, "sensed signal the pull-up logic flies on", "sensors")
+      for s in FRAME),
+    *(Requirement(s.noise_property, "sensor noise standard deviation the harness sets",
                   "sensors")
-      for s in ("ax-sd-mps2", "az-sd-mps2", "theta-sd-deg", "phi-sd-deg", "q-sd-dps",
-                "p-sd-dps", "ias-sd-mps")),
+      for s in FRAME),
     Requirement("propulsion/engine[0]/propeller-rpm", "propeller speed (logged; the ESC "
                 "freewheels on it)"),
 )

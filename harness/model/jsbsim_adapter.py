@@ -21,6 +21,7 @@ import defusedxml.ElementTree as SafeET
 
 from harness.common.errors import UserError
 from harness.common.paths import jsbsim_root
+from harness.model.signals import EXTRA, FRAME, SIGNALS, SignalError, check_declared
 
 if TYPE_CHECKING:
     import pandas
@@ -35,16 +36,9 @@ G0 = 9.80665  # standard gravity, m/s²
 
 POINT_MASSES = 6  # the aircraft carries all its mass in six inertia point masses
 
-# Sensed signals (SI already, computed by Systems/sensors.xml), in this order.
-SENSED = (
-    "sensors/ax-mps2",
-    "sensors/az-mps2",
-    "sensors/theta-deg",
-    "sensors/phi-deg",
-    "sensors/q-dps",
-    "sensors/p-dps",
-    "sensors/ias-mps",
-)
+# The frame's sensed signals (SI already, computed by Systems/sensors.xml from the signal
+# table, harness/model/signals.py), in this order.
+SENSED = tuple(s.prop for s in FRAME)
 
 # True state read each step, with the factor that turns it into SI / degrees.
 TRUTH = (
@@ -110,6 +104,8 @@ WATCHED = (
 # The sensed signals the controller reads every step (those of `Sensed`, in its order): all of
 # SENSED but the body-z specific force, which no stage uses.
 LOOP_SENSED = tuple(name for name in SENSED if name != "sensors/az-mps2")
+# The signals with a noise channel, in table order (the fields of `SensorNoise`).
+NOISY = tuple(s for s in SIGNALS.values() if s.noise)
 
 
 # The integrator switches of the equations of motion (0 = off freezes the state).
@@ -188,7 +184,9 @@ class Scales:
 
 @dataclass(frozen=True)
 class SensorNoise:
-    """Standard deviations of the zero-mean Gaussian noise on each sensed signal."""
+    """Standard deviations of the zero-mean Gaussian noise on each sensed signal that has a
+    noise channel (harness/model/signals.py), in the signal's unit; the fields are those
+    signals' names, in table order."""
 
     ax_mps2: float = 0.0
     az_mps2: float = 0.0
@@ -197,6 +195,15 @@ class SensorNoise:
     q_dps: float = 0.0
     p_dps: float = 0.0
     ias_mps: float = 0.0
+    ay_mps2: float = 0.0
+    r_dps: float = 0.0
+    psi_deg: float = 0.0
+    alpha_deg: float = 0.0
+    beta_deg: float = 0.0
+    tas_mps: float = 0.0
+    qbar_pa: float = 0.0
+    alt_m: float = 0.0
+    hagl_m: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -333,32 +340,68 @@ class JSBSimAircraft:
         self._truth = [(self._node(n).get_double_value, k) for n, k in TRUTH]
         self._throttle = self._node("fcs/throttle-cmd-norm").set_double_value
         self._tether = self._node("pullup/tether/engaged")
+        self.signals: tuple[str, ...] = ()  # the extra signals `observe` returns
+        self._switches: list[tuple[str, float]] = []  # (property, value) set at each reset
         self._bind_loop()
         self._point_weights_lbs = [
             self.fdm[f"inertia/pointmass-weight-lbs[{i}]"] for i in range(POINT_MASSES)
         ]
+
+    @property
+    def _adapt_hint(self) -> str:
+        folder = self.root / "aircraft" / self.aircraft
+        return f" (`pullup-jsb aircraft adapt` writes the harness's sensors; {CHECK_IT % folder})"
+
+    def read_signals(self, names: tuple[str, ...], who: str) -> None:
+        """From now on `observe` also returns the extra signals `names` (harness/model/
+        signals.py; a law's declaration, in its order), their channels of the sensors system
+        switched on and every other extra signal's off from the next `reset`. SignalError
+        naming the first that is not a signal, or that the aircraft's sensors system lacks
+        (`who` reads it)."""
+        names = check_declared(tuple(names), who)
+        if names == self.signals:
+            return
+        has = self.fdm.get_property_manager().hasNode
+        for name in names:
+            s = SIGNALS[name]
+            if not (has(s.prop) and has(s.switch)):
+                raise SignalError(
+                    f"{who} reads {name} ({s.what}), which aircraft {self.aircraft}'s "
+                    f"Systems/sensors.xml does not sense{self._adapt_hint}"
+                )
+        self._switches = [(s.switch, float(s.name in names)) for s in EXTRA if has(s.switch)]
+        self.signals = names
+        self._bind_loop()
 
     def _bind_loop(self) -> None:
         """The per-step calls of the closed loop, bound to cached property nodes: `step`,
         `observe` and `set_commands` (plain closures, no per-step lookups)."""
         get = [self._node(n).get_double_value for n in (*WATCHED, *LOOP_SENSED)]
         h, vc, alpha, nz, ax, theta, phi, q, p, ias = get
+        extra = [self._node(SIGNALS[n].prop).get_double_value for n in self.signals]
         hdot = self._node("velocities/h-dot-fps").get_double_value
         elevator = self._node("fcs/elevator-cmd-norm").set_double_value
         aileron = self._node("fcs/aileron-cmd-norm").set_double_value
         throttle_cmd = self._throttle
         lim = self.surface_limit_deg
 
-        def observe() -> tuple[float, ...]:
+        def observe() -> tuple:
             """After a step, in SI and degrees: the values of `WATCHED` (altitude m, IAS m/s,
-            alpha deg, body-z specific force m/s²), then the sensed signals of `LOOP_SENSED`.
+            alpha deg, body-z specific force m/s²), the sensed signals of `LOOP_SENSED`, then
+            the tuple of the extra signals `signals` (empty unless a law declares some).
 
             The FCS computes the sensed signals at the start of each step from the state the
             previous step left, so after step k they describe the state after step k-1 (one
             step of sensor latency); they are valid only after the first step."""
             return (
                 h() * FT, vc() * FT, alpha(), nz() * -G0,
-                ax(), theta(), phi(), q(), p(), ias(),
+                ax(), theta(), phi(), q(), p(), ias(), (),
+            )  # fmt: skip
+
+        def observe_extra() -> tuple:
+            return (
+                h() * FT, vc() * FT, alpha(), nz() * -G0,
+                ax(), theta(), phi(), q(), p(), ias(), tuple([g() for g in extra]),
             )  # fmt: skip
 
         def climb_rate() -> float:
@@ -373,7 +416,8 @@ class JSBSimAircraft:
             throttle_cmd(throttle)
 
         self.step = self.fdm.run  # advance one time step; False when JSBSim itself stops
-        self.observe, self.climb_rate, self.set_commands = observe, climb_rate, set_commands
+        self.observe = observe_extra if extra else observe
+        self.climb_rate, self.set_commands = climb_rate, set_commands
 
     # -- set-up -------------------------------------------------------------------------------
     def reset(
@@ -395,6 +439,8 @@ class JSBSimAircraft:
         self._set_initial(initial)
         self._set_scales(scales)
         self._set_noise(noise)
+        for switch, on in self._switches:
+            fdm[switch] = on
         fdm["ic/vw-mag-fps"] = atmosphere.wind_speed_mps / FT
         # JSBSim's vw-dir-deg is where the wind blows TO (the NED wind vector's direction).
         fdm["ic/vw-dir-deg"] = (atmosphere.wind_from_deg + 180.0) % 360.0
@@ -441,14 +487,18 @@ class JSBSimAircraft:
             fdm[f"inertia/pointmass-weight-lbs[{i}]"] = base * scales.mass_inertia
 
     def _set_noise(self, noise: SensorNoise) -> None:
-        fdm = self.fdm
-        fdm["sensors/noise/ax-sd-mps2"] = noise.ax_mps2
-        fdm["sensors/noise/az-sd-mps2"] = noise.az_mps2
-        fdm["sensors/noise/theta-sd-deg"] = noise.theta_deg
-        fdm["sensors/noise/phi-sd-deg"] = noise.phi_deg
-        fdm["sensors/noise/q-sd-dps"] = noise.q_dps
-        fdm["sensors/noise/p-sd-dps"] = noise.p_dps
-        fdm["sensors/noise/ias-sd-mps"] = noise.ias_mps
+        """Each noise channel's standard deviation; an extra signal's only where the aircraft's
+        sensors system has it (one without the signal cannot be asked for it: `read_signals`)."""
+        fdm, has = self.fdm, self.fdm.get_property_manager().hasNode
+        for s in NOISY:
+            sd = getattr(noise, s.name)
+            if s in FRAME or has(s.noise_property):
+                fdm[s.noise_property] = sd
+            elif sd != 0.0:
+                raise SignalError(
+                    f"noise on {s.name} asked for, but aircraft {self.aircraft}'s "
+                    f"Systems/sensors.xml has no {s.noise_property}{self._adapt_hint}"
+                )
 
     # -- stepping (step, set_commands: bound by _bind_loop) -----------------------------------
     def set_tether(self, engaged: bool) -> None:

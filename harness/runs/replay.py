@@ -43,6 +43,11 @@ from harness.flight.plots import DROP_PANELS, Trace, drop_figure
 from harness.flight.simulation import DropResult, DropSetup, DropSimulator
 from harness.logs import COMMANDS, FlightLog, SurfaceMapping, detect_format, read_log
 from harness.model.jsbsim_adapter import InitialState
+from harness.model.signals import SIGNALS
+
+#: The sensed signals the stage machine advances on (StageMachine.advance), read from the log
+#: columns the signal table maps them to.
+STAGE_SIGNALS = ("ax_mps2", "theta_deg", "ias_mps")
 
 MODES = ("closed", "open")
 
@@ -113,7 +118,7 @@ def find_stages(data: pd.DataFrame, study: Study) -> dict[int, float]:
             "UAV never hangs nose-down before a drop."
         )
     machine = StageMachine(study)
-    columns = ("t_s", "ax_mps2", "theta_deg", "ias_mps")
+    columns = ("t_s", *(SIGNALS[n].log_column for n in STAGE_SIGNALS))
     rows = data[list(columns)].to_numpy(float)[hanging[0] :]
     for t, a, theta, ias in rows:
         machine.advance(t, a, theta, ias)
@@ -240,6 +245,7 @@ class CommandPlayback(StagedSource):
     ) -> None:
         self.machine = StageMachine(study)
         self.theta_cmd_deg = math.nan
+        self.signals, self.reader = (), "the log's command playback"  # the frame's only
         self._t = [float(t) for t in t_s]
         self._commands = [tuple(float(x) for x in row) for row in commands]
         self._due = 1  # the first command whose time has not come yet
@@ -261,8 +267,9 @@ def playback(log: Flight, study: Study) -> CommandPlayback:
     commands = after[list(COMMANDS)].ffill()
     gap = commands.columns[commands.iloc[0].isna()]
     if len(gap):
-        raise ReplayError(f"the log's '{gap[0]}' has no value at the release, which open mode "
-                          "needs.")
+        raise ReplayError(
+            f"the log's '{gap[0]}' has no value at the release, which open mode needs."
+        )
     return CommandPlayback(study, after["t_s"].to_numpy(float), commands.to_numpy(float))
 
 

@@ -47,19 +47,24 @@ def test_half_cosine_command():
     assert pitch_command(-60.0, 10.0, 6.0) == (0.0, 0.0)
 
 
+def at(ias_mps: float, dt_s: float) -> Sensed:
+    """A sensed record of a step `dt_s` at `ias_mps` (the PID reads no other signal)."""
+    return Sensed(0.0, dt_s, 0.0, 0.0, 0.0, 0.0, 0.0, ias_mps)
+
+
 def test_pid_sign_and_terms(study):
     pid = pid_of(gains(kp=0.5, ki=0.2, kd=0.1, ka=0.0, kc=2.0), study)
     # K = 2: δe = -2 (0.5·4 + 0.2·0 + 0.1·1) before integrating this sample
-    assert pid.update(4.0, 1.0, 30.0, 0.01) == pytest.approx(-2 * (2.0 + 0.1))
+    assert pid.update(4.0, 1.0, at(30.0, 0.01)) == pytest.approx(-2 * (2.0 + 0.1))
     assert pid.integral == pytest.approx(0.04)
 
 
 def test_pid_anti_windup_holds_the_integrator_while_saturated(study):
     pid = pid_of(gains(kp=1.0, ki=1.0), study)
     for _ in range(100):
-        assert pid.update(100.0, 0.0, 30.0, 0.01) == -study.servo.elevon_limit_deg
+        assert pid.update(100.0, 0.0, at(30.0, 0.01)) == -study.servo.elevon_limit_deg
     assert pid.integral == 0.0
-    pid.update(-1.0, 0.0, 30.0, 0.01)  # an error back out of the limit integrates again
+    pid.update(-1.0, 0.0, at(30.0, 0.01))  # an error back out of the limit integrates again
     assert pid.integral == pytest.approx(-0.01)
 
 

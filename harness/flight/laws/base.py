@@ -1,11 +1,12 @@
 """The `ControlLaw` seam: what a pitch control law owns and provides.
 
-A law owns its gene schema (names and units: the fields of its `Section` marked with
-`gene_bounds`; the bounds and its own parameters: its `[laws.NAME]` table of the study,
-validated like every study table), makes the pitch loop of stages 3-4 from named genes, and
-writes that loop as a JSBSim `<channel>` for `export-fcs`. The stage machine, the rate loops of
-stage 2, the half-cosine command (Eq. 12), roll hold and cruise are the laws' common frame
-(harness/flight/controller.py).
+A law owns the extra sensed signals it reads (`signals`: names of the signal table,
+harness/model/signals.py; their values come in `Sensed.extra`), its gene schema (names and
+units: the fields of its `Section` marked with `gene_bounds`; the bounds and its own parameters:
+its `[laws.NAME]` table of the study, validated like every study table), makes the pitch loop
+of stages 3-4 from named genes, and writes that loop as a JSBSim `<channel>` for `export-fcs`.
+The stage machine, the rate loops of stage 2, the half-cosine command (Eq. 12), roll hold and
+cruise are the laws' common frame (harness/flight/controller.py).
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ from harness.config.gains import PitchGains
 from harness.config.study import Study, StudyError, table_of
 from harness.flight.controller import PitchLoop, PullUpController
 from harness.model.fcs_xml import channel
+from harness.model.signals import check_declared
 
 
 class ControlLaw(ABC):
@@ -28,6 +30,12 @@ class ControlLaw(ABC):
     name: ClassVar[str]
     title: ClassVar[str]  # for people: "the paper's variable-parameter PID"
     Section: ClassVar[type]
+    #: The extra sensed signals the pitch loop reads (harness/model/signals.py), in the order
+    #: of `Sensed.extra`; the frame's (θ, φ, q, p, IAS, a_x, t, dt) come to every law.
+    signals: ClassVar[tuple[str, ...]] = ()
+
+    def __init__(self) -> None:
+        check_declared(self.signals, f"law {self.name}")
 
     @property
     def genes(self) -> tuple[str, ...]:
@@ -71,7 +79,8 @@ class ControlLaw(ABC):
         self, gains: PitchGains, study: Study, period_s: float | None = None
     ) -> PullUpController:
         """The command source that flies this law: the four stages around its pitch loop."""
-        return PullUpController(self.pitch_loop(gains, study), study, period_s)
+        loop = self.pitch_loop(gains, study)
+        return PullUpController(loop, study, period_s, self.signals, f"law {self.name}")
 
     def fcs_parameters(self, gains: PitchGains, study: Study) -> list[tuple[str, float, str]]:
         """(property, value, comment) of the numbers the law's channel reads: its genes

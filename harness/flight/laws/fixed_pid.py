@@ -10,6 +10,7 @@ from dataclasses import dataclass
 
 from harness.config.gains import PitchGains
 from harness.config.study import Study, gene_bounds
+from harness.flight.controller import Sensed
 from harness.flight.laws.base import ControlLaw
 from harness.flight.laws.pid import Pid, pid_xml
 
@@ -26,8 +27,8 @@ class Section:
 class FixedPid(Pid):
     """The pitch loop: the PID with a gain factor of 1 whatever the airspeed."""
 
-    def update(self, error_deg: float, error_rate_dps: float, ias_mps: float, dt_s: float) -> float:
-        return self.command(1.0, error_deg, error_rate_dps, dt_s)
+    def update(self, error_deg: float, error_rate_dps: float, s: Sensed) -> float:
+        return self.command(1.0, error_deg, error_rate_dps, s.dt_s)
 
 
 class FixedPidLaw(ControlLaw):

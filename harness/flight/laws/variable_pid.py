@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 from harness.config.gains import PitchGains
 from harness.config.study import Study, StudyError, gene_bounds, table_field
+from harness.flight.controller import Sensed
 from harness.flight.laws.base import ControlLaw, gene_property, law_property
 from harness.flight.laws.pid import Pid, pid_xml
 from harness.model.fcs_xml import fcs_function, prop, sensor
@@ -52,9 +53,9 @@ class VariablePid(Pid):
         self.ka, self.kb, self.kc = gains["ka"], gains["kb"], gains["kc"]
         self.ias_min, self.ias_max = section.ias_min_mps, section.ias_max_mps
 
-    def update(self, error_deg: float, error_rate_dps: float, ias_mps: float, dt_s: float) -> float:
-        k = gain_schedule(ias_mps, self.ka, self.kb, self.kc, self.ias_min, self.ias_max)
-        return self.command(k, error_deg, error_rate_dps, dt_s)
+    def update(self, error_deg: float, error_rate_dps: float, s: Sensed) -> float:
+        k = gain_schedule(s.ias_mps, self.ka, self.kb, self.kc, self.ias_min, self.ias_max)
+        return self.command(k, error_deg, error_rate_dps, s.dt_s)
 
 
 class VariablePidLaw(ControlLaw):
