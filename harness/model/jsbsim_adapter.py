@@ -21,7 +21,14 @@ import defusedxml.ElementTree as SafeET
 
 from harness.common.errors import UserError
 from harness.common.paths import jsbsim_root
-from harness.model.signals import EXTRA, FRAME, SIGNALS, SignalError, check_declared
+from harness.model.signals import (
+    EXTRA,
+    FRAME,
+    SENSED_FIELDS,
+    SIGNALS,
+    SignalError,
+    check_declared,
+)
 
 if TYPE_CHECKING:
     import pandas
@@ -101,9 +108,8 @@ WATCHED = (
     "aero/alpha-deg",
     "accelerations/Nz",
 )
-# The sensed signals the controller reads every step (those of `Sensed`, in its order): all of
-# SENSED but the body-z specific force, which no stage uses.
-LOOP_SENSED = tuple(name for name in SENSED if name != "sensors/az-mps2")
+# The sensed signals the controller reads every step (the fields of `Sensed`, in its order).
+LOOP_SENSED = tuple(SIGNALS[name].prop for name in SENSED_FIELDS)
 # The signals with a noise channel, in table order (the fields of `SensorNoise`).
 NOISY = tuple(s for s in SIGNALS.values() if s.noise)
 
@@ -364,7 +370,7 @@ class JSBSimAircraft:
         has = self.fdm.get_property_manager().hasNode
         for name in names:
             s = SIGNALS[name]
-            if not (has(s.prop) and has(s.switch)):
+            if not (has(s.prop) and (s in FRAME or has(s.switch))):
                 raise SignalError(
                     f"{who} reads {name} ({s.what}), which aircraft {self.aircraft}'s "
                     f"Systems/sensors.xml does not sense{self._adapt_hint}"

@@ -243,6 +243,9 @@ EXTRA = (
 )
 
 SIGNALS = {s.name: s for s in (*FRAME, *EXTRA)}
+#: The frame signals every command source gets as fields of `Sensed` (all of FRAME but a_z,
+#: which no stage uses: a law that reads it declares it).
+SENSED_FIELDS = tuple(s.name for s in FRAME if s.name != "az_mps2")
 
 
 class SignalError(UserError):
@@ -260,11 +263,11 @@ def signal_named(name: str) -> Signal:
 
 
 def check_declared(names: tuple[str, ...], who: str) -> tuple[str, ...]:
-    """`names` as an extra-signal declaration of `who` (a law): known, not a frame signal
+    """`names` as an extra-signal declaration of `who` (a law): known, not a field of `Sensed`
     (those every law gets), no repeats; SignalError naming the first that is not."""
     for name in names:
         signal_named(name)
-        if name in (s.name for s in FRAME):
+        if name in SENSED_FIELDS:
             raise SignalError(f"{who} declares {name}, a frame signal every law gets")
     if len(set(names)) != len(names):
         raise SignalError(f"{who} declares a signal twice: {', '.join(names)}")

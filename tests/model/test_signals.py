@@ -87,7 +87,7 @@ def test_every_aircraft_sensors_system_is_the_table_s_text(name: str) -> None:
 
 
 def test_every_signal_reads_jsbsim_s_truth_in_si(aircraft: JSBSimAircraft) -> None:
-    names = tuple(s.name for s in EXTRA)
+    names = ("az_mps2", *(s.name for s in EXTRA))  # a_z: a frame signal outside Sensed
     aircraft.read_signals(names, "a test")
     extras, frames, truths = fly(aircraft, 61)
     frame_names = [s.name for s in FRAME if s.name != "az_mps2"]
@@ -134,7 +134,7 @@ def test_undeclared_signals_are_not_computed_and_declared_ones_keep_the_frame_s_
 
 
 def test_a_declaration_names_known_extra_signals_once() -> None:
-    assert check_declared(("alpha_deg", "qbar_pa"), "law x") == ("alpha_deg", "qbar_pa")
+    assert check_declared(("alpha_deg", "az_mps2"), "law x") == ("alpha_deg", "az_mps2")
     with pytest.raises(SignalError, match="no sensed signal 'alfa_deg'; the signals are"):
         check_declared(("alfa_deg",), "law x")
     with pytest.raises(SignalError, match="law x declares theta_deg, a frame signal"):
