@@ -12,6 +12,7 @@ import sys
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
+import numpy as np
 import pytest
 from typer.testing import CliRunner
 
@@ -19,7 +20,7 @@ from harness.cli import app
 from harness.common.paths import aircraft_dir, data_dir, default_study_path
 from harness.config.study import load_study
 from harness.model.aircraft_check import check_aircraft
-from harness.model.generate import systems
+from harness.model.generate import systems, writers
 from harness.model.generate.airframe import groups, inertia, mass_components
 from harness.model.generate.folder import (
     set_key,
@@ -137,6 +138,20 @@ SCHEMA = Path(__file__).resolve().parents[2].parent / "shared" / "jsbsim-schema"
 def test_shipped_wingtail_uav_is_schema_valid() -> None:
     report = check_aircraft(aircraft_dir("wingtail_uav"), SCHEMA)
     assert report.ok, "\n".join(map(str, report.findings))
+
+
+def test_write_rule_rounds_each_table_at_its_scale() -> None:
+    """6 significant digits at the table's largest |entry| (0.987654321: step 1e-6), so smaller
+    entries keep fewer digits and round-off (3e-13) is 0; a mirrored table stays the exact
+    mirror; a table of round-off alone (largest 2e-17) is 0 throughout and its text prints the
+    rounded decimals exactly."""
+    table = np.array([0.987654321, -0.0123456789, 3e-13, -4.9e-7, 5.1e-7])
+    assert writers.quantize(table).tolist() == [0.987654, -0.012346, 0.0, -0.0, 1e-06]
+    assert np.array_equal(writers.quantize(-table), -writers.quantize(table))
+    assert [writers.fmt(v) for v in writers.quantize(table)] == [
+        "0.987654", "-0.012346", "0", "0", "1e-06"]
+    assert not np.any(writers.quantize(np.array([2e-17, -1e-17, 0.0])))
+    assert writers.quantize(np.array([123.4567891])).tolist() == [123.457]
 
 
 def test_set_key_keeps_the_comment_and_touches_only_its_section() -> None:

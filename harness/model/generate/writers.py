@@ -3,17 +3,18 @@ generated <metrics> / <mass_balance> blocks of the main aircraft file.
 
 The files depend on the geometry file and the pinned tools only, not on the machine (CPU, BLAS
 kernel, thread count), whose round-off differs in the last bits (measured: up to 4e-14 of a
-table's largest entry between two machines, 3e-17 in a table that is zero in exact
-arithmetic). The write rule, stated once here and in docs/aircraft-interface.md:
+table's largest entry between two machines; 3e-17 in a table that is zero in exact
+arithmetic; the last digits of an increment fading out past the stall). The write rule,
+stated here and in docs/aircraft-interface.md:
 
 - Coefficient tables (`quantized_tables`, one table = one coefficient over all its alpha and
   deflection breakpoints, a CSV column): every entry is rounded to TABLE_DIGITS significant
   digits at the table's scale S (its largest |entry|), i.e. to a multiple of
   10**(floor(log10 S) - TABLE_DIGITS + 1). That step, 1e-6..1e-5 of S, is three orders below
-  what the buildup resolves (NeuralFoil and AVL agree with each other to ~1e-3) and eight
-  above the round-off, so a regeneration elsewhere lands on the same step except with a
-  probability of ~1e-8 an entry. An entry below half a step is written 0 (the round-off-zero
-  tolerance, 5e-7 S at most); a table with S below TABLE_FLOOR is round-off in full and all 0.
+  what the buildup resolves (NeuralFoil and AVL agree with each other to ~1e-3) and seven
+  above the round-off, so a regeneration elsewhere lands on the same step but with a
+  probability below 1e-7 an entry. An entry below half a step is written 0 (the round-off-zero
+  tolerance, 5e-7..5e-6 S); a table with S below TABLE_FLOOR is round-off in full and all 0.
   The rounded tables are the ones every file (CSV, aerodynamics.xml, the margins of
   geometry.json) is written from, so they agree with each other exactly.
 - geometry.json's numbers (`_rounded`): SCALAR_DIGITS significant digits, |v| < SCALAR_FLOOR
