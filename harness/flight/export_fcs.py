@@ -59,6 +59,7 @@ from harness.model.jsbsim_adapter import (
     release_properties,
     si_log_frame,
 )
+from harness.model.signals import switches_on
 
 THETA, IAS, AX, Q, P, PHI = (
     sensor(n) for n in ("theta_deg", "ias_mps", "ax_mps2", "q_dps", "p_dps", "phi_deg")
@@ -461,15 +462,19 @@ def initial_xml(state: InitialState) -> str:
     )
 
 
-def script_xml(study: Study, state: InitialState, directive: dict[str, str]) -> str:
+def script_xml(
+    study: Study, state: InitialState, directive: dict[str, str], signals: tuple[str, ...] = ()
+) -> str:
     """The JSBSim script of the nominal drop: hang on the release fitting, release, end.
     `directive` holds the CSV directive's name, type and rate (JSBSimScript.xsd wants them on
-    the script's `<output>` too; JSBSim lets them override the file's, so they are the same)."""
+    the script's `<output>` too; JSBSim lets them override the file's, so they are the same);
+    `signals` the extra sensed signals the law reads (their sensors switched on)."""
     sim, name = study.simulation, study.aircraft.name
     attrs = " ".join(f'{k}="{directive[k]}"' for k in ("name", "type", "rate"))
     log_name = directive["name"]
     hang, dt = study.release.hang_time_s, sim.dt_s
     props = release_properties(state, Scales(deadzone_deg=study.servo.deadzone_deg), tethered=True)
+    props.update(switches_on(signals))
     declared = "".join(
         f'    <property value="{num(v)}"> {k} </property>\n' for k, v in props.items()
     )
@@ -564,7 +569,9 @@ def export_fcs(study: Study, gains: PitchGains, out: Path) -> Export:
             study, gains, elevon_norm_deg(src / "Systems")
         ),
         dst / f"{INITIAL}.xml": initial_xml(state),
-        out / "scripts" / f"{SCRIPT}.xml": script_xml(study, state, directive),
+        out / "scripts" / f"{SCRIPT}.xml": script_xml(
+            study, state, directive, law_named(gains.law).signals
+        ),
     }
     for path, text in generated.items():
         write_text_atomic(path, text)

@@ -589,6 +589,25 @@ class JSBSimAircraft:
                 mass_kg=fdm["inertia/mass-slugs"] * SLUG,
             )
 
+    def pitch_effectiveness(
+        self,
+        alpha_deg: float,
+        tas_mps: float,
+        altitude_m: float,
+        throttle: float,
+        step_deg: float = 2.0,
+    ) -> float:
+        """∂q̇/∂δe per unit dynamic pressure at `alpha_deg` ((deg/s²) per deg of elevator per
+        Pa; negative: trailing edge down pitches nose-down): the central difference of two
+        frozen-state evaluations (`frozen_flight`) at elevator ±`step_deg`, divided by their
+        dynamic pressure. The aircraft's own tables (aerodynamic moment, inertia) at its
+        nominal scales. Reset the aircraft before flying again."""
+        up, down = (
+            self.frozen_flight(tas_mps, alpha_deg, d, throttle, altitude_m)
+            for d in (step_deg, -step_deg)
+        )
+        return (up.qdot_dps2 - down.qdot_dps2) / (2.0 * step_deg) / up.qbar_pa
+
     # -- reading (observe, climb_rate: bound by _bind_loop) -----------------------------------
     def truth(self) -> list[float]:
         """The true state, in the order of `TRUTH_NAMES` (SI and degrees)."""

@@ -344,6 +344,11 @@ def sensors_xml() -> str:
     return "".join(out)
 
 
+def switches_on(names: tuple[str, ...]) -> dict[str, float]:
+    """The switch properties (value 1) that compute the extra signals `names`."""
+    return {SIGNALS[n].switch: 1.0 for n in names if SIGNALS[n] in EXTRA}
+
+
 def property_of(name: str) -> str:
     """The sensors-system property of the signal `name`."""
     return signal_named(name).prop

@@ -31,9 +31,12 @@ class Pid:
         return lim if elevator > lim else (-lim if elevator < -lim else elevator)
 
 
-def pid_xml(limit: float, k: str | None, k_text: str) -> str:
-    """The PID as JSBSim components setting `pullup/pid/elevator-deg`; `k` the XML of the gain
-    factor (None: 1), `k_text` its name in the comments."""
+def pid_xml(
+    limit: float, k: str | None, k_text: str, out: str = "pullup/pid/elevator-deg", hold: str = ""
+) -> str:
+    """The PID as JSBSim components setting `out` (the law's command unless a law adds to
+    it); `k` the XML of the gain factor (None: 1), `k_text` its name in the comments; `hold`
+    an XML condition under which the integrator also holds (computed before these)."""
     raw, err = prop("pullup/pid/raw-deg"), prop("pullup/pid/error-deg")
     kp, ki, kd = (prop(gene_property(g)) for g in ("kp", "ki", "kd"))
     factor = f" {k}" if k else ""
@@ -41,7 +44,8 @@ def pid_xml(limit: float, k: str | None, k_text: str) -> str:
         "<and> <ge> <property>pullup/stage</property> <value>3</value> </ge>"
         f" <or> <lt> <abs> {raw} </abs> {value(limit)} </lt>"
         f" <eq> <gt> {raw} <value>0</value> </gt> <gt> {err} <value>0</value> </gt> </eq> </or>"
-        " </and>"
+        + (f" <not> {hold} </not>" if hold else "")
+        + " </and>"
     )
     return (
         fcs_function(
@@ -66,7 +70,7 @@ def pid_xml(limit: float, k: str | None, k_text: str) -> str:
             f"-{k_text} (Kp e + Ki int(e) + Kd de/dt), deg, on the integral of the previous steps",
         )
         + fcs_function(
-            "pullup/pid/elevator-deg",
+            out,
             raw,
             "the PID's elevator command, clipped to the elevon limit, deg",
             clip(num(-limit), num(limit)),

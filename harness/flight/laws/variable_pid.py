@@ -73,25 +73,26 @@ class VariablePidLaw(ControlLaw):
         return VariablePid(gains, self.section(study), study.servo.elevon_limit_deg)
 
     def fcs_body(self, study: Study) -> str:
-        ias = prop(sensor("ias_mps"))
-        vmin, vmax = prop(law_property("ias_min_mps")), prop(law_property("ias_max_mps"))
-        ka, kb, kc = (prop(gene_property(k)) for k in ("ka", "kb", "kc"))
-        return (
-            fcs_function(
-                "pullup/pid/ias-clamped-mps",
-                f"<ifthen> <ge> {ka} <value>0</value> </ge> <min> <max> {ias} {vmin} </max>"
-                f" {vmax} </min> <max> {ias} {vmin} </max> </ifthen>",
-                "V of Eq. 11: IAS clamped below at the stall speed, above only when Ka >= 0, m/s",
-            )
-            + fcs_function(
-                "pullup/pid/k",
-                f"<max> <value>0</value> <sum> <product> {ka} <pow> <difference>"
-                f" <property>pullup/pid/ias-clamped-mps</property> {kb} </difference>"
-                f" <value>2</value> </pow> </product> {kc} </sum> </max>",
-                "Eq. 11 gain schedule K = Ka (V - Kb)^2 + Kc, floored at 0",
-            )
-            + pid_xml(study.servo.elevon_limit_deg, prop("pullup/pid/k"), "K(V)")
-        )
+        return schedule_xml() + pid_xml(study.servo.elevon_limit_deg, prop("pullup/pid/k"), "K(V)")
+
+
+def schedule_xml() -> str:
+    """Eq. 11 as JSBSim components setting `pullup/pid/k` from the sensed IAS."""
+    ias = prop(sensor("ias_mps"))
+    vmin, vmax = prop(law_property("ias_min_mps")), prop(law_property("ias_max_mps"))
+    ka, kb, kc = (prop(gene_property(k)) for k in ("ka", "kb", "kc"))
+    return fcs_function(
+        "pullup/pid/ias-clamped-mps",
+        f"<ifthen> <ge> {ka} <value>0</value> </ge> <min> <max> {ias} {vmin} </max>"
+        f" {vmax} </min> <max> {ias} {vmin} </max> </ifthen>",
+        "V of Eq. 11: IAS clamped below at the stall speed, above only when Ka >= 0, m/s",
+    ) + fcs_function(
+        "pullup/pid/k",
+        f"<max> <value>0</value> <sum> <product> {ka} <pow> <difference>"
+        f" <property>pullup/pid/ias-clamped-mps</property> {kb} </difference>"
+        f" <value>2</value> </pow> </product> {kc} </sum> </max>",
+        "Eq. 11 gain schedule K = Ka (V - Kb)^2 + Kc, floored at 0",
+    )
 
 
 LAW = VariablePidLaw()
