@@ -59,7 +59,8 @@ GainsOption = Annotated[
 LawOption = Annotated[
     str | None,
     typer.Option(
-        help="Pitch control law: variable-pid (the paper's, default) or fixed-pid (K = 1)."
+        help="Pitch control law (docs/laws.md; default variable-pid, the paper's; an unknown "
+        "name lists them all)."
     ),
 ]
 WorkersOption = Annotated[

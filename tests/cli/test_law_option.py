@@ -33,7 +33,9 @@ def test_an_unknown_law_is_a_user_error(tmp_path, command):
     result = runner.invoke(app, [*command, "--law", "lqr", "--out", str(tmp_path / "o")])
     assert result.exit_code == 2, result.output
     message = result.stderr.strip()
-    assert message == "error: unknown law 'lqr'; the laws are variable-pid, fixed-pid"
+    assert message == (
+        "error: unknown law 'lqr'; the laws are variable-pid, fixed-pid, indi, protected-pid"
+    )
     assert not (tmp_path / "o").exists() or not any((tmp_path / "o").iterdir())
 
 

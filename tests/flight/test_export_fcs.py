@@ -31,6 +31,7 @@ from harness.flight.export_fcs import (
     param,
     read_drop_log,
 )
+from harness.flight.laws import load_gains
 from harness.flight.simulation import DropSetup, DropSimulator
 from harness.model.aircraft_check import check_aircraft
 
@@ -247,3 +248,33 @@ def test_xml_fixed_law_flies_the_nominal_drop_like_the_python_one(tmp_path, stud
     assert python.success and frame["stage"].iloc[-1] == 4
     for key, value in metric_values(python.metrics).items():
         assert xml[key] == pytest.approx(value, rel=REL_TOL), key
+
+
+PROTECTED = PitchGains.of(
+    "protected-pid",
+    load_gains().as_dict() | {"alpha_on": 4.0, "k_alpha": 2.0, "az_on": 15.0, "k_az": 0.2},
+)
+INDI = PitchGains.of("indi", {"k_theta": 2.0, "k_q": 6.0, "q_max": 20.0})
+
+
+@needs_jsbsim
+@pytest.mark.parametrize("gains", [PROTECTED, INDI], ids=lambda g: g.law)
+def test_xml_laws_reading_extra_signals_fly_the_nominal_drop_like_the_python_one(
+    tmp_path, study, gains
+):
+    """Standalone JSBSim with the envelope-protected PID's or INDI's system (their sensed α,
+    a_z, q̄, q̇ estimate and filtered elevator switched on by the script): every metric within
+    2 % of the Python loop flying the same law, and the protection does act."""
+    export = export_fcs(study, gains, tmp_path / "root")
+    script = (export.root / export.script).read_text()
+    assert all(f"sensors/on/{s.replace('_', '-')}" in script for s in ("alpha_deg",))
+    fly(export.root, export.script, f"--simulation-rate={round(1.0 / study.simulation.dt_s)}")
+    frame = read_drop_log(export.log)
+    xml = metric_values(log_metrics(frame, study.release.altitude_m))
+    python = DropSimulator(study).run(gains, DropSetup(), record=True)
+    assert python.success and frame["stage"].iloc[-1] == 4
+    for key, value in metric_values(python.metrics).items():
+        assert xml[key] == pytest.approx(value, rel=REL_TOL), key
+    if gains.law == "protected-pid":  # the protection acted: the law is not the paper's there
+        paper = DropSimulator(study).run(load_gains(), DropSetup())
+        assert python.metrics.hd_max_m != pytest.approx(paper.metrics.hd_max_m, rel=1e-3)

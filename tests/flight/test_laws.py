@@ -23,11 +23,11 @@ else:  # pragma: no cover
 
 
 def test_the_laws_and_their_genes():
-    assert list(LAWS) == ["variable-pid", "fixed-pid"]  # the paper's first
+    assert list(LAWS) == ["variable-pid", "fixed-pid", "indi", "protected-pid"]  # paper's first
     assert LAWS["variable-pid"].genes == ("kp", "ki", "kd", "ka", "kb", "kc")
     assert LAWS["fixed-pid"].genes == ("kp", "ki", "kd")
     assert LAWS["fixed-pid"].units["kp"] == "deg elevator per deg"
-    with pytest.raises(LawError, match="unknown law 'lqr'; the laws are variable-pid, fixed-pid"):
+    with pytest.raises(LawError, match="unknown law 'lqr'; the laws are variable-pid, fixed-pid, "):
         law_named("lqr")
 
 

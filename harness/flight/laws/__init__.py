@@ -1,14 +1,18 @@
 """Pitch control laws as plug-ins (harness/flight/laws/base.py: the `ControlLaw` seam).
 
 Every module of this package that defines `LAW` (a `ControlLaw`) is a law, found by its module
-alone: adding a law is one module here and its `[laws.NAME]` table in the study. The paper's
-variable-parameter PID (`variable_pid`) is the default; `fixed_pid` is the fixed-gain baseline.
+alone, and so is every module an installed package names in the entry-point group
+`pullup_jsb.laws`: adding a law is one module and its `[laws.NAME]` table in the study. The
+paper's variable-parameter PID (`variable_pid`) is the default; `fixed_pid` is the fixed-gain
+baseline, `protected_pid` the paper's law under an α / a_z envelope protection, `indi`
+incremental nonlinear dynamic inversion of the pitch rate.
 """
 
 from __future__ import annotations
 
 import importlib
 import pkgutil
+from importlib.metadata import entry_points
 from pathlib import Path
 
 from harness.common.errors import UserError
@@ -24,17 +28,47 @@ class LawError(UserError):
     """An unknown control law name."""
 
 
+ENTRY_POINTS = "pullup_jsb.laws"
+"""The entry-point group of laws outside this package: each entry names a module defining LAW
+(a package's `[project.entry-points."pullup_jsb.laws"]`, docs/laws.md)."""
+
+
+def _module_names() -> list[str]:
+    """The modules that may define a law: this package's, then the entry points'."""
+    ours = [f"{__name__}.{info.name}" for info in pkgutil.iter_modules(__path__)]
+    return ours + [ep.value for ep in entry_points(group=ENTRY_POINTS)]
+
+
 def _discover() -> dict[str, ControlLaw]:
-    found = {}
-    for info in pkgutil.iter_modules(__path__):
-        law = getattr(importlib.import_module(f"{__name__}.{info.name}"), "LAW", None)
+    found: dict[str, ControlLaw] = {}
+    for module in _module_names():
+        try:
+            law = getattr(importlib.import_module(module), "LAW", None)
+        except ImportError as exc:
+            raise LawError(f"the law module {module} cannot be imported: {exc}") from None
         if isinstance(law, ControlLaw):
+            if law.name in found:
+                raise LawError(f"two modules define law {law.name!r} (the second: {module})")
             found[law.name] = law
     return {DEFAULT_LAW: found.pop(DEFAULT_LAW), **dict(sorted(found.items()))}
 
 
-LAWS = _discover()
-LAW_GENES = {name: law.genes for name, law in LAWS.items()}
+LAWS: dict[str, ControlLaw] = {}
+LAW_GENES: dict[str, tuple[str, ...]] = {}
+
+
+def discover() -> dict[str, ControlLaw]:
+    """Find every law again (this package's modules and the entry points', e.g. after
+    installing a package of laws) into LAWS and LAW_GENES, in place."""
+    laws = _discover()
+    LAWS.clear()
+    LAWS.update(laws)
+    LAW_GENES.clear()
+    LAW_GENES.update({name: law.genes for name, law in laws.items()})
+    return LAWS
+
+
+discover()
 
 
 def law_named(name: str) -> ControlLaw:
