@@ -24,7 +24,7 @@ from pathlib import Path
 os.environ.setdefault("JSBSIM_DEBUG", "0")
 import jsbsim
 
-from harness.common.paths import aircraft_dir, jsbsim_root
+from harness.common.paths import aircraft_dir
 from harness.model.jsbsim_adapter import airborne_aircraft
 
 NAME = "tandem_uav"
@@ -238,7 +238,7 @@ def breakdown(**kwargs: int) -> list[tuple[str, float]]:
 def versus_c172p(**kwargs: int) -> tuple[float, float]:
     """µs/step of the shipped model as a drop loads it (`airborne_aircraft`) and of c172p,
     measured interleaved (`measure`)."""
-    with airborne_aircraft(jsbsim_root(), NAME) as aircraft_path:
+    with airborne_aircraft(aircraft_dir(NAME)) as aircraft_path:
         models = [Variant(f"model {AS_FLOWN}", aircraft_path.parent, NAME), C172P]
         (_, ours), (_, c172p) = measure(models, **kwargs)
     return ours, c172p

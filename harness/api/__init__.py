@@ -32,7 +32,7 @@ from typing import TYPE_CHECKING
 from harness.common.files import Staged
 from harness.config.gains import PitchGains
 from harness.config.noise_mode import NoiseMode
-from harness.config.study import Study, load_study
+from harness.config.study import Study, load_study, with_aircraft
 from harness.flight.laws import check_gains, gains_from_mapping, load_gains
 from harness.flight.simulation import DropResult, DropSetup
 
@@ -50,9 +50,12 @@ GainsLike = str | Path | Mapping[str, object] | PitchGains | None
 the law's shipped gains."""
 
 
-def as_study(study: StudyLike) -> Study:
-    """A loaded study (`load_study` for a path or None; StudyError naming a bad key)."""
-    return study if isinstance(study, Study) else load_study(study)
+def as_study(study: StudyLike, aircraft: str | Path | None = None) -> Study:
+    """A loaded study (`load_study` for a path or None; StudyError naming a bad key), flying
+    `aircraft` (a folder anywhere, or a shipped aircraft's name) when given."""
+    if isinstance(study, Study):
+        return study if aircraft is None else with_aircraft(study, aircraft)
+    return load_study(study, aircraft)
 
 
 def as_gains(gains: GainsLike, law: str | None = None) -> PitchGains:
@@ -113,6 +116,7 @@ def fly(
     mc_seed: int | None = None,
     mc_index: int | None = None,
     mc_noise: str = "awgn",
+    aircraft: str | Path | None = None,
     out: str | Path | None = None,
     force: bool = False,
     plot: bool = True,
@@ -121,7 +125,7 @@ def fly(
     """Fly one drop, as `pullup-jsb run-drop`: the study's release in perturbation `case`
     (nominal, plus, minus), with `setup` (a `DropSetup`: release altitude, wind, turbulence,
     seed, ...), or Monte Carlo sample `mc_index` of seed `mc_seed` drawn with noise mode
-    `mc_noise`. With `out`, write timeseries.csv, summary.json and (with `plot`) drop.png there
+    `mc_noise`; `aircraft` (a folder anywhere) replaces the study's. With `out`, write timeseries.csv, summary.json and (with `plot`) drop.png there
     (`force` replaces an earlier run-drop); `acmi` writes a Tacview ACMI file of the flight.
 
     >>> drop = fly(gains={"kp": 0.254, "ki": 0.00058, "kd": 0.0137,
@@ -134,7 +138,7 @@ def fly(
     from harness.runs.drop import fly_drop, write_drop_outputs
     from harness.runs.samples import MonteCarloError, SampleRef
 
-    the_study, the_gains = as_study(study), as_gains(gains, law)
+    the_study, the_gains = as_study(study, aircraft), as_gains(gains, law)
     ref = None
     if mc_seed is not None or mc_index is not None:
         if mc_seed is None or mc_index is None:

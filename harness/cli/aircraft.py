@@ -8,6 +8,7 @@ import typer
 
 from harness.cli import app
 from harness.cli.common import (
+    AircraftOption,
     ForceOption,
     GainsOption,
     LawOption,
@@ -18,7 +19,6 @@ from harness.cli.common import (
     titled_table,
     user_errors,
 )
-from harness.common.paths import aircraft_dir
 
 if TYPE_CHECKING:  # the library is imported by each command itself, when it runs
     from rich.table import Table
@@ -41,7 +41,7 @@ def _folder(path: Path | None, study: Path | None) -> "tuple[Study, Path]":
     from harness.config.study import load_study
 
     s = load_study(study)
-    folder = path if path is not None else aircraft_dir(s.aircraft.name)
+    folder = path if path is not None else s.aircraft.folder
     print_sources(s, folder)
     return s, folder
 
@@ -161,7 +161,12 @@ def new(
 
     from harness.common.files import staged_output, write_text_atomic
     from harness.config.study import load_study
-    from harness.model.generate.folder import build_aircraft, check_out_name, check_study_out
+    from harness.model.generate.folder import (
+        aircraft_reference,
+        build_aircraft,
+        check_out_name,
+        check_study_out,
+    )
     from harness.model.generate.geometry import load_geometry
 
     geo = load_geometry(geometry)
@@ -170,8 +175,9 @@ def new(
     if study_out is not None:
         check_study_out(study_path, force)
     paper = load_study(None)
+    ref = aircraft_reference(out, study_path.parent)
     with staged_output(out, "aircraft new", force) as stage:
-        made = build_aircraft(geo, stage.path, paper, datetime.date.today().isoformat())
+        made = build_aircraft(geo, stage.path, paper, datetime.date.today().isoformat(), ref)
         if study_out is None:
             write_text_atomic(stage.path / "study.toml", made.study_text)
     if study_out is not None:
@@ -186,13 +192,8 @@ def new(
         highlight=False,
         markup=False,
     )
-    if out.resolve() != aircraft_dir(geo.name).resolve():
-        console().print(
-            f"note: studies fly aircraft under {aircraft_dir(geo.name).parent}; copy {out} there "
-            "to fly it with --study",
-            highlight=False,
-            markup=False,
-        )
+    console().print(f"fly it: pullup-jsb run-drop --study {study_path}", highlight=False,
+                    markup=False)
 
 
 @aircraft_app.command("adapt")
@@ -216,6 +217,8 @@ def adapt_command(
         console().print(f"- {change}".replace(str(stage.path), str(out)), highlight=False,
                       markup=False)
     console().print(f"wrote {moved}", highlight=False, markup=False)
+    console().print(f"fly it: pullup-jsb run-drop --aircraft {moved} (with a study of its own "
+                    "speeds: docs/aircraft-interface.md)", highlight=False, markup=False)
 
 
 @app.command("export-fcs")
@@ -225,6 +228,7 @@ def export(
     gains: GainsOption = None,
     law: LawOption = None,
     study: StudyOption = None,
+    aircraft: AircraftOption = None,
     force: ForceOption = False,
 ) -> None:
     """Write a self-contained JSBSim root at OUT: the aircraft flown by the pull-up controller
@@ -236,7 +240,7 @@ def export(
     from harness.flight.laws import check_gains, load_gains
 
     with staged_output(out, "export-fcs", force) as stage:
-        s = load_study(study)
+        s = load_study(study, aircraft)
         print_sources(s)
         g = load_gains(gains, law)
         check_gains(s, g)

@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING, Annotated, TypeVar
 import typer
 
 from harness.common.errors import UserError
-from harness.common.paths import aircraft_dir, shadowed_checkout_note
+from harness.common.paths import shadowed_checkout_note
 
 if TYPE_CHECKING:
     from rich.console import Console
@@ -52,6 +52,10 @@ F = TypeVar("F", bound=Callable[..., object])
 
 # Options several commands share.
 StudyOption = Annotated[Path | None, typer.Option(help="Study TOML (default: the paper's).")]
+AircraftOption = Annotated[
+    Path | None,
+    typer.Option(help="Aircraft folder to fly instead of the study's (NAME/NAME.xml, anywhere)."),
+]
 GainsOption = Annotated[
     Path | None,
     typer.Option(help="Gains JSON {law, genes...} (default: the law's shipped gains)."),
@@ -137,7 +141,7 @@ def out_untouched(out: Path | None = None, **_: object) -> str:
 def print_sources(study: "Study", folder: Path | None = None, stderr: bool = False) -> None:
     """Say (on stdout, or `stderr`) which study file and aircraft folder (default: the study's)
     a command uses, and when an installed copy hides a checkout's edited one."""
-    folder = folder if folder is not None else aircraft_dir(study.aircraft.name)
+    folder = folder if folder is not None else study.aircraft.folder
     typer.echo(f"study {study.source}, aircraft {folder}", err=stderr)
     note = shadowed_checkout_note(Path(study.source))
     if note:

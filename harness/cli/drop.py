@@ -9,6 +9,7 @@ import typer
 from harness.cli import app
 from harness.cli.common import (
     AcmiOption,
+    AircraftOption,
     ForceOption,
     GainsOption,
     LawOption,
@@ -38,6 +39,7 @@ class WindFrom(str, Enum):
 @user_errors(interrupted=out_untouched)
 def run_drop(
     study: StudyOption = None,
+    aircraft: AircraftOption = None,
     gains: GainsOption = None,
     law: LawOption = None,
     case: Annotated[
@@ -85,7 +87,8 @@ def run_drop(
     if mc is not None:
         case = f"Monte Carlo seed {mc.seed} sample {mc.index}"
     drop = fly(study, gains, law=law, case=case, setup=setup, mc_seed=mc_seed, mc_index=mc_index,
-               mc_noise=mc_noise.value, out=out, force=force, plot=plot, acmi=acmi)  # fmt: skip
+               mc_noise=mc_noise.value, aircraft=aircraft, out=out, force=force, plot=plot,
+               acmi=acmi)  # fmt: skip
     if as_json:
         typer.echo(json.dumps(drop.result.summary()))
         print_sources(drop.study, stderr=True)  # stdout holds the JSON object alone

@@ -8,6 +8,7 @@ import typer
 
 from harness.cli import app
 from harness.cli.common import (
+    AircraftOption,
     ForceOption,
     GainsOption,
     LawOption,
@@ -59,6 +60,7 @@ def monte_carlo(
         ),
     ] = NoiseMode.awgn,
     study: StudyOption = None,
+    aircraft: AircraftOption = None,
     out: Annotated[Path, typer.Option(help="Output folder.")] = Path("runs/monte-carlo"),
     force: ForceOption = False,
 ) -> None:
@@ -69,7 +71,7 @@ def monte_carlo(
     from harness.common.files import staged_output
     from harness.runs.monte_carlo import MonteCarloJob, run_monte_carlo, write_outputs
 
-    job = MonteCarloJob(study, gains, runs, seed, noise, workers, scheduler, law)
+    job = MonteCarloJob(study, gains, runs, seed, noise, workers, scheduler, law, aircraft)
     with staged_output(out, "monte-carlo", force) as stage:  # a bad OUT is said first
         with _progress() as progress:
             task = progress.add_task("drops", total=None)

@@ -10,6 +10,7 @@ import typer
 from harness.cli import app
 from harness.cli.common import (
     AcmiOption,
+    AircraftOption,
     ForceOption,
     GainsOption,
     StudyOption,
@@ -49,6 +50,7 @@ def replay_command(
     ] = Mode.closed,
     gains: GainsOption = None,
     study: StudyOption = None,
+    aircraft: AircraftOption = None,
     mapping: Annotated[
         Path | None,
         typer.Option(help="JSON surface mapping (ULog, DataFlash) or column mapping (CSV)."),
@@ -75,7 +77,7 @@ def replay_command(
         check_acmi_path(acmi, force)
     out = out or Path("runs/replay") / f"{log.stem}-{mode.value}"
     with staged_output(out, "replay", force) as stage:
-        the_study = load_study(study)
+        the_study = load_study(study, aircraft)
         print_sources(the_study)
         the_gains = load_gains(gains)
         check_gains(the_study, the_gains)

@@ -9,6 +9,7 @@ import typer
 
 from harness.cli import app
 from harness.cli.common import (
+    AircraftOption,
     ForceOption,
     LawOption,
     SchedulerOption,
@@ -39,6 +40,7 @@ def _resume_hint(out: Path, **_: object) -> str:
 @user_errors(interrupted=_resume_hint)
 def tune(
     study: StudyOption = None,
+    aircraft: AircraftOption = None,
     strategy: Annotated[
         StrategyName | None,
         typer.Option(help="A: standard NSGA-II; B: the paper's adaptive one (default B)."),
@@ -99,9 +101,9 @@ def tune(
     if resume:
         config, saved_study = resumed_options(out, given)
         check_resumed_robust(config, robust, scenarios, scenario_seed)
-        loaded = load_study(study or saved_study)
+        loaded = load_study(study or saved_study, aircraft)
     else:
-        loaded = load_study(study)
+        loaded = load_study(study, aircraft)
         config = tune_config(loaded, given, robust_config(loaded, robust, scenarios, scenario_seed))
     print_sources(loaded)
     with make_farm(loaded, workers, scheduler) as farm:

@@ -25,6 +25,12 @@ def aircraft_dir(name: str = "tandem_uav") -> Path:
     return resource_root() / "aircraft" / name
 
 
+def shipped_aircraft() -> list[str]:
+    """The names of the aircraft the package ships (its aircraft/ folders)."""
+    root = resource_root() / "aircraft"
+    return sorted(p.name for p in root.iterdir() if (p / f"{p.name}.xml").is_file())
+
+
 def data_dir() -> Path:
     """The shipped data folder (studies, gains, aerodynamic tables, sample logs)."""
     return resource_root() / "data"

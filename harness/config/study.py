@@ -1,15 +1,23 @@
 """The study file: every default of a study (the paper's numbers as docs/design.md §3 reads
 them), loaded into frozen dataclasses.
 
-A study is a TOML file (`data/studies/paper.toml` holds the paper's defaults). Loading validates
-it completely: an unknown key, a missing key, a wrong type or an out-of-range value raises
-`StudyError` with one sentence naming the key.
+A study is a TOML file (`data/studies/paper.toml` holds the paper's defaults). A file may be an
+overlay: `extends = "paper.toml"` (a path relative to the file) reads that study first and the
+file holds only what differs (tables merge key by key, any other value replaces the base's;
+docs/studies.md). Loading validates the resolved study completely: an unknown key, a missing
+key, a wrong type or a value out of its range raises `StudyError` with one sentence naming the
+key. `resolved_toml` writes the resolved study back as one plain TOML file, `study_digest` is
+the SHA-256 of that text, and `record_study` puts both into a run folder.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import hashlib
+import json
 import math
+import os
+import re
 import typing
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -17,8 +25,8 @@ from pathlib import Path
 from typing import Any, TypeVar
 
 from harness.common.errors import SEED_MAX, UserError
-from harness.common.files import read_user_toml
-from harness.common.paths import aircraft_dir, default_study_path
+from harness.common.files import read_user_toml, write_text_atomic
+from harness.common.paths import aircraft_dir, default_study_path, shipped_aircraft
 from harness.config.noise_mode import NoiseMode
 
 MIN_HANG_S = 0.25  # s: the idling motor needs this long to spin the propeller up on the tether
@@ -58,24 +66,36 @@ def _choice(*values: str) -> Any:
     return table_field(choices=values)
 
 
-def gene_bounds(unit: str):
-    """Field metadata of a control law's gene: its [min, max] in the study (min < max), and
-    the gene's unit (harness/flight/laws/)."""
-    return field(metadata={"gene": unit})
+def gene_bounds(unit: str, lo: float, hi: float):
+    """Field metadata of a control law's gene: its [min, max] in the study (min < max, both in
+    the physical range [lo, hi]), and the gene's unit (harness/flight/laws/)."""
+    return field(metadata={"gene": unit, "range": (lo, hi, False)})
 
 
 @dataclass(frozen=True)
 class AircraftConfig:
-    """[aircraft]: the JSBSim aircraft folder under aircraft/."""
+    """[aircraft]: the JSBSim aircraft flown. `name` is a shipped aircraft's name (a folder of
+    the package's aircraft/) or a folder path (any value with a "/" or starting with "."),
+    relative to the study file that says it; once loaded, a path is absolute."""
 
     name: str
+
+    @property
+    def folder(self) -> Path:
+        """The aircraft's folder (it holds `<folder name>.xml`)."""
+        return Path(self.name) if is_aircraft_path(self.name) else aircraft_dir(self.name)
+
+
+def is_aircraft_path(name: str) -> bool:
+    """Whether an `aircraft.name` value is a folder path rather than a shipped aircraft's name."""
+    return "/" in name or os.sep in name or name.startswith(".")
 
 
 @dataclass(frozen=True)
 class SimulationConfig:
     """[simulation]: step, time limit, end of run, ground, divergence, early stop."""
 
-    dt_s: float = table_field(0.0, 0.05, open_lo=True)
+    dt_s: float = table_field(0.0005, 0.05)  # 2 kHz .. 20 Hz: a drop stays under 10^6 steps
     time_limit_s: float = table_field(1.0, 600.0)
     cruise_hold_s: float = table_field(0.0, 60.0)
     ground_alt_m: float = table_field(-500.0, 10000.0)
@@ -157,9 +177,9 @@ class ServoConfig:
 class SuccessConfig:
     """[success]: the success limits of Table 2."""
 
-    az_max_mps2: float = table_field(0.0, None, open_lo=True)
-    vi_max_mps: float = table_field(0.0, None, open_lo=True)
-    hd_max_m: float = table_field(0.0, None, open_lo=True)
+    az_max_mps2: float = table_field(0.0, 1000.0, open_lo=True)
+    vi_max_mps: float = table_field(0.0, 1000.0, open_lo=True)
+    hd_max_m: float = table_field(0.0, 20000.0, open_lo=True)
     alpha_max_deg: float = table_field(0.0, 180.0, open_lo=True)
 
 
@@ -172,15 +192,17 @@ class PerturbationConfig:
     thrust: bool
     deadzone: bool
     release_theta: bool
-    cases: dict[str, float]
+    cases: dict[str, float] = table_field(-0.999, 0.999)  # noqa: RUF009 (a field(), no default)
 
 
 @dataclass(frozen=True)
 class ObjectivesConfig:
     """[objectives]: the failed value and the importance vectors (Tables 3, 7)."""
 
-    failed_value: float = table_field(0.0, None, open_lo=True)
-    priorities: dict[str, tuple[float, ...]]
+    failed_value: float = table_field(0.0, 1e6, open_lo=True)
+    priorities: dict[str, tuple[float, ...]] = table_field(  # noqa: RUF009 (a field(), no default)
+        0.0, 1e9, length=len(OBJECTIVE_NAMES)
+    )
 
 
 @dataclass(frozen=True)
@@ -198,7 +220,7 @@ class GaConfig:
     priority_crossover: float = table_field(0.0, 1.0)
     priority_mutation: float = table_field(0.0, 1.0)
     tournament_fraction: float = table_field(0.0, 1.0, open_lo=True)
-    segment_scores: tuple[float, ...]
+    segment_scores: tuple[float, ...] = table_field(0.0, 1e6, length=3)
     fc_role: str = _choice("parents", "survival")
     segments: str = _choice("range", "rank")
     failed_dominance: str = _choice("paper", "constrained")
@@ -218,10 +240,10 @@ class Table9Config:
     """The paper's Monte Carlo result (Table 9): runs, extremes over them, success rate."""
 
     runs: int = table_field(1, 1_000_000)
-    az_max_mps2: float = table_field(0.0, None)
-    vi_max_mps: float = table_field(0.0, None)
-    hd_max_m: float = table_field(0.0, None)
-    alpha_max_deg: float = table_field(0.0, None)
+    az_max_mps2: float = table_field(0.0, 1000.0)
+    vi_max_mps: float = table_field(0.0, 1000.0)
+    hd_max_m: float = table_field(0.0, 20000.0)
+    alpha_max_deg: float = table_field(0.0, 180.0)
     success_rate: float = table_field(0.0, 1.0)
 
 
@@ -235,11 +257,11 @@ class MonteCarloConfig:
     paper's noise level."""
 
     runs: int = table_field(1, 1_000_000)
-    factor: tuple[float, ...]
-    wind_mps: tuple[float, ...]
+    factor: tuple[float, ...] = table_field(-0.999, 0.999, length=2)
+    wind_mps: tuple[float, ...] = table_field(0.0, 100.0, length=2)
     headwind_probability: float = table_field(0.0, 1.0)
-    turbulence_mps: tuple[float, ...]
-    turbulence_start_s: tuple[float, ...]
+    turbulence_mps: tuple[float, ...] = table_field(0.0, 100.0, length=2)
+    turbulence_start_s: tuple[float, ...] = table_field(0.0, 600.0, length=2)
     snr_db: float = table_field(-100.0, 200.0)
     mems: MemsNoiseConfig
     paper: Table9Config
@@ -287,15 +309,152 @@ class Study:
     source: str = table_field(internal=True)
 
 
-def load_study(path: str | Path | None = None) -> Study:
-    """Read and validate a study file (the paper's defaults when `path` is None)."""
+def load_study(path: str | Path | None = None, aircraft: str | Path | None = None) -> Study:
+    """Read, resolve (`extends`) and validate a study file (the paper's defaults when `path`
+    is None); `aircraft` (a folder, or a shipped aircraft's name) replaces its [aircraft]."""
     path = Path(path) if path is not None else default_study_path()
-    study = read_toml_file(path, Study, "study file", StudyError)
+    raw = resolved_table(path)
+    if aircraft is not None:
+        raw["aircraft"] = {"name": _aircraft_option(aircraft)}
     try:
+        study = table_of(Study, raw, error=StudyError)
         _check_consistency(study)
     except StudyError as exc:
         raise StudyError(f"study file {path}: {exc}") from None
     return dataclasses.replace(study, source=str(path))
+
+
+def with_aircraft(study: Study, aircraft: str | Path) -> Study:
+    """`study` flying `aircraft` (a folder anywhere, or a shipped aircraft's name) instead."""
+    return dataclasses.replace(study, aircraft=AircraftConfig(_aircraft_option(aircraft)))
+
+
+def _aircraft_option(aircraft: str | Path) -> str:
+    """The `aircraft.name` of an `--aircraft` value: an existing folder (made absolute), else a
+    shipped aircraft's name; neither is StudyError naming the option."""
+    given = Path(aircraft)
+    if given.is_dir() or given.parent != Path():
+        spec = _absolute(given)
+    elif str(given) in shipped_aircraft():
+        return str(given)
+    else:
+        raise StudyError(f"--aircraft {str(given)!r} is neither an aircraft folder nor a shipped "
+                         f"aircraft ({', '.join(shipped_aircraft())})")  # fmt: skip
+    try:
+        _check_aircraft(AircraftConfig(spec))
+    except StudyError as exc:
+        raise StudyError(str(exc).replace("aircraft.name =", "--aircraft", 1)) from None
+    return spec
+
+
+MAX_EXTENDS = 16  # overlays of overlays: deeper is a mistake (or a loop)
+
+
+def resolved_table(path: Path, depth: int = 0) -> dict:
+    """A study file's TOML with its `extends` chain applied: the base (`_base_path`) first,
+    then this file's tables merged into it key by key (any other value replaces the base's).
+    Each file's aircraft path is made absolute against its own folder."""
+    raw = read_user_toml(path, "study file", StudyError)
+    aircraft = raw.get("aircraft")
+    if isinstance(aircraft, dict) and isinstance(aircraft.get("name"), str):
+        name = aircraft["name"]
+        if is_aircraft_path(name):
+            aircraft["name"] = _absolute(Path(path).parent / name)
+    base = raw.pop("extends", None)
+    if base is None:
+        return raw
+    if not isinstance(base, str) or not base:
+        raise StudyError(f"study file {path}: extends must be the path of a study file")
+    if depth >= MAX_EXTENDS:
+        raise StudyError(f"study file {path}: extends goes more than {MAX_EXTENDS} files deep "
+                         "(a file that extends itself?)")  # fmt: skip
+    return _merged(resolved_table(_base_path(Path(path), base), depth + 1), raw)
+
+
+def _base_path(path: Path, base: str) -> Path:
+    """The file `extends = base` names in study file `path`: a path relative to the file, or
+    else the file name of a shipped study (data/studies/), so that a study anywhere can extend
+    the paper's."""
+    beside = path.parent / base
+    shipped = default_study_path().parent / base
+    if not beside.is_file() and Path(base).name == base and shipped.is_file():
+        return shipped
+    return beside
+
+
+def _merged(base: dict, over: dict) -> dict:
+    merged = dict(base)
+    for key, value in over.items():
+        if isinstance(value, dict) and isinstance(base.get(key), dict):
+            merged[key] = _merged(base[key], value)
+        else:
+            merged[key] = value
+    return merged
+
+
+def _absolute(path: Path) -> str:
+    return os.path.normpath(Path(path).absolute())
+
+
+def resolved_toml(study: Study) -> str:
+    """The resolved study as one plain TOML file (no `extends`, every key, tables in the
+    study's order, each number in its shortest round-trip text): loading it gives the same
+    study, and the same study always gives the same text."""
+    data = dataclasses.asdict(dataclasses.replace(study, source=""))
+    del data["source"]
+    return "\n".join(_toml_table(data, "")).lstrip("\n") + "\n"
+
+
+def study_digest(study: Study) -> str:
+    """SHA-256 (hex) of the resolved study's text (`resolved_toml`): the same resolved content,
+    whatever file or overlay it came from, gives the same digest."""
+    return hashlib.sha256(resolved_toml(study).encode("utf-8")).hexdigest()
+
+
+RESOLVED_STUDY = "study.resolved.toml"  # the resolved study every run folder keeps
+
+
+def record_study(folder: Path, study: Study) -> Path:
+    """Write the resolved study into a run folder as `study.resolved.toml`, its digest and
+    source in a header comment (`--study` that file flies the same study again)."""
+    path = Path(folder) / RESOLVED_STUDY
+    header = (f"# The resolved study of this run (from {study.source or 'the built-in study'}).\n"
+              f"# sha256 of the text below this header: {study_digest(study)}\n\n")  # fmt: skip
+    write_text_atomic(path, header + resolved_toml(study))
+    return path
+
+
+_BARE_KEY = re.compile(r"^[A-Za-z0-9_-]+$")
+
+
+def _toml_table(table: dict, name: str) -> list[str]:
+    """A table's lines: its header (not for the top level, nor for a table holding only
+    tables), its values, then each of its tables."""
+    subtables = [(k, v) for k, v in table.items() if isinstance(v, dict)]
+    values = [
+        f"{_toml_key(k)} = {_toml_value(v)}" for k, v in table.items() if not isinstance(v, dict)
+    ]
+    lines = [f"[{name}]"] if name and (values or not subtables) else []
+    lines += values
+    for key, value in subtables:
+        lines += ["", *_toml_table(value, f"{name}.{_toml_key(key)}" if name else _toml_key(key))]
+    return lines
+
+
+def _toml_key(key: str) -> str:
+    return key if _BARE_KEY.match(key) else json.dumps(key)
+
+
+def _toml_value(value: object) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (int, float)):
+        return repr(value)
+    if isinstance(value, (str, Path)):
+        return json.dumps(str(value), ensure_ascii=False)  # JSON's escapes are TOML's
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    raise TypeError(f"no TOML text for {value!r}")  # a bug: a study holds only these
 
 
 def read_toml_file(path: Path, cls: type[T], what: str, error: type[UserError]) -> T:
@@ -381,7 +540,12 @@ def _scalar(hint: object, value: object, key: str, error: type[UserError]):
 
 
 def _check_field(fld: dataclasses.Field, value: object, key: str, error: type[UserError]) -> None:
-    """The field's rules (`table_field`): on the value, or on each item of an array."""
+    """The field's rules (`table_field`): on the value, on each item of an array, or on each
+    entry of a table (each an array or a number)."""
+    if isinstance(value, dict):
+        for name, item in value.items():
+            _check_field(fld, item, f"{key}.{name}", error)
+        return
     if "gene" in fld.metadata and not (len(value) == 2 and value[0] < value[1]):
         raise error(f"{key} must be [min, max] with min < max")
     if not isinstance(value, tuple):
@@ -403,10 +567,11 @@ def _check_range(fld: dataclasses.Field, value: object, key: str, error: type[Us
     lo, hi, open_lo = fld.metadata.get("range", (None, None, False))
     if not isinstance(value, (int, float)) or isinstance(value, bool):
         return
+    span = f" (its range: {'(' if open_lo else '['}{lo:g}, {hi:g}])" if None not in (lo, hi) else ""
     if lo is not None and (value < lo or (open_lo and value == lo)):
-        raise error(f"{key} = {value} must be {'>' if open_lo else '>='} {lo}")
+        raise error(f"{key} = {value} must be {'>' if open_lo else '>='} {lo}{span}")
     if hi is not None and value > hi:
-        raise error(f"{key} = {value} must be <= {hi}")
+        raise error(f"{key} = {value} must be <= {hi}{span}")
     if fld.metadata.get("even") and value % 2:
         raise error(f"{key} = {value} must be even")
 
@@ -428,48 +593,36 @@ def field_range(cls: type, name: str) -> tuple[float, float]:
 def monte_carlo_range(name: str) -> tuple[float, float]:
     """The interval a Monte Carlo draw's [min, max] must lie in (wind_mps, turbulence_mps,
     ...): also the limits of the same quantity given as an option."""
-    return _MC_RANGES[name]
+    return field_range(MonteCarloConfig, name)
 
 
 def _check_consistency(study: Study) -> None:
     """Rules that span several keys."""
-    name = study.aircraft.name
-    if Path(name).name != name or not (aircraft_dir(name) / f"{name}.xml").is_file():
-        raise StudyError(f"aircraft.name = {name!r} is not an aircraft folder under aircraft/")
-    for name, importance in study.objectives.priorities.items():
-        if len(importance) != len(OBJECTIVE_NAMES):
-            raise StudyError(
-                f"objectives.priorities.{name} needs {len(OBJECTIVE_NAMES)} values "
-                f"({', '.join(OBJECTIVE_NAMES)})"
-            )
+    _check_aircraft(study.aircraft)
     if "paper" not in study.objectives.priorities:
         raise StudyError("objectives.priorities needs a 'paper' entry")
     if "nominal" not in study.perturbation.cases:
         raise StudyError("perturbation.cases needs a 'nominal' entry")
-    for name, factor in study.perturbation.cases.items():
-        if not -1.0 < factor < 1.0:
-            raise StudyError(f"perturbation.cases.{name} = {factor} must lie in (-1, 1)")
-    if len(study.ga.segment_scores) != 3:
-        raise StudyError("ga.segment_scores needs 3 values (best, middle, worst third)")
     _check_monte_carlo(study.monte_carlo)
 
 
-# [min, max] ranges of the Monte Carlo factors and the interval each must lie in.
-_MC_RANGES = {
-    "factor": (-0.999, 0.999),
-    "wind_mps": (0.0, 100.0),
-    "turbulence_mps": (0.0, 100.0),
-    "turbulence_start_s": (0.0, 600.0),
-}
+def _check_aircraft(aircraft: AircraftConfig) -> None:
+    folder, name = aircraft.folder, aircraft.name
+    if (folder / f"{folder.name}.xml").is_file():
+        return
+    if is_aircraft_path(name):
+        raise StudyError(f"aircraft.name = {name!r} is not an aircraft folder (it holds no "
+                         f"{folder.name}.xml)")  # fmt: skip
+    raise StudyError(f"aircraft.name = {name!r} is neither a shipped aircraft "
+                     f"({', '.join(shipped_aircraft())}) nor a folder path (write ./{name} for "
+                     "a folder beside the study file)")  # fmt: skip
 
 
 def _check_monte_carlo(mc: MonteCarloConfig) -> None:
-    for name, (lo, hi) in _MC_RANGES.items():
-        bounds = getattr(mc, name)
-        if len(bounds) != 2 or not lo <= bounds[0] <= bounds[1] <= hi:
-            raise StudyError(
-                f"monte_carlo.{name} must be [min, max] with {lo:g} <= min <= max <= {hi:g}"
-            )
+    for name in ("factor", "wind_mps", "turbulence_mps", "turbulence_start_s"):
+        lo, hi = getattr(mc, name)
+        if lo > hi:
+            raise StudyError(f"monte_carlo.{name} must be [min, max] with min <= max")
 
 
 def _key(where: str, name: str) -> str:

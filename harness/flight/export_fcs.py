@@ -31,7 +31,6 @@ from defusedxml import ElementTree as SafeET
 
 from harness.common.errors import UserError
 from harness.common.files import write_atomic, write_text_atomic
-from harness.common.paths import aircraft_dir
 from harness.config.gains import PitchGains
 from harness.config.study import StagesConfig, Study
 from harness.flight.laws import law_named
@@ -469,7 +468,7 @@ def script_xml(
     `directive` holds the CSV directive's name, type and rate (JSBSimScript.xsd wants them on
     the script's `<output>` too; JSBSim lets them override the file's, so they are the same);
     `signals` the extra sensed signals the law reads (their sensors switched on)."""
-    sim, name = study.simulation, study.aircraft.name
+    sim, name = study.simulation, study.aircraft.folder.name
     attrs = " ".join(f'{k}="{directive[k]}"' for k in ("name", "type", "rate"))
     log_name = directive["name"]
     hang, dt = study.release.hang_time_s, sim.dt_s
@@ -546,15 +545,15 @@ def _copy(src: Path, dst: Path) -> None:
 
 def export_fcs(study: Study, gains: PitchGains, out: Path) -> Export:
     """Write the standalone JSBSim root at `out` and return what was written."""
-    name = study.aircraft.name
-    src = aircraft_dir(name)
+    src = study.aircraft.folder
+    name = src.name
     main = src / f"{name}.xml"
     if not main.is_file():
         raise ExportError(f"aircraft {name!r} has no main file {main}")
     out = Path(out)
-    if out.resolve() == src.parents[1].resolve():
-        raise ExportError(f"{out} is the project's own JSBSim root; pick another folder")
     dst = out / "aircraft" / name
+    if dst.resolve() == src.resolve():
+        raise ExportError(f"{out} is the aircraft's own JSBSim root; pick another folder")
     written = []
     for path in sorted(p for p in src.rglob("*") if p.is_file()):
         target = dst / path.relative_to(src)

@@ -191,12 +191,12 @@ class DropSimulator:
 
     def __init__(self, study: Study) -> None:
         self.study = study
-        self.aircraft = JSBSimAircraft(study.aircraft.name, study.simulation.dt_s)
+        self.aircraft = JSBSimAircraft(study.aircraft.folder, study.simulation.dt_s)
         travel = self.aircraft.surface_limit_deg
         if study.servo.elevon_limit_deg > travel:
             raise StudyError(
                 f"servo.elevon_limit_deg = {study.servo.elevon_limit_deg:g} exceeds the elevon "
-                f"travel ±{travel:g}° of aircraft {study.aircraft.name} (its Systems/elevons.xml)"
+                f"travel ±{travel:g}° of aircraft {study.aircraft.folder} (its Systems/elevons.xml)"
             )
 
     def run(

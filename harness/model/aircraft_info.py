@@ -257,7 +257,7 @@ def aircraft_info(
             f"{folder} does not pass `pullup-jsb aircraft check` ({len(report.findings)} "
             f"finding(s), the first: {first})"
         )
-    aircraft = JSBSimAircraft(folder.name, dt_s, root=folder.resolve().parents[1])
+    aircraft = JSBSimAircraft(folder, dt_s)
     aircraft.reset(InitialState(altitude_m=1000.0, phi_deg=0.0, theta_deg=0.0, psi_deg=0.0))
     mass, geometry = mass_properties(aircraft.fdm), reference_geometry(aircraft.fdm)
     tunnel = _Tunnel(aircraft, geometry)

@@ -238,7 +238,7 @@ CONTACT_PROPERTY_PREFIXES = ("gear/", "contact/")  # JSBSim's properties of the 
 
 
 @contextmanager
-def airborne_aircraft(root: Path, aircraft: str) -> Iterator[Path]:
+def airborne_aircraft(folder: Path) -> Iterator[Path]:
     """The aircraft folder a drop loads from while the context lasts (JSBSim reads the files at
     load): the aircraft without its ground contacts, when its main file has some and no file of
     the aircraft names a contact's property (a gear-retraction system, say); else as it is.
@@ -250,13 +250,16 @@ def airborne_aircraft(root: Path, aircraft: str) -> Iterator[Path]:
     loses the contacts' spring forces over its last steps, when a point of the structure is
     already below the ground and the CG not yet.
 
-    Without contacts, the folder is the `aircraft` folder of a temporary root holding the main
-    file without them and every other file of the aircraft as a link to the original, removed
-    on exit; else `root/aircraft` itself."""
-    folder, main = root / "aircraft" / aircraft, f"{aircraft}.xml"
+    `folder` is the aircraft's own folder (`NAME/NAME.xml`) wherever it is; the context yields
+    the folder that holds it, as JSBSim's aircraft path. Without contacts, that is a temporary
+    folder holding the main file without them and every other file of the aircraft as a link
+    to the original, removed on exit; else `folder`'s parent itself."""
+    folder = Path(folder)
+    aircraft = folder.name
+    main = f"{aircraft}.xml"
     main_xml = _main_without_contacts(folder)
     if main_xml is None:
-        yield root / "aircraft"
+        yield folder.parent
         return
     with tempfile.TemporaryDirectory(prefix="pullup-airborne-") as tmp:
         copy = Path(tmp) / "aircraft" / aircraft
@@ -309,13 +312,15 @@ def jsbsim_logger(logger: jsbsim.FGLogger) -> Iterator[jsbsim.FGLogger]:
 
 
 class JSBSimAircraft:
-    """A loaded aircraft in one reusable FGFDMExec, driven in SI units."""
+    """A loaded aircraft in one reusable FGFDMExec, driven in SI units. `folder` is the
+    aircraft's self-contained folder (`NAME/NAME.xml`, anywhere: shipped or a user's)."""
 
-    def __init__(self, aircraft: str, dt_s: float, root: Path | None = None) -> None:
-        self.aircraft = aircraft
+    def __init__(self, folder: Path, dt_s: float) -> None:
+        self.folder = Path(folder).absolute()
+        self.aircraft = self.folder.name
         self.dt_s = dt_s
-        self.root = root or jsbsim_root()
-        self.surface_limit_deg = elevon_norm_deg(self.root / "aircraft" / aircraft / "Systems")
+        self.root = jsbsim_root()
+        self.surface_limit_deg = elevon_norm_deg(self.folder / "Systems")
         self._turbulence_mps = 0.0
         self._load()
 
@@ -330,16 +335,15 @@ class JSBSimAircraft:
         # `aircraft check` reports them on the aircraft's own files instead
         with (
             jsbsim_logger(QUIET),
-            airborne_aircraft(self.root, self.aircraft) as path,
+            airborne_aircraft(self.folder) as path,
         ):
             try:
                 loaded = self.fdm.load_model_with_paths(self.aircraft, str(path), engines, systems)
             except jsbsim.BaseError:
                 loaded = False
         if not loaded:
-            folder = self.root / "aircraft" / self.aircraft
             raise AircraftFileError(
-                f"JSBSim could not load aircraft {self.aircraft!r}{CHECK_IT % folder}"
+                f"JSBSim could not load aircraft {self.aircraft!r}{CHECK_IT % self.folder}"
             )
         pm = self.fdm.get_property_manager()
         self._node = lambda name: pm.get_node(name, False)

@@ -12,7 +12,7 @@ from harness.common.files import (
     write_text_atomic,
 )
 from harness.config.gains import PitchGains
-from harness.config.study import Study, load_study
+from harness.config.study import Study, load_study, record_study
 from harness.flight.laws import check_gains, load_gains
 from harness.flight.simulation import DropResult, DropSetup, DropSimulator, case_factor, check_setup
 from harness.logs import COLUMNS, LogMetadata
@@ -40,6 +40,7 @@ class DropJob:
     setup: DropSetup = field(default_factory=DropSetup)
     mc_sample: SampleRef | None = None  # fly this Monte Carlo sample instead of case and setup
     law: str | None = None  # the control law (None: the gains file's, else the paper's)
+    aircraft: Path | None = None  # fly this aircraft folder instead of the study's
 
 
 @dataclass
@@ -54,7 +55,7 @@ class DropOutcome:
 def run_drop_job(job: DropJob) -> DropOutcome:
     """Load, validate and fly one drop, recording its time series: the job's case and setup,
     or the Monte Carlo sample it names (flown exactly as `monte-carlo` flew it)."""
-    study = load_study(job.study_path)
+    study = load_study(job.study_path, job.aircraft)
     gains = load_gains(job.gains_path, job.law)
     return fly_drop(study, gains, job.case, job.setup, job.mc_sample)
 
@@ -85,7 +86,7 @@ def timeseries_metadata(outcome: DropOutcome) -> LogMetadata:
     return LogMetadata(
         source_file="timeseries.csv",
         source_format="csv",
-        aircraft=study.aircraft.name,
+        aircraft=study.aircraft.folder.name,
         sample_rate_hz=1.0 / study.simulation.dt_s,
         channel_sources={c: "pullup-jsb simulation (true state)" for c in COLUMNS},
         notes=(
@@ -98,9 +99,9 @@ def timeseries_metadata(outcome: DropOutcome) -> LogMetadata:
 def write_drop_outputs(
     outcome: DropOutcome, out: Path, title: str, plot: bool = True
 ) -> list[Path]:
-    """Write timeseries.csv (with its flight-log sidecar timeseries.meta.json), summary.json
-    and, with `plot`, drop.png into `out`; return their paths. (Only the figure needs pandas
-    and matplotlib: each is imported when it is drawn.)"""
+    """Write timeseries.csv (with its flight-log sidecar timeseries.meta.json), summary.json,
+    study.resolved.toml and, with `plot`, drop.png into `out`; return their paths. (Only the
+    figure needs pandas and matplotlib: each is imported when it is drawn.)"""
     output_dir(out)
     series = outcome.result.series
     assert series is not None
@@ -112,10 +113,11 @@ def write_drop_outputs(
     write_json_atomic(
         paths[2], outcome.result.summary() | {"law": gains.law, "gains": gains.as_dict()}
     )
+    paths.append(record_study(out, outcome.study))
     if plot:
         from harness.common.figures import save_figure
         from harness.flight.plots import Trace, drop_figure
 
         paths.append(out / "drop.png")
-        save_figure(drop_figure([Trace(series.frame)], title=title), paths[3])
+        save_figure(drop_figure([Trace(series.frame)], title=title), paths[-1])
     return paths

@@ -18,7 +18,7 @@ from harness.common.figures import save_figure
 from harness.common.files import write_csv_atomic, write_json_atomic, write_rows_csv_atomic
 from harness.config.gains import PitchGains
 from harness.config.noise_mode import NoiseMode
-from harness.config.study import Study, load_study
+from harness.config.study import Study, load_study, record_study
 from harness.flight.controller import Stage
 from harness.flight.laws import check_gains, load_gains
 from harness.flight.plots import DROP_PANELS, Trace, drop_figure
@@ -297,6 +297,7 @@ class MonteCarloJob:
     workers: int | None = None
     scheduler: str | None = None
     law: str | None = None  # the control law (None: the gains file's, else the paper's)
+    aircraft: Path | None = None  # fly this aircraft folder instead of the study's
 
 
 @dataclass
@@ -313,10 +314,14 @@ class MonteCarloResult:
 
 
 def load_inputs(
-    study_path: Path | None, gains_path: Path | None, law: str | None = None
+    study_path: Path | None,
+    gains_path: Path | None,
+    law: str | None = None,
+    aircraft: Path | None = None,
 ) -> tuple[Study, PitchGains]:
-    """The study and the gains of `law` (checked against the law's bounds in the study)."""
-    study = load_study(study_path)
+    """The study (flying `aircraft` when given) and the gains of `law` (checked against the
+    law's bounds in the study)."""
+    study = load_study(study_path, aircraft)
     gains = load_gains(gains_path, law)
     check_gains(study, gains)
     return study, gains
@@ -330,7 +335,7 @@ def run_monte_carlo(
     """Load the job's study and gains, draw and fly its samples; `on_start(total)` once, then
     `on_done(k)` per chunk."""
     started = time.perf_counter()
-    study, gains = load_inputs(job.study_path, job.gains_path, job.law)
+    study, gains = load_inputs(job.study_path, job.gains_path, job.law, job.aircraft)
     return fly_monte_carlo(study, gains, job, on_start, on_done, started)
 
 
@@ -366,7 +371,7 @@ def noise_sd(outcomes: Sequence[SampleOutcome]) -> dict[str, float]:
 
 def write_outputs(result: MonteCarloResult, out: Path) -> list[Path]:
     """Write samples.csv (floats round-trip exactly), summary.json, envelope.png,
-    success_map.png and trajectories.csv into `out`; return their paths."""
+    success_map.png, trajectories.csv and study.resolved.toml into `out`; return their paths."""
     names = ("samples.csv", "summary.json", "envelope.png", "success_map.png", "trajectories.csv")
     paths = [out / name for name in names]
     write_csv_atomic(paths[0], result.table, float_format=None)
@@ -387,4 +392,4 @@ def write_outputs(result: MonteCarloResult, out: Path) -> list[Path]:
     save_figure(envelope_figure(result.outcomes, title), paths[2])
     map_title = title.replace("envelope", "success map")
     save_figure(success_map_figure(result.table, result.study, map_title), paths[3])
-    return paths
+    return [*paths, record_study(out, result.study)]

@@ -37,7 +37,13 @@ from harness.common.files import (
     write_json_atomic,
 )
 from harness.config.gains import PitchGains
-from harness.config.study import ReleaseConfig, Study, field_range, monte_carlo_range
+from harness.config.study import (
+    ReleaseConfig,
+    Study,
+    field_range,
+    monte_carlo_range,
+    record_study,
+)
 from harness.flight.controller import Sensed, Stage, StagedSource, StageMachine
 from harness.flight.plots import DROP_PANELS, Trace, drop_figure
 from harness.flight.simulation import DropResult, DropSetup, DropSimulator
@@ -428,7 +434,8 @@ def _fit(y_sim: np.ndarray, y_log: np.ndarray) -> tuple[float, float, float]:
 # -- the whole replay ---------------------------------------------------------------------------
 @dataclass(frozen=True)
 class Replay:
-    """A log replayed: both sides, the simulation's result, Table 10 and the fit statistics."""
+    """A log replayed: both sides, the simulation's result, Table 10, the fit statistics and
+    the study flown."""
 
     mode: str
     name: str
@@ -437,6 +444,7 @@ class Replay:
     result: DropResult
     rows: list[MetricRow]
     fit: pd.DataFrame
+    study: Study
 
 
 def replay(
@@ -454,7 +462,7 @@ def replay(
     sim = sim_flight(result, logged.end_s)
     name = name or log.metadata.source_file or "flight log"
     rows, fit = table10(sim, logged), fit_statistics(sim, logged)
-    return Replay(mode, name, sim, logged, result, rows, fit)
+    return Replay(mode, name, sim, logged, result, rows, fit, study)
 
 
 def overlay_figure(rp: Replay):
@@ -488,8 +496,8 @@ def side_frame(flight: Flight) -> pd.DataFrame:
 
 def write_outputs(rp: Replay, out: Path) -> list[Path]:
     """Write comparison.csv, fit.csv, overlay.png, the two sides' time series sim.csv and
-    log.csv, and replay.json (name, mode, stage entry times, end of the compared drop, the
-    simulation's verdict) into `out`; return their paths."""
+    log.csv, replay.json (name, mode, stage entry times, end of the compared drop, the
+    simulation's verdict) and study.resolved.toml into `out`; return their paths."""
     output_dir(out)
     paths = [out / "comparison.csv", out / "fit.csv", out / "overlay.png"]
     write_csv_atomic(paths[0], comparison_frame(rp.rows))
@@ -503,4 +511,4 @@ def write_outputs(rp: Replay, out: Path) -> list[Path]:
         "stage_times_sim_s": rp.sim.stage_times, "stage_times_log_s": rp.log.stage_times,
         "success": rp.result.success, "reason": rp.result.reason,
     })  # fmt: skip
-    return paths
+    return [*paths, record_study(out, rp.study)]

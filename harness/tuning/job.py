@@ -13,7 +13,6 @@ history.csv and pareto.csv, in the checkpoint's config and in best_gains.json's 
 
 from __future__ import annotations
 
-import hashlib
 import json
 import time
 from collections.abc import Callable
@@ -28,7 +27,14 @@ from harness.common.errors import UserError, check_seed
 from harness.common.files import csv_lines, finite_or_none, write_text_atomic
 from harness.common.paths import default_study_path
 from harness.config.gains import DEFAULT_LAW, PitchGains, save_gains
-from harness.config.study import OBJECTIVE_NAMES, RobustConfig, Study, check_value
+from harness.config.study import (
+    OBJECTIVE_NAMES,
+    RobustConfig,
+    Study,
+    check_value,
+    record_study,
+    study_digest,
+)
 from harness.nsga2 import (
     NSGA2,
     TIMING_KEYS,
@@ -208,11 +214,6 @@ def robust_config(
     )
 
 
-def study_digest(study: Study) -> str:
-    """SHA-256 of the study's values (not of its file name)."""
-    return hashlib.sha256(repr(replace(study, source="")).encode()).hexdigest()
-
-
 class TuneJob:
     """One tuning run in folder `out`: start or resume, then step to the last generation."""
 
@@ -273,6 +274,7 @@ class TuneJob:
         else:
             self._check_fresh()
             resumed_from = None
+            record_study(self.out, self.study)
             state = self.algorithm.run(self.config.seed, commit)
         return self._finish(state, self._elapsed(started), resumed_from)
 

@@ -16,10 +16,10 @@ import pandas as pd
 
 from harness.common.paths import default_study_path
 from harness.config.gains import DEFAULT_LAW
-from harness.config.study import OBJECTIVE_NAMES, Study, load_study
+from harness.config.study import OBJECTIVE_NAMES, Study, load_study, study_digest
 from harness.flight.laws import ControlLaw, law_named
 from harness.flight.simulation import DropSetup, DropSimulator, case_factor
-from harness.tuning.job import CHECKPOINT, HISTORY, study_digest
+from harness.tuning.job import CHECKPOINT, HISTORY
 from harness.tuning.plots import METRIC_PANELS, RP_VALUES
 from harness.tuning.problem import NOMINAL
 from harness.view.detect import ViewError

@@ -43,7 +43,8 @@ def test_bounds_come_from_each_laws_table(study):
 SHIPPED_STUDIES = sorted(
     p.name
     for p in (data_dir() / "studies").glob("*.toml")
-    if "[aircraft]" in p.read_text(encoding="utf-8")  # the others are study plans
+    if "[aircraft]" in p.read_text(encoding="utf-8") or "extends" in p.read_text(encoding="utf-8")
+    # the others are study plans
 )
 
 

@@ -102,7 +102,7 @@ def test_the_users_files_are_otherwise_as_they_were(adapted) -> None:
 def test_the_release_fitting_holds_the_adapted_copy_until_released(adapted) -> None:
     """Hung nose-down on the fitting at 600 m, the adapted c172x stays put for 2 s (the tether
     force and the holding moment act at its empty CG); released, it falls freely: 1/2 g t^2."""
-    ac = JSBSimAircraft("c172x", 0.005, root=adapted[0].parents[1])
+    ac = JSBSimAircraft(adapted[0], 0.005)
     ac.reset(InitialState(600.0, 0.0, -80.0, 90.0), tethered=True)
     alt, theta = TRUTH_NAMES.index("alt_m"), TRUTH_NAMES.index("theta_deg")
     hanging = []

@@ -22,7 +22,7 @@ V_TEST = 25.0  # m/s, a speed comfortably above the stall
 
 @pytest.fixture(scope="module")
 def aircraft(study) -> JSBSimAircraft:
-    return JSBSimAircraft(study.aircraft.name, study.simulation.dt_s)
+    return JSBSimAircraft(study.aircraft.folder, study.simulation.dt_s)
 
 
 def pitch_trimmed_lift(ac: JSBSimAircraft, alpha_deg: float) -> float:

@@ -4,9 +4,11 @@ tandem's hand-made ones, the starter study, the shipped wing-and-tail aircraft, 
 
 from __future__ import annotations
 
+import dataclasses
 import importlib.util
 import json
 import re
+import shutil
 import subprocess
 import sys
 import xml.etree.ElementTree as ET
@@ -17,13 +19,13 @@ import pytest
 from typer.testing import CliRunner
 
 from harness.cli import app
-from harness.common.paths import aircraft_dir, data_dir, default_study_path
-from harness.config.study import load_study
+from harness.common.paths import aircraft_dir, data_dir
+from harness.config.study import load_study, study_digest
 from harness.model.aircraft_check import check_aircraft
 from harness.model.generate import systems, writers
 from harness.model.generate.airframe import groups, inertia, mass_components
 from harness.model.generate.folder import (
-    set_key,
+    aircraft_reference,
     stage4_over_stall,
     starter_study,
     study_speeds,
@@ -154,30 +156,29 @@ def test_write_rule_rounds_each_table_at_its_scale() -> None:
     assert writers.quantize(np.array([123.4567891])).tolist() == [123.457]
 
 
-def test_set_key_keeps_the_comment_and_touches_only_its_section() -> None:
-    text = "[a]\nx = 1.0   # one\n[b]\nx = 2.0  # two\n"
-    assert set_key(text, "b", "x", "3.5") == "[a]\nx = 1.0   # one\n[b]\nx = 3.5  # two\n"
-    with pytest.raises(ValueError, match=r"b\.y"):
-        set_key(text, "b", "y", "1")
-
-
-def test_starter_study_is_the_papers_with_the_speed_keys_of_the_aircraft() -> None:
+def test_starter_study_is_an_overlay_of_the_papers_flying_its_folder(tmp_path: Path) -> None:
     """Stall 12.85 -> clamp 12.9 (to 0.1 m/s, half up), stage 4 at 25/22 x 12.85 = 14.6, cruise at
-    the trim speed; every other key as paper.toml (its sections carry over)."""
-    paper = default_study_path().read_text()
+    the trim speed; the aircraft is the folder beside the study file; every other key is the
+    paper's (the same resolved study once those four are set back)."""
     speeds = study_speeds(12.85, 22.0, stage4_over_stall(load_study(None)))
     assert (speeds.ias_min_mps, speeds.cruise_ias_mps, speeds.ias_cmd_mps) == (12.9, 14.6, 22.0)
-    text = starter_study(paper, "wingtail_uav", speeds, "test")
-    new, old = tomllib.loads(text), tomllib.loads(paper)
-    assert new["aircraft"]["name"] == "wingtail_uav"
-    assert new["laws"]["variable-pid"]["ias_min_mps"] == 12.9
-    assert new["stages"]["cruise_ias_mps"] == 14.6
-    assert new["cruise"]["ias_cmd_mps"] == 22.0
-    for table in (new, old):
-        table["laws"]["variable-pid"].pop("ias_min_mps")
-        for section in ("aircraft", "stages", "cruise"):
-            table.pop(section)
-    assert new == old
+    shutil.copytree(aircraft_dir("wingtail_uav"), tmp_path / "ac" / "wingtail_uav")
+    path = tmp_path / "studies" / "study.toml"
+    path.parent.mkdir()
+    path.write_text(starter_study(aircraft_reference(tmp_path / "ac" / "wingtail_uav",
+                                                     path.parent), speeds, "test"))
+    assert tomllib.loads(path.read_text())["aircraft"]["name"] == "../ac/wingtail_uav"
+    new, paper = load_study(path), load_study(None)
+    assert new.aircraft.folder == tmp_path / "ac" / "wingtail_uav"
+    assert new.laws["variable-pid"]["ias_min_mps"] == 12.9
+    assert (new.stages.cruise_ias_mps, new.cruise.ias_cmd_mps) == (14.6, 22.0)
+    laws = {**new.laws, "variable-pid": {**new.laws["variable-pid"], "ias_min_mps": 22.0}}
+    back = dataclasses.replace(
+        new, aircraft=paper.aircraft, laws=laws, source=paper.source,
+        stages=dataclasses.replace(new.stages, cruise_ias_mps=25.0),
+        cruise=dataclasses.replace(new.cruise, ias_cmd_mps=28.0),
+    )  # fmt: skip
+    assert back == paper
 
 
 def test_shipped_wingtail_study_loads_and_follows_its_aircraft() -> None:
@@ -266,7 +267,8 @@ def test_wingtail_regenerates_from_its_geometry_file(tmp_path: Path, variant: st
             assert a == b, rel
         else:
             assert_same_file(committed / rel, out / rel)
-    assert study.read_text() == (data_dir() / "studies" / "wingtail_uav.toml").read_text()
+    committed = load_study(data_dir() / "studies" / "wingtail_uav.toml", aircraft=out)
+    assert study_digest(load_study(study)) == study_digest(committed)
 
 
 def test_a_missing_generation_tool_is_one_sentence(monkeypatch: pytest.MonkeyPatch) -> None:

@@ -37,7 +37,7 @@ def _copy(tmp_path: Path) -> Path:
 
 def test_the_airborne_copy_only_empties_the_ground_reactions_and_is_gone_after_load() -> None:
     folder = jsbsim_root() / "aircraft" / NAME
-    with airborne_aircraft(jsbsim_root(), NAME) as path:
+    with airborne_aircraft(folder) as path:
         copy = path / NAME
         assert path != jsbsim_root() / "aircraft"
         ground = SafeET.parse(copy / f"{NAME}.xml").getroot().find("ground_reactions")
@@ -55,7 +55,7 @@ def test_contacts_stay_when_a_file_of_the_aircraft_names_their_properties(tmp_pa
         '<system name="gear"><fcs_function name="gear/down"><function>'
         "<property>gear/unit[0]/WOW</property></function></fcs_function></system>"
     )
-    with airborne_aircraft(tmp_path, NAME) as path:
+    with airborne_aircraft(tmp_path / "aircraft" / NAME) as path:
         assert path == tmp_path / "aircraft"
 
 
@@ -64,7 +64,7 @@ def test_an_aircraft_without_contacts_loads_from_its_own_folder(tmp_path) -> Non
     text = main.read_text()
     start, end = text.index("<ground_reactions>"), text.index("</ground_reactions>")
     main.write_text(text[:start] + "<ground_reactions/>" + text[end + len("</ground_reactions>") :])
-    with airborne_aircraft(tmp_path, NAME) as path:
+    with airborne_aircraft(tmp_path / "aircraft" / NAME) as path:
         assert path == tmp_path / "aircraft"
 
 
@@ -107,7 +107,7 @@ def test_an_unreadable_main_file_is_one_sentence(tmp_path) -> None:
     main = _copy(tmp_path) / f"{NAME}.xml"
     main.write_text(main.read_text() + "<oops")
     with pytest.raises(AircraftFileError, match=r"cannot be read .*aircraft check") as error:
-        JSBSimAircraft(NAME, 0.005, root=tmp_path)
+        JSBSimAircraft(tmp_path / "aircraft" / NAME, 0.005)
     assert isinstance(error.value, UserError) and str(main) in str(error.value)
 
 
@@ -120,6 +120,6 @@ def test_a_model_jsbsim_cannot_load_is_one_sentence_and_jsbsim_stays_quiet(
     main.write_text(main.read_text().replace('file="aerodynamics"', 'file="missing"'))
     loads = f"could not load aircraft '{NAME}'.*aircraft check"
     with pytest.raises(AircraftFileError, match=loads):
-        JSBSimAircraft(NAME, 0.005, root=tmp_path)
+        JSBSimAircraft(tmp_path / "aircraft" / NAME, 0.005)
     printed = capfd.readouterr()
     assert printed.out == "" and printed.err == ""

@@ -175,7 +175,7 @@ READ_BEFORE_STEP = {"ax_mps2", "az_mps2", "ias_mps"}
 
 def _sensed_minus_true(study, noise: SensorNoise, steps: int = 3000) -> dict[str, np.ndarray]:
     """Open-loop glide with fixed controls: each sensed channel minus the true value."""
-    ac = JSBSimAircraft(study.aircraft.name, study.simulation.dt_s)
+    ac = JSBSimAircraft(study.aircraft.folder, study.simulation.dt_s)
     ac.reset(InitialState(600.0, 0.0, -20.0, 90.0, u_mps=30.0), noise=noise, seed=11)
     index = {name: i for i, name in enumerate(TRUTH_NAMES)}
     channels = [name.removeprefix("sensors/").replace("-", "_") for name in SENSED]

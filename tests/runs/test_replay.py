@@ -16,7 +16,7 @@ import pytest
 from typer.testing import CliRunner
 
 from harness.cli import app
-from harness.common.paths import data_dir
+from harness.common.paths import aircraft_dir, data_dir
 from harness.flight.controller import Sensed, Stage
 from harness.flight.simulation import DropSetup, DropSimulator
 from harness.logs import COLUMNS, FlightLog, read_log, write_csv
@@ -151,7 +151,7 @@ def test_drop_end_is_the_simulators_rule():
 
 
 def test_a_steady_wind_comes_from_its_direction():
-    ac = JSBSimAircraft("tandem_uav", 0.005)
+    ac = JSBSimAircraft(aircraft_dir("tandem_uav"), 0.005)
     ac.reset(InitialState(620.0, 0.0, 0.0, 90.0), atmosphere=Atmosphere(5.0, 90.0))
     assert ac.get("velocities/u-aero-fps") * 0.3048 == pytest.approx(5.0)  # on the nose
     assert ac.get("atmosphere/total-wind-east-fps") * 0.3048 == pytest.approx(-5.0)

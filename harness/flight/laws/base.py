@@ -25,7 +25,7 @@ from harness.model.signals import check_declared
 
 class ControlLaw(ABC):
     """A pitch control law: its name (`--law NAME`), its study table `Section` (a frozen
-    dataclass; gene fields `gene_bounds(unit)`, other fields the law's own parameters)."""
+    dataclass; gene fields `gene_bounds(unit, lo, hi)`, other fields the law's own parameters)."""
 
     name: ClassVar[str]
     title: ClassVar[str]  # for people: "the paper's variable-parameter PID"

@@ -19,9 +19,9 @@ from harness.flight.laws.pid import Pid, pid_xml
 class Section:
     """[laws.fixed-pid]: the genes' [min, max]."""
 
-    kp: tuple[float, ...] = gene_bounds("deg elevator per deg")
-    ki: tuple[float, ...] = gene_bounds("deg elevator per deg s")
-    kd: tuple[float, ...] = gene_bounds("deg elevator per deg/s")
+    kp: tuple[float, ...] = gene_bounds("deg elevator per deg", 0.0, 100.0)
+    ki: tuple[float, ...] = gene_bounds("deg elevator per deg s", 0.0, 100.0)
+    kd: tuple[float, ...] = gene_bounds("deg elevator per deg/s", 0.0, 100.0)
 
 
 class FixedPid(Pid):

@@ -22,12 +22,12 @@ from harness.model.fcs_xml import fcs_function, prop, sensor
 class Section:
     """[laws.variable-pid]: the genes' [min, max] (Table 1) and the IAS clamp of K(V)."""
 
-    kp: tuple[float, ...] = gene_bounds("deg elevator per deg")
-    ki: tuple[float, ...] = gene_bounds("deg elevator per deg s")
-    kd: tuple[float, ...] = gene_bounds("deg elevator per deg/s")
-    ka: tuple[float, ...] = gene_bounds("1/(m/s)^2")
-    kb: tuple[float, ...] = gene_bounds("m/s")
-    kc: tuple[float, ...] = gene_bounds("1")
+    kp: tuple[float, ...] = gene_bounds("deg elevator per deg", 0.0, 100.0)
+    ki: tuple[float, ...] = gene_bounds("deg elevator per deg s", 0.0, 100.0)
+    kd: tuple[float, ...] = gene_bounds("deg elevator per deg/s", 0.0, 100.0)
+    ka: tuple[float, ...] = gene_bounds("1/(m/s)^2", -1.0, 1.0)
+    kb: tuple[float, ...] = gene_bounds("m/s", 0.0, 200.0)
+    kc: tuple[float, ...] = gene_bounds("1", 0.0, 100.0)
     ias_min_mps: float = table_field(0.0, 200.0)
     ias_max_mps: float = table_field(0.0, 200.0)
 

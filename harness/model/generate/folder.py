@@ -6,20 +6,20 @@
 interface (docs/aircraft-interface.md): the main file, the generated systems (servos, ESC), the
 harness's own systems (perturbation, release fitting, sensors) and the output
 directives as shipped with aircraft/tandem_uav, a README and the tables under `data/`.
-`starter_study` is data/studies/paper.toml's text with the speed-dependent keys set from the new
-aircraft's measured stall speed and trim.
+`starter_study` is an overlay of data/studies/paper.toml setting the speed-dependent keys from
+the new aircraft's measured stall speed and trim.
 """
 
 from __future__ import annotations
 
+import json
 import math
-import re
+import os
 import shutil
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
-from harness.common.errors import UserError
 from harness.common.files import OutputError, check_writable, write_text_atomic
 from harness.common.paths import aircraft_dir
 from harness.config.study import Study
@@ -287,34 +287,22 @@ def study_speeds(stall_mps: float, trim_mps: float, stage4_ratio: float) -> Stud
                        ias_cmd_mps=r(trim_mps))
 
 
-class StarterStudyError(UserError):
-    """The paper's study text lacks a key the starter study sets."""
+def starter_study(aircraft: str, speeds: StudySpeeds, note: str) -> str:
+    """The starter study of a new aircraft: an overlay of the shipped paper study (its
+    `extends`) naming the aircraft (`aircraft`: its folder relative to the study file) and
+    setting the three speed keys of the aircraft; every other key is the paper's."""
+    def num(value: float) -> str:
+        return fmt(value) if value % 1 else f"{value:.1f}"
 
-
-def set_key(text: str, section: str, key: str, value: str) -> str:
-    """`text` (TOML) with `key`'s value in `[section]` replaced, its comment kept."""
-    head = re.search(rf"^\[{re.escape(section)}\][^\n]*\n", text, re.M)
-    if head is None:
-        raise StarterStudyError(f"the study text has no [{section}] section")
-    end = re.search(r"^\[", text[head.end():], re.M)
-    stop = head.end() + (end.start() if end else len(text) - head.end())
-    body = text[head.end():stop]
-    new, n = re.subn(rf"^({re.escape(key)}\s*=\s*)(\"[^\"]*\"|[^\s#]+)", lambda m: m.group(1)
-                     + value, body, count=1, flags=re.M)
-    if n != 1:
-        raise StarterStudyError(f"the study text has no {section}.{key}")
-    return text[:head.end()] + new + text[stop:]
-
-
-def starter_study(paper_text: str, name: str, speeds: StudySpeeds, note: str) -> str:
-    """paper.toml's text for aircraft `name`: its name and speed keys substituted, a header line
-    saying where they come from; every other section as the paper's."""
-    text = set_key(paper_text, "aircraft", "name", f'"{name}"')
-    for section, key, value in (("laws.variable-pid", "ias_min_mps", speeds.ias_min_mps),
-                                ("stages", "cruise_ias_mps", speeds.cruise_ias_mps),
-                                ("cruise", "ias_cmd_mps", speeds.ias_cmd_mps)):
-        text = set_key(text, section, key, fmt(value) if value % 1 else f"{value:.1f}")
-    return f"# Starter study of {name}: {note}\n" + text
+    return (
+        f"# Starter study: {note}\n"
+        'extends = "paper.toml"          # the shipped paper study (data/studies/paper.toml)\n\n'
+        f"[aircraft]\nname = {json.dumps(aircraft)}   # its folder, relative to this file\n\n"
+        f"[stages]\ncruise_ias_mps = {num(speeds.cruise_ias_mps)}   # stage 4 above this IAS\n\n"
+        f"[cruise]\nias_cmd_mps = {num(speeds.ias_cmd_mps)}   # the level trim speed\n\n"
+        "[laws.variable-pid]\n"
+        f"ias_min_mps = {num(speeds.ias_min_mps)}   # lower clamp of V: the 1-g stall speed\n"
+    )
 
 
 # -- the whole command: generate, measure, starter study ---------------------------------------
@@ -333,18 +321,20 @@ class NewAircraft:
 
 def measure(folder: Path, name: str, dt_s: float, limit_deg: float,
             speeds: tuple[float, ...]) -> AircraftInfo:
-    """`aircraft info` of aircraft `name` in a folder anywhere (of any name): JSBSim wants
-    <root>/aircraft/<name>, so the folder is copied into a temporary root."""
+    """`aircraft info` of aircraft `name` in a folder of any name (the staging folder of
+    `aircraft new`): JSBSim loads <name>/<name>.xml, so the folder is copied under that name
+    into a temporary folder."""
     with tempfile.TemporaryDirectory() as tmp:
-        copy = Path(tmp) / "aircraft" / name
+        copy = Path(tmp) / name
         shutil.copytree(folder, copy)
         return aircraft_info(copy, dt_s, limit_deg, speeds)
 
 
-def build_aircraft(geo: Geometry, folder: Path, paper: Study, date: str) -> NewAircraft:
+def build_aircraft(geo: Geometry, folder: Path, paper: Study, date: str,
+                   aircraft: str) -> NewAircraft:
     """Generate the folder, measure stall and trim on its JSBSim model (at the `paper` study's
-    time step and surface limit), and derive the starter study from the text of the `paper`
-    study's file (data/studies/paper.toml)."""
+    time step and surface limit), and derive the starter study naming the aircraft as
+    `aircraft` (its folder relative to where the study is written)."""
     gen = new_aircraft(geo, folder, date)
     v_trim = geo.trim_speed_mps
     info = measure(folder, geo.name, paper.simulation.dt_s, paper.servo.elevon_limit_deg,
@@ -358,8 +348,14 @@ def build_aircraft(geo: Geometry, folder: Path, paper: Study, date: str) -> NewA
     note = (f"K(V) clamped at its measured 1-g stall speed {info.stall_speed_mps:.2f} m/s, stage "
             f"4 at {ratio:.4g} x stall, cruise at its level trim speed (pullup-jsb "
             "aircraft new); every other key as data/studies/paper.toml.")
-    paper_text = Path(paper.source).read_text("utf-8")
-    return NewAircraft(gen, info, speeds, starter_study(paper_text, geo.name, speeds, note))
+    return NewAircraft(gen, info, speeds, starter_study(aircraft, speeds, note))
+
+
+def aircraft_reference(folder: Path, study_folder: Path) -> str:
+    """How a study file in `study_folder` names the aircraft `folder`: its path relative to the
+    study file ("./NAME" beside it, "." for the folder itself)."""
+    rel = os.path.relpath(Path(folder).absolute(), Path(study_folder).absolute())
+    return rel if rel.startswith(".") else f"./{rel}"
 
 
 def check_out_name(geo: Geometry, out: Path) -> None:
