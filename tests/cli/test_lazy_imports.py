@@ -125,7 +125,8 @@ def test_run_drop_no_plot_loads_neither_pandas_nor_matplotlib(
     loaded = _loaded_after(_cli_drop(out, ["--no-plot", *options]))
     assert _present(loaded, HEAVY + RENDER) == {"jsbsim", "numpy"}
     assert sorted(p.name for p in out.iterdir()) == [
-        ".pullup-jsb.json", "summary.json", "timeseries.csv", "timeseries.meta.json",
+        ".pullup-jsb.json", "study.resolved.toml", "summary.json", "timeseries.csv",
+        "timeseries.meta.json",
     ]  # fmt: skip
     assert (out / "timeseries.csv").stat().st_size > 10_000
     summary = json.loads((out / "summary.json").read_text())
