@@ -125,8 +125,9 @@ def fly(
     """Fly one drop, as `pullup-jsb run-drop`: the study's release in perturbation `case`
     (nominal, plus, minus), with `setup` (a `DropSetup`: release altitude, wind, turbulence,
     seed, ...), or Monte Carlo sample `mc_index` of seed `mc_seed` drawn with noise mode
-    `mc_noise`; `aircraft` (a folder anywhere) replaces the study's. With `out`, write timeseries.csv, summary.json and (with `plot`) drop.png there
-    (`force` replaces an earlier run-drop); `acmi` writes a Tacview ACMI file of the flight.
+    `mc_noise`; `aircraft` (a folder anywhere) replaces the study's. With `out`, write
+    timeseries.csv, summary.json and (with `plot`) drop.png there (`force` replaces an earlier
+    run-drop); `acmi` writes a Tacview ACMI file of the flight.
 
     >>> drop = fly(gains={"kp": 0.254, "ki": 0.00058, "kd": 0.0137,
     ...                   "ka": 0.01932, "kb": 36.22, "kc": 0.9214})

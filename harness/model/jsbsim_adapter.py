@@ -359,8 +359,8 @@ class JSBSimAircraft:
 
     @property
     def _adapt_hint(self) -> str:
-        folder = self.root / "aircraft" / self.aircraft
-        return f" (`pullup-jsb aircraft adapt` writes the harness's sensors; {CHECK_IT % folder})"
+        check = CHECK_IT % self.folder
+        return f" (`pullup-jsb aircraft adapt` writes the harness's sensors; {check})"
 
     def read_signals(self, names: tuple[str, ...], who: str) -> None:
         """From now on `observe` also returns the extra signals `names` (harness/model/

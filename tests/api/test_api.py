@@ -62,6 +62,7 @@ def test_out_writes_the_commands_files_and_refuses_to_overwrite(tmp_path: Path) 
     out = tmp_path / "drop"
     drop = api.fly(out=out, plot=False)
     assert sorted(p.name for p in drop.paths) == [
+        "study.resolved.toml",
         "summary.json",
         "timeseries.csv",
         "timeseries.meta.json",

@@ -78,7 +78,7 @@ def fly(ac: JSBSimAircraft, steps: int, noise: SensorNoise = QUIET, seed: int = 
 
 @pytest.fixture(scope="module")
 def aircraft() -> JSBSimAircraft:
-    return JSBSimAircraft(NAME, DT)
+    return JSBSimAircraft(aircraft_dir(NAME), DT)
 
 
 @pytest.mark.parametrize("name", ["tandem_uav", "wingtail_uav"])
@@ -151,7 +151,7 @@ def test_a_signal_the_aircraft_lacks_is_one_sentence(tmp_path) -> None:
     start = text.index('  <channel name="alpha_deg"')
     text = text[:start] + text[text.index("</channel>", start) + len("</channel>\n") :]
     xml.write_text(text.replace('  <property value="0"> sensors/on/alpha-deg </property>\n', ""))
-    ac = JSBSimAircraft(NAME, DT, root=tmp_path)
+    ac = JSBSimAircraft(folder, DT)
     with pytest.raises(SignalError) as err:
         ac.read_signals(("qbar_pa", "alpha_deg"), "law indi")
     message = str(err.value)
