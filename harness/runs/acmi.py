@@ -46,7 +46,7 @@ def acmi_text(sides: Sequence[tuple[str, pd.DataFrame]], study: Study, title: st
         f"0,ReferenceLatitude={REFERENCE[1]:g}",
         f"0,Title={_escape(title)}",
         f"0,DataSource={_escape(f'pullup-jsb, study {study.source}')}",
-        f"0,Comments={_escape(f'aircraft {study.aircraft.name}')}",
+        f"0,Comments={_escape(f'aircraft {study.aircraft.folder.name}')}",
     ]
     frames: dict[float, list[str]] = {}
     for k, (name, series) in enumerate(sides):

@@ -30,8 +30,8 @@ from harness.model.fcs_xml import clip, fcs_function, num, prop, sensor
 
 @dataclass(frozen=True)
 class Section:
-    kp: tuple[float, ...] = gene_bounds("deg elevator per deg")
-    ka: tuple[float, ...] = gene_bounds("deg elevator per deg")
+    kp: tuple[float, ...] = gene_bounds("deg elevator per deg", 0.0, 100.0)
+    ka: tuple[float, ...] = gene_bounds("deg elevator per deg", 0.0, 100.0)
 
 
 class Loop:

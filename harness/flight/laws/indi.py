@@ -31,6 +31,7 @@ from __future__ import annotations
 import bisect
 import functools
 from dataclasses import dataclass
+from pathlib import Path
 
 from harness.config.gains import PitchGains
 from harness.config.study import Study, gene_bounds, table_field
@@ -47,9 +48,9 @@ class Section:
     """[laws.indi]: the genes' [min, max] (the outer loop's gain and rate limit, the inner
     loop's gain), the floors of G, and where the effectiveness table is measured."""
 
-    k_theta: tuple[float, ...] = gene_bounds("1/s")
-    k_q: tuple[float, ...] = gene_bounds("1/s")
-    q_max: tuple[float, ...] = gene_bounds("deg/s")
+    k_theta: tuple[float, ...] = gene_bounds("1/s", 0.0, 100.0)
+    k_q: tuple[float, ...] = gene_bounds("1/s", 0.0, 1000.0)
+    q_max: tuple[float, ...] = gene_bounds("deg/s", 0.0, 1000.0)
     qbar_min_pa: float = table_field(1.0, 5000.0)
     min_effectiveness: float = table_field(0.0, 1.0, open_lo=True)
     table_tas_mps: float = table_field(5.0, 100.0)
@@ -59,9 +60,9 @@ class Section:
 
 @functools.lru_cache(maxsize=8)
 def effectiveness_table(
-    aircraft: str, dt_s: float, tas_mps: float, altitude_m: float, throttle: float, floor: float
+    aircraft: Path, dt_s: float, tas_mps: float, altitude_m: float, throttle: float, floor: float
 ) -> tuple[float, ...]:
-    """g(α) at ALPHA_GRID_DEG ((deg/s²) per deg per Pa) of the aircraft, each at most
+    """g(α) at ALPHA_GRID_DEG ((deg/s²) per deg per Pa) of the aircraft (its folder), each at most
     `floor` times the most negative (nose-down effectiveness never weaker than that)."""
     ac = JSBSimAircraft(aircraft, dt_s)
     raw = [ac.pitch_effectiveness(a, tas_mps, altitude_m, throttle) for a in ALPHA_GRID_DEG]
@@ -114,7 +115,7 @@ class IndiLaw(ControlLaw):
         """The study aircraft's effectiveness table g(α) (measured once per process)."""
         s = self.section(study)
         return effectiveness_table(
-            study.aircraft.name,
+            study.aircraft.folder,
             study.simulation.dt_s,
             s.table_tas_mps,
             s.table_altitude_m,

@@ -33,16 +33,16 @@ class Section:
     """[laws.protected-pid]: the genes' [min, max] (the paper's six: Table 1) and the IAS clamp
     of K(V), as `[laws.variable-pid]`."""
 
-    kp: tuple[float, ...] = gene_bounds("deg elevator per deg")
-    ki: tuple[float, ...] = gene_bounds("deg elevator per deg s")
-    kd: tuple[float, ...] = gene_bounds("deg elevator per deg/s")
-    ka: tuple[float, ...] = gene_bounds("1/(m/s)^2")
-    kb: tuple[float, ...] = gene_bounds("m/s")
-    kc: tuple[float, ...] = gene_bounds("1")
-    alpha_on: tuple[float, ...] = gene_bounds("deg")
-    k_alpha: tuple[float, ...] = gene_bounds("deg elevator per deg")
-    az_on: tuple[float, ...] = gene_bounds("m/s^2")
-    k_az: tuple[float, ...] = gene_bounds("deg elevator per m/s^2")
+    kp: tuple[float, ...] = gene_bounds("deg elevator per deg", 0.0, 100.0)
+    ki: tuple[float, ...] = gene_bounds("deg elevator per deg s", 0.0, 100.0)
+    kd: tuple[float, ...] = gene_bounds("deg elevator per deg/s", 0.0, 100.0)
+    ka: tuple[float, ...] = gene_bounds("1/(m/s)^2", -1.0, 1.0)
+    kb: tuple[float, ...] = gene_bounds("m/s", 0.0, 200.0)
+    kc: tuple[float, ...] = gene_bounds("1", 0.0, 100.0)
+    alpha_on: tuple[float, ...] = gene_bounds("deg", 0.0, 90.0)
+    k_alpha: tuple[float, ...] = gene_bounds("deg elevator per deg", 0.0, 100.0)
+    az_on: tuple[float, ...] = gene_bounds("m/s^2", 0.0, 1000.0)
+    k_az: tuple[float, ...] = gene_bounds("deg elevator per m/s^2", 0.0, 100.0)
     ias_min_mps: float = table_field(0.0, 200.0)
     ias_max_mps: float = table_field(0.0, 200.0)
 
