@@ -162,22 +162,43 @@ def laws(
     report_only: Annotated[
         bool, typer.Option("--report-only", help="Run nothing: report the finished sub-runs.")
     ] = False,
+    shipped: Annotated[
+        bool,
+        typer.Option(
+            "--shipped",
+            help="Fly every law's shipped gains (data/gains/) through the plan's [shipped] "
+            "Monte Carlo instead of tuning.",
+        ),
+    ] = False,
 ) -> None:
-    """Tune each control law (the paper's variable PID, the fixed-gain PID) with the same
-    budget and seeds, fly each run's chosen gains through the same Monte Carlo, and write
-    OUT/REPORT.md: does the airspeed schedule pay off, by how much, where (Welch's t across
-    seeds, Wilson intervals)? Killed and run again, it continues: finished sub-runs are
-    skipped, a tuning run resumes."""
+    """Tune each control law of the plan with the same budget and seeds, fly each run's chosen
+    gains through the same Monte Carlo, and write OUT/REPORT.md: which law pulls up, by how
+    much, where (Welch's t across seeds, Wilson intervals)? With --shipped: every law's
+    shipped gains through one large Monte Carlo (Wilson, pairwise Fisher, Table 2 extremes,
+    success maps, where each loses). Killed and run again, it continues: finished sub-runs
+    are skipped, a tuning run resumes."""
     from harness.common.files import check_writable
-    from harness.studies.laws_report import write_laws_report
-    from harness.studies.laws_study import load_laws_plan, run_laws_study
+    from harness.studies.laws_study import load_laws_plan
 
     the_plan = load_laws_plan(plan, quick=quick)
     check_writable(out)
     print_sources(the_plan.study)
     with SubRunBar("study laws") as bar:
-        study_run = run_laws_study(the_plan, out, workers, bar, run=not report_only)
-    report = write_laws_report(study_run)
+        if shipped:
+            from harness.studies.laws_shipped import run_shipped_study
+            from harness.studies.laws_shipped_report import write_shipped_report
+
+            study_run = run_shipped_study(the_plan, out, workers, bar, run=not report_only)
+        else:
+            from harness.studies.laws_study import run_laws_study
+
+            study_run = run_laws_study(the_plan, out, workers, bar, run=not report_only)
+    if shipped:
+        report = write_shipped_report(study_run)
+    else:
+        from harness.studies.laws_report import write_laws_report
+
+        report = write_laws_report(study_run)
     console().print(
         f"{len(study_run.skipped)} sub-runs already finished, "
         f"{len(study_run.markers) - len(study_run.skipped)} run now"

@@ -68,6 +68,15 @@ class LawsMonteCarlo:
 
 
 @dataclass(frozen=True)
+class LawsShipped:
+    """[shipped]: `study laws --shipped` (harness/studies/laws_shipped.py): Monte Carlo drops
+    per shipped gain set, and the study the `-robust` sets were tuned on and fly."""
+
+    runs: int = table_field(1, 1_000_000)
+    robust_study: Path
+
+
+@dataclass(frozen=True)
 class LawsFindings:
     """[findings]: Welch's t level."""
 
@@ -86,6 +95,7 @@ class LawsPlanFile:
     quick: LawSizes
     monte_carlo: LawsMonteCarlo
     findings: LawsFindings
+    shipped: LawsShipped
 
 
 @dataclass(frozen=True)
@@ -104,6 +114,8 @@ class LawsPlan:
     mc_seed: int
     mc_noise: NoiseMode
     alpha: float
+    shipped_runs: int
+    shipped_robust_study: Path
 
 
 def load_laws_plan(path: Path | None = None, quick: bool = False) -> LawsPlan:
@@ -125,9 +137,15 @@ def _build(path: Path, raw: LawsPlanFile, quick: bool) -> LawsPlan:
     mc = raw.monte_carlo
     if mc.seed in sizes.seeds:
         raise PlanError(f"monte_carlo.seed {mc.seed} is a tuning seed; pick an unused one")
+    robust_path = (path.parent / raw.shipped.robust_study).resolve()
+    robust = load_study(robust_path)
+    for law in raw.laws:
+        law_for(robust, law)
+    if mc.seed in (study.robust.scenario_seed, robust.robust.scenario_seed):
+        raise PlanError(f"monte_carlo.seed {mc.seed} is robust tuning's scenario seed")
     return LawsPlan(
         path, study_path, study, quick, raw.laws, raw.strategy, raw.priority, sizes,
-        mc.seed, NoiseMode(mc.noise), raw.findings.alpha,
+        mc.seed, NoiseMode(mc.noise), raw.findings.alpha, raw.shipped.runs, robust_path,
     )  # fmt: skip
 
 

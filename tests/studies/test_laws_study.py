@@ -37,11 +37,15 @@ seed = {mc_seed}
 noise = "awgn"
 [findings]
 alpha = 0.05
+[shipped]
+runs = 2
+robust_study = "{robust}"
 """
 
 
 def _plan(tmp_path, **change):
-    values = {"study": data_dir() / "studies" / "paper.toml", "mc_seed": 7} | change
+    values = {"study": data_dir() / "studies" / "paper.toml", "mc_seed": 7,
+              "robust": data_dir() / "studies" / "robust.toml"} | change  # fmt: skip
     path = tmp_path / "laws.toml"
     path.write_text(PLAN.format(**values), encoding="utf-8")
     return path

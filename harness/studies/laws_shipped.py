@@ -1,0 +1,150 @@
+"""Every control law's shipped gains through one Monte Carlo (`pullup-jsb study laws
+--shipped`): which law pulls up in wind, turbulence, noise and a perturbed airframe, and where
+each one loses (docs/laws.md).
+
+Each law of the plan (data/studies/laws.toml) ships two gain sets tuned robustly with the same
+budget (data/gains/README.md): `data/gains/<law>.json` tuned on the plan's study (the paper's
+stage logic) and `data/gains/<law>-robust.json` tuned on `[shipped] robust_study` (its
+airspeed gates). Each set flies `[shipped] runs` Monte Carlo drops of the plan's Monte Carlo
+seed (never a tuning seed nor robust tuning's scenario seed) on the study it was tuned on: the
+same samples for every law of a variant. Sub-runs in `OUT/runs/mc-<law>-<variant>`, each
+finished one with its `done.json` (skipped when the study runs again; a changed gains file
+runs again).
+
+Statistics: success with its 95 % Wilson interval; every pair of laws of a variant by Fisher's
+exact test (two-sided); the Table 2 extremes of the successful runs; the success map over
+steady wind × turbulence; where each law loses (the failing criterion, each Monte Carlo factor
+split at its median); the samples every law fails, with the drop's measured energy budget
+there (harness/studies/laws_shipped_report.py writes REPORT.md).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from harness.common.files import write_json_atomic
+from harness.common.paths import data_dir
+from harness.flight.laws import DEFAULT_LAW
+from harness.runs.monte_carlo import MonteCarloJob, run_monte_carlo, write_outputs
+from harness.studies.laws_study import LawsPlan
+from harness.studies.reproduction import DONE, RUNS_DIR, NoProgress, Progress, read_done, shown
+from harness.studies.subruns import SubRunBook
+
+DONE_FORMAT = "pullup-jsb study laws --shipped sub-run"
+VARIANTS = ("paper", "robust")  # tuned on the plan's study / on [shipped] robust_study
+
+
+def shipped_gains_path(law: str, variant: str) -> Path:
+    """data/gains/<law>.json (variant paper) or data/gains/<law>-robust.json. The paper's
+    law's set tuned robustly is `variable-pid.json`: `default.json` stays the paper's own."""
+    suffix = "" if variant == "paper" else f"-{variant}"
+    return data_dir() / "gains" / f"{law}{suffix}.json"
+
+
+@dataclass(frozen=True)
+class ShippedSet:
+    """One law's shipped gains of one variant, flown on the study they were tuned on."""
+
+    law: str
+    variant: str
+
+    @property
+    def name(self) -> str:
+        return f"mc-{self.law}-{self.variant}"
+
+    @property
+    def gains(self) -> Path:
+        return shipped_gains_path(self.law, self.variant)
+
+    def study(self, plan: LawsPlan) -> Path:
+        return plan.study_path if self.variant == "paper" else plan.shipped_robust_study
+
+    def identity(self, plan: LawsPlan) -> dict[str, Any]:
+        digest = hashlib.sha256(self.gains.read_bytes()).hexdigest()
+        return {
+            "name": self.name,
+            "study": str(self.study(plan)),
+            "gains_sha256": digest,
+            "runs": plan.shipped_runs,
+            "seed": plan.mc_seed,
+            "noise": plan.mc_noise.value,
+        }
+
+    def command(self, plan: LawsPlan, folder: Path) -> str:
+        return (
+            f"pullup-jsb monte-carlo --study {shown(self.study(plan))} --law {self.law} "
+            f"--gains {shown(self.gains)} --runs {plan.shipped_runs} --seed {plan.mc_seed} "
+            f"--noise {plan.mc_noise.value} --out {shown(folder)}"
+        )
+
+
+def shipped_sets(plan: LawsPlan) -> list[ShippedSet]:
+    """Variant by variant, every law (the paper's first)."""
+    laws = (DEFAULT_LAW, *(law for law in plan.laws if law != DEFAULT_LAW))
+    return [ShippedSet(law, v) for v in VARIANTS for law in laws if law in plan.laws]
+
+
+@dataclass
+class ShippedRun:
+    """A shipped-gains study run: the plan, its folder, the finished sets' markers (by name),
+    the names skipped as finished, the sets without a gains file, the wall time (s)."""
+
+    plan: LawsPlan
+    out: Path
+    markers: dict[str, dict[str, Any]]
+    skipped: list[str]
+    missing: list[str]
+    wall_s: float
+
+    def folder(self, name: str) -> Path:
+        return self.out / RUNS_DIR / name
+
+
+def fly_set(sub: ShippedSet, plan: LawsPlan, folder: Path, workers: int | None) -> dict:
+    """Fly one set's Monte Carlo, write its outputs and its done marker."""
+    started = time.perf_counter()
+    job = MonteCarloJob(
+        sub.study(plan), sub.gains, plan.shipped_runs, plan.mc_seed, plan.mc_noise, workers,
+        law=sub.law,
+    )  # fmt: skip
+    result = run_monte_carlo(job)
+    folder.mkdir(parents=True, exist_ok=True)
+    write_outputs(result, folder)
+    wall = time.perf_counter() - started
+    marker = {"format": DONE_FORMAT, **sub.identity(plan), "law": sub.law}
+    marker |= {"variant": sub.variant, "command": sub.command(plan, folder), "wall_s": wall}
+    write_json_atomic(folder / DONE, marker)
+    return marker
+
+
+def run_shipped_study(
+    plan: LawsPlan,
+    out: Path,
+    workers: int | None = None,
+    progress: Progress | None = None,
+    run: bool = True,
+) -> ShippedRun:
+    """Fly every set whose gains file exists and that has not finished (none with `run`
+    False: only read the finished ones)."""
+    progress = progress or NoProgress()
+    started = time.perf_counter()
+    result = ShippedRun(plan, Path(out), {}, [], [], 0.0)
+    subs = shipped_sets(plan)
+    book = SubRunBook(result.markers, result.skipped, progress, len(subs))
+    for index, sub in enumerate(subs):
+        if not sub.gains.is_file():
+            result.missing.append(sub.name)
+            continue
+        folder = result.folder(sub.name)
+        marker = read_done(folder, DONE_FORMAT, sub.identity(plan))
+
+        def fly(sub=sub, folder=folder) -> dict[str, Any]:
+            return fly_set(sub, plan, folder, workers)
+
+        book.visit(sub.name, marker, index, 1, fly if run else None)
+    result.wall_s = time.perf_counter() - started
+    return result

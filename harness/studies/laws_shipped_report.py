@@ -1,0 +1,260 @@
+"""The report of `pullup-jsb study laws --shipped` (harness/studies/laws_shipped.py): REPORT.md,
+its tables (CSV) and figures in the study folder.
+
+Per variant (gains tuned on the paper's study, or on the gated robust study, each flown on the
+study it was tuned on): each law's Monte Carlo success with its 95 % Wilson interval, every pair
+of laws by Fisher's exact test, the Table 2 extremes of the successful runs, the tuning cost of
+each set (from its gains file), where each law loses (the failing criterion; each Monte Carlo
+factor split at its median, laws_report.where_table), each law's success map (wind ×
+turbulence), and the samples no law passes with the drop's measured energy budget there.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import shutil
+from datetime import datetime, timezone
+from itertools import combinations
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from harness.common.files import write_csv_atomic, write_text_atomic
+from harness.config.study import load_study
+from harness.runs.monte_carlo import signed_wind, wilson_interval
+from harness.studies.laws_report import LABELS, METRICS, failure_reasons, fisher_p, where_table
+from harness.studies.laws_shipped import VARIANTS, ShippedRun, ShippedSet, shipped_sets
+from harness.studies.markdown import md_table
+from harness.studies.reproduction import shown
+
+VARIANT_TITLES = {
+    "paper": "gains tuned on the paper's study, flown with its stage logic",
+    "robust": "gains tuned on the gated robust study, flown with its stage logic",
+}
+
+
+def samples(study_run: ShippedRun) -> pd.DataFrame:
+    """Every finished set's samples.csv, with law, variant and the signed wind."""
+    frames = []
+    for sub in shipped_sets(study_run.plan):
+        if sub.name in study_run.markers:
+            frame = pd.read_csv(study_run.folder(sub.name) / "samples.csv")
+            frames.append(frame.assign(law=sub.law, variant=sub.variant, seed="pooled"))
+    if not frames:
+        return pd.DataFrame()
+    table = pd.concat(frames, ignore_index=True)
+    return table.assign(headwind_mps=signed_wind(table))
+
+
+def _tuning(sub: ShippedSet) -> dict[str, str]:
+    raw = json.loads(sub.gains.read_text(encoding="utf-8"))
+    return {"source": str(raw.get("source", "")), "comment": str(raw.get("comment", ""))}
+
+
+def success_table(study_run: ShippedRun, mc: pd.DataFrame) -> pd.DataFrame:
+    """Per set: successes, runs, rate, Wilson interval, the Table 2 extremes of the successful
+    runs, whether they lie inside Table 2, and the tuning command."""
+    rows = []
+    for sub in shipped_sets(study_run.plan):
+        if sub.name not in study_run.markers:
+            continue
+        summary = json.loads((study_run.folder(sub.name) / "summary.json").read_text("utf-8"))
+        frame = mc[(mc["law"] == sub.law) & (mc["variant"] == sub.variant)]
+        k, n = int(frame["success"].astype(bool).sum()), len(frame)
+        low, high = wilson_interval(k, n)
+        row: dict[str, Any] = {"variant": sub.variant, "law": sub.law, "seed": "pooled",
+                               "successes": k, "runs": n, "rate": k / n if n else math.nan,
+                               "wilson_low": low, "wilson_high": high}  # fmt: skip
+        extremes = {e["metric"]: e["value"] for e in summary.get("extremes_successful", [])}
+        row |= {m: extremes.get(m, math.nan) for m in METRICS}
+        row["mc_wall_s"] = study_run.markers[sub.name].get("wall_s", math.nan)
+        rows.append(row | _tuning(sub) | {"gains": shown(sub.gains)})
+    return pd.DataFrame(rows)
+
+
+def fisher_table(success: pd.DataFrame) -> pd.DataFrame:
+    """Every pair of laws of a variant: their rates and Fisher's exact p."""
+    rows = []
+    for variant, table in success.groupby("variant", sort=False):
+        for a, b in combinations(table["law"], 2):
+            rate = table.set_index("law")["rate"]
+            rows.append({"variant": variant, "a": a, "b": b, "rate_a": rate[a],
+                         "rate_b": rate[b], "fisher_p": fisher_p(table, a, b)})  # fmt: skip
+    return pd.DataFrame(rows)
+
+
+def where_rows(mc: pd.DataFrame, variant: str, laws: list[str]) -> pd.DataFrame:
+    """Each Monte Carlo factor split at its median, each law's success rate on either side."""
+    return where_table(mc[mc["variant"] == variant], tuple(laws))
+
+
+def no_law_passes(mc: pd.DataFrame, variant: str) -> pd.DataFrame:
+    """The samples of a variant that every law fails, with each factor and the best (lowest)
+    H_d and α over the laws."""
+    frame = mc[mc["variant"] == variant]
+    passed = frame.groupby("index")["success"].apply(lambda s: bool(s.astype(bool).any()))
+    lost = passed[~passed].index
+    rows = frame[frame["index"].isin(lost)]
+    best = rows.groupby("index")[["hd_max_m", "alpha_max_deg"]].min()
+    first = rows.drop_duplicates("index").set_index("index")
+    keep = ["headwind_mps", "turbulence_mps", "aero_scale", "release_theta_deg"]
+    return first[keep].join(best.add_prefix("best_")).reset_index()
+
+
+def wind_bins(mc: pd.DataFrame, variant: str) -> pd.DataFrame:
+    """Over steady-wind bins of 2 m/s: samples, the share some law passes, each law's rate,
+    and the paper's law's median H_d and pull-up entry IAS (the energy the wind costs)."""
+    frame = mc[mc["variant"] == variant]
+    edges = np.arange(-10.0, 10.01, 2.0)
+    frame = frame.assign(bin=pd.cut(frame["headwind_mps"], edges, include_lowest=True))
+    rows = []
+    for interval, group in frame.groupby("bin", observed=True):
+        by_index = group.groupby("index")["success"].apply(lambda s: bool(s.astype(bool).any()))
+        row: dict[str, Any] = {"headwind_mps": str(interval), "samples": len(by_index),
+                               "any_law_passes": float(by_index.mean())}  # fmt: skip
+        for law, g in group.groupby("law", sort=False):
+            row[f"{law}_rate"] = float(g["success"].astype(bool).mean())
+        paper = group[group["law"] == group["law"].iloc[0]]
+        row["first_law_median_hd_m"] = float(pd.to_numeric(paper["hd_max_m"]).median())
+        entry = pd.to_numeric(paper["pullup_ias_mps"], errors="coerce")
+        row["first_law_median_entry_ias_mps"] = float(entry.median())
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def _table(header: list[str], rows: list[list[Any]]) -> list[str]:
+    return md_table(header, rows).splitlines()
+
+
+def _pct(x: float) -> str:
+    return "" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.1%}"
+
+
+def _num(x: Any, digits: int = 2) -> str:
+    if x is None or (isinstance(x, float) and math.isnan(x)):
+        return ""
+    return f"{x:.{digits}f}" if isinstance(x, float) else str(x)
+
+
+def _variant_lines(study_run: ShippedRun, variant: str, success, fisher, mc) -> list[str]:
+    rows = success[success["variant"] == variant]
+    if rows.empty:
+        return []
+    limits = study_run.plan.study.success
+    lines = [f"## {VARIANT_TITLES[variant]}", ""]
+    head = ["law", "success", "95 % Wilson", *(LABELS[m] for m in METRICS), "inside Table 2",
+            "Monte Carlo wall (s)"]  # fmt: skip
+    body = []
+    for r in rows.itertuples():
+        inside = all(getattr(r, m) < getattr(limits, m) for m in METRICS if not
+                     math.isnan(getattr(r, m)))  # fmt: skip
+        body.append([f"**{r.law}**", f"{r.successes}/{r.runs} = {r.rate:.1%}",
+                     f"{r.wilson_low:.1%}–{r.wilson_high:.1%}",
+                     *(_num(getattr(r, m)) for m in METRICS), "yes" if inside else "no",
+                     f"{r.mc_wall_s:.0f}"])  # fmt: skip
+    lines += [*_table(head, body), ""]
+    lines += ["Table 2 limits: " + ", ".join(f"{LABELS[m]} < {getattr(limits, m):g}"
+                                             for m in METRICS) + "; extremes over the "
+              "successful runs.", ""]  # fmt: skip
+    pairs = fisher[fisher["variant"] == variant]
+    if len(pairs):
+        lines += ["Pairwise Fisher's exact test (two-sided) of the success counts:", ""]
+        lines += _table(["law a", "law b", "rate a", "rate b", "Fisher p"],
+                             [[p.a, p.b, _pct(p.rate_a), _pct(p.rate_b), f"{p.fisher_p:.3g}"]
+                              for p in pairs.itertuples()])  # fmt: skip
+        lines.append("")
+    lines += ["How each set was tuned (its gains file's `source` and `comment`):", ""]
+    lines += [f"- **{r.law}** (`{r.gains}`): `{r.source}`; {r.comment}" for r in rows.itertuples()]
+    lines.append("")
+    kinds = failure_reasons(mc[mc["variant"] == variant])
+    if len(kinds):
+        lines += ["Where each law loses — the criterion or event of its failed runs:", ""]
+        pivot = kinds.pivot_table(index="kind", columns="law", values="runs", fill_value=0)
+        laws = [law for law in rows["law"] if law in pivot.columns]
+        lines += _table(
+            ["failed on", *laws],
+            [[k, *(int(pivot.at[k, law]) for law in laws)] for k in pivot.index],
+        )
+        lines.append("")
+    where = where_rows(mc, variant, list(rows["law"]))
+    lines += ["Where each law loses — success on either side of each factor's median:", ""]
+    lines += _table(
+        ["factor", "side (median)", *rows["law"]],
+        [[w["factor"], f"{w['side']} ({w['median']:.3g})",
+          *(f"{w[f'{law}_rate']:.0%}" for law in rows["law"])] for _, w in where.iterrows()],
+    )  # fmt: skip
+    lines.append("")
+    bins = wind_bins(mc, variant)
+    lines += ["Steady wind (2 m/s bins, tailwind < 0): the share of samples some law passes, each "
+              f"law's rate, and {rows['law'].iloc[0]}'s median H_d,max and true IAS at pull-up "
+              "entry (stage 3):", ""]  # fmt: skip
+    lines += _table(
+        ["headwind (m/s)", "samples", "some law passes", *rows["law"], "median H_d (m)",
+         "median IAS at pull-up entry (m/s)"],
+        [[b["headwind_mps"], b["samples"], _pct(b["any_law_passes"]),
+          *(_pct(b.get(f"{law}_rate", math.nan)) for law in rows["law"]),
+          _num(b["first_law_median_hd_m"], 1), _num(b["first_law_median_entry_ias_mps"], 1)]
+         for _, b in bins.iterrows()],
+    )  # fmt: skip
+    lost = no_law_passes(mc, variant)
+    flown = mc[mc["variant"] == variant]["index"].nunique()
+    where_lost = f" (table `no_law_passes_{variant}.csv`)." if len(lost) else "."
+    lines += ["", f"Samples no law passes: {len(lost)} of {flown}{where_lost}", ""]
+    for sub in shipped_sets(study_run.plan):
+        if sub.variant == variant and sub.name in study_run.markers:
+            lines += [f"![success map {sub.law}](success_map_{sub.law}-{variant}.png)", ""]
+    return lines
+
+
+def write_shipped_report(study_run: ShippedRun) -> Path:
+    """Write REPORT.md, the tables and the success maps into the study folder."""
+    out, plan = study_run.out, study_run.plan
+    out.mkdir(parents=True, exist_ok=True)
+    mc = samples(study_run)
+    success = success_table(study_run, mc) if len(mc) else pd.DataFrame()
+    fisher = fisher_table(success) if len(success) else pd.DataFrame()
+    for name, table in (("mc_success.csv", success), ("mc_fisher.csv", fisher)):
+        write_csv_atomic(out / name, table)
+    for variant in VARIANTS:
+        if len(mc) and (mc["variant"] == variant).any():
+            write_csv_atomic(out / f"no_law_passes_{variant}.csv", no_law_passes(mc, variant))
+            write_csv_atomic(out / f"mc_wind_{variant}.csv", wind_bins(mc, variant))
+    for sub in shipped_sets(plan):
+        if sub.name in study_run.markers:
+            shutil.copyfile(study_run.folder(sub.name) / "success_map.png",
+                            out / f"success_map_{sub.law}-{sub.variant}.png")  # fmt: skip
+    when = datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    robust = load_study(plan.shipped_robust_study)
+    lines = [
+        "# Four pitch laws through one Monte Carlo: the paper's PID, a fixed-gain PID, an "
+        "envelope-protected PID and incremental NDI", "",
+        f"Written by `pullup-jsb study laws --shipped --out {shown(out)}` on {when} from plan "
+        f"`{plan.source.name}`: laws {', '.join(plan.laws)}; each law's shipped gains "
+        f"(data/gains/README.md) through {plan.shipped_runs} Monte Carlo drops of seed "
+        f"{plan.mc_seed} (no tuning run uses it; robust tuning's scenarios are seed "
+        f"{plan.study.robust.scenario_seed}), noise {plan.mc_noise.value}, on the study each "
+        f"set was tuned on: `{shown(plan.study_path)}` (the paper's stage logic) or "
+        f"`{shown(plan.shipped_robust_study)}` (stage 3 gated on airspeed: "
+        f"{robust.stages.pullup_min_ias_mps:g} / {robust.stages.pullup_any_theta_ias_mps:g} "
+        "m/s). Every number comes from the sub-runs under `runs/`.", "",
+        "The laws (docs/laws.md): **variable-pid** the paper's variable-parameter PID (Eq. 11); "
+        "**fixed-pid** the same PID with K ≡ 1; **protected-pid** the paper's PID under an "
+        "α / a_z envelope protection; **indi** incremental nonlinear dynamic inversion of the "
+        "pitch rate under an outer θ loop. Sensor noise acts on θ, q and V_I as in the paper "
+        "(the q̇ estimate of indi carries q's); the α, a_z and q̄ that protected-pid and indi "
+        "read carry none.", "",
+    ]  # fmt: skip
+    if study_run.missing:
+        lines += [f"Not flown (no shipped gains file): {', '.join(study_run.missing)}.", ""]
+    for variant in VARIANTS:
+        if len(success):
+            lines += _variant_lines(study_run, variant, success, fisher, mc)
+    lines += ["## Sub-runs", ""]
+    lines += [f"- `{m.get('command', '')}` ({m.get('wall_s', math.nan):.0f} s)"
+              for m in study_run.markers.values()]  # fmt: skip
+    report = out / "REPORT.md"
+    write_text_atomic(report, "\n".join(lines) + "\n")
+    return report
