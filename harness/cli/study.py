@@ -151,9 +151,12 @@ def priority(
 @user_errors(interrupted=_continue_hint)
 def laws(
     out: Annotated[
-        Path,
-        typer.Option(help="Study folder: REPORT.md, figures, tables; the sub-runs under OUT/runs."),
-    ] = Path("docs/reproduction/laws"),
+        Path | None,
+        typer.Option(
+            help="Study folder: REPORT.md, figures, tables; the sub-runs under OUT/runs "
+            "(default docs/reproduction/laws-seeds, with --shipped docs/reproduction/laws)."
+        ),
+    ] = None,
     workers: WorkersOption = None,
     quick: Annotated[bool, typer.Option("--quick", help="The plan's tiny [quick] sizes.")] = False,
     plan: Annotated[
@@ -181,6 +184,7 @@ def laws(
     from harness.studies.laws_study import load_laws_plan
 
     the_plan = load_laws_plan(plan, quick=quick)
+    out = out or Path("docs/reproduction/laws" if shipped else "docs/reproduction/laws-seeds")
     check_writable(out)
     print_sources(the_plan.study)
     with SubRunBar("study laws") as bar:

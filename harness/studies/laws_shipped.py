@@ -67,7 +67,7 @@ class ShippedSet:
         digest = hashlib.sha256(self.gains.read_bytes()).hexdigest()
         return {
             "name": self.name,
-            "study": str(self.study(plan)),
+            "study": self.study(plan).name,
             "gains_sha256": digest,
             "runs": plan.shipped_runs,
             "seed": plan.mc_seed,
