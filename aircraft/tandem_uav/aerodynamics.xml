@@ -140,6 +140,7 @@
                180 0.01789
             </tableData>
           </table>
+          <property>pullup/calib/drag</property>
       </product>
     </function>
     <function name="aero/coefficient/CD_elevon_left">
@@ -841,6 +842,7 @@
                180 0.07248
             </tableData>
           </table>
+          <property>pullup/calib/lift</property>
       </product>
     </function>
     <function name="aero/coefficient/CL_elevon_left">
@@ -941,6 +943,7 @@
                180 0 0 0 0 0 0 0 0 0
             </tableData>
           </table>
+          <property>pullup/calib/elevon-lift</property>
       </product>
     </function>
     <function name="aero/coefficient/CL_elevon_right">
@@ -1041,6 +1044,7 @@
                180 0 0 0 0 0 0 0 0 0
             </tableData>
           </table>
+          <property>pullup/calib/elevon-lift</property>
       </product>
     </function>
     <function name="aero/coefficient/CL_q">
@@ -1342,6 +1346,7 @@
                180 0 0 0 0 0 0 0 0 0
             </tableData>
           </table>
+          <property>pullup/calib/elevon-roll</property>
       </product>
     </function>
     <function name="aero/coefficient/Cl_elevon_right">
@@ -1442,6 +1447,7 @@
                180 0 0 0 0 0 0 0 0 0
             </tableData>
           </table>
+          <property>pullup/calib/elevon-roll</property>
       </product>
     </function>
     <function name="aero/coefficient/Cl_p">
@@ -1542,6 +1548,7 @@
                180 -0.227747
             </tableData>
           </table>
+          <property>pullup/calib/roll-damping</property>
       </product>
     </function>
     <function name="aero/coefficient/Cl_r">
@@ -1742,6 +1749,7 @@
                180 0.01338
             </tableData>
           </table>
+          <property>pullup/calib/pitch-static</property>
       </product>
     </function>
     <function name="aero/coefficient/Cm_elevon_left">
@@ -1842,6 +1850,7 @@
                180 0 0 0 0 0 0 0 0 0
             </tableData>
           </table>
+          <property>pullup/calib/elevon-pitch</property>
       </product>
     </function>
     <function name="aero/coefficient/Cm_elevon_right">
@@ -1942,6 +1951,7 @@
                180 0 0 0 0 0 0 0 0 0
             </tableData>
           </table>
+          <property>pullup/calib/elevon-pitch</property>
       </product>
     </function>
     <function name="aero/coefficient/Cm_q">
@@ -2042,6 +2052,14 @@
                180 -110.11
             </tableData>
           </table>
+          <property>pullup/calib/pitch-damping</property>
+      </product>
+    </function>
+    <function name="aero/coefficient/Cm_offset">
+      <description>Cm increment of the calibration (pitch_offset, Systems/calibration.xml; 0 as generated).</description>
+      <product>
+          <property>pullup/aero/qSc-lbsft</property>
+          <property>pullup/calib/pitch-offset</property>
       </product>
     </function>
   </axis>

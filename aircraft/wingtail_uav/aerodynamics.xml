@@ -141,6 +141,7 @@
                180 0.0168
             </tableData>
           </table>
+          <property>pullup/calib/drag</property>
       </product>
     </function>
     <function name="aero/coefficient/CD_aileron">
@@ -942,6 +943,7 @@
                180 0.08113
             </tableData>
           </table>
+          <property>pullup/calib/lift</property>
       </product>
     </function>
     <function name="aero/coefficient/CL_aileron">
@@ -1042,6 +1044,7 @@
                180 0 0 0 0 0 0 0 0 0
             </tableData>
           </table>
+          <property>pullup/calib/elevon-lift</property>
       </product>
     </function>
     <function name="aero/coefficient/CL_elevator">
@@ -1142,6 +1145,7 @@
                180 0 0 0 0 0 0 0 0 0
             </tableData>
           </table>
+          <property>pullup/calib/elevon-lift</property>
       </product>
     </function>
     <function name="aero/coefficient/CL_q">
@@ -1443,6 +1447,7 @@
                180 0 0 0 0 0 0 0 0 0
             </tableData>
           </table>
+          <property>pullup/calib/elevon-roll</property>
       </product>
     </function>
     <function name="aero/coefficient/Cl_p">
@@ -1543,6 +1548,7 @@
                180 -0.220062
             </tableData>
           </table>
+          <property>pullup/calib/roll-damping</property>
       </product>
     </function>
     <function name="aero/coefficient/Cl_r">
@@ -1743,6 +1749,7 @@
                180 0.02326
             </tableData>
           </table>
+          <property>pullup/calib/pitch-static</property>
       </product>
     </function>
     <function name="aero/coefficient/Cm_aileron">
@@ -1843,6 +1850,7 @@
                180 0 0 0 0 0 0 0 0 0
             </tableData>
           </table>
+          <property>pullup/calib/elevon-pitch</property>
       </product>
     </function>
     <function name="aero/coefficient/Cm_elevator">
@@ -1943,6 +1951,7 @@
                180 0 0 0 0 0 0 0 0 0
             </tableData>
           </table>
+          <property>pullup/calib/elevon-pitch</property>
       </product>
     </function>
     <function name="aero/coefficient/Cm_q">
@@ -2043,6 +2052,14 @@
                180 -15.9867
             </tableData>
           </table>
+          <property>pullup/calib/pitch-damping</property>
+      </product>
+    </function>
+    <function name="aero/coefficient/Cm_offset">
+      <description>Cm increment of the calibration (pitch_offset, Systems/calibration.xml; 0 as generated).</description>
+      <product>
+          <property>pullup/aero/qSc-lbsft</property>
+          <property>pullup/calib/pitch-offset</property>
       </product>
     </function>
   </axis>

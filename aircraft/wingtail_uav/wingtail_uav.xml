@@ -96,12 +96,25 @@
       <function> <property>pullup/tether/engaged</property> </function>
       <direction> <x> 1 </x> <y> 0 </y> <z> 0 </z> </direction>
     </moment>
-    <!-- Thrust perturbation: adds (pullup/scale/thrust - 1) times the thrust of engine 0 along
-         body x, at its propeller: a scaled-thrust case needs no edit of the engine files. -->
+    <!-- Thrust perturbation and calibration: adds (pullup/scale/thrust x k - 1) times the
+         thrust of engine 0 along body x, at its propeller, k the calibration factor
+         pullup/calib/thrust while the propeller pushes and pullup/calib/windmill-drag while it
+         brakes (Systems/calibration.xml): a scaled-thrust case needs no edit of the engine
+         files, and at k = 1 the force is the perturbation's alone, bit for bit. -->
     <force name="thrust-scale" frame="BODY">
       <function>
         <product>
-          <difference> <property>pullup/scale/thrust</property> <value>1</value> </difference>
+          <difference>
+            <product>
+              <property>pullup/scale/thrust</property>
+              <ifthen>
+                <lt> <property>propulsion/engine[0]/thrust-lbs</property> <value>0</value> </lt>
+                <property>pullup/calib/windmill-drag</property>
+                <property>pullup/calib/thrust</property>
+              </ifthen>
+            </product>
+            <value>1</value>
+          </difference>
           <property>propulsion/engine[0]/thrust-lbs</property>
         </product>
       </function>
@@ -126,6 +139,7 @@
   </propulsion>
 
   <system file="perturbation"/>
+  <system file="calibration"/>
   <system file="tether"/>
   <system file="sensors"/>
   <system file="elevons"/>

@@ -14,6 +14,7 @@ from xml.etree.ElementTree import Element
 
 import jsbsim
 
+from harness.model.factors import FACTORS
 from harness.model.jsbsim_adapter import POINT_MASSES
 from harness.model.signals import FRAME
 
@@ -44,6 +45,7 @@ REQUIREMENTS = (
                 "perturbation"),
     Requirement("pullup/scale/thrust", "factor on the propeller thrust (perturbation)",
                 "perturbation"),
+    *(Requirement(f.prop, f"calibration factor: {f.what}", "calibration") for f in FACTORS),
     Requirement("pullup/tether/engaged", "release fitting of the hang phase (1 = held)",
                 "tether"),
     Requirement("pullup/tether/anchor-alt-ft", "release fitting's anchor altitude", "tether"),
@@ -83,12 +85,13 @@ def missing_properties(fdm: jsbsim.FGFDMExec, electric: bool) -> list[Requiremen
     return [r for r in (*REQUIREMENTS, *([ESC] if electric else ())) if not pm.hasNode(r.prop)]
 
 
-def _reads(fn: Element, shared: dict[str, Element]) -> set[str]:
+def function_reads(fn: Element, shared: dict[str, Element]) -> set[str]:
     """Every property a function reads, the pre-functions it reads expanded."""
     out: set[str] = set()
     for p in fn.iter("property"):
         name = (p.text or "").strip()
-        out |= _reads(shared[name], shared) if name in shared and shared[name] is not fn else {name}
+        nested = name in shared and shared[name] is not fn
+        out |= function_reads(shared[name], shared) if nested else {name}
     return out
 
 
@@ -97,7 +100,7 @@ def unscaled_functions(aero: Element) -> list[Element]:
     pullup/scale/aero (directly or through a pre-function)."""
     shared = {fn.get("name"): fn for fn in aero.findall("function")}
     return [fn for axis in aero.findall("axis") for fn in axis.findall("function")
-            if "pullup/scale/aero" not in _reads(fn, shared)]
+            if "pullup/scale/aero" not in function_reads(fn, shared)]
 
 
 def check_interface(main: Path, main_root: Element, trees: dict[Path, Element],

@@ -21,6 +21,7 @@ import defusedxml.ElementTree as SafeET
 
 from harness.common.errors import UserError
 from harness.common.paths import jsbsim_root
+from harness.model.factors import FACTORS, factor_named
 from harness.model.signals import (
     EXTRA,
     FRAME,
@@ -180,12 +181,15 @@ class Atmosphere:
 
 @dataclass(frozen=True)
 class Scales:
-    """Perturbation multipliers applied to the loaded aircraft (1 = nominal)."""
+    """Perturbation multipliers applied to the loaded aircraft (1 = nominal), and calibration
+    factors: (factor name, value) pairs (harness/model/factors.py) overriding the aircraft's
+    own values of Systems/calibration.xml for this run."""
 
     aero: float = 1.0
     mass_inertia: float = 1.0
     thrust: float = 1.0
     deadzone_deg: float = 0.5
+    factors: tuple[tuple[str, float], ...] = ()
 
 
 @dataclass(frozen=True)
@@ -356,6 +360,9 @@ class JSBSimAircraft:
         self._point_weights_lbs = [
             self.fdm[f"inertia/pointmass-weight-lbs[{i}]"] for i in range(POINT_MASSES)
         ]
+        # the aircraft's own calibration values, set again at every reset (a run's factors
+        # never carry over into the next run)
+        self.factors = {f.name: self.fdm[f.prop] for f in FACTORS if pm.hasNode(f.prop)}
 
     @property
     def _adapt_hint(self) -> str:
@@ -495,6 +502,13 @@ class JSBSimAircraft:
         fdm["pullup/servo/deadzone-deg"] = scales.deadzone_deg
         for i, base in enumerate(self._point_weights_lbs):
             fdm[f"inertia/pointmass-weight-lbs[{i}]"] = base * scales.mass_inertia
+        values = {**self.factors, **dict(scales.factors)}
+        if len(values) > len(self.factors):
+            unknown = sorted(set(values) - set(self.factors))[0]
+            raise AircraftFileError(f"aircraft {self.aircraft!r} offers no calibration factor "
+                                    f"{unknown!r} (its Systems/calibration.xml)")
+        for name, value in values.items():
+            fdm[factor_named(name).prop] = value
 
     def _set_noise(self, noise: SensorNoise) -> None:
         """Each noise channel's standard deviation; an extra signal's only where the aircraft's
@@ -649,6 +663,7 @@ def release_properties(
         "pullup/scale/aero": scales.aero,
         "pullup/scale/thrust": scales.thrust,
         "pullup/servo/deadzone-deg": scales.deadzone_deg,
+        **{factor_named(name).prop: value for name, value in scales.factors},
         "pullup/tether/engaged": 1.0 if tethered else 0.0,
         "pullup/tether/anchor-alt-ft": initial.altitude_m / FT,
         "pullup/tether/theta-rad": math.radians(initial.theta_deg),

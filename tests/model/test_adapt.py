@@ -117,3 +117,32 @@ def test_the_release_fitting_holds_the_adapted_copy_until_released(adapted) -> N
     for _ in range(100):
         ac.step()
     assert start - ac.truth()[alt] == pytest.approx(0.5 * G0 * 0.5**2, rel=0.1)
+
+
+def _coefficients(fdm: jsbsim.FGFDMExec, names: tuple[str, ...]) -> dict[str, float]:
+    """The coefficients at an initial condition (90 kt, alpha 4 deg, pitching up)."""
+    fdm["ic/vc-kts"] = 90.0
+    fdm["ic/alpha-deg"] = 4.0
+    fdm["ic/q-rad_sec"] = 0.1
+    fdm.run_ic()
+    return {n: fdm[f"aero/coefficient/{n}"] for n in names}
+
+
+def test_the_calibration_factors_scale_their_terms_and_are_exact_when_neutral(adapted) -> None:
+    """Each factor multiplies its terms (lift: the wing-body-tail CL; pitch_damping: Cm_q;
+    pitch_static: Cm(alpha); drag: the wing-body-tail CD),
+    the offset adds q S c x increment to the pitching moment, and the neutral values leave
+    every coefficient bit for bit as it was."""
+    names = ("CLwbh", "Cmq", "Cmalpha", "CDwbh")
+    before = _coefficients(_loaded(adapted[0]), names)
+    fdm = _loaded(adapted[0])
+    fdm["pullup/calib/lift"] = 1.0
+    assert _coefficients(fdm, names) == before and fdm["aero/coefficient/Cm_offset"] == 0.0
+    for prop in ("lift", "pitch-damping", "pitch-static", "drag"):
+        fdm[f"pullup/calib/{prop}"] = 1.5
+    fdm["pullup/calib/pitch-offset"] = 0.01
+    after = _coefficients(fdm, names)
+    assert all(before[n] != 0.0 for n in names)
+    assert {n: after[n] / before[n] for n in names} == pytest.approx(dict.fromkeys(names, 1.5))
+    qsc = fdm["aero/qbar-psf"] * fdm["metrics/Sw-sqft"] * fdm["metrics/cbarw-ft"]
+    assert fdm["aero/coefficient/Cm_offset"] == pytest.approx(0.01 * qsc)

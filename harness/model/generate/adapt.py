@@ -20,13 +20,14 @@ from xml.etree.ElementTree import Element
 from harness.common.errors import UserError
 from harness.config.study import ServoConfig
 from harness.model.aircraft_check import check_aircraft, model_folder, parse
+from harness.model.factors import CM_OFFSET, factor_named, term_factor, term_kind
 from harness.model.generate.folder import (
     HARNESS_SYSTEMS,
     REFERENCE_AIRCRAFT,
     copy_harness_files,
 )
 from harness.model.generate.writers import fmt, harness_reactions_xml, point_masses_xml
-from harness.model.interface import unscaled_functions
+from harness.model.interface import function_reads, unscaled_functions
 from harness.model.jsbsim_adapter import si_value
 
 SCALE = "<property>pullup/scale/aero</property>"
@@ -74,23 +75,62 @@ def _text_with_lines(path: Path) -> list[str]:
     return path.read_text("utf-8").splitlines(keepends=True)
 
 
+def _multiply(lines: list[str], fn: Element, prop: str) -> None:
+    """Multiply one function by `prop`, in place: a property line after the function's first
+    <product> tag, or its body put in a <product>."""
+    tag = f"<property>{prop}</property>"
+    i = fn.sourceline - 1
+    body = [c for c in fn if c.tag != "description"]
+    if body and body[0].tag == "product":
+        j = body[0].sourceline - 1
+        lines[j] = re.sub(r"(<product\s*>)", rf"\1 {tag}", lines[j], count=1)
+    else:
+        k = next(n for n in range(i, len(lines)) if "</function>" in lines[n])
+        lines[k] = lines[k].replace("</function>", "</product></function>", 1)
+        j = body[0].sourceline - 1
+        lines[j] = re.sub(r"(\s*)<", rf"\1<product> {tag} <", lines[j], count=1)
+
+
 def wrap_aero_functions(lines: list[str], aero: Element) -> int:
-    """Multiply every unscaled coefficient function by pullup/scale/aero, in place: a property
-    line after the function's first <product> tag, or its body put in a <product>. Returns the
-    number of functions changed."""
+    """Multiply every unscaled coefficient function by pullup/scale/aero, in place
+    (`_multiply`). Returns the number of functions changed."""
     todo = sorted(unscaled_functions(aero), key=lambda fn: fn.sourceline, reverse=True)
     for fn in todo:
-        i = fn.sourceline - 1
-        body = [c for c in fn if c.tag != "description"]
-        if body and body[0].tag == "product":
-            j = body[0].sourceline - 1
-            lines[j] = re.sub(r"(<product\s*>)", rf"\1 {SCALE}", lines[j], count=1)
-        else:
-            k = next(n for n in range(i, len(lines)) if "</function>" in lines[n])
-            lines[k] = lines[k].replace("</function>", "</product></function>", 1)
-            j = body[0].sourceline - 1
-            lines[j] = re.sub(r"(\s*)<", rf"\1<product> {SCALE} <", lines[j], count=1)
+        _multiply(lines, fn, "pullup/scale/aero")
     return len(todo)
+
+
+def add_factors(lines: list[str], aero: Element) -> tuple[list[str], tuple[int, str] | None]:
+    """Multiply each coefficient function by its calibration factor (harness/model/factors.py:
+    by the function's axis and the kind of term read from its properties), in place; return
+    the factor names used and the insertion (line index, text) of the Cm_offset term at the
+    end of the PITCH axis (None without one). A product with a factor of 1 and a sum with a
+    term of 0 are exact: the model flies as before."""
+    shared = {fn.get("name"): fn for fn in aero.findall("function")}
+    used = []
+    for axis in aero.findall("axis"):
+        for fn in axis.findall("function"):
+            reads = function_reads(fn, shared)
+            factor = term_factor(axis.get("name", "").upper(), term_kind(reads))
+            if factor is not None and factor.prop not in reads:
+                _multiply(lines, fn, factor.prop)
+                used.append(factor.name)
+    pitch = next((a for a in aero.findall("axis") if a.get("name", "").upper() == "PITCH"), None)
+    if pitch is None or CM_OFFSET in {fn.get("name") for fn in pitch.iter("function")}:
+        return sorted(set(used)), None
+    end = next(n for n in range(pitch.sourceline - 1, len(lines)) if "</axis>" in lines[n])
+    return sorted({*used, "pitch_offset"}), (end, CM_OFFSET_ADAPTED)
+
+
+CM_OFFSET_ADAPTED = f"""    <!-- pullup-jsb aircraft adapt: the calibration's Cm increment (0) -->
+    <function name="{CM_OFFSET}">
+      <product>
+        <property>aero/qbar-psf</property> <property>metrics/Sw-sqft</property>
+        <property>metrics/cbarw-ft</property> <property>pullup/scale/aero</property>
+        <property>{factor_named("pitch_offset").prop}</property>
+      </product>
+    </function>
+"""
 
 
 def _value(el: Element | None, default_unit: str, kind: str) -> float:
@@ -173,6 +213,31 @@ def _aileron_inputs(root: Element) -> tuple[str, str]:
     return "fcs/left-aileron-pos-deg", "-fcs/left-aileron-pos-deg"
 
 
+def _adapt_aerodynamics(root: Element, out: Path, lines: list[str],
+                        changes: list[str]) -> list[tuple[int, str]]:
+    """Every coefficient function scaled by pullup/scale/aero and its calibration factor (in
+    the main file's `lines` or the aerodynamics file the main file names, written here); the
+    Cm_offset insertion the main file still needs (empty when none or in another file)."""
+    aero = root.find("aerodynamics")
+    if aero is None:
+        return []
+    path = out / f"{aero.get('file').removesuffix('.xml')}.xml" if aero.get("file") else None
+    text = _text_with_lines(path) if path else lines
+    tree = parse(path) if path else aero
+    n = wrap_aero_functions(text, tree)
+    used, offset = add_factors(text, tree)
+    changes.append(f"multiplied {n} aerodynamic functions{f' of {path.name}' if path else ''} "
+                   "by pullup/scale/aero")
+    changes.append("added the calibration factors " + ", ".join(used) + " (Systems/"
+                   "calibration.xml; neutral: the model flies as before)")
+    if path is None:
+        return [offset] if offset else []
+    if offset:
+        text.insert(*offset)
+    path.write_text("".join(text), encoding="utf-8")
+    return []
+
+
 def adapt(path: Path, out: Path, servo: ServoConfig) -> list[str]:
     """Write the adapted copy of the aircraft at `path` into `out` (named after the aircraft),
     its elevons system declaring the study's `servo` travel and dead zone; return what was
@@ -192,22 +257,12 @@ def adapt(path: Path, out: Path, servo: ServoConfig) -> list[str]:
     _copy_pulled_files(root, folder, out, changes)
     lines = _text_with_lines(out / main.name)
     # in-place edits first (the parsed line numbers hold), insertions last, from the bottom up
-    aero = root.find("aerodynamics")
-    if aero is not None and aero.get("file") is None:
-        n = wrap_aero_functions(lines, aero)
-        changes.append(f"multiplied {n} aerodynamic functions by pullup/scale/aero")
-    elif aero is not None:
-        aero_path = out / f"{aero.get('file').removesuffix('.xml')}.xml"
-        aero_lines = _text_with_lines(aero_path)
-        n = wrap_aero_functions(aero_lines, parse(aero_path))
-        aero_path.write_text("".join(aero_lines), encoding="utf-8")
-        changes.append(f"multiplied {n} aerodynamic functions of {aero_path.name} by "
-                       "pullup/scale/aero")
+    inline_offset = _adapt_aerodynamics(root, out, lines, changes)
     for tag in ("emptywt", "ixx", "iyy", "izz"):
         _zero(lines, mb.find(tag))
     anchor = _line_of(lines, r"<flight_control\b|<autopilot\b|<system\b|<aerodynamics\b")
     inserts = [(anchor, "".join(f'  <system file="{s}"/>  <!-- pullup-jsb aircraft adapt -->\n'
-                                for s in (*HARNESS_SYSTEMS, "elevons")))]
+                                for s in (*HARNESS_SYSTEMS, "elevons"))), *inline_offset]
     changes.append("added the harness's systems " + ", ".join(f"Systems/{s}.xml" for s in
                    HARNESS_SYSTEMS) + " and Systems/elevons.xml (logged equivalent elevons, the "
                    "unit command's degrees, the dead-zone property)")

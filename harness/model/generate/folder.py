@@ -29,7 +29,7 @@ from harness.model.generate.geometry import Geometry, GeometryError
 from harness.model.generate.writers import fmt, location
 
 #: The systems every harness aircraft carries unchanged, copied from the reference aircraft.
-HARNESS_SYSTEMS = ("perturbation", "tether", "sensors")
+HARNESS_SYSTEMS = ("perturbation", "calibration", "tether", "sensors")
 REFERENCE_AIRCRAFT = "tandem_uav"
 OUTPUT_DIRECTIVES = ("csv.xml", "flightgear.xml")
 
@@ -143,6 +143,7 @@ MAIN = """<?xml version="1.0" encoding="utf-8"?>
   </propulsion>
 
   <system file="perturbation"/>
+  <system file="calibration"/>
   <system file="tether"/>
   <system file="sensors"/>
   <system file="elevons"/>

@@ -34,6 +34,7 @@ from pathlib import Path
 import numpy as np
 
 from harness.common.files import write_text_atomic
+from harness.model.factors import CM_OFFSET, factor_named, term_factor
 from harness.model.generate.airframe import (
     AXES6,
     BETA_CLAMP_RAD,
@@ -214,12 +215,13 @@ def _shared_products() -> str:
 
 
 def _function(
-    name: str, desc: str, scale: str, body: str, factor: str = "", rate: tuple[str, ...] = ()
+    name: str, desc: str, scale: str, body: str, factor: str = "", rate: tuple[str, ...] = (),
+    calib: str = "",
 ) -> str:
     """One coefficient function: its shared product `scale` [x rate factors] x table
-    [x factor]."""
+    [x factor] [x calibration factor `calib`, last: neutral at 1 bit for bit]."""
     lines = "".join(f"{IND}<property>{p}</property>\n" for p in (scale, *rate))
-    tail = f"{IND}<property>{factor}</property>\n" if factor else ""
+    tail = "".join(f"{IND}<property>{p}</property>\n" for p in (factor, calib) if p)
     return (f"    <function name=\"aero/coefficient/{name}\">\n"
             f"      <description>{desc}</description>\n      <product>\n{lines}{body}{tail}"
             f"      </product>\n    </function>\n")
@@ -242,23 +244,26 @@ def _axis_functions(geo: Geometry, key: str, tab: Tables) -> str:
     negligible (a symmetric aircraft's CY, Cl, Cn at beta = 0, a symmetric elevator's side
     force)."""
     a, terms, scale = tab.alpha, [], SCALE_OF[LENGTH_OF[key]][0]
+    calib = {kind: getattr(term_factor(AXIS_OF[key], kind), "prop", "")
+             for kind in ("static", "beta", "control", "p", "q", "r")}
     src, speed = source_text(geo), geo.table_speed_mps
     clean = "elevons" if all(c.role == "elevon" for _, c in geo.controls) else "controls"
     terms.append((tab.static[key], _function(
         f"{key}_alpha", f"{key}(alpha), beta=0, {clean} 0. Source: {src}, "
-        f"V={speed:g} m/s sea level.", scale, _table_1d(a, tab.static[key]))))
+        f"V={speed:g} m/s sea level.", scale, _table_1d(a, tab.static[key]),
+        calib=calib["static"])))
     if key in ("CY", "Cl", "Cn"):
         beta = tab.beta[f"{key}_beta"]
         terms.append((beta, _function(
             f"{key}_beta", f"d{key}/dbeta [1/rad] x beta clamped to +-{BETA_CLAMP_RAD} rad. "
             f"Source: {src}, central difference beta=+-{BETA_STEP_DEG:g} deg.", scale,
-            _table_1d(a, beta), BETA_CLAMPED)))
+            _table_1d(a, beta), BETA_CLAMPED, calib=calib["beta"])))
     for g in groups(geo):
         values = np.array([tab.controls[g.name][d][key] for d in ELEVON_BREAKPOINTS_DEG])
         terms.append((values, _function(
             f"{key}_{g.name}", f"{key} increment, {g.label} [rad]. Source: {src}, deflections "
             f"{ELEVON_BREAKPOINTS_DEG[0]:g}..{ELEVON_BREAKPOINTS_DEG[-1]:g} deg.", scale,
-            _table_2d(a, tab.controls[g.name], key, g.prop))))
+            _table_2d(a, tab.controls[g.name], key, g.prop), calib=calib["control"])))
     for dk in DAMPING_KEYS:
         if dk.split("_")[0] == key:
             rate = dk.split("_")[1]
@@ -266,8 +271,19 @@ def _axis_functions(geo: Geometry, key: str, tab: Tables) -> str:
                 f"{dk}", f"{key} per unit {rate}-hat ({rate}*len/2V). Source: AVL (optvl "
                 f"{TOOLS['optvl']}) vortex lattice, stability axes at alpha=2 deg, faded "
                 "post-stall as documented.", scale, _table_1d(a, tab.damping[dk]),
-                rate=RATE_OF[rate])))
-    return "".join(text for values, text in terms if not _negligible(np.asarray(values)))
+                rate=RATE_OF[rate], calib=calib[rate])))
+    text = "".join(text for values, text in terms if not _negligible(np.asarray(values)))
+    return text + (cm_offset_xml(scale) if key == "Cm" else "")
+
+
+def cm_offset_xml(scale: str) -> str:
+    """The additive pitch_offset term, last on the PITCH axis (0 at the neutral offset, so the
+    axis sum is bit-identical): `scale` (qbar S c) x pullup/calib/pitch-offset."""
+    offset = factor_named("pitch_offset")
+    return (f"    <function name=\"{CM_OFFSET}\">\n      <description>Cm increment of the "
+            "calibration (pitch_offset, Systems/calibration.xml; 0 as generated).</description>\n"
+            f"      <product>\n{IND}<property>{scale}</property>\n"
+            f"{IND}<property>{offset.prop}</property>\n      </product>\n    </function>\n")
 
 
 SIGN_TEXT = {"elevon": "Elevon sign: positive = trailing edge down (fcs/{name}-*-pos-rad).",
@@ -352,12 +368,25 @@ HARNESS_REACTIONS = """\
       <function> <property>pullup/tether/engaged</property> </function>
       <direction> <x> 1 </x> <y> 0 </y> <z> 0 </z> </direction>
     </moment>
-    <!-- Thrust perturbation: adds (pullup/scale/thrust - 1) times the thrust of engine 0 along
-         body x, at its propeller: a scaled-thrust case needs no edit of the engine files. -->
+    <!-- Thrust perturbation and calibration: adds (pullup/scale/thrust x k - 1) times the
+         thrust of engine 0 along body x, at its propeller, k the calibration factor
+         pullup/calib/thrust while the propeller pushes and pullup/calib/windmill-drag while it
+         brakes (Systems/calibration.xml): a scaled-thrust case needs no edit of the engine
+         files, and at k = 1 the force is the perturbation's alone, bit for bit. -->
     <force name="thrust-scale" frame="BODY">
       <function>
         <product>
-          <difference> <property>pullup/scale/thrust</property> <value>1</value> </difference>
+          <difference>
+            <product>
+              <property>pullup/scale/thrust</property>
+              <ifthen>
+                <lt> <property>propulsion/engine[0]/thrust-lbs</property> <value>0</value> </lt>
+                <property>pullup/calib/windmill-drag</property>
+                <property>pullup/calib/thrust</property>
+              </ifthen>
+            </product>
+            <value>1</value>
+          </difference>
           <property>propulsion/engine[0]/thrust-lbs</property>
         </product>
       </function>
