@@ -10,6 +10,7 @@ says which; tests/test_layers.py checks it):
 - `logs`    flight-log readers into one schema
 - `flight`  one drop: the pull-up stages, the pitch law, the closed loop, its metrics
 - `runs`    jobs of drops: the farm, run-drop, Monte Carlo, replay
+- `calibration` the aircraft's calibration factors fitted to a log or to published metrics
 - `tuning`  the drop problem and the tuning job
 - `studies` plans of many runs and their reports
 - `view`    the browser pages

@@ -18,12 +18,15 @@ ALLOWED = {
     "logs": {"common"},
     "flight": {"common", "config", "model"},
     "runs": {"common", "config", "model", "flight", "logs"},
+    "calibration": {"common", "config", "model", "flight", "logs", "runs"},
     "tuning": {"common", "config", "model", "flight", "runs", "nsga2"},
-    "studies": {"common", "config", "model", "flight", "logs", "runs", "nsga2", "tuning"},
-    "view": {"common", "config", "model", "flight", "logs", "runs", "nsga2", "tuning", "studies"},
+    "studies": {"common", "config", "model", "flight", "logs", "runs", "nsga2", "tuning",
+                "calibration"},
+    "view": {"common", "config", "model", "flight", "logs", "runs", "nsga2", "tuning", "studies",
+             "calibration"},
     "api": {"common", "config", "model", "flight", "logs", "runs", "nsga2", "tuning"},
     "cli": {"common", "config", "model", "flight", "logs", "runs", "nsga2", "tuning", "studies",
-            "view", "api"},
+            "view", "api", "calibration"},
 }
 
 

@@ -64,6 +64,7 @@ def main() -> None:
 # Each module registers its commands on `app`.
 from harness.cli import (  # noqa: E402
     aircraft,  # noqa: F401  (aircraft check/info, export-fcs)
+    calibrate,  # noqa: F401  (calibrate)
     drop,  # noqa: F401  (run-drop)
     monte_carlo,  # noqa: F401  (monte-carlo)
     replay,  # noqa: F401  (replay)

@@ -286,6 +286,35 @@ class RobustConfig:
 
 
 @dataclass(frozen=True)
+class CalibrationConfig:
+    """[calibration]: `pullup-jsb calibrate` (docs/calibration.md). factors: the factors fitted
+    when the command names none (harness/model/factors.py); scale_bounds the [min, max] of a
+    multiplying factor, offset_bounds of the additive pitch_offset (a Cm increment); channels
+    the log's time series compared; noise_floor the least noise sd of each channel (its unit;
+    the weight is 1 / sd, the sd estimated from the log and floored here); fd_step the
+    Jacobian's finite-difference step as a fraction of a factor's bounds; max_evaluations the
+    least-squares iterations at most; release_window_s the time before the release over which
+    a line fitted to the log gives the flights' initial state; correlation_time_s the
+    residuals' autocorrelation the intervals count (Newey-West; 0: independent residuals);
+    holdout_fraction the log's end held out of a refit that checks the intervals (0: none); a
+    factor is not identifiable when its 95 % interval's half-width exceeds max_ci_fraction of
+    its bounds or its correlation with another factor exceeds max_correlation in magnitude."""
+
+    factors: tuple[str, ...] = table_field(distinct=True)
+    scale_bounds: tuple[float, ...] = table_field(0.0, 100.0, length=2, open_lo=True)
+    offset_bounds: tuple[float, ...] = table_field(-1.0, 1.0, length=2)
+    channels: tuple[str, ...] = table_field(distinct=True)
+    noise_floor: dict[str, float]
+    fd_step: float = table_field(0.0, 0.5, open_lo=True)
+    max_evaluations: int = table_field(1, 100_000)
+    release_window_s: float = table_field(0.0, 5.0)
+    correlation_time_s: float = table_field(0.0, 60.0)
+    holdout_fraction: float = table_field(0.0, 0.9)
+    max_ci_fraction: float = table_field(0.0, 1.0, open_lo=True)
+    max_correlation: float = table_field(0.0, 1.0, open_lo=True)
+
+
+@dataclass(frozen=True)
 class Study:
     """A whole study; `source` is the file it came from. `laws` holds each control law's
     `[laws.NAME]` table as read: the law validates its own (harness/flight/laws/)."""
@@ -306,6 +335,7 @@ class Study:
     ga: GaConfig
     monte_carlo: MonteCarloConfig
     robust: RobustConfig
+    calibration: CalibrationConfig
     source: str = table_field(internal=True)
 
 
@@ -604,6 +634,13 @@ def _check_consistency(study: Study) -> None:
     if "nominal" not in study.perturbation.cases:
         raise StudyError("perturbation.cases needs a 'nominal' entry")
     _check_monte_carlo(study.monte_carlo)
+    for key in ("scale_bounds", "offset_bounds"):
+        lo, hi = getattr(study.calibration, key)
+        if not lo < hi:
+            raise StudyError(f"calibration.{key} must be [min, max] with min < max")
+    for channel in study.calibration.channels:
+        if channel not in study.calibration.noise_floor:
+            raise StudyError(f"calibration.noise_floor needs a value for channel {channel!r}")
 
 
 def _check_aircraft(aircraft: AircraftConfig) -> None:

@@ -1,0 +1,140 @@
+"""The `pullup-jsb calibrate` job (docs/calibration.md): the problem (a log's time series, or
+published metrics of a targets file), the fit with its uncertainty and identifiability rounds,
+the held-out check, and everything the outputs report."""
+
+from __future__ import annotations
+
+import hashlib
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from harness.calibration.fit import Calibration, calibrate, fit, uncertainty
+from harness.calibration.series import SeriesProblem
+from harness.calibration.spec import factor_spec, parse_bounds, parse_names
+from harness.config.gains import PitchGains
+from harness.config.study import Study, load_study
+from harness.flight.laws import check_gains, load_gains
+from harness.flight.simulation import DropSimulator
+from harness.runs.replay import Wind, read_replay_log
+
+
+@dataclass(frozen=True)
+class CalibrateJob:
+    """What the command was asked: the log (or a targets file, harness/calibration/targets.py),
+    the mode and gains of a log's flights, the study, the factors and bound overrides
+    (NAME=LO,HI), the wind of the log, the workers or Dask scheduler."""
+
+    log: Path | None = None
+    targets: Path | None = None
+    mode: str = "open"
+    gains_path: Path | None = None
+    study_path: Path | None = None
+    factors: str | None = None
+    bounds: tuple[str, ...] = ()
+    wind: Wind = field(default_factory=Wind)
+    log_format: str = "auto"
+    mapping: Path | None = None
+    workers: int | None = None
+    scheduler: str | None = None
+
+
+@dataclass
+class CalibrationRun:
+    """A finished calibration: the study, gains, problem, fit rounds, the held-out check (a
+    log's), wall time, and where the log and the model came from."""
+
+    job: CalibrateJob
+    study: Study
+    gains: PitchGains
+    problem: SeriesProblem
+    calibration: Calibration
+    holdout: dict[str, object] = field(default_factory=dict)
+    wall_s: float = 0.0
+    provenance: dict[str, object] = field(default_factory=dict)
+
+    @property
+    def converged(self) -> bool:
+        return all(f.converged for f, _ in self.calibration.rounds)
+
+    @property
+    def final_point(self) -> tuple[tuple[str, float], ...]:
+        """The factors the calibrated aircraft flies: the identifiable ones of the last round."""
+        fitted, unc = self.calibration.final
+        return tuple((n, float(v)) for n, v, ok in
+                     zip(fitted.spec.names, fitted.x, unc.identifiable, strict=True) if ok)
+
+
+def offered_factors(study: Study) -> dict[str, float]:
+    """The factors the study's aircraft offers, with its own values."""
+    return dict(DropSimulator(study).aircraft.factors)
+
+
+def sha256(path: Path) -> str:
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def run_calibration(job: CalibrateJob, on_start=lambda study: None) -> CalibrationRun:
+    """Fit the factors to the log of `job` (CalibrationError/UserError on bad input);
+    `on_start(study)` once the study is loaded."""
+    start = time.perf_counter()
+    study = load_study(job.study_path)
+    on_start(study)
+    gains = load_gains(job.gains_path)
+    check_gains(study, gains)
+    names = parse_names(job.factors, study)
+    spec = factor_spec(study, names, offered_factors(study), parse_bounds(job.bounds))
+    log = read_replay_log(job.log, job.log_format, job.mapping)
+    problem = SeriesProblem(log, study, job.mode, gains, job.wind, job.workers, job.scheduler)
+    try:
+        cal = calibrate(problem, spec, study.calibration)
+        holdout = held_out_check(problem, cal, study)
+    finally:
+        problem.close()
+    run = CalibrationRun(job, study, gains, problem, cal, holdout)
+    problem.flights = problem.farm.stats.simulations
+    run.wall_s = time.perf_counter() - start
+    run.provenance = {
+        "log": {"file": str(job.log), "sha256": sha256(job.log), "format": job.log_format,
+                "notes": list(log.metadata.notes), "aircraft": log.metadata.aircraft},
+        "model": {"aircraft": study.aircraft.name, "study": study.source, "mode": job.mode,
+                  "gains": gains.as_dict(), "law": gains.law,
+                  "wind": {"speed_mps": job.wind.speed_mps, "from_deg": job.wind.from_deg}},
+    }  # fmt: skip
+    return run
+
+
+def held_out_check(problem: SeriesProblem, cal: Calibration, study: Study) -> dict[str, object]:
+    """Refit the final factors on the log without its last `holdout_fraction`, then predict that
+    part: its weighted RMS residual with the refit's factors beside the full fit's and the
+    uncalibrated model's, and whether each refit factor lies in the full fit's 95 % interval."""
+    fraction = study.calibration.holdout_fraction
+    fitted, unc = cal.final
+    if fraction <= 0.0:
+        return {}
+    held = problem.held_out(fraction)
+    refit = fit(problem, fitted.spec, study.calibration, mask=~held)
+    refit_unc = uncertainty(refit, study.calibration, problem.series(~held), problem.lags)
+
+    def rms(point) -> float:
+        r = problem.residuals([point])[0][held]
+        return float(np.sqrt(np.mean(r**2)))
+
+    spec = fitted.spec
+    return {
+        "fraction": fraction,
+        "held_out_from_s": float(problem.grid_s[-1] * (1.0 - fraction)),
+        "refit": {n: float(v) for n, v in zip(spec.names, refit.x, strict=True)},
+        "refit_within_ci95": {
+            n: bool(lo <= v <= hi)
+            for n, v, (lo, hi) in zip(spec.names, refit.x, unc.ci95, strict=True)
+        },
+        "refit_identifiable": dict(zip(spec.names, refit_unc.identifiable, strict=True)),
+        "prediction_weighted_rms": {
+            "refit": rms(spec.pairs(refit.x)),
+            "full_fit": rms(spec.pairs(fitted.x)),
+            "uncalibrated": rms(spec.pairs(spec.start)),
+        },
+    }

@@ -1,0 +1,163 @@
+"""What a calibration writes (docs/calibration.md): calibration.json, fit.csv, overlay.png and
+the calibrated aircraft folder `<name>_calibrated/` with its starter study `study.toml`."""
+
+from __future__ import annotations
+
+import math
+import re
+import shutil
+from pathlib import Path
+
+import pandas as pd
+
+from harness.calibration.job import CalibrationRun
+from harness.common.figures import save_figure
+from harness.common.files import write_csv_atomic, write_json_atomic, write_text_atomic
+from harness.common.paths import aircraft_dir
+from harness.flight.plots import Trace, drop_figure
+from harness.flight.simulation import DropSimulator
+from harness.model.factors import FACTORS, calibration_xml
+from harness.model.jsbsim_adapter import reference_geometry
+
+G0 = 9.80665  # standard gravity, m/s²
+
+
+def _num(v: float) -> float | None:
+    """A JSON number, None for NaN or an infinity."""
+    return float(v) if math.isfinite(v) else None
+
+
+def factor_table(run: CalibrationRun) -> dict[str, dict[str, object]]:
+    """Per requested factor: its value and 95 % interval when identifiable (else None and
+    why not), its bounds and start value."""
+    fitted, unc = run.calibration.final
+    final = {n: i for i, n in enumerate(fitted.spec.names)}
+    req = run.calibration.requested
+    out = {}
+    for k, name in enumerate(req.names):
+        entry: dict[str, object] = {"value": None, "ci95": None, "identifiable": False,
+                                    "bounds": [req.lo[k], req.hi[k]], "start": req.start[k]}
+        i = final.get(name)
+        if i is not None and unc.identifiable[i]:
+            entry.update(value=float(fitted.x[i]), ci95=[_num(c) for c in unc.ci95[i]],
+                         sd=_num(unc.sd[i]), identifiable=True)
+        else:
+            entry["why"] = run.calibration.dropped.get(name) or (unc.why[i] if i is not None
+                                                                 else "")
+        out[name] = entry
+    return out
+
+
+def cg_shift_mm(run: CalibrationRun, offset: float) -> dict[str, float]:
+    """The CG shift (mm, + aft) equivalent to a pitch_offset ΔCm at the lift coefficient of
+    1-g level flight at the study's cruise airspeed: Δx = ΔCm · c / CL."""
+    study = run.study
+    ac = DropSimulator(study).aircraft
+    geo = reference_geometry(ac.fdm)
+    rho = 1.225  # kg/m³, sea level (the CL of the reference condition)
+    v = study.cruise.ias_cmd_mps
+    cl = ac.mass_kg() * G0 / (0.5 * rho * v * v * geo.wing_area_m2)
+    return {"cg_shift_mm": 1000.0 * offset * geo.chord_m / cl, "at_cl": cl, "at_ias_mps": v}
+
+
+def calibration_payload(run: CalibrationRun) -> dict[str, object]:
+    """calibration.json's content."""
+    fitted, unc = run.calibration.final
+    first, _ = run.calibration.rounds[0]
+    p = run.problem
+    names = list(fitted.spec.names)
+    point = run.final_point
+    factors = factor_table(run)
+    offset = factors.get("pitch_offset")
+    if offset and offset["value"] is not None:
+        offset.update(cg_shift_equivalent=cg_shift_mm(run, float(offset["value"])))
+    return {
+        "factors": factors,
+        "converged": run.converged,
+        "message": fitted.message,
+        "cost": {"start": first.cost_start, "final": fitted.cost,
+                 "residuals": len(fitted.residual),
+                 "residual_variance": unc.residual_variance},
+        "channels": {"before": p.channel_fit(run.calibration.requested.pairs(
+            run.calibration.requested.start)), "after": p.channel_fit(point)},
+        "noise_sd": p.sd,
+        "weights": {c: 1.0 / s for c, s in p.sd.items()},
+        "correlation": {"factors": names,
+                        "matrix": [[_num(c) for c in row] for row in unc.correlation]},
+        "rounds": [{"factors": list(f.spec.names), "values": [float(x) for x in f.x],
+                    "cost": f.cost, "converged": f.converged, "evaluations": f.evaluations,
+                    "not_identifiable": {n: w for n, w in zip(f.spec.names, u.why, strict=True)
+                                         if w}}
+                   for f, u in run.calibration.rounds],
+        "dropped": run.calibration.dropped,
+        "holdout": run.holdout,
+        "flights": p.farm.stats.simulations,
+        "evaluations": run.calibration.evaluations,
+        "wall_s": run.wall_s,
+        **run.provenance,
+    }  # fmt: skip
+
+
+def fit_frame(run: CalibrationRun) -> pd.DataFrame:
+    """fit.csv: per channel, samples, noise sd and RMS errors before and after."""
+    p = run.problem
+    req = run.calibration.requested
+    before, after = p.channel_fit(req.pairs(req.start)), p.channel_fit(run.final_point)
+    rows = [(c, after[c]["samples"], p.sd[c], before[c]["rmse"], after[c]["rmse"],
+             before[c]["weighted_rms"], after[c]["weighted_rms"]) for c in p.channels]
+    return pd.DataFrame(rows, columns=["channel", "samples", "noise_sd", "rmse_before",
+                                       "rmse_after", "weighted_rms_before",
+                                       "weighted_rms_after"])  # fmt: skip
+
+
+def overlay_figure(run: CalibrationRun):
+    """The log against the model before (the aircraft as it was) and after calibration, the
+    Fig. 16 panels (harness/flight/plots.py)."""
+    p, req = run.problem, run.calibration.requested
+    log = p.log.frame[p.log.frame["t_s"] >= 0.0]
+    traces = [
+        Trace(log, "flight log", "C3", alpha=0.55, linewidth=2.8, show_command=False),
+        Trace(p.model_frame(req.pairs(req.start)), "model before", "0.5"),
+        Trace(p.model_frame(run.final_point), "model calibrated", "C0"),
+    ]
+    return drop_figure(traces, title=f"calibration of {run.study.aircraft.name} to "
+                                     f"{Path(str(run.job.log)).name} ({run.job.mode} loop)")
+
+
+def write_aircraft(run: CalibrationRun, out: Path) -> tuple[Path, Path]:
+    """`out/<name>_calibrated/`: the study's aircraft with the final factors in its
+    Systems/calibration.xml (the main file renamed after the folder), and `out/study.toml`:
+    the study's text flying it."""
+    name = run.study.aircraft.name
+    src, dst = aircraft_dir(name), out / f"{name}_calibrated"
+    shutil.copytree(src, dst, ignore=shutil.ignore_patterns(".pullup-jsb.json"))
+    (dst / f"{name}.xml").rename(dst / f"{dst.name}.xml")
+    note = (f"calibrated by pullup-jsb calibrate to {Path(str(run.job.log)).name}; "
+            "calibration.json beside this folder; factors not fitted or not identifiable "
+            "keep the aircraft's own values")
+    own = dict(run.calibration.requested.pairs(run.calibration.requested.start))
+    values = {**_aircraft_values(src), **own, **dict(run.final_point)}
+    write_text_atomic(dst / "Systems" / "calibration.xml", calibration_xml(values, note))
+    study_text = Path(run.study.source).read_text(encoding="utf-8")
+    study_text = re.sub(r'(?m)^name = "[^"]*"', f'name = "{dst.name}"', study_text, count=1)
+    write_text_atomic(out / "study.toml", study_text)
+    return dst, out / "study.toml"
+
+
+def _aircraft_values(folder: Path) -> dict[str, float]:
+    """The factor values of an aircraft folder's Systems/calibration.xml, by factor name."""
+    text = (folder / "Systems" / "calibration.xml").read_text(encoding="utf-8")
+    props = {prop: float(v) for v, prop in
+             re.findall(r'<property value="([^"]+)"> (\S+) </property>', text)}  # fmt: skip
+    return {f.name: props[f.prop] for f in FACTORS if f.prop in props}
+
+
+def write_outputs(run: CalibrationRun, out: Path) -> list[Path]:
+    """Every output into `out`; their paths."""
+    paths = [out / "calibration.json", out / "fit.csv", out / "overlay.png"]
+    write_json_atomic(paths[0], calibration_payload(run))
+    write_csv_atomic(paths[1], fit_frame(run))
+    save_figure(overlay_figure(run), paths[2])
+    paths += write_aircraft(run, out)
+    return paths
+

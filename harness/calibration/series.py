@@ -1,0 +1,241 @@
+"""A flight log's time series as a calibration's residuals (output error).
+
+The model is flown from the log's release state (harness/runs/replay.py) for the log's drop,
+by the log's own surface and throttle commands (`open`) or by the controller with given gains
+(`closed`), each flight with one point of calibration factors; its channels (the study's
+`calibration.channels`: θ, q, V_I, a_z, altitude) are sampled on the log's time grid and each
+residual is (model − log) / sd, the sd of the channel's noise estimated from the log itself
+(`noise_sd`). The flights go through the farm (harness/runs/farm.py): parallel, cached by the
+factor point, the same answer with any worker count or on Dask.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from harness.calibration.spec import CalibrationError
+from harness.config.gains import PitchGains
+from harness.config.study import Study
+from harness.flight.simulation import DropSetup, case_scales
+from harness.logs import COMMANDS, FlightLog
+from harness.runs.farm import Farm, executor_factory, local_workers, worker_simulator
+from harness.runs.replay import (
+    NEEDED,
+    CommandPlayback,
+    Flight,
+    Wind,
+    check_channels,
+    flown_for,
+    log_flight,
+    release_state,
+)
+
+#: Second differences of white noise of sd σ have variance 6σ² (a smooth signal's own second
+#: difference adds to it: at a low log rate the estimate is high, never low).
+SECOND_DIFFERENCE_VARIANCE = 6.0
+
+
+@dataclass(frozen=True)
+class ReplayCase:
+    """What a worker needs to fly one flight of a log's calibration: the release state, the
+    mode, the log's commands (open; times s since release and rows of elevator deg, aileron deg,
+    throttle), the gains (closed), the wind, the grid (s since release) and the channels."""
+
+    initial: object
+    mode: str
+    t_cmd: tuple[float, ...]
+    commands: tuple[tuple[float, ...], ...]
+    gains: PitchGains
+    wind: Wind
+    grid_s: tuple[float, ...]
+    channels: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class SeriesTask:
+    """One flight: the case and the factor point (name, value) pairs (the cache key)."""
+
+    case: ReplayCase
+    factors: tuple[tuple[str, float], ...]
+
+
+@dataclass(frozen=True)
+class SeriesOutcome:
+    """The model's channels on the grid (rows: channels), or None with the reason when the
+    flight produced no time series."""
+
+    values: np.ndarray | None
+    reason: str = ""
+
+
+def fly_series(study: Study, task: SeriesTask) -> SeriesOutcome:
+    """Worker side (the farm's `fly`): one flight of the case with the task's factors."""
+    case = task.case
+    source = CommandPlayback(study, case.t_cmd, case.commands) if case.mode == "open" else None
+    setup = DropSetup(
+        initial=case.initial,
+        hang_time_s=0.0,
+        wind_speed_mps=case.wind.speed_mps,
+        wind_from_deg=case.wind.from_deg,
+        scales=dataclasses.replace(case_scales(study, 0.0), factors=task.factors),
+    )
+    result = worker_simulator(study).run(case.gains, setup, record=True, source=source)
+    frame = result.timeseries
+    if frame is None:
+        return SeriesOutcome(None, result.reason)
+    t = frame["t_s"].to_numpy(float)
+    grid = np.asarray(case.grid_s)
+    # past a flight's end (a ground strike) the last state is held: a large, finite residual
+    values = np.vstack([np.interp(grid, t, frame[c].to_numpy(float)) for c in case.channels])
+    return SeriesOutcome(values, result.reason)
+
+
+def noise_sd(log: Flight, channels: Sequence[str], floor: dict[str, float]) -> dict[str, float]:
+    """Each channel's noise sd from the log's drop, std(second difference) / √6, at least the
+    study's floor (channel units)."""
+    f = log.frame[(log.frame["t_s"] >= 0.0) & (log.frame["t_s"] <= log.end_s)]
+    out = {}
+    for c in channels:
+        y = f[c].to_numpy(float)
+        y = y[np.isfinite(y)]
+        spread = float(np.std(np.diff(y, 2))) if len(y) > 3 else 0.0
+        est = spread / np.sqrt(SECOND_DIFFERENCE_VARIANCE)
+        out[c] = max(est, floor[c])
+    return out
+
+
+def release_row(frame: pd.DataFrame, window_s: float) -> pd.Series:
+    """The log's state at the release (t = 0) from a straight line fitted to each channel over
+    the `window_s` before it, the release sample included (heading unwrapped first): one noisy
+    sample would start every flight of the fit off by its noise, a bias the factors would
+    absorb; before the release the UAV hangs on its tether, after it the state moves at once."""
+    near = frame[(frame["t_s"] >= -window_s) & (frame["t_s"] <= 1e-9)]
+    row = frame[frame["t_s"] >= 0.0].iloc[0].copy()
+    t = near["t_s"].to_numpy(float)
+    for c in NEEDED:
+        y = near[c].to_numpy(float)
+        if c == "psi_deg":
+            y = np.degrees(np.unwrap(np.radians(y)))
+        ok = np.isfinite(y)
+        if ok.sum() >= 3:
+            row[c] = float(np.polyval(np.polyfit(t[ok], y[ok], 1), 0.0))
+    row["psi_deg"] = row["psi_deg"] % 360.0
+    return row
+
+
+def interpolated_commands(
+    after: pd.DataFrame, dt_s: float
+) -> tuple[tuple[float, ...], tuple[tuple[float, ...], ...]]:
+    """The log's commands from the release on, linearly interpolated onto the simulation's
+    steps (gaps filled from the previous sample): a log samples the autopilot's commands, and
+    holding each sample (replay's playback) delays them by half a sample on average, which an
+    output-error fit would mistake for the aircraft's dynamics."""
+    t = after["t_s"].to_numpy(float)
+    values = after[list(COMMANDS)].ffill().to_numpy(float)
+    steps = np.arange(0.0, t[-1] + dt_s / 2, dt_s)
+    rows = np.column_stack([np.interp(steps, t, values[:, k]) for k in range(values.shape[1])])
+    return tuple(steps), tuple(map(tuple, rows))
+
+
+class SeriesProblem:
+    """A log's calibration residuals (the `Evaluator` of harness/calibration/fit.py): the
+    log's drop, the grid, the weights, and the farm that flies the model."""
+
+    def __init__(self, log: FlightLog, study: Study, mode: str, gains: PitchGains,
+                 wind: Wind | None = None, workers: int | None = None,
+                 scheduler: str | None = None) -> None:
+        settings, wind = study.calibration, wind or Wind()
+        check_channels(log.data, mode)
+        for c in settings.channels:
+            if c not in log.data or not np.isfinite(log.data[c].to_numpy(float)).any():
+                raise CalibrationError(f"the log has no {c!r} channel, which calibrate compares "
+                                       "(study calibration.channels)")
+        self.log = log_flight(log, study)
+        self.mode, self.channels = mode, tuple(settings.channels)
+        drop = self.log.frame[(self.log.frame["t_s"] >= 0.0)
+                              & (self.log.frame["t_s"] <= self.log.end_s)]
+        self.grid_s = drop["t_s"].to_numpy(float)
+        self.observed = np.vstack([drop[c].to_numpy(float) for c in self.channels])
+        self.valid = np.isfinite(self.observed)
+        self.sd = noise_sd(self.log, self.channels, dict(settings.noise_floor))
+        self.case = self._case(study, gains, wind)
+        self.study = flown_for(study, self.log.end_s)
+        self.farm = Farm(self.study, executor_factory(self.study, workers, scheduler),
+                         fly_series, local_workers(workers, scheduler),
+                         key=lambda task: task.factors,
+                         failed=lambda task, reason: SeriesOutcome(None, reason))  # fmt: skip
+        self.flights = 0
+        rate = (len(self.grid_s) - 1) / max(self.grid_s[-1] - self.grid_s[0], 1e-9)
+        self.lags = max(1, round(settings.correlation_time_s * rate))
+
+    def _case(self, study: Study, gains: PitchGains, wind: Wind) -> ReplayCase:
+        after = self.log.frame[self.log.frame["t_s"] >= 0.0]
+        row = release_row(self.log.frame, study.calibration.release_window_s)
+        initial = release_state(row, study.simulation.ground_alt_m)
+        t_cmd, commands = (), ()
+        if self.mode == "open":
+            t_cmd, commands = interpolated_commands(after, study.simulation.dt_s)
+        return ReplayCase(initial, self.mode, t_cmd, commands, gains, wind,
+                          tuple(self.grid_s), self.channels)  # fmt: skip
+
+    def close(self) -> None:
+        self.farm.close()
+
+    @property
+    def n_residuals(self) -> int:
+        return int(self.valid.sum())
+
+    def weights(self) -> np.ndarray:
+        """1 / sd per residual (the valid samples, channel by channel)."""
+        w = np.array([1.0 / self.sd[c] for c in self.channels])[:, None]
+        return np.broadcast_to(w, self.observed.shape)[self.valid]
+
+    def flights_for(self, points: Sequence[tuple[tuple[str, float], ...]]) -> list[SeriesOutcome]:
+        tasks = [SeriesTask(self.case, p) for p in points]
+        return self.farm.run(tasks)  # type: ignore[arg-type, return-value]
+
+    def residuals(self, points: Sequence[tuple[tuple[str, float], ...]]) -> list[np.ndarray]:
+        """Weighted residuals (model − log) / sd of each point, the log's valid samples."""
+        out = []
+        for o in self.flights_for(points):
+            if o.values is None:  # no flight at all: a residual of 1000 sd everywhere
+                out.append(np.full(self.n_residuals, 1e3))
+                continue
+            out.append(((o.values - self.observed)[self.valid]) * self.weights())
+        return out
+
+    def series(self, mask: np.ndarray) -> list[np.ndarray]:
+        """Per channel, the indices into the `mask`ed residuals of its samples (time order)."""
+        channel = np.broadcast_to(np.arange(len(self.channels))[:, None],
+                                  self.observed.shape)[self.valid][mask]  # fmt: skip
+        return [np.flatnonzero(channel == k) for k in range(len(self.channels))]
+
+    def held_out(self, fraction: float) -> np.ndarray:
+        """Mask of the residuals in the log's last `fraction` of its drop (time)."""
+        cut = self.grid_s[-1] * (1.0 - fraction)
+        t = np.broadcast_to(self.grid_s, self.observed.shape)[self.valid]
+        return t > cut
+
+    def model_frame(self, point: tuple[tuple[str, float], ...]) -> pd.DataFrame:
+        """The model's channels on the grid at one point, t_s first."""
+        values = self.flights_for([point])[0].values
+        data = {"t_s": self.grid_s}
+        for k, c in enumerate(self.channels):
+            data[c] = values[k] if values is not None else np.full(len(self.grid_s), np.nan)
+        return pd.DataFrame(data)
+
+    def channel_fit(self, point: tuple[tuple[str, float], ...]) -> dict[str, dict[str, float]]:
+        """Per channel at one point: rmse (channel unit), weighted rms, samples."""
+        values = self.flights_for([point])[0].values
+        out = {}
+        for k, c in enumerate(self.channels):
+            ok = self.valid[k]
+            err = (values[k] - self.observed[k])[ok] if values is not None else np.array([np.nan])
+            rmse = float(np.sqrt(np.mean(err**2)))
+            out[c] = {"rmse": rmse, "weighted_rms": rmse / self.sd[c], "samples": int(ok.sum())}
+        return out

@@ -1,0 +1,89 @@
+"""The least-squares fit and its uncertainty on a linear model with a closed-form answer."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from harness.calibration.fit import calibrate, fit, uncertainty
+from harness.calibration.spec import FactorSpec
+from harness.config.study import load_study
+
+SETTINGS = dataclasses.replace(load_study().calibration, fd_step=0.001, max_evaluations=50)
+
+
+class Linear:
+    """Residuals (a·u(t) + b·v(t) − y) / σ of a model linear in two factors a, b (a factor a
+    point leaves out keeps its own value 1, as the aircraft's do)."""
+
+    lags = 0
+
+    def __init__(self, u: np.ndarray, v: np.ndarray, y: np.ndarray, sd: float) -> None:
+        self.u, self.v, self.y, self.sd = u, v, y, sd
+
+    def residuals(self, points):
+        values = [{"lift": 1.0, "drag": 1.0, **dict(p)} for p in points]
+        return [(f["lift"] * self.u + f["drag"] * self.v - self.y) / self.sd for f in values]
+
+    def series(self, mask):
+        return []
+
+
+SPEC = FactorSpec(("lift", "drag"), (0.5, 0.5), (2.0, 2.0), (1.0, 1.0))
+
+
+def _problem(v: np.ndarray, seed: int = 0, sd: float = 0.05) -> Linear:
+    t = np.linspace(0.0, 10.0, 400)
+    u = np.sin(t)
+    y = 1.3 * u + 0.8 * v + np.random.default_rng(seed).normal(0.0, sd, len(t))
+    return Linear(u, v, y, sd)
+
+
+def test_the_fit_is_ordinary_least_squares_and_its_interval_the_textbook_one() -> None:
+    """A linear model: the optimum and the standard deviations are those of the normal
+    equations, x = (AᵀA)⁻¹Aᵀy and sd² = s² diag((AᵀA)⁻¹)."""
+    p = _problem(np.cos(np.linspace(0.0, 10.0, 400)))
+    result = fit(p, SPEC, SETTINGS)
+    unc = uncertainty(result, SETTINGS)
+    A = np.column_stack([p.u, p.v]) / p.sd
+    x, *_ = np.linalg.lstsq(A, p.y / p.sd, rcond=None)
+    r = A @ x - p.y / p.sd
+    s2 = r @ r / (len(r) - 2)
+    sd = np.sqrt(s2 * np.diag(np.linalg.inv(A.T @ A)))
+    assert result.converged
+    assert result.x == pytest.approx(x, abs=1e-6)
+    assert unc.sd == pytest.approx(sd, rel=1e-3)
+    assert all(unc.identifiable)
+
+
+def test_the_95_percent_intervals_cover_the_truth_about_95_times_in_100() -> None:
+    """Coverage over 100 noise seeds: between 88 and 100 of the lift intervals hold 1.3 (a
+    binomial(100, 0.95) lies there with probability > 0.99)."""
+    v = np.cos(np.linspace(0.0, 10.0, 400))
+    covered = 0
+    for seed in range(100):
+        result = fit(_problem(v, seed), SPEC, SETTINGS)
+        lo, hi = uncertainty(result, SETTINGS).ci95[0]
+        covered += lo <= 1.3 <= hi
+    assert 88 <= covered <= 100
+
+
+def test_a_factor_without_effect_is_not_identifiable_and_is_dropped() -> None:
+    p = _problem(np.zeros(400))
+    cal = calibrate(p, SPEC, SETTINGS)
+    first = cal.rounds[0][1]
+    assert first.identifiable == [True, False]
+    assert "do not constrain" in first.why[1]
+    assert list(cal.dropped) == ["drag"] and cal.final[0].spec.names == ("lift",)
+    assert cal.final[0].x[0] == pytest.approx(1.3, abs=0.02)
+
+
+def test_two_factors_with_the_same_effect_are_reported_by_their_correlation() -> None:
+    """v nearly proportional to u: the correlation of the estimates is close to -1."""
+    t = np.linspace(0.0, 10.0, 400)
+    p = _problem(np.sin(t) + 0.01 * np.cos(t))
+    unc = uncertainty(fit(p, SPEC, SETTINGS), SETTINGS)
+    assert unc.correlation[0, 1] < -0.95
+    assert unc.identifiable == [False, False]
