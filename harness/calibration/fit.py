@@ -31,10 +31,12 @@ SINGULAR = 1e-10  # relative singular value of J below which a direction is unco
 class Evaluator(Protocol):
     """Weighted residuals of factor points: one vector per point (every residual, in a fixed
     order; `fit` selects with a mask), flown as one batch; `series(mask)` the indices, into the
-    masked residuals, of each time series in time order (none for independent residuals), and
-    `lags` the autocorrelation lags the covariance counts (`uncertainty`)."""
+    masked residuals, of each time series in time order (none for independent residuals),
+    `lags` the autocorrelation lags the covariance counts and `known_sd` whether the weights
+    are stated uncertainties (`uncertainty`)."""
 
     lags: int
+    known_sd: bool
 
     def residuals(self, points: Sequence[tuple[tuple[str, float], ...]]) -> list[np.ndarray]: ...
 
@@ -136,15 +138,18 @@ def hac_middle(J: np.ndarray, r: np.ndarray, series: Sequence[np.ndarray], lags:
 
 
 def uncertainty(result: FitResult, settings: CalibrationConfig,
-                series: Sequence[np.ndarray] = (), lags: int = 0) -> Uncertainty:
+                series: Sequence[np.ndarray] = (), lags: int = 0,
+                known_sd: bool = False) -> Uncertainty:
     """The 95 % intervals and correlations at the optimum (module docstring) and each factor's
     identifiability verdict. With `series` (the residual indices of each time series, in time
     order) and `lags` > 0, the covariance is Newey-West's (`hac_middle`) instead of s² (JᵀJ)⁻¹:
-    (JᵀJ)⁻¹ M (JᵀJ)⁻¹ m / (m − n)."""
+    (JᵀJ)⁻¹ M (JᵀJ)⁻¹ m / (m − n). With `known_sd` (residuals already divided by their stated
+    tolerances: published targets), cov = (JᵀJ)⁻¹: a misfit is reported as such, not spread
+    into the intervals."""
     J, r = result.jacobian, result.residual
     m, n = J.shape
     dof = max(m - n, 1)
-    s2 = float(r @ r) / dof
+    s2 = 1.0 if known_sd else float(r @ r) / dof
     _, sv, vt = np.linalg.svd(J, full_matrices=False)
     ok = sv > SINGULAR * (sv.max() if sv.size and sv.max() > 0 else 1.0)
     inv = (vt[ok].T / sv[ok] ** 2) @ vt[ok]
@@ -213,7 +218,8 @@ def calibrate(evaluator: Evaluator, spec: FactorSpec, settings: CalibrationConfi
     bounds; an unconstrained one first) and refit, until every factor left is identifiable."""
     def judged(res: FitResult) -> Uncertainty:
         full = mask if mask is not None else np.ones(len(res.residual), bool)
-        return uncertainty(res, settings, evaluator.series(full), evaluator.lags)
+        return uncertainty(res, settings, evaluator.series(full), evaluator.lags,
+                           getattr(evaluator, "known_sd", False))
 
     result = fit(evaluator, spec, settings, mask)
     rounds = [(result, judged(result))]

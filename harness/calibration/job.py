@@ -14,6 +14,7 @@ import numpy as np
 from harness.calibration.fit import Calibration, calibrate, fit, uncertainty
 from harness.calibration.series import SeriesProblem
 from harness.calibration.spec import factor_spec, parse_bounds, parse_names
+from harness.calibration.targets import TargetsProblem, read_targets
 from harness.config.gains import PitchGains
 from harness.config.study import Study, load_study
 from harness.flight.laws import check_gains, load_gains
@@ -49,11 +50,16 @@ class CalibrationRun:
     job: CalibrateJob
     study: Study
     gains: PitchGains
-    problem: SeriesProblem
+    problem: SeriesProblem | TargetsProblem
     calibration: Calibration
     holdout: dict[str, object] = field(default_factory=dict)
     wall_s: float = 0.0
     provenance: dict[str, object] = field(default_factory=dict)
+
+    @property
+    def source_name(self) -> str:
+        """The log's or the targets file's name."""
+        return Path(str(self.job.log if self.job.log is not None else self.job.targets)).name
 
     @property
     def converged(self) -> bool:
@@ -77,31 +83,62 @@ def sha256(path: Path) -> str:
 
 
 def run_calibration(job: CalibrateJob, on_start=lambda study: None) -> CalibrationRun:
-    """Fit the factors to the log of `job` (CalibrationError/UserError on bad input);
-    `on_start(study)` once the study is loaded."""
+    """Fit the factors to the log or the targets of `job` (CalibrationError / UserError on bad
+    input); `on_start(study)` once the study is loaded."""
     start = time.perf_counter()
     study = load_study(job.study_path)
     on_start(study)
+    run = _targets_run(job, study) if job.targets is not None else _log_run(job, study)
+    run.wall_s = time.perf_counter() - start
+    return run
+
+
+def _fit(problem, spec, study: Study, holdout: bool) -> tuple[Calibration, dict[str, object]]:
+    try:
+        cal = calibrate(problem, spec, study.calibration)
+        checked = held_out_check(problem, cal, study) if holdout else {}
+        problem.flights = problem.farm.stats.simulations
+        return cal, checked
+    finally:
+        problem.close()
+
+
+def _log_run(job: CalibrateJob, study: Study) -> CalibrationRun:
     gains = load_gains(job.gains_path)
     check_gains(study, gains)
     names = parse_names(job.factors, study)
     spec = factor_spec(study, names, offered_factors(study), parse_bounds(job.bounds))
     log = read_replay_log(job.log, job.log_format, job.mapping)
     problem = SeriesProblem(log, study, job.mode, gains, job.wind, job.workers, job.scheduler)
-    try:
-        cal = calibrate(problem, spec, study.calibration)
-        holdout = held_out_check(problem, cal, study)
-    finally:
-        problem.close()
+    cal, holdout = _fit(problem, spec, study, holdout=True)
     run = CalibrationRun(job, study, gains, problem, cal, holdout)
-    problem.flights = problem.farm.stats.simulations
-    run.wall_s = time.perf_counter() - start
     run.provenance = {
         "log": {"file": str(job.log), "sha256": sha256(job.log), "format": job.log_format,
                 "notes": list(log.metadata.notes), "aircraft": log.metadata.aircraft},
         "model": {"aircraft": study.aircraft.name, "study": study.source, "mode": job.mode,
                   "gains": gains.as_dict(), "law": gains.law,
                   "wind": {"speed_mps": job.wind.speed_mps, "from_deg": job.wind.from_deg}},
+    }  # fmt: skip
+    return run
+
+
+def _targets_run(job: CalibrateJob, study: Study) -> CalibrationRun:
+    targets = read_targets(job.targets, study)
+    text = job.factors if job.factors is not None else (",".join(targets.factors) or None)
+    names = parse_names(text, study)
+    bounds = {**targets.bounds, **parse_bounds(job.bounds)}
+    spec = factor_spec(study, names, offered_factors(study), bounds)
+    problem = TargetsProblem(targets, study, job.workers, job.scheduler)
+    cal, _ = _fit(problem, spec, study, holdout=False)
+    run = CalibrationRun(job, study, targets.gains, problem, cal)
+    s = targets.setup
+    run.provenance = {
+        "targets": {"file": str(job.targets), "sha256": sha256(job.targets)},
+        "model": {"aircraft": study.aircraft.name, "study": study.source,
+                  "gains": targets.gains.as_dict(), "law": targets.gains.law,
+                  "case": {"release_alt_m": s.release_alt_m,
+                           "release_theta_deg": s.release_theta_deg,
+                           "wind_speed_mps": s.wind_speed_mps, "wind_from": s.wind_from}},
     }  # fmt: skip
     return run
 

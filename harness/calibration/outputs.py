@@ -14,7 +14,6 @@ from harness.calibration.job import CalibrationRun
 from harness.common.figures import save_figure
 from harness.common.files import write_csv_atomic, write_json_atomic, write_text_atomic
 from harness.common.paths import aircraft_dir
-from harness.flight.plots import Trace, drop_figure
 from harness.flight.simulation import DropSimulator
 from harness.model.factors import FACTORS, calibration_xml
 from harness.model.jsbsim_adapter import reference_geometry
@@ -60,13 +59,17 @@ def cg_shift_mm(run: CalibrationRun, offset: float) -> dict[str, float]:
     return {"cg_shift_mm": 1000.0 * offset * geo.chord_m / cl, "at_cl": cl, "at_ias_mps": v}
 
 
+def _points(run: CalibrationRun) -> tuple[tuple, tuple]:
+    """The factor points before (the aircraft's own values) and after calibration."""
+    req = run.calibration.requested
+    return req.pairs(req.start), run.final_point
+
+
 def calibration_payload(run: CalibrationRun) -> dict[str, object]:
     """calibration.json's content."""
     fitted, unc = run.calibration.final
     first, _ = run.calibration.rounds[0]
     p = run.problem
-    names = list(fitted.spec.names)
-    point = run.final_point
     factors = factor_table(run)
     offset = factors.get("pitch_offset")
     if offset and offset["value"] is not None:
@@ -78,11 +81,9 @@ def calibration_payload(run: CalibrationRun) -> dict[str, object]:
         "cost": {"start": first.cost_start, "final": fitted.cost,
                  "residuals": len(fitted.residual),
                  "residual_variance": unc.residual_variance},
-        "channels": {"before": p.channel_fit(run.calibration.requested.pairs(
-            run.calibration.requested.start)), "after": p.channel_fit(point)},
-        "noise_sd": p.sd,
-        "weights": {c: 1.0 / s for c, s in p.sd.items()},
-        "correlation": {"factors": names,
+        **p.summary(*_points(run)),
+        **p.weights_info(),
+        "correlation": {"factors": list(fitted.spec.names),
                         "matrix": [[_num(c) for c in row] for row in unc.correlation]},
         "rounds": [{"factors": list(f.spec.names), "values": [float(x) for x in f.x],
                     "cost": f.cost, "converged": f.converged, "evaluations": f.evaluations,
@@ -91,7 +92,7 @@ def calibration_payload(run: CalibrationRun) -> dict[str, object]:
                    for f, u in run.calibration.rounds],
         "dropped": run.calibration.dropped,
         "holdout": run.holdout,
-        "flights": p.farm.stats.simulations,
+        "flights": p.flights,
         "evaluations": run.calibration.evaluations,
         "wall_s": run.wall_s,
         **run.provenance,
@@ -99,29 +100,16 @@ def calibration_payload(run: CalibrationRun) -> dict[str, object]:
 
 
 def fit_frame(run: CalibrationRun) -> pd.DataFrame:
-    """fit.csv: per channel, samples, noise sd and RMS errors before and after."""
-    p = run.problem
-    req = run.calibration.requested
-    before, after = p.channel_fit(req.pairs(req.start)), p.channel_fit(run.final_point)
-    rows = [(c, after[c]["samples"], p.sd[c], before[c]["rmse"], after[c]["rmse"],
-             before[c]["weighted_rms"], after[c]["weighted_rms"]) for c in p.channels]
-    return pd.DataFrame(rows, columns=["channel", "samples", "noise_sd", "rmse_before",
-                                       "rmse_after", "weighted_rms_before",
-                                       "weighted_rms_after"])  # fmt: skip
+    """fit.csv: the problem's rows before and after (per channel of a log, per metric of a
+    targets file)."""
+    return run.problem.fit_frame(*_points(run))
 
 
 def overlay_figure(run: CalibrationRun):
-    """The log against the model before (the aircraft as it was) and after calibration, the
-    Fig. 16 panels (harness/flight/plots.py)."""
-    p, req = run.problem, run.calibration.requested
-    log = p.log.frame[p.log.frame["t_s"] >= 0.0]
-    traces = [
-        Trace(log, "flight log", "C3", alpha=0.55, linewidth=2.8, show_command=False),
-        Trace(p.model_frame(req.pairs(req.start)), "model before", "0.5"),
-        Trace(p.model_frame(run.final_point), "model calibrated", "C0"),
-    ]
-    return drop_figure(traces, title=f"calibration of {run.study.aircraft.name} to "
-                                     f"{Path(str(run.job.log)).name} ({run.job.mode} loop)")
+    """Before against after: the log's channels, or the metrics against their targets."""
+    title = (f"calibration of {run.study.aircraft.name} to {run.source_name}"
+             + (f" ({run.job.mode} loop)" if run.job.log is not None else ""))
+    return run.problem.figure(*_points(run), title)
 
 
 def write_aircraft(run: CalibrationRun, out: Path) -> tuple[Path, Path]:
@@ -132,7 +120,7 @@ def write_aircraft(run: CalibrationRun, out: Path) -> tuple[Path, Path]:
     src, dst = aircraft_dir(name), out / f"{name}_calibrated"
     shutil.copytree(src, dst, ignore=shutil.ignore_patterns(".pullup-jsb.json"))
     (dst / f"{name}.xml").rename(dst / f"{dst.name}.xml")
-    note = (f"calibrated by pullup-jsb calibrate to {Path(str(run.job.log)).name}; "
+    note = (f"calibrated by pullup-jsb calibrate to {run.source_name}; "
             "calibration.json beside this folder; factors not fitted or not identifiable "
             "keep the aircraft's own values")
     own = dict(run.calibration.requested.pairs(run.calibration.requested.start))

@@ -21,6 +21,7 @@ import pandas as pd
 from harness.calibration.spec import CalibrationError
 from harness.config.gains import PitchGains
 from harness.config.study import Study
+from harness.flight.plots import Trace, drop_figure
 from harness.flight.simulation import DropSetup, case_scales
 from harness.logs import COMMANDS, FlightLog
 from harness.runs.farm import Farm, executor_factory, local_workers, worker_simulator
@@ -146,6 +147,8 @@ class SeriesProblem:
     """A log's calibration residuals (the `Evaluator` of harness/calibration/fit.py): the
     log's drop, the grid, the weights, and the farm that flies the model."""
 
+    known_sd = False  # the noise sd is estimated: the intervals take the residual variance
+
     def __init__(self, log: FlightLog, study: Study, mode: str, gains: PitchGains,
                  wind: Wind | None = None, workers: int | None = None,
                  scheduler: str | None = None) -> None:
@@ -239,3 +242,28 @@ class SeriesProblem:
             rmse = float(np.sqrt(np.mean(err**2)))
             out[c] = {"rmse": rmse, "weighted_rms": rmse / self.sd[c], "samples": int(ok.sum())}
         return out
+
+    def fit_frame(self, before: tuple, after: tuple) -> pd.DataFrame:
+        """fit.csv: per channel, samples, noise sd, RMS error and weighted RMS before and after."""
+        b, a = self.channel_fit(before), self.channel_fit(after)
+        rows = [(c, a[c]["samples"], self.sd[c], b[c]["rmse"], a[c]["rmse"],
+                 b[c]["weighted_rms"], a[c]["weighted_rms"]) for c in self.channels]
+        return pd.DataFrame(rows, columns=["channel", "samples", "noise_sd", "rmse_before",
+                                           "rmse_after", "weighted_rms_before",
+                                           "weighted_rms_after"])  # fmt: skip
+
+    def weights_info(self) -> dict[str, dict[str, float]]:
+        return {"noise_sd": self.sd, "weights": {c: 1.0 / s for c, s in self.sd.items()}}
+
+    def summary(self, before: tuple, after: tuple) -> dict[str, object]:
+        return {"channels": {"before": self.channel_fit(before), "after": self.channel_fit(after)}}
+
+    def figure(self, before: tuple, after: tuple, title: str):
+        """The log against the model before and after, the Fig. 16 panels."""
+        log = self.log.frame[self.log.frame["t_s"] >= 0.0]
+        traces = [
+            Trace(log, "flight log", "C3", alpha=0.55, linewidth=2.8, show_command=False),
+            Trace(self.model_frame(before), "model before", "0.5"),
+            Trace(self.model_frame(after), "model calibrated", "C0"),
+        ]
+        return drop_figure(traces, title=title)

@@ -84,9 +84,9 @@ def factor_spec(
     aircraft: str = "",
 ) -> FactorSpec:
     """The spec of `names`: the study's bounds by kind (`bounds` overriding per factor), the
-    start at the aircraft's own value (`offered`: the factors the aircraft offers, by name).
-    A factor the aircraft lacks, bounds for a factor not fitted, inverted or non-finite bounds,
-    or a start outside its bounds is a CalibrationError."""
+    start at the aircraft's own value (`offered`: the factors the aircraft offers, by name),
+    moved into the bounds when they exclude it. A factor the aircraft lacks, bounds for a
+    factor not fitted, or inverted or non-finite bounds are a CalibrationError."""
     bounds = dict(bounds or {})
     for name in bounds:
         if name not in names:
@@ -103,10 +103,7 @@ def factor_spec(
         if not (math.isfinite(a) and math.isfinite(b) and a < b):
             raise CalibrationError(f"the bounds of {name} must be [min, max] with min < max, not "
                                    f"[{a:g}, {b:g}]")
-        if not a <= offered[name] <= b:
-            raise CalibrationError(f"the aircraft's own {name} = {offered[name]:g} lies outside "
-                                   f"its bounds [{a:g}, {b:g}]")
         lo.append(a)
         hi.append(b)
-        start.append(offered[name])
+        start.append(min(max(offered[name], a), b))
     return FactorSpec(tuple(names), tuple(lo), tuple(hi), tuple(start))

@@ -19,6 +19,7 @@ class Linear:
     point leaves out keeps its own value 1, as the aircraft's do)."""
 
     lags = 0
+    known_sd = False
 
     def __init__(self, u: np.ndarray, v: np.ndarray, y: np.ndarray, sd: float) -> None:
         self.u, self.v, self.y, self.sd = u, v, y, sd

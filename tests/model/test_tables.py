@@ -58,11 +58,14 @@ def test_every_function_scaled_and_axes_complete() -> None:
     shared = {fn.get("name"): fn for fn in root.findall("function")}
     assert shared
     coefficients = [fn for ax in root.findall("axis") for fn in ax.findall("function")]
-    # CD, CL, Cm (alpha), 3 beta terms, 9 rate-damping terms and one increment per elevon on each
-    # axis but the side force. On a symmetric aircraft CY, Cl, Cn at beta = 0 are the buildup's
-    # rounding noise and a symmetric elevon's side force is zero: those tables are not written.
+    # CD, CL, Cm (alpha), 3 beta terms, 9 rate-damping terms, one increment per elevon on each
+    # axis but the side force, and the calibration's Cm_offset. On a symmetric aircraft CY, Cl,
+    # Cn at beta = 0 are the buildup's rounding noise and a symmetric elevon's side force is
+    # zero: those tables are not written.
     names = {fn.get("name").removeprefix("aero/coefficient/") for fn in coefficients}
-    assert len(coefficients) == len(names) == 3 + 3 + 9 + 2 * 5
+    assert len(coefficients) == len(names) == 3 + 3 + 9 + 2 * 5 + 1
+    assert root.find("axis[@name='PITCH']").findall("function")[-1].get("name").endswith(
+        "Cm_offset")
     assert not names & {"CY_alpha", "Cl_alpha", "Cn_alpha", "CY_elevon_left", "CY_elevon_right"}
     static = np.genfromtxt(REPO / "data" / "aero" / "static.csv", delimiter=",", names=True)
     assert all(np.abs(static[f"{k}_1"]).max() < 1e-15 for k in ("CY", "Cl", "Cn"))

@@ -1,0 +1,108 @@
+"""`pullup-jsb calibrate` as a user runs it: a short known-answer log fitted and written whole
+(calibration.json, fit.csv, overlay.png, the calibrated aircraft and its study), a fit that runs
+out of evaluations exits 1 with its best point written, and bad input exits 2 with one sentence."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import jsbsim
+import pandas as pd
+import pytest
+from typer.testing import CliRunner
+
+from harness.calibration.synthetic import known_answer_log
+from harness.cli import app
+from harness.common.paths import default_study_path
+from harness.config.study import load_study
+from harness.flight.laws import load_gains
+from harness.logs import write_csv
+
+runner = CliRunner()
+
+
+@pytest.fixture(scope="module")
+def log_file(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    log = known_answer_log(load_study(), load_gains(), {"lift": 1.2}, duration_s=5.0,
+                           rate_hz=200.0, seed=4)  # fmt: skip
+    return write_csv(log, tmp_path_factory.mktemp("logs") / "drop.csv")
+
+
+def _run(*args: str):
+    return runner.invoke(app, ["calibrate", *args])
+
+
+def test_a_calibration_writes_every_output_and_the_aircraft_flies_its_factors(
+    log_file: Path, tmp_path: Path
+) -> None:
+    out = tmp_path / "cal"
+    result = _run(str(log_file), "--factors", "lift,elevon_pitch", "--workers", "1",
+                  "--out", str(out))  # fmt: skip
+    assert result.exit_code == 0, result.output
+    data = json.loads((out / "calibration.json").read_text())
+    lift = data["factors"]["lift"]
+    assert lift["identifiable"] and lift["value"] == pytest.approx(1.2, rel=0.03)
+    assert lift["ci95"][0] < lift["value"] < lift["ci95"][1]
+    assert data["converged"] and data["cost"]["final"] < data["cost"]["start"]
+    assert set(data["noise_sd"]) == {"theta_deg", "q_dps", "ias_mps", "az_mps2", "alt_m"}
+    assert data["log"]["sha256"] and data["model"]["aircraft"] == "tandem_uav"
+    fit = pd.read_csv(out / "fit.csv")
+    assert (fit["weighted_rms_after"] < fit["weighted_rms_before"]).all()
+    assert (out / "overlay.png").stat().st_size > 10_000
+    folder = out / "tandem_uav_calibrated"
+    assert (folder / "tandem_uav_calibrated.xml").is_file()
+    assert 'name = "tandem_uav_calibrated"' in (out / "study.toml").read_text()
+    root = tmp_path / "root"
+    (root / "aircraft").mkdir(parents=True)
+    (root / "aircraft" / folder.name).symlink_to(folder)
+    fdm = jsbsim.FGFDMExec(str(root), None)
+    assert fdm.load_model(folder.name)
+    assert fdm["pullup/calib/lift"] == pytest.approx(lift["value"], rel=1e-12)
+    assert fdm["pullup/calib/drag"] == 1.0  # not fitted: the aircraft's own
+
+
+def test_a_fit_out_of_evaluations_exits_1_with_its_best_point_written(
+    log_file: Path, tmp_path: Path
+) -> None:
+    study = tmp_path / "study.toml"
+    text = default_study_path().read_text()
+    study.write_text(text.replace("max_evaluations = 30", "max_evaluations = 1"))
+    out = tmp_path / "cal"
+    result = _run(str(log_file), "--factors", "lift", "--study", str(study), "--workers", "1",
+                  "--out", str(out))  # fmt: skip
+    assert result.exit_code == 1, result.output
+    assert "did not converge" in result.output
+    data = json.loads((out / "calibration.json").read_text())
+    assert not data["converged"] and math.isfinite(data["cost"]["final"])
+
+
+@pytest.mark.parametrize(("args", "says"), [
+    (["--factors", "lift,flaps"], "unknown calibration factor 'flaps'"),
+    (["--factors", "lift,lift"], "twice"),
+    (["--factors", "lift", "--bounds", "lift=1.5,0.8"], "min < max"),
+    (["--factors", "lift", "--bounds", "drag=0.8,1.5"], "not fitted"),
+    (["--factors", "lift", "--bounds", "lift=0.8"], "NAME=LO,HI"),
+])  # fmt: skip
+def test_bad_factors_and_bounds_exit_2_with_one_sentence(
+    log_file: Path, tmp_path: Path, args: list[str], says: str
+) -> None:
+    result = _run(str(log_file), *args, "--out", str(tmp_path / "cal"))
+    assert result.exit_code == 2, result.output
+    assert says in result.output and "Traceback" not in result.output
+    assert not (tmp_path / "cal").exists()
+
+
+def test_a_log_without_the_commands_open_mode_needs_exits_2(log_file: Path, tmp_path: Path):
+    frame = pd.read_csv(log_file).drop(columns=["elevator_cmd_deg"])
+    bare = tmp_path / "bare.csv"
+    frame.to_csv(bare, index=False)
+    result = _run(str(bare), "--factors", "lift", "--out", str(tmp_path / "cal"))
+    assert result.exit_code == 2, result.output
+    assert "elevator_cmd_deg" in result.output
+
+
+def test_neither_a_log_nor_targets_exits_2(tmp_path: Path) -> None:
+    result = _run("--out", str(tmp_path / "cal"))
+    assert result.exit_code == 2 and "either a flight LOG or --targets" in result.output
