@@ -3,6 +3,7 @@ the calibrated aircraft folder `<name>_calibrated/` with its starter study `stud
 
 from __future__ import annotations
 
+import json
 import math
 import re
 import shutil
@@ -13,7 +14,6 @@ import pandas as pd
 from harness.calibration.job import CalibrationRun
 from harness.common.figures import save_figure
 from harness.common.files import write_csv_atomic, write_json_atomic, write_text_atomic
-from harness.common.paths import aircraft_dir
 from harness.flight.simulation import DropSimulator
 from harness.model.factors import FACTORS, calibration_xml
 from harness.model.jsbsim_adapter import reference_geometry
@@ -115,21 +115,29 @@ def overlay_figure(run: CalibrationRun):
 def write_aircraft(run: CalibrationRun, out: Path) -> tuple[Path, Path]:
     """`out/<name>_calibrated/`: the study's aircraft with the final factors in its
     Systems/calibration.xml (the main file renamed after the folder), and `out/study.toml`:
-    the study's text flying it."""
-    name = run.study.aircraft.name
-    src, dst = aircraft_dir(name), out / f"{name}_calibrated"
+    an overlay of the calibration's study that flies it (docs/studies.md)."""
+    src = run.study.aircraft.folder
+    dst = out / f"{src.name}_calibrated"
     shutil.copytree(src, dst, ignore=shutil.ignore_patterns(".pullup-jsb.json"))
-    (dst / f"{name}.xml").rename(dst / f"{dst.name}.xml")
+    (dst / f"{src.name}.xml").rename(dst / f"{dst.name}.xml")
     note = (f"calibrated by pullup-jsb calibrate to {run.source_name}; "
             "calibration.json beside this folder; factors not fitted or not identifiable "
             "keep the aircraft's own values")
     own = dict(run.calibration.requested.pairs(run.calibration.requested.start))
     values = {**_aircraft_values(src), **own, **dict(run.final_point)}
     write_text_atomic(dst / "Systems" / "calibration.xml", calibration_xml(values, note))
-    study_text = Path(run.study.source).read_text(encoding="utf-8")
-    study_text = re.sub(r'(?m)^name = "[^"]*"', f'name = "{dst.name}"', study_text, count=1)
-    write_text_atomic(out / "study.toml", study_text)
+    write_text_atomic(out / "study.toml", starter_study(run, dst.name))
     return dst, out / "study.toml"
+
+
+def starter_study(run: CalibrationRun, folder: str) -> str:
+    """The overlay study of a calibrated aircraft: the calibration's study (`extends`, its
+    absolute path) with `[aircraft] name` the folder beside it."""
+    base = Path(run.study.source).absolute()
+    return (f"# pullup-jsb calibrate: {base.name} flying the aircraft calibrated to "
+            f"{run.source_name}\n# (calibration.json beside this file)\n"
+            f"extends = {json.dumps(str(base))}\n\n"
+            f"[aircraft]\nname = {json.dumps('./' + folder)}   # the folder beside this file\n")
 
 
 def _aircraft_values(folder: Path) -> dict[str, float]:

@@ -304,7 +304,7 @@ class CalibrationConfig:
     scale_bounds: tuple[float, ...] = table_field(0.0, 100.0, length=2, open_lo=True)
     offset_bounds: tuple[float, ...] = table_field(-1.0, 1.0, length=2)
     channels: tuple[str, ...] = table_field(distinct=True)
-    noise_floor: dict[str, float]
+    noise_floor: dict[str, float] = table_field(0.0, 1000.0, open_lo=True)  # noqa: RUF009
     fd_step: float = table_field(0.0, 0.5, open_lo=True)
     max_evaluations: int = table_field(1, 100_000)
     release_window_s: float = table_field(0.0, 5.0)

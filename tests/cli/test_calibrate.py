@@ -8,7 +8,6 @@ import json
 import math
 from pathlib import Path
 
-import jsbsim
 import pandas as pd
 import pytest
 from typer.testing import CliRunner
@@ -17,6 +16,7 @@ from harness.calibration.synthetic import known_answer_log
 from harness.cli import app
 from harness.common.paths import default_study_path
 from harness.config.study import load_study
+from harness.flight.simulation import DropSimulator
 from harness.flight.laws import load_gains
 from harness.logs import write_csv
 
@@ -53,14 +53,15 @@ def test_a_calibration_writes_every_output_and_the_aircraft_flies_its_factors(
     assert (out / "overlay.png").stat().st_size > 10_000
     folder = out / "tandem_uav_calibrated"
     assert (folder / "tandem_uav_calibrated.xml").is_file()
-    assert 'name = "tandem_uav_calibrated"' in (out / "study.toml").read_text()
-    root = tmp_path / "root"
-    (root / "aircraft").mkdir(parents=True)
-    (root / "aircraft" / folder.name).symlink_to(folder)
-    fdm = jsbsim.FGFDMExec(str(root), None)
-    assert fdm.load_model(folder.name)
-    assert fdm["pullup/calib/lift"] == pytest.approx(lift["value"], rel=1e-12)
-    assert fdm["pullup/calib/drag"] == 1.0  # not fitted: the aircraft's own
+    study = load_study(out / "study.toml")
+    assert study.aircraft.folder == folder.absolute()
+    factors = DropSimulator(study).aircraft.factors
+    assert factors["lift"] == pytest.approx(lift["value"], rel=1e-12)
+    assert factors["drag"] == 1.0  # not fitted: the aircraft's own
+    flown = runner.invoke(app, ["run-drop", "--study", str(out / "study.toml"), "--json",
+                                "--no-plot", "--out", str(tmp_path / "drop")])  # fmt: skip
+    assert flown.exit_code in (0, 1), flown.output
+    assert json.loads(flown.output.splitlines()[0])["vi_max_mps"] > 0
 
 
 def test_a_fit_out_of_evaluations_exits_1_with_its_best_point_written(
