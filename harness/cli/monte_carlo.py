@@ -61,6 +61,11 @@ def monte_carlo(
     ] = NoiseMode.awgn,
     study: StudyOption = None,
     aircraft: AircraftOption = None,
+    calibration: Annotated[
+        Path | None,
+        typer.Option(help="calibration.json of pullup-jsb calibrate: draw its factors from "
+                     "their intervals instead of the paper's ±20 % on the aerodynamics."),
+    ] = None,
     out: Annotated[Path, typer.Option(help="Output folder.")] = Path("runs/monte-carlo"),
     force: ForceOption = False,
 ) -> None:
@@ -71,7 +76,8 @@ def monte_carlo(
     from harness.common.files import staged_output
     from harness.runs.monte_carlo import MonteCarloJob, run_monte_carlo, write_outputs
 
-    job = MonteCarloJob(study, gains, runs, seed, noise, workers, scheduler, law, aircraft)
+    job = MonteCarloJob(study, gains, runs, seed, noise, workers, scheduler, law, aircraft,
+                        calibration)
     with staged_output(out, "monte-carlo", force) as stage:  # a bad OUT is said first
         with _progress() as progress:
             task = progress.add_task("drops", total=None)

@@ -25,7 +25,7 @@ from harness.flight.plots import DROP_PANELS, Trace, drop_figure
 from harness.flight.simulation import RECORD_COLUMNS, DropResult
 from harness.flight.timeseries import TimeSeries
 from harness.runs.farm import Farm, executor_factory, local_workers, worker_simulator
-from harness.runs.samples import NOISE_CHANNELS, Sample, draw_samples
+from harness.runs.samples import NOISE_CHANNELS, Sample, draw_samples, load_factor_draw
 
 METRICS = ("az_max_mps2", "vi_max_mps", "hd_max_m", "alpha_max_deg")
 """The four Table 9 metrics (m/s², m/s, m, deg), named as in `run-drop --json`."""
@@ -62,7 +62,7 @@ def outcome_of(sample: Sample, result: DropResult) -> SampleOutcome:
     frame = None
     if result.series is not None:
         frame = TimeSeries(FIGURE_COLUMNS, result.series.select(FIGURE_COLUMNS)).frame
-    return SampleOutcome(asdict(sample) | summary | pullup_entry(result), frame)
+    return SampleOutcome(sample.row() | summary | pullup_entry(result), frame)
 
 
 def pullup_entry(result: DropResult) -> dict[str, float]:
@@ -76,7 +76,7 @@ def pullup_entry(result: DropResult) -> dict[str, float]:
 
 def failed_outcome(sample: Sample, reason: str) -> SampleOutcome:
     """A sample whose evaluation itself broke (worker error): failed, metrics empty."""
-    row: dict[str, object] = asdict(sample) | {"success": False, "reason": reason}
+    row: dict[str, object] = sample.row() | {"success": False, "reason": reason}
     row.update({metric: None for metric in (*METRICS, *ENTRY_COLUMNS)})
     return SampleOutcome(row)
 
@@ -298,6 +298,7 @@ class MonteCarloJob:
     scheduler: str | None = None
     law: str | None = None  # the control law (None: the gains file's, else the paper's)
     aircraft: Path | None = None  # fly this aircraft folder instead of the study's
+    calibration: Path | None = None  # draw its factors instead of the paper's +-20 % aero
 
 
 @dataclass
@@ -353,7 +354,8 @@ def fly_monte_carlo(
     check_gains(study, gains)
     runs = job.runs if job.runs is not None else study.monte_carlo.runs
     make_executor = executor_factory(study, job.workers, job.scheduler)
-    samples = draw_samples(study, gains, job.seed, runs, job.noise)
+    draw = load_factor_draw(job.calibration) if job.calibration is not None else None
+    samples = draw_samples(study, gains, job.seed, runs, job.noise, draw)
     on_start(len(samples))
     workers = local_workers(job.workers, job.scheduler)
     outcomes = run_samples(study, gains, samples, make_executor, workers, on_done)

@@ -26,11 +26,13 @@ sensor channels of `Systems/sensors.xml`) acts on the controller's θ, q and V_I
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
+from pathlib import Path
 
 import numpy as np
 
 from harness.common.errors import UserError, check_seed
+from harness.common.files import parse_json, read_user_file
 from harness.config.gains import PitchGains
 from harness.config.noise_mode import NoiseMode
 from harness.config.study import RobustConfig, Study
@@ -74,6 +76,14 @@ class Sample:
     noise_q_dps: float
     noise_ias_mps: float
     jsbsim_seed: int
+    factors: tuple[tuple[str, float], ...] = ()  # calibration factors drawn (`FactorDraw`)
+
+    def row(self) -> dict[str, object]:
+        """The sample's samples.csv columns: every draw, the calibration factors (if any) as
+        `factor_<name>` columns."""
+        row = asdict(self)
+        del row["factors"]
+        return row | {f"factor_{name}": value for name, value in self.factors}
 
     def setup(self, study: Study) -> DropSetup:
         """The drop this sample flies (the study's release otherwise)."""
@@ -82,6 +92,7 @@ class Sample:
             mass_inertia=self.mass_inertia_scale,
             thrust=self.thrust_scale,
             deadzone_deg=study.servo.deadzone_deg * self.deadzone_scale,
+            factors=self.factors,
         )
         noise = SensorNoise(
             theta_deg=self.noise_theta_deg, q_dps=self.noise_q_dps, ias_mps=self.noise_ias_mps
@@ -99,11 +110,66 @@ class Sample:
         )
 
 
-def draw_sample(study: Study, noise: SensorNoise, seed: int, index: int) -> Sample:
-    """Sample `index` of Monte Carlo `seed`: a pure function of (study, noise, seed, index).
+@dataclass(frozen=True)
+class FactorDraw:
+    """The calibration factors a Monte Carlo draws instead of the paper's ±20 % on the
+    aerodynamics (`monte-carlo --calibration`, docs/calibration.md): a normal distribution of
+    the identifiable factors with the calibration's values as mean and its covariance (95 %
+    intervals and correlations), each draw clipped to the factor's bounds. `replaces_thrust`:
+    the thrust is among them, so the ±20 % thrust scale is off too."""
+
+    names: tuple[str, ...]
+    mean: tuple[float, ...]
+    cov: tuple[tuple[float, ...], ...]
+    lo: tuple[float, ...]
+    hi: tuple[float, ...]
+
+    @property
+    def replaces_thrust(self) -> bool:
+        return bool({"thrust", "windmill_drag"} & set(self.names))
+
+    def draw(self, rng: np.random.Generator) -> tuple[tuple[str, float], ...]:
+        x = rng.multivariate_normal(self.mean, self.cov, method="cholesky")
+        x = np.clip(x, self.lo, self.hi)
+        return tuple((n, float(v)) for n, v in zip(self.names, x, strict=True))
+
+
+def load_factor_draw(path: Path) -> FactorDraw:
+    """The `FactorDraw` of a calibration.json (`pullup-jsb calibrate`): its identifiable
+    factors, sd from `sd`, correlations from `correlation`; MonteCarloError naming the file
+    when it is not one."""
+    text = read_user_file(Path(path), "calibration file", MonteCarloError)
+    data = parse_json(text, f"calibration file {path}", MonteCarloError)
+    try:
+        factors = {n: f for n, f in data["factors"].items() if f["identifiable"]}
+        order = list(data["correlation"]["factors"])
+        matrix = data["correlation"]["matrix"]
+        names = tuple(n for n in order if n in factors)
+        if not names:
+            raise MonteCarloError(f"calibration file {path} has no identifiable factor to draw")
+        sd = np.array([float(factors[n]["sd"]) for n in names])
+        idx = [order.index(n) for n in names]
+        corr = np.array([[float(matrix[i][j]) for j in idx] for i in idx])
+        bounds = [factors[n]["bounds"] for n in names]
+    except (AttributeError, KeyError, TypeError, ValueError, IndexError):
+        raise MonteCarloError(f"calibration file {path} is not a calibration.json of "
+                              "pullup-jsb calibrate (factors, sd, correlation)") from None
+    cov = corr * np.outer(sd, sd)
+    return FactorDraw(names, tuple(float(factors[n]["value"]) for n in names),
+                      tuple(map(tuple, cov.tolist())), tuple(float(b[0]) for b in bounds),
+                      tuple(float(b[1]) for b in bounds))  # fmt: skip
+
+
+def draw_sample(
+    study: Study, noise: SensorNoise, seed: int, index: int, factors: FactorDraw | None = None
+) -> Sample:
+    """Sample `index` of Monte Carlo `seed`: a pure function of (study, noise, seed, index,
+    factors).
 
     The five factors are always drawn, in a fixed order, so that switching a quantity off in
-    `[perturbation]` (scale 1) leaves every other draw unchanged."""
+    `[perturbation]` (scale 1) leaves every other draw unchanged; calibration `factors` are
+    drawn from a stream of their own ([seed, index, 1]) and replace the aerodynamic scale (and
+    the thrust scale when they include the thrust): every other draw is the same."""
     check_seed(seed, "the Monte Carlo seed")
     if index < 0:
         raise MonteCarloError(f"the sample index must be >= 0, not {index}")
@@ -115,11 +181,13 @@ def draw_sample(study: Study, noise: SensorNoise, seed: int, index: int) -> Samp
     turbulence = rng.uniform(*mc.turbulence_mps)
     turbulence_start = rng.uniform(*mc.turbulence_start_s)
     jsbsim_seed = int(rng.integers(0, 2**30))
+    drawn = factors.draw(np.random.default_rng([seed, index, 1])) if factors else ()
     return Sample(
         index=index,
-        aero_scale=1.0 + aero if on.aero else 1.0,
+        aero_scale=1.0 + aero if on.aero and not factors else 1.0,
         mass_inertia_scale=1.0 + mass if on.mass_inertia else 1.0,
-        thrust_scale=1.0 + thrust if on.thrust else 1.0,
+        thrust_scale=1.0 + thrust if on.thrust and not (factors and factors.replaces_thrust)
+        else 1.0,
         deadzone_scale=1.0 + deadzone if on.deadzone else 1.0,
         release_theta_deg=study.release.theta_deg * (1.0 + theta if on.release_theta else 1.0),
         wind_mps=float(wind),
@@ -130,6 +198,7 @@ def draw_sample(study: Study, noise: SensorNoise, seed: int, index: int) -> Samp
         noise_q_dps=noise.q_dps,
         noise_ias_mps=noise.ias_mps,
         jsbsim_seed=jsbsim_seed,
+        factors=drawn,
     )
 
 
@@ -159,14 +228,16 @@ def noise_levels(study: Study, gains: PitchGains | None, mode: NoiseMode) -> Sen
 
 
 def draw_samples(
-    study: Study, gains: PitchGains | None, seed: int, count: int, mode: NoiseMode
+    study: Study, gains: PitchGains | None, seed: int, count: int, mode: NoiseMode,
+    factors: FactorDraw | None = None,
 ) -> list[Sample]:
-    """Samples 0 .. count-1 of Monte Carlo `seed` (gains: see `noise_levels`)."""
+    """Samples 0 .. count-1 of Monte Carlo `seed` (gains: see `noise_levels`; `factors`: see
+    `draw_sample`)."""
     if count < 1:
         raise MonteCarloError(f"the number of runs must be at least 1, not {count}")
     check_seed(seed, "the Monte Carlo seed")
     noise = noise_levels(study, gains, mode)
-    return [draw_sample(study, noise, seed, i) for i in range(count)]
+    return [draw_sample(study, noise, seed, i, factors) for i in range(count)]
 
 
 def scenario_setups(study: Study, robust: RobustConfig) -> list[DropSetup]:
