@@ -80,13 +80,17 @@ def main() -> None:
         runs = [one(truth, seed, args.workers, args.rate) for seed in range(1, args.seeds + 1)]
         walls = [w for _, _, w in runs]
         drops = [d for _, d, _ in runs]
-        print(f"\n{label}: 10 s log at {args.rate:g} Hz, {args.workers} workers, "
-              f"{args.seeds} seeds: wall {min(walls):.1f}-{max(walls):.1f} s, "
-              f"drops flown {min(drops)}-{max(drops)} (target: 7 factors <= 60 s)")
+        print(
+            f"\n{label}: 10 s log at {args.rate:g} Hz, {args.workers} workers, "
+            f"{args.seeds} seeds: wall {min(walls):.1f}-{max(walls):.1f} s, "
+            f"drops flown {min(drops)}-{max(drops)} (target: 7 factors <= 60 s)"
+        )
         for k, (cal, _, _) in enumerate(runs, 1):
             if cal.dropped:
-                print(f"  seed {k}: not identifiable: "
-                      + "; ".join(f"{n} ({w})" for n, w in cal.dropped.items()))
+                print(
+                    f"  seed {k}: not identifiable: "
+                    + "; ".join(f"{n} ({w})" for n, w in cal.dropped.items())
+                )
         table(truth, runs)
 
 

@@ -105,20 +105,33 @@ class _Batch:
         return np.column_stack([(r - r0) / h[i] for i, r in enumerate(shifted)])
 
 
-def fit(evaluator: Evaluator, spec: FactorSpec, settings: CalibrationConfig,
-        mask: np.ndarray | None = None, n_residuals: int | None = None) -> FitResult:
+def fit(
+    evaluator: Evaluator,
+    spec: FactorSpec,
+    settings: CalibrationConfig,
+    mask: np.ndarray | None = None,
+    n_residuals: int | None = None,
+) -> FitResult:
     """Fit the factors of `spec` to the residuals `mask` selects (all when None)."""
     x0 = np.asarray(spec.start, float)
     if mask is None:
         mask = np.ones(n_residuals or len(evaluator.residuals([spec.pairs(x0)])[0]), bool)
     batch = _Batch(evaluator, spec, mask, settings.fd_step)
     r_start = batch.fun(x0)
-    sol = least_squares(batch.fun, x0, jac=batch.jac, bounds=(spec.lo, spec.hi),
-                        x_scale=spec.width, method="trf", max_nfev=settings.max_evaluations)
+    sol = least_squares(
+        batch.fun,
+        x0,
+        jac=batch.jac,
+        bounds=(spec.lo, spec.hi),
+        x_scale=spec.width,
+        method="trf",
+        max_nfev=settings.max_evaluations,
+    )
     converged = sol.status > 0
     jac = batch.jac(sol.x)
-    return FitResult(spec, sol.x, batch.fun(sol.x), r_start, jac, converged,
-                     str(sol.message), batch.evaluations)
+    return FitResult(
+        spec, sol.x, batch.fun(sol.x), r_start, jac, converged, str(sol.message), batch.evaluations
+    )
 
 
 def hac_middle(J: np.ndarray, r: np.ndarray, series: Sequence[np.ndarray], lags: int) -> np.ndarray:
@@ -137,9 +150,13 @@ def hac_middle(J: np.ndarray, r: np.ndarray, series: Sequence[np.ndarray], lags:
     return middle
 
 
-def uncertainty(result: FitResult, settings: CalibrationConfig,
-                series: Sequence[np.ndarray] = (), lags: int = 0,
-                known_sd: bool = False) -> Uncertainty:
+def uncertainty(
+    result: FitResult,
+    settings: CalibrationConfig,
+    series: Sequence[np.ndarray] = (),
+    lags: int = 0,
+    known_sd: bool = False,
+) -> Uncertainty:
     """The 95 % intervals and correlations at the optimum (module docstring) and each factor's
     identifiability verdict. With `series` (the residual indices of each time series, in time
     order) and `lags` > 0, the covariance is Newey-West's (`hac_middle`) instead of s² (JᵀJ)⁻¹:
@@ -176,15 +193,24 @@ def uncertainty(result: FitResult, settings: CalibrationConfig,
     return out
 
 
-def _verdict(i: int, name: str, sd: np.ndarray, corr: np.ndarray, width: np.ndarray,
-             names: Sequence[str], settings: CalibrationConfig) -> str:
+def _verdict(
+    i: int,
+    name: str,
+    sd: np.ndarray,
+    corr: np.ndarray,
+    width: np.ndarray,
+    names: Sequence[str],
+    settings: CalibrationConfig,
+) -> str:
     """Why factor i is not identifiable ('' when it is)."""
     if not math.isfinite(sd[i]):
         return "the data do not constrain it (a direction of the Jacobian with no gain)"
     half, limit = Z95 * sd[i], settings.max_ci_fraction * width[i]
     if half > limit:
-        return (f"its 95 % interval is ±{half:.3g}, wider than ±{limit:.3g} "
-                f"({settings.max_ci_fraction:g} of its bounds)")
+        return (
+            f"its 95 % interval is ±{half:.3g}, wider than ±{limit:.3g} "
+            f"({settings.max_ci_fraction:g} of its bounds)"
+        )
     others = [(abs(c), names[j]) for j, c in enumerate(corr[i]) if j != i and math.isfinite(c)]
     worst = max(others, default=(0.0, ""))
     if worst[0] > settings.max_correlation:
@@ -212,24 +238,38 @@ class Calibration:
         return sum(fit.evaluations for fit, _ in self.rounds)
 
 
-def calibrate(evaluator: Evaluator, spec: FactorSpec, settings: CalibrationConfig,
-              mask: np.ndarray | None = None) -> Calibration:
+def calibrate(
+    evaluator: Evaluator,
+    spec: FactorSpec,
+    settings: CalibrationConfig,
+    mask: np.ndarray | None = None,
+) -> Calibration:
     """Fit, then drop the least identifiable factor (the widest interval relative to its
     bounds; an unconstrained one first) and refit, until every factor left is identifiable."""
+
     def judged(res: FitResult) -> Uncertainty:
         full = mask if mask is not None else np.ones(len(res.residual), bool)
-        return uncertainty(res, settings, evaluator.series(full), evaluator.lags,
-                           getattr(evaluator, "known_sd", False))
+        return uncertainty(
+            res,
+            settings,
+            evaluator.series(full),
+            evaluator.lags,
+            getattr(evaluator, "known_sd", False),
+        )
 
     result = fit(evaluator, spec, settings, mask)
     rounds = [(result, judged(result))]
     dropped: dict[str, str] = {}
     while not all(rounds[-1][1].identifiable) and len(rounds[-1][0].spec.names) > 1:
         fitted, unc = rounds[-1]
-        worst = int(np.argmax([np.inf if not ok and not math.isfinite(s) else s / w
-                               if not ok else -1.0
-                               for ok, s, w in zip(unc.identifiable, unc.sd,
-                                                   fitted.spec.width, strict=True)]))
+        worst = int(
+            np.argmax(
+                [
+                    np.inf if not ok and not math.isfinite(s) else s / w if not ok else -1.0
+                    for ok, s, w in zip(unc.identifiable, unc.sd, fitted.spec.width, strict=True)
+                ]
+            )
+        )
         dropped[fitted.spec.names[worst]] = unc.why[worst]
         keep = [n for k, n in enumerate(fitted.spec.names) if k != worst]
         result = fit(evaluator, spec.subset(keep), settings, mask)

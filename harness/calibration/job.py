@@ -69,8 +69,11 @@ class CalibrationRun:
     def final_point(self) -> tuple[tuple[str, float], ...]:
         """The factors the calibrated aircraft flies: the identifiable ones of the last round."""
         fitted, unc = self.calibration.final
-        return tuple((n, float(v)) for n, v, ok in
-                     zip(fitted.spec.names, fitted.x, unc.identifiable, strict=True) if ok)
+        return tuple(
+            (n, float(v))
+            for n, v, ok in zip(fitted.spec.names, fitted.x, unc.identifiable, strict=True)
+            if ok
+        )
 
 
 def offered_factors(study: Study) -> dict[str, float]:

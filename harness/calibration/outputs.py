@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import re
 import shutil
 from pathlib import Path
@@ -14,6 +15,7 @@ import pandas as pd
 from harness.calibration.job import CalibrationRun
 from harness.common.figures import save_figure
 from harness.common.files import write_csv_atomic, write_json_atomic, write_text_atomic
+from harness.common.paths import default_study_path
 from harness.flight.simulation import DropSimulator
 from harness.model.factors import FACTORS, calibration_xml
 from harness.model.jsbsim_adapter import reference_geometry
@@ -34,15 +36,25 @@ def factor_table(run: CalibrationRun) -> dict[str, dict[str, object]]:
     req = run.calibration.requested
     out = {}
     for k, name in enumerate(req.names):
-        entry: dict[str, object] = {"value": None, "ci95": None, "identifiable": False,
-                                    "bounds": [req.lo[k], req.hi[k]], "start": req.start[k]}
+        entry: dict[str, object] = {
+            "value": None,
+            "ci95": None,
+            "identifiable": False,
+            "bounds": [req.lo[k], req.hi[k]],
+            "start": req.start[k],
+        }
         i = final.get(name)
         if i is not None and unc.identifiable[i]:
-            entry.update(value=float(fitted.x[i]), ci95=[_num(c) for c in unc.ci95[i]],
-                         sd=_num(unc.sd[i]), identifiable=True)
+            entry.update(
+                value=float(fitted.x[i]),
+                ci95=[_num(c) for c in unc.ci95[i]],
+                sd=_num(unc.sd[i]),
+                identifiable=True,
+            )
         else:
-            entry["why"] = run.calibration.dropped.get(name) or (unc.why[i] if i is not None
-                                                                 else "")
+            entry["why"] = run.calibration.dropped.get(name) or (
+                unc.why[i] if i is not None else ""
+            )
         out[name] = entry
     return out
 
@@ -107,8 +119,9 @@ def fit_frame(run: CalibrationRun) -> pd.DataFrame:
 
 def overlay_figure(run: CalibrationRun):
     """Before against after: the log's channels, or the metrics against their targets."""
-    title = (f"calibration of {run.study.aircraft.name} to {run.source_name}"
-             + (f" ({run.job.mode} loop)" if run.job.log is not None else ""))
+    title = f"calibration of {run.study.aircraft.name} to {run.source_name}" + (
+        f" ({run.job.mode} loop)" if run.job.log is not None else ""
+    )
     return run.problem.figure(*_points(run), title)
 
 
@@ -120,24 +133,31 @@ def write_aircraft(run: CalibrationRun, out: Path) -> tuple[Path, Path]:
     dst = out / f"{src.name}_calibrated"
     shutil.copytree(src, dst, ignore=shutil.ignore_patterns(".pullup-jsb.json"))
     (dst / f"{src.name}.xml").rename(dst / f"{dst.name}.xml")
-    note = (f"calibrated by pullup-jsb calibrate to {run.source_name}; "
-            "calibration.json beside this folder; factors not fitted or not identifiable "
-            "keep the aircraft's own values")
+    note = (
+        f"calibrated by pullup-jsb calibrate to {run.source_name}; "
+        "calibration.json beside this folder; factors not fitted or not identifiable "
+        "keep the aircraft's own values"
+    )
     own = dict(run.calibration.requested.pairs(run.calibration.requested.start))
     values = {**_aircraft_values(src), **own, **dict(run.final_point)}
     write_text_atomic(dst / "Systems" / "calibration.xml", calibration_xml(values, note))
-    write_text_atomic(out / "study.toml", starter_study(run, dst.name))
+    write_text_atomic(out / "study.toml", starter_study(run, dst.name, out))
     return dst, out / "study.toml"
 
 
-def starter_study(run: CalibrationRun, folder: str) -> str:
-    """The overlay study of a calibrated aircraft: the calibration's study (`extends`, its
-    absolute path) with `[aircraft] name` the folder beside it."""
+def starter_study(run: CalibrationRun, folder: str, out: Path) -> str:
+    """The overlay study of a calibrated aircraft in `out`: the calibration's study (`extends`:
+    a shipped study by its name, else its path relative to `out`) with `[aircraft] name` the
+    folder beside it."""
     base = Path(run.study.source).absolute()
-    return (f"# pullup-jsb calibrate: {base.name} flying the aircraft calibrated to "
-            f"{run.source_name}\n# (calibration.json beside this file)\n"
-            f"extends = {json.dumps(str(base))}\n\n"
-            f"[aircraft]\nname = {json.dumps('./' + folder)}   # the folder beside this file\n")
+    shipped = base.parent == default_study_path().parent.absolute()
+    extends = base.name if shipped else os.path.relpath(base, Path(out).absolute())
+    return (
+        f"# pullup-jsb calibrate: {base.name} flying the aircraft calibrated to "
+        f"{run.source_name}\n# (calibration.json beside this file)\n"
+        f"extends = {json.dumps(extends)}\n\n"
+        f"[aircraft]\nname = {json.dumps('./' + folder)}   # the folder beside this file\n"
+    )
 
 
 def _aircraft_values(folder: Path) -> dict[str, float]:
@@ -154,6 +174,9 @@ def write_outputs(run: CalibrationRun, out: Path) -> list[Path]:
     write_json_atomic(paths[0], calibration_payload(run))
     write_csv_atomic(paths[1], fit_frame(run))
     save_figure(overlay_figure(run), paths[2])
+    series = run.problem.series_frame(*_points(run))
+    if series is not None:
+        paths.append(out / "series.csv")
+        write_csv_atomic(paths[-1], series)
     paths += write_aircraft(run, out)
     return paths
-

@@ -149,19 +149,29 @@ class SeriesProblem:
 
     known_sd = False  # the noise sd is estimated: the intervals take the residual variance
 
-    def __init__(self, log: FlightLog, study: Study, mode: str, gains: PitchGains,
-                 wind: Wind | None = None, workers: int | None = None,
-                 scheduler: str | None = None) -> None:
+    def __init__(
+        self,
+        log: FlightLog,
+        study: Study,
+        mode: str,
+        gains: PitchGains,
+        wind: Wind | None = None,
+        workers: int | None = None,
+        scheduler: str | None = None,
+    ) -> None:
         settings, wind = study.calibration, wind or Wind()
         check_channels(log.data, mode)
         for c in settings.channels:
             if c not in log.data or not np.isfinite(log.data[c].to_numpy(float)).any():
-                raise CalibrationError(f"the log has no {c!r} channel, which calibrate compares "
-                                       "(study calibration.channels)")
+                raise CalibrationError(
+                    f"the log has no {c!r} channel, which calibrate compares "
+                    "(study calibration.channels)"
+                )
         self.log = log_flight(log, study)
         self.mode, self.channels = mode, tuple(settings.channels)
-        drop = self.log.frame[(self.log.frame["t_s"] >= 0.0)
-                              & (self.log.frame["t_s"] <= self.log.end_s)]
+        drop = self.log.frame[
+            (self.log.frame["t_s"] >= 0.0) & (self.log.frame["t_s"] <= self.log.end_s)
+        ]
         self.grid_s = drop["t_s"].to_numpy(float)
         self.observed = np.vstack([drop[c].to_numpy(float) for c in self.channels])
         self.valid = np.isfinite(self.observed)
@@ -246,8 +256,18 @@ class SeriesProblem:
     def fit_frame(self, before: tuple, after: tuple) -> pd.DataFrame:
         """fit.csv: per channel, samples, noise sd, RMS error and weighted RMS before and after."""
         b, a = self.channel_fit(before), self.channel_fit(after)
-        rows = [(c, a[c]["samples"], self.sd[c], b[c]["rmse"], a[c]["rmse"],
-                 b[c]["weighted_rms"], a[c]["weighted_rms"]) for c in self.channels]
+        rows = [
+            (
+                c,
+                a[c]["samples"],
+                self.sd[c],
+                b[c]["rmse"],
+                a[c]["rmse"],
+                b[c]["weighted_rms"],
+                a[c]["weighted_rms"],
+            )
+            for c in self.channels
+        ]
         return pd.DataFrame(rows, columns=["channel", "samples", "noise_sd", "rmse_before",
                                            "rmse_after", "weighted_rms_before",
                                            "weighted_rms_after"])  # fmt: skip
@@ -267,3 +287,12 @@ class SeriesProblem:
             Trace(self.model_frame(after), "model calibrated", "C0"),
         ]
         return drop_figure(traces, title=title)
+
+    def series_frame(self, before: tuple, after: tuple) -> pd.DataFrame:
+        """series.csv: t_s, then per channel the log and the model before and after on the
+        log's grid (the page's residuals)."""
+        b, a = self.model_frame(before), self.model_frame(after)
+        data = {"t_s": self.grid_s}
+        for k, c in enumerate(self.channels):
+            data.update({f"log_{c}": self.observed[k], f"before_{c}": b[c], f"after_{c}": a[c]})
+        return pd.DataFrame(data)

@@ -50,12 +50,14 @@ def parse_names(text: str | None, study: Study) -> tuple[str, ...]:
     names = tuple(study.calibration.factors) if text is None else tuple(
         n.strip() for n in text.split(",") if n.strip())  # fmt: skip
     if not names:
-        raise CalibrationError("--factors names no factor: give a comma-separated list such as "
-                               "lift,drag")
+        raise CalibrationError(
+            "--factors names no factor: give a comma-separated list such as lift,drag"
+        )
     for name in names:
         if name not in FACTOR_NAMES:
-            raise CalibrationError(f"unknown calibration factor {name!r}; the factors are "
-                                   f"{', '.join(FACTOR_NAMES)}")
+            raise CalibrationError(
+                f"unknown calibration factor {name!r}; the factors are {', '.join(FACTOR_NAMES)}"
+            )
     if len(set(names)) != len(names):
         raise CalibrationError("--factors lists a factor twice")
     return names
@@ -70,8 +72,9 @@ def parse_bounds(items: Sequence[str]) -> dict[str, tuple[float, float]]:
         try:
             lo, hi = (float(p) for p in parts)
         except ValueError:
-            raise CalibrationError(f"--bounds {item!r} must read NAME=LO,HI, e.g. "
-                                   "lift=0.8,1.3") from None
+            raise CalibrationError(
+                f"--bounds {item!r} must read NAME=LO,HI, e.g. lift=0.8,1.3"
+            ) from None
         out[name.strip()] = (lo, hi)
     return out
 
@@ -90,19 +93,24 @@ def factor_spec(
     bounds = dict(bounds or {})
     for name in bounds:
         if name not in names:
-            raise CalibrationError(f"bounds are given for {name!r}, which is not fitted (the "
-                                   f"fitted factors: {', '.join(names)})")
+            raise CalibrationError(
+                f"bounds are given for {name!r}, which is not fitted (the "
+                f"fitted factors: {', '.join(names)})"
+            )
     lo, hi, start = [], [], []
     for name in names:
         if name not in offered:
-            raise CalibrationError(f"aircraft {aircraft or study.aircraft.name} does not offer "
-                                   f"the calibration factor {name!r} (no {factor_named(name).prop}"
-                                   " in its Systems/calibration.xml)")
+            raise CalibrationError(
+                f"aircraft {aircraft or study.aircraft.name} does not offer "
+                f"the calibration factor {name!r} (no {factor_named(name).prop}"
+                " in its Systems/calibration.xml)"
+            )
         kind = "offset" if factor_named(name).additive else "scale"
         a, b = bounds.get(name, getattr(study.calibration, f"{kind}_bounds"))
         if not (math.isfinite(a) and math.isfinite(b) and a < b):
-            raise CalibrationError(f"the bounds of {name} must be [min, max] with min < max, not "
-                                   f"[{a:g}, {b:g}]")
+            raise CalibrationError(
+                f"the bounds of {name} must be [min, max] with min < max, not [{a:g}, {b:g}]"
+            )
         lo.append(a)
         hi.append(b)
         start.append(min(max(offered[name], a), b))

@@ -15,9 +15,9 @@ import numpy as np
 
 from harness.config.gains import PitchGains
 from harness.config.study import Study
-from harness.flight.controller import StagedSource, StageMachine
 from harness.flight.simulation import DropSetup, DropSimulator, case_scales
 from harness.logs import COLUMNS, COMMANDS, FlightLog, LogMetadata
+from harness.runs.replay import CommandPlayback
 
 #: Standard deviations of the logged channels' noise (a small MEMS autopilot; SI, degrees).
 LOG_NOISE = {
@@ -25,20 +25,6 @@ LOG_NOISE = {
     "p_dps": 0.3, "q_dps": 0.3, "r_dps": 0.3, "ax_mps2": 0.1, "ay_mps2": 0.1, "az_mps2": 0.2,
     "vn_mps": 0.05, "ve_mps": 0.05, "vd_mps": 0.05,
 }  # fmt: skip
-
-
-class FixedCommands(StagedSource):
-    """Constant commands (elevator deg, aileron deg, throttle) with the stage machine running."""
-
-    def __init__(self, study: Study, commands: tuple[float, float, float]) -> None:
-        self.machine = StageMachine(study)
-        self.theta_cmd_deg = float("nan")
-        self.commands = commands
-
-    def update(self, sensed) -> tuple[float, float, float]:
-        s = sensed
-        self.machine.advance(s.t_s, s.ax_mps2, s.theta_deg, s.ias_mps)
-        return self.commands
 
 
 def known_answer_log(
@@ -58,7 +44,8 @@ def known_answer_log(
                               cruise_hold_s=duration_s)  # fmt: skip
     flown = dataclasses.replace(study, simulation=sim)
     scales = dataclasses.replace(case_scales(study, 0.0), factors=tuple(factors.items()))
-    source = FixedCommands(flown, commands) if commands is not None else None
+    # fixed commands: a playback of one command row, held from the start
+    source = CommandPlayback(flown, [0.0], [commands]) if commands is not None else None
     result = DropSimulator(flown).run(
         gains, DropSetup(scales=scales, hang_time_s=1.0), record=True, source=source
     )

@@ -89,13 +89,15 @@ def read_targets(path: Path, study: Study) -> TargetsFile:
     where = f"targets file {path}"
     unknown = sorted(set(raw) - {"case", "targets", "bounds", "factors"})
     if unknown:
-        raise CalibrationError(f"{where}: unknown key {unknown[0]!r} (case, targets, bounds, "
-                               "factors)")
+        raise CalibrationError(
+            f"{where}: unknown key {unknown[0]!r} (case, targets, bounds, factors)"
+        )
     case = raw.get("case", {})
     bad = sorted(set(case) - set(CASE_KEYS))
     if bad:
-        raise CalibrationError(f"{where}: unknown case key {bad[0]!r}; the case keys are "
-                               f"{', '.join(CASE_KEYS)}")
+        raise CalibrationError(
+            f"{where}: unknown case key {bad[0]!r}; the case keys are {', '.join(CASE_KEYS)}"
+        )
     for key, kind in CASE_KEYS.items():
         if key in case and not _is(case[key], kind):
             raise CalibrationError(f"{where}: case.{key} must be a {KIND_NAMES[kind]}")
@@ -104,8 +106,9 @@ def read_targets(path: Path, study: Study) -> TargetsFile:
         raise CalibrationError(f"{where}: [targets] must list at least one metric")
     for name in targets:
         if name not in METRICS:
-            raise CalibrationError(f"{where}: unknown metric {name!r}; the metrics are "
-                                   f"{', '.join(METRICS)}")
+            raise CalibrationError(
+                f"{where}: unknown metric {name!r}; the metrics are {', '.join(METRICS)}"
+            )
     pairs = {n: _pair(v, f"{where}: targets.{n}") for n, v in targets.items()}
     for name, (_, tol) in pairs.items():
         if tol <= 0.0:
@@ -167,15 +170,25 @@ class TargetsProblem:
     lags = 0
     known_sd = True  # the tolerances are the targets' stated uncertainties
 
-    def __init__(self, targets: TargetsFile, study: Study, workers: int | None = None,
-                 scheduler: str | None = None) -> None:
+    def __init__(
+        self,
+        targets: TargetsFile,
+        study: Study,
+        workers: int | None = None,
+        scheduler: str | None = None,
+    ) -> None:
         self.targets, self.study = targets, study
         self.names = tuple(targets.targets)
         self.value = np.array([targets.targets[n][0] for n in self.names])
         self.tol = np.array([targets.targets[n][1] for n in self.names])
-        self.farm = Farm(study, executor_factory(study, workers, scheduler), fly_metrics,
-                         local_workers(workers, scheduler), key=lambda task: task.factors,
-                         failed=lambda task, reason: dict.fromkeys(METRICS, math.nan))
+        self.farm = Farm(
+            study,
+            executor_factory(study, workers, scheduler),
+            fly_metrics,
+            local_workers(workers, scheduler),
+            key=lambda task: task.factors,
+            failed=lambda task, reason: dict.fromkeys(METRICS, math.nan),
+        )
         self.flights = 0
 
     def close(self) -> None:
@@ -200,10 +213,22 @@ class TargetsProblem:
         """fit.csv: per metric, the target and tolerance, the model before and after, and each
         residual in tolerances."""
         b, a = self.metrics([before, after])
-        rows = [(n, v, t, b[n], a[n], (b[n] - v) / t, (a[n] - v) / t)
-                for n, v, t in zip(self.names, self.value, self.tol, strict=True)]
-        return pd.DataFrame(rows, columns=["metric", "target", "tolerance", "before", "after",
-                                           "residual_before", "residual_after"])
+        rows = [
+            (n, v, t, b[n], a[n], (b[n] - v) / t, (a[n] - v) / t)
+            for n, v, t in zip(self.names, self.value, self.tol, strict=True)
+        ]
+        return pd.DataFrame(
+            rows,
+            columns=[
+                "metric",
+                "target",
+                "tolerance",
+                "before",
+                "after",
+                "residual_before",
+                "residual_after",
+            ],
+        )
 
     def weights_info(self) -> dict[str, dict[str, float]]:
         tol = dict(zip(self.names, map(float, self.tol), strict=True))
@@ -211,8 +236,10 @@ class TargetsProblem:
 
     def summary(self, before: tuple, after: tuple) -> dict[str, object]:
         b, a = self.metrics([before, after])
-        return {"metrics": {"before": b, "after": a},
-                "targets": {n: list(v) for n, v in self.targets.targets.items()}}
+        return {
+            "metrics": {"before": b, "after": a},
+            "targets": {n: list(v) for n, v in self.targets.targets.items()},
+        }
 
     def figure(self, before: tuple, after: tuple, title: str):
         """Each metric before and after against its target band (value ± tolerance), in
@@ -231,3 +258,7 @@ class TargetsProblem:
         ax.legend(loc="best", fontsize=8)
         fig.tight_layout()
         return fig
+
+    def series_frame(self, before: tuple, after: tuple) -> None:
+        """No time series: the targets are metrics."""
+        return None

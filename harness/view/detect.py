@@ -17,6 +17,7 @@ KINDS = (
     ("study", ("REPORT.md", "runs")),
     ("tune", ("history.csv",)),
     ("monte-carlo", ("samples.csv", "summary.json")),
+    ("calibration", ("calibration.json", "fit.csv")),
     ("replay", ("comparison.csv", "fit.csv")),
     ("drop", ("timeseries.csv", "summary.json")),
 )
@@ -28,7 +29,8 @@ EXPECTED = (
 
 
 def detect_kind(folder: Path) -> str:
-    """The kind of run in `folder`: 'drop', 'tune', 'monte-carlo', 'replay' or 'study'."""
+    """The kind of run in `folder`: 'drop', 'tune', 'monte-carlo', 'calibration', 'replay' or
+    'study'."""
     folder = Path(folder)
     if not folder.exists():
         raise ViewError(f"{folder} does not exist")

@@ -18,6 +18,7 @@ MODULES = {
     "tune": "harness.view.tune",
     "monte-carlo": "harness.view.monte_carlo",
     "replay": "harness.view.replay",
+    "calibration": "harness.view.calibration",
     "study": "harness.view.study",
 }
 

@@ -16,8 +16,8 @@ from harness.calibration.synthetic import known_answer_log
 from harness.cli import app
 from harness.common.paths import default_study_path
 from harness.config.study import load_study
-from harness.flight.simulation import DropSimulator
 from harness.flight.laws import load_gains
+from harness.flight.simulation import DropSimulator
 from harness.logs import write_csv
 
 runner = CliRunner()

@@ -58,5 +58,5 @@ def test_the_factors_replace_the_aero_scale_and_leave_every_other_draw(tmp_path:
 def test_a_file_that_is_not_a_calibration_is_one_sentence(tmp_path: Path) -> None:
     path = tmp_path / "other.json"
     path.write_text('{"factors": 3}')
-    with pytest.raises(MonteCarloError, match="not a calibration.json"):
+    with pytest.raises(MonteCarloError, match=r"not a calibration\.json"):
         load_factor_draw(path)
