@@ -21,6 +21,7 @@ there (harness/studies/laws_shipped_report.py writes REPORT.md).
 from __future__ import annotations
 
 import hashlib
+import json
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -28,6 +29,7 @@ from typing import Any
 
 from harness.common.files import write_json_atomic
 from harness.common.paths import data_dir
+from harness.config.gains import INFO_KEYS
 from harness.flight.laws import DEFAULT_LAW
 from harness.runs.monte_carlo import MonteCarloJob, run_monte_carlo, write_outputs
 from harness.studies.laws_study import LawsPlan
@@ -43,6 +45,14 @@ def shipped_gains_path(law: str, variant: str) -> Path:
     law's set tuned robustly is `variable-pid.json`: `default.json` stays the paper's own."""
     suffix = "" if variant == "paper" else f"-{variant}"
     return data_dir() / "gains" / f"{law}{suffix}.json"
+
+
+def gains_digest(path: Path) -> str:
+    """SHA-256 of a gains file's law and gene values (its free-text keys left out: a
+    corrected comment does not fly the set again)."""
+    raw = json.loads(path.read_text(encoding="utf-8"))
+    values = {k: v for k, v in raw.items() if k not in INFO_KEYS}
+    return hashlib.sha256(json.dumps(values, sort_keys=True).encode()).hexdigest()
 
 
 @dataclass(frozen=True)
@@ -64,7 +74,7 @@ class ShippedSet:
         return plan.study_path if self.variant == "paper" else plan.shipped_robust_study
 
     def identity(self, plan: LawsPlan) -> dict[str, Any]:
-        digest = hashlib.sha256(self.gains.read_bytes()).hexdigest()
+        digest = gains_digest(self.gains)
         return {
             "name": self.name,
             "study": self.study(plan).name,
