@@ -103,3 +103,21 @@ def test_the_schedule_changes_the_drop(simulator, default_gains):
     fixed = PitchGains.of("fixed-pid", {k: g[k] for k in ("kp", "ki", "kd")})
     a, b = simulator.run(fixed, DropSetup()), simulator.run(default_gains, DropSetup())
     assert a.metrics.az_max_mps2 != b.metrics.az_max_mps2
+
+
+@pytest.mark.parametrize("variant", ["paper", "robust"])
+@pytest.mark.parametrize("law", ["variable-pid", "fixed-pid", "protected-pid", "indi"])
+def test_the_laws_shipped_gains_hold_their_law_within_their_study_and_one_budget(law, variant):
+    """data/gains/<law>.json and <law>-robust.json: the law's genes, inside the bounds of the
+    study they were tuned on, made by `tune --robust` on that study with one budget."""
+    import json
+
+    from harness.flight.laws import check_gains, load_gains
+
+    path = data_dir() / "gains" / (f"{law}.json" if variant == "paper" else f"{law}-robust.json")
+    study = load_study(data_dir() / "studies" / f"{variant}.toml")
+    gains = load_gains(path, law)
+    check_gains(study, gains)
+    source = json.loads(path.read_text(encoding="utf-8"))["source"]
+    assert source.startswith(f"pullup-jsb tune --study data/studies/{variant}.toml ")
+    assert "--robust" in source and "--pop 40 --gens 30" in source
