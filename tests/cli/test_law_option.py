@@ -56,8 +56,18 @@ def test_a_gains_file_of_another_law_is_refused(tmp_path, fixed_gains):
     assert "holds law fixed-pid, not variable-pid" in result.stderr
 
 
-def test_the_fixed_law_has_no_shipped_gains(tmp_path):
-    result = runner.invoke(app, ["run-drop", "--law", "fixed-pid", "--out", str(tmp_path / "o")])
+def test_a_law_flies_its_shipped_gains_and_one_without_them_is_a_user_error(
+    tmp_path, monkeypatch
+):
+    args = ["run-drop", "--law", "fixed-pid", "--json", "--no-plot"]
+    result = runner.invoke(app, [*args, "--out", str(tmp_path / "o")])
+    assert result.exit_code == 0, result.output  # data/gains/fixed-pid.json
+    shipped = load_gains(law="fixed-pid")
+    assert json.loads((tmp_path / "o" / "summary.json").read_text())["gains"] == shipped.as_dict()
+    import harness.flight.laws as laws
+
+    monkeypatch.setattr(laws, "law_gains_path", lambda law: tmp_path / f"{law}.json")
+    result = runner.invoke(app, [*args, "--out", str(tmp_path / "p")])
     assert result.exit_code == 2 and "law fixed-pid has no shipped gains" in result.stderr
 
 
