@@ -14,6 +14,7 @@ says which; tests/test_layers.py checks it):
 - `tuning`  the drop problem and the tuning job
 - `studies` plans of many runs and their reports
 - `view`    the browser pages
+- `gym`     the drop as a Gymnasium environment (docs/gym.md)
 - `api`     the library API: the commands as Python functions (docs/api.md), re-exported here
 - `cli`     the `pullup-jsb` command
 

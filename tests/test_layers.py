@@ -24,6 +24,7 @@ ALLOWED = {
                 "calibration"},
     "view": {"common", "config", "model", "flight", "logs", "runs", "nsga2", "tuning", "studies",
              "calibration"},
+    "gym": {"common", "config", "model", "flight", "runs"},
     "api": {"common", "config", "model", "flight", "logs", "runs", "nsga2", "tuning"},
     "cli": {"common", "config", "model", "flight", "logs", "runs", "nsga2", "tuning", "studies",
             "view", "api", "calibration"},

@@ -71,6 +71,15 @@ def as_gains(gains: GainsLike, law: str | None = None) -> PitchGains:
     return load_gains(gains, law)
 
 
+def _with_policy(study: Study, policy, law: str | None) -> tuple[Study, str | None]:
+    """The study carrying `policy` as its `[laws.policy]` callable, and the law (policy)."""
+    if policy is None:
+        return study, law
+    from harness.flight.laws.policy import NAME, with_policy
+
+    return with_policy(study, policy), law or NAME
+
+
 def load_gains_of(gains: PitchGains, law: str | None) -> PitchGains:
     """`gains` when they are `law`'s (or `law` is None), else the GainsError a file would get."""
     from harness.config.gains import GainsError
@@ -121,13 +130,16 @@ def fly(
     force: bool = False,
     plot: bool = True,
     acmi: str | Path | None = None,
+    policy: str | Callable | None = None,
 ) -> Drop:
     """Fly one drop, as `pullup-jsb run-drop`: the study's release in perturbation `case`
     (nominal, plus, minus), with `setup` (a `DropSetup`: release altitude, wind, turbulence,
     seed, ...), or Monte Carlo sample `mc_index` of seed `mc_seed` drawn with noise mode
     `mc_noise`; `aircraft` (a folder anywhere) replaces the study's. With `out`, write
     timeseries.csv, summary.json and (with `plot`) drop.png there (`force` replaces an earlier
-    run-drop); `acmi` writes a Tacview ACMI file of the flight.
+    run-drop); `acmi` writes a Tacview ACMI file of the flight. `policy` (a callable from
+    observation to action, or its "module:function" reference) flies as the control law
+    `policy` (harness/flight/laws/policy.py).
 
     >>> drop = fly(gains={"kp": 0.254, "ki": 0.00058, "kd": 0.0137,
     ...                   "ka": 0.01932, "kb": 36.22, "kc": 0.9214})
@@ -139,7 +151,8 @@ def fly(
     from harness.runs.drop import fly_drop, write_drop_outputs
     from harness.runs.samples import MonteCarloError, SampleRef
 
-    the_study, the_gains = as_study(study, aircraft), as_gains(gains, law)
+    the_study, law = _with_policy(as_study(study, aircraft), policy, law)
+    the_gains = as_gains(gains, law)
     ref = None
     if mc_seed is not None or mc_index is not None:
         if mc_seed is None or mc_index is None:
@@ -221,10 +234,10 @@ class MonteCarlo:
     def trajectories(self) -> pd.DataFrame:
         import pandas as pd
 
-        from harness.runs.monte_carlo import FIGURE_COLUMNS, trajectory_rows
+        from harness.runs.monte_carlo import TRAJECTORY_COLUMNS, trajectory_rows
 
         rows = list(trajectory_rows(self.result.outcomes))
-        return pd.DataFrame(rows, columns=["index", *FIGURE_COLUMNS])
+        return pd.DataFrame(rows, columns=["index", *TRAJECTORY_COLUMNS])
 
 
 def monte_carlo(
@@ -237,12 +250,23 @@ def monte_carlo(
     noise: str = "awgn",
     workers: int | None = None,
     scheduler: str | None = None,
+    aircraft: str | Path | None = None,
     out: str | Path | None = None,
     force: bool = False,
+    policy: str | Callable | None = None,
+    acmi: str | Path | None = None,
+    mc_index: int | None = None,
+    calibration: str | Path | None = None,
+    on_start: Callable[[int], None] = lambda total: None,
+    on_done: Callable[[int], None] = lambda n: None,
 ) -> MonteCarlo:
     """Fly `runs` Monte Carlo drops (paper §4.2; default the study's 100) as `pullup-jsb
     monte-carlo`: sample i is drawn from (`seed`, i) whatever the `workers`; `noise` is awgn,
-    snr-measured, mems or off. With `out`, write its files there.
+    snr-measured, mems or off; `aircraft` (a folder anywhere) replaces the study's. With `out`,
+    write its files there; with `acmi` and `mc_index`, write sample `mc_index`'s recorded trace
+    as a Tacview file; `calibration` (a calibrate run's calibration.json) draws its factors.
+    `policy` flies a policy as the law (see `fly`; a callable must be importable by name where
+    workers run); `on_start(total)` and `on_done(k)` follow the progress.
 
     >>> mc = monte_carlo(runs=4, seed=0, workers=1)
     >>> mc.summary.runs, list(mc.samples["index"])
@@ -252,12 +276,37 @@ def monte_carlo(
     """
     from harness.runs.monte_carlo import MonteCarloJob, fly_monte_carlo, write_outputs
 
-    the_study, the_gains = as_study(study), as_gains(gains, law)
-    job = MonteCarloJob(None, None, runs, seed, NoiseMode(noise), workers, scheduler, law)
+    the_study, law = _with_policy(as_study(study, aircraft), policy, law)
+    the_gains = as_gains(gains, law)
+    job = MonteCarloJob(
+        None, None, runs, seed, NoiseMode(noise), workers, scheduler, law,
+        calibration=Path(calibration) if calibration is not None else None,
+    )  # fmt: skip
+    if (acmi is None) != (mc_index is None):
+        from harness.runs.samples import MonteCarloError
+
+        raise MonteCarloError("--acmi and --mc-index go together: give both or neither")
+    _check_acmi(acmi, force)
+    _check_index(mc_index, runs if runs is not None else the_study.monte_carlo.runs)
     with _output(out, "monte-carlo", force) as stage:
-        result = fly_monte_carlo(the_study, the_gains, job)
+        result = fly_monte_carlo(the_study, the_gains, job, on_start, on_done)
         paths = _final(stage, lambda folder: write_outputs(result, folder))
+    if acmi is not None:  # the sample's recorded trace (every 4th step: 50 Hz at 5 ms)
+        frame = result.outcomes[mc_index].frame
+        if frame is None:
+            from harness.runs.samples import MonteCarloError
+
+            raise MonteCarloError(f"sample {mc_index} could not fly: it has no trajectory")
+        title = f"Monte Carlo seed {seed} sample {mc_index}"
+        paths += _write_acmi(acmi, [(f"sample {mc_index}", frame)], the_study, title)
     return MonteCarlo(result.table, result.summary, the_study, the_gains, result, paths)
+
+
+def _check_index(index: int | None, runs: int) -> None:
+    if index is not None and not 0 <= index < runs:
+        from harness.runs.samples import MonteCarloError
+
+        raise MonteCarloError(f"--mc-index {index} is not a sample of the {runs} runs")
 
 
 # -- tuning ---------------------------------------------------------------------------------------

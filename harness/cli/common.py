@@ -67,6 +67,13 @@ LawOption = Annotated[
         "name lists them all)."
     ),
 ]
+PolicyOption = Annotated[
+    str | None,
+    typer.Option(
+        help="--law policy: the callable from observation to action, module:function or "
+        "file.py:function (docs/gym.md)."
+    ),
+]
 WorkersOption = Annotated[
     int | None, typer.Option(help="Local worker processes (default: all cores).")
 ]

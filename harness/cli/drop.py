@@ -13,6 +13,7 @@ from harness.cli.common import (
     ForceOption,
     GainsOption,
     LawOption,
+    PolicyOption,
     StudyOption,
     console,
     out_untouched,
@@ -42,6 +43,7 @@ def run_drop(
     aircraft: AircraftOption = None,
     gains: GainsOption = None,
     law: LawOption = None,
+    policy: PolicyOption = None,
     case: Annotated[
         str, typer.Option(help="Perturbation case: nominal, plus or minus.")
     ] = "nominal",
@@ -88,7 +90,7 @@ def run_drop(
         case = f"Monte Carlo seed {mc.seed} sample {mc.index}"
     drop = fly(study, gains, law=law, case=case, setup=setup, mc_seed=mc_seed, mc_index=mc_index,
                mc_noise=mc_noise.value, aircraft=aircraft, out=out, force=force, plot=plot,
-               acmi=acmi)  # fmt: skip
+               acmi=acmi, policy=policy)  # fmt: skip
     if as_json:
         typer.echo(json.dumps(drop.result.summary()))
         print_sources(drop.study, stderr=True)  # stdout holds the JSON object alone

@@ -8,10 +8,12 @@ import typer
 
 from harness.cli import app
 from harness.cli.common import (
+    AcmiOption,
     AircraftOption,
     ForceOption,
     GainsOption,
     LawOption,
+    PolicyOption,
     SchedulerOption,
     StudyOption,
     WorkersOption,
@@ -45,6 +47,7 @@ WORST_SHOWN = 10  # failed runs listed at most
 def monte_carlo(
     gains: GainsOption = None,
     law: LawOption = None,
+    policy: PolicyOption = None,
     runs: Annotated[
         int | None, typer.Option("-n", "--runs", help="Number of runs (default: the study's).")
     ] = None,
@@ -68,25 +71,28 @@ def monte_carlo(
     ] = None,
     out: Annotated[Path, typer.Option(help="Output folder.")] = Path("runs/monte-carlo"),
     force: ForceOption = False,
+    acmi: AcmiOption = None,
+    mc_index: Annotated[
+        int | None, typer.Option(help="--acmi: the sample to write (re-flown recorded).")
+    ] = None,
 ) -> None:
     """Fly N drops with every factor of the paper's §4.2 drawn at random (parameter spread, wind,
     Dryden turbulence, sensor noise); write samples.csv, summary.json and envelope.png (the
     paper's Fig. 15) into OUT and print Table 9 beside the paper's. Re-fly sample I alone with
-    `pullup-jsb run-drop --mc-seed SEED --mc-index I --mc-noise NOISE`."""
-    from harness.common.files import staged_output
-    from harness.runs.monte_carlo import MonteCarloJob, run_monte_carlo, write_outputs
+    `pullup-jsb run-drop --mc-seed SEED --mc-index I --mc-noise NOISE` (or write it for Tacview
+    with --acmi FILE --mc-index I)."""
+    from harness.api import monte_carlo as fly_monte_carlo
 
-    job = MonteCarloJob(study, gains, runs, seed, noise, workers, scheduler, law, aircraft,
-                        calibration)
-    with staged_output(out, "monte-carlo", force) as stage:  # a bad OUT is said first
-        with _progress() as progress:
-            task = progress.add_task("drops", total=None)
-            result = run_monte_carlo(
-                job,
-                on_start=lambda total: progress.update(task, total=total),
-                on_done=lambda n: progress.advance(task, n),
-            )
-        paths = stage.final(write_outputs(result, stage.path))
+    with _progress() as progress:
+        task = progress.add_task("drops", total=None)
+        mc = fly_monte_carlo(
+            study, gains, law=law, runs=runs, seed=seed, noise=noise.value, workers=workers,
+            scheduler=scheduler, aircraft=aircraft, out=out, force=force, policy=policy, acmi=acmi,
+            mc_index=mc_index, calibration=calibration,
+            on_start=lambda total: progress.update(task, total=total),
+            on_done=lambda n: progress.advance(task, n),
+        )  # fmt: skip
+    result, paths = mc.result, mc.paths
     print_sources(result.study)
     console().print(table9(result))
     console().print(worst_runs(result))

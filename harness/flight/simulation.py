@@ -8,6 +8,7 @@ cruise is a failed `DropResult` with its reason.
 from __future__ import annotations
 
 import math
+from collections.abc import Generator
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Protocol
 
@@ -218,8 +219,12 @@ class DropSimulator:
         except UserError:
             raise  # a request that cannot be flown (a signal the aircraft lacks), not a flight
         except (ArithmeticError, ValueError) as exc:  # numerical trouble inside our loop
-            metrics = DropMetrics(release_alt_m=self._release_alt(setup))
-            return DropResult(False, f"diverged: {exc}", metrics, math.nan, 0)
+            return self.diverged(setup, exc)
+
+    def diverged(self, setup: DropSetup, exc: Exception) -> DropResult:
+        """The failed result of a drop whose loop raised on numerical trouble."""
+        metrics = DropMetrics(release_alt_m=self._release_alt(setup))
+        return DropResult(False, f"diverged: {exc}", metrics, math.nan, 0)
 
     def _release_alt(self, setup: DropSetup) -> float:
         if setup.initial is not None:
@@ -259,6 +264,19 @@ class DropSimulator:
         self, gains: PitchGains, setup: DropSetup, record: int, source: CommandSource | None
     ) -> DropResult:
         """`run`'s drop; `record`: keep every how many steps (0: none)."""
+        loop = self.start(gains, setup, source, record)
+        return self.finish(loop, loop.fly())
+
+    def start(
+        self,
+        gains: PitchGains,
+        setup: DropSetup = DropSetup(),
+        source: CommandSource | None = None,
+        record: int = 0,
+    ) -> DropLoop:
+        """Reset the aircraft to the setup's release and make the drop's loop, not yet flown
+        (`DropLoop.fly`, or `DropLoop.steps` for an agent's source); `record`: keep every how
+        many steps (0: none)."""
         study, sim = self.study, self.study.simulation
         ac = self.aircraft
         hang = setup.hang_time_s if setup.hang_time_s is not None else study.release.hang_time_s
@@ -279,13 +297,16 @@ class DropSimulator:
         stop_early = (
             sim.stop_when_decided if setup.stop_when_decided is None else setup.stop_when_decided
         )
-        loop = _Loop(ac, ctrl, metrics, study, hang, setup.turbulence_start_s, stop_early, record)
-        reason = loop.fly()
-        success = not reason
-        steps = round((loop.t + hang) / study.simulation.dt_s)
-        result = DropResult(success, reason, metrics, loop.t, steps)
+        turb_at_s = setup.turbulence_start_s
+        return DropLoop(ac, ctrl, metrics, study, hang, turb_at_s, stop_early, record)
+
+    def finish(self, loop: DropLoop, reason: str) -> DropResult:
+        """The result of a flown loop that ended with `reason` ('' on success)."""
+        study, ctrl, metrics = self.study, loop.ctrl, loop.metrics
+        steps = round((loop.t + loop.hang_s) / study.simulation.dt_s)
+        result = DropResult(not reason, reason, metrics, loop.t, steps)
         metrics.stage_times_s = dict(ctrl.stage_times)
-        if record:
+        if loop.record:
             result.series = TimeSeries(RECORD_COLUMNS, loop.rows)
             result.entry_rows = loop.entry_rows
         return result
@@ -294,7 +315,7 @@ class DropSimulator:
 PULLUP, CRUISE = Stage.PULLUP_CONTROL, Stage.MISSION_CRUISE
 
 
-class _Loop:
+class DropLoop:
     """The closed loop of one drop (a class so that `fly` stays short and the state visible).
 
     The per-step work runs on plain floats and the adapter's bound closures: the running
@@ -313,6 +334,19 @@ class _Loop:
     def fly(self) -> str:
         """Run to the end; return the failure reason, or '' on success. Time is counted from
         the release (the tether letting go): the hang runs at negative times."""
+        steps = self.steps()
+        try:
+            steps.send(None)
+        except StopIteration as end:
+            return end.value
+        steps.close()
+        raise RuntimeError("an agent's command source flies only under harness.gym's environment")
+
+    def steps(self) -> Generator[tuple[float, float, float, float], tuple[float, ...], str]:
+        """The drop as a generator (the loop of `fly`): a command source whose `update` returns
+        None hands that step to an agent: the generator yields the running maxima (a_z m/s²,
+        V_I m/s, H_d m, α deg, as `DropMetrics`) and takes the commands (elevator deg, aileron
+        deg, throttle) sent back. It returns the failure reason, or '' on success."""
         sim, ac, ctrl, m = self.study.simulation, self.ac, self.ctrl, self.metrics
         dt = sim.dt_s
         first_step = -round(self.hang_s / dt)
@@ -354,6 +388,8 @@ class _Loop:
                         return f"diverged: body rate {q:.4g}, {p:.4g} deg/s at t = {t:.2f} s"
                     # tuple.__new__ makes the same Sensed record as Sensed(...), a call cheaper
                     commands = update(new_sensed(Sensed, (t, dt, ax, theta, phi, q, p, ias, extra)))
+                    if commands is None:  # the agent's turn (harness/gym/)
+                        commands = yield az_max, vi_max, hd_max, alpha_max
                     set_commands(*commands)
                     if machine.stage == pullup:
                         error = ctrl.theta_cmd_deg - theta

@@ -37,6 +37,9 @@ ENTRY_COLUMNS = tuple(f"pullup_{c}" for c in ENTRY_STATE)
 WILSON_Z = 1.959963984540054  # two-sided 95 % normal quantile
 FIGURE_EVERY = 4  # envelope traces keep every 4th step (50 Hz at dt = 5 ms)
 FIGURE_COLUMNS = ("t_s", "stage", *(column for column, _ in DROP_PANELS))
+TRAJECTORY_COLUMNS = (*FIGURE_COLUMNS, "phi_deg", "psi_deg", "vn_mps", "ve_mps")
+"""trajectories.csv's columns after `index`: the envelope's, and roll, heading and ground
+velocity for the 3-D path (deg, m/s; harness/flight/track.py)."""
 
 
 # -- flying ---------------------------------------------------------------------------------
@@ -61,7 +64,7 @@ def outcome_of(sample: Sample, result: DropResult) -> SampleOutcome:
     summary = result.summary()
     frame = None
     if result.series is not None:
-        frame = TimeSeries(FIGURE_COLUMNS, result.series.select(FIGURE_COLUMNS)).frame
+        frame = TimeSeries(TRAJECTORY_COLUMNS, result.series.select(TRAJECTORY_COLUMNS)).frame
     return SampleOutcome(sample.row() | summary | pullup_entry(result), frame)
 
 
@@ -206,7 +209,8 @@ def trajectory_rows(outcomes: Sequence[SampleOutcome]) -> Iterator[tuple[float, 
     first (it prints as an int in %.6g below a million, the study's limit on runs)."""
     for o in outcomes:
         if o.frame is not None:  # column by column: pandas' itertuples costs twice the printing
-            yield from zip(repeat(o.row["index"]), *(o.frame[c].tolist() for c in FIGURE_COLUMNS))
+            columns = (o.frame[c].tolist() for c in TRAJECTORY_COLUMNS)
+            yield from zip(repeat(o.row["index"]), *columns)
 
 
 def envelope_figure(outcomes: Sequence[SampleOutcome], title: str):
@@ -377,7 +381,8 @@ def write_outputs(result: MonteCarloResult, out: Path) -> list[Path]:
     names = ("samples.csv", "summary.json", "envelope.png", "success_map.png", "trajectories.csv")
     paths = [out / name for name in names]
     write_csv_atomic(paths[0], result.table, float_format=None)
-    write_rows_csv_atomic(paths[4], ("index", *FIGURE_COLUMNS), trajectory_rows(result.outcomes))
+    rows = trajectory_rows(result.outcomes)
+    write_rows_csv_atomic(paths[4], ("index", *TRAJECTORY_COLUMNS), rows)
     job = result.job
     write_json_atomic(
         paths[1],

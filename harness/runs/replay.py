@@ -485,8 +485,9 @@ def overlay_figure(rp: Replay):
     return fig
 
 
-#: Columns of sim.csv and log.csv: time since release, stage, θc and the compared channels.
-SIDE_COLUMNS = ("t_s", "stage", "theta_cmd_deg", *FIT_CHANNELS)
+#: Columns of sim.csv and log.csv: time since release, stage, θc, the compared channels, and
+#: heading and ground velocity for the 3-D path (harness/flight/track.py).
+SIDE_COLUMNS = ("t_s", "stage", "theta_cmd_deg", *FIT_CHANNELS, "psi_deg", "vn_mps", "ve_mps")
 
 
 def side_frame(flight: Flight) -> pd.DataFrame:

@@ -35,6 +35,7 @@ from harness.config.study import (
     record_study,
     study_digest,
 )
+from harness.flight.laws import LAW_GENES
 from harness.nsga2 import (
     NSGA2,
     TIMING_KEYS,
@@ -108,6 +109,8 @@ def tune_config(
         "law": DEFAULT_LAW,
     }
     chosen = {k: v if given.get(k) is None else given[k] for k, v in defaults.items()}
+    if not LAW_GENES.get(chosen["law"], True):
+        raise TuneError(f"law {chosen['law']} has no genes to tune")
     return TuneConfig(**chosen, robust=robust)
 
 

@@ -9,9 +9,24 @@ from pathlib import Path
 
 from harness.config.study import load_study
 from harness.tuning.plots import METRIC_PANELS
-from harness.view.page import Page, Section, code_block, fmt, html_table, read_json, read_table
+from harness.view.page import (
+    Page,
+    Section,
+    code_block,
+    fmt,
+    html_table,
+    paragraph,
+    read_json,
+    read_table,
+)
 from harness.view.panels import DROP_PANELS, Style, drop_panels
+from harness.view.trajectory import Side, has_track, trajectory_figure
 
+TRAJECTORY_NOTE = (
+    "North, east (integrated from the ground velocity, release at the origin) and altitude of "
+    "the free flight, coloured by stage; an attitude glyph every 0.5 s: the long stroke is the "
+    "nose, the short one the wings. Drag to turn, scroll to zoom."
+)
 STAGE_KEYS = (
     ("stage 2 entry (pull-up preparation)", "t_prep_s"),
     ("stage 3 entry (pull-up control)", "t_pullup_s"),
@@ -51,12 +66,15 @@ def build(folder: Path, study_path: Path | None) -> Page:
         law = summary.get("law")
         text = json.dumps(({"law": law} if law else {}) | gains)
         below = "<h3>gains</h3>" + code_block(text)
+    sections = [
+        Section("the drop (Fig. 16 panels a–g)", figures=["drop"]),
+        Section("metrics (Table 2 limits) and stages", html_below=metrics + below),
+    ]
+    figures = {"drop": fig}
+    if has_track(frame):
+        sections.insert(1, Section("the drop in 3-D", paragraph(TRAJECTORY_NOTE), ["trajectory"]))
+        figures["trajectory"] = trajectory_figure([Side("drop", frame)])
     return Page(
-        f"pull-up drop: {verdict}",
-        f"{folder} — timeseries.csv, {len(frame)} samples",
-        [
-            Section("the drop (Fig. 16 panels a–g)", figures=["drop"]),
-            Section("metrics (Table 2 limits) and stages", html_below=metrics + below),
-        ],
-        {"drop": fig},
-    )
+        f"pull-up drop: {verdict}", f"{folder} — timeseries.csv, {len(frame)} samples",
+        sections, figures,
+    )  # fmt: skip

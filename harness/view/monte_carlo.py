@@ -42,6 +42,13 @@ from harness.view.panels import (
     panels_figure,
     stage_shapes,
 )
+from harness.view.trajectory import (
+    Side,
+    has_track,
+    track_series,
+    trajectory_figure,
+    trajectory_updates,
+)
 
 SAMPLES_NEEDED = ("index", "success", "reason", *METRICS, "wind_mps", "wind_from", "turbulence_mps")
 TRAJECTORY_NEEDED = ("index", "t_s", "stage", *(c for c, _ in DROP_PANELS))
@@ -61,6 +68,11 @@ def build(folder: Path, study_path: Path | None) -> Page:
         "success_map": success_map_figure(samples),
     }
     selection = sample_selection(samples, summary, traces)
+    three_d = any(has_track(frame) for frame in traces.values())
+    if three_d:
+        every = [selection.series[k] for k in selection.series]
+        figures["trajectory"] = trajectory_figure([Side("selected sample", None)], selectable=every)
+        selection.updates += trajectory_updates("trajectory")
     paper = load_study(study_path).monte_carlo.paper
     n, ok = len(samples), int(samples["success"].sum())
     seed, noise = summary.get("seed", "?"), summary.get("noise", "?")
@@ -93,6 +105,9 @@ def build(folder: Path, study_path: Path | None) -> Page:
         ),
         Section("Table 9: extremes over the runs", html_below=table9(samples, paper)),
     ]
+    if three_d:
+        note = "The selected sample's free flight, coloured by stage; a glyph every 0.5 s."
+        sections.insert(2, Section("the selected sample in 3-D", paragraph(note), ["trajectory"]))
     title = f"Monte Carlo: {ok}/{n} runs successful, seed {seed}, noise {noise}"
     return Page(title, str(folder), sections, figures, selection)
 
@@ -243,6 +258,8 @@ def sample_selection(
         if frame is not None:
             shapes = stage_shapes(frame)
             series[key] = series_of(frame, columns, shapes)
+            if has_track(frame):
+                series[key] |= track_series(frame)
         rows = [(str(k), fmt(v, 4)) for k, v in row.items() if k != "index"]
         note = "" if frame is not None else "No saved trajectory: the command re-flies it."
         records[key] = Record(

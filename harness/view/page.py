@@ -153,15 +153,21 @@ class Record:
 @dataclass(frozen=True)
 class TraceUpdate:
     """Traces `traces` of figure `figure` show the selected record's series: x from column
-    `x`, y from the columns `y` (one per trace); its shapes replace the figure's."""
+    `x`, y from the columns `y` (one per trace), and for a 3-D figure z from the columns `z`
+    and the line colours from the columns `color`; with `shapes`, the record's shapes (stage
+    lines) replace the figure's."""
 
     figure: str
     traces: tuple[int, ...]
     x: str
     y: tuple[str, ...]
+    z: tuple[str, ...] = ()
+    color: tuple[str, ...] = ()
+    shapes: bool = True
 
     def as_dict(self) -> dict[str, Any]:
-        return {"figure": self.figure, "traces": list(self.traces), "x": self.x, "y": list(self.y)}
+        return {"figure": self.figure, "traces": list(self.traces), "x": self.x, "y": list(self.y),
+                "z": list(self.z), "color": list(self.color), "shapes": self.shapes}  # fmt: skip
 
 
 @dataclass

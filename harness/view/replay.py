@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from harness.runs.replay import COMPARISON_COLUMNS, SIDE_COLUMNS, TABLE10
+from harness.runs.replay import COMPARISON_COLUMNS, FIT_CHANNELS, TABLE10
 from harness.view.detect import ViewError
 from harness.view.page import Page, Section, fmt, html_table, paragraph, read_json, read_table
 from harness.view.panels import (
@@ -18,8 +18,10 @@ from harness.view.panels import (
     panels_figure,
     stage_shapes,
 )
+from harness.view.trajectory import Side, has_track, trajectory_figure
 
 CHANNELS = (*DROP_PANELS, ROLL)
+SIDE_NEEDED = ("t_s", "stage", "theta_cmd_deg", *FIT_CHANNELS)  # older folders lack the track
 FIT_COLUMNS = ("channel", "samples", "rmse", "nrmse", "theil_u")
 LOG_COLOR, SIM_COLOR = "#d62728", "#1f77b4"
 
@@ -34,7 +36,7 @@ def build(folder: Path, study_path: Path | None) -> Page:
     comparison = read_table(folder / "comparison.csv", COMPARISON_COLUMNS, complete=("metric",))
     fit = read_table(folder / "fit.csv", FIT_COLUMNS, complete=("channel",))
     sides = {
-        name: read_table(folder / f"{name}.csv", SIDE_COLUMNS, complete=("t_s",))
+        name: read_table(folder / f"{name}.csv", SIDE_NEEDED, complete=("t_s",))
         for name in ("log", "sim")
     }
     info = read_json(folder / "replay.json") if (folder / "replay.json").exists() else {}
@@ -50,11 +52,20 @@ def build(folder: Path, study_path: Path | None) -> Page:
     )
     verdict = "" if info.get("success", True) else f" (simulation: {info.get('reason')})"
     name = info.get("name", folder.name)
+    figures, three_d = {"overlay": fig}, []
+    if all(has_track(side) for side in sides.values()):
+        figures["trajectory"] = trajectory_figure([
+            Side("flight log", sides["log"], LOG_COLOR, 9.0, "solid", 0.45),
+            Side("simulation", sides["sim"], SIM_COLOR),
+        ])  # fmt: skip
+        note = "Both sides from the log's release: the log wide and light, the simulation over it."
+        three_d = [Section("the drop in 3-D", paragraph(note), ["trajectory"])]
     return Page(
         f"replay of {name}, {mode} loop{verdict}",
         f"{folder} — the simulation started from the log's release state",
         [
             Section("simulation against the log, per channel", figures=["overlay"]),
+            *three_d,
             Section(
                 "Table 10", paragraph("bias = (log − sim) / sim"), html_below=table10(comparison)
             ),
@@ -67,7 +78,7 @@ def build(folder: Path, study_path: Path | None) -> Page:
                 html_below=fit_table(fit),
             ),
         ],
-        {"overlay": fig},
+        figures,
     )
 
 

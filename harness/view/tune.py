@@ -39,6 +39,7 @@ from harness.view.page import (
     series_of,
 )
 from harness.view.panels import DROP_PANELS, Style, drop_panels, stage_shapes
+from harness.view.trajectory import Side, track_series, trajectory_figure, trajectory_updates
 
 OBJECTIVE_LABELS = dict((("rp", "rp"), *METRIC_PANELS))
 SERIES_COLUMNS = ("t_s", *(c for c, _ in DROP_PANELS), "theta_cmd_deg")
@@ -118,6 +119,9 @@ def build(folder: Path, study_path: Path | None) -> Page:
         "scatter": scatter_figure(ok, ps_ok),
         "rp_counts": rp_counts_figure(run.history, run.failed_value),
         "member_drop": member_drop_figure(),
+        "member_trajectory": trajectory_figure(
+            [Side("nominal drop", None)], selectable=list(flown.values())
+        ),
     }
     selection = member_selection(run, ps, flown)
     c, g = run.config, int(run.history["generation"].max())
@@ -154,6 +158,11 @@ def build(folder: Path, study_path: Path | None) -> Page:
             paragraph("Flown by view with the run's study; every 4th step (50 Hz)."),
             ["member_drop"],
         ),
+        Section(
+            "the selected member's nominal drop in 3-D",
+            paragraph("Its free flight, coloured by stage; an attitude glyph every 0.5 s."),
+            ["member_trajectory"],
+        ),
         Section("individuals per robustness value rp (Fig. 7)", figures=["rp_counts"]),
     ]
     return Page(
@@ -184,7 +193,8 @@ def fly_members(study: Study, law: ControlLaw, ps: pd.DataFrame) -> dict[tuple[f
         frame = result.timeseries
         assert frame is not None
         shapes = stage_shapes(frame)
-        series = series_of(decimated(frame, study.simulation.dt_s), SERIES_COLUMNS, shapes)
+        every = decimated(frame, study.simulation.dt_s)
+        series = series_of(every, SERIES_COLUMNS, shapes) | track_series(every)
         flown[genes] = series | {"summary": result.summary()}
     return flown
 
@@ -216,7 +226,10 @@ def member_selection(run: TuneRun, ps: pd.DataFrame, flown: dict) -> Selection:
         for row in rows_of(ps)
     ]
     updates = [
-        TraceUpdate("member_drop", tuple(range(len(SERIES_COLUMNS) - 1)), "t_s", SERIES_COLUMNS[1:])
+        TraceUpdate(
+            "member_drop", tuple(range(len(SERIES_COLUMNS) - 1)), "t_s", SERIES_COLUMNS[1:]
+        ),
+        *trajectory_updates("member_trajectory"),
     ]
     return Selection(records, choices, ["scatter"], series, updates, "final Ps member")
 

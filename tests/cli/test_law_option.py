@@ -11,7 +11,7 @@ from typer.testing import CliRunner
 
 from harness.cli import app
 from harness.config.gains import PitchGains, save_gains
-from harness.flight.laws import load_gains
+from harness.flight.laws import LAWS, load_gains
 
 runner = CliRunner()
 FIXED = PitchGains.of("fixed-pid", {"kp": 0.044, "ki": 0.009, "kd": 0.02})
@@ -33,9 +33,7 @@ def test_an_unknown_law_is_a_user_error(tmp_path, command):
     result = runner.invoke(app, [*command, "--law", "lqr", "--out", str(tmp_path / "o")])
     assert result.exit_code == 2, result.output
     message = result.stderr.strip()
-    assert message == (
-        "error: unknown law 'lqr'; the laws are variable-pid, fixed-pid, indi, protected-pid"
-    )
+    assert message == f"error: unknown law 'lqr'; the laws are {', '.join(LAWS)}"
     assert not (tmp_path / "o").exists() or not any((tmp_path / "o").iterdir())
 
 

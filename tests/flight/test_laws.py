@@ -23,7 +23,8 @@ else:  # pragma: no cover
 
 
 def test_the_laws_and_their_genes():
-    assert list(LAWS) == ["variable-pid", "fixed-pid", "indi", "protected-pid"]  # paper's first
+    laws = ["variable-pid", "fixed-pid", "indi", "policy", "protected-pid"]
+    assert list(LAWS) == laws  # the paper's first
     assert LAWS["variable-pid"].genes == ("kp", "ki", "kd", "ka", "kb", "kc")
     assert LAWS["fixed-pid"].genes == ("kp", "ki", "kd")
     assert LAWS["fixed-pid"].units["kp"] == "deg elevator per deg"
@@ -34,6 +35,8 @@ def test_the_laws_and_their_genes():
 def test_bounds_come_from_each_laws_table(study):
     raw = tomllib.loads(default_study_path().read_text(encoding="utf-8"))["laws"]
     for name, law in LAWS.items():
+        if not law.genes:  # a policy: nothing to tune, no table needed
+            continue
         bounds = law.bounds(study)
         assert bounds == {g: tuple(raw[name][g]) for g in law.genes}
     assert LAWS["variable-pid"].bounds(study)["ka"] == (-0.03, 0.1)  # Table 1

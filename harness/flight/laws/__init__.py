@@ -109,6 +109,8 @@ def load_gains(path: str | Path | None = None, law: str | None = None) -> PitchG
     `law`, the file must hold that law's genes."""
     if law is not None:
         law_named(law)
+    if path is None and law is not None and not LAW_GENES[law]:
+        return PitchGains(law, ())  # a law without genes (a policy) needs no gains file
     if path is None:
         path = law_gains_path(law or DEFAULT_LAW)
         if not Path(path).is_file():

@@ -34,9 +34,13 @@
     const updates = data.updates.map((u) => {
       const div = byId(u.figure);
       const x = u.y.map(() => (series ? series[u.x] : []));
-      const y = u.y.map((column) => (series && series[column] ? series[column] : []));
-      return Plotly.restyle(div, { x: x, y: y }, u.traces)
-        .then(() => Plotly.relayout(div, { shapes: series ? series.shapes : [] }));
+      const column = (c) => (series && series[c] ? series[c] : []);
+      const patch = { x: x, y: u.y.map(column) };
+      if (u.z.length) patch.z = u.z.map(column);
+      if (u.color.length) patch["line.color"] = u.color.map(column);
+      const drawn = Plotly.restyle(div, patch, u.traces);
+      if (!u.shapes) return drawn;
+      return drawn.then(() => Plotly.relayout(div, { shapes: series ? series.shapes : [] }));
     });
     Promise.all(updates).then(() => { document.body.dataset.selected = key; });
   }
