@@ -10,8 +10,9 @@ first line names it (`Name`, `Type`, `Color`).
 
 The drop has no geographic place: the release point sits at the reference point REFERENCE
 (longitude, latitude deg), and north and east offsets (harness/flight/track.py) turn into
-degrees on a sphere of the WGS-84 equatorial radius (10 decimals: 1 cm). Only the free flight is written (t >= 0:
-the tethered hang does not move). Each side (a simulation, a flight log) is one object.
+degrees on a sphere of the WGS-84 equatorial radius (10 decimals: 1 cm). Only the free flight
+is written (t >= 0: the tethered hang does not move). Each side (a simulation, a flight log) is
+one object.
 """
 
 from __future__ import annotations

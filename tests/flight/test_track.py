@@ -8,8 +8,10 @@ from harness.flight.track import TRACK_COLUMNS, attitude_marks, track
 
 
 def _frame(t: np.ndarray, vn: np.ndarray, ve: np.ndarray) -> pd.DataFrame:
-    return pd.DataFrame({"t_s": t, "alt_m": 600.0 - 5.0 * t, "vn_mps": vn, "ve_mps": ve,
-                         "phi_deg": 0.0, "theta_deg": -90.0, "psi_deg": 90.0, "stage": 2.0})  # fmt: skip
+    columns = {"t_s": t, "alt_m": 600.0 - 5.0 * t, "vn_mps": vn, "ve_mps": ve}
+    return pd.DataFrame(
+        columns | {"phi_deg": 0.0, "theta_deg": -90.0, "psi_deg": 90.0, "stage": 2.0}
+    )
 
 
 def test_constant_and_linear_velocities_integrate_exactly() -> None:

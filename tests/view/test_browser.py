@@ -94,7 +94,7 @@ class Loaded:
 def test_drop_page(browser, runs, tmp_path):
     page = Loaded(browser, write_view(runs.drop, tmp_path / "drop.html").path)
     page.check_clean()
-    assert page.plots() == 1
+    assert page.plots() == 2  # the Fig. 16 panels, the 3-D path (tests/view/test_trajectory.py)
     assert page.traces("drop") == 8  # seven Fig. 16 panels and θc
     frame = pd.read_csv(runs.drop / "timeseries.csv")
     assert page.y("drop", 1) == pytest.approx(frame["ias_mps"].tolist())
@@ -105,7 +105,7 @@ def test_drop_page(browser, runs, tmp_path):
 def test_tune_page_selecting_a_member_shows_its_drop(browser, runs, tmp_path):
     page = Loaded(browser, write_view(runs.tune, tmp_path / "tune.html").path)
     page.check_clean()
-    assert page.plots() == 4  # parallel coordinates, scatter, drop panels, Fig. 7
+    assert page.plots() == 5  # parallel coordinates, scatter, drop panels, 3-D path, Fig. 7
     assert page.page.locator("#parcoords .parcoords").count() >= 1
     assert page.page.locator("#rp_counts .barlayer .trace").count() == 4
     ps = final_ps_of(read_history(runs.tune / "history.csv", LAWS["variable-pid"].genes))
@@ -127,7 +127,7 @@ def test_tune_page_selecting_a_member_shows_its_drop(browser, runs, tmp_path):
 def test_monte_carlo_page_selecting_a_sample_shows_its_trajectory(browser, runs, tmp_path):
     page = Loaded(browser, write_view(runs.monte_carlo, tmp_path / "mc.html").path)
     page.check_clean()
-    assert page.plots() == 2  # envelope, success map
+    assert page.plots() == 3  # envelope, success map, the selected sample's 3-D path
     samples = pd.read_csv(runs.monte_carlo / "samples.csv")
     assert page.page.locator("#success_map .scatterlayer .point").count() == len(samples)
     assert page.page.locator("#table9 tbody tr").count() == 5
@@ -147,7 +147,7 @@ def test_monte_carlo_page_selecting_a_sample_shows_its_trajectory(browser, runs,
 def test_replay_page(browser, runs, tmp_path):
     page = Loaded(browser, write_view(runs.replay, tmp_path / "replay.html").path)
     page.check_clean()
-    assert page.plots() == 1
+    assert page.plots() == 2  # the overlay, the 3-D paths
     assert page.traces("overlay") == 2 * 8 + 1  # log and sim on eight channels, θc
     comparison = pd.read_csv(runs.replay / "comparison.csv")
     assert page.page.locator("#table10 tbody tr").count() == len(comparison)
@@ -166,6 +166,6 @@ def test_study_index_links_each_sub_run_page(browser, runs, tmp_path):
     page.page.click("a[href='runs/monte-carlo-mems/view.html']")
     page.page.wait_for_selector("body[data-ready='1']")
     assert page.page.url.endswith("runs/monte-carlo-mems/view.html")
-    assert page.plots() == 2 and page.errors == []
+    assert page.plots() == 3 and page.errors == []
     assert all(url.startswith("file://") for url in page.requests)
     page.shot(tmp_path / "study.png")

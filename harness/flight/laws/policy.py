@@ -70,9 +70,7 @@ class PolicyLaw(ControlLaw):
         self._policy(study)
         return {}
 
-    def source(
-        self, gains: PitchGains, study: Study, period_s: float | None = None
-    ) -> AgentSource:  # type: ignore[override]
+    def source(self, gains: PitchGains, study: Study, period_s: float | None = None) -> AgentSource:  # type: ignore[override]
         s = self.section(study)
         return AgentSource(study, self._policy(study), s.from_release, s.throttle, period_s)
 
