@@ -24,7 +24,7 @@ import time
 import gymnasium
 import numpy as np
 
-from harness.flight.agent import OBSERVATION, sensed_of
+from harness.flight.agent import sensed_of
 from harness.flight.laws import law_named, load_gains
 from harness.flight.simulation import DropSetup, DropSimulator
 from harness.gym import ENV_ID
@@ -36,12 +36,13 @@ def recorded_actions(env: PullUpEnv) -> list[np.ndarray]:
     gains = load_gains(None)
     pid = law_named(gains.law).pitch_loop(gains, env.study)
     limit = env.study.servo.elevon_limit_deg
-    e, r = (OBSERVATION.index(k) for k in ("pitch_error_deg", "pitch_error_rate_dps"))
+    names = env.observation_names
+    e, r = (names.index(k) for k in ("pitch_error_deg", "pitch_error_rate_dps"))
     signals = law_named(gains.law).signals
     obs, _ = env.reset(seed=0)
     actions = []
     while True:
-        sensed = sensed_of(obs, OBSERVATION, signals)
+        sensed = sensed_of(obs, env.observation_names, signals)
         actions.append(np.array([pid.update(float(obs[e]), float(obs[r]), sensed) / limit]))
         obs, _, terminated, truncated, _ = env.step(actions[-1])
         if terminated or truncated:

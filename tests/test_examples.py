@@ -25,7 +25,6 @@ def test_the_quickstart_is_stored_without_outputs() -> None:
 
 def test_the_quickstart_runs_in_a_fresh_kernel(tmp_path: Path, monkeypatch) -> None:
     monkeypatch.setenv("PYTHONPATH", os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]))
-    monkeypatch.setenv("MPLBACKEND", "Agg")
     nb = nbformat.read(NOTEBOOK, as_version=4)
     client = nbclient.NotebookClient(
         nb, timeout=int(BUDGET_S), kernel_name="python3", resources={"metadata": {"path": tmp_path}}

@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING, Annotated
 import typer
 
 from harness.cli import app
-from harness.cli.common import WorkersOption, console, print_sources, user_errors
+from harness.cli.common import PolicyOption, WorkersOption, console, print_sources, user_errors
 from harness.cli.view import print_view_hint
 
 if TYPE_CHECKING:
@@ -173,16 +173,22 @@ def laws(
             "Monte Carlo instead of tuning.",
         ),
     ] = False,
+    policy: PolicyOption = None,
 ) -> None:
     """Tune each control law of the plan with the same budget and seeds, fly each run's chosen
     gains through the same Monte Carlo, and write OUT/REPORT.md: which law pulls up, by how
     much, where (Welch's t across seeds, Wilson intervals)? With --shipped: every law's
     shipped gains through one large Monte Carlo (Wilson, pairwise Fisher, Table 2 extremes,
-    success maps, where each loses). Killed and run again, it continues: finished sub-runs
-    are skipped, a tuning run resumes."""
+    success maps, where each loses); --policy module:function flies a policy beside them (law
+    policy, docs/gym.md). Killed and run again, it continues: finished sub-runs are skipped, a
+    tuning run resumes."""
     from harness.common.files import check_writable
     from harness.studies.laws_study import load_laws_plan
 
+    if policy is not None and not shipped:
+        from harness.studies.laws_study import PlanError
+
+        raise PlanError("--policy goes with --shipped: a policy has no genes to tune")
     the_plan = load_laws_plan(plan, quick=quick)
     out = out or Path("docs/reproduction/laws" if shipped else "docs/reproduction/laws-seeds")
     check_writable(out)
@@ -192,7 +198,9 @@ def laws(
             from harness.studies.laws_shipped import run_shipped_study
             from harness.studies.laws_shipped_report import write_shipped_report
 
-            study_run = run_shipped_study(the_plan, out, workers, bar, run=not report_only)
+            study_run = run_shipped_study(
+                the_plan, out, workers, bar, run=not report_only, policy=policy
+            )
         else:
             from harness.studies.laws_study import run_laws_study
 

@@ -90,13 +90,14 @@ class AgentSource(PullUpController):
         self.names = observation_names(signals)
         self._alt_at = signals.index("alt_m") if "alt_m" in signals else None
         self._alt0 = math.nan  # the first sensed altitude (m)
-        self.observation = np.zeros(len(self.names))
+        self._size = len(self.names)
+        self.observation = np.zeros(self._size)
         self.frame_commands = (0.0, 0.0, 0.0)
 
     def update(self, s: Sensed) -> tuple[float, float, float] | None:  # type: ignore[override]
         """The frame's commands before the agent's stage; from it on, the policy's (None
         without a policy: the loop's driver sends them)."""
-        commands = super().update(s)
+        commands = PullUpController.update(self, s)
         stage = self.machine.stage
         alt = self._alt_at
         if alt is not None and self._alt0 != self._alt0:  # NaN: the first sample
@@ -109,8 +110,10 @@ class AgentSource(PullUpController):
             cmd, error, rate = self.theta_cmd_deg, inputs.error_deg, inputs.error_rate_dps
         else:
             cmd, error, rate = s.theta_deg, 0.0, 0.0
-        lost = () if alt is None else (self._alt0 - s.extra[alt],)
-        self.observation = np.array((float(stage), cmd, error, rate, *lost, *s[:8], *s[8]))
+        head = (float(stage), cmd, error, rate)
+        if alt is not None:
+            head += (self._alt0 - s.extra[alt],)
+        self.observation = np.fromiter(head + s[:8] + s[8], float, self._size)
         if self.policy is None:
             return None
         return self.commands(self.policy(self.observation))

@@ -118,10 +118,11 @@ class PullUpEnv(gymnasium.Env):
             self._steps.close()
             self._end_diverged(ValueError("the agent's action is NaN"))
             return self._final_step()
-        maxima = self._advance(commands)
-        if maxima is None:
+        try:  # `_advance`, inline: the step's own cost is the benchmark's (scripts/bench_env.py)
+            az, vi, hd, alpha = self._steps.send(commands)  # finite: the loop checked them
+        except (StopIteration, ArithmeticError, ValueError) as exc:
+            self._ended(exc)
             return self._final_step()
-        az, vi, hd, alpha = maxima  # finite: the loop has checked every state it kept
         laz, lvi, lhd, lalpha = self._limits
         used = 0.25 * (az / laz + vi / lvi + hd / lhd + alpha / lalpha)
         reward, self._used = self._used - used, used
@@ -131,12 +132,18 @@ class PullUpEnv(gymnasium.Env):
         """Fly to the agent's next step; None when the drop ended (`result` set)."""
         try:
             return self._steps.send(commands)
-        except StopIteration as end:
-            self.result = self.simulator.finish(self.loop, end.value)
-        except (ArithmeticError, ValueError) as exc:  # as DropSimulator.run
-            self._end_diverged(exc)
-        self._steps = None
+        except (StopIteration, ArithmeticError, ValueError) as exc:
+            self._ended(exc)
         return None
+
+    def _ended(self, exc: Exception) -> None:
+        """The drop's end: its result (StopIteration carries the loop's reason), or the failed
+        result of numerical trouble in the loop, as `DropSimulator.run` makes it."""
+        if isinstance(exc, StopIteration):
+            self.result = self.simulator.finish(self.loop, exc.value)
+        else:
+            self.result = self.simulator.diverged(self.setup, exc)
+        self._steps = None
 
     def _end_diverged(self, exc: Exception) -> None:
         self.result = self.simulator.diverged(self.setup, exc)

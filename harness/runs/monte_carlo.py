@@ -21,6 +21,7 @@ from harness.config.noise_mode import NoiseMode
 from harness.config.study import Study, load_study, record_study
 from harness.flight.controller import Stage
 from harness.flight.laws import check_gains, load_gains
+from harness.flight.laws.policy import with_policy
 from harness.flight.plots import DROP_PANELS, Trace, drop_figure
 from harness.flight.simulation import RECORD_COLUMNS, DropResult
 from harness.flight.timeseries import TimeSeries
@@ -303,6 +304,7 @@ class MonteCarloJob:
     law: str | None = None  # the control law (None: the gains file's, else the paper's)
     aircraft: Path | None = None  # fly this aircraft folder instead of the study's
     calibration: Path | None = None  # draw its factors instead of the paper's +-20 % aero
+    policy: str | None = None  # law policy's callable, module:function (flight/laws/policy.py)
 
 
 @dataclass
@@ -323,10 +325,11 @@ def load_inputs(
     gains_path: Path | None,
     law: str | None = None,
     aircraft: Path | None = None,
+    policy: str | None = None,
 ) -> tuple[Study, PitchGains]:
-    """The study (flying `aircraft` when given) and the gains of `law` (checked against the
-    law's bounds in the study)."""
-    study = load_study(study_path, aircraft)
+    """The study (flying `aircraft` when given, carrying `policy` as law policy's callable)
+    and the gains of `law` (checked against the law's bounds in the study)."""
+    study = with_policy(load_study(study_path, aircraft), policy)
     gains = load_gains(gains_path, law)
     check_gains(study, gains)
     return study, gains
@@ -340,7 +343,7 @@ def run_monte_carlo(
     """Load the job's study and gains, draw and fly its samples; `on_start(total)` once, then
     `on_done(k)` per chunk."""
     started = time.perf_counter()
-    study, gains = load_inputs(job.study_path, job.gains_path, job.law, job.aircraft)
+    study, gains = load_inputs(job.study_path, job.gains_path, job.law, job.aircraft, job.policy)
     return fly_monte_carlo(study, gains, job, on_start, on_done, started)
 
 

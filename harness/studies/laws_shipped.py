@@ -31,6 +31,7 @@ from harness.common.files import write_json_atomic
 from harness.common.paths import data_dir
 from harness.config.gains import INFO_KEYS
 from harness.flight.laws import DEFAULT_LAW
+from harness.flight.laws.policy import NAME, policy_file
 from harness.runs.monte_carlo import MonteCarloJob, run_monte_carlo, write_outputs
 from harness.studies.laws_study import LawsPlan
 from harness.studies.reproduction import DONE, RUNS_DIR, NoProgress, Progress, read_done, shown
@@ -61,6 +62,7 @@ class ShippedSet:
 
     law: str
     variant: str
+    policy: str | None = None  # law policy's callable (`study laws --shipped --policy`)
 
     @property
     def name(self) -> str:
@@ -68,6 +70,10 @@ class ShippedSet:
 
     @property
     def gains(self) -> Path:
+        """The gains file; a policy's own source file (it has no gains: a changed policy
+        flies again)."""
+        if self.policy is not None:
+            return policy_file(self.policy)
         return shipped_gains_path(self.law, self.variant)
 
     def study(self, plan: LawsPlan) -> Path:
@@ -85,6 +91,12 @@ class ShippedSet:
         }
 
     def command(self, plan: LawsPlan, folder: Path) -> str:
+        if self.policy is not None:
+            return (
+                f"pullup-jsb monte-carlo --study {shown(self.study(plan))} --law policy "
+                f"--policy {self.policy} --runs {plan.shipped_runs} --seed {plan.mc_seed} "
+                f"--noise {plan.mc_noise.value} --out {shown(folder)}"
+            )
         return (
             f"pullup-jsb monte-carlo --study {shown(self.study(plan))} --law {self.law} "
             f"--gains {shown(self.gains)} --runs {plan.shipped_runs} --seed {plan.mc_seed} "
@@ -92,10 +104,15 @@ class ShippedSet:
         )
 
 
-def shipped_sets(plan: LawsPlan) -> list[ShippedSet]:
-    """Variant by variant, every law (the paper's first)."""
+def shipped_sets(plan: LawsPlan, policy: str | None = None) -> list[ShippedSet]:
+    """Variant by variant, every law (the paper's first); with `policy`, law policy flying it
+    beside the laws of the paper variant (the study's stage logic)."""
     laws = (DEFAULT_LAW, *(law for law in plan.laws if law != DEFAULT_LAW))
-    return [ShippedSet(law, v) for v in VARIANTS for law in laws if law in plan.laws]
+    sets = [ShippedSet(law, v) for v in VARIANTS for law in laws if law in plan.laws]
+    if policy is not None:
+        paper = len([s for s in sets if s.variant == "paper"])
+        sets.insert(paper, ShippedSet(NAME, "paper", policy))
+    return sets
 
 
 @dataclass
@@ -109,6 +126,7 @@ class ShippedRun:
     skipped: list[str]
     missing: list[str]
     wall_s: float
+    policy: str | None = None  # law policy's callable flown beside the laws
 
     def folder(self, name: str) -> Path:
         return self.out / RUNS_DIR / name
@@ -117,9 +135,10 @@ class ShippedRun:
 def fly_set(sub: ShippedSet, plan: LawsPlan, folder: Path, workers: int | None) -> dict:
     """Fly one set's Monte Carlo, write its outputs and its done marker."""
     started = time.perf_counter()
+    gains = None if sub.policy is not None else sub.gains
     job = MonteCarloJob(
-        sub.study(plan), sub.gains, plan.shipped_runs, plan.mc_seed, plan.mc_noise, workers,
-        law=sub.law,
+        sub.study(plan), gains, plan.shipped_runs, plan.mc_seed, plan.mc_noise, workers,
+        law=sub.law, policy=sub.policy,
     )  # fmt: skip
     result = run_monte_carlo(job)
     folder.mkdir(parents=True, exist_ok=True)
@@ -137,13 +156,14 @@ def run_shipped_study(
     workers: int | None = None,
     progress: Progress | None = None,
     run: bool = True,
+    policy: str | None = None,
 ) -> ShippedRun:
     """Fly every set whose gains file exists and that has not finished (none with `run`
-    False: only read the finished ones)."""
+    False: only read the finished ones); `policy` adds law policy flying it."""
     progress = progress or NoProgress()
     started = time.perf_counter()
-    result = ShippedRun(plan, Path(out), {}, [], [], 0.0)
-    subs = shipped_sets(plan)
+    result = ShippedRun(plan, Path(out), {}, [], [], 0.0, policy)
+    subs = shipped_sets(plan, policy)
     book = SubRunBook(result.markers, result.skipped, progress, len(subs))
     for index, sub in enumerate(subs):
         if not sub.gains.is_file():

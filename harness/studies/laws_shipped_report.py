@@ -39,7 +39,7 @@ VARIANT_TITLES = {
 def samples(study_run: ShippedRun) -> pd.DataFrame:
     """Every finished set's samples.csv, with law, variant and the signed wind."""
     frames = []
-    for sub in shipped_sets(study_run.plan):
+    for sub in shipped_sets(study_run.plan, study_run.policy):
         if sub.name in study_run.markers:
             frame = pd.read_csv(study_run.folder(sub.name) / "samples.csv")
             frames.append(frame.assign(law=sub.law, variant=sub.variant, seed="pooled"))
@@ -50,6 +50,8 @@ def samples(study_run: ShippedRun) -> pd.DataFrame:
 
 
 def _tuning(sub: ShippedSet) -> dict[str, str]:
+    if sub.policy is not None:
+        return {"source": f"policy {sub.policy}", "comment": "a Python policy: not tuned here"}
     raw = json.loads(sub.gains.read_text(encoding="utf-8"))
     return {"source": str(raw.get("source", "")), "comment": str(raw.get("comment", ""))}
 
@@ -58,7 +60,7 @@ def success_table(study_run: ShippedRun, mc: pd.DataFrame) -> pd.DataFrame:
     """Per set: successes, runs, rate, Wilson interval, the Table 2 extremes of the successful
     runs, whether they lie inside Table 2, and the tuning command."""
     rows = []
-    for sub in shipped_sets(study_run.plan):
+    for sub in shipped_sets(study_run.plan, study_run.policy):
         if sub.name not in study_run.markers:
             continue
         summary = json.loads((study_run.folder(sub.name) / "summary.json").read_text("utf-8"))
@@ -203,7 +205,7 @@ def _variant_lines(study_run: ShippedRun, variant: str, success, fisher, mc) -> 
     flown = mc[mc["variant"] == variant]["index"].nunique()
     where_lost = f" (table `no_law_passes_{variant}.csv`)." if len(lost) else "."
     lines += ["", f"Samples no law passes: {len(lost)} of {flown}{where_lost}", ""]
-    for sub in shipped_sets(study_run.plan):
+    for sub in shipped_sets(study_run.plan, study_run.policy):
         if sub.variant == variant and sub.name in study_run.markers:
             lines += [f"![success map {sub.law}](success_map_{sub.law}-{variant}.png)", ""]
     return lines
@@ -222,7 +224,7 @@ def write_shipped_report(study_run: ShippedRun) -> Path:
         if len(mc) and (mc["variant"] == variant).any():
             write_csv_atomic(out / f"no_law_passes_{variant}.csv", no_law_passes(mc, variant))
             write_csv_atomic(out / f"mc_wind_{variant}.csv", wind_bins(mc, variant))
-    for sub in shipped_sets(plan):
+    for sub in shipped_sets(plan, study_run.policy):
         if sub.name in study_run.markers:
             shutil.copyfile(study_run.folder(sub.name) / "success_map.png",
                             out / f"success_map_{sub.law}-{sub.variant}.png")  # fmt: skip

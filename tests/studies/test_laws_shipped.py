@@ -79,3 +79,24 @@ def test_the_report_s_numbers_are_the_samples(shipped):
     if best:
         assert f"{best['hd_max_m']:.2f}" in text
     assert not math.isnan(pd.read_csv(report.parent / "mc_success.csv")["rate"].iloc[0])
+
+
+def test_a_policy_flies_beside_the_laws_on_their_samples(tmp_path, monkeypatch):
+    """`--shipped --policy`: the paper's PID written as a policy (examples/pid_policy.py) flies
+    the paper variant's samples exactly as the law does; the report names it."""
+    from pathlib import Path
+
+    policy = f"{Path(__file__).resolve().parents[2] / 'examples' / 'pid_policy.py'}:policy"
+    default = data_dir() / "gains" / "default.json"
+    monkeypatch.setattr(
+        laws_shipped, "shipped_gains_path",
+        lambda law, variant: default if (law, variant) == ("variable-pid", "paper")
+        else tmp_path / "none.json",
+    )  # fmt: skip
+    plan = load_laws_plan(_plan(tmp_path))
+    run = run_shipped_study(plan, tmp_path / "out", workers=1, policy=policy)
+    assert sorted(run.markers) == ["mc-policy-paper", "mc-variable-pid-paper"]
+    law, pol = (pd.read_csv(run.folder(n) / "samples.csv") for n in sorted(run.markers)[::-1])
+    assert law.equals(pol)
+    text = write_shipped_report(run).read_text(encoding="utf-8")
+    assert "**policy**" in text and f"policy {policy}" in text

@@ -119,6 +119,15 @@ def load_policy(ref: str) -> Policy:
     return _LOADED[ref]
 
 
+def policy_file(ref: str) -> Path:
+    """The source file of a policy reference: the .py file, or the imported module's file."""
+    load_policy(ref)
+    where = ref.rpartition(":")[0]
+    if where.endswith(".py"):
+        return Path(where)
+    return Path(getattr(sys.modules[where], "__file__", "") or where)
+
+
 def _load(ref: str) -> Policy:
     where, sep, attr = ref.rpartition(":")
     if not sep or not where or not attr:
