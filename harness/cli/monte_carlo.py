@@ -73,7 +73,7 @@ def monte_carlo(
     force: ForceOption = False,
     acmi: AcmiOption = None,
     mc_index: Annotated[
-        int | None, typer.Option(help="--acmi: the sample to write (re-flown recorded).")
+        int | None, typer.Option(help="--acmi: the sample whose recorded trace to write.")
     ] = None,
 ) -> None:
     """Fly N drops with every factor of the paper's §4.2 drawn at random (parameter spread, wind,

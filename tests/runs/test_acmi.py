@@ -77,3 +77,15 @@ def test_run_drop_and_replay_write_one_object_per_side(tmp_path: Path) -> None:
     api.replay(tmp_path / "drop" / "timeseries.csv", acmi=tmp_path / "replay.acmi")
     _, _, objects = parse((tmp_path / "replay.acmi").read_text())
     assert {o[1] for o in objects} == {"101", "102"}
+
+
+def test_monte_carlo_writes_the_named_samples_trace(tmp_path: Path) -> None:
+    mc = api.monte_carlo(runs=2, seed=3, workers=1, acmi=tmp_path / "s1.acmi", mc_index=1)
+    _, globals_, objects = parse((tmp_path / "s1.acmi").read_text())
+    assert globals_["Title"] == "Monte Carlo seed 3 sample 1"
+    lowest = min(o[2][2] for o in objects)
+    assert 620.0 - lowest == pytest.approx(mc.samples["hd_max_m"].iloc[1], abs=0.5)
+    with pytest.raises(UserError, match="go together"):
+        api.monte_carlo(runs=2, workers=1, acmi=tmp_path / "x.acmi")
+    with pytest.raises(UserError, match="is not a sample of the 2 runs"):
+        api.monte_carlo(runs=2, workers=1, acmi=tmp_path / "x.acmi", mc_index=2)
