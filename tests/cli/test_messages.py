@@ -78,9 +78,10 @@ def test_help_text_keeps_its_brackets() -> None:
     assert "[quick]" in help_text
 
 
-def test_readme_says_what_tunes_exit_1_means() -> None:
-    readme = (REPO / "README.md").read_text(encoding="utf-8")
-    assert "1 when no individual of the run passed its nominal drop" in readme
+def test_the_docs_say_what_tunes_exit_1_means() -> None:
+    for page in ("README.md", "docs/tuning.md"):
+        text = " ".join((REPO / page).read_text(encoding="utf-8").split())
+        assert "Exit 1 when no individual passed its nominal drop" in text, page
 
 
 def _checkpoint(folder: Path, **config: object) -> Path:
