@@ -108,6 +108,18 @@ class Drop:
     gains: PitchGains
     result: DropResult
     paths: tuple[Path, ...] = ()
+    inputs: dict[str, object] = field(default_factory=dict)
+    conditions: str = ""
+
+    @property
+    def summary(self) -> dict[str, object]:
+        """summary.json's object, the `run-drop --json` one: metrics, law, gains and every
+        input the drop was flown with (`inputs`)."""
+        return self.result.summary() | {
+            "law": self.gains.law,
+            "gains": self.gains.as_dict(),
+            "inputs": self.inputs,
+        }
 
     @property
     def timeseries(self) -> pd.DataFrame:
@@ -158,11 +170,10 @@ def fly(
         if mc_seed is None or mc_index is None:
             raise MonteCarloError("mc_seed and mc_index go together: give both or neither")
         ref = SampleRef(mc_seed, mc_index, NoiseMode(mc_noise))
-        case = f"Monte Carlo seed {mc_seed} sample {mc_index}"
     _check_acmi(acmi, force)
     with _output(out, "run-drop", force) as stage:
         outcome = fly_drop(the_study, the_gains, case, setup, ref)
-        title = f"pull-up drop, {case} case"
+        title = f"pull-up drop: {outcome.conditions()}"
         paths = _final(stage, lambda d: write_drop_outputs(outcome, d, title=title, plot=plot))
     result = outcome.result
     if acmi is not None:
@@ -171,8 +182,9 @@ def fly(
     metrics = {k: v for k, v in summary.items() if k not in ("success", "reason")}
     stage_times = dict(result.metrics.stage_times_s)
     return Drop(
-        result.success, result.reason, metrics, stage_times, the_study, the_gains, result, paths
-    )
+        result.success, result.reason, metrics, stage_times, the_study, the_gains, result, paths,
+        outcome.inputs(), outcome.conditions(),
+    )  # fmt: skip
 
 
 @contextmanager

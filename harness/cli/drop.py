@@ -28,7 +28,6 @@ if TYPE_CHECKING:  # the library is imported by the command itself, when it runs
     from rich.table import Table
 
     from harness.api import Drop
-    from harness.runs.samples import SampleRef
 
 
 class WindFrom(str, Enum):
@@ -85,18 +84,19 @@ def run_drop(
         turbulence_mps=turbulence,
         seed=seed,
     )
-    mc = _sample_ref(mc_seed, mc_index, mc_noise)
-    if mc is not None:
-        case = f"Monte Carlo seed {mc.seed} sample {mc.index}"
+    if (mc_seed is None) != (mc_index is None):
+        from harness.runs.samples import MonteCarloError
+
+        raise MonteCarloError("--mc-seed and --mc-index go together: give both or neither")
     drop = fly(study, gains, law=law, case=case, setup=setup, mc_seed=mc_seed, mc_index=mc_index,
                mc_noise=mc_noise.value, aircraft=aircraft, out=out, force=force, plot=plot,
                acmi=acmi, policy=policy)  # fmt: skip
     if as_json:
-        typer.echo(json.dumps(drop.result.summary()))
+        typer.echo(json.dumps(drop.summary))
         print_sources(drop.study, stderr=True)  # stdout holds the JSON object alone
     else:
         print_sources(drop.study)
-        console().print(metrics_table(drop, case))
+        console().print(metrics_table(drop))
         for path in drop.paths:
             console().print(f"wrote {path}")
         print_view_hint(out)
@@ -104,21 +104,13 @@ def run_drop(
         raise typer.Exit(1)
 
 
-def _sample_ref(seed: int | None, index: int | None, noise: NoiseMode) -> "SampleRef | None":
-    from harness.runs.samples import MonteCarloError, SampleRef
-
-    if seed is None and index is None:
-        return None
-    if seed is None or index is None:
-        raise MonteCarloError("--mc-seed and --mc-index go together: give both or neither")
-    return SampleRef(seed, index, noise)
-
-
-def metrics_table(drop: "Drop", case: str) -> "Table":
-    """The drop's metrics beside the success limits, and its stage entry times."""
+def metrics_table(drop: "Drop") -> "Table":
+    """The drop's metrics beside the success limits, and its stage entry times, titled with
+    the conditions it was flown in."""
     s, limits = drop.result.summary(), drop.study.success
     verdict = "[green]success[/]" if drop.success else f"[red]failed[/]: {s['reason']}"
-    table = titled_table(f"drop, {case} case: {verdict}", ("metric", "value", "limit", "at t (s)"))
+    columns = ("metric", "value", "limit", "at t (s)")
+    table = titled_table(f"drop, {drop.conditions}: {verdict}", columns)
     rows = (
         ("a_z,max (m/s²)", "az_max_mps2", limits.az_max_mps2, "t_az_max_s"),
         ("V_I,max (m/s)", "vi_max_mps", limits.vi_max_mps, "t_vi_max_s"),

@@ -11,6 +11,7 @@ from harness.common.files import (
     write_rows_csv_atomic,
     write_text_atomic,
 )
+from harness.config.digest import study_digest
 from harness.config.gains import PitchGains
 from harness.config.study import Study, load_study, record_study
 from harness.flight.laws import check_gains, load_gains
@@ -45,11 +46,59 @@ class DropJob:
 
 @dataclass
 class DropOutcome:
-    """A flown `run-drop` job: the loaded study and gains, and the result."""
+    """A flown `run-drop` job: the loaded study and gains, the result, the setup flown (the
+    case's factor, or the Monte Carlo sample's draws, applied), the case and the sample."""
 
     study: Study
     gains: PitchGains
     result: DropResult
+    setup: DropSetup = field(default_factory=DropSetup)
+    case: str = "nominal"
+    mc_sample: SampleRef | None = None
+
+    def inputs(self) -> dict[str, object]:
+        """Everything the drop was flown with, as flown (a default resolved to the study's
+        value): summary.json's `inputs`, so that a run folder says what made it."""
+        setup, release, mc = self.setup, self.study.release, self.mc_sample
+        hang = release.hang_time_s if setup.hang_time_s is None else setup.hang_time_s
+        return {
+            "case": self.case if mc is None else "monte-carlo sample",
+            "factor": setup.factor,
+            "monte_carlo": None if mc is None else {
+                "seed": mc.seed, "index": mc.index, "noise": mc.noise.value
+            },
+            "release_alt_m": release.altitude_m if setup.release_alt_m is None
+            else setup.release_alt_m,
+            "hang_time_s": hang,
+            "wind_speed_mps": setup.wind_speed_mps,
+            "wind_from": setup.wind_from if setup.wind_from_deg is None
+            else f"{setup.wind_from_deg:g} deg",
+            "turbulence_mps": setup.turbulence_mps,
+            "turbulence_start_s": setup.turbulence_start_s,
+            "seed": setup.seed,
+            "law": self.gains.law,
+            "gains": self.gains.as_dict(),
+            "study": self.study.source,
+            "study_sha256": study_digest(self.study),
+            "aircraft": self.study.aircraft.name,
+        }  # fmt: skip
+
+    def conditions(self) -> str:
+        """The conditions in a few words, for figure titles: the case (or the Monte Carlo
+        sample), wind, turbulence, seed, hang time and release altitude, and the law."""
+        i = self.inputs()
+        mc = i["monte_carlo"]
+        where = (f"Monte Carlo seed {mc['seed']} sample {mc['index']}" if mc  # type: ignore[index]
+                 else f"{i['case']} case")  # fmt: skip
+        parts = [where]
+        if i["wind_speed_mps"]:
+            side = {"head": "ahead", "tail": "behind"}.get(str(i["wind_from"]), i["wind_from"])
+            parts.append(f"wind {i['wind_speed_mps']:g} m/s from {side}")
+        if i["turbulence_mps"]:
+            parts.append(f"turbulence {i['turbulence_mps']:g} m/s")
+        parts += [f"seed {i['seed']}", f"hang {i['hang_time_s']:g} s",
+                  f"release {i['release_alt_m']:g} m", f"law {i['law']}"]  # fmt: skip
+        return ", ".join(parts)
 
 
 def run_drop_job(job: DropJob) -> DropOutcome:
@@ -77,7 +126,7 @@ def fly_drop(
         check_setup(study, setup)
         setup = replace(setup, factor=case_factor(study, case))
     result = DropSimulator(study).run(gains, setup, record=True)
-    return DropOutcome(study, gains, result)
+    return DropOutcome(study, gains, result, setup, case, mc_sample)
 
 
 def timeseries_metadata(outcome: DropOutcome) -> LogMetadata:
@@ -96,12 +145,24 @@ def timeseries_metadata(outcome: DropOutcome) -> LogMetadata:
     )
 
 
+def drop_summary(outcome: DropOutcome) -> dict[str, object]:
+    """summary.json, and the `run-drop --json` object: the metrics, the law and its gains, and
+    every input the drop was flown with (`inputs`)."""
+    gains = outcome.gains
+    return outcome.result.summary() | {
+        "law": gains.law,
+        "gains": gains.as_dict(),
+        "inputs": outcome.inputs(),
+    }
+
+
 def write_drop_outputs(
-    outcome: DropOutcome, out: Path, title: str, plot: bool = True
+    outcome: DropOutcome, out: Path, title: str | None = None, plot: bool = True
 ) -> list[Path]:
     """Write timeseries.csv (with its flight-log sidecar timeseries.meta.json), summary.json,
-    study.resolved.toml and, with `plot`, drop.png into `out`; return their paths. (Only the
-    figure needs pandas and matplotlib: each is imported when it is drawn.)"""
+    study.resolved.toml and, with `plot`, drop.png into `out`; return their paths. The figure's
+    title is `title`, by default the drop's conditions. (Only the figure needs pandas and
+    matplotlib: each is imported when it is drawn.)"""
     output_dir(out)
     series = outcome.result.series
     assert series is not None
@@ -109,15 +170,13 @@ def write_drop_outputs(
     write_rows_csv_atomic(paths[0], TIMESERIES_COLUMNS, series.select(TIMESERIES_COLUMNS))
     paths.insert(1, sidecar_path(paths[0]))
     write_text_atomic(paths[1], timeseries_metadata(outcome).to_json() + "\n")
-    gains = outcome.gains
-    write_json_atomic(
-        paths[2], outcome.result.summary() | {"law": gains.law, "gains": gains.as_dict()}
-    )
+    write_json_atomic(paths[2], drop_summary(outcome))
     paths.append(record_study(out, outcome.study))
     if plot:
         from harness.common.figures import save_figure
         from harness.flight.plots import Trace, drop_figure
 
         paths.append(out / "drop.png")
+        title = title or f"pull-up drop: {outcome.conditions()}"
         save_figure(drop_figure([Trace(series.frame)], title=title), paths[-1])
     return paths

@@ -16,6 +16,7 @@ import pandas as pd
 
 from harness.common.figures import save_figure
 from harness.common.files import write_csv_atomic, write_json_atomic, write_rows_csv_atomic
+from harness.config.digest import study_digest
 from harness.config.gains import PitchGains
 from harness.config.noise_mode import NoiseMode
 from harness.config.study import Study, load_study, record_study
@@ -392,12 +393,15 @@ def write_outputs(result: MonteCarloResult, out: Path) -> list[Path]:
         result.summary.as_dict()
         | {"seed": job.seed, "noise": job.noise.value, "noise_sd": noise_sd(result.outcomes),
            "wall_s": result.wall_s, "study": result.study.source,
-           "law": result.gains.law, "gains": result.gains.as_dict()},
+           "study_sha256": study_digest(result.study), "aircraft": result.study.aircraft.name,
+           "law": result.gains.law, "gains": result.gains.as_dict(),
+           "gains_file": None if job.gains_path is None else str(job.gains_path)},
     )  # fmt: skip
     s = result.summary
+    gains = "shipped gains" if job.gains_path is None else f"gains {Path(job.gains_path).name}"
     title = (
         f"Monte Carlo envelope: {s.runs} runs, seed {job.seed}, noise {job.noise.value}, "
-        f"{s.successes} successful"
+        f"{gains}, study {Path(result.study.source).name}, {s.successes} successful"
     )
     save_figure(envelope_figure(result.outcomes, title), paths[2])
     map_title = title.replace("envelope", "success map")

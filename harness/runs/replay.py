@@ -20,7 +20,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -36,6 +36,7 @@ from harness.common.files import (
     write_csv_atomic,
     write_json_atomic,
 )
+from harness.config.digest import study_digest
 from harness.config.gains import PitchGains
 from harness.config.study import (
     ReleaseConfig,
@@ -445,6 +446,14 @@ class Replay:
     rows: list[MetricRow]
     fit: pd.DataFrame
     study: Study
+    inputs: dict[str, object] = field(default_factory=dict)
+
+    def conditions(self) -> str:
+        """The replay's conditions in a few words, for figure titles."""
+        i = self.inputs
+        loop = "closed loop, law " + str(i.get("law")) if self.mode == "closed" else "open loop"
+        wind = f"wind {i.get('wind_speed_mps', 0):g} m/s from {i.get('wind_from_deg', 0):g}°"
+        return f"{loop}, {wind}"
 
 
 def replay(
@@ -462,7 +471,19 @@ def replay(
     sim = sim_flight(result, logged.end_s)
     name = name or log.metadata.source_file or "flight log"
     rows, fit = table10(sim, logged), fit_statistics(sim, logged)
-    return Replay(mode, name, sim, logged, result, rows, fit, study)
+    inputs = {
+        "log": name,
+        "log_format": log.metadata.source_format,
+        "mode": mode,
+        "law": gains.law,
+        "gains": gains.as_dict() if mode == "closed" else None,  # open mode flies the log's
+        "wind_speed_mps": wind.speed_mps,
+        "wind_from_deg": wind.from_deg,
+        "study": study.source,
+        "study_sha256": study_digest(study),
+        "aircraft": study.aircraft.name,
+    }
+    return Replay(mode, name, sim, logged, result, rows, fit, study, inputs)
 
 
 def overlay_figure(rp: Replay):
@@ -472,7 +493,8 @@ def overlay_figure(rp: Replay):
         Trace(rp.log.frame, "flight log", "C3", alpha=0.55, linewidth=2.8, show_command=False),
         Trace(rp.sim.frame, f"simulation, {what}", "C0"),
     ]
-    fig = drop_figure(traces, title=f"replay of {rp.name}: simulation from the log's release")
+    title = f"replay of {rp.name}: simulation from the log's release ({rp.conditions()})"
+    fig = drop_figure(traces, title=title)
     for ax in fig.axes[: len(DROP_PANELS)]:
         for stage, t in rp.log.stage_times.items():
             if stage > int(Stage.PULLUP_PREPARATION):
@@ -510,6 +532,6 @@ def write_outputs(rp: Replay, out: Path) -> list[Path]:
     write_json_atomic(paths[5], {
         "name": rp.name, "mode": rp.mode, "end_s": rp.log.end_s,
         "stage_times_sim_s": rp.sim.stage_times, "stage_times_log_s": rp.log.stage_times,
-        "success": rp.result.success, "reason": rp.result.reason,
+        "success": rp.result.success, "reason": rp.result.reason, "inputs": rp.inputs,
     })  # fmt: skip
     return [*paths, record_study(out, rp.study)]

@@ -368,6 +368,10 @@ def test_monte_carlo_command_and_run_drop_reflies_a_sample_exactly(tmp_path):
     )  # fmt: skip
     assert flown.exit_code in (0, 1), flown.output
     metrics = json.loads(flown.stdout)  # stdout is the JSON object alone (sources: stderr)
+    inputs = metrics.pop("inputs")
+    assert inputs["monte_carlo"] == {"seed": 9, "index": 2, "noise": "mems"}
+    assert inputs["wind_speed_mps"] == float(table.iloc[2]["wind_mps"])
+    metrics.pop("law"), metrics.pop("gains")
     row = table.iloc[2]
     for key, value in metrics.items():
         if key == "success":
@@ -382,8 +386,8 @@ def test_monte_carlo_command_and_run_drop_reflies_a_sample_exactly(tmp_path):
     ("args", "words"),
     [
         (["monte-carlo", "--seed", "-1"], "seed -1 must lie in [0, 2147483646]"),
-        (["monte-carlo", "-n", "0"], "at least 1"),
-        (["monte-carlo", "--workers", "0"], "--workers must be at least 1"),
+        (["monte-carlo", "-n", "0"], "must lie in [1, 100000], not 0"),
+        (["monte-carlo", "--workers", "0"], "--workers must lie in [1, 256], not 0"),
         (["run-drop", "--mc-index", "3"], "--mc-seed and --mc-index go together"),
     ],
 )
