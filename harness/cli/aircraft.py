@@ -56,8 +56,11 @@ def check(
     study: StudyOption = None,
 ) -> None:
     """Validate every XML file of an aircraft folder; exit 1 when anything is wrong."""
+    from harness.common.extras import require_extra
     from harness.model.aircraft_check import check_aircraft
 
+    if schema is not None:
+        require_extra("schema", "aircraft check --schema")
     report = check_aircraft(_folder(path, study)[1], schema)
     for finding in report.findings:
         console().print(str(finding), highlight=False, markup=False)
@@ -159,6 +162,9 @@ def new(
     AVL, APC propeller, database motor) and a starter study from the paper's."""
     import datetime
 
+    from harness.common.extras import require_extra
+
+    require_extra("aerogen", "aircraft new")
     from harness.common.files import staged_output, write_text_atomic
     from harness.config.study import load_study
     from harness.model.generate.folder import (

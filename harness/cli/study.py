@@ -133,6 +133,9 @@ def priority(
     (rp = 1 share, Fig. 7; hypervolume) and the variants C-F of Table 7 with a control (Table 8)
     — and write OUT/REPORT.md with Welch's t of every difference. Killed and run again, it
     continues: finished sub-runs are skipped, a tuning run resumes."""
+    from harness.common.extras import require_extra
+
+    require_extra("study", "study priority")  # its report's hypervolume, after hours of runs
     from harness.studies.priority_report import write_priority_report
     from harness.studies.priority_study import load_priority_plan, run_priority_study
 

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
+from harness.common.extras import require_extra
 from harness.logs import convert
 from harness.logs.assemble import DEFAULT_RATE_HZ, Channel, assemble, channel, commands
 from harness.logs.mapping import ARDUPILOT_AETR, ARDUPILOT_RCOU, SurfaceMapping
@@ -20,12 +21,9 @@ Messages = dict[str, dict[str, np.ndarray]]
 
 
 def _reader(path: Path):  # -> pymavlink.DFReader.DFReader_binary
-    try:
-        from pymavlink import DFReader
-    except ImportError as exc:
-        raise LogError(
-            "reading DataFlash files needs pymavlink: pip install 'pullup-jsb[logs]'"
-        ) from exc
+    require_extra("logs", "reading DataFlash files", ("pymavlink",))
+    from pymavlink import DFReader
+
     with path.open("rb") as fh:
         head = fh.read(len(MAGIC))
     if len(head) < len(MAGIC):

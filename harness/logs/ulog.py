@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from harness.common.extras import require_extra
 from harness.logs import convert
 from harness.logs.assemble import DEFAULT_RATE_HZ, Channel, assemble, channel, commands
 from harness.logs.mapping import PX4_ACTUATOR_CONTROLS, PX4_TORQUE_SETPOINT, SurfaceMapping
@@ -22,11 +23,10 @@ Topics = dict[str, dict[str, np.ndarray]]
 
 def _load(path: Path) -> Topics:
     """Parse with pyulog; first instance of every topic, as {topic: {field: array}}."""
-    try:
-        from pyulog import ULog
-        from pyulog.exceptions import ULogException
-    except ImportError as exc:
-        raise LogError("reading ULog files needs pyulog: pip install 'pullup-jsb[logs]'") from exc
+    require_extra("logs", "reading ULog files", ("pyulog",))
+    from pyulog import ULog
+    from pyulog.exceptions import ULogException
+
     if path.stat().st_size < HEADER_BYTES:
         raise LogError(f"the ULog file {path.name} is truncated: it is shorter than its header.")
     try:

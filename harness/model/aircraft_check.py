@@ -25,6 +25,7 @@ from defusedxml import DefusedXmlException
 from defusedxml.ElementTree import DefusedXMLParser
 
 from harness.common.errors import UserError
+from harness.common.extras import require_extra
 from harness.model.interface import check_interface
 from harness.model.jsbsim_adapter import (  # the adapter also silences the JSBSim banner
     jsbsim_logger,
@@ -90,6 +91,17 @@ def parse(path: Path) -> Element:
     parser = _LineParser(forbid_dtd=True)
     parser.feed(path.read_bytes())
     return parser.close()
+
+
+def parse_or_refuse(path: Path, error: type[Exception]) -> Element:
+    """`parse`, a file that is not well-formed (empty, cut short) or declares a DTD or
+    entities (refused unread) raising `error` with one sentence naming the file and line."""
+    try:
+        return parse(path)
+    except (ParseError, DefusedXmlException) as exc:
+        finding = _parse_finding(path, exc)
+        where = f" line {finding.line}" if finding.line else ""
+        raise error(f"{path.name}{where} cannot be read: {finding.message}") from None
 
 
 def line(element: Element) -> int | None:
@@ -216,10 +228,9 @@ def check_schema(files: dict[Path, str], schema_dir: Path, notes: list[str]) -> 
 
 
 def _load_schemas(schema_dir: Path) -> dict[str, tuple[object, set[str]]]:
-    try:
-        from lxml import etree
-    except ImportError:
-        raise AircraftCheckError("--schema needs the lxml package (pip install lxml)") from None
+    require_extra("schema", "aircraft check --schema")
+    from lxml import etree
+
     out = {}
     for name in (SCHEMA_TOP, SCHEMA_SYSTEM):
         path = schema_dir / name

@@ -39,7 +39,9 @@ from multiprocessing import forkserver
 from typing import Any
 
 from harness.common.errors import UserError
+from harness.common.extras import require_extra
 from harness.common.lifecycle import COMMAND_PID_ENV, adopt_worker
+from harness.common.limits import MAX_WORKERS, limit_text
 from harness.config.study import Study
 from harness.flight.simulation import DropSetup, DropSimulator
 from harness.runs.tasks import CaseOutcome, FollowUp, SimTask
@@ -322,10 +324,8 @@ class _DaskPool(Executor):
     """A Dask client as an Executor; shutting it down closes the client."""
 
     def __init__(self, address: str) -> None:
-        try:
-            from distributed import Client
-        except ImportError:
-            raise FarmError("--scheduler needs Dask: pip install 'pullup-jsb[dask]'") from None
+        from distributed import Client  # installed: dask_pool checked it
+
         try:
             self._client = Client(address, timeout="10s")
         except (OSError, TimeoutError, ValueError) as exc:
@@ -342,13 +342,12 @@ class _DaskPool(Executor):
 
 def dask_pool(address: str) -> Callable[[], Executor]:
     """Factory of an executor on the Dask scheduler at `address` (workers need harness); a
-    malformed address is refused here, before any work."""
-    try:
-        from distributed.comm import get_address_host_port
+    malformed address or a missing `dask` extra is refused here, before any work."""
+    require_extra("dask", "--scheduler", ("distributed",))
+    from distributed.comm import get_address_host_port
 
+    try:
         get_address_host_port(address)
-    except ImportError:
-        pass  # said by _DaskPool, with the install command
     except ValueError as exc:
         raise FarmError(f"--scheduler {address} is not a Dask address ({exc})") from None
     return lambda: _DaskPool(address)
@@ -361,16 +360,18 @@ def executor_factory(
     all cores)."""
     if scheduler:
         return dask_pool(scheduler)
-    n = workers if workers is not None else (os.cpu_count() or 1)
-    if n < 1:
-        raise FarmError(f"--workers must be at least 1, not {n}")
+    n = workers if workers is not None else min(os.cpu_count() or 1, MAX_WORKERS)
+    problem = limit_text("--workers", n, 1, MAX_WORKERS)
+    if problem:
+        raise FarmError(problem)
     return local_pool(study, n)
 
 
 def local_workers(workers: int | None, scheduler: str | None) -> int | None:
     """The worker count chunks are sized for: the local one (default all cores); None on a
     Dask cluster, whose size may change (one task a chunk)."""
-    return None if scheduler else (workers if workers is not None else os.cpu_count() or 1)
+    default = min(os.cpu_count() or 1, MAX_WORKERS)
+    return None if scheduler else (workers if workers is not None else default)
 
 
 def make_farm(

@@ -151,5 +151,9 @@ def test_missing_optional_dependency(tmp_path, drop, monkeypatch, module, writer
     for mod in [m for m in sys.modules if m == module or m.startswith(module + ".")]:
         monkeypatch.delitem(sys.modules, mod)
     monkeypatch.setitem(sys.modules, module, None)
-    msg = _one_error(lambda: read_log(path))
-    assert f"needs {module}: pip install 'pullup-jsb[logs]'" in msg
+    from harness.common.extras import MissingExtra
+
+    with pytest.raises(MissingExtra) as raised:
+        read_log(path)
+    msg = str(raised.value)
+    assert f"'logs' extra ({module} is not installed): pip install 'pullup-jsb[logs]'" in msg

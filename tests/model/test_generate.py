@@ -272,11 +272,9 @@ def test_wingtail_regenerates_from_its_geometry_file(tmp_path: Path, variant: st
 
 
 def test_a_missing_generation_tool_is_one_sentence(monkeypatch: pytest.MonkeyPatch) -> None:
+    from harness.common import extras
     from harness.model.generate import tools
 
-    def absent(name: str):
-        raise ImportError(name)
-
-    monkeypatch.setattr(tools.importlib, "import_module", absent)
-    with pytest.raises(tools.ToolMissing, match=r"needs aerosandbox==4\.2\.10 \(install"):
+    monkeypatch.setattr(extras, "find_spec", lambda name: None)
+    with pytest.raises(extras.MissingExtra, match=r"needs the 'aerogen' extra \(aerosandbox is"):
         tools.require("aerosandbox")
