@@ -10,7 +10,9 @@ checking are quoted instead.
 May import: every layer.
 """
 
+import signal
 import sys
+import threading
 
 import typer
 from typer.core import TyperGroup
@@ -29,6 +31,15 @@ class OneSentenceGroup(TyperGroup):
     def main(self, *args, standalone_mode: bool = True, **kwargs):  # type: ignore[override]
         if not standalone_mode:
             return super().main(*args, standalone_mode=False, **kwargs)
+        if threading.current_thread() is not threading.main_thread():
+            return self._main(*args, **kwargs)  # only the main thread may set a handler
+        previous = signal.signal(signal.SIGTERM, _terminate_as_interrupt)
+        try:
+            return self._main(*args, **kwargs)
+        finally:
+            signal.signal(signal.SIGTERM, previous)
+
+    def _main(self, *args, **kwargs):
         try:
             code = super().main(*args, standalone_mode=False, **kwargs)
         except getattr(_errors, "NoArgsIsHelpError", ()):
@@ -44,6 +55,12 @@ class OneSentenceGroup(TyperGroup):
             exc.show()
             sys.exit(exc.exit_code)
         sys.exit(code if isinstance(code, int) else 0)
+
+
+def _terminate_as_interrupt(signum: int, frame: object) -> None:
+    """SIGTERM (`kill PID`, a scheduler's stop) ends a command as Ctrl-C does: its output
+    folder as it was, no hidden partial folder, its workers stopped, exit 130."""
+    raise KeyboardInterrupt
 
 
 app = typer.Typer(

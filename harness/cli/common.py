@@ -132,11 +132,27 @@ def user_errors(
     return wrapper  # type: ignore[return-value]
 
 
+LONGEST_WORD = 160
+"""The most characters of one word (a value, a path) an error sentence echoes: a longer one is
+cut, saying how long it was."""
+
+
+def readable(message: str) -> str:
+    """`message` on one line, every word of more than LONGEST_WORD characters cut (a 10 000
+    character value is not echoed whole)."""
+    words = message.split()
+    return " ".join(
+        w if len(w) <= LONGEST_WORD else f"{w[:LONGEST_WORD - 40]}…({len(w)} characters)"
+        for w in words
+    )
+
+
 def print_error(message: str) -> None:
-    """A user mistake's one sentence on stderr, `error: ...`."""
+    """A user mistake's one sentence on stderr, `error: ...`, on one line and of a readable
+    length (`readable`)."""
     from rich.markup import escape
 
-    text = escape(message)  # a "[min, max]" in the text is not markup
+    text = escape(readable(message))  # a "[min, max]" in the text is not markup
     err_console().print(f"[bold red]error:[/] {text}", highlight=False, soft_wrap=True)
 
 

@@ -92,6 +92,9 @@ def replay_command(
     for path in paths:
         console().print(f"wrote {path}")
     print_view_hint(out)
+    if rp.result.reason.startswith("diverged"):  # nothing to compare: the job's answer is no
+        typer.echo(f"the simulation {rp.result.reason}", err=True)
+        raise typer.Exit(1)
 
 
 def table10(rp: "Replay") -> "Table":

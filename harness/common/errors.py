@@ -1,10 +1,9 @@
 """The one base class of user mistakes: each carries one sentence naming the problem; and the
-one range every random seed of the harness must lie in."""
+checks of a seed and of a number against their ranges (harness/common/limits.py)."""
 
 import math
 
-SEED_MAX = 2**31 - 2
-"""Largest seed: JSBSim keeps its seeds in a C int and the harness gives it `seed + 1` too."""
+from harness.common.limits import SEED_MAX, short_int
 
 
 class UserError(ValueError):
@@ -15,7 +14,7 @@ def check_seed(seed: int, what: str = "--seed") -> int:
     """`seed` if it lies in [0, SEED_MAX] (every command's seeds: tune, monte-carlo, run-drop),
     else UserError naming it."""
     if not 0 <= seed <= SEED_MAX:
-        raise UserError(f"{what} {seed} must lie in [0, {SEED_MAX}]")
+        raise UserError(f"{what} {short_int(seed)} must lie in [0, {SEED_MAX}]")
     return seed
 
 

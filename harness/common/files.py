@@ -75,7 +75,38 @@ def claim_output(folder: Path, command: str, force: bool = False, also: str = ""
     return folder
 
 
+STAGING_NAME_EXTRA = 24
+"""Characters the hidden staging folder `.NAME.XXXXXXXX.partial` adds to an output's name."""
+
+
+def check_name_length(path: Path) -> None:
+    """OutputError when a folder name of `path` is longer than the file system allows (with
+    room for the hidden staging folder beside it) or the whole path is, said before any work."""
+    existing = next((p for p in path.parents if _exists(p)), Path("."))
+    try:
+        name_max = os.pathconf(existing, "PC_NAME_MAX")
+        path_max = os.pathconf(existing, "PC_PATH_MAX")
+    except (OSError, ValueError, AttributeError):  # no pathconf: the common limits
+        name_max, path_max = 255, 4096
+    for part in path.parts:
+        if len(os.fsencode(part)) + STAGING_NAME_EXTRA > name_max:
+            raise OutputError(
+                f"the output name {part} is too long: this file system allows "
+                f"{name_max - STAGING_NAME_EXTRA} bytes for an output folder's name"
+            )
+    if len(os.fsencode(str(path.absolute()))) + STAGING_NAME_EXTRA > path_max:
+        raise OutputError(f"the output path {path} is too long for this file system")
+
+
+def _exists(path: Path) -> bool:
+    try:
+        return path.exists()
+    except OSError:  # a name too long to look up
+        return False
+
+
 def _check_replaceable(folder: Path, command: str, force: bool, also: str = "") -> None:
+    check_name_length(folder)
     if folder.exists() and not folder.is_dir():
         raise OutputError(f"cannot use {folder} as an output folder: it is a file")
     if not folder.is_dir() or not any(folder.iterdir()):
@@ -123,6 +154,7 @@ def staged_output(out: Path, command: str, force: bool = False) -> Iterator[Stag
     _check_replaceable(out, command, force)
     if out.is_dir():
         check_writable(out)  # a read-only mount is said now, not after the work
+    made = [p for p in (out.parent, *out.parent.parents) if not p.exists()]
     parent = check_writable(out.parent)
     tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".partial", dir=parent))
     os.chmod(tmp, 0o777 & ~_umask())  # mkdtemp's 0700 would hide shared results
@@ -133,6 +165,16 @@ def staged_output(out: Path, command: str, force: bool = False) -> Iterator[Stag
     finally:
         if tmp.exists():
             shutil.rmtree(tmp, ignore_errors=True)
+            remove_empty(made)  # a refused or failed run leaves no empty folder behind
+
+
+def remove_empty(folders: Sequence[Path]) -> None:
+    """Remove each of `folders` (deepest first) that is empty: the parents a run made."""
+    for folder in folders:
+        try:
+            folder.rmdir()
+        except OSError:
+            return
 
 
 def _move_into_place(tmp: Path, out: Path) -> None:

@@ -84,15 +84,46 @@ class LogMetadata:
             raise LogError(f"the metadata sidecar is not valid log metadata JSON ({exc}).") from exc
 
 
+LARGEST_VALUE = 1e6
+"""The largest magnitude any canonical channel may hold (its unit in its name: m, m/s, deg,
+deg/s, m/s², s): 1000 km, 1000 km/s, 1e6 degrees are no flight's; a log holding more is
+damaged, and a simulation started from it would diverge at once."""
+
+
+def check_numbers(data: pd.DataFrame) -> None:
+    """LogError naming the first canonical cell that is not a number (text in a numeric
+    column) or whose magnitude exceeds LARGEST_VALUE; an empty cell is a missing value."""
+    import pandas as pd
+
+    for name in (c for c in COLUMNS if c in data.columns):
+        column = data[name]
+        numbers = pd.to_numeric(column, errors="coerce")
+        text = column[numbers.isna() & column.notna()]
+        if len(text):
+            row = int(text.index[0])
+            raise LogError(
+                f"the log's column '{name}' holds {str(text.iloc[0])[:40]!r} at row {row + 1}, "
+                "which is not a number."
+            )
+        big = numbers[numbers.abs() > LARGEST_VALUE]
+        if len(big):
+            raise LogError(
+                f"the log's column '{name}' holds {big.iloc[0]:.4g} at row {int(big.index[0]) + 1}"
+                f", beyond any flight's ±{LARGEST_VALUE:g}: the log is damaged."
+            )
+
+
 def validate(data: pd.DataFrame) -> tuple[str, ...]:
     """Check the schema; return optional channels that are absent or all-NaN.
 
-    Raises LogError when a required column is missing, time is not strictly increasing, or a
-    required column holds a non-finite value.
+    Raises LogError when a required column is missing, a cell is not a number or beyond any
+    flight's magnitude (`check_numbers`), time is not strictly increasing, or a required
+    column holds a non-finite value.
     """
     for name in REQUIRED:
         if name not in data.columns:
             raise LogError(f"the log has no '{name}' column, which the schema requires.")
+    check_numbers(data)
     t = data["t_s"].to_numpy(dtype=float)
     if len(t) < 2:
         raise LogError("the log has fewer than two samples.")
@@ -215,7 +246,7 @@ def read_canonical_csv(path: str | os.PathLike[str]) -> FlightLog:
     except FileNotFoundError as exc:
         raise LogError(f"the log file {p} does not exist.") from exc
     except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
-        raise LogError(f"the CSV file {p} is empty or corrupt ({exc}).") from exc
+        raise LogError(f"the CSV file {p} is empty or corrupt ({str(exc).strip()}).") from exc
     side = sidecar_path(p)
     meta = LogMetadata.from_json(side.read_text("utf-8")) if side.exists() else LogMetadata(
         source_file=p.name, source_format="csv"

@@ -33,6 +33,7 @@ import numpy as np
 
 from harness.common.errors import UserError, check_seed
 from harness.common.files import parse_json, read_user_file
+from harness.common.limits import MAX_MONTE_CARLO_RUNS, limit_text
 from harness.config.gains import PitchGains
 from harness.config.noise_mode import NoiseMode
 from harness.config.study import RobustConfig, Study
@@ -233,8 +234,9 @@ def draw_samples(
 ) -> list[Sample]:
     """Samples 0 .. count-1 of Monte Carlo `seed` (gains: see `noise_levels`; `factors`: see
     `draw_sample`)."""
-    if count < 1:
-        raise MonteCarloError(f"the number of runs must be at least 1, not {count}")
+    problem = limit_text("the number of runs", count, 1, MAX_MONTE_CARLO_RUNS)
+    if problem:
+        raise MonteCarloError(problem)
     check_seed(seed, "the Monte Carlo seed")
     noise = noise_levels(study, gains, mode)
     return [draw_sample(study, noise, seed, i, factors) for i in range(count)]

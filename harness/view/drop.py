@@ -10,6 +10,7 @@ from pathlib import Path
 from harness.config.study import load_study
 from harness.tuning.plots import METRIC_PANELS
 from harness.view.page import (
+    NUMBER,
     Page,
     Section,
     code_block,
@@ -18,6 +19,7 @@ from harness.view.page import (
     paragraph,
     read_json,
     read_table,
+    require_keys,
 )
 from harness.view.panels import DROP_PANELS, Style, drop_panels
 from harness.view.trajectory import Side, has_track, trajectory_figure
@@ -43,6 +45,9 @@ def build(folder: Path, study_path: Path | None) -> Page:
         complete=("t_s", "stage"),
     )
     summary = read_json(folder / "summary.json")
+    maybe = (*NUMBER, type(None))
+    require_keys(summary, folder / "summary.json", {"success": (bool,), "reason": (str,)}
+                 | {key: maybe for key, _ in METRIC_PANELS})  # fmt: skip
     limits = load_study(study_path).success
     fig = drop_panels(Style("drop"), frame=frame)
     verdict = "success" if summary.get("success") else f"failed: {summary.get('reason', '?')}"

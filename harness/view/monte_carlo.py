@@ -20,6 +20,7 @@ from harness.flight.laws import load_gains
 from harness.runs.monte_carlo import METRICS, summarise
 from harness.tuning.plots import METRIC_PANELS
 from harness.view.page import (
+    NUMBER,
     TEMPLATE,
     Page,
     Record,
@@ -31,6 +32,7 @@ from harness.view.page import (
     paragraph,
     read_json,
     read_table,
+    require_keys,
     rounded,
     rows_of,
     series_of,
@@ -58,10 +60,17 @@ OK_COLOR, FAILED_COLOR, SELECTED_COLOR = "#1f77b4", "#d62728", "black"
 
 def build(folder: Path, study_path: Path | None) -> Page:
     """The Monte Carlo page of `folder` (samples.csv, summary.json, trajectories.csv)."""
-    samples = read_table(folder / "samples.csv", SAMPLES_NEEDED, complete=("index", "success"))
+    samples = read_table(
+        folder / "samples.csv",
+        SAMPLES_NEEDED,
+        complete=("index", "success"),
+        text=("success", "reason", "wind_from"),
+    )
     samples["success"] = samples["success"].astype(str).str.lower().eq("true")
     samples["reason"] = samples["reason"].fillna("")
     summary = read_json(folder / "summary.json")
+    kinds = {"runs": NUMBER, "seed": NUMBER, "noise": (str,)}
+    require_keys(summary, folder / "summary.json", kinds)
     traces = _trajectories(folder, samples)
     figures = {
         "envelope": envelope_figure(samples, traces),

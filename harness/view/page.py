@@ -28,9 +28,13 @@ def read_table(
 ) -> pd.DataFrame:
     """A CSV a command wrote, with at least the `required` columns (extra ones are kept); the
     `complete` columns must have a value in every row (a row cut short by a truncated file has
-    none); the `text` columns are read as text. Any problem is a ViewError naming the file."""
+    none); the `text` columns are read as text, every other required column must hold numbers;
+    the file must end with its last line's end (a command writes it whole). Any problem is a
+    ViewError naming the file."""
     if not path.is_file():
         raise ViewError(f"{path} is missing")
+    if not _ends_with_newline(path):
+        raise ViewError(f"{path} is truncated: its last line is cut short")
     try:
         frame = pd.read_csv(path, dtype=dict.fromkeys(text, str))
     except pd.errors.EmptyDataError:
@@ -42,6 +46,8 @@ def read_table(
         raise ViewError(f"{path} has no '{missing[0]}' column: it is not the file view expects")
     if frame.empty:
         raise ViewError(f"{path} has no rows")
+    for column in (c for c in required if c not in text):
+        _check_numeric(path, frame, column)
     for column in complete:
         gaps = np.flatnonzero(frame[column].isna().to_numpy())
         if len(gaps):
@@ -49,6 +55,45 @@ def read_table(
                 f"{path} is truncated or damaged: row {gaps[0] + 1} has no '{column}' value"
             )
     return frame
+
+
+def _ends_with_newline(path: Path) -> bool:
+    with path.open("rb") as f:
+        f.seek(0, 2)
+        if f.tell() == 0:
+            return True  # empty: said as such by the reader
+        f.seek(-1, 2)
+        return f.read(1) == b"\n"
+
+
+def _check_numeric(path: Path, frame: pd.DataFrame, column: str) -> None:
+    """ViewError naming the first cell of `column` that holds text instead of a number."""
+    if pd.api.types.is_numeric_dtype(frame[column]):
+        return
+    values = frame[column]
+    text = pd.to_numeric(values, errors="coerce").isna() & values.notna()
+    bad = np.flatnonzero(text.to_numpy())
+    if len(bad):
+        cell = str(values.iloc[bad[0]])[:40]
+        raise ViewError(
+            f"{path} is damaged: row {bad[0] + 1} holds {cell!r} in '{column}', not a number"
+        )
+
+
+NUMBER = (int, float)
+"""A JSON number (not a bool) in `require_keys`' kinds; add type(None) where null is allowed."""
+
+
+def require_keys(data: dict[str, Any], path: Path, kinds: dict[str, tuple[type, ...]]) -> None:
+    """ViewError when the JSON object of `path` lacks a key of `kinds` or holds a value of
+    another type there: not the file its command writes."""
+    for key, allowed in kinds.items():
+        if key not in data:
+            raise ViewError(f"{path} has no '{key}': it is not the file view expects")
+        value = data[key]
+        fits = bool in allowed if isinstance(value, bool) else isinstance(value, allowed)
+        if not fits:
+            raise ViewError(f"{path} is damaged: '{key}' holds {str(value)[:40]!r}")
 
 
 def read_json(path: Path) -> dict[str, Any]:

@@ -33,8 +33,10 @@ def build(folder: Path, study_path: Path | None) -> Page:
             f"{folder} holds a replay without its time series (sim.csv, log.csv): run the "
             "replay again with this version of pullup-jsb"
         )
-    comparison = read_table(folder / "comparison.csv", COMPARISON_COLUMNS, complete=("metric",))
-    fit = read_table(folder / "fit.csv", FIT_COLUMNS, complete=("channel",))
+    comparison = read_table(
+        folder / "comparison.csv", COMPARISON_COLUMNS, complete=("metric",), text=("metric",)
+    )
+    fit = read_table(folder / "fit.csv", FIT_COLUMNS, complete=("channel",), text=("channel",))
     sides = {
         name: read_table(folder / f"{name}.csv", SIDE_NEEDED, complete=("t_s",))
         for name in ("log", "sim")

@@ -52,8 +52,11 @@ def test_hang_and_wind_options_reach_the_simulation(tmp_path):
     assert frame[frame.t_s < 0].tas_mps.iloc[-1] == pytest.approx(4.0, rel=0.03)
 
 
+_ERRORS = tempfile.TemporaryDirectory(prefix="run-drop-error-")  # removed when the tests end
+
+
 def _error(args: list[str]) -> str:
-    out = tempfile.mkdtemp(prefix="run-drop-error-")  # never the checkout's runs/drop
+    out = tempfile.mkdtemp(dir=_ERRORS.name)  # never the checkout's runs/drop
     result = runner.invoke(app, ["run-drop", "--out", out, *args])
     assert result.exit_code == 2, result.output
     message = result.stderr.strip()

@@ -183,3 +183,19 @@ def test_a_closed_stdout_is_not_a_failed_pull_up(tmp_path: Path) -> None:
     _, err = proc.communicate(timeout=300)
     assert proc.returncode == 141, err
     assert "Traceback" not in err and (tmp_path / "d" / "summary.json").exists()
+
+
+def test_sigterm_is_handled_like_ctrl_c(tmp_path: Path) -> None:
+    """`kill PID` (SIGTERM to the command alone): exit 130 with the same one line as Ctrl-C,
+    no worker left, the previous run in OUT as it was and no hidden partial folder beside it."""
+    before = previous_run(tmp_path / "mc", "monte-carlo")
+    proc = start(["monte-carlo", "-n", "400", "--workers", "2", "--out", "mc", "--force"], tmp_path)
+    wait_for(lambda: workers_running(proc), 120, "the workers")
+    time.sleep(1.0)
+    proc.terminate()
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert err.strip().splitlines() == [MC_LINE] and "Traceback" not in err, err
+    wait_for(lambda: not session_processes(proc.pid), LINGER_S, "the workers to end")
+    assert (tmp_path / "mc" / "samples.csv").read_bytes() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["mc"], "a partial folder was left"

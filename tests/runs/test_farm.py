@@ -180,5 +180,5 @@ def test_outcomes_do_not_depend_on_the_worker_count():
 
 @pytest.mark.parametrize("workers", [0, -1])
 def test_bad_worker_count_is_a_user_error(workers):
-    with pytest.raises(UserError, match="--workers must be at least 1"):
+    with pytest.raises(UserError, match=r"--workers must lie in \[1, 256\]"):
         make_farm(STUDY, workers=workers)

@@ -19,7 +19,7 @@ from xml.etree.ElementTree import Element
 
 from harness.common.errors import UserError
 from harness.config.study import ServoConfig
-from harness.model.aircraft_check import check_aircraft, model_folder, parse
+from harness.model.aircraft_check import check_aircraft, model_folder, parse_or_refuse
 from harness.model.factors import CM_OFFSET, factor_named, term_factor, term_kind
 from harness.model.generate.folder import (
     HARNESS_SYSTEMS,
@@ -223,7 +223,7 @@ def _adapt_aerodynamics(root: Element, out: Path, lines: list[str],
         return []
     path = out / f"{aero.get('file').removesuffix('.xml')}.xml" if aero.get("file") else None
     text = _text_with_lines(path) if path else lines
-    tree = parse(path) if path else aero
+    tree = parse_or_refuse(path, AdaptError) if path else aero
     n = wrap_aero_functions(text, tree)
     used, offset = add_factors(text, tree)
     changes.append(f"multiplied {n} aerodynamic functions{f' of {path.name}' if path else ''} "
@@ -247,7 +247,7 @@ def adapt(path: Path, out: Path, servo: ServoConfig) -> list[str]:
     if out.name != folder.name:
         raise AdaptError(f"--out {out} must be a folder named {folder.name!r} (JSBSim loads "
                          "<name>/<name>.xml)")
-    root = parse(main)
+    root = parse_or_refuse(main, AdaptError)
     mb = root.find("mass_balance")
     if mb is None:
         raise AdaptError(f"{main.name} has no <mass_balance>")

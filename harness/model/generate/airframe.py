@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import math
 import tempfile
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -144,6 +145,22 @@ def _control_surfaces(surface: Surface, y0: float, y1: float, defl: Deflections)
                 asb.ControlSurface(name=f"{c.name}_anti", symmetric=False, hinge_point=c.hinge,
                                    deflection=anti)]
     return out
+
+
+def check_airfoils(geo: Geometry) -> None:
+    """GeometryError naming the first surface whose airfoil AeroSandbox does not know (a NACA
+    four-digit name or a section of its UIUC database), before any table is generated."""
+    asb = require("aerosandbox")
+    for k, s in enumerate(geo.surfaces):
+        with warnings.catch_warnings():  # its own warning says what the sentence below says
+            warnings.simplefilter("ignore")
+            known = asb.Airfoil(s.airfoil).coordinates is not None
+        if not known:
+            raise GeometryError(
+                f"surface[{k}].airfoil = {s.airfoil[:40]!r} is not an airfoil AeroSandbox knows "
+                "(a NACA four-digit name such as naca0012, or a section of the UIUC database "
+                "such as sd7037)"
+            )
 
 
 def build_surface(geo: Geometry, s: Surface, defl: Deflections | None = None):

@@ -336,6 +336,7 @@ def build_aircraft(geo: Geometry, folder: Path, paper: Study, date: str,
     """Generate the folder, measure stall and trim on its JSBSim model (at the `paper` study's
     time step and surface limit), and derive the starter study naming the aircraft as
     `aircraft` (its folder relative to where the study is written)."""
+    airframe.check_airfoils(geo)
     gen = new_aircraft(geo, folder, date)
     v_trim = geo.trim_speed_mps
     info = measure(folder, geo.name, paper.simulation.dt_s, paper.servo.elevon_limit_deg,

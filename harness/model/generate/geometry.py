@@ -250,7 +250,8 @@ class _Table:
         if positive and v <= 0:
             raise GeometryError(f"{self.key(name)} = {v} must be > 0")
         if (lo is not None and v < lo) or (hi is not None and v > hi):
-            raise GeometryError(f"{self.key(name)} = {v} must lie in [{lo}, {hi}]")
+            interval = f"(0, {hi}]" if positive and lo is None else f"[{lo}, {hi}]"
+            raise GeometryError(f"{self.key(name)} = {v} must lie in {interval}")
         return float(v)
 
     def text(self, name: str, default: str | None = None) -> str:
@@ -321,10 +322,18 @@ def _servo(t: _Table) -> Servo:
     return servo
 
 
+MAX_SPAN_M = 20.0
+"""The largest span (m) of a surface of `aircraft new`: the generators (AeroBuildup, AVL with
+its fixed array sizes) are set up and tested for small UAVs; far beyond, AVL may stop the whole
+process instead of answering."""
+MAX_CHORD_M = 5.0
+"""The largest chord (m) of a surface of `aircraft new`, for the same reason."""
+
+
 def _surface(t: _Table) -> Surface:
     vertical = t.flag("vertical")
-    span = t.number("span_m", positive=True)
-    root = t.number("root_chord_m", positive=True)
+    span = t.number("span_m", positive=True, hi=MAX_SPAN_M)
+    root = t.number("root_chord_m", positive=True, hi=MAX_CHORD_M)
     half = span if vertical else span / 2
     default_panels = [8, 10] if vertical else [10, 28]
     controls = tuple(_control(c, half) for c in t.tables("control"))
@@ -333,7 +342,8 @@ def _surface(t: _Table) -> Surface:
     panels = t.numbers("avl_panels", 2, default_panels)
     s = Surface(
         name=t.text("name"), title=t.text("title", t.raw.get("name", "surface")),
-        span_m=span, root_chord_m=root, tip_chord_m=t.number("tip_chord_m", root, positive=True),
+        span_m=span, root_chord_m=root,
+        tip_chord_m=t.number("tip_chord_m", root, positive=True, hi=MAX_CHORD_M),
         x_le_m=t.number("x_le_m"), z_m=t.number("z_m", 0.0), sweep_x_m=t.number("sweep_x_m", 0.0),
         incidence_deg=t.number("incidence_deg", 0.0, lo=-15.0, hi=15.0),
         dihedral_deg=t.number("dihedral_deg", 0.0, lo=-30.0, hi=30.0),
