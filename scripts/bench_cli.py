@@ -114,6 +114,9 @@ def main() -> int:
     args = parser.parse_args()
     commands = tuple(c for c in COMMANDS if args.only in c[0])
     checkouts = [c.resolve() for c in args.checkout or [Path(__file__).resolve().parents[1]]]
+    for checkout in checkouts:  # else PYTHONPATH would silently fall back to the installed copy
+        if not (checkout / "harness" / "cli" / "__init__.py").is_file():
+            parser.error(f"--checkout {checkout} is not a pullup-jsb checkout (no harness/cli)")
     before = os.getloadavg()[0]
     times = measure(args.repeats, checkouts, commands)
     for checkout in checkouts:

@@ -112,10 +112,20 @@ def tune(
             check_writable(out)
         else:
             claim_output(out, "tune", force, also=", --resume to continue it")
-        with _progress() as bar:
-            task = bar.add_task("tune", total=config.n_generations, gen="", stats="")
-            result = job.run(resume, lambda report: _advance(bar, task, report))
+        typer.echo(LEGEND)
+        if console().is_terminal:
+            with _progress() as bar:
+                task = bar.add_task("tune", total=config.n_generations, gen="", stats="")
+                result = job.run(resume, lambda report: _advance(bar, task, report))
+        else:  # a log file or a pipe: one whole line a generation, never a cut bar
+            result = job.run(resume, lambda r: typer.echo(f"generation {_gen(r)}: {_stats(r)}"))
     _render(result)
+
+
+LEGEND = (
+    "evaluations: drops flown; n(rp=1): individuals that pass all three cases; fc: the best "
+    "comprehensive fitness of the paper's Eq. 19 (priority mode; — in normal mode)"
+)
 
 
 def _progress() -> "Progress":
@@ -138,15 +148,20 @@ def _progress() -> "Progress":
     )
 
 
-def _advance(bar: "Progress", task: int, r: "GenerationReport") -> None:
+def _stats(r: "GenerationReport") -> str:
     fc = "—" if math.isnan(r.best_fc) else f"{r.best_fc:g}"
-    stats = (
+    return (
         f"evaluations {r.simulations}  cache hits {r.cache_hits}  n(rp=1) {r.n_rp1}  "
-        f"best fc {fc}  {r.mode}"
+        f"best fc {fc}  {r.mode} mode"
     )
-    bar.update(
-        task, completed=r.generation + 1, gen=f"{r.generation + 1}/{r.n_generations}", stats=stats
-    )
+
+
+def _gen(r: "GenerationReport") -> str:
+    return f"{r.generation + 1}/{r.n_generations}"
+
+
+def _advance(bar: "Progress", task: int, r: "GenerationReport") -> None:
+    bar.update(task, completed=r.generation + 1, gen=_gen(r), stats=_stats(r))
 
 
 def _render(result: "TuneResult") -> None:

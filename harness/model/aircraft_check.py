@@ -431,7 +431,7 @@ def check_tables(path: Path, root: Element) -> list[Finding]:
                         Finding(path, line(table), "alpha-range",
                                 f"{name}: {variable} spans [{lo:g}, {hi:g}] {unit}, not ±180°")
                     )  # fmt: skip
-    return findings
+    return list(dict.fromkeys(findings))  # a table of several columns: one finding, said once
 
 
 def _table_name(table: Element, parents: dict[Element, Element]) -> str:

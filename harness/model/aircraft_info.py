@@ -299,11 +299,15 @@ def aero_figure(info: AircraftInfo) -> plt.Figure:
         axes[1, 0].plot(fine["alpha_deg"], fine[col], label=label)
     axes[1, 0].set_title("control derivatives (per deg of elevon)")
     lateral = ("Cl_p", "Cn_p", "Cl_r", "Cn_r", "CY_p", "CY_r")
-    for ax, names in ((axes[1, 1], ("CL_q", "Cm_q")), (axes[1, 2], lateral)):
+    damping = (
+        (axes[1, 1], ("CL_q", "Cm_q"), "pitch damping: CL_q, Cm_q (per unit q·c/2V)"),
+        (axes[1, 2], lateral, "lateral damping: roll and yaw rate (per unit p·b/2V, r·b/2V)"),
+    )
+    for ax, names, title in damping:
         for name in names:
             if name in info.damping:
                 ax.plot(info.damping["alpha_deg"], info.damping[name], label=name)
-        ax.set_title("damping derivatives (per unit rate·len/2V)")
+        ax.set_title(title)
     for ax in axes.ravel():
         ax.grid(True, alpha=0.3)
         if ax is not axes[0, 2]:

@@ -187,10 +187,13 @@ def release_state(row: pd.Series, ground_alt_m: float) -> InitialState:
 
 # -- one side of the comparison -----------------------------------------------------------------
 def bias_pct(sim: float, log: float) -> float:
-    """The paper's bias (log − sim) / sim in percent; NaN when sim is 0 or missing."""
+    """The paper's bias (log − sim) / |sim| in percent, its sign that of log − sim (for the
+    paper's positive metrics (log − sim) / sim; an interval's negative end, R_q min at −4.70
+    against −14.46 °/s, reads −208 %, the log below the simulation, not +208 %); NaN when sim
+    is 0 or missing."""
     if not sim or not math.isfinite(sim):
         return math.nan
-    return 100.0 * (log - sim) / sim
+    return 100.0 * (log - sim) / abs(sim)
 
 
 @dataclass(frozen=True)
@@ -331,7 +334,7 @@ class MetricRow:
 
     @property
     def bias_pct(self) -> float:
-        """(log − sim) / sim in percent (see `bias_pct`)."""
+        """(log − sim) / |sim| in percent (see `bias_pct`)."""
         return bias_pct(self.sim, self.log)
 
 

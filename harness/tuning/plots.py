@@ -104,7 +104,9 @@ def evolution_figure(history: pd.DataFrame, failed_value: float) -> plt.Figure:
     ps = history[(history["ps_position"] >= 0) & (history["rp"] < failed_value)]
     stats = ps.groupby("generation")[[c for c, _ in METRIC_PANELS]].agg(["mean", "min"])
     modes = history.groupby("generation")["mode"].first()
-    fig, axes = plt.subplots(2, 2, figsize=(12, 7), sharex=True)
+    # constrained layout leaves each panel room for both its axes' labels (tight_layout let
+    # a right axis's label run into the next panel's left one)
+    fig, axes = plt.subplots(2, 2, figsize=(13, 7), sharex=True, layout="constrained")
     for ax, (column, label) in zip(axes.ravel(), METRIC_PANELS):
         _shade(ax, modes)
         ax.plot(stats.index, stats[(column, "mean")], "o-", color=MEAN_COLOR, lw=1.4, ms=6)
@@ -112,6 +114,9 @@ def evolution_figure(history: pd.DataFrame, failed_value: float) -> plt.Figure:
         twin = ax.twinx()
         twin.plot(stats.index, stats[(column, "min")], ".-", color=MIN_COLOR, lw=1.2, ms=4)
         twin.set_ylabel(f"min {label}", color=MIN_COLOR)
+        for axis, color in ((ax, MEAN_COLOR), (twin, MIN_COLOR)):
+            axis.ticklabel_format(axis="y", useOffset=False)  # 25.2, not 0.2 with +2.5e1
+            axis.tick_params(axis="y", colors=color)
         ax.set_xlim(modes.index.min() - 0.5, modes.index.max() + 0.5)
         if stats.empty:
             ax.text(0.5, 0.5, "no Ps member passed its nominal drop\nin any generation",
@@ -123,7 +128,6 @@ def evolution_figure(history: pd.DataFrame, failed_value: float) -> plt.Figure:
         "Ps objectives per generation, over the members that passed their nominal drop "
         "(shaded: priority mode)"
     )
-    fig.tight_layout()
     return fig
 
 

@@ -278,8 +278,10 @@ class Page:
     figures: dict[str, Any] = field(default_factory=dict)
     selection: Selection | None = None
 
-    def render(self) -> str:
-        """The self-contained HTML text of the page."""
+    def render(self, plotly_src: str | None = None) -> str:
+        """The self-contained HTML text of the page; with `plotly_src` (a relative URL) the
+        page loads plotly's JavaScript from that file instead of embedding it (a study's
+        sub-run pages share one copy)."""
         from plotly.offline import get_plotlyjs
 
         body = "".join(_section_html(s) for s in self.sections)
@@ -297,6 +299,9 @@ class Page:
         }
         for marker, text in parts.items():
             shell = shell.replace(marker, text)
+        if plotly_src is not None and self.figures:
+            tag = f'<script src="{html.escape(plotly_src)}"></script>'
+            return shell.replace("<script><!--PLOTLYJS--></script>", tag, 1)
         return shell.replace("<!--PLOTLYJS-->", get_plotlyjs() if self.figures else "", 1)
 
 

@@ -69,7 +69,9 @@ def build(folder: Path, study_path: Path | None) -> Page:
             Section("simulation against the log, per channel", figures=["overlay"]),
             *three_d,
             Section(
-                "Table 10", paragraph("bias = (log − sim) / sim"), html_below=table10(comparison)
+                "Table 10",
+                paragraph("bias = (log − sim) / |sim|: negative when the log is below"),
+                html_below=table10(comparison),
             ),
             Section(
                 "fit on the log's time grid",

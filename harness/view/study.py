@@ -1,5 +1,6 @@
 """The index of a `study paper` folder: index.html beside REPORT.md, linking the page of each
-sub-run under runs/ (each written into its sub-run's folder)."""
+sub-run under runs/ (each written into its sub-run's folder; they share plotly.min.js beside
+the index)."""
 
 from __future__ import annotations
 
@@ -7,22 +8,32 @@ import html
 import os
 from pathlib import Path
 
+from harness.common.files import write_text_atomic
 from harness.studies.reproduction import DONE, RUNS_DIR
 from harness.view.detect import ViewError
 from harness.view.page import Page, Raw, Section, html_table, paragraph, read_json
 from harness.view.write import ViewResult, save_page, write_view
+
+PLOTLY_FILE = "plotly.min.js"
 
 
 def write_study(
     folder: Path, out: Path, study_path: Path | None, started: tuple[float, float]
 ) -> ViewResult:
     """Write the page of every sub-run and the index linking them (and REPORT.md) at `out`.
-    A sub-run view cannot show (unfinished, damaged) is listed with the reason."""
+    A sub-run view cannot show (unfinished, damaged) is listed with the reason. The sub-run
+    pages share one copy of plotly's JavaScript, PLOTLY_FILE beside the index (each would
+    embed its own 4.6 MB: 13 pages of a study were 71 MB), so the study folder is the thing
+    to copy."""
+    from plotly.offline import get_plotlyjs
+
     rows, pages = [], []
+    plotly = out.parent / PLOTLY_FILE
+    write_text_atomic(plotly, get_plotlyjs())
     for sub in sorted(p for p in (folder / RUNS_DIR).iterdir() if p.is_dir()):
         marker = _marker(sub)
         try:
-            page = write_view(sub, None, study_path or _study_of(marker))
+            page = write_view(sub, None, study_path or _study_of(marker), plotly)
         except ViewError as exc:
             rows.append((sub.name, "—", _status(marker), str(exc)))
             continue

@@ -7,6 +7,7 @@ for a member of the final Ps, its nominal drop (Fig. 16 panels), flown here at â
 from __future__ import annotations
 
 import json
+import re
 import shlex
 from dataclasses import dataclass
 from pathlib import Path
@@ -97,6 +98,7 @@ def read_run(folder: Path, study_path: Path | None) -> TuneRun:
     config = checkpoint.get("config") or {}
     law = law_named(str(config.get("law", DEFAULT_LAW)))
     history = read_history(folder / HISTORY, law.genes)
+    study_path = study_path or _named_study(checkpoint)
     study = load_study(study_path)
     if checkpoint.get("study_sha256") != study_digest(study):
         given = study_path or default_study_path()
@@ -106,6 +108,16 @@ def read_run(folder: Path, study_path: Path | None) -> TuneRun:
         )
     option = "" if study_path is None else f" --study {shlex.quote(str(study_path))}"
     return TuneRun(folder, history, study, config, option, law)
+
+
+def _named_study(checkpoint: dict) -> Path | None:
+    """The study file the checkpoint names, when it is not the paper's and still exists (its
+    values are checked against the checkpoint's digest by the caller)."""
+    source = checkpoint.get("study_source")
+    if not isinstance(source, str) or not source or not Path(source).is_file():
+        return None
+    path = Path(source)
+    return None if path.resolve() == default_study_path().resolve() else path
 
 
 def build(folder: Path, study_path: Path | None) -> Page:
@@ -218,14 +230,17 @@ def member_selection(run: TuneRun, ps: pd.DataFrame, flown: dict) -> Selection:
         if drop is not None:
             series[key] = {k: v for k, v in drop.items() if k != "summary"}
         records[key] = record_of(run, row, drop)
+    best = best_gains_key(run, ps)
     choices = [
         (
             key_of(row),
-            f"Ps {int(row['ps_position'])}: generation {int(row['generation'])}, "
+            ("best_gains.json â€” " if key_of(row) == best else "")
+            + f"Ps {int(row['ps_position'])}: generation {int(row['generation'])}, "
             f"individual {int(row['individual'])}, {_objective_text(row)}",
         )
         for row in rows_of(ps)
     ]
+    choices.sort(key=lambda choice: choice[0] != best)  # the page opens on the shipped choice
     updates = [
         TraceUpdate(
             "member_drop", tuple(range(len(SERIES_COLUMNS) - 1)), "t_s", SERIES_COLUMNS[1:]
@@ -233,6 +248,23 @@ def member_selection(run: TuneRun, ps: pd.DataFrame, flown: dict) -> Selection:
         *trajectory_updates("member_trajectory"),
     ]
     return Selection(records, choices, ["scatter"], series, updates, "final Ps member")
+
+
+def best_gains_key(run: TuneRun, ps: pd.DataFrame) -> str | None:
+    """The key of the final Ps member best_gains.json holds (the run's choice): the one its
+    `source` names ("... (generation G, individual I)"), else the first with its genes;
+    without that file (no member passed), the first member that passed its nominal drop."""
+    path = run.folder / "best_gains.json"
+    chosen = read_json(path) if path.is_file() else {}
+    named = re.search(r"\(generation (\d+), individual (\d+)", str(chosen.get("source", "")))
+    keys = {key_of(row) for row in rows_of(ps)}
+    if named and f"{named[1]}-{named[2]}" in keys:
+        return f"{named[1]}-{named[2]}"
+    for row in rows_of(ps):
+        if chosen and all(chosen.get(g) == float(row[g]) for g in run.law.genes):
+            return key_of(row)
+    passed = [row for row in rows_of(ps) if row["rp"] < run.failed_value]
+    return key_of(passed[0]) if passed else None
 
 
 def _objective_text(row: dict) -> str:

@@ -50,10 +50,13 @@ def check_writable(path: Path) -> None:
         raise OutputError(f"cannot write {path}: the folder {parent} is not writable")
 
 
-def write_view(folder: Path, out: Path | None = None, study: Path | None = None) -> ViewResult:
+def write_view(
+    folder: Path, out: Path | None = None, study: Path | None = None, plotly: Path | None = None
+) -> ViewResult:
     """Write the page of run folder `folder` to `out` (default: view.html in the folder, or
     index.html beside a study's REPORT.md). `study` is the study file of a tuning run (default:
-    the paper's), checked against the run's checkpoint, with which view flies the final Ps."""
+    the paper's), checked against the run's checkpoint, with which view flies the final Ps.
+    `plotly`: a file of plotly's JavaScript the page loads instead of embedding its own."""
     started = (time.perf_counter(), time.process_time())
     folder = Path(folder)
     kind = detect_kind(folder)
@@ -63,7 +66,8 @@ def write_view(folder: Path, out: Path | None = None, study: Path | None = None)
     if kind == "study":
         return module.write_study(folder, out, study, started)
     page = module.build(folder, study)
-    return save_page(kind, page.render(), out, started)
+    src = None if plotly is None else Path(os.path.relpath(plotly, out.parent)).as_posix()
+    return save_page(kind, page.render(src), out, started)
 
 
 def save_page(

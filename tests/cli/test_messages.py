@@ -105,3 +105,17 @@ def test_resume_reads_the_runs_options_and_refuses_a_different_one(tmp_path: Pat
         resumed_options(out, none | {"pop_size": 10})
     with pytest.raises(TuneError, match="corrupt"):
         resumed_options(_checkpoint(tmp_path / "u", seed="4"), none)
+
+
+def test_tune_outside_a_terminal_prints_whole_lines_and_says_what_fc_is(tmp_path: Path) -> None:
+    """A log file or a pipe gets one whole line per generation (a progress bar there was
+    cut at 80 columns) and the legend naming fc, the comprehensive fitness of Eq. 19."""
+    from typer.testing import CliRunner
+
+    args = ["tune", "--pop", "8", "--gens", "2", "--seed", "3", "--workers", "1"]
+    result = CliRunner().invoke(app, [*args, "--out", str(tmp_path / "t")])
+    lines = result.stdout.splitlines()
+    assert "comprehensive fitness of the paper's Eq. 19" in result.stdout
+    generations = [line for line in lines if line.startswith("generation ")]
+    assert [line.split(":")[0] for line in generations] == ["generation 1/2", "generation 2/2"]
+    assert all("best fc" in line and line.endswith(" mode") for line in generations)

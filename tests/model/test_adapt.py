@@ -44,6 +44,29 @@ def test_the_copy_satisfies_the_interface_and_the_original_does_not(adapted) -> 
     assert "six point masses" in output
 
 
+def test_jsbsims_own_systems_are_copied_readable_and_findings_are_said_once(adapted) -> None:
+    """systems/Autopilot.xml of JSBSim declares plain entities (`<!ENTITY on "1">`): the copy
+    has them written out, so pullup-jsb (which never reads a DTD) checks it like any file; a
+    table of several columns is one finding, not one per column."""
+    folder, output = adapted
+    autopilot = (folder / "Systems" / "Autopilot.xml").read_text(encoding="utf-8")
+    assert "<!DOCTYPE" not in autopilot and "&on;" not in autopilot
+    assert "plain entities written out" in output and "DTDForbidden" not in output
+    todo = [line for line in " ".join(output.split()).split("- ") if line.startswith("still")]
+    assert todo and len(todo) == len(set(todo))
+
+
+def test_only_a_doctype_of_plain_entities_is_written_out() -> None:
+    from harness.model.generate.adapt import expand_plain_entities
+
+    text = '<?xml version="1.0"?>\n<!DOCTYPE s [ <!ENTITY on "1"> <!-- c --> ]>\n<s a="&on;"/>\n'
+    assert expand_plain_entities(text) == ('<?xml version="1.0"?>\n<s a="1"/>\n', 1)
+    bomb = '<!DOCTYPE s [<!ENTITY a "x"><!ENTITY b "&a;&a;">]>\n<s>&b;</s>'
+    external = '<!DOCTYPE s [<!ENTITY x SYSTEM "file:///etc/passwd">]>\n<s>&x;</s>'
+    for kept in (bomb, external):
+        assert expand_plain_entities(kept) == (kept, 0)
+
+
 def _loaded(folder: Path) -> jsbsim.FGFDMExec:
     """The adapted copy, loaded from its own folder (engines and systems inside it)."""
     fdm, ran, findings = load_model(folder)

@@ -138,3 +138,10 @@ def test_a_model_without_trimmed_lift_is_refused_in_one_sentence(monkeypatch, cl
     monkeypatch.setattr(aircraft_info_module, "trimmed_cl", lambda *_: cl)
     with pytest.raises(InfoError, match="positive lift at no α from 0° to 20°"):
         aircraft_info_module.stall(None, 5.65, 30.0)
+
+
+def test_each_panel_of_aero_png_has_its_own_title(info):
+    from harness.model.aircraft_info import aero_figure
+
+    titles = [ax.get_title() for ax in aero_figure(info).axes]
+    assert len(titles) == 6 and len(set(titles)) == 6, titles

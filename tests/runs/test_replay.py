@@ -120,9 +120,13 @@ def test_flight_metrics_against_hand_values():
     assert m["t_pullup_s"][0] == pytest.approx(1.5) and m["d_pullup_s"][0] == pytest.approx(2.5)
 
 
-def test_bias_is_log_minus_sim_over_sim():
+def test_bias_is_log_minus_sim_over_the_size_of_sim():
+    """The paper's (log − sim)/sim for its positive metrics; an interval's negative end keeps
+    the sign of log − sim: R_q min −14.46 in the log against −2.89 simulated is −400 %, the
+    log below (it read +400 % with sim itself as the divisor)."""
     assert MetricRow("x", "x", sim=40.0, log=50.0).bias_pct == pytest.approx(25.0)
-    assert MetricRow("x", "x", sim=-4.0, log=-2.0).bias_pct == pytest.approx(-50.0)
+    assert MetricRow("x", "x", sim=-4.0, log=-2.0).bias_pct == pytest.approx(50.0)
+    assert MetricRow("x", "x", sim=-2.89, log=-14.46).bias_pct == pytest.approx(-400.3, abs=0.1)
     assert math.isnan(MetricRow("x", "x", sim=0.0, log=1.0).bias_pct)
 
 

@@ -69,6 +69,17 @@ def test_fig8_with_no_passing_member_says_so() -> None:
     assert fig.axes[0].get_title().endswith("no member passed")
 
 
+def test_fig10_ticks_read_as_values_and_each_axis_has_its_colour() -> None:
+    """No offset ticks (0.002 with +2.52e1 beside the axis): each axis writes its values, here
+    a mean that moves by 4 thousandths around 25.2."""
+    rows = [(g, 0, 1.0, 25.200 + 0.001 * g) for g in range(5)]
+    fig = evolution_figure(history(rows), FAILED)
+    for ax in fig.axes:
+        assert ax.yaxis.get_major_formatter().get_useOffset() is False
+    fig.canvas.draw()
+    assert all(ax.yaxis.get_offset_text().get_text() == "" for ax in fig.axes)
+
+
 def test_fig10_shows_a_single_passing_generation_and_notes_when_none_passed() -> None:
     lone = evolution_figure(history([(0, 0, FAILED, FAILED), (1, 0, 1.0, 30.0)]), FAILED)
     line = lone.axes[0].get_lines()[0]

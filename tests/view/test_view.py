@@ -125,6 +125,24 @@ def test_the_study_index_links_every_sub_run_page(runs, tmp_path):
     assert 'href="REPORT.md"' in text
 
 
+def test_a_study_folder_holds_plotly_once(runs, tmp_path):
+    """The sub-run pages load the one plotly.min.js beside the index (each embedded its own
+    4.6 MB: a study's 13 pages were 71 MB); all of it together stays under 15 MB."""
+    from plotly.offline import get_plotlyjs
+
+    study = tmp_path / "study"
+    shutil.copytree(runs.study, study)
+    result = write_view(study)
+    plotly = study / "plotly.min.js"
+    assert plotly.read_text(encoding="utf-8") == get_plotlyjs()
+    for page in result.pages:
+        text = page.path.read_text(encoding="utf-8")
+        assert '<script src="../../plotly.min.js"></script>' in text
+        assert get_plotlyjs()[:2000] not in text
+    total = sum(p.stat().st_size for p in (plotly, result.path, *(p.path for p in result.pages)))
+    assert total < 15e6, total
+
+
 # -- bad input: one sentence each -------------------------------------------------------------
 def _message(folder, **kwargs) -> str:
     with pytest.raises((ViewError, OutputError)) as caught:
@@ -178,3 +196,46 @@ def test_the_command_line_does_not_import_plotly():
     code = "import sys, harness.cli; print('plotly' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=REPO)
     assert out.stdout.strip() == "False", out.stderr
+
+
+def test_the_tune_page_opens_on_the_member_best_gains_json_holds(runs, tmp_path):
+    """The page's first selection is the run's choice (best_gains.json), not the first Ps
+    member (which may have failed its drop): here best_gains.json names the last member that
+    passed (its source, as tune writes it), and the page opens on it."""
+    from harness.view.tune import build
+
+    folder = tmp_path / "tune"
+    shutil.copytree(runs.tune, folder)
+    history = pd.read_csv(folder / "history.csv")
+    last = history[history.generation == history.generation.max()]
+    ps = last[last.ps_position >= 0].sort_values("ps_position")
+    passed = ps[ps.rp < 100]
+    assert len(passed) >= 2 and passed.index[-1] != ps.index[0]
+    member = passed.iloc[-1]
+    genes = ("kp", "ki", "kd", "ka", "kb", "kc")
+    source = f"pullup-jsb tune (generation {member.generation}, individual {member.individual})"
+    chosen = {"law": "variable-pid", "source": source} | {g: float(member[g]) for g in genes}
+    (folder / "best_gains.json").write_text(json.dumps(chosen))
+    initial = build(folder, None).selection.data()["initial"]
+    assert initial == f"{int(member.generation)}-{int(member.individual)}"
+
+
+def test_a_tune_made_with_another_study_is_drawn_with_the_study_its_checkpoint_names(
+    runs, tmp_path
+):
+    """No --study needed: the checkpoint names the study file, whose values match its digest."""
+    from harness.config.digest import study_digest
+    from harness.config.study import load_study
+    from harness.view.tune import read_run
+
+    study_file = tmp_path / "robust-copy.toml"
+    study_file.write_text((REPO / "data" / "studies" / "robust.toml").read_text())
+    folder = tmp_path / "tune"
+    shutil.copytree(runs.tune, folder)
+    checkpoint = json.loads((folder / "checkpoint.json").read_text())
+    checkpoint |= {"study_source": str(study_file), "study_sha256": study_digest(
+        load_study(study_file))}  # fmt: skip
+    (folder / "checkpoint.json").write_text(json.dumps(checkpoint))
+    run = read_run(folder, None)
+    assert run.study.source == str(study_file)
+    assert run.study_option == f" --study {study_file}"

@@ -185,8 +185,35 @@ def _copy_pulled_files(root: Element, src: Path, out: Path, changes: list[str]) 
             raise AdaptError(f"{src.name}.xml pulls in {file}, found neither in {src / sub} nor "
                              f"in {jsb_root / shared}")
         (out / sub).mkdir(exist_ok=True)
-        shutil.copyfile(origin, out / sub / file)
-        changes.append(f"copied {shared}/{file} of the JSBSim root into {sub}/ (self-contained)")
+        text, expanded = expand_plain_entities(origin.read_text(encoding="utf-8"))
+        (out / sub / file).write_text(text, encoding="utf-8")
+        note = f", its {expanded} plain entities written out" if expanded else ""
+        changes.append(
+            f"copied {shared}/{file} of the JSBSim root into {sub}/ (self-contained{note})"
+        )
+
+
+_DOCTYPE = re.compile(r"<!DOCTYPE\s+\w+\s*\[(?P<body>.*?)\]\s*>\s*\n?", re.S)
+_PLAIN_ENTITY = re.compile(r'<!ENTITY\s+(?P<name>[\w.-]+)\s+"(?P<value>[^"&<%]*)"\s*>')
+_COMMENT = re.compile(r"<!--.*?-->", re.S)
+
+
+def expand_plain_entities(text: str) -> tuple[str, int]:
+    """`text` without its DOCTYPE when that declares only plain text entities (JSBSim's own
+    systems/Autopilot.xml: `<!ENTITY on "1">`), each `&name;` replaced by its value, and the
+    number of entities; any other DTD is left as it is (and refused where the file is read:
+    pullup-jsb never reads DTDs or entities)."""
+    doctype = _DOCTYPE.search(text)
+    if doctype is None:
+        return text, 0
+    body = _COMMENT.sub("", doctype.group("body"))
+    entities = {m["name"]: m["value"] for m in _PLAIN_ENTITY.finditer(body)}
+    if not entities or _PLAIN_ENTITY.sub("", body).strip():
+        return text, 0  # something besides plain entities: not ours to rewrite
+    rest = text[: doctype.start()] + text[doctype.end() :]
+    for name, value in entities.items():
+        rest = rest.replace(f"&{name};", value)
+    return rest, len(entities)
 
 
 def _move_outputs(lines: list[str], out: Path, changes: list[str]) -> list[str]:
