@@ -11,9 +11,8 @@ from harness.common.files import (
     write_rows_csv_atomic,
     write_text_atomic,
 )
-from harness.config.digest import study_digest
 from harness.config.gains import PitchGains
-from harness.config.study import Study, load_study, record_study
+from harness.config.study import Study, load_study, record_study, study_digest
 from harness.flight.laws import check_gains, load_gains
 from harness.flight.simulation import DropResult, DropSetup, DropSimulator, case_factor, check_setup
 from harness.logs import COLUMNS, LogMetadata

@@ -16,10 +16,9 @@ import pandas as pd
 
 from harness.common.figures import save_figure
 from harness.common.files import write_csv_atomic, write_json_atomic, write_rows_csv_atomic
-from harness.config.digest import study_digest
 from harness.config.gains import PitchGains
 from harness.config.noise_mode import NoiseMode
-from harness.config.study import Study, load_study, record_study
+from harness.config.study import Study, load_study, record_study, study_digest
 from harness.flight.controller import Stage
 from harness.flight.laws import check_gains, load_gains
 from harness.flight.laws.policy import with_policy

@@ -36,7 +36,6 @@ from harness.common.files import (
     write_csv_atomic,
     write_json_atomic,
 )
-from harness.config.digest import study_digest
 from harness.config.gains import PitchGains
 from harness.config.study import (
     ReleaseConfig,
@@ -44,6 +43,7 @@ from harness.config.study import (
     field_range,
     monte_carlo_range,
     record_study,
+    study_digest,
 )
 from harness.flight.controller import Sensed, Stage, StagedSource, StageMachine
 from harness.flight.plots import DROP_PANELS, Trace, drop_figure

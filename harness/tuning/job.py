@@ -26,7 +26,6 @@ import pandas as pd
 from harness.common.errors import UserError, check_seed
 from harness.common.files import csv_lines, finite_or_none, write_text_atomic
 from harness.common.paths import default_study_path
-from harness.config.digest import study_digest
 from harness.config.gains import DEFAULT_LAW, PitchGains, save_gains
 from harness.config.study import (
     OBJECTIVE_NAMES,

@@ -16,7 +16,6 @@ import numpy as np
 import pandas as pd
 
 from harness.common.paths import default_study_path
-from harness.config.digest import study_digest
 from harness.config.gains import DEFAULT_LAW
 from harness.config.study import OBJECTIVE_NAMES, Study, load_study, study_digest
 from harness.flight.laws import ControlLaw, law_named

@@ -10,8 +10,7 @@ from pathlib import Path
 import pytest
 
 from harness.common.files import write_csv_atomic
-from harness.config.digest import study_digest
-from harness.config.study import load_study
+from harness.config.study import load_study, study_digest
 from harness.flight.simulation import DropSetup
 from harness.runs.drop import TIMESERIES_COLUMNS, DropJob, run_drop_job, write_drop_outputs
 

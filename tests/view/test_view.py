@@ -224,8 +224,7 @@ def test_a_tune_made_with_another_study_is_drawn_with_the_study_its_checkpoint_n
     runs, tmp_path
 ):
     """No --study needed: the checkpoint names the study file, whose values match its digest."""
-    from harness.config.digest import study_digest
-    from harness.config.study import load_study
+    from harness.config.study import load_study, study_digest
     from harness.view.tune import read_run
 
     study_file = tmp_path / "robust-copy.toml"
