@@ -46,9 +46,18 @@ from harness.config.study import (
     study_digest,
 )
 from harness.flight.controller import Sensed, Stage, StagedSource, StageMachine
+from harness.flight.export_fcs import read_drop_log
 from harness.flight.plots import DROP_PANELS, Trace, drop_figure
 from harness.flight.simulation import DropResult, DropSetup, DropSimulator
-from harness.logs import COMMANDS, FlightLog, SurfaceMapping, detect_format, read_log
+from harness.logs import (
+    COLUMNS,
+    COMMANDS,
+    FlightLog,
+    LogMetadata,
+    SurfaceMapping,
+    detect_format,
+    read_log,
+)
 from harness.model.jsbsim_adapter import InitialState
 from harness.model.signals import SIGNALS
 
@@ -78,7 +87,11 @@ class ReplayError(UserError):
 def read_replay_log(path: Path, format: str = "auto", mapping: Path | None = None) -> FlightLog:
     """Read a log for replay; `mapping` is a JSON file: for ULog and DataFlash a surface
     mapping ({"elevator": {"source": "RCOU.C2", "kind": "pwm", "sign": -1, ...}, ...}, see
-    `harness.logs.SurfaceMapping`), for a CSV a {canonical column: CSV column} object."""
+    `harness.logs.SurfaceMapping`), for a CSV a {canonical column: CSV column} object. A CSV
+    that JSBSim wrote through the aircraft's output directive (the drop `export-fcs` flies:
+    columns named by property, English units) is read in SI from its release on."""
+    if mapping is None and format in ("auto", "csv") and is_jsbsim_csv(Path(path)):
+        return read_jsbsim_csv(Path(path))
     if mapping is None:
         return read_log(path, format=format)
     fmt = detect_format(path) if format == "auto" else format
@@ -96,6 +109,32 @@ def read_replay_log(path: Path, format: str = "auto", mapping: Path | None = Non
     except TypeError as exc:
         raise ReplayError(f"the mapping file {mapping} is not a surface mapping ({exc}).") from None
     return read_log(path, format=fmt, mapping=surfaces)
+
+
+JSBSIM_TIME = "Time"
+"""The first column of every CSV JSBSim writes."""
+
+
+def is_jsbsim_csv(path: Path) -> bool:
+    """True when `path` is a CSV whose header is JSBSim's (`Time`, then property names)."""
+    if path.suffix.lower() != ".csv" or not path.is_file():
+        return False
+    with path.open(encoding="utf-8", errors="replace") as f:
+        header = f.readline()
+    return header.split(",", 1)[0].strip() == JSBSIM_TIME and "position/h-sl-ft" in header
+
+
+def read_jsbsim_csv(path: Path) -> FlightLog:
+    """A CSV JSBSim wrote through the aircraft's output directive (`export-fcs`'s standalone
+    drop) as a canonical flight log: SI channels, `t_s` from the release, the commands of the
+    exported controller."""
+    frame = read_drop_log(path)
+    meta = LogMetadata(
+        source_file=path.name,
+        source_format="csv",
+        notes=(f"a JSBSim CSV log ({path.name}), read in SI from its release",),
+    )
+    return FlightLog(frame[[c for c in COLUMNS if c in frame]], meta)
 
 
 # -- the log's release and stages ---------------------------------------------------------------

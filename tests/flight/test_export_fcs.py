@@ -78,6 +78,25 @@ def test_xml_controller_flies_the_nominal_drop_like_the_python_one(exported, stu
 
 
 @needs_jsbsim
+def test_a_user_checks_the_2_percent_with_replay(exported, study, tmp_path):
+    """The CSV JSBSim writes is a flight log `replay` reads (SI, t_s from the release): in
+    closed loop the Python controller flies the same drop, every Table 10 bias within 2 %."""
+    from typer.testing import CliRunner
+
+    from harness.cli import app
+
+    rate = round(1.0 / study.simulation.dt_s)
+    fly(exported.root, exported.script, f"--simulation-rate={rate}")
+    out = tmp_path / "replay"
+    result = CliRunner().invoke(app, ["replay", str(exported.log), "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    import pandas as pd
+
+    table = pd.read_csv(out / "comparison.csv")
+    assert len(table) == 11 and table["bias_pct"].abs().max() < 100 * REL_TOL, table
+
+
+@needs_jsbsim
 def test_the_plain_command_flies_the_drop_at_the_program_default_rate(
     tmp_path, study, default_gains, python_drop
 ):
