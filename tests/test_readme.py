@@ -203,3 +203,21 @@ def test_the_readme_runs_top_to_bottom_in_a_fresh_clone(tmp_path: Path) -> None:
     changed = [name for name, digest in _tracked_digests(clone).items()
                if name in before and before[name] != digest]  # fmt: skip
     assert not changed, f"README lines changed committed files: {changed}"
+
+
+def _slug(heading: str) -> str:
+    """GitHub's anchor of a heading: lower case, punctuation dropped, blanks as hyphens."""
+    text = re.sub(r"[^\w\- ]", "", heading.strip().lower())
+    return text.replace(" ", "-")
+
+
+def test_the_contents_and_the_links_of_the_readme_lead_somewhere():
+    """Every entry of the table of contents is a heading of the README; every file it links
+    exists; the README stays short (details belong in docs/)."""
+    text = README.read_text(encoding="utf-8")
+    anchors = {_slug(h) for h in re.findall(r"^#{2,3} (.+)$", text, flags=re.M)}
+    for anchor in re.findall(r"\]\(#([^)]+)\)", text):
+        assert anchor in anchors, anchor
+    for target in re.findall(r"\]\((?!#|https?:)([^)]+)\)", text):
+        assert (REPO / target).exists(), target
+    assert len(text.splitlines()) <= 350
