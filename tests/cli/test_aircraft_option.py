@@ -26,7 +26,9 @@ def test_a_copy_of_the_shipped_aircraft_anywhere_flies_the_same_drop(tmp_path):
         result = runner.invoke(app, ["run-drop", "--json", "--no-plot", "--out", str(out), *extra])
         assert result.exit_code == 0, result.output
         summaries.append(json.loads((out / "summary.json").read_text()))
-    assert summaries[0] == summaries[1]
+    inputs = [summary.pop("inputs") for summary in summaries]
+    assert summaries[0] == summaries[1]  # the same drop; its inputs name each aircraft
+    assert inputs[0]["aircraft"] == "tandem_uav" and inputs[1]["aircraft"] == str(copy)
     resolved = (tmp_path / "copy" / "study.resolved.toml").read_text()
     assert f'[aircraft]\nname = "{copy}"' in resolved
 
