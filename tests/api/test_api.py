@@ -46,13 +46,16 @@ def test_a_study_and_gains_in_every_form_fly_the_same_drop(tmp_path: Path) -> No
 
 
 def test_fly_matches_run_drop_json(tmp_path: Path) -> None:
-    """The API's metrics are the command's `--json` object, key for key and bit for bit."""
+    """The API's metrics are the command's `--json` object, key for key and bit for bit, and
+    its summary the whole object (metrics, law, gains and the drop's inputs)."""
     cmd = [sys.executable, "-m", "harness.cli", "run-drop", "--case", "plus", "--json",
            "--no-plot", "--out", str(tmp_path / "cli")]  # fmt: skip
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     done = subprocess.run(cmd, capture_output=True, text=True, env=env, check=True)
     printed = json.loads(done.stdout)
     drop = api.fly(case="plus")
+    assert drop.summary == printed
+    printed = {k: v for k, v in printed.items() if k not in ("law", "gains", "inputs")}
     assert {"success": drop.success, "reason": drop.reason, **drop.metrics} == printed
     assert drop.stage_times_s == {2: printed["t_prep_s"], 3: printed["t_pullup_s"],
                                   4: printed["t_cruise_s"]}  # fmt: skip
