@@ -85,6 +85,7 @@ from harness.cli import (  # noqa: E402
     drop,  # noqa: F401  (run-drop)
     monte_carlo,  # noqa: F401  (monte-carlo)
     replay,  # noqa: F401  (replay)
+    sensitivity,  # noqa: F401  (sensitivity)
     study,  # noqa: F401  (study paper)
     tune,  # noqa: F401  (tune)
     view,  # noqa: F401  (view)
