@@ -21,7 +21,10 @@ def print_view_hint(folder: Path) -> None:
 @user_errors
 def view(
     run_dir: Annotated[
-        Path, typer.Argument(help="A folder of run-drop, tune, monte-carlo, replay or study.")
+        Path,
+        typer.Argument(
+            help="A folder of run-drop, tune, monte-carlo, replay, sensitivity or study."
+        ),
     ],
     out: Annotated[
         Path | None,
@@ -36,7 +39,8 @@ def view(
     panels; a tuning's Pareto set (parallel coordinates, objective scatter, Fig. 7) with the
     nominal drop of every final Ps member; a Monte Carlo's envelope (Fig. 15), success map
     and Table 9 with every sample's trajectory; a replay's overlay, Table 10 and fit; a
-    study's index of its sub-runs. --study: the tuning's study, to fly its Ps members."""
+    sensitivity analysis's indices, μ*–σ plane and convergence; a study's index of its
+    sub-runs. --study: the tuning's study, to fly its Ps members."""
     from harness.view import write_view
 
     result = write_view(run_dir, out, study)

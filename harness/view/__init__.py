@@ -1,9 +1,9 @@
 """`pullup-jsb view`: one self-contained, offline HTML page per run folder.
 
 The folder's kind is recognised by its files (`detect`); each kind has its page module (`drop`,
-`tune`, `monte_carlo`, `replay`, `study`), built from the shared parts in `page` (the HTML
-shell with plotly's JavaScript embedded, tables, the selection panel) and `panels` (the
-paper's Fig. 16 drop panels). Plotly is imported only when a page is written.
+`tune`, `monte_carlo`, `replay`, `sensitivity`, `study`), built from the shared parts in
+`page` (the HTML shell with plotly's JavaScript embedded, tables, the selection panel) and
+`panels` (the paper's Fig. 16 drop panels). Plotly is imported only when a page is written.
 
 May import: every layer but the CLI.
 """

@@ -12,9 +12,10 @@ class ViewError(UserError):
 
 
 #: (kind, files it must hold), tried in order: a Monte Carlo folder also holds a summary.json,
-#: so it is tried before the drop.
+#: so it is tried before the drop; a sensitivity folder holds samples.csv and summary.json too.
 KINDS = (
     ("study", ("REPORT.md", "runs")),
+    ("sensitivity", ("indices.csv", "samples.csv")),
     ("tune", ("history.csv",)),
     ("monte-carlo", ("samples.csv", "summary.json")),
     ("calibration", ("calibration.json", "fit.csv")),
@@ -24,13 +25,14 @@ KINDS = (
 
 EXPECTED = (
     "a drop (timeseries.csv, summary.json), a tune (history.csv), a Monte Carlo (samples.csv, "
-    "summary.json), a replay (comparison.csv, fit.csv) or a study (REPORT.md, runs/)"
+    "summary.json), a replay (comparison.csv, fit.csv), a sensitivity analysis (indices.csv, "
+    "samples.csv) or a study (REPORT.md, runs/)"
 )
 
 
 def detect_kind(folder: Path) -> str:
-    """The kind of run in `folder`: 'drop', 'tune', 'monte-carlo', 'calibration', 'replay' or
-    'study'."""
+    """The kind of run in `folder`: 'drop', 'tune', 'monte-carlo', 'calibration', 'replay',
+    'sensitivity' or 'study'."""
     folder = Path(folder)
     if not folder.exists():
         raise ViewError(f"{folder} does not exist")

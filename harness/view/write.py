@@ -19,6 +19,7 @@ MODULES = {
     "monte-carlo": "harness.view.monte_carlo",
     "replay": "harness.view.replay",
     "calibration": "harness.view.calibration",
+    "sensitivity": "harness.view.sensitivity",
     "study": "harness.view.study",
 }
 
