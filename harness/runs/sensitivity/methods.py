@@ -15,7 +15,10 @@ Spear & Hornberger 1980; Saltelli et al. 2008, §5.2): for every parameter the t
 Kolmogorov–Smirnov distance between its values in the passing and in the failing rows, and its
 p-value; δ is not computed for it (its kernel density needs a continuous output).
 
-Every bootstrap is seeded with the run's seed: the same sample gives the same indices.
+Every bootstrap is seeded from the run's seed (seed + 1: SALib leaves a seed of 0 unseeded),
+so the same sample gives the same indices. The analysis runs with one BLAS thread: its small
+matrix operations gain nothing from more, and OpenBLAS's waiting threads made SALib's δ 13
+times slower on a busy 2-core machine (measured).
 """
 
 from __future__ import annotations
@@ -33,7 +36,7 @@ METHODS = ("morris", "sobol", "rsa")
 MORRIS_LEVELS = 4
 CONF_LEVEL = 0.95
 BOOTSTRAP = 1000  # resamples of the Sobol and Morris intervals
-DELTA_BOOTSTRAP = 100  # resamples of δ's intervals (a kernel density each: slow)
+DELTA_BOOTSTRAP = 50  # resamples of δ's intervals (kernel densities: ~0.3 s a parameter)
 MIN_SIZE = {"sobol": 16, "morris": 2, "rsa": 20}
 """The smallest N of each method: Sobol base samples, Morris trajectories (σ needs two),
 given rows."""
@@ -47,9 +50,12 @@ INSTALL = "pip install 'pullup-jsb[sensitivity]'"
 
 
 def require_salib() -> None:
-    """SensitivityError with the install command when SALib is missing."""
-    if importlib.util.find_spec("SALib") is None:
-        raise SensitivityError(f"sensitivity needs SALib, the extra 'sensitivity': {INSTALL}")
+    """SensitivityError with the install command when SALib (or threadpoolctl) is missing."""
+    missing = [m for m in ("SALib", "threadpoolctl") if importlib.util.find_spec(m) is None]
+    if missing:
+        raise SensitivityError(
+            f"sensitivity needs {missing[0]}, of the extra 'sensitivity': {INSTALL}"
+        )
 
 
 def check_size(method: str, n: int) -> None:
@@ -108,18 +114,28 @@ def analyse(
 ) -> Analysis:
     """The method's indices of each output of `Y` (one value per row of `X`; NaN where a
     drop gave none), and Monte Carlo filtering of the `binary` outputs."""
+    from threadpoolctl import threadpool_limits
+
     rows, s2 = [], []
-    for output, y in Y.items():
-        found = _indices(method, problem, X, np.asarray(y, float), output in binary, seed,
-                         second_order)  # fmt: skip
-        note = found.pop("note", "")
-        s2 += [{"output": output, **r} for r in found.pop("S2", [])]
-        for i, name in enumerate(problem.names):
-            row = dict.fromkeys(INDEX_COLUMNS, math.nan)
-            row |= {"method": method, "output": output, "parameter": name, "note": note}
-            row |= {k: float(v[i]) for k, v in found.items()}
-            rows.append(row)
+    with threadpool_limits(1):
+        for output, y in Y.items():
+            found = _indices(method, problem, X, np.asarray(y, float), output in binary,
+                             seed + 1, second_order)  # fmt: skip
+            s2 += [{"output": output, **r} for r in found.pop("S2", [])]
+            rows += _rows(method, problem, output, found)
     return Analysis(rows, s2)
+
+
+def _rows(method: str, problem: Problem, output: str, found: dict) -> list[dict[str, object]]:
+    """indices.csv's rows of one output."""
+    note = found.pop("note", "")
+    rows = []
+    for i, name in enumerate(problem.names):
+        row = dict.fromkeys(INDEX_COLUMNS, math.nan)
+        row |= {"method": method, "output": output, "parameter": name, "note": note}
+        row |= {k: float(v[i]) for k, v in found.items()}
+        rows.append(row)
+    return rows
 
 
 def _indices(method, problem, X, y, binary, seed, second_order) -> dict:
@@ -207,8 +223,9 @@ FILTER_TRACKED = (("ks", None),)
 
 
 def sizes(method: str, n: int) -> list[int]:
-    """The sizes the convergence is shown at: doubling from the method's least up to n."""
-    size, out = MIN_SIZE[method], []
+    """The sizes the convergence is shown at: doubling up to n from the method's least (rsa:
+    from n / 8, its δ costs the same at any size)."""
+    size, out = (MIN_SIZE[method] if method != "rsa" else max(MIN_SIZE["rsa"], n // 8)), []
     while size < n:
         out.append(size)
         size *= 2
