@@ -9,6 +9,7 @@ import typer
 
 from harness.cli import app
 from harness.cli.common import (
+    AircraftOption,
     ForceOption,
     GainsOption,
     LawOption,
@@ -72,6 +73,7 @@ def sensitivity(
     gains: GainsOption = None,
     law: LawOption = None,
     study: StudyOption = None,
+    aircraft: AircraftOption = None,
     calibration: Annotated[
         Path | None,
         typer.Option(help="calibration.json of `calibrate`: its factors' 95 % intervals."),
@@ -106,7 +108,7 @@ def sensitivity(
     job = SensitivityJob(
         method.value if method else None, n, seed, second_order, tuple(param or ()),
         noise.value if noise else None, law, _text(gains), _text(study), _text(calibration),
-        _text(from_mc),
+        _text(from_mc), _text(aircraft),
     )  # fmt: skip
     with _progress() as bar:
         task = bar.add_task("drops", total=None)

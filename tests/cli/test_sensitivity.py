@@ -25,7 +25,7 @@ pytest.importorskip("SALib")
         (["--method", "morris", "-n", "1"], "morris needs -n of at least 2 trajectories"),
         (["--method", "sobol", "-n", "8"], "sobol needs -n of at least 16 base samples"),
         (["--method", "sobol", "-n", "100"], "sobol's -n must be a power of two"),
-        (["--method", "rsa", "-n", "5"], "rsa needs -n of at least 20 rows"),
+        (["--method", "rsa", "-n", "50"], "rsa needs -n of at least 100 rows"),
         (["--second-order"], "--second-order is a sobol option"),
         (["--from-mc", "nowhere", "--method", "sobol"], "--from-mc analyses given samples"),
         (["--from-mc", "nowhere"], "--from-mc nowhere is not a monte-carlo run folder"),

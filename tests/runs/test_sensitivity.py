@@ -182,7 +182,7 @@ def test_sigkill_mid_run_then_resume_ends_identical(tmp_path):
 
 def test_from_mc_analyses_a_monte_carlo_run(tmp_path):
     mc = tmp_path / "mc"
-    result = run_monte_carlo(MonteCarloJob(runs=24, seed=2, noise=NoiseMode.awgn, workers=2))
+    result = run_monte_carlo(MonteCarloJob(runs=100, seed=2, noise=NoiseMode.awgn, workers=2))
     mc.mkdir()
     write_mc_outputs(result, mc)
     found = run_sensitivity(SensitivityJob(from_mc=str(mc)), tmp_path / "sa")

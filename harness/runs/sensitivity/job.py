@@ -15,7 +15,6 @@ the worker count or the executor (local processes or Dask).
 
 from __future__ import annotations
 
-import hashlib
 import io
 import json
 import math
@@ -42,7 +41,7 @@ from harness.common.files import (
 )
 from harness.config.gains import PitchGains
 from harness.config.noise_mode import NoiseMode
-from harness.config.study import Study, load_study
+from harness.config.study import Study, load_study, study_digest
 from harness.runs.farm import Farm, executor_factory, local_workers, worker_simulator
 from harness.runs.monte_carlo import METRICS, load_inputs
 from harness.runs.samples import Sample, noise_levels
@@ -147,6 +146,7 @@ class SensitivityJob:
     study_path: str | None = None
     calibration_path: str | None = None
     from_mc: str | None = None
+    aircraft_path: str | None = None  # fly this aircraft folder instead of the study's
 
     def settled(self) -> SensitivityJob:
         """The request with its defaults: Morris (rsa on --from-mc), the method's -n, seed 0,
@@ -194,11 +194,6 @@ def read_checkpoint(path: Path) -> dict[str, Any]:
     return data
 
 
-def digest(value: object) -> str:
-    """SHA-256 of a value's repr (a study's values, without its file name)."""
-    return hashlib.sha256(repr(value).encode()).hexdigest()
-
-
 @dataclass(frozen=True)
 class DropInputs:
     """What a drop run flies with: the study, the gains, the model of the rows and the
@@ -212,7 +207,9 @@ class DropInputs:
 
 def drop_inputs(job: SensitivityJob) -> DropInputs:
     """The study, gains, noise σ and problem of a settled request (all checked)."""
-    study, gains = load_inputs(_path(job.study_path), _path(job.gains_path), job.law)
+    study, gains = load_inputs(
+        _path(job.study_path), _path(job.gains_path), job.law, _path(job.aircraft_path)
+    )
     calibration = read_calibration(Path(job.calibration_path)) if job.calibration_path else ()
     problem = drop_problem(study, calibration).chosen(job.params)
     noise = noise_levels(study, gains, NoiseMode(job.noise))
@@ -442,7 +439,7 @@ def run_drops(
     """Fly and analyse a settled request in the claimed folder `out`."""
     study, model = inputs.study, inputs.model
     identity = {
-        "study_sha256": digest(replace(study, source="")),
+        "study_sha256": study_digest(study),
         "law": inputs.gains.law, "gains": inputs.gains.as_dict(), "noise_sd": inputs.noise_sd,
         "problem": model.problem.salib(), "held": model.held,
         "method": job.method, "n": job.n, "seed": job.seed, "second_order": job.second_order,
@@ -464,7 +461,7 @@ def from_monte_carlo(job: SensitivityJob) -> SensitivityResult:
     started = time.perf_counter()
     folder = Path(job.from_mc or "")
     table, mc = _mc_run(folder)
-    study = load_study(_path(job.study_path) or _path(mc.get("study")))
+    study = load_study(_path(job.study_path) or _path(mc.get("study")), _path(job.aircraft_path))
     problem = drop_problem(study).chosen(job.params)
     kept = tuple(p for p in problem.parameters if table[p.name].nunique() > 1)
     if not kept:

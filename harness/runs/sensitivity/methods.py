@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import importlib.util
 import math
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -37,9 +38,10 @@ MORRIS_LEVELS = 4
 CONF_LEVEL = 0.95
 BOOTSTRAP = 1000  # resamples of the Sobol and Morris intervals
 DELTA_BOOTSTRAP = 50  # resamples of δ's intervals (kernel densities: ~0.3 s a parameter)
-MIN_SIZE = {"sobol": 16, "morris": 2, "rsa": 20}
+MIN_SIZE = {"sobol": 16, "morris": 2, "rsa": 100}
 """The smallest N of each method: Sobol base samples, Morris trajectories (σ needs two),
-given rows."""
+given rows (SALib's δ bins each parameter in classes of at least 10 rows)."""
+FORMAT_WARNING = warnings.formatwarning
 
 INDEX_COLUMNS = (
     "method", "output", "parameter", "S1", "S1_conf", "ST", "ST_conf", "mu_star",
@@ -154,6 +156,9 @@ def _indices(method, problem, X, y, binary, seed, second_order) -> dict:
             notes.append(f"the output is constant: no {method} indices")
         else:
             found |= _method_indices(method, problem, X[usable], y[usable], seed, second_order)
+            failed = [n for n, v in zip(problem.names, found.get("delta", ())) if np.isnan(v)]
+            if failed:
+                notes.append(f"no δ for {', '.join(failed)} (too few rows for SALib's classes)")
             if not usable.all():
                 notes.append(f"{int((~usable).sum())} rows without a value left out")
     found["note"] = "; ".join(notes)
@@ -179,8 +184,11 @@ def _method_indices(method, problem, X, y, seed, second_order) -> dict:
         return {k: np.asarray(si[k], float) for k in ("mu_star", "mu_star_conf", "mu", "sigma")}
     from SALib.analyze import delta
 
-    si = delta.analyze(spec, X, y, num_resamples=DELTA_BOOTSTRAP, conf_level=CONF_LEVEL,
-                       seed=seed)  # fmt: skip
+    with warnings.catch_warnings():  # SALib's notes on its bins: the note column says it
+        warnings.simplefilter("ignore")
+        si = delta.analyze(spec, X, y, num_resamples=DELTA_BOOTSTRAP, conf_level=CONF_LEVEL,
+                           seed=seed)  # fmt: skip
+    warnings.formatwarning = FORMAT_WARNING  # delta.analyze replaces Python's own
     return {"delta": si["delta_raw"], "delta_conf": si["delta_raw_conf"], "S1": si["S1"],
             "S1_conf": si["S1_conf"]}  # fmt: skip
 

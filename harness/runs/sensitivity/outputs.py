@@ -2,7 +2,8 @@
 parameter: S1, ST, μ*, σ, δ, the filtering's KS distance, with their 95 % intervals and the
 method), second_order.csv (Sobol S2, on request), convergence.csv and convergence.png (the
 indices against the sample size), bars_<output>.png (the indices of one output),
-summary.json (the request, the problem, the noise, the cost); samples.csv is written as the
+summary.json (the request, the problem, the noise, the cost), study.resolved.toml (the study
+flown); samples.csv is written as the
 rows are flown (harness/runs/sensitivity/job.py)."""
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ import pandas as pd
 
 from harness.common.figures import pyplot, save_figure
 from harness.common.files import write_csv_atomic, write_json_atomic
+from harness.config.study import record_study
 from harness.runs.sensitivity.job import SAMPLES, SensitivityResult
 from harness.runs.sensitivity.methods import (
     CONVERGENCE_COLUMNS,
@@ -59,7 +61,7 @@ def write_outputs(result: SensitivityResult, out: Path) -> list[Path]:
         write_csv_atomic(paths[-1], pd.DataFrame(f.analysis.s2_rows, columns=list(S2_COLUMNS)))
     if not (out / SAMPLES).exists():  # given samples (--from-mc): the rows analysed
         write_csv_atomic(out / SAMPLES, f.table, float_format=None)
-    paths.append(out / SAMPLES)
+    paths += [out / SAMPLES, record_study(out, result.study)]
     title = run_title(result)
     paths.append(out / "convergence.png")
     save_figure(convergence_figure(steps, f.method, result.binary, title), paths[-1])
