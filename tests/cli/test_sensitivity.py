@@ -43,14 +43,14 @@ def test_bad_input_is_one_sentence_and_exit_2(tmp_path, options, says):
     assert not out.exists()
 
 
-def test_a_calibration_factor_the_model_lacks_is_named(tmp_path):
+def test_a_calibration_that_is_not_one_is_named(tmp_path):
     path = tmp_path / "calibration.json"
-    entry = {"value": 1.2, "ci95": [1.1, 1.3], "identifiable": True}
-    path.write_text(json.dumps({"factors": {"pitch_damping": entry}}))
+    path.write_text(json.dumps({"factors": {"lift": {"value": 1.2}}}))
     result = runner.invoke(app, ["sensitivity", "--calibration", str(path), "--out",
                                  str(tmp_path / "out")])  # fmt: skip
     assert result.exit_code == 2
-    assert "factor 'pitch_damping' is not one the model offers" in result.stderr
+    assert "is not a calibration.json of pullup-jsb calibrate" in result.stderr.replace("\n", " ")
+    assert not (tmp_path / "out").exists()
 
 
 def test_an_occupied_out_is_refused_before_any_work(tmp_path):

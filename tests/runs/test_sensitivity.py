@@ -1,6 +1,7 @@
 """The sensitivity job: the Ishigami function through the job's code path (farm, batches,
 checkpoint, analysis) recovers its analytic Sobol indices within their 95 % intervals; Monte
-Carlo filtering against a hand-computed case; the problem from the study and a calibration;
+Carlo filtering against a hand-computed case; the problem from the study and a calibration
+(calibration.json as `pullup-jsb calibrate` writes it);
 the same outputs with 1 or 2 workers and on Dask; SIGKILL + resume ends identical to an
 uninterrupted run; --from-mc reads a monte-carlo run."""
 
@@ -20,9 +21,11 @@ import pandas as pd
 import pytest
 
 from harness.config.study import load_study
+from harness.model.jsbsim_adapter import SensorNoise
 from harness.runs.farm import executor_factory
 from harness.runs.monte_carlo import MonteCarloJob, NoiseMode, run_monte_carlo
 from harness.runs.monte_carlo import write_outputs as write_mc_outputs
+from harness.runs.samples import load_factor_draw
 from harness.runs.sensitivity import ishigami
 from harness.runs.sensitivity.job import (
     Model,
@@ -35,7 +38,7 @@ from harness.runs.sensitivity.problem import (
     SensitivityError,
     drop_problem,
     held_values,
-    read_calibration,
+    row_sample,
 )
 
 pytest.importorskip("SALib")
@@ -87,6 +90,16 @@ def test_filtering_of_a_threshold_on_one_parameter_is_a_ks_distance_of_one():
     assert found["ks"][1] == pytest.approx(by_hand) and found["ks"][1] < 0.2
 
 
+def _calibration(tmp_path: Path, factors: dict, order: list[str]) -> Path:
+    """A calibration.json as `pullup-jsb calibrate` writes it (the keys the reader needs)."""
+    n = len(order)
+    matrix = [[1.0 if i == j else 0.0 for j in range(n)] for i in range(n)]
+    path = tmp_path / "calibration.json"
+    path.write_text(json.dumps({"factors": factors,
+                                "correlation": {"factors": order, "matrix": matrix}}))  # fmt: skip
+    return path
+
+
 def test_the_problem_reads_the_study_and_a_calibration(tmp_path):
     problem = drop_problem(STUDY)
     assert problem.names == (
@@ -98,34 +111,30 @@ def test_the_problem_reads_the_study_and_a_calibration(tmp_path):
     assert bounds["aero_scale"] == pytest.approx([0.8, 1.2])
     assert bounds["release_theta_deg"] == pytest.approx([-108.0, -72.0])
     assert bounds["turbulence_start_s"] == [0.0, 15.0]
-    path = tmp_path / "calibration.json"
-    path.write_text(json.dumps({"factors": {
-        "thrust": {"value": 1.05, "ci95": [0.97, 1.13], "identifiable": True},
-        "aero": {"value": None, "ci95": None, "identifiable": False},
-    }}))  # fmt: skip
-    calibration = read_calibration(path)
-    bounds = dict(zip(*[drop_problem(STUDY, calibration).salib()[k] for k in ("names", "bounds")]))
-    assert bounds["thrust_scale"] == [0.97, 1.13]  # the calibration's interval
-    assert bounds["aero_scale"] == pytest.approx([0.8, 1.2])  # not identified: the study's
-    held = held_values(STUDY, calibration)
-    assert held["thrust_scale"] == 1.05 and held["aero_scale"] == 1.0
+    path = _calibration(tmp_path, {
+        "lift": {"value": 1.1, "sd": 0.02, "identifiable": True, "bounds": [0.5, 2.0]},
+        "drag": {"value": 0.55, "sd": 0.05, "identifiable": True, "bounds": [0.5, 2.0]},
+        "elevon_pitch": {"value": None, "identifiable": False, "bounds": [0.5, 2.0]},
+    }, ["lift", "drag"])  # fmt: skip
+    factors = load_factor_draw(path)
+    problem = drop_problem(STUDY, factors)
+    bounds = dict(zip(problem.names, problem.salib()["bounds"]))
+    assert "aero_scale" not in bounds and "thrust_scale" in bounds  # the fit replaces the aero
+    assert bounds["factor_lift"] == pytest.approx([1.1 - 1.96 * 0.02, 1.1 + 1.96 * 0.02], abs=1e-4)
+    assert bounds["factor_drag"] == pytest.approx([0.5, 0.55 + 1.96 * 0.05], abs=1e-4)  # bounded
+    assert "factor_elevon_pitch" not in bounds  # not identified: not drawn
+    held = held_values(STUDY, factors)
+    assert held["factor_lift"] == 1.1 and held["aero_scale"] == 1.0
+    sample = row_sample(STUDY, SensorNoise(), held | {"factor_drag": 0.7}, 3)
+    assert dict(sample.factors) == {"lift": 1.1, "drag": 0.7}
 
 
-@pytest.mark.parametrize(
-    ("text", "says"),
-    [
-        ('{"factors": {"lift": {"value": 1, "ci95": [0.9, 1.1], "identifiable": true}}}', "lift"),
-        ('{"factors": {"thrust": {"value": 1, "ci95": [1.1, 0.9], "identifiable": true}}}',
-         "0 < low < high"),
-        ('{"factors": {}}', "factors"),
-        ("{oops", "not valid JSON"),
-    ],
-)  # fmt: skip
-def test_a_bad_calibration_is_one_sentence(tmp_path, text, says):
-    path = tmp_path / "calibration.json"
-    path.write_text(text)
-    with pytest.raises(SensitivityError, match=says):
-        drop_problem(STUDY, read_calibration(path))
+def test_a_calibration_factor_the_interface_lacks_is_one_sentence(tmp_path):
+    path = _calibration(tmp_path, {
+        "wingspan": {"value": 1.1, "sd": 0.02, "identifiable": True, "bounds": [0.5, 2.0]},
+    }, ["wingspan"])  # fmt: skip
+    with pytest.raises(SensitivityError, match="'wingspan' is not a calibration factor"):
+        drop_problem(STUDY, load_factor_draw(path))
 
 
 def _cli(out: Path, *options: str, workers: int = 1) -> list[str]:

@@ -42,9 +42,10 @@ from harness.common.files import (
 from harness.config.gains import PitchGains
 from harness.config.noise_mode import NoiseMode
 from harness.config.study import Study, load_study, study_digest
+from harness.flight.simulation import DropSimulator
 from harness.runs.farm import Farm, executor_factory, local_workers, worker_simulator
 from harness.runs.monte_carlo import METRICS, load_inputs
-from harness.runs.samples import Sample, noise_levels
+from harness.runs.samples import Sample, load_factor_draw, noise_levels
 from harness.runs.sensitivity.methods import (
     MIN_SIZE,
     Analysis,
@@ -60,7 +61,6 @@ from harness.runs.sensitivity.problem import (
     SensitivityError,
     drop_problem,
     held_values,
-    read_calibration,
     row_sample,
 )
 
@@ -210,15 +210,17 @@ def drop_inputs(job: SensitivityJob) -> DropInputs:
     study, gains = load_inputs(
         _path(job.study_path), _path(job.gains_path), job.law, _path(job.aircraft_path)
     )
-    calibration = read_calibration(Path(job.calibration_path)) if job.calibration_path else ()
-    problem = drop_problem(study, calibration).chosen(job.params)
+    factors = load_factor_draw(Path(job.calibration_path)) if job.calibration_path else None
+    problem = drop_problem(study, factors).chosen(job.params)
     noise = noise_levels(study, gains, NoiseMode(job.noise))
 
     def task(index: int, values: dict[str, float]) -> DropTask:
         return DropTask(gains, row_sample(study, noise, values, index))
 
     model = Model(problem, DROP_OUTPUTS, task, fly_drop, binary=("success",),
-                  extra=("reason",), held=held_values(study, calibration))  # fmt: skip
+                  extra=("reason",), held=held_values(study, factors))  # fmt: skip
+    if factors is not None:  # an aircraft without one of them is said now, not in every row
+        DropSimulator(study).run(gains, task(0, model.held).sample.setup(study))
     sd = {"theta_deg": noise.theta_deg, "q_dps": noise.q_dps, "ias_mps": noise.ias_mps}
     return DropInputs(study, gains, model, sd)
 

@@ -13,6 +13,7 @@ A parameter is a quantity of the Monte Carlo's `Sample` in its own unit:
 | `turbulence_mps` | `turbulence_mps` (Dryden reference wind at 6 m) | m/s |
 | `turbulence_start_s` | `turbulence_start_s` (after release) | s |
 | `jsbsim_seed` | [0, 1): JSBSim's seed = ⌊u · 2^30⌋ (sensor noise, turbulence) | quantile |
+| `factor_<name>` | a calibration factor's 95 % interval (`--calibration`) | – |
 
 A quantity switched off in `[perturbation]`, or with an empty range, is not a parameter; it
 keeps its value. The two quantiles make the Monte Carlo's discrete draws (the wind's direction,
@@ -26,15 +27,16 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
-from pathlib import Path
 
 from harness.common.errors import UserError
-from harness.common.files import parse_json, read_user_file
 from harness.config.study import Study
+from harness.model.factors import FACTORS
 from harness.model.jsbsim_adapter import SensorNoise
-from harness.runs.samples import Sample
+from harness.runs.samples import FactorDraw, Sample
 
 SEED_RANGE = 2**30  # JSBSim seeds drawn by the Monte Carlo: 0 .. 2^30 - 1
+FACTOR_PREFIX = "factor_"  # a calibration factor's parameter, as in monte-carlo's samples.csv
+Z95 = 1.959963984540054  # two-sided 95 % normal quantile
 SCALES = ("aero", "mass_inertia", "thrust", "deadzone")
 """The `[perturbation]` quantities scaled by 1 + factor (parameter `<name>_scale`)."""
 
@@ -115,76 +117,21 @@ def _with_range(parameter: Parameter, text: str) -> Parameter:
     return replace(parameter, lo=lo, hi=hi, source="--param")
 
 
-# -- the calibration's factors ----------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class CalibratedFactor:
-    """A factor of `pullup-jsb calibrate`'s calibration.json: its value and 95 % interval
-    (multipliers, 1 = the aircraft as generated) and whether the fit identified it."""
-
-    name: str
-    value: float
-    ci95: tuple[float, float]
-    identifiable: bool
-
-
-def read_calibration(path: Path) -> tuple[CalibratedFactor, ...]:
-    """The factors of a calibration.json (`{"factors": {name: {"value", "ci95": [lo, hi],
-    "identifiable"}}, ...}`), checked; SensitivityError naming the first problem."""
-    what = f"calibration {path}"
-    data = parse_json(read_user_file(path, "calibration", SensitivityError), what, SensitivityError)
-    factors = data.get("factors") if isinstance(data, dict) else None
-    if not isinstance(factors, dict) or not factors:
-        raise SensitivityError(f'{what} has no "factors" table')
-    return tuple(_factor(name, entry, what) for name, entry in factors.items())
-
-
-def _factor(name: str, entry: object, what: str) -> CalibratedFactor:
-    where = f"{what}: factor {name}"
-    if not isinstance(entry, dict) or not {"value", "ci95", "identifiable"} <= set(entry):
-        raise SensitivityError(f"{where} needs value, ci95 and identifiable")
-    ci, value, identifiable = entry["ci95"], entry["value"], entry["identifiable"]
-    if not isinstance(identifiable, bool):
-        raise SensitivityError(f"{where}: identifiable must be true or false")
-    if not identifiable:  # no trusted interval: the study's range stays
-        return CalibratedFactor(name, math.nan, (math.nan, math.nan), False)
-    numbers = [ci[0], ci[1], value] if isinstance(ci, list) and len(ci) == 2 else []
-    if not numbers or not all(_is_number(v) for v in numbers):
-        raise SensitivityError(f"{where}: value and ci95 = [low, high] must be numbers")
-    lo, hi = float(ci[0]), float(ci[1])
-    if not 0.0 < lo < hi:
-        raise SensitivityError(f"{where}: ci95 = [{lo:g}, {hi:g}] must have 0 < low < high")
-    return CalibratedFactor(name, float(value), (lo, hi), True)
-
-
-def _is_number(value: object) -> bool:
-    ok = isinstance(value, (int, float)) and not isinstance(value, bool)
-    return ok and math.isfinite(value)
-
-
 # -- the drop problem -------------------------------------------------------------------------
 
 
-def drop_problem(study: Study, calibration: Sequence[CalibratedFactor] = ()) -> Problem:
-    """The Monte Carlo's parameters with the study's ranges; an identifiable calibration
-    factor replaces the ±`factor` range of its quantity by its 95 % interval. A factor the
-    model does not offer is SensitivityError."""
+def drop_problem(study: Study, factors: FactorDraw | None = None) -> Problem:
+    """The Monte Carlo's parameters with the study's ranges and, with a calibration's
+    `factors` (`pullup-jsb calibrate`), each identifiable factor `factor_<name>` over its 95 %
+    interval (value ± 1.96 sd, within its bounds) instead of the ±20 % aerodynamic scale (and
+    the thrust scale when the thrust is calibrated), as `monte-carlo --calibration` replaces
+    them. The factors are taken as independent (Sobol's indices need independent inputs; the
+    Monte Carlo draws them with the calibration's correlations)."""
     mc, on = study.monte_carlo, study.perturbation
-    calibrated = {f.name: f for f in calibration}
-    unknown = sorted(set(calibrated) - set(SCALES))
-    if unknown:
-        raise SensitivityError(
-            f"the calibration's factor {unknown[0]!r} is not one the model offers "
-            f"({', '.join(SCALES)})"
-        )
     params: list[Parameter] = []
     lo, hi = mc.factor
     for name in SCALES:
-        factor = calibrated.get(name)
-        if factor is not None and factor.identifiable:
-            params.append(Parameter(f"{name}_scale", *factor.ci95, "", "calibration ci95"))
-        elif getattr(on, name) and lo < hi:
+        if lo < hi and getattr(on, name) and name not in _calibrated(factors):
             params.append(Parameter(f"{name}_scale", 1 + lo, 1 + hi, "", "monte_carlo.factor"))
     theta = study.release.theta_deg
     if on.release_theta and lo < hi:
@@ -202,18 +149,50 @@ def drop_problem(study: Study, calibration: Sequence[CalibratedFactor] = ()) -> 
     for name, (a, b), unit, source in ranged:
         if a < b and (name != "wind_from" or direction_drawn):
             params.append(Parameter(name, float(a), float(b), unit, source))
-    return Problem(tuple(params))
+    return Problem((*params, *factor_parameters(factors)))
 
 
-def held_values(study: Study, calibration: Sequence[CalibratedFactor] = ()) -> dict[str, float]:
+def factor_parameters(factors: FactorDraw | None) -> tuple[Parameter, ...]:
+    """The calibration's factors over their 95 % intervals; SensitivityError for a name that
+    is not a factor of the aircraft interface (harness/model/factors.py)."""
+    if factors is None:
+        return ()
+    known = [f.name for f in FACTORS]
+    params = []
+    for k, name in enumerate(factors.names):
+        if name not in known:
+            raise SensitivityError(
+                f"the calibration's factor {name!r} is not a calibration factor of the aircraft "
+                f"interface ({', '.join(known)})"
+            )
+        half = Z95 * math.sqrt(factors.cov[k][k])
+        mean = factors.mean[k]
+        lo, hi = max(factors.lo[k], mean - half), min(factors.hi[k], mean + half)
+        params.append(Parameter(f"{FACTOR_PREFIX}{name}", lo, hi, "", "calibration 95 % interval"))
+    return tuple(params)
+
+
+def _calibrated(factors: FactorDraw | None) -> set[str]:
+    """The scales a calibration replaces: the aerodynamic one, and the thrust's when fitted."""
+    if factors is None:
+        return set()
+    return {"aero", "thrust"} if factors.replaces_thrust else {"aero"}
+
+
+def held_values(study: Study, factors: FactorDraw | None = None) -> dict[str, float]:
     """The value of every quantity when it is not a parameter: a calibrated factor's value;
     the one value of an empty range; else the nominal drop's (scale 1, the study's release
     pitch, calm air, seed 0)."""
     mc, on = study.monte_carlo, study.perturbation
     lo, hi = mc.factor
     fixed = 1.0 + lo if lo == hi else 1.0  # an empty ±factor range perturbs by its one value
-    held = {f"{name}_scale": fixed if getattr(on, name) else 1.0 for name in SCALES}
-    held |= {f"{f.name}_scale": f.value for f in calibration if f.identifiable}
+    replaced = _calibrated(factors)
+    held = {
+        f"{name}_scale": fixed if getattr(on, name) and name not in replaced else 1.0
+        for name in SCALES
+    }
+    if factors is not None:
+        held |= {f"{FACTOR_PREFIX}{n}": v for n, v in zip(factors.names, factors.mean)}
     held["release_theta_deg"] = study.release.theta_deg * (fixed if on.release_theta else 1.0)
     for name in ("wind_mps", "turbulence_mps"):
         a, b = getattr(mc, name)
@@ -244,4 +223,9 @@ def row_sample(study: Study, noise: SensorNoise, values: dict[str, float], index
         noise_q_dps=noise.q_dps,
         noise_ias_mps=noise.ias_mps,
         jsbsim_seed=seed,
+        factors=tuple(
+            (name.removeprefix(FACTOR_PREFIX), value)
+            for name, value in values.items()
+            if name.startswith(FACTOR_PREFIX)
+        ),
     )
