@@ -25,7 +25,8 @@ ALLOWED = {
     "view": {"common", "config", "model", "flight", "logs", "runs", "nsga2", "tuning", "studies",
              "calibration"},
     "gym": {"common", "config", "model", "flight", "runs"},
-    "api": {"common", "config", "model", "flight", "logs", "runs", "nsga2", "tuning"},
+    "api": {"common", "config", "model", "flight", "logs", "runs", "nsga2", "tuning",
+            "calibration"},
     "cli": {"common", "config", "model", "flight", "logs", "runs", "nsga2", "tuning", "studies",
             "view", "api", "calibration"},
 }

@@ -1,13 +1,13 @@
 """The library API: the `pullup-jsb` commands as Python functions (docs/api.md).
 
-`fly` (run-drop), `monte_carlo` (monte-carlo), `tune` (tune) and `replay` (replay) run the jobs
-the commands run (harness/runs/, harness/tuning/) and return typed results: the metrics under
-the names of `run-drop --json`, success and the failure's reason, the stage entry times, and
-pandas frames of the time series, the samples or the history. Each takes a study as a path or a
-loaded `Study` (None: the paper's) and gains as a mapping {gene: value}, a gains file or
-`PitchGains` (None: the law's shipped gains). Nothing is written unless `out=` names a folder,
-which is then written whole or not at all, as the command writes it. A bad input raises the
-command's `UserError` with the same sentence.
+`fly` (run-drop), `monte_carlo` (monte-carlo), `tune` (tune), `replay` (replay) and `calibrate`
+(calibrate) run the jobs the commands run (harness/runs/, harness/tuning/, harness/calibration/)
+and return typed results: the metrics under the names of `run-drop --json`, success and the
+failure's reason, the stage entry times, and pandas frames of the time series, the samples or
+the history. Each takes a study as a path or a loaded `Study` (None: the paper's) and gains as a
+mapping {gene: value}, a gains file or `PitchGains` (None: the law's shipped gains). Nothing is
+written unless `out=` names a folder, which is then written whole or not at all, as the command
+writes it. A bad input raises the command's `UserError` with the same sentence.
 
 >>> import harness
 >>> drop = harness.fly()
@@ -17,7 +17,7 @@ command's `UserError` with the same sentence.
 [2, 3, 4]
 
 May import: `harness.common`, `harness.config`, `harness.model`, `harness.flight`,
-`harness.logs`, `harness.runs`, `harness.nsga2`, `harness.tuning`.
+`harness.logs`, `harness.runs`, `harness.nsga2`, `harness.tuning`, `harness.calibration`.
 """
 
 from __future__ import annotations
@@ -39,6 +39,7 @@ from harness.flight.simulation import DropResult, DropSetup
 if TYPE_CHECKING:
     import pandas as pd
 
+    from harness.calibration.job import CalibrationRun
     from harness.logs import FlightLog
     from harness.runs.monte_carlo import MonteCarloResult, Summary
     from harness.runs.replay import Replay
@@ -465,7 +466,69 @@ def replay(
     )  # fmt: skip
 
 
+# -- calibration ----------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Calibration:
+    """A calibration (`calibrate`): `factors` {name: value} the calibrated aircraft flies (the
+    identifiable ones of the last round), `converged`, `fit` (fit.csv: each channel or metric
+    before and after), the held-out check of a log (`holdout`), the wall time (s), the run
+    (`harness.calibration.job.CalibrationRun`) and the files written."""
+
+    factors: dict[str, float]
+    converged: bool
+    fit: pd.DataFrame
+    holdout: dict[str, object]
+    wall_s: float
+    run: CalibrationRun
+    paths: tuple[Path, ...] = ()
+
+
+def calibrate(
+    log: str | Path | None = None,
+    *,
+    targets: str | Path | None = None,
+    study: str | Path | None = None,
+    gains: str | Path | None = None,
+    mode: str = "open",
+    factors: str | None = None,
+    bounds: tuple[str, ...] = (),
+    format: str = "auto",
+    mapping: str | Path | None = None,
+    wind_speed_mps: float = 0.0,
+    wind_from_deg: float = 0.0,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    out: str | Path | None = None,
+    force: bool = False,
+) -> Calibration:
+    """Fit the aircraft's calibration factors to a flight log or to a targets file's metrics,
+    as `pullup-jsb calibrate` (`factors` "lift,drag,...", `bounds` ("NAME=LO,HI", ...)). The
+    study and gains are paths here (the calibration job reads them itself); with `out`, write
+    calibration.json, fit.csv, the overlay and the calibrated aircraft there."""
+    from harness.calibration.job import CalibrateJob, run_calibration
+    from harness.calibration.outputs import fit_frame
+    from harness.calibration.outputs import write_outputs as write_calibration
+    from harness.calibration.spec import CalibrationError
+    from harness.runs.replay import Wind
+
+    if (log is None) == (targets is None):
+        raise CalibrationError("give either a flight LOG or --targets FILE (not both)")
+    path = lambda p: None if p is None else Path(p)  # noqa: E731
+    job = CalibrateJob(path(log), path(targets), mode, path(gains), path(study), factors,
+                       tuple(bounds), Wind(wind_speed_mps, wind_from_deg), format,
+                       path(mapping), workers, scheduler)  # fmt: skip
+    with _output(out, "calibrate", force) as stage:
+        run = run_calibration(job)
+        paths = _final(stage, lambda folder: write_calibration(run, folder))
+    holdout = dict(run.holdout)
+    return Calibration(
+        dict(run.final_point), run.converged, fit_frame(run), holdout, run.wall_s, run, paths
+    )
+
+
 __all__ = [
-    "Drop", "GainsLike", "MonteCarlo", "ReplayRun", "StudyLike", "Tuning", "as_gains",
-    "as_study", "fly", "monte_carlo", "replay", "tune", "tune_history",
+    "Calibration", "Drop", "GainsLike", "MonteCarlo", "ReplayRun", "StudyLike", "Tuning",
+    "as_gains", "as_study", "calibrate", "fly", "monte_carlo", "replay", "tune", "tune_history",
 ]  # fmt: skip

@@ -124,3 +124,16 @@ def test_replay_of_a_simulated_run_matches_itself(tmp_path: Path) -> None:
         assert table.loc[key, "log"] == pytest.approx(drop.metrics[key], rel=1e-5)
         assert abs(table.loc[key, "bias_pct"]) < 0.01
     assert {"t_s", "alt_m"} <= set(rp.sim.columns) and len(rp.log) > 100
+
+
+def test_calibrate_fits_a_log_and_writes_only_with_out(tmp_path: Path) -> None:
+    """A run-drop's own timeseries.csv, open loop: the unchanged aircraft flies it back, so the
+    fitted lift factor is 1 (the CSV's rounding aside) and the fit is near perfect."""
+    api.fly(out=tmp_path / "drop", plot=False)
+    cal = api.calibrate(tmp_path / "drop" / "timeseries.csv", factors="lift")
+    assert cal.converged and cal.paths == ()
+    assert cal.factors["lift"] == pytest.approx(1.0, abs=2e-3)
+    fit = cal.fit.set_index("channel")
+    assert fit.loc["theta_deg", "rmse_before"] < 0.5  # the log is the model's own flight
+    with pytest.raises(UserError, match="give either a flight LOG or --targets FILE"):
+        api.calibrate()
