@@ -127,6 +127,70 @@ def wind_bins(mc: pd.DataFrame, variant: str) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def entry_rows(mc: pd.DataFrame, variant: str, alpha_limit_deg: float) -> dict[str, Any]:
+    """The samples whose stage-3 entry state (the same for every law: stages 1-2 are the
+    laws' common frame) already has |α| at or past the Table 2 limit: no pitch law can pass
+    them, since α_max counts from that entry. Their count, how many some law passes (0 if the
+    reading holds), their entry IAS and time against the others', the bound that leaves on any
+    pitch law's success (with its Wilson interval), and their share by steady-wind bin."""
+    frame = mc[mc["variant"] == variant]
+    first = frame.drop_duplicates("index").set_index("index")
+    passed = frame.groupby("index")["success"].apply(lambda x: bool(x.astype(bool).any()))
+    alpha = pd.to_numeric(first["pullup_alpha_deg"], errors="coerce").abs()
+    lost = alpha >= alpha_limit_deg
+    n, k = len(first), int(lost.sum())
+    ias, t3 = (pd.to_numeric(first[c], errors="coerce") for c in ("pullup_ias_mps", "t_pullup_s"))
+    wind = pd.cut(first["headwind_mps"], [-10.0, -5.0, 0.0, 5.0, 10.0], include_lowest=True)
+    by_wind = lost.groupby(wind, observed=True).agg(["sum", "count"])
+    return {
+        "samples": n, "lost": k, "lost_passed": int(passed[lost].sum()),
+        "bound": (n - k) / n if n else math.nan, "bound_ci": wilson_interval(n - k, n),
+        "ias_lost": float(ias[lost].median()), "ias_other": float(ias[~lost].median()),
+        "t_lost": float(t3[lost].median()), "t_other": float(t3[~lost].median()),
+        "by_wind": [(str(i), int(r["sum"]), int(r["count"])) for i, r in by_wind.iterrows()],
+        "feasible": {law: _feasible_rate(g, lost) for law, g in frame.groupby("law", sort=False)},
+    }  # fmt: skip
+
+
+def _feasible_rate(law_frame: pd.DataFrame, lost: pd.Series) -> tuple[int, int]:
+    """(passed, flown) of one law over the samples that enter stage 3 inside the α limit."""
+    ok = law_frame.set_index("index")["success"].astype(bool)
+    inside = lost[~lost].index
+    return int(ok.reindex(inside).fillna(False).sum()), len(inside)
+
+
+def _entry_lines(e: dict[str, Any], limit: float) -> list[str]:
+    if not e["samples"]:
+        return []
+    low, high = e["bound_ci"]
+    lines = [
+        f"**Lost before the pull-up starts.** {e['lost']} of {e['samples']} samples enter "
+        f"stage 3 with |α| ≥ {limit:g}° already (the entry state is the same for every law: "
+        "stages 1–2 fly the laws' common frame), and α_max counts from that entry: no pitch "
+        f"law can pass them (some law passes {e['lost_passed']} of them). They enter at a "
+        f"median true IAS of {e['ias_lost']:.1f} m/s, {e['t_lost']:.2f} s after release "
+        f"(the others: {e['ias_other']:.1f} m/s, {e['t_other']:.2f} s)"
+        + (
+            ": θ > −70° is reached before the air-relative speed has built up, so the steady "
+            "wind still sets the direction of the relative airflow"
+            if e["ias_lost"] < 0.6 * e["ias_other"]
+            else ""
+        )
+        + ". That bounds any pitch law's success under this stage logic at "
+        f"{e['bound']:.1%} (95 % Wilson {low:.1%}–{high:.1%}).",
+        "",
+    ]
+    lines += _table(["headwind (m/s)", f"entering at α ≥ {limit:g}° (either sign)", "samples"],
+                    [[w, k, n] for w, k, n in e["by_wind"]])  # fmt: skip
+    rates = []
+    for law, (k, n) in e["feasible"].items():
+        low, high = wilson_interval(k, n)
+        rates.append(f"{law} {k}/{n} = {k / n:.1%} ({low:.1%}–{high:.1%})" if n else law)
+    lines += ["", "Success over the samples that enter stage 3 inside the α limit (the ones a "
+              "pitch law can still win; 95 % Wilson): " + "; ".join(rates) + "."]  # fmt: skip
+    return [*lines, ""]
+
+
 def _table(header: list[str], rows: list[list[Any]]) -> list[str]:
     return md_table(header, rows).splitlines()
 
@@ -155,7 +219,8 @@ def _variant_lines(study_run: ShippedRun, variant: str, success, fisher, mc) -> 
                      math.isnan(getattr(r, m)))  # fmt: skip
         body.append([f"**{r.law}**", f"{r.successes}/{r.runs} = {r.rate:.1%}",
                      f"{r.wilson_low:.1%}–{r.wilson_high:.1%}",
-                     *(_num(getattr(r, m)) for m in METRICS), "yes" if inside else "no",
+                     *(_num(getattr(r, m), 3 if m == "alpha_max_deg" else 2) for m in METRICS),
+                     "yes" if inside else "no",
                      f"{r.mc_wall_s:.0f}"])  # fmt: skip
     lines += [*_table(head, body), ""]
     lines += ["Table 2 limits: " + ", ".join(f"{LABELS[m]} < {getattr(limits, m):g}"
@@ -201,6 +266,8 @@ def _variant_lines(study_run: ShippedRun, variant: str, success, fisher, mc) -> 
           _num(b["first_law_median_hd_m"], 1), _num(b["first_law_median_entry_ias_mps"], 1)]
          for _, b in bins.iterrows()],
     )  # fmt: skip
+    lines.append("")
+    lines += _entry_lines(entry_rows(mc, variant, limits.alpha_max_deg), limits.alpha_max_deg)
     lost = no_law_passes(mc, variant)
     flown = mc[mc["variant"] == variant]["index"].nunique()
     where_lost = f" (table `no_law_passes_{variant}.csv`)." if len(lost) else "."
@@ -211,6 +278,30 @@ def _variant_lines(study_run: ShippedRun, variant: str, success, fisher, mc) -> 
     return lines
 
 
+TARGET_RATE, TARGET_LOW = 0.99, 0.98  # the goal: ≥ 99 % of the runs, Wilson lower bound ≥ 98 %
+
+
+def _answer_lines(study_run: ShippedRun, success: pd.DataFrame, mc: pd.DataFrame) -> list[str]:
+    """Per variant: the best law, whether it meets the target, and the bound on any law."""
+    if success.empty:
+        return []
+    limit = study_run.plan.study.success.alpha_max_deg
+    lines = ["## Answer", ""]
+    for variant, rows in success.groupby("variant", sort=False):
+        best = rows.loc[rows["rate"].idxmax()]
+        met = best["rate"] >= TARGET_RATE and best["wilson_low"] >= TARGET_LOW
+        e = entry_rows(mc, variant, limit)
+        lines.append(
+            f"- {VARIANT_TITLES[variant]}: best **{best['law']}**, {best['successes']}/"
+            f"{best['runs']} = {best['rate']:.1%} (95 % Wilson {best['wilson_low']:.1%}–"
+            f"{best['wilson_high']:.1%}); the target (≥ {TARGET_RATE:.0%}, Wilson lower bound "
+            f"≥ {TARGET_LOW:.0%}) is {'met' if met else 'not met'}. {e['lost']} of "
+            f"{e['samples']} samples enter the pull-up with α already past {limit:g}°, which "
+            f"bounds every pitch law at {e['bound']:.1%} under this stage logic."
+        )
+    return [*lines, ""]
+
+
 def write_shipped_report(study_run: ShippedRun) -> Path:
     """Write REPORT.md, the tables and the success maps into the study folder."""
     out, plan = study_run.out, study_run.plan
@@ -218,7 +309,13 @@ def write_shipped_report(study_run: ShippedRun) -> Path:
     mc = samples(study_run)
     success = success_table(study_run, mc) if len(mc) else pd.DataFrame()
     fisher = fisher_table(success) if len(success) else pd.DataFrame()
-    for name, table in (("mc_success.csv", success), ("mc_fisher.csv", fisher)):
+    keep = ["variant", "law", "index", "success", "reason", *METRICS, "pullup_alpha_deg",
+            "pullup_ias_mps", "t_pullup_s", "headwind_mps", "turbulence_mps", "aero_scale",
+            "mass_inertia_scale", "thrust_scale", "deadzone_scale",
+            "release_theta_deg"]  # fmt: skip
+    runs = mc[[c for c in keep if c in mc]] if len(mc) else mc
+    for name, table in (("mc_success.csv", success), ("mc_fisher.csv", fisher),
+                        ("mc_samples.csv", runs)):  # fmt: skip
         write_csv_atomic(out / name, table)
     for variant in VARIANTS:
         if len(mc) and (mc["variant"] == variant).any():
@@ -241,7 +338,8 @@ def write_shipped_report(study_run: ShippedRun) -> Path:
         f"set was tuned on: `{shown(plan.study_path)}` (the paper's stage logic) or "
         f"`{shown(plan.shipped_robust_study)}` (stage 3 gated on airspeed: "
         f"{robust.stages.pullup_min_ias_mps:g} / {robust.stages.pullup_any_theta_ias_mps:g} "
-        "m/s). Every number comes from the sub-runs under `runs/`.", "",
+        "m/s). Every number comes from the sub-runs under `runs/` (not committed: their "
+        "samples, one row per drop and set, are `mc_samples.csv`).", "",
         "The laws (docs/laws.md): **variable-pid** the paper's variable-parameter PID (Eq. 11); "
         "**fixed-pid** the same PID with K ≡ 1; **protected-pid** the paper's PID under an "
         "α / a_z envelope protection; **indi** incremental nonlinear dynamic inversion of the "
@@ -249,6 +347,7 @@ def write_shipped_report(study_run: ShippedRun) -> Path:
         "(the q̇ estimate of indi carries q's); the α, a_z and q̄ that protected-pid and indi "
         "read carry none.", "",
     ]  # fmt: skip
+    lines += _answer_lines(study_run, success, mc)
     if study_run.missing:
         lines += [f"Not flown (no shipped gains file): {', '.join(study_run.missing)}.", ""]
     for variant in VARIANTS:
