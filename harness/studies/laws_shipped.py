@@ -80,7 +80,10 @@ class ShippedSet:
         return plan.study_path if self.variant == "paper" else plan.shipped_robust_study
 
     def identity(self, plan: LawsPlan) -> dict[str, Any]:
-        digest = gains_digest(self.gains)
+        if self.policy is not None:  # a policy's source file: any change flies it again
+            digest = hashlib.sha256(self.gains.read_bytes()).hexdigest()
+        else:
+            digest = gains_digest(self.gains)
         return {
             "name": self.name,
             "study": self.study(plan).name,
