@@ -23,7 +23,7 @@ docs/design.md describes the architecture and the data flow from the CLI to JSBS
 
 __version__ = "0.1.0"
 
-API = ("fly", "monte_carlo", "tune", "replay", "calibrate", "tune_history")
+API = ("fly", "monte_carlo", "tune", "replay", "calibrate", "sensitivity", "tune_history")
 """The functions of `harness.api` that `harness` re-exports (`harness.fly(...)`)."""
 
 

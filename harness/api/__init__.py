@@ -1,13 +1,14 @@
 """The library API: the `pullup-jsb` commands as Python functions (docs/api.md).
 
-`fly` (run-drop), `monte_carlo` (monte-carlo), `tune` (tune), `replay` (replay) and `calibrate`
-(calibrate) run the jobs the commands run (harness/runs/, harness/tuning/, harness/calibration/)
-and return typed results: the metrics under the names of `run-drop --json`, success and the
-failure's reason, the stage entry times, and pandas frames of the time series, the samples or
-the history. Each takes a study as a path or a loaded `Study` (None: the paper's) and gains as a
-mapping {gene: value}, a gains file or `PitchGains` (None: the law's shipped gains). Nothing is
-written unless `out=` names a folder, which is then written whole or not at all, as the command
-writes it. A bad input raises the command's `UserError` with the same sentence.
+`fly` (run-drop), `monte_carlo` (monte-carlo), `tune` (tune), `replay` (replay), `calibrate`
+(calibrate) and `sensitivity` (sensitivity) run the jobs the commands run (harness/runs/,
+harness/tuning/, harness/calibration/) and return typed results: the metrics under the names of
+`run-drop --json`, success and the failure's reason, the stage entry times, and pandas frames of
+the time series, the samples or the history. Each takes a study as a path or a loaded `Study`
+(None: the paper's) and gains as a mapping {gene: value}, a gains file or `PitchGains` (None:
+the law's shipped gains). Nothing is written unless `out=` names a folder, which is then written
+whole or not at all, as the command writes it. A bad input raises the command's `UserError` with
+the same sentence.
 
 >>> import harness
 >>> drop = harness.fly()
@@ -43,6 +44,7 @@ if TYPE_CHECKING:
     from harness.logs import FlightLog
     from harness.runs.monte_carlo import MonteCarloResult, Summary
     from harness.runs.replay import Replay
+    from harness.runs.sensitivity.job import SensitivityResult
 
 StudyLike = str | Path | Study | None
 """A study: a TOML path, a loaded `Study`, or None for the paper's (data/studies/paper.toml)."""
@@ -528,7 +530,83 @@ def calibrate(
     )
 
 
+# -- sensitivity ----------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Sensitivity:
+    """A sensitivity analysis (`sensitivity`): `indices` (indices.csv: each parameter's index
+    of each Table 2 metric and of success, with its interval), the analysed rows `samples`
+    (samples.csv), the run (`harness.runs.sensitivity.job.SensitivityResult`: findings, study,
+    gains, noise) and the files written (none without `out=`)."""
+
+    indices: pd.DataFrame
+    samples: pd.DataFrame
+    result: SensitivityResult
+    paths: tuple[Path, ...] = ()
+
+
+def sensitivity(
+    *,
+    method: str | None = None,
+    n: int | None = None,
+    params: tuple[str, ...] = (),
+    second_order: bool = False,
+    seed: int | None = None,
+    noise: str | None = None,
+    law: str | None = None,
+    gains: str | Path | None = None,
+    study: str | Path | None = None,
+    calibration: str | Path | None = None,
+    from_mc: str | Path | None = None,
+    aircraft: str | Path | None = None,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    out: str | Path | None = None,
+    force: bool = False,
+) -> Sensitivity:
+    """Share out the variance of each Table 2 metric and of success among the Monte Carlo's
+    parameters, as `pullup-jsb sensitivity` (docs/sensitivity.md): `method` morris, sobol or
+    rsa, `params` ("NAME" or "NAME=LOW:HIGH", ...); the study, gains, calibration and
+    `from_mc` folder are paths (the job reads them itself). It checkpoints as the command
+    does: into `out`, or a temporary folder removed at the end.
+
+    >>> run = sensitivity(n=2, params=("aero_scale", "wind_mps"), workers=1)
+    >>> sorted(set(run.indices["parameter"])), len(run.samples)
+    (['aero_scale', 'wind_mps'], 6)
+    """
+    import pandas as pd
+
+    from harness.runs.sensitivity.job import SensitivityJob, run_sensitivity
+
+    text = lambda p: None if p is None else str(p)  # noqa: E731
+    job = SensitivityJob(method, n, seed, second_order, tuple(params), noise, law, text(gains),
+                         text(study), text(calibration), text(from_mc), text(aircraft))  # fmt: skip
+    with tempfile.TemporaryDirectory(prefix="pullup-sensitivity.") as scratch:
+        folder = Path(out) if out is not None else Path(scratch) / "sensitivity"
+        result = run_sensitivity(job, folder, force, False, workers, scheduler)
+        indices = pd.read_csv(folder / "indices.csv")
+        samples = pd.read_csv(folder / "samples.csv")
+        paths = tuple(sorted(folder.iterdir())) if out is not None else ()
+    return Sensitivity(indices, samples, result, paths)
+
+
 __all__ = [
-    "Calibration", "Drop", "GainsLike", "MonteCarlo", "ReplayRun", "StudyLike", "Tuning",
-    "as_gains", "as_study", "calibrate", "fly", "monte_carlo", "replay", "tune", "tune_history",
+    "Calibration",
+    "Drop",
+    "GainsLike",
+    "MonteCarlo",
+    "ReplayRun",
+    "Sensitivity",
+    "StudyLike",
+    "Tuning",
+    "as_gains",
+    "as_study",
+    "calibrate",
+    "fly",
+    "monte_carlo",
+    "replay",
+    "sensitivity",
+    "tune",
+    "tune_history",
 ]  # fmt: skip
