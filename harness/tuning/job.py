@@ -418,7 +418,8 @@ class TuneJob:
             )
         if self.figures:
             history = read_history(self.out / HISTORY)
-            write_tuning_figures(history, self.out, self.study.objectives.failed_value)
+            failed = self.study.objectives.failed_value
+            write_tuning_figures(history, self.out, failed, self.conditions())
         return TuneResult(
             self.out, state, gains, objectives, elapsed_s, self.farm.stats.as_dict(), resumed_from
         )
@@ -450,6 +451,20 @@ class TuneJob:
             f"pullup-jsb tune{study}{law} --strategy {c.strategy} --priority {c.priority} --pop "
             f"{c.pop_size} --gens {c.n_generations} --seed {c.seed}{robust} (generation "
             f"{state.generation}, individual {best})"
+        )
+
+    def conditions(self) -> str:
+        """The run's conditions in a few words, for its figures' titles."""
+        c = self.config
+        robust = (
+            f", robust: {c.robust.scenarios} scenarios of seed {c.robust.scenario_seed}"
+            if c.robust
+            else ""
+        )
+        study = Path(self.study.source).name if self.study.source else "paper.toml"
+        return (
+            f"tune: Strategy {c.strategy}, priority {c.priority}, population {c.pop_size}, "
+            f"{c.n_generations} generations, seed {c.seed}, law {c.law}, study {study}{robust}"
         )
 
     def _robust_text(self) -> str:

@@ -29,7 +29,14 @@ MEAN_COLOR, MIN_COLOR = "tab:blue", "tab:red"
 BAR_WIDTH = 0.85  # generations
 
 
-def rp_counts_figure(history: pd.DataFrame, failed_value: float) -> plt.Figure:
+def _titled(text: str, conditions: str) -> str:
+    """A figure's title, after the run's conditions when given ("tune: Strategy B, ...")."""
+    return f"{conditions}\n{text}" if conditions else text
+
+
+def rp_counts_figure(
+    history: pd.DataFrame, failed_value: float, conditions: str = ""
+) -> plt.Figure:
     """Fig. 7: number of individuals per rp value in each generation (stacked bars): the
     paper's 1, 1.5, 3 and the failed value, and any other rp a robust run produces. Each rp
     value's bars are one collection (a patch per bar would cost half a second to draw)."""
@@ -57,13 +64,13 @@ def rp_counts_figure(history: pd.DataFrame, failed_value: float) -> plt.Figure:
     ax.set_ylim(0.0, max(bottom.max(), 1.0))  # the population fills the axes, as bars would
     ax.set_xlabel("generation")
     ax.set_ylabel("N_r (individuals)")
-    ax.set_title("individuals per robustness value rp")
+    ax.set_title(_titled("individuals per robustness value rp", conditions))
     ax.legend(fontsize=8, ncol=4, loc="upper center", bbox_to_anchor=(0.5, -0.15))
     fig.tight_layout()
     return fig
 
 
-def final_ps_figure(history: pd.DataFrame, failed_value: float) -> plt.Figure:
+def final_ps_figure(history: pd.DataFrame, failed_value: float, conditions: str = "") -> plt.Figure:
     """Fig. 8: each objective of the final generation's Ps members; the mean line and the
     title's mean and min are over the members that passed their nominal drop (a failed one's
     objectives are the failed value, not a flight's)."""
@@ -89,15 +96,18 @@ def final_ps_figure(history: pd.DataFrame, failed_value: float) -> plt.Figure:
         ax.grid(True, alpha=0.3)
     axes[0].legend(fontsize=8)
     generation = int(last["generation"].iloc[0])
-    fig.suptitle(
+    fig.suptitle(_titled(
         f"fitness of Ps in the final generation ({generation}): {int(passed.sum())} of "
-        f"{len(ps)} passed their nominal drop; mean and min over those (failed members not shown)"
-    )
+        f"{len(ps)} passed their nominal drop; mean and min over those (failed members not shown)",
+        conditions,
+    ))  # fmt: skip
     fig.tight_layout()
     return fig
 
 
-def evolution_figure(history: pd.DataFrame, failed_value: float) -> plt.Figure:
+def evolution_figure(
+    history: pd.DataFrame, failed_value: float, conditions: str = ""
+) -> plt.Figure:
     """Fig. 10: mean (left axis, blue) and min (right axis, red) of each objective over the Ps
     members that passed their nominal drop, per generation (markers, so that a lone generation
     shows); priority-mode generations shaded; a note when no member ever passed."""
@@ -124,10 +134,11 @@ def evolution_figure(history: pd.DataFrame, failed_value: float) -> plt.Figure:
         ax.grid(True, alpha=0.3)
     for ax in axes[1]:
         ax.set_xlabel("generation")
-    fig.suptitle(
+    fig.suptitle(_titled(
         "Ps objectives per generation, over the members that passed their nominal drop "
-        "(shaded: priority mode)"
-    )
+        "(shaded: priority mode)",
+        conditions,
+    ))  # fmt: skip
     return fig
 
 
@@ -140,12 +151,15 @@ def _shade(ax: plt.Axes, modes: pd.Series) -> None:
         ax.axvspan(generations[start] - 0.5, generations[stop - 1] + 0.5, color=SHADE, lw=0)
 
 
-def write_tuning_figures(history: pd.DataFrame, out: Path, failed_value: float) -> list[Path]:
-    """Write fig7_rp_counts.png, fig8_final_ps.png and fig10_objectives.png into `out`."""
+def write_tuning_figures(
+    history: pd.DataFrame, out: Path, failed_value: float, conditions: str = ""
+) -> list[Path]:
+    """Write fig7_rp_counts.png, fig8_final_ps.png and fig10_objectives.png into `out`, each
+    titled with the run's `conditions` when given."""
     figures = {
-        "fig7_rp_counts.png": rp_counts_figure(history, failed_value),
-        "fig8_final_ps.png": final_ps_figure(history, failed_value),
-        "fig10_objectives.png": evolution_figure(history, failed_value),
+        "fig7_rp_counts.png": rp_counts_figure(history, failed_value, conditions),
+        "fig8_final_ps.png": final_ps_figure(history, failed_value, conditions),
+        "fig10_objectives.png": evolution_figure(history, failed_value, conditions),
     }
     paths = []
     for name, fig in figures.items():

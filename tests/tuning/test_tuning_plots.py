@@ -88,3 +88,12 @@ def test_fig10_shows_a_single_passing_generation_and_notes_when_none_passed() ->
     notes = [t.get_text() for ax in none.axes for t in ax.texts]
     assert len(notes) == 4 and all("no Ps member passed" in n for n in notes)
     assert np.isfinite(none.axes[0].get_xlim()).all()
+
+
+def test_each_figure_names_the_runs_conditions() -> None:
+    rows = [(g, 0, 1.0, 25.0 + g) for g in range(3)]
+    conditions = "tune: Strategy B, priority paper, population 8, 3 generations, seed 3"
+    fig7 = rp_counts_figure(history(rows), FAILED, conditions)
+    assert fig7.axes[0].get_title().startswith(conditions)
+    for make in (final_ps_figure, evolution_figure):
+        assert make(history(rows), FAILED, conditions).get_suptitle().startswith(conditions)
