@@ -198,8 +198,9 @@ def new(
         highlight=False,
         markup=False,
     )
-    console().print(f"fly it: pullup-jsb run-drop --study {study_path}", highlight=False,
-                    markup=False)
+    console().print(
+        f"fly it: pullup-jsb run-drop --study {study_path}", highlight=False, markup=False
+    )
 
 
 @aircraft_app.command("adapt")
@@ -220,11 +221,16 @@ def adapt_command(
         changes = adapt(path, stage.path / "aircraft" / Path(path).resolve().name, servo)
     moved = out / "aircraft" / Path(path).resolve().name
     for change in changes:
-        console().print(f"- {change}".replace(str(stage.path), str(out)), highlight=False,
-                      markup=False)
+        console().print(
+            f"- {change}".replace(str(stage.path), str(out)), highlight=False, markup=False
+        )
     console().print(f"wrote {moved}", highlight=False, markup=False)
-    console().print(f"fly it: pullup-jsb run-drop --aircraft {moved} (with a study of its own "
-                    "speeds: docs/aircraft-interface.md)", highlight=False, markup=False)
+    console().print(
+        f"fly it: pullup-jsb run-drop --aircraft {moved} (with a study of its own "
+        "speeds: docs/aircraft-interface.md)",
+        highlight=False,
+        markup=False,
+    )
 
 
 @app.command("export-fcs")

@@ -41,8 +41,10 @@ def calibrate_command(
     study: StudyOption = None,
     factors: Annotated[
         str | None,
-        typer.Option(help="Comma-separated factors to fit (default: the study's "
-                     "calibration.factors), e.g. lift,drag,elevon_pitch."),
+        typer.Option(
+            help="Comma-separated factors to fit (default: the study's "
+            "calibration.factors), e.g. lift,drag,elevon_pitch."
+        ),
     ] = None,
     bounds: Annotated[
         list[str] | None,
@@ -61,8 +63,9 @@ def calibrate_command(
     wind_from: Annotated[float, typer.Option(help="Direction the wind comes from, deg.")] = 0.0,
     workers: WorkersOption = None,
     scheduler: SchedulerOption = None,
-    out: Annotated[Path | None, typer.Option(help="Output folder (default runs/calibrate/NAME).")]
-    = None,
+    out: Annotated[
+        Path | None, typer.Option(help="Output folder (default runs/calibrate/NAME).")
+    ] = None,
     force: ForceOption = False,
 ) -> None:
     """Fit the aircraft's calibration factors to LOG (output error: the model flown from the
@@ -79,8 +82,20 @@ def calibrate_command(
         raise CalibrationError("give either a flight LOG or --targets FILE (not both)")
     source = log if log is not None else targets
     out = out or Path("runs/calibrate") / f"{source.stem}-{mode.value if log else 'targets'}"
-    job = CalibrateJob(log, targets, mode.value, gains, study, factors, tuple(bounds or ()),
-                       Wind(wind_speed, wind_from), format.value, mapping, workers, scheduler)
+    job = CalibrateJob(
+        log,
+        targets,
+        mode.value,
+        gains,
+        study,
+        factors,
+        tuple(bounds or ()),
+        Wind(wind_speed, wind_from),
+        format.value,
+        mapping,
+        workers,
+        scheduler,
+    )
     with staged_output(out, "calibrate", force) as stage:
         run = run_calibration(job, on_start=print_sources)
         paths = stage.final(write_outputs(run, stage.path))

@@ -142,7 +142,7 @@ def readable(message: str) -> str:
     character value is not echoed whole)."""
     words = message.split()
     return " ".join(
-        w if len(w) <= LONGEST_WORD else f"{w[:LONGEST_WORD - 40]}…({len(w)} characters)"
+        w if len(w) <= LONGEST_WORD else f"{w[: LONGEST_WORD - 40]}…({len(w)} characters)"
         for w in words
     )
 

@@ -66,8 +66,10 @@ def monte_carlo(
     aircraft: AircraftOption = None,
     calibration: Annotated[
         Path | None,
-        typer.Option(help="calibration.json of pullup-jsb calibrate: draw its factors from "
-                     "their intervals instead of the paper's ±20 % on the aerodynamics."),
+        typer.Option(
+            help="calibration.json of pullup-jsb calibrate: draw its factors from "
+            "their intervals instead of the paper's ±20 % on the aerodynamics."
+        ),
     ] = None,
     out: Annotated[Path, typer.Option(help="Output folder.")] = Path("runs/monte-carlo"),
     force: ForceOption = False,

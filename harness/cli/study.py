@@ -1,18 +1,29 @@
-"""`pullup-jsb study paper`: the paper's studies in one resumable run, and the report."""
+"""`pullup-jsb study NAME`: a study in one resumable run, and its report. One command per
+plug-in of harness/studies/__init__.py (`STUDIES`), all alike: the plan is checked, the
+output folder claimed (as every command claims its OUT), the sources printed, the sub-runs run
+or skipped under two progress bars, the report written."""
 
+import inspect
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
 import typer
 
 from harness.cli import app
-from harness.cli.common import PolicyOption, WorkersOption, console, print_sources, user_errors
+from harness.cli.common import (
+    AircraftOption,
+    WorkersOption,
+    console,
+    print_sources,
+    user_errors,
+)
 from harness.cli.view import print_view_hint
+from harness.studies import STUDIES, StudyEntry
 
 if TYPE_CHECKING:
     from rich.progress import TaskID
 
-study_app = typer.Typer(help="Reproduce a paper's studies in one command.", no_args_is_help=True)
+study_app = typer.Typer(help="Run a study of many runs in one command.", no_args_is_help=True)
 app.add_typer(study_app, name="study")
 
 
@@ -20,47 +31,113 @@ def _continue_hint(**_: object) -> str:
     return "run the same command again to continue (finished sub-runs are kept)"
 
 
-@study_app.command("paper")
-@user_errors(interrupted=_continue_hint)
-def paper(
-    out: Annotated[
-        Path,
-        typer.Option(help="Study folder: REPORT.md, figures, tables; the sub-runs under OUT/runs."),
-    ] = Path("docs/reproduction"),
-    workers: WorkersOption = None,
-    seeds: Annotated[
-        int | None, typer.Option(help="Seeds 1..N of Strategies A and B (default: the plan's).")
-    ] = None,
-    quick: Annotated[
-        bool, typer.Option("--quick", help="The plan's tiny \\[quick] sizes.")
-    ] = False,
-    plan: Annotated[
-        Path | None, typer.Option(help="Plan TOML (default: data/studies/reproduction.toml).")
-    ] = None,
-    report_only: Annotated[
-        bool, typer.Option("--report-only", help="Run nothing: report the finished sub-runs.")
-    ] = False,
+def run_study_command(
+    name: str,
+    out: Path | None = None,
+    workers: int | None = None,
+    seeds: int | None = None,
+    quick: bool = False,
+    plan: Path | None = None,
+    report_only: bool = False,
+    force: bool = False,
+    aircraft: Path | None = None,
+    alternate: bool = False,
+    **extra: str | None,
 ) -> None:
-    """Run Zhang et al. (Drones 2025)'s studies — Strategies A and B over seeds (Table 6), the
-    priority variants C-F (Table 8), the run times (Table 5), the Monte Carlo (Table 9), the
-    replay of the sample log (Table 10) — and write OUT/REPORT.md beside the paper's numbers.
-    Killed and run again, it continues: finished sub-runs are skipped, a tuning run resumes."""
-    from harness.common.files import check_writable
-    from harness.studies.report import write_report
-    from harness.studies.reproduction import load_plan, run_study
+    """What every `study` command does (the plug-in `name` of STUDIES; `alternate`: its
+    `--FLAG` study, `extra` the options only that one takes)."""
+    from harness.common.errors import UserError
+    from harness.common.extras import require_extra
+    from harness.runs.farm import check_workers
+    from harness.studies.framework import check_report_only, claim_study_output
 
-    the_plan = load_plan(plan, quick=quick, seeds=seeds)
-    check_writable(out)
+    entry, command = STUDIES[name], f"study {name}"
+    given = {k: v for k, v in extra.items() if v is not None}
+    if entry.alternate:
+        flag, _, other = entry.alternate
+        if given and not alternate:
+            option = next(iter(given)).replace("_", "-")
+            raise UserError(f"--{option} goes with --{flag} (it adds to that study's sub-runs)")
+        if alternate:
+            entry, command = other, f"{command} --{flag}"
+    out = out if out is not None else Path(entry.default_out)
+    if force and report_only:
+        raise UserError("--force and --report-only do not go together (--force would remove "
+                        "the sub-runs the report reads)")  # fmt: skip
+    check_workers(workers)
+    for needed in entry.extras:
+        require_extra(needed, command)
+    the_plan = entry.function("load")(plan, quick, seeds, aircraft)
+    if report_only and not out.is_dir():
+        raise UserError(f"--report-only: {out} holds no run of {command}")
+    claim_study_output(out, command, force)
     print_sources(the_plan.study)
-    with SubRunBar() as bar:
-        study_run = run_study(the_plan, out, workers, bar, run=not report_only)
-    report = write_report(study_run)
-    console().print(
-        f"{len(study_run.skipped)} sub-runs already finished, "
-        f"{len(study_run.markers) - len(study_run.skipped)} run now"
-    )
+    with SubRunBar(command) as bar:
+        run = entry.function("run")
+        study_run = run(the_plan, out, workers, bar, run=not report_only, **given)
+    if report_only:
+        check_report_only(out, study_run.missing)
+    report = entry.function("report")(study_run)
+    ran = len(study_run.markers) - len(study_run.skipped)
+    console().print(f"{len(study_run.skipped)} sub-runs already finished, {ran} run now")
     console().print(f"wrote {report}")
     print_view_hint(out)
+
+
+def _options(entry: StudyEntry) -> list[tuple[str, object, object]]:
+    """(parameter, annotation, default) of a study command: the common options, then the
+    alternate study's flag and its own options."""
+    common: list[tuple[str, object, object]] = [
+        ("out", Annotated[Path | None, typer.Option(
+            help=f"Study folder: REPORT.md, figures, tables; sub-runs under OUT/runs "
+            f"(default {entry.default_out}).")], None),
+        ("workers", WorkersOption, None),
+        ("seeds", Annotated[int | None, typer.Option(
+            help="Tuning seeds 1..N (default: the plan's).")], None),
+        ("quick", Annotated[bool, typer.Option(
+            "--quick", help="The plan's tiny \\[quick] sizes.")], False),
+        ("plan", Annotated[Path | None, typer.Option(
+            help=f"Plan TOML (default: {entry.plan}).")], None),
+        ("report_only", Annotated[bool, typer.Option(
+            "--report-only", help="Run nothing: report the finished sub-runs.")], False),
+        ("force", Annotated[bool, typer.Option(
+            "--force", help="Remove this study's earlier sub-runs in OUT first.")], False),
+        ("aircraft", AircraftOption, None),
+    ]  # fmt: skip
+    if entry.alternate is None:
+        return common
+    flag, flag_help, other = entry.alternate
+    flag_option = Annotated[bool, typer.Option(f"--{flag}", help=flag_help)]
+    extra = [
+        (key.replace("-", "_"), Annotated[str | None, typer.Option(f"--{key}", help=text)], None)
+        for key, text in other.options
+    ]
+    return [*common, ("alternate", flag_option, False), *extra]
+
+
+def _command(name: str, entry: StudyEntry) -> None:
+    """Register `pullup-jsb study NAME` for the plug-in: one function for every study, its
+    options (`_options`) as its signature."""
+
+    def study_command(**options: object) -> None:
+        run_study_command(name, **options)  # type: ignore[arg-type]
+
+    study_command.__signature__ = inspect.Signature(  # type: ignore[attr-defined]
+        [
+            inspect.Parameter(key, inspect.Parameter.KEYWORD_ONLY, default=default,
+                              annotation=annotation)
+            for key, annotation, default in _options(entry)
+        ]
+    )  # fmt: skip
+    study_command.__doc__ = (
+        f"{entry.help} Killed and run again, it continues: finished sub-runs are skipped, a "
+        "tuning run resumes."
+    )
+    study_app.command(name)(user_errors(interrupted=_continue_hint)(study_command))
+
+
+for _name, _entry in STUDIES.items():
+    _command(_name, _entry)
 
 
 class SubRunBar:
@@ -102,120 +179,16 @@ class SubRunBar:
         if self.current is not None:
             self.progress.update(self.current, completed=completed)
 
-    def end(self, name: str, skipped: bool) -> None:
+    def end(self, name: str, skipped: bool, reason: str = "") -> None:
         if self.current is not None:
             self.progress.remove_task(self.current)
             self.current = None
         if self.overall is not None:
             self.progress.advance(self.overall)
-        verdict = "[dim]skipped (finished)[/]" if skipped else "[green]done[/]"
-        self.progress.console.print(f"{name}: {verdict}")
+        from rich.markup import escape
 
-
-@study_app.command("priority")
-@user_errors
-def priority(
-    out: Annotated[
-        Path,
-        typer.Option(help="Study folder: REPORT.md, figures, tables; the sub-runs under OUT/runs."),
-    ] = Path("docs/reproduction/priority"),
-    workers: WorkersOption = None,
-    quick: Annotated[bool, typer.Option("--quick", help="The plan's tiny [quick] sizes.")] = False,
-    plan: Annotated[
-        Path | None, typer.Option(help="Plan TOML (default: data/studies/priority.toml).")
-    ] = None,
-    report_only: Annotated[
-        bool, typer.Option("--report-only", help="Run nothing: report the finished sub-runs.")
-    ] = False,
-) -> None:
-    """Run the readings of the paper's priority scheme (§3.5: fc choosing parents or survivors,
-    plain or constrained domination of failed runs) — Strategies A and B under each reading
-    (rp = 1 share, Fig. 7; hypervolume) and the variants C-F of Table 7 with a control (Table 8)
-    — and write OUT/REPORT.md with Welch's t of every difference. Killed and run again, it
-    continues: finished sub-runs are skipped, a tuning run resumes."""
-    from harness.common.extras import require_extra
-
-    require_extra("study", "study priority")  # its report's hypervolume, after hours of runs
-    from harness.studies.priority_report import write_priority_report
-    from harness.studies.priority_study import load_priority_plan, run_priority_study
-
-    the_plan = load_priority_plan(plan, quick=quick)
-    with SubRunBar("study priority") as bar:
-        study_run = run_priority_study(the_plan, out, workers, bar, run=not report_only)
-    report = write_priority_report(study_run)
-    console().print(
-        f"{len(study_run.skipped)} sub-runs already finished, "
-        f"{len(study_run.markers) - len(study_run.skipped)} run now"
-    )
-    console().print(f"wrote {report}")
-
-
-@study_app.command("laws")
-@user_errors(interrupted=_continue_hint)
-def laws(
-    out: Annotated[
-        Path | None,
-        typer.Option(
-            help="Study folder: REPORT.md, figures, tables; the sub-runs under OUT/runs "
-            "(default docs/reproduction/laws-seeds, with --shipped docs/reproduction/laws)."
-        ),
-    ] = None,
-    workers: WorkersOption = None,
-    quick: Annotated[bool, typer.Option("--quick", help="The plan's tiny [quick] sizes.")] = False,
-    plan: Annotated[
-        Path | None, typer.Option(help="Plan TOML (default: data/studies/laws.toml).")
-    ] = None,
-    report_only: Annotated[
-        bool, typer.Option("--report-only", help="Run nothing: report the finished sub-runs.")
-    ] = False,
-    shipped: Annotated[
-        bool,
-        typer.Option(
-            "--shipped",
-            help="Fly every law's shipped gains (data/gains/) through the plan's [shipped] "
-            "Monte Carlo instead of tuning.",
-        ),
-    ] = False,
-    policy: PolicyOption = None,
-) -> None:
-    """Tune each control law of the plan with the same budget and seeds, fly each run's chosen
-    gains through the same Monte Carlo, and write OUT/REPORT.md: which law pulls up, by how
-    much, where (Welch's t across seeds, Wilson intervals)? With --shipped: every law's
-    shipped gains through one large Monte Carlo (Wilson, pairwise Fisher, Table 2 extremes,
-    success maps, where each loses); --policy module:function flies a policy beside them (law
-    policy, docs/gym.md). Killed and run again, it continues: finished sub-runs are skipped, a
-    tuning run resumes."""
-    from harness.common.files import check_writable
-    from harness.studies.laws_study import load_laws_plan
-
-    if policy is not None and not shipped:
-        from harness.studies.laws_study import PlanError
-
-        raise PlanError("--policy goes with --shipped: a policy has no genes to tune")
-    the_plan = load_laws_plan(plan, quick=quick)
-    out = out or Path("docs/reproduction/laws" if shipped else "docs/reproduction/laws-seeds")
-    check_writable(out)
-    print_sources(the_plan.study)
-    with SubRunBar("study laws") as bar:
-        if shipped:
-            from harness.studies.laws_shipped import run_shipped_study
-            from harness.studies.laws_shipped_report import write_shipped_report
-
-            study_run = run_shipped_study(
-                the_plan, out, workers, bar, run=not report_only, policy=policy
-            )
+        if reason:
+            verdict = f"[yellow]not run[/]: {escape(reason)}"
         else:
-            from harness.studies.laws_study import run_laws_study
-
-            study_run = run_laws_study(the_plan, out, workers, bar, run=not report_only)
-    if shipped:
-        report = write_shipped_report(study_run)
-    else:
-        from harness.studies.laws_report import write_laws_report
-
-        report = write_laws_report(study_run)
-    console().print(
-        f"{len(study_run.skipped)} sub-runs already finished, "
-        f"{len(study_run.markers) - len(study_run.skipped)} run now"
-    )
-    console().print(f"wrote {report}")
+            verdict = "[dim]skipped (finished)[/]" if skipped else "[green]done[/]"
+        self.progress.console.print(f"{name}: {verdict}")

@@ -36,9 +36,24 @@ if TYPE_CHECKING:
     from harness.logs.ulog import read_ulog
 
 __all__ = [
-    "COLUMNS", "COMMANDS", "FORMATS", "REQUIRED", "FlightLog", "LogError", "LogMetadata",
-    "SurfaceChannel", "SurfaceMapping", "detect_format", "read_canonical_csv", "read_csv_log",
-    "read_dataflash", "read_log", "read_ulog", "resample", "validate", "write_csv",
+    "COLUMNS",
+    "COMMANDS",
+    "FORMATS",
+    "REQUIRED",
+    "FlightLog",
+    "LogError",
+    "LogMetadata",
+    "SurfaceChannel",
+    "SurfaceMapping",
+    "detect_format",
+    "read_canonical_csv",
+    "read_csv_log",
+    "read_dataflash",
+    "read_log",
+    "read_ulog",
+    "resample",
+    "validate",
+    "write_csv",
 ]
 
 FORMATS = ("ulog", "dataflash", "csv")
@@ -79,14 +94,19 @@ def detect_format(path: str | Path) -> str:
         return "dataflash"
     fmt = _EXTENSIONS.get(path.suffix.lower())
     if fmt is None:
-        raise LogError(f"the format of {path.name} is unknown: expected a PX4 ULog (.ulg), "
-                       "an ArduPilot DataFlash log (.bin) or a CSV (.csv).")
+        raise LogError(
+            f"the format of {path.name} is unknown: expected a PX4 ULog (.ulg), "
+            "an ArduPilot DataFlash log (.bin) or a CSV (.csv)."
+        )
     return fmt
 
 
-def read_log(path: str | Path, format: str = "auto",
-             mapping: SurfaceMapping | dict[str, str] | None = None,
-             rate_hz: float | None = None) -> FlightLog:
+def read_log(
+    path: str | Path,
+    format: str = "auto",
+    mapping: SurfaceMapping | dict[str, str] | None = None,
+    rate_hz: float | None = None,
+) -> FlightLog:
     """Read a flight log into the canonical schema.
 
     format: "auto" (magic bytes, then extension), "ulog", "dataflash" or "csv".

@@ -89,7 +89,8 @@ def assemble(
     for name in COLUMNS[1:]:
         ch = channels.get(name)
         cols[name] = (
-            resample_channel(name, ch.t_s, ch.values, grid) if ch is not None
+            resample_channel(name, ch.t_s, ch.values, grid)
+            if ch is not None
             else np.full(grid.shape, np.nan)
         )
     meta = LogMetadata(

@@ -24,12 +24,14 @@ def euler_deg_to_quat(phi: np.ndarray, theta: np.ndarray, psi: np.ndarray) -> np
     """ZYX Euler angles (deg) to Hamilton quaternions (N, 4) as (w, x, y, z), FRD -> NED."""
     hr, ht, hp = (np.deg2rad(np.asarray(a, dtype=float)) / 2.0 for a in (phi, theta, psi))
     cr, sr, ct, st, cp, sp = np.cos(hr), np.sin(hr), np.cos(ht), np.sin(ht), np.cos(hp), np.sin(hp)
-    return np.column_stack([
-        cr * ct * cp + sr * st * sp,
-        sr * ct * cp - cr * st * sp,
-        cr * st * cp + sr * ct * sp,
-        cr * ct * sp - sr * st * cp,
-    ])
+    return np.column_stack(
+        [
+            cr * ct * cp + sr * st * sp,
+            sr * ct * cp - cr * st * sp,
+            cr * st * cp + sr * ct * sp,
+            cr * ct * sp - sr * st * cp,
+        ]
+    )
 
 
 def wrap_heading_deg(psi: np.ndarray) -> np.ndarray:

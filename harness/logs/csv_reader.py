@@ -16,8 +16,9 @@ from harness.logs.schema import (
 )
 
 
-def read_csv_log(path: str | Path, columns: dict[str, str] | None = None,
-                 rate_hz: float | None = None) -> FlightLog:
+def read_csv_log(
+    path: str | Path, columns: dict[str, str] | None = None, rate_hz: float | None = None
+) -> FlightLog:
     """Read a CSV log; optionally resample to rate_hz (Hz).
 
     columns maps canonical names to the CSV's own column names (values must already be SI and
@@ -41,9 +42,13 @@ def _read_mapped(path: Path, columns: dict[str, str]) -> FlightLog:
         raise LogError(f"the CSV file {path} is empty or corrupt ({exc}).") from exc
     absent = [src for src in columns.values() if src not in raw.columns]
     if absent:
-        raise LogError(f"the CSV file {path.name} has no column '{absent[0]}', which the "
-                       "mapping names.")
+        raise LogError(
+            f"the CSV file {path.name} has no column '{absent[0]}', which the mapping names."
+        )
     data = pd.DataFrame({canon: raw[src] for canon, src in columns.items()})
-    meta = LogMetadata(source_file=path.name, source_format="csv",
-                       channel_sources={c: s for c, s in sorted(columns.items())})
+    meta = LogMetadata(
+        source_file=path.name,
+        source_format="csv",
+        channel_sources={c: s for c, s in sorted(columns.items())},
+    )
     return FlightLog(data, meta)

@@ -51,10 +51,13 @@ def _load(path: Path, types: tuple[str, ...]) -> Messages:
     if any(m in err.getvalue() for m in ("Skipped", "bad header", "Failed to parse")):
         raise LogError(f"the DataFlash file {path.name} is corrupt (damaged messages skipped).")
     if reader.offset < reader.data_len:
-        raise LogError(f"the DataFlash file {path.name} is truncated: its last message is "
-                       "incomplete.")
-    return {k: {f: np.array([r[f] for r in v]) for f in v[0] if f != "mavpackettype"}
-            for k, v in rows.items()}
+        raise LogError(
+            f"the DataFlash file {path.name} is truncated: its last message is incomplete."
+        )
+    return {
+        k: {f: np.array([r[f] for r in v]) for f in v[0] if f != "mavpackettype"}
+        for k, v in rows.items()
+    }
 
 
 def _field(msgs: Messages, source: str) -> tuple[np.ndarray, np.ndarray] | None:
@@ -66,8 +69,9 @@ def _field(msgs: Messages, source: str) -> tuple[np.ndarray, np.ndarray] | None:
     return m["TimeUS"] * 1e-6, m[fld].astype(float)
 
 
-def _group(msgs: Messages, names: tuple[str, ...], srcs: tuple[str, ...],
-           scale: float = 1.0) -> dict[str, Channel]:
+def _group(
+    msgs: Messages, names: tuple[str, ...], srcs: tuple[str, ...], scale: float = 1.0
+) -> dict[str, Channel]:
     """Channels for names from srcs if every source is logged, else nothing."""
     found = [_field(msgs, s) for s in srcs]
     if any(f is None for f in found):
@@ -78,8 +82,9 @@ def _group(msgs: Messages, names: tuple[str, ...], srcs: tuple[str, ...],
 def _attitude(msgs: Messages) -> dict[str, Channel]:
     att = _group(msgs, ("phi_deg", "theta_deg", "psi_deg"), ("ATT.Roll", "ATT.Pitch", "ATT.Yaw"))
     if not att:
-        raise LogError("the DataFlash file has no ATT messages (Roll, Pitch, Yaw), "
-                       "which are required.")
+        raise LogError(
+            "the DataFlash file has no ATT messages (Roll, Pitch, Yaw), which are required."
+        )
     psi = att["psi_deg"]
     att["psi_deg"] = Channel(psi.t_s, convert.wrap_heading_deg(psi.values), psi.source)
     return att
@@ -90,8 +95,7 @@ def _altitude(msgs: Messages) -> dict[str, Channel]:
         alt = _group(msgs, ("alt_m",), (src,))
         if alt:
             return alt
-    raise LogError("the DataFlash file has no altitude (POS, BARO or CTUN Alt), which is "
-                   "required.")
+    raise LogError("the DataFlash file has no altitude (POS, BARO or CTUN Alt), which is required.")
 
 
 def _velocity(msgs: Messages) -> dict[str, Channel]:
@@ -105,8 +109,11 @@ def _velocity(msgs: Messages) -> dict[str, Channel]:
         return {}
     t = gps["TimeUS"] * 1e-6
     vn, ve = convert.ground_track_to_ned(gps["Spd"], gps["GCrs"])
-    return {"vn_mps": channel(t, vn, "GPS.Spd,GCrs"), "ve_mps": channel(t, ve, "GPS.Spd,GCrs"),
-            "vd_mps": channel(t, gps["VZ"], "GPS.VZ")}
+    return {
+        "vn_mps": channel(t, vn, "GPS.Spd,GCrs"),
+        "ve_mps": channel(t, ve, "GPS.Spd,GCrs"),
+        "vd_mps": channel(t, gps["VZ"], "GPS.VZ"),
+    }
 
 
 def default_mapping(msgs: Messages) -> SurfaceMapping:
@@ -120,8 +127,9 @@ def _mapped_types(mapping: SurfaceMapping | None) -> tuple[str, ...]:
     return tuple(sorted(set(TYPES) | extra))
 
 
-def read_dataflash(path: str | Path, mapping: SurfaceMapping | None = None,
-                   rate_hz: float = DEFAULT_RATE_HZ) -> FlightLog:
+def read_dataflash(
+    path: str | Path, mapping: SurfaceMapping | None = None, rate_hz: float = DEFAULT_RATE_HZ
+) -> FlightLog:
     """Read an ArduPilot DataFlash .BIN into a canonical FlightLog sampled at rate_hz (Hz)."""
     path = Path(path)
     msgs = _load(path, _mapped_types(mapping))
@@ -130,11 +138,16 @@ def read_dataflash(path: str | Path, mapping: SurfaceMapping | None = None,
         **_attitude(msgs),
         **_altitude(msgs),
         **_group(msgs, ("ias_mps",), ("ARSP.Airspeed",)),
-        **_group(msgs, ("p_dps", "q_dps", "r_dps"), ("IMU.GyrX", "IMU.GyrY", "IMU.GyrZ"),
-                 scale=float(np.rad2deg(1.0))),
+        **_group(
+            msgs,
+            ("p_dps", "q_dps", "r_dps"),
+            ("IMU.GyrX", "IMU.GyrY", "IMU.GyrZ"),
+            scale=float(np.rad2deg(1.0)),
+        ),
         **_group(msgs, ("ax_mps2", "ay_mps2", "az_mps2"), ("IMU.AccX", "IMU.AccY", "IMU.AccZ")),
         **_velocity(msgs),
         **commands(lambda src: _field(msgs, src), mapping),
     }
-    return assemble(channels, source_file=path.name, source_format="dataflash", mapping=mapping,
-                    rate_hz=rate_hz)
+    return assemble(
+        channels, source_file=path.name, source_format="dataflash", mapping=mapping, rate_hz=rate_hz
+    )

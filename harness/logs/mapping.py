@@ -82,6 +82,7 @@ class SurfaceMapping:
     @classmethod
     def from_dict(cls, raw: dict[str, Any]) -> SurfaceMapping:
         """Inverse of `to_dict`."""
+
         def chan(d: dict[str, Any] | None) -> SurfaceChannel | None:
             if d is None:
                 return None
@@ -89,6 +90,7 @@ class SurfaceMapping:
             if "deflection_deg" in d:
                 d["deflection_deg"] = tuple(d["deflection_deg"])
             return SurfaceChannel(**d)
+
         return cls(**{k: chan(raw.get(k)) for k in ("elevator", "aileron", "throttle")})
 
 

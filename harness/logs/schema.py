@@ -27,12 +27,24 @@ class LogError(UserError):
 
 #: Canonical columns in order; units are in the suffix (deg, dps = deg/s, mps, mps2, m, s).
 COLUMNS: tuple[str, ...] = (
-    "t_s", "alt_m", "ias_mps",
-    "phi_deg", "theta_deg", "psi_deg",
-    "p_dps", "q_dps", "r_dps",
-    "ax_mps2", "ay_mps2", "az_mps2",
-    "vn_mps", "ve_mps", "vd_mps",
-    "elevator_cmd_deg", "aileron_cmd_deg", "throttle_cmd",
+    "t_s",
+    "alt_m",
+    "ias_mps",
+    "phi_deg",
+    "theta_deg",
+    "psi_deg",
+    "p_dps",
+    "q_dps",
+    "r_dps",
+    "ax_mps2",
+    "ay_mps2",
+    "az_mps2",
+    "vn_mps",
+    "ve_mps",
+    "vd_mps",
+    "elevator_cmd_deg",
+    "aileron_cmd_deg",
+    "throttle_cmd",
 )
 #: Columns that must exist and be finite on every row.
 REQUIRED: tuple[str, ...] = ("t_s", "alt_m", "phi_deg", "theta_deg", "psi_deg")
@@ -133,7 +145,8 @@ def validate(data: pd.DataFrame) -> tuple[str, ...]:
         if not np.all(np.isfinite(data[name].to_numpy(dtype=float))):
             raise LogError(f"the required column '{name}' holds non-finite values.")
     return tuple(
-        c for c in COLUMNS
+        c
+        for c in COLUMNS
         if c not in data.columns or not np.isfinite(data[c].to_numpy(dtype=float)).any()
     )
 
@@ -248,7 +261,9 @@ def read_canonical_csv(path: str | os.PathLike[str]) -> FlightLog:
     except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
         raise LogError(f"the CSV file {p} is empty or corrupt ({str(exc).strip()}).") from exc
     side = sidecar_path(p)
-    meta = LogMetadata.from_json(side.read_text("utf-8")) if side.exists() else LogMetadata(
-        source_file=p.name, source_format="csv"
+    meta = (
+        LogMetadata.from_json(side.read_text("utf-8"))
+        if side.exists()
+        else LogMetadata(source_file=p.name, source_format="csv")
     )
     return FlightLog(data, meta)

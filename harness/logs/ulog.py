@@ -81,13 +81,19 @@ def _attitude(topics: Topics) -> dict[str, Channel]:
     q = np.column_stack([att[f"q[{i}]"] for i in range(4)])
     phi, theta, psi = convert.quat_to_euler_deg(q)
     src = "vehicle_attitude.q"
-    return {"phi_deg": channel(t, phi, src), "theta_deg": channel(t, theta, src),
-            "psi_deg": channel(t, psi, src)}
+    return {
+        "phi_deg": channel(t, phi, src),
+        "theta_deg": channel(t, theta, src),
+        "psi_deg": channel(t, psi, src),
+    }
 
 
-def _vector(topics: Topics, names: tuple[str, str, str],
-            candidates: list[tuple[str, tuple[str, str, str]]],
-            scale: float = 1.0) -> dict[str, Channel]:
+def _vector(
+    topics: Topics,
+    names: tuple[str, str, str],
+    candidates: list[tuple[str, tuple[str, str, str]]],
+    scale: float = 1.0,
+) -> dict[str, Channel]:
     """Three components (times scale) from the first (topic, fields) candidate that is logged."""
     for topic, fields in candidates:
         srcs = [f"{topic}.{f}" for f in fields]
@@ -118,22 +124,30 @@ def _altitude(topics: Topics) -> dict[str, Channel]:
     if found is None:
         lp = topics.get("vehicle_local_position")
         if lp is not None and "ref_alt" in lp:
-            found = ("vehicle_local_position.ref_alt-z", lp["timestamp"] * 1e-6,
-                     lp["ref_alt"].astype(float) - lp["z"].astype(float))
+            found = (
+                "vehicle_local_position.ref_alt-z",
+                lp["timestamp"] * 1e-6,
+                lp["ref_alt"].astype(float) - lp["z"].astype(float),
+            )
     found = found or _first(topics, ["vehicle_air_data.baro_alt_meter"])
     if found is None:
-        raise LogError("the ULog file has no altitude (vehicle_global_position, "
-                       "vehicle_local_position or vehicle_air_data), which is required.")
+        raise LogError(
+            "the ULog file has no altitude (vehicle_global_position, "
+            "vehicle_local_position or vehicle_air_data), which is required."
+        )
     src, t, alt = found
     return {"alt_m": channel(t, alt, src)}
 
 
 def _airspeed(topics: Topics) -> dict[str, Channel]:
-    found = _first(topics, [
-        "airspeed_validated.indicated_airspeed_m_s",   # PX4 <= 1.14
-        "airspeed_validated.calibrated_airspeed_m_s",  # PX4 >= 1.15 dropped indicated
-        "airspeed.indicated_airspeed_m_s",
-    ])
+    found = _first(
+        topics,
+        [
+            "airspeed_validated.indicated_airspeed_m_s",  # PX4 <= 1.14
+            "airspeed_validated.calibrated_airspeed_m_s",  # PX4 >= 1.15 dropped indicated
+            "airspeed.indicated_airspeed_m_s",
+        ],
+    )
     return {} if found is None else {"ias_mps": channel(found[1], found[2], found[0])}
 
 
@@ -142,8 +156,9 @@ def default_mapping(topics: Topics) -> SurfaceMapping:
     return PX4_ACTUATOR_CONTROLS if "actuator_controls_0" in topics else PX4_TORQUE_SETPOINT
 
 
-def read_ulog(path: str | Path, mapping: SurfaceMapping | None = None,
-              rate_hz: float = DEFAULT_RATE_HZ) -> FlightLog:
+def read_ulog(
+    path: str | Path, mapping: SurfaceMapping | None = None, rate_hz: float = DEFAULT_RATE_HZ
+) -> FlightLog:
     """Read a PX4 ULog into a canonical FlightLog sampled at rate_hz (Hz)."""
     path = Path(path)
     topics = _load(path)
@@ -152,18 +167,34 @@ def read_ulog(path: str | Path, mapping: SurfaceMapping | None = None,
         **_attitude(topics),
         **_altitude(topics),
         **_airspeed(topics),
-        **_vector(topics, ("p_dps", "q_dps", "r_dps"),
-                  [("vehicle_angular_velocity", _xyz("xyz[{}]")),
-                   ("sensor_combined", _xyz("gyro_rad[{}]"))],
-                  scale=float(np.rad2deg(1.0))),
-        **_vector(topics, ("ax_mps2", "ay_mps2", "az_mps2"),
-                  [("sensor_combined", _xyz("accelerometer_m_s2[{}]")),
-                   ("vehicle_acceleration", _xyz("xyz[{}]"))]),
-        **_vector(topics, ("vn_mps", "ve_mps", "vd_mps"),
-                  [("vehicle_local_position", _xyz("v{}", "xyz")),
-                   ("vehicle_gps_position", _xyz("vel_{}_m_s", "ned")),
-                   ("sensor_gps", _xyz("vel_{}_m_s", "ned"))]),
+        **_vector(
+            topics,
+            ("p_dps", "q_dps", "r_dps"),
+            [
+                ("vehicle_angular_velocity", _xyz("xyz[{}]")),
+                ("sensor_combined", _xyz("gyro_rad[{}]")),
+            ],
+            scale=float(np.rad2deg(1.0)),
+        ),
+        **_vector(
+            topics,
+            ("ax_mps2", "ay_mps2", "az_mps2"),
+            [
+                ("sensor_combined", _xyz("accelerometer_m_s2[{}]")),
+                ("vehicle_acceleration", _xyz("xyz[{}]")),
+            ],
+        ),
+        **_vector(
+            topics,
+            ("vn_mps", "ve_mps", "vd_mps"),
+            [
+                ("vehicle_local_position", _xyz("v{}", "xyz")),
+                ("vehicle_gps_position", _xyz("vel_{}_m_s", "ned")),
+                ("sensor_gps", _xyz("vel_{}_m_s", "ned")),
+            ],
+        ),
         **commands(lambda src: _field(topics, src), mapping),
     }
-    return assemble(channels, source_file=path.name, source_format="ulog", mapping=mapping,
-                    rate_hz=rate_hz)
+    return assemble(
+        channels, source_file=path.name, source_format="ulog", mapping=mapping, rate_hz=rate_hz
+    )

@@ -185,8 +185,10 @@ def check_aircraft(path: Path, schema_dir: Path | None = None) -> CheckReport:
         report.findings += check_tables(file, tree)
     report.findings += check_mass_values(main, main_root)
     report.findings += check_no_output(main, main_root)
-    report.findings += [Finding(g.path, g.line, "interface", g.message)
-                        for g in check_interface(main, main_root, trees, fdm)]
+    report.findings += [
+        Finding(g.path, g.line, "interface", g.message)
+        for g in check_interface(main, main_root, trees, fdm)
+    ]
     report.findings.sort(key=lambda f: (str(f.path), f.line or 0))
     return report
 

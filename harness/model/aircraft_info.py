@@ -101,8 +101,10 @@ class TrimSpeeds:
                 raise InfoError(f"trim speeds: v_min {low:g} m/s is above the default v_max, "
                                 f"{high:g} m/s ({TRIM_TOP_OVER_STALL:g} × {stall_text}); give "
                                 "v_max as well")  # fmt: skip
-            raise InfoError(f"trim speeds: v_max {high:g} m/s is below the default v_min, "
-                            f"{low:g} m/s ({stall_text}, rounded down); give v_min as well")
+            raise InfoError(
+                f"trim speeds: v_max {high:g} m/s is below the default v_min, "
+                f"{low:g} m/s ({stall_text}, rounded down); give v_min as well"
+            )
         return trim_speeds(low, high, self.step_mps)
 
 

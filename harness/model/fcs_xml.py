@@ -24,6 +24,7 @@ COMMAND_NORM = {
 """The normalised commands the aircraft's FCS reads (elevator and aileron: deflection over the
 elevon mixer's `norm_deg`; throttle 0..1)."""
 
+
 def sensor(name: str) -> str:
     """The property of a sensed signal named as in SI (`theta_deg`, `q_dps`, `alpha_deg`, ...)."""
     return property_of(name)

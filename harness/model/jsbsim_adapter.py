@@ -505,8 +505,10 @@ class JSBSimAircraft:
         values = {**self.factors, **dict(scales.factors)}
         if len(values) > len(self.factors):
             unknown = sorted(set(values) - set(self.factors))[0]
-            raise AircraftFileError(f"aircraft {self.aircraft!r} offers no calibration factor "
-                                    f"{unknown!r} (its Systems/calibration.xml)")
+            raise AircraftFileError(
+                f"aircraft {self.aircraft!r} offers no calibration factor "
+                f"{unknown!r} (its Systems/calibration.xml)"
+            )
         for name, value in values.items():
             fdm[factor_named(name).prop] = value
 

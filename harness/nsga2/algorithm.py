@@ -27,7 +27,11 @@ Callback = Callable[["NSGA2State"], None]
 """Sees each evaluated, ranked generation (e.g. records history, writes a checkpoint)."""
 
 TIMING_KEYS = (
-    "evaluation", "non_dominated_sort", "crowding", "comprehensive_fitness", "crossover_mutation",
+    "evaluation",
+    "non_dominated_sort",
+    "crowding",
+    "comprehensive_fitness",
+    "crossover_mutation",
 )
 
 
@@ -133,16 +137,19 @@ class NSGA2:
         ps = state.ps
         n_children = self.settings.pop_size - len(ps)
         n_pairs = -(-n_children // 2)
-        pairs = ops.selection.select(
-            rng, state.rank[ps], state.crowding[ps], state.fc[ps], n_pairs
-        )
+        pairs = ops.selection.select(rng, state.rank[ps], state.crowding[ps], state.fc[ps], n_pairs)
         a, b = ops.crossover(rng, state.bits[ps[pairs[:, 0]]], state.bits[ps[pairs[:, 1]]])
         children = np.stack([a, b], axis=1).reshape(-1, a.shape[1])[:n_children]
         return ops.mutation(rng, children)
 
     def _rank(
-        self, generation: int, bits: np.ndarray, F: np.ndarray | None, epoch: np.ndarray,
-        rng: np.random.Generator, timings: dict[str, float],
+        self,
+        generation: int,
+        bits: np.ndarray,
+        F: np.ndarray | None,
+        epoch: np.ndarray,
+        rng: np.random.Generator,
+        timings: dict[str, float],
     ) -> NSGA2State:
         current = self.epoch(generation)
         if current < 0:
@@ -168,8 +175,18 @@ class NSGA2:
                 fc[ps] = self.strategy.fitness(F[ps])
         timings.setdefault("crossover_mutation", 0.0)
         return NSGA2State(
-            generation, bits, F, epoch, rank, crowding, fc, ps, mode, len(stale),
-            rng.bit_generator.state, {k: timings[k] for k in TIMING_KEYS},
+            generation,
+            bits,
+            F,
+            epoch,
+            rank,
+            crowding,
+            fc,
+            ps,
+            mode,
+            len(stale),
+            rng.bit_generator.state,
+            {k: timings[k] for k in TIMING_KEYS},
         )
 
     def _evaluate(self, bits: np.ndarray, generation: int) -> np.ndarray:
@@ -189,9 +206,13 @@ class NSGA2:
         rows = []
         for i in range(len(X)):
             row: dict[str, Any] = {
-                "generation": state.generation, "individual": i, "mode": state.mode,
-                "bits": _bit_string(state.bits[i]), "ps_position": int(ps_position[i]),
-                "rank": int(state.rank[i]), "crowding": float(state.crowding[i]),
+                "generation": state.generation,
+                "individual": i,
+                "mode": state.mode,
+                "bits": _bit_string(state.bits[i]),
+                "ps_position": int(ps_position[i]),
+                "rank": int(state.rank[i]),
+                "crowding": float(state.crowding[i]),
                 "fc": float(state.fc[i]),
             }
             row.update({f"x{j}": float(v) for j, v in enumerate(X[i])})
@@ -217,7 +238,9 @@ def generation_summary(state: NSGA2State) -> dict[str, Any]:
     """One generation's summary: generation, mode, individuals evaluated, and the seconds of
     each step as `t_<step>` (TIMING_KEYS, the paper's Table 5)."""
     summary: dict[str, Any] = {
-        "generation": state.generation, "mode": state.mode, "n_evaluated": state.n_evaluated,
+        "generation": state.generation,
+        "mode": state.mode,
+        "n_evaluated": state.n_evaluated,
     }
     summary.update({f"t_{k}": state.timings[k] for k in TIMING_KEYS})
     return summary
@@ -251,20 +274,34 @@ def _floats_in(data: list[Any]) -> np.ndarray:
 def state_to_dict(state: NSGA2State) -> dict[str, Any]:
     """JSON-able dict of a state (no pickle); exact round trip with state_from_dict."""
     return {
-        "generation": state.generation, "mode": state.mode, "n_evaluated": state.n_evaluated,
+        "generation": state.generation,
+        "mode": state.mode,
+        "n_evaluated": state.n_evaluated,
         "bits": [_bit_string(row) for row in state.bits],
-        "F": _floats_out(state.F), "epoch": state.epoch.tolist(), "rank": state.rank.tolist(),
-        "crowding": _floats_out(state.crowding), "fc": _floats_out(state.fc),
-        "ps": state.ps.tolist(), "rng_state": state.rng_state, "timings": dict(state.timings),
+        "F": _floats_out(state.F),
+        "epoch": state.epoch.tolist(),
+        "rank": state.rank.tolist(),
+        "crowding": _floats_out(state.crowding),
+        "fc": _floats_out(state.fc),
+        "ps": state.ps.tolist(),
+        "rng_state": state.rng_state,
+        "timings": dict(state.timings),
     }
 
 
 def state_from_dict(d: dict[str, Any]) -> NSGA2State:
     """Inverse of state_to_dict."""
     return NSGA2State(
-        generation=int(d["generation"]), bits=_parse_bits(d["bits"]), F=_floats_in(d["F"]),
-        epoch=np.array(d["epoch"], dtype=np.int64), rank=np.array(d["rank"], dtype=np.int64),
-        crowding=_floats_in(d["crowding"]), fc=_floats_in(d["fc"]),
-        ps=np.array(d["ps"], dtype=np.int64), mode=d["mode"], n_evaluated=int(d["n_evaluated"]),
-        rng_state=d["rng_state"], timings=dict(d["timings"]),
+        generation=int(d["generation"]),
+        bits=_parse_bits(d["bits"]),
+        F=_floats_in(d["F"]),
+        epoch=np.array(d["epoch"], dtype=np.int64),
+        rank=np.array(d["rank"], dtype=np.int64),
+        crowding=_floats_in(d["crowding"]),
+        fc=_floats_in(d["fc"]),
+        ps=np.array(d["ps"], dtype=np.int64),
+        mode=d["mode"],
+        n_evaluated=int(d["n_evaluated"]),
+        rng_state=d["rng_state"],
+        timings=dict(d["timings"]),
     )

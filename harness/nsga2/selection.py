@@ -27,7 +27,11 @@ class RankCrowdingSurvival:
     """NSGA-II survival: Ps = the best `size` rows by (rank, −crowding, index)."""
 
     def select(
-        self, F: np.ndarray, fronts: list[np.ndarray], rank: np.ndarray, crowding: np.ndarray,
+        self,
+        F: np.ndarray,
+        fronts: list[np.ndarray],
+        rank: np.ndarray,
+        crowding: np.ndarray,
         size: int,
     ) -> np.ndarray:
         return breeding_half(rank, crowding, size)
@@ -43,7 +47,11 @@ class FitnessSurvival:
     fitness: Callable[[np.ndarray], np.ndarray]
 
     def select(
-        self, F: np.ndarray, fronts: list[np.ndarray], rank: np.ndarray, crowding: np.ndarray,
+        self,
+        F: np.ndarray,
+        fronts: list[np.ndarray],
+        rank: np.ndarray,
+        crowding: np.ndarray,
         size: int,
     ) -> np.ndarray:
         fc = np.empty(len(F))
@@ -68,8 +76,12 @@ class BinaryTournament:
     needs_fitness = False
 
     def select(
-        self, rng: np.random.Generator, rank: np.ndarray, crowding: np.ndarray,
-        fc: np.ndarray, n_pairs: int,
+        self,
+        rng: np.random.Generator,
+        rank: np.ndarray,
+        crowding: np.ndarray,
+        fc: np.ndarray,
+        n_pairs: int,
     ) -> np.ndarray:
         k = len(rank)
         a = rng.integers(0, k, size=2 * n_pairs)
@@ -103,8 +115,12 @@ class PriorityTournament:
         return min(k, max(2, round_half_up(self.fraction * k)))
 
     def select(
-        self, rng: np.random.Generator, rank: np.ndarray, crowding: np.ndarray,
-        fc: np.ndarray, n_pairs: int,
+        self,
+        rng: np.random.Generator,
+        rank: np.ndarray,
+        crowding: np.ndarray,
+        fc: np.ndarray,
+        n_pairs: int,
     ) -> np.ndarray:
         k = len(fc)
         size = self.tournament_size(k)

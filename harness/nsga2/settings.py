@@ -54,15 +54,25 @@ class NSGA2Settings:
             raise ValueError("pop_size must be even and >= 4")
         if self.n_generations < 1:
             raise ValueError("n_generations must be >= 1")
-        needed = (self.priority, self.importance, self.segment_scores, self.tournament_fraction,
-                  self.rp_best)
+        needed = (
+            self.priority,
+            self.importance,
+            self.segment_scores,
+            self.tournament_fraction,
+            self.rp_best,
+        )
         if self.strategy == "B" and None in needed:
-            raise ValueError("strategy B needs priority, importance, segment_scores, "
-                             "tournament_fraction and rp_best")
+            raise ValueError(
+                "strategy B needs priority, importance, segment_scores, "
+                "tournament_fraction and rp_best"
+            )
         if self.failed_dominance == "constrained" and self.failed_value is None:
             raise ValueError("constrained failed_dominance needs failed_value")
-        choices = {"fc_role": ("parents", "survival"), "segments": ("range", "rank"),
-                   "failed_dominance": ("paper", "constrained")}
+        choices = {
+            "fc_role": ("parents", "survival"),
+            "segments": ("range", "rank"),
+            "failed_dominance": ("paper", "constrained"),
+        }
         for name, allowed in choices.items():
             if getattr(self, name) not in allowed:
                 raise ValueError(f"{name} must be one of {', '.join(allowed)}")

@@ -35,8 +35,12 @@ class Selection(Protocol):
     needs_fitness: bool
 
     def select(
-        self, rng: np.random.Generator, rank: np.ndarray, crowding: np.ndarray,
-        fc: np.ndarray, n_pairs: int,
+        self,
+        rng: np.random.Generator,
+        rank: np.ndarray,
+        crowding: np.ndarray,
+        fc: np.ndarray,
+        n_pairs: int,
     ) -> np.ndarray: ...
 
 
@@ -52,7 +56,11 @@ class Mutation(Protocol):
 
 class Survival(Protocol):
     def select(
-        self, F: np.ndarray, fronts: list[np.ndarray], rank: np.ndarray, crowding: np.ndarray,
+        self,
+        F: np.ndarray,
+        fronts: list[np.ndarray],
+        rank: np.ndarray,
+        crowding: np.ndarray,
         size: int,
     ) -> np.ndarray:
         """Population indices of the `size` rows kept as Ps, in Ps order."""

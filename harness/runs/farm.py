@@ -360,11 +360,18 @@ def executor_factory(
     all cores)."""
     if scheduler:
         return dask_pool(scheduler)
-    n = workers if workers is not None else min(os.cpu_count() or 1, MAX_WORKERS)
-    problem = limit_text("--workers", n, 1, MAX_WORKERS)
+    check_workers(workers)
+    return local_pool(
+        study, workers if workers is not None else min(os.cpu_count() or 1, MAX_WORKERS)
+    )
+
+
+def check_workers(workers: int | None) -> None:
+    """FarmError unless the local worker count (None: all cores, at most MAX_WORKERS) lies in
+    [1, MAX_WORKERS]: said before any output folder is touched."""
+    problem = None if workers is None else limit_text("--workers", workers, 1, MAX_WORKERS)
     if problem:
         raise FarmError(problem)
-    return local_pool(study, n)
 
 
 def local_workers(workers: int | None, scheduler: str | None) -> int | None:

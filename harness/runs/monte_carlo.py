@@ -16,6 +16,7 @@ import pandas as pd
 
 from harness.common.figures import save_figure
 from harness.common.files import write_csv_atomic, write_json_atomic, write_rows_csv_atomic
+from harness.common.stats import wilson_interval
 from harness.config.gains import PitchGains
 from harness.config.noise_mode import NoiseMode
 from harness.config.study import Study, load_study, record_study, study_digest
@@ -35,7 +36,6 @@ ENTRY_STATE = ("ias_mps", "alpha_deg", "theta_deg", "q_dps")
 ENTRY_COLUMNS = tuple(f"pullup_{c}" for c in ENTRY_STATE)
 """samples.csv columns of the true state at stage-3 entry (m/s, deg, deg, deg/s)."""
 
-WILSON_Z = 1.959963984540054  # two-sided 95 % normal quantile
 FIGURE_EVERY = 4  # envelope traces keep every 4th step (50 Hz at dt = 5 ms)
 FIGURE_COLUMNS = ("t_s", "stage", *(column for column, _ in DROP_PANELS))
 TRAJECTORY_COLUMNS = (*FIGURE_COLUMNS, "phi_deg", "psi_deg", "vn_mps", "ve_mps")
@@ -162,17 +162,6 @@ class Summary:
 
     def as_dict(self) -> dict[str, object]:
         return asdict(self)
-
-
-def wilson_interval(successes: int, runs: int, z: float = WILSON_Z) -> tuple[float, float]:
-    """Wilson score interval of a binomial proportion (95 % for the default z)."""
-    if runs < 1:
-        return (0.0, 1.0)
-    p, n = successes / runs, runs
-    denominator = 1.0 + z * z / n
-    centre = (p + z * z / (2 * n)) / denominator
-    half = z / denominator * math.sqrt(p * (1.0 - p) / n + z * z / (4 * n * n))
-    return (max(0.0, centre - half), min(1.0, centre + half))
 
 
 def summarise(table: pd.DataFrame) -> Summary:

@@ -153,8 +153,10 @@ def load_factor_draw(path: Path) -> FactorDraw:
         corr = np.array([[float(matrix[i][j]) for j in idx] for i in idx])
         bounds = [factors[n]["bounds"] for n in names]
     except (AttributeError, KeyError, TypeError, ValueError, IndexError):
-        raise MonteCarloError(f"calibration file {path} is not a calibration.json of "
-                              "pullup-jsb calibrate (factors, sd, correlation)") from None
+        raise MonteCarloError(
+            f"calibration file {path} is not a calibration.json of "
+            "pullup-jsb calibrate (factors, sd, correlation)"
+        ) from None
     cov = corr * np.outer(sd, sd)
     return FactorDraw(names, tuple(float(factors[n]["value"]) for n in names),
                       tuple(map(tuple, cov.tolist())), tuple(float(b[0]) for b in bounds),
@@ -187,7 +189,8 @@ def draw_sample(
         index=index,
         aero_scale=1.0 + aero if on.aero and not factors else 1.0,
         mass_inertia_scale=1.0 + mass if on.mass_inertia else 1.0,
-        thrust_scale=1.0 + thrust if on.thrust and not (factors and factors.replaces_thrust)
+        thrust_scale=1.0 + thrust
+        if on.thrust and not (factors and factors.replaces_thrust)
         else 1.0,
         deadzone_scale=1.0 + deadzone if on.deadzone else 1.0,
         release_theta_deg=study.release.theta_deg * (1.0 + theta if on.release_theta else 1.0),
@@ -229,7 +232,11 @@ def noise_levels(study: Study, gains: PitchGains | None, mode: NoiseMode) -> Sen
 
 
 def draw_samples(
-    study: Study, gains: PitchGains | None, seed: int, count: int, mode: NoiseMode,
+    study: Study,
+    gains: PitchGains | None,
+    seed: int,
+    count: int,
+    mode: NoiseMode,
     factors: FactorDraw | None = None,
 ) -> list[Sample]:
     """Samples 0 .. count-1 of Monte Carlo `seed` (gains: see `noise_levels`; `factors`: see

@@ -78,4 +78,3 @@ FollowUp = Callable[[SimTask, CaseOutcome], Sequence[SimTask]]
 Runner = Callable[[Sequence[SimTask], FollowUp], list[list[CaseOutcome]]]
 """Flies first tasks and the follow-ups each asks for once its outcome is known; returns one
 chain of outcomes per first task (the farm's `run_staged`)."""
-

@@ -144,4 +144,3 @@ def write_figures(study_run: StudyRun, t: Tables) -> dict[str, Path]:
     for path in figures.values():
         compact_png(path)
     return figures
-

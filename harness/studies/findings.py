@@ -1,5 +1,5 @@
 """The claims of Zhang et al. (Drones 2025) that the reproduction report checks, each with the
-paper's numbers, ours, a verdict computed by harness/studies/verdicts.py and, when the verdict is
+paper's numbers, ours, a verdict computed by harness/common/stats.py and, when the verdict is
 not `yes`, a reason computed from the runs that states its numbers.
 
 Verdicts: `yes` (reproduced), `partly` (the direction holds for part of the comparisons, or a
@@ -15,14 +15,8 @@ from typing import Any
 
 import pandas as pd
 
-from harness.nsga2 import TIMING_KEYS
-from harness.runs.tasks import METRIC_NAMES
-from harness.studies import verdicts
-from harness.studies.reproduction import (
-    Criteria,
-    Tables,
-)
-from harness.studies.verdicts import (
+from harness.common import stats
+from harness.common.stats import (
     SYNTHETIC,
     Value,
     close_reason,
@@ -32,9 +26,16 @@ from harness.studies.verdicts import (
     lower_reason,
     spread_reason,
 )
+from harness.nsga2 import TIMING_KEYS
+from harness.runs.tasks import METRIC_NAMES
+from harness.studies.reproduction import (
+    Criteria,
+    Tables,
+)
 from harness.tuning.plots import METRIC_PANELS
 
 LABELS = dict(METRIC_PANELS)
+
 
 @dataclass(frozen=True)
 class Finding:
@@ -49,8 +50,8 @@ class Finding:
 
 
 def close(ours: float, paper: float, crit: Criteria, sd: float | None = None) -> str:
-    """Verdict of "ours is the paper's number" with the plan's tolerances (studies/verdicts.py)."""
-    return verdicts.close(ours, paper, crit.close_yes, crit.close_partly, sd, crit.close_sd)
+    """Verdict of "ours is the paper's number" with the plan's tolerances (common/stats.py)."""
+    return stats.close(ours, paper, crit.close_yes, crit.close_partly, sd, crit.close_sd)
 
 
 def same_sign(ours: float, paper: float) -> str:
@@ -100,7 +101,8 @@ def strategy_findings(t: Tables, crit: Criteria) -> list[Finding]:
     for metric in METRIC_NAMES:
         ours = value_of(t.table6, "strategy", "B", "mean", metric)
         paper = paper_of(t.table6, "strategy", "B", "mean", metric)
-        verdict = close(ours.mean, paper, crit, ours.sd if ours.n > 1 else None)
+        verdict = stats.close_seeds(ours, paper, crit.close_yes, crit.close_partly,
+                                    crit.close_sd)  # fmt: skip
         out.append(
             Finding(
                 "Table 6",
@@ -175,8 +177,7 @@ def _convergence(t: Tables, crit: Criteria) -> Finding:
     if reason:
         share = _seed_mean(t, "A", "final_rp1_share"), _seed_mean(t, "B", "final_rp1_share")
         reason += (
-            f"; the rp = 1 share ends at A {share[0].text()}, B {share[1].text()} "
-            "(paper: A ≥ 0.85)"
+            f"; the rp = 1 share ends at A {share[0].text()}, B {share[1].text()} (paper: A ≥ 0.85)"
         )
     return Finding(
         "Fig. 7",
@@ -504,4 +505,3 @@ def findings(t: Tables, crit: Criteria, synthetic_log: bool = False) -> list[Fin
         *monte_carlo_findings(t, crit),
         *replay_findings(t, crit, synthetic=synthetic_log),
     ]
-

@@ -3,7 +3,7 @@
 
 Statistics: the final Ps (the breeding parents of the last generation that passed their
 nominal drop, paper §3) is summarised per seed by its mean a_z, V_I, H_d, α; two laws are
-compared across seeds by Welch's t (harness/studies/verdicts.py). A Monte Carlo success rate
+compared across seeds by Welch's t (harness/common/stats.py). A Monte Carlo success rate
 carries its 95 % Wilson interval (pooled over the seeds: every seed's gains fly the same
 samples); two laws' pooled rates are compared by Fisher's exact test. Where the schedule pays
 off: each Monte Carlo factor split at its median, the success rate of each law on either side,
@@ -15,7 +15,6 @@ from __future__ import annotations
 import json
 import math
 import re
-from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any
 
@@ -24,13 +23,13 @@ import pandas as pd
 
 from harness.common.figures import pyplot, save_figure
 from harness.common.files import write_csv_atomic, write_text_atomic
+from harness.common.stats import Value, fisher_p, pm, welch_p, wilson_interval
 from harness.config.study import OBJECTIVE_NAMES
 from harness.flight.laws import LAWS, load_gains
 from harness.flight.laws.variable_pid import gain_schedule
-from harness.runs.monte_carlo import wilson_interval
+from harness.studies.framework import finished_utc
 from harness.studies.laws_study import LawMonteCarlo, LawsRun, tune_runs
 from harness.studies.reproduction import failure_kind, final_ps
-from harness.studies.verdicts import Value, welch_p
 from harness.tuning.job import BEST, HISTORY, read_history
 
 METRICS = OBJECTIVE_NAMES[1:]
@@ -144,16 +143,13 @@ def success_table(mc: pd.DataFrame, laws: tuple[str, ...]) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def fisher_p(table: pd.DataFrame, a: str, b: str) -> float:
+def pooled_fisher_p(table: pd.DataFrame, a: str, b: str) -> float:
     """Fisher's exact test (two-sided) of two laws' pooled success counts."""
-    from scipy import stats
-
     pooled = table[table["seed"] == "pooled"].set_index("law")
     if a not in pooled.index or b not in pooled.index:
         return math.nan
-    cells = [[int(pooled.at[x, "successes"]), int(pooled.at[x, "runs"] - pooled.at[x, "successes"])]
-             for x in (a, b)]  # fmt: skip
-    return float(stats.fisher_exact(cells).pvalue)
+    k_a, n_a, k_b, n_b = (int(pooled.at[x, c]) for x in (a, b) for c in ("successes", "runs"))
+    return fisher_p(k_a, n_a, k_b, n_b)
 
 
 def where_table(mc: pd.DataFrame, laws: tuple[str, ...]) -> pd.DataFrame:
@@ -272,12 +268,6 @@ def final_ps_figure(seeds: pd.DataFrame, mc_success: pd.DataFrame, laws: tuple[s
 
 
 # -- the report ---------------------------------------------------------------------------------
-def _pm(mean: float, sd: float, digits: int = 2) -> str:
-    if not math.isfinite(mean):
-        return "—"
-    return f"{mean:.{digits}f} ± {sd:.{digits}f}" if sd else f"{mean:.{digits}f}"
-
-
 def _verdict(delta: float, p: float, alpha: float, lower_better: bool = True) -> str:
     if not (math.isfinite(delta) and math.isfinite(p)) or p >= alpha:
         return "inconclusive"
@@ -293,7 +283,9 @@ def _compare_markdown(table: pd.DataFrame, laws: tuple[str, ...], alpha: float, 
     lines = [_row(head), _row(["---"] * len(head))]
     for _, r in table.iterrows():
         cells = [r["quantity"]]
-        cells += [f"{_pm(r[f'{x}_mean'], r[f'{x}_sd'], digits)} ({int(r[f'{x}_n'])})" for x in laws]
+        cells += [
+            f"{pm(r[f'{x}_mean'], r[f'{x}_sd'] or None, digits)} ({int(r[f'{x}_n'])})" for x in laws
+        ]
         for law in others:
             lower_better = not r["quantity"].startswith(HIGHER_BETTER)
             cells += [
@@ -353,7 +345,7 @@ def _markdown(study_run, seeds, tables, success, where, mc) -> str:
     first, *others = laws
     ps_table, best_table, mc_table = tables["ps"], tables["best"], tables["mc"]
     wall = sum(_wall_s(m) for m in study_run.markers.values()) / 60.0
-    when = datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    when = finished_utc([study_run.folder(name) for name in study_run.markers])
     scale = "quick" if plan.quick else "full"
     lines = [
         "# Does the airspeed schedule pay off? The paper's variable PID against a fixed-gain PID",
@@ -401,7 +393,7 @@ def _markdown(study_run, seeds, tables, success, where, mc) -> str:
         lines += [*_compare_markdown(mc_table, laws, alpha), ""]
     if len(success) and others:
         for law in others:
-            p = fisher_p(success, first, law)
+            p = pooled_fisher_p(success, first, law)
             lines.append(f"Pooled success, {law} against {first}: Fisher's exact p = {p:.3g}.")
         lines.append("")
     if len(mc):
@@ -430,8 +422,9 @@ def _answer(ps_table, mc_table, success, where, laws, alpha) -> list[str]:
                 lower_better = not r["quantity"].startswith(HIGHER_BETTER)
                 verdict = _verdict(r[f"delta_{law}"], r[f"p_{law}"], alpha, lower_better)
                 out.append(
-                    f"- {r['quantity']}: {first} {_pm(r[f'{first}_mean'], r[f'{first}_sd'])}, "
-                    f"{law} {_pm(r[f'{law}_mean'], r[f'{law}_sd'])} (Δ {r[f'delta_{law}']:+.2f}, "
+                    f"- {r['quantity']}: {first} "
+                    f"{pm(r[f'{first}_mean'], r[f'{first}_sd'] or None)}, {law} "
+                    f"{pm(r[f'{law}_mean'], r[f'{law}_sd'] or None)} (Δ {r[f'delta_{law}']:+.2f}, "
                     f"Welch p {r[f'p_{law}']:.3g}): **{verdict}**."
                 )
     if len(success):
@@ -444,7 +437,7 @@ def _answer(ps_table, mc_table, success, where, laws, alpha) -> list[str]:
             )
         for law in others:
             out.append(f"- Pooled success {law} vs {first}: Fisher p = "
-                       f"{fisher_p(success, first, law):.3g}.")  # fmt: skip
+                       f"{pooled_fisher_p(success, first, law):.3g}.")  # fmt: skip
     if len(where):
         out += _where_summary(where, laws)
     return out or ["- No sub-run has finished yet."]

@@ -22,20 +22,26 @@ from __future__ import annotations
 
 import hashlib
 import json
-import time
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from harness.common.files import write_json_atomic
 from harness.common.paths import data_dir
 from harness.config.gains import INFO_KEYS
 from harness.flight.laws import DEFAULT_LAW
 from harness.flight.laws.policy import NAME, policy_file
 from harness.runs.monte_carlo import MonteCarloJob, run_monte_carlo, write_outputs
+from harness.studies.framework import (
+    RUNS_DIR,
+    Context,
+    Progress,
+    Tick,
+    aircraft_identity,
+    run_sub_runs,
+    shown,
+)
 from harness.studies.laws_study import LawsPlan
-from harness.studies.reproduction import DONE, RUNS_DIR, NoProgress, Progress, read_done, shown
-from harness.studies.subruns import SubRunBook
 
 DONE_FORMAT = "pullup-jsb study laws --shipped sub-run"
 VARIANTS = ("paper", "robust")  # tuned on the plan's study / on [shipped] robust_study
@@ -79,8 +85,11 @@ class ShippedSet:
     def study(self, plan: LawsPlan) -> Path:
         return plan.study_path if self.variant == "paper" else plan.shipped_robust_study
 
-    def identity(self, plan: LawsPlan) -> dict[str, Any]:
-        if self.policy is not None:  # a policy's source file: any change flies it again
+    def identity(self, ctx: Context) -> dict[str, Any]:
+        plan = ctx.plan
+        if not self.gains.is_file():
+            digest = ""
+        elif self.policy is not None:  # a policy's source file: every byte counts
             digest = hashlib.sha256(self.gains.read_bytes()).hexdigest()
         else:
             digest = gains_digest(self.gains)
@@ -91,20 +100,41 @@ class ShippedSet:
             "runs": plan.shipped_runs,
             "seed": plan.mc_seed,
             "noise": plan.mc_noise.value,
+            **aircraft_identity(plan.aircraft),
         }
 
-    def command(self, plan: LawsPlan, folder: Path) -> str:
-        if self.policy is not None:
-            return (
-                f"pullup-jsb monte-carlo --study {shown(self.study(plan))} --law policy "
-                f"--policy {self.policy} --runs {plan.shipped_runs} --seed {plan.mc_seed} "
-                f"--noise {plan.mc_noise.value} --out {shown(folder)}"
-            )
-        return (
-            f"pullup-jsb monte-carlo --study {shown(self.study(plan))} --law {self.law} "
-            f"--gains {shown(self.gains)} --runs {plan.shipped_runs} --seed {plan.mc_seed} "
-            f"--noise {plan.mc_noise.value} --out {shown(folder)}"
+    def command(self, ctx: Context) -> str:
+        plan, folder = ctx.plan, ctx.folder(self.name)
+        flown = (
+            f"--law policy --policy {self.policy}"
+            if self.policy is not None
+            else f"--law {self.law} --gains {shown(self.gains)}"
         )
+        return (
+            f"pullup-jsb monte-carlo --study {shown(self.study(plan))} {flown} --runs "
+            f"{plan.shipped_runs} --seed {plan.mc_seed} --noise {plan.mc_noise.value} --out "
+            f"{shown(folder)}"
+        )
+
+    def total(self, ctx: Context) -> int:
+        return 1
+
+    def blocked(self, ctx: Context, markers: Mapping[str, dict[str, Any]]) -> str:
+        return "" if self.gains.is_file() else f"no shipped gains file {shown(self.gains)}"
+
+    def execute(self, ctx: Context, tick: Tick) -> dict[str, Any]:
+        """Fly the set's Monte Carlo and write its outputs."""
+        plan, folder = ctx.plan, ctx.folder(self.name)
+        gains = None if self.policy is not None else self.gains
+        job = MonteCarloJob(
+            self.study(plan), gains, plan.shipped_runs, plan.mc_seed, plan.mc_noise,
+            ctx.workers, law=self.law, policy=self.policy, aircraft=plan.aircraft,
+        )  # fmt: skip
+        result = run_monte_carlo(job)
+        folder.mkdir(parents=True, exist_ok=True)
+        write_outputs(result, folder)
+        tick(1)
+        return {"law": self.law, "variant": self.variant}
 
 
 def shipped_sets(plan: LawsPlan, policy: str | None = None) -> list[ShippedSet]:
@@ -121,36 +151,20 @@ def shipped_sets(plan: LawsPlan, policy: str | None = None) -> list[ShippedSet]:
 @dataclass
 class ShippedRun:
     """A shipped-gains study run: the plan, its folder, the finished sets' markers (by name),
-    the names skipped as finished, the sets without a gains file, the wall time (s)."""
+    the names skipped as finished, the unfinished ones, the wall time (s), the policy flown
+    beside the laws, and the sets without a gains file."""
 
     plan: LawsPlan
     out: Path
     markers: dict[str, dict[str, Any]]
     skipped: list[str]
-    missing: list[str]
+    missing: dict[str, str]
     wall_s: float
     policy: str | None = None  # law policy's callable flown beside the laws
+    no_gains: list[str] = field(default_factory=list)
 
     def folder(self, name: str) -> Path:
         return self.out / RUNS_DIR / name
-
-
-def fly_set(sub: ShippedSet, plan: LawsPlan, folder: Path, workers: int | None) -> dict:
-    """Fly one set's Monte Carlo, write its outputs and its done marker."""
-    started = time.perf_counter()
-    gains = None if sub.policy is not None else sub.gains
-    job = MonteCarloJob(
-        sub.study(plan), gains, plan.shipped_runs, plan.mc_seed, plan.mc_noise, workers,
-        law=sub.law, policy=sub.policy,
-    )  # fmt: skip
-    result = run_monte_carlo(job)
-    folder.mkdir(parents=True, exist_ok=True)
-    write_outputs(result, folder)
-    wall = time.perf_counter() - started
-    marker = {"format": DONE_FORMAT, **sub.identity(plan), "law": sub.law}
-    marker |= {"variant": sub.variant, "command": sub.command(plan, folder), "wall_s": wall}
-    write_json_atomic(folder / DONE, marker)
-    return marker
 
 
 def run_shipped_study(
@@ -163,21 +177,7 @@ def run_shipped_study(
 ) -> ShippedRun:
     """Fly every set whose gains file exists and that has not finished (none with `run`
     False: only read the finished ones); `policy` adds law policy flying it."""
-    progress = progress or NoProgress()
-    started = time.perf_counter()
-    result = ShippedRun(plan, Path(out), {}, [], [], 0.0, policy)
-    subs = shipped_sets(plan, policy)
-    book = SubRunBook(result.markers, result.skipped, progress, len(subs))
-    for index, sub in enumerate(subs):
-        if not sub.gains.is_file():
-            result.missing.append(sub.name)
-            continue
-        folder = result.folder(sub.name)
-        marker = read_done(folder, DONE_FORMAT, sub.identity(plan))
-
-        def fly(sub=sub, folder=folder) -> dict[str, Any]:
-            return fly_set(sub, plan, folder, workers)
-
-        book.visit(sub.name, marker, index, 1, fly if run else None)
-    result.wall_s = time.perf_counter() - started
-    return result
+    ctx = Context(plan, Path(out), workers)
+    book = run_sub_runs(shipped_sets(plan, policy), ctx, DONE_FORMAT, progress, run)
+    return ShippedRun(plan, Path(out), book.markers, book.skipped, book.missing, book.wall_s,
+                      policy, list(book.blocked))  # fmt: skip

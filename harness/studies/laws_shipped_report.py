@@ -14,7 +14,6 @@ from __future__ import annotations
 import json
 import math
 import shutil
-from datetime import datetime, timezone
 from itertools import combinations
 from pathlib import Path
 from typing import Any
@@ -23,12 +22,19 @@ import numpy as np
 import pandas as pd
 
 from harness.common.files import write_csv_atomic, write_text_atomic
+from harness.common.stats import wilson_interval
 from harness.config.study import load_study
-from harness.runs.monte_carlo import signed_wind, wilson_interval
-from harness.studies.laws_report import LABELS, METRICS, failure_reasons, fisher_p, where_table
+from harness.runs.monte_carlo import signed_wind
+from harness.studies.framework import finished_utc, shown
+from harness.studies.laws_report import (
+    LABELS,
+    METRICS,
+    failure_reasons,
+    pooled_fisher_p,
+    where_table,
+)
 from harness.studies.laws_shipped import VARIANTS, ShippedRun, ShippedSet, shipped_sets
 from harness.studies.markdown import md_table
-from harness.studies.reproduction import shown
 
 VARIANT_TITLES = {
     "paper": "gains tuned on the paper's study, flown with its stage logic",
@@ -84,7 +90,7 @@ def fisher_table(success: pd.DataFrame) -> pd.DataFrame:
         for a, b in combinations(table["law"], 2):
             rate = table.set_index("law")["rate"]
             rows.append({"variant": variant, "a": a, "b": b, "rate_a": rate[a],
-                         "rate_b": rate[b], "fisher_p": fisher_p(table, a, b)})  # fmt: skip
+                         "rate_b": rate[b], "fisher_p": pooled_fisher_p(table, a, b)})  # fmt: skip
     return pd.DataFrame(rows)
 
 
@@ -325,7 +331,7 @@ def write_shipped_report(study_run: ShippedRun) -> Path:
         if sub.name in study_run.markers:
             shutil.copyfile(study_run.folder(sub.name) / "success_map.png",
                             out / f"success_map_{sub.law}-{sub.variant}.png")  # fmt: skip
-    when = datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    when = finished_utc([study_run.folder(name) for name in study_run.markers])
     robust = load_study(plan.shipped_robust_study)
     lines = [
         "# Four pitch laws through one Monte Carlo: the paper's PID, a fixed-gain PID, an "
@@ -348,8 +354,8 @@ def write_shipped_report(study_run: ShippedRun) -> Path:
         "read carry none.", "",
     ]  # fmt: skip
     lines += _answer_lines(study_run, success, mc)
-    if study_run.missing:
-        lines += [f"Not flown (no shipped gains file): {', '.join(study_run.missing)}.", ""]
+    if study_run.no_gains:
+        lines += [f"Not flown (no shipped gains file): {', '.join(study_run.no_gains)}.", ""]
     for variant in VARIANTS:
         if len(success):
             lines += _variant_lines(study_run, variant, success, fisher, mc)

@@ -12,32 +12,34 @@ reads the folders back.
 
 from __future__ import annotations
 
-import time
-from dataclasses import asdict, dataclass
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
 from harness.common.errors import SEED_MAX
-from harness.common.files import write_json_atomic
 from harness.config.noise_mode import NoiseMode
 from harness.config.study import Study, load_study, table_field
 from harness.flight.laws import LAWS, law_for
 from harness.runs.farm import Farm, executor_factory
 from harness.runs.monte_carlo import MonteCarloJob, run_monte_carlo, write_outputs
-from harness.studies.reproduction import (
-    DONE,
-    NOISE_MODES,
+from harness.studies.framework import (
     RUNS_DIR,
-    NoProgress,
+    Context,
     PlanError,
     Progress,
-    read_done,
+    SharedPool,
+    SubRun,
+    Tick,
+    aircraft_identity,
+    plan_sizes,
     read_plan,
+    run_sub_runs,
     seed_list,
     share,
     shown,
 )
-from harness.studies.subruns import SharedPool, SubRunBook
+from harness.studies.reproduction import NOISE_MODES
 from harness.tuning.job import BEST, CHECKPOINT, TuneConfig, TuneJob
 
 DONE_FORMAT = "pullup-jsb study laws sub-run"
@@ -116,24 +118,33 @@ class LawsPlan:
     alpha: float
     shipped_runs: int
     shipped_robust_study: Path
+    aircraft: Path | None = None  # --aircraft: flown instead of the study's
 
 
-def load_laws_plan(path: Path | None = None, quick: bool = False) -> LawsPlan:
-    """Read and validate a plan; `quick` takes its [quick] sizes."""
+def load_laws_plan(
+    path: Path | None = None,
+    quick: bool = False,
+    seeds: int | None = None,
+    aircraft: Path | None = None,
+) -> LawsPlan:
+    """Read and validate a plan; `quick` takes its [quick] sizes, `seeds` N the seeds 1..N,
+    `aircraft` flies that folder instead of the study's."""
     path = Path(path) if path is not None else default_laws_plan_path()
-    return read_plan(path, LawsPlanFile, lambda raw: _build(path, raw, quick))
+    return read_plan(path, LawsPlanFile, lambda raw: _build(path, raw, quick, seeds, aircraft))
 
 
-def _build(path: Path, raw: LawsPlanFile, quick: bool) -> LawsPlan:
+def _build(
+    path: Path, raw: LawsPlanFile, quick: bool, seeds: int | None, aircraft: Path | None
+) -> LawsPlan:
     study_path = (path.parent / raw.study).resolve()
-    study = load_study(study_path)
+    study = load_study(study_path, aircraft)
     for law in raw.laws:
         law_for(study, law)  # the study must define every law's table
     if len(raw.laws) < 2:
         raise PlanError("laws needs at least two laws to compare")
     if raw.priority not in study.objectives.priorities:
         raise PlanError(f"priority {raw.priority!r} is not in the study's priorities")
-    sizes = raw.quick if quick else raw.full
+    sizes = plan_sizes(raw.full, raw.quick, quick, seeds)
     mc = raw.monte_carlo
     if mc.seed in sizes.seeds:
         raise PlanError(f"monte_carlo.seed {mc.seed} is a tuning seed; pick an unused one")
@@ -146,6 +157,7 @@ def _build(path: Path, raw: LawsPlanFile, quick: bool) -> LawsPlan:
     return LawsPlan(
         path, study_path, study, quick, raw.laws, raw.strategy, raw.priority, sizes,
         mc.seed, NoiseMode(mc.noise), raw.findings.alpha, raw.shipped.runs, robust_path,
+        aircraft,
     )  # fmt: skip
 
 
@@ -166,17 +178,31 @@ class LawTune:
             plan.strategy, plan.priority, s.population, s.generations, self.seed, law=self.law
         )
 
-    def identity(self, plan: LawsPlan) -> dict[str, Any]:
-        config = asdict(self.config(plan))
-        return {"name": self.name, "study": str(plan.study_path), "config": config}
+    def identity(self, ctx: Context) -> dict[str, Any]:
+        config = asdict(self.config(ctx.plan))
+        return {"name": self.name, "study": str(ctx.plan.study_path), "config": config,
+                **aircraft_identity(ctx.plan.aircraft)}  # fmt: skip
 
-    def command(self, plan: LawsPlan, folder: Path) -> str:
-        c = self.config(plan)
+    def command(self, ctx: Context) -> str:
+        c = self.config(ctx.plan)
         return (
-            f"pullup-jsb tune --study {shown(plan.study_path)} --law {c.law} --strategy "
+            f"pullup-jsb tune --study {shown(ctx.plan.study_path)} --law {c.law} --strategy "
             f"{c.strategy} --priority {c.priority} --pop {c.pop_size} --gens {c.n_generations} "
-            f"--seed {c.seed} --out {shown(folder)}"
+            f"--seed {c.seed} --out {shown(ctx.folder(self.name))}"
         )
+
+    def total(self, ctx: Context) -> int:
+        return ctx.plan.sizes.generations
+
+    def blocked(self, ctx: Context, markers: Mapping[str, dict[str, Any]]) -> str:
+        return ""
+
+    def execute(self, ctx: Context, tick: Tick) -> dict[str, Any]:
+        """Run (or resume) the tuning run on the shared pool."""
+        plan, folder = ctx.plan, ctx.folder(self.name)
+        job = TuneJob(plan.study, self.config(plan), Farm(plan.study, lambda: ctx.pool), folder)
+        result = job.run((folder / CHECKPOINT).exists(), lambda r: tick(r.generation + 1))
+        return {"passed": result.best is not None, "tune_elapsed_s": result.elapsed_s}
 
 
 @dataclass(frozen=True)
@@ -189,22 +215,51 @@ class LawMonteCarlo:
     def name(self) -> str:
         return f"mc-{self.tune.law}-seed{self.tune.seed}"
 
-    def identity(self, plan: LawsPlan) -> dict[str, Any]:
+    def identity(self, ctx: Context) -> dict[str, Any]:
+        plan = ctx.plan
         return {
             "name": self.name,
             "study": str(plan.study_path),
-            "tune": self.tune.identity(plan),
+            "tune": self.tune.identity(ctx),
             "runs": plan.sizes.mc_runs,
             "seed": plan.mc_seed,
             "noise": plan.mc_noise.value,
         }
 
-    def command(self, plan: LawsPlan, gains: Path, folder: Path) -> str:
+    def gains(self, ctx: Context) -> Path:
+        return ctx.folder(self.tune.name) / BEST
+
+    def command(self, ctx: Context) -> str:
+        plan = ctx.plan
         return (
-            f"pullup-jsb monte-carlo --study {shown(plan.study_path)} --gains {shown(gains)} "
-            f"--runs {plan.sizes.mc_runs} --seed {plan.mc_seed} --noise {plan.mc_noise.value} "
-            f"--out {shown(folder)}"
+            f"pullup-jsb monte-carlo --study {shown(plan.study_path)} --gains "
+            f"{shown(self.gains(ctx))} --runs {plan.sizes.mc_runs} --seed {plan.mc_seed} "
+            f"--noise {plan.mc_noise.value} --out {shown(ctx.folder(self.name))}"
         )
+
+    def total(self, ctx: Context) -> int:
+        return 1
+
+    def blocked(self, ctx: Context, markers: Mapping[str, dict[str, Any]]) -> str:
+        """Why the Monte Carlo can never fly: no individual of its finished tuning run passed
+        (no gains to fly)."""
+        tune = markers.get(self.tune.name)
+        if tune is None or tune.get("passed"):
+            return ""
+        return f"its tuning run {self.tune.name} found no individual that pulled up (no gains)"
+
+    def execute(self, ctx: Context, tick: Tick) -> dict[str, Any]:
+        """Fly the Monte Carlo of the tuning run's best_gains.json."""
+        plan, folder = ctx.plan, ctx.folder(self.name)
+        job = MonteCarloJob(
+            plan.study_path, self.gains(ctx), plan.sizes.mc_runs, plan.mc_seed, plan.mc_noise,
+            ctx.workers, law=self.tune.law, aircraft=plan.aircraft,
+        )  # fmt: skip
+        result = run_monte_carlo(job)
+        folder.mkdir(parents=True, exist_ok=True)
+        write_outputs(result, folder)
+        tick(1)
+        return {}
 
 
 def tune_runs(plan: LawsPlan) -> list[LawTune]:
@@ -215,55 +270,17 @@ def tune_runs(plan: LawsPlan) -> list[LawTune]:
 @dataclass
 class LawsRun:
     """A study run: the plan, its folder, the finished sub-runs' markers (by name), the names
-    this invocation skipped as finished, and its wall time (s)."""
+    this invocation skipped as finished, the unfinished ones, and its wall time (s)."""
 
     plan: LawsPlan
     out: Path
     markers: dict[str, dict[str, Any]]
     skipped: list[str]
     wall_s: float
+    missing: dict[str, str] = field(default_factory=dict)
 
     def folder(self, name: str) -> Path:
         return self.out / RUNS_DIR / name
-
-
-def read_marker(identity: dict[str, Any], folder: Path) -> dict[str, Any] | None:
-    return read_done(folder, DONE_FORMAT, identity)
-
-
-def _marker(identity: dict[str, Any], command: str, started: float, **extra: Any) -> dict:
-    wall = time.perf_counter() - started
-    return {"format": DONE_FORMAT, **identity, "command": command, "wall_s": wall, **extra}
-
-
-def run_tune(run: LawTune, plan: LawsPlan, folder: Path, pool: SharedPool, progress) -> dict:
-    """Run (or resume) one tuning run and write its done marker."""
-    started = time.perf_counter()
-    job = TuneJob(plan.study, run.config(plan), Farm(plan.study, lambda: pool), folder)
-    result = job.run((folder / CHECKPOINT).exists(), lambda r: progress.step(r.generation + 1))
-    command = run.command(plan, folder)
-    marker = _marker(
-        run.identity(plan), command, started,
-        passed=result.best is not None, tune_elapsed_s=result.elapsed_s,
-    )  # fmt: skip
-    write_json_atomic(folder / DONE, marker)
-    return marker
-
-
-def run_monte_carlo_of(run: LawMonteCarlo, plan: LawsPlan, tuned: Path, folder: Path, workers):
-    """Fly the Monte Carlo of a tuning run's best_gains.json and write its done marker."""
-    started = time.perf_counter()
-    gains = tuned / BEST
-    job = MonteCarloJob(
-        plan.study_path, gains, plan.sizes.mc_runs, plan.mc_seed, plan.mc_noise, workers,
-        law=run.tune.law,
-    )  # fmt: skip
-    result = run_monte_carlo(job)
-    folder.mkdir(parents=True, exist_ok=True)
-    write_outputs(result, folder)
-    marker = _marker(run.identity(plan), run.command(plan, gains, folder), started)
-    write_json_atomic(folder / DONE, marker)
-    return marker
 
 
 def run_laws_study(
@@ -275,29 +292,9 @@ def run_laws_study(
 ) -> LawsRun:
     """Run every unfinished sub-run (none with `run` False: only read the finished ones): the
     tuning runs, then the Monte Carlo of each one whose best individual passed."""
-    progress = progress or NoProgress()
-    started = time.perf_counter()
-    result = LawsRun(plan, Path(out), {}, [], 0.0)
     tunes = tune_runs(plan)
-    book = SubRunBook(result.markers, result.skipped, progress, 2 * len(tunes))
+    runs: list[SubRun] = [*tunes, *(LawMonteCarlo(t) for t in tunes)]
     with SharedPool(executor_factory(plan.study, workers)) as pool:
-        for index, sub in enumerate(tunes):
-            folder = result.folder(sub.name)
-
-            def tune(sub=sub, folder=folder) -> dict[str, Any]:
-                return run_tune(sub, plan, folder, pool, progress)
-
-            marker = read_marker(sub.identity(plan), folder)
-            book.visit(sub.name, marker, index, plan.sizes.generations, tune if run else None)
-    for index, sub in enumerate(tunes, start=len(tunes)):
-        mc, tuned = LawMonteCarlo(sub), result.folder(sub.name)
-        folder = result.folder(mc.name)
-
-        def fly(mc=mc, tuned=tuned, folder=folder) -> dict[str, Any]:
-            return run_monte_carlo_of(mc, plan, tuned, folder, workers)
-
-        passed = result.markers.get(sub.name, {}).get("passed", False)
-        marker = read_marker(mc.identity(plan), folder)
-        book.visit(mc.name, marker, index, 1, fly if run and passed else None)
-    result.wall_s = time.perf_counter() - started
-    return result
+        ctx = Context(plan, Path(out), workers, pool)
+        book = run_sub_runs(runs, ctx, DONE_FORMAT, progress, run)
+    return LawsRun(plan, Path(out), book.markers, book.skipped, book.wall_s, book.missing)

@@ -6,26 +6,24 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Sequence
-from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any
 
 import pandas as pd
 
+from harness.common.stats import (
+    SYNTHETIC,
+    Value,
+)
 from harness.runs.tasks import METRIC_NAMES
 from harness.studies.findings import LABELS, Finding, paper_of, value_of
+from harness.studies.framework import RUNS_DIR, finished_utc, shown
 from harness.studies.reproduction import (
-    RUNS_DIR,
     StudyRun,
     Tables,
     default_plan_path,
     marker_wall,
-    shown,
     wall_total,
-)
-from harness.studies.verdicts import (
-    SYNTHETIC,
-    Value,
 )
 
 
@@ -306,7 +304,7 @@ def commands_section(study_run: StudyRun, invocations: Sequence[dict[str, Any]])
         (
             m["name"],
             f"{marker_wall(m):.1f}",
-            "earlier" if m["name"] in study_run.skipped else "this one",
+            finished_utc([ctx.folder(m["name"])]),
             f"`{m['command']}`",
         )
         for m in study_run.markers
@@ -336,7 +334,7 @@ def commands_section(study_run: StudyRun, invocations: Sequence[dict[str, Any]])
             f"{', '.join(ctx.plan.runs.replay_modes)}.",
             "Each sub-run is equivalent to the command beside it (its folder under "
             f"`{RUNS_DIR}/`, not committed: histories and checkpoints).",
-            md_table(("sub-run", "wall (s)", "run in invocation", "equivalent command"), rows),
+            md_table(("sub-run", "wall (s)", "finished", "equivalent command"), rows),
             "Invocations of the study command (a killed run resumes where it stopped):",
             md_table(
                 ("#", "started (UTC)", "wall (s)", "sub-runs run", "skipped", "reached the report"),
@@ -344,7 +342,6 @@ def commands_section(study_run: StudyRun, invocations: Sequence[dict[str, Any]])
             ),
         ]
     )
-
 
 
 def header(study_run: StudyRun, invocations: Sequence[dict[str, Any]]) -> str:
@@ -366,7 +363,8 @@ def header(study_run: StudyRun, invocations: Sequence[dict[str, Any]]) -> str:
         [
             "# Reproduction of Zhang et al., Drones 2025, 9, 679" + quick,
             f"Written by `{study_command(study_run)}` on "
-            f"{datetime.now(timezone.utc):%Y-%m-%d %H:%M} UTC. Every number below comes from the "
+            f"{finished_utc([ctx.folder(m['name']) for m in study_run.markers])}. Every number "
+            "below comes from the "
             "sub-runs listed at the end; nothing is edited by hand.",
             f"**Wall time of the whole study: {total / 60:.1f} min** ({total:.0f} s on "
             f"{_cores()} cores, from the start of the study command to its report, over the "
@@ -382,9 +380,7 @@ def header(study_run: StudyRun, invocations: Sequence[dict[str, Any]]) -> str:
 def study_command(study_run: StudyRun) -> str:
     """The command line that ran this study."""
     ctx = study_run.ctx
-    parts = ["pullup-jsb study paper", f"--out {ctx.out}"]
-    if ctx.workers is not None:
-        parts.append(f"--workers {ctx.workers}")
+    parts = ["pullup-jsb study paper", f"--out {ctx.out}"]  # (workers change no result)
     if ctx.plan.quick:
         parts.append("--quick")
     if ctx.plan.source != default_plan_path():

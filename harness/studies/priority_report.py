@@ -13,7 +13,6 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass
-from datetime import datetime, timezone
 from pathlib import Path
 
 import matplotlib
@@ -25,10 +24,19 @@ import pandas as pd
 
 from harness.common.figures import save_figure
 from harness.common.files import write_csv_atomic, write_text_atomic
+from harness.common.stats import (
+    Difference,
+    combine,
+    mean_sd,
+    pm,
+    welch,
+)
+from harness.common.stats import difference_verdict as verdict
 from harness.runs.tasks import METRIC_NAMES
+from harness.studies.framework import RUNS_DIR, finished_utc, shown
 from harness.studies.markdown import md_table
 from harness.studies.priority_study import PriorityPlan, PriorityRun, ReadingRun, sub_runs
-from harness.studies.reproduction import final_ps, rp1_share, shown, stable_generation
+from harness.studies.reproduction import final_ps, rp1_share, stable_generation
 from harness.tuning.job import HISTORY, read_history
 from harness.tuning.plots import METRIC_PANELS
 
@@ -98,89 +106,6 @@ def collect(study_run: PriorityRun) -> PriorityTables:
         pd.DataFrame(rows),
         pd.concat(shares, ignore_index=True)[columns] if shares else pd.DataFrame(columns=columns),
     )
-
-
-# -- statistics ---------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class Difference:
-    """mean(a) − mean(b) over seeds with Welch's t and its two-sided p (NaN: too few seeds)."""
-
-    a: str
-    b: str
-    mean_a: float
-    sd_a: float
-    n_a: int
-    mean_b: float
-    sd_b: float
-    n_b: int
-    t: float
-    p: float
-
-    @property
-    def diff(self) -> float:
-        return self.mean_a - self.mean_b
-
-    def text(self, digits: int = 2) -> str:
-        def side(name: str, mean: float, sd: float, n: int) -> str:
-            if n == 0:
-                return f"{name} no run with a passing member"
-            scatter = f" ± {sd:.{digits}f}" if np.isfinite(sd) else ""
-            return f"{name} {mean:.{digits}f}{scatter} (n {n})"
-
-        test = f", Welch t {self.t:.2f}, p {self.p:.3f}" if np.isfinite(self.p) else ""
-        if not (self.n_a and self.n_b):
-            return f"{side(self.a, self.mean_a, self.sd_a, self.n_a)}; " + side(
-                self.b, self.mean_b, self.sd_b, self.n_b
-            )
-        return (
-            f"{side(self.a, self.mean_a, self.sd_a, self.n_a)} vs "
-            f"{side(self.b, self.mean_b, self.sd_b, self.n_b)}: Δ {self.diff:+.{digits}f}{test}"
-        )
-
-
-def welch(a: Sequence[float], b: Sequence[float], names: tuple[str, str]) -> Difference:
-    """Welch's unequal-variance t test of two samples of seeds."""
-    from scipy import stats
-
-    x, y = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
-    x, y = x[np.isfinite(x)], y[np.isfinite(y)]
-    t = p = math.nan
-    if len(x) >= 2 and len(y) >= 2 and (x.std() > 0 or y.std() > 0):
-        t, p = (float(v) for v in stats.ttest_ind(x, y, equal_var=False))
-    elif len(x) >= 2 and len(y) >= 2 and x.mean() != y.mean():
-        t, p = math.copysign(math.inf, x.mean() - y.mean()), 0.0  # no scatter at all
-    sd = lambda v: float(v.std(ddof=1)) if len(v) > 1 else math.nan  # noqa: E731
-    return Difference(
-        names[0],
-        names[1],
-        float(x.mean()) if len(x) else math.nan,
-        sd(x),
-        len(x),
-        float(y.mean()) if len(y) else math.nan,
-        sd(y),
-        len(y),
-        t,
-        p,
-    )
-
-
-def verdict(d: Difference, lower: bool, alpha: float) -> str:
-    """`yes` when a < b (lower) or a > b (not lower) with p < alpha; `no` when the opposite
-    with p < alpha; `n/a` with fewer than two seeds on a side; else `inconclusive`."""
-    if min(d.n_a, d.n_b) < 2:
-        return "n/a"
-    if not d.p < alpha:
-        return "inconclusive"
-    return "yes" if (d.diff < 0) == lower else "no"
-
-
-def combine(verdicts: Sequence[str]) -> str:
-    """Several comparisons behind one claim: yes if all are, no if any is, else inconclusive."""
-    if verdicts and all(v == "yes" for v in verdicts):
-        return "yes"
-    if "n/a" in verdicts or not verdicts:
-        return "n/a"
-    return "no" if "no" in verdicts else "inconclusive"
 
 
 @dataclass(frozen=True)
@@ -450,9 +375,8 @@ def _mean_sd(values: np.ndarray, digits: int = 2) -> str:
         return "—"
     if len(finite) < len(values):
         return f"{_mean_sd(finite, digits)} (n {len(finite)})"
-    values = finite
-    sd = f" ± {values.std(ddof=1):.{digits}f}" if len(values) > 1 else ""
-    return f"{values.mean():.{digits}f}{sd}"
+    mean, sd = mean_sd(finite)
+    return pm(mean, sd if len(finite) > 1 else None, digits)
 
 
 def table8_section(t: PriorityTables, plan: PriorityPlan) -> str:
@@ -519,7 +443,7 @@ def runs_section(study_run: PriorityRun) -> str:
 
 def _header(study_run: PriorityRun) -> str:
     plan = study_run.plan
-    when = datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    when = finished_utc([study_run.out / RUNS_DIR / name for name in study_run.markers])
     size = "quick" if plan.quick else "full"
     wall = sum(float(m["wall_s"]) for m in study_run.markers.values())
     readings = "; ".join(

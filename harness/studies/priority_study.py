@@ -14,34 +14,33 @@ reads the folders back.
 
 from __future__ import annotations
 
-import re
-import time
-from collections.abc import Callable
-from dataclasses import asdict, dataclass, replace
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-from harness.common.files import read_user_file, write_json_atomic, write_text_atomic
-from harness.config.study import Study, load_study, table_field
+from harness.common.files import write_text_atomic
+from harness.config.study import Study, load_study, resolved_toml, table_field
 from harness.runs.farm import Farm, executor_factory
-from harness.studies.reproduction import (
-    DONE,
+from harness.studies.framework import (
     RUNS_DIR,
-    NoProgress,
+    Context,
     PlanError,
     Progress,
-    load_plan,
-    read_done,
+    SharedPool,
+    Tick,
+    aircraft_identity,
+    plan_sizes,
     read_plan,
-    run_tune_job,
+    run_sub_runs,
     seed_list,
     share,
-    tune_command,
 )
-from harness.studies.subruns import SharedPool, SubRunBook
+from harness.studies.reproduction import load_plan, run_tune_job, tune_command
 from harness.tuning.job import TuneConfig, TuneJob
 
 DONE_FORMAT = "pullup-jsb study priority sub-run"
+STUDY_FILE = "study.toml"  # the reading's study beside its tuning run
 READING_KEYS = {
     "fc_role": ("parents", "survival"),
     "segments": ("range", "rank"),
@@ -70,14 +69,9 @@ class Reading:
     def keys(self) -> dict[str, str]:
         return {k: getattr(self, k) for k in READING_KEYS}
 
-    def study_text(self, base: str) -> str:
-        """The base study's TOML text with this reading's [ga] keys set."""
-        text = base
-        for key, value in self.keys().items():
-            text, n = re.subn(rf'^{key} = "[a-z]+"', f'{key} = "{value}"', text, flags=re.M)
-            if n != 1:
-                raise PlanError(f"the study has no single line '{key} = \"...\"' to set")
-        return text
+    def study(self, base: Study) -> Study:
+        """The base study with this reading's [ga] keys set."""
+        return replace(base, ga=replace(base.ga, **self.keys()))
 
 
 @dataclass(frozen=True)
@@ -140,15 +134,24 @@ class PriorityPlan:
     control: str
     criteria: PriorityCriteria
     paper: dict[str, dict[str, Any]]
+    aircraft: Path | None = None  # --aircraft: flown instead of the study's
 
 
-def load_priority_plan(path: Path | None = None, quick: bool = False) -> PriorityPlan:
-    """Read and validate a plan; `quick` takes its [quick] sizes."""
+def load_priority_plan(
+    path: Path | None = None,
+    quick: bool = False,
+    seeds: int | None = None,
+    aircraft: Path | None = None,
+) -> PriorityPlan:
+    """Read and validate a plan; `quick` takes its [quick] sizes, `seeds` N the seeds 1..N,
+    `aircraft` flies that folder instead of the study's."""
     path = Path(path) if path is not None else default_priority_plan_path()
-    return read_plan(path, PriorityPlanFile, lambda raw: _build(path, raw, quick))
+    return read_plan(path, PriorityPlanFile, lambda raw: _build(path, raw, quick, seeds, aircraft))
 
 
-def _build(path: Path, raw: PriorityPlanFile, quick: bool) -> PriorityPlan:
+def _build(
+    path: Path, raw: PriorityPlanFile, quick: bool, seeds: int | None, aircraft: Path | None
+) -> PriorityPlan:
     readings = {name: replace(r, name=name) for name, r in raw.readings.items()}
     runs = raw.runs
     for key in ("convergence", "variant_readings"):
@@ -156,7 +159,7 @@ def _build(path: Path, raw: PriorityPlanFile, quick: bool) -> PriorityPlan:
         if unknown:
             raise PlanError(f"runs.{key}: {unknown[0]} is not in [readings]")
     study_path = path.parent / raw.study
-    study = load_study(study_path)
+    study = load_study(study_path, aircraft)
     priorities = (runs.convergence_priority, runs.control, *runs.variants)
     unknown = [p for p in priorities if p not in study.objectives.priorities]
     if unknown:
@@ -166,7 +169,7 @@ def _build(path: Path, raw: PriorityPlanFile, quick: bool) -> PriorityPlan:
         study_path,
         study,
         quick,
-        raw.quick if quick else raw.full,
+        plan_sizes(raw.full, raw.quick, quick, seeds),
         readings,
         runs.convergence,
         runs.convergence_priority,
@@ -175,6 +178,7 @@ def _build(path: Path, raw: PriorityPlanFile, quick: bool) -> PriorityPlan:
         runs.control,
         raw.findings,
         load_plan(path.parent / raw.paper).paper,
+        aircraft,
     )
 
 
@@ -195,18 +199,39 @@ class ReadingRun:
         strategy = self.reading.strategy
         return TuneConfig(strategy, self.priority, s.population, s.generations, self.seed)
 
-    def identity(self, plan: PriorityPlan) -> dict[str, Any]:
+    def identity(self, ctx: Context) -> dict[str, Any]:
         """What decides the run's result (a marker with another identity is another run)."""
         return {
             "name": self.name,
-            "study": str(plan.study_path),
-            "config": asdict(self.config(plan)),
+            "study": str(ctx.plan.study_path),
+            "config": asdict(self.config(ctx.plan)),
             "reading": self.reading.keys(),
+            **aircraft_identity(ctx.plan.aircraft),
         }
 
-    def command(self, plan: PriorityPlan, folder: Path) -> str:
+    def command(self, ctx: Context) -> str:
         """The equivalent `pullup-jsb tune` command."""
-        return tune_command(folder / "study.toml", self.config(plan), folder)
+        folder = ctx.folder(self.name)
+        return tune_command(folder / STUDY_FILE, self.config(ctx.plan), folder)
+
+    def total(self, ctx: Context) -> int:
+        return ctx.plan.sizes.generations
+
+    def blocked(self, ctx: Context, markers: Mapping[str, dict[str, Any]]) -> str:
+        return ""
+
+    def execute(self, ctx: Context, tick: Tick) -> dict[str, Any]:
+        """Run (or resume) the tuning run on the shared pool with the reading's study, written
+        beside it as study.toml (the resolved study: `tune --study` flies it again)."""
+        plan, folder = ctx.plan, ctx.folder(self.name)
+        study = self.reading.study(plan.study)
+        if not (folder / STUDY_FILE).exists():
+            write_text_atomic(folder / STUDY_FILE, resolved_toml(study))
+        study = replace(study, source=str(folder / STUDY_FILE))
+        farm = Farm(plan.study, lambda: ctx.pool)  # a fresh cache and counters per run
+        job = TuneJob(study, self.config(plan), farm, folder, figures=False)
+        result = run_tune_job(job, tick)
+        return {"tune_elapsed_s": result.elapsed_s, "counters": result.counters}
 
 
 def convergence_runs(plan: PriorityPlan) -> list[ReadingRun]:
@@ -240,50 +265,18 @@ def sub_runs(plan: PriorityPlan) -> list[ReadingRun]:
 @dataclass
 class PriorityRun:
     """A study run: the plan, its folder, the finished sub-runs' markers (by name), the names
-    this invocation skipped as finished, and this invocation's wall time (s)."""
+    this invocation skipped as finished, the unfinished ones, and this invocation's wall time
+    (s)."""
 
     plan: PriorityPlan
     out: Path
     markers: dict[str, dict[str, Any]]
     skipped: list[str]
     wall_s: float
+    missing: dict[str, str] = field(default_factory=dict)
 
     def folder(self, run: ReadingRun) -> Path:
         return self.out / RUNS_DIR / run.name
-
-
-def read_marker(run: ReadingRun, plan: PriorityPlan, folder: Path) -> dict[str, Any] | None:
-    """The done marker of a finished sub-run, None if unfinished; another plan's is an error."""
-    return read_done(folder, DONE_FORMAT, run.identity(plan))
-
-
-def run_one(
-    run: ReadingRun,
-    plan: PriorityPlan,
-    folder: Path,
-    pool: SharedPool,
-    tick: Callable[[int], None],
-) -> dict[str, Any]:
-    """Run (or resume) one tuning run in `folder` on `pool` and write its done marker."""
-    started = time.perf_counter()
-    study_file = folder / "study.toml"
-    if not study_file.exists():
-        base = read_user_file(plan.study_path, "study file", PlanError)
-        write_text_atomic(study_file, run.reading.study_text(base))
-    study = load_study(study_file)
-    farm = Farm(plan.study, lambda: pool)  # a fresh cache and counters per run, not closed
-    job = TuneJob(study, run.config(plan), farm, folder, figures=False)
-    result = run_tune_job(job, tick)
-    marker = {
-        "format": DONE_FORMAT,
-        **run.identity(plan),
-        "command": run.command(plan, folder),
-        "wall_s": time.perf_counter() - started,
-        "tune_elapsed_s": result.elapsed_s,
-        "counters": result.counters,
-    }
-    write_json_atomic(folder / DONE, marker)
-    return marker
 
 
 def run_priority_study(
@@ -294,19 +287,7 @@ def run_priority_study(
     run: bool = True,
 ) -> PriorityRun:
     """Run every unfinished sub-run (none with `run` False: only read the finished ones)."""
-    progress = progress or NoProgress()
-    started = time.perf_counter()
-    result = PriorityRun(plan, Path(out), {}, [], 0.0)
-    runs = sub_runs(plan)
-    book = SubRunBook(result.markers, result.skipped, progress, len(runs))
     with SharedPool(executor_factory(plan.study, workers)) as pool:
-        for index, sub in enumerate(runs):
-            folder = result.folder(sub)
-
-            def go(sub=sub, folder=folder) -> dict[str, Any]:
-                return run_one(sub, plan, folder, pool, progress.step)
-
-            marker = read_marker(sub, plan, folder)
-            book.visit(sub.name, marker, index, plan.sizes.generations, go if run else None)
-    result.wall_s = time.perf_counter() - started
-    return result
+        ctx = Context(plan, Path(out), workers, pool)
+        book = run_sub_runs(sub_runs(plan), ctx, DONE_FORMAT, progress, run)
+    return PriorityRun(plan, Path(out), book.markers, book.skipped, book.wall_s, book.missing)

@@ -60,8 +60,10 @@ def write_report(study_run: StudyRun) -> Path:
     items = findings(tables, ctx.plan.criteria, synthetic)
     figures = write_figures(study_run, tables)
     write_tables(tables, items, ctx.out)
-    log = study_run.log or InvocationLog(ctx.out / RUNS_DIR / INVOCATIONS)
-    invocations = log.update(study_run, finished=True)
+    if study_run.log is None:  # --report-only: the invocations as they were
+        invocations = InvocationLog(ctx.out / RUNS_DIR / INVOCATIONS).past
+    else:
+        invocations = study_run.log.update(study_run, finished=True)
     text = (
         "\n\n".join(
             [

@@ -16,22 +16,22 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, field, fields, make_dataclass, replace
 from datetime import datetime, timezone
 from pathlib import Path
-from typing import Any, Protocol, TypeVar
+from typing import Any
 
 import numpy as np
 import pandas as pd
 
-from harness.common.errors import SEED_MAX, UserError
+from harness.common.errors import SEED_MAX
 from harness.common.files import write_json_atomic
 from harness.common.paths import data_dir, default_gains_path
-from harness.config.gains import DEFAULT_LAW, PitchGains, gains_text, save_gains
-from harness.config.study import Study, load_study, read_toml_file, table_field
+from harness.common.stats import mean_sd
+from harness.config.gains import PitchGains, gains_text, save_gains
+from harness.config.study import Study, load_study, table_field
 from harness.flight.laws import gains_from_mapping, load_gains
 from harness.nsga2 import TIMING_KEYS
 from harness.runs.farm import make_farm
@@ -40,6 +40,21 @@ from harness.runs.monte_carlo import write_outputs as write_mc_outputs
 from harness.runs.replay import MODES, bias_pct, read_replay_log, replay
 from harness.runs.replay import write_outputs as write_replay_outputs
 from harness.runs.tasks import METRIC_NAMES
+from harness.studies.framework import (
+    RUNS_DIR,
+    Book,
+    Context,
+    PlanError,
+    Progress,
+    Tick,
+    aircraft_identity,
+    plan_sizes,
+    read_plan,
+    run_sub_runs,
+    seed_list,
+    share,
+    shown,
+)
 from harness.tuning.job import (
     CHECKPOINT,
     HISTORY,
@@ -50,18 +65,10 @@ from harness.tuning.job import (
     read_history,
 )
 
-F = TypeVar("F")
-P = TypeVar("P")
-RUNS_DIR = "runs"  # sub-run folders under --out (the top-level .gitignore ignores runs/)
-DONE = "done.json"
 INVOCATIONS = "invocations.json"
 DONE_FORMAT = "pullup-jsb study sub-run"
 PAPER_VARIANTS = ("C", "D", "E", "F")
 GAINS = ("tuned", "shipped")  # or a table of the six genes
-
-
-class PlanError(UserError):
-    """A plan file that cannot be used, or an output folder made with another plan."""
 
 
 def default_plan_path() -> Path:
@@ -70,11 +77,6 @@ def default_plan_path() -> Path:
 
 # -- the plan -----------------------------------------------------------------------------------
 NOISE_MODES = tuple(m.value for m in NoiseMode)
-
-
-def seed_list() -> Any:
-    """A plan's list of tuning seeds: distinct integers ≥ 0."""
-    return table_field(0, SEED_MAX, distinct=True)
 
 
 @dataclass(frozen=True)
@@ -117,11 +119,6 @@ class Runs:
     replay_log: Path
     replay_modes: tuple[str, ...] = table_field(choices=MODES, distinct=True)
     replay_gains: str | PitchGains = REPLAY_GAINS
-
-
-def share() -> Any:
-    """A fraction in [0, 1]."""
-    return table_field(0.0, 1.0)
 
 
 @dataclass(frozen=True)
@@ -215,30 +212,25 @@ class Plan:
     runs: Runs
     criteria: Criteria
     paper: dict[str, dict[str, Any]]
+    aircraft: Path | None = None  # --aircraft: flown instead of the study's
 
 
-def load_plan(path: Path | None = None, quick: bool = False, seeds: int | None = None) -> Plan:
-    """Read and validate a plan; `quick` takes its [quick] sizes, `seeds` N the A/B seeds 1..N."""
+def load_plan(
+    path: Path | None = None,
+    quick: bool = False,
+    seeds: int | None = None,
+    aircraft: Path | None = None,
+) -> Plan:
+    """Read and validate a plan; `quick` takes its [quick] sizes, `seeds` N the A/B seeds 1..N,
+    `aircraft` flies that folder instead of the study's."""
     path = Path(path) if path is not None else default_plan_path()
-    return read_plan(path, PlanFile, lambda raw: _build_plan(path, raw, quick, seeds))
+    return read_plan(path, PlanFile, lambda raw: _build_plan(path, raw, quick, seeds, aircraft))
 
 
-def read_plan(path: Path, cls: type[F], build: Callable[[F], P]) -> P:
-    """A plan file read into its file dataclass `cls` (the study file's one validator) and
-    built by `build`; every mistake one PlanError sentence naming the file and the key."""
-    raw = read_toml_file(path, cls, "plan file", PlanError)
-    try:
-        return build(raw)
-    except PlanError as exc:
-        raise PlanError(f"plan file {path}: {exc}") from None
-
-
-def _build_plan(path: Path, raw: PlanFile, quick: bool, seeds: int | None) -> Plan:
-    sizes = raw.quick if quick else raw.full
-    if seeds is not None:
-        if seeds < 1:
-            raise PlanError(f"--seeds must be at least 1, not {seeds}")
-        sizes = replace(sizes, seeds=tuple(range(1, seeds + 1)))
+def _build_plan(
+    path: Path, raw: PlanFile, quick: bool, seeds: int | None, aircraft: Path | None
+) -> Plan:
+    sizes = plan_sizes(raw.full, raw.quick, quick, seeds)
     files = {k: path.parent / getattr(raw.runs, k)
              for k in ("replay_log", "mc_robust_gains", "mc_robust_study")}  # fmt: skip
     for key, file in files.items():
@@ -246,41 +238,17 @@ def _build_plan(path: Path, raw: PlanFile, quick: bool, seeds: int | None) -> Pl
             raise PlanError(f"runs.{key}: {file} is not a file")
     runs = replace(raw.runs, **files)
     study_path = path.parent / raw.study
-    study = load_study(study_path)
+    study = load_study(study_path, aircraft)
     unknown = [v for v in runs.variants if v not in study.objectives.priorities]
     if unknown:
         raise PlanError(
             f"runs.variants: {unknown[0]} is not in the study's [objectives.priorities]"
         )
     paper = {f.name: asdict(getattr(raw.paper, f.name)) for f in fields(PaperTables)}
-    return Plan(path, study_path, study, quick, sizes, runs, raw.findings, paper)
-
-
-def shown(path: Path) -> str:
-    """A path as a command shows it: normalised, relative to the working folder when inside."""
-    full = Path(os.path.normpath(Path(path).absolute()))
-    try:
-        return str(full.relative_to(Path.cwd()))
-    except ValueError:
-        return str(full)
+    return Plan(path, study_path, study, quick, sizes, runs, raw.findings, paper, aircraft)
 
 
 # -- the sub-runs -------------------------------------------------------------------------------
-Tick = Callable[[int], None]  # steps completed so far in the sub-run
-
-
-@dataclass(frozen=True)
-class Context:
-    """What every sub-run needs: the plan, the study folder and the worker count."""
-
-    plan: Plan
-    out: Path
-    workers: int | None
-
-    def folder(self, name: str) -> Path:
-        return self.out / RUNS_DIR / name
-
-
 @dataclass(frozen=True)
 class TuneRun:
     """One tuning run: strategy, priority vector of the study, seed."""
@@ -297,8 +265,14 @@ class TuneRun:
         s = plan.sizes
         return TuneConfig(self.strategy, self.priority, s.population, s.generations, self.seed)
 
-    def total(self, plan: Plan) -> int:
-        return plan.sizes.generations
+    def identity(self, ctx: Context) -> dict[str, Any]:
+        return _identity(self.name, ctx, asdict(self.config(ctx.plan)))
+
+    def total(self, ctx: Context) -> int:
+        return ctx.plan.sizes.generations
+
+    def blocked(self, ctx: Context, markers: Mapping[str, dict[str, Any]]) -> str:
+        return ""
 
     def command(self, ctx: Context) -> str:
         return tune_command(ctx.plan.study_path, self.config(ctx.plan), ctx.folder(self.name))
@@ -308,11 +282,11 @@ class TuneRun:
         with make_farm(study, ctx.workers) as farm:
             job = TuneJob(study, self.config(ctx.plan), farm, ctx.folder(self.name))
             result = run_tune_job(job, tick)
-        return {
+        return {"summary": {
             "counters": result.counters,
             "tune_elapsed_s": result.elapsed_s,
             "best": result.best.as_dict() if result.best else None,
-        }
+        }}  # fmt: skip
 
 
 def tune_command(study_path: Path, c: TuneConfig, folder: Path) -> str:
@@ -354,8 +328,6 @@ def gains_path(ctx: Context, which: str | PitchGains, folder: Path) -> tuple[Pat
     return default_gains_path(), note
 
 
-
-
 @dataclass(frozen=True)
 class MonteCarloRun:
     """The Monte Carlo of the plan's gains with one sensor-noise mode; `robust`: of the robust
@@ -373,8 +345,20 @@ class MonteCarloRun:
     def name(self) -> str:
         return f"monte-carlo-{self.key}"
 
-    def total(self, plan: Plan) -> int:
-        return plan.sizes.mc_runs
+    def identity(self, ctx: Context) -> dict[str, Any]:
+        plan = ctx.plan
+        return _identity(self.name, ctx, {
+            "runs": plan.sizes.mc_runs,
+            "seed": plan.runs.mc_seed,
+            "noise": self.noise,
+            "gains": str(plan.runs.mc_robust_gains) if self.robust else plan.runs.mc_gains,
+        })  # fmt: skip
+
+    def total(self, ctx: Context) -> int:
+        return ctx.plan.sizes.mc_runs
+
+    def blocked(self, ctx: Context, markers: Mapping[str, dict[str, Any]]) -> str:
+        return ""
 
     def inputs(self, ctx: Context) -> tuple[Path, Path, str]:
         """The study and gains files it flies, and a note on the gains."""
@@ -397,8 +381,9 @@ class MonteCarloRun:
         r = ctx.plan.runs
         study, gains, note = self.inputs(ctx)
         job = MonteCarloJob(
-            study, gains, ctx.plan.sizes.mc_runs, r.mc_seed, NoiseMode(self.noise), ctx.workers
-        )
+            study, gains, ctx.plan.sizes.mc_runs, r.mc_seed, NoiseMode(self.noise), ctx.workers,
+            aircraft=ctx.plan.aircraft,
+        )  # fmt: skip
         done = [0]
 
         def advance(n: int) -> None:
@@ -408,7 +393,7 @@ class MonteCarloRun:
         result = run_monte_carlo(job, on_done=advance)
         write_mc_outputs(result, ctx.folder(self.name))
         values = result.gains.as_dict()
-        return {"gains": note, "gains_values": values, "mc_wall_s": result.wall_s}
+        return {"summary": {"gains": note, "gains_values": values, "mc_wall_s": result.wall_s}}
 
 
 @dataclass(frozen=True)
@@ -421,8 +406,19 @@ class ReplayRun:
     def name(self) -> str:
         return f"replay-{self.mode}"
 
-    def total(self, plan: Plan) -> int:
+    def identity(self, ctx: Context) -> dict[str, Any]:
+        plan = ctx.plan
+        return _identity(self.name, ctx, {
+            "mode": self.mode,
+            "log": str(plan.runs.replay_log),
+            "gains": _plain(plan.runs.replay_gains),
+        })  # fmt: skip
+
+    def total(self, ctx: Context) -> int:
         return 1
+
+    def blocked(self, ctx: Context, markers: Mapping[str, dict[str, Any]]) -> str:
+        return ""
 
     def command(self, ctx: Context) -> str:
         gains, _ = gains_path(ctx, ctx.plan.runs.replay_gains, ctx.folder(self.name))
@@ -439,12 +435,12 @@ class ReplayRun:
         )
         write_replay_outputs(rp, ctx.folder(self.name))
         tick(1)
-        return {
+        return {"summary": {
             "gains": note,
             "success": rp.result.success,
             "reason": rp.result.reason,
             "log_notes": list(log.metadata.notes),
-        }
+        }}  # fmt: skip
 
 
 SubRun = TuneRun | MonteCarloRun | ReplayRun
@@ -477,27 +473,6 @@ def mc_runs(plan: Plan) -> list[MonteCarloRun]:
 
 
 # -- running the study --------------------------------------------------------------------------
-class Progress(Protocol):
-    """What the study reports while it runs (the CLI draws it as a progress bar)."""
-
-    def begin(self, name: str, total: int, index: int, count: int) -> None: ...
-
-    def step(self, completed: int) -> None: ...
-
-    def end(self, name: str, skipped: bool) -> None: ...
-
-
-class NoProgress:
-    def begin(self, name: str, total: int, index: int, count: int) -> None:
-        pass
-
-    def step(self, completed: int) -> None:
-        pass
-
-    def end(self, name: str, skipped: bool) -> None:
-        pass
-
-
 @dataclass
 class StudyRun:
     """A study run: its context, the done markers of every sub-run (in order), the names this
@@ -509,73 +484,18 @@ class StudyRun:
     wall_s: float = 0.0
     started: float = field(default_factory=time.perf_counter)
     log: InvocationLog | None = None
+    missing: dict[str, str] = field(default_factory=dict)  # none once run: the report needs all
 
 
-def _identity(run: SubRun, ctx: Context) -> dict[str, Any]:
+def _identity(name: str, ctx: Context, config: dict[str, Any]) -> dict[str, Any]:
     """What decides a sub-run's result (a marker with another identity is not this run)."""
     plan = ctx.plan
-    ident: dict[str, Any] = {"name": run.name, "study": str(plan.study.source)}
-    if isinstance(run, TuneRun):
-        ident["config"] = asdict(run.config(plan))
-    elif isinstance(run, MonteCarloRun):
-        ident["config"] = {
-            "runs": plan.sizes.mc_runs,
-            "seed": plan.runs.mc_seed,
-            "noise": run.noise,
-            "gains": str(plan.runs.mc_robust_gains) if run.robust else plan.runs.mc_gains,
-        }
-    else:
-        ident["config"] = {
-            "mode": run.mode,
-            "log": str(plan.runs.replay_log),
-            "gains": _plain(plan.runs.replay_gains),
-        }
-    return ident
+    return {"name": name, "study": str(plan.study.source), "config": config,
+            **aircraft_identity(plan.aircraft)}  # fmt: skip
 
 
 def _plain(gains: str | PitchGains) -> str | dict[str, float]:
     return gains.as_dict() if isinstance(gains, PitchGains) else gains
-
-
-def read_marker(run: SubRun, ctx: Context) -> dict[str, Any] | None:
-    """The done marker of a finished sub-run; None when it has not finished. A marker of the
-    same name made with other sizes is an error: the folder belongs to another plan."""
-    return read_done(ctx.folder(run.name), DONE_FORMAT, {"config": _identity(run, ctx)["config"]})
-
-
-def read_done(folder: Path, kind: str, mine: dict[str, Any]) -> dict[str, Any] | None:
-    """The done marker (format `kind`) in a sub-run's folder; None when there is none or it
-    cannot be read (the sub-run runs or resumes again). A marker whose `mine` keys differ is
-    PlanError: the folder belongs to another plan."""
-    path = folder / DONE
-    if not path.exists():
-        return None
-    try:
-        marker = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        return None
-    theirs = {k: marker.get(k) for k in mine}
-    if "law" in mine.get("config", {}) and isinstance(theirs.get("config"), dict):
-        theirs["config"] = {"law": DEFAULT_LAW, **theirs["config"]}  # from before control laws
-    if marker.get("format") != kind or theirs != mine:
-        raise PlanError(f"{folder} holds a sub-run made with another plan ({theirs}); choose "
-                        "another --out")  # fmt: skip
-    return marker
-
-
-def run_one(run: SubRun, ctx: Context, progress: Progress) -> dict[str, Any]:
-    """Run one sub-run to its end and write its done marker."""
-    started = time.perf_counter()
-    summary = run.execute(ctx, progress.step)
-    marker = {
-        "format": DONE_FORMAT,
-        **_identity(run, ctx),
-        "command": run.command(ctx),
-        "wall_s": time.perf_counter() - started,
-        "summary": summary,
-    }
-    write_json_atomic(ctx.folder(run.name) / DONE, marker)
-    return marker
 
 
 def run_study(
@@ -586,31 +506,27 @@ def run_study(
     run: bool = True,
 ) -> StudyRun:
     """Run every sub-run of the plan that has not finished yet; finished ones are skipped
-    (`run` False: run none, an unfinished one is PlanError). The invocation is logged in
-    OUT/runs/invocations.json from its start on (updated after every sub-run), so a killed one
-    still counts in the study's wall time."""
-    progress = progress or NoProgress()
+    (`run` False: run none, an unfinished one is PlanError: the report needs them all). The
+    invocation is logged in OUT/runs/invocations.json from its start on (updated after every
+    sub-run), so a killed one still counts in the study's wall time."""
     ctx = Context(plan, Path(out), workers)
     result = StudyRun(ctx, [])
     log = InvocationLog(ctx.out / RUNS_DIR / INVOCATIONS)
-    runs = sub_runs(plan)
-    for index, sub in enumerate(runs):
-        marker = read_marker(sub, ctx)
-        if marker is None and not run:
-            raise PlanError(
-                f"sub-run {sub.name} in {ctx.folder(sub.name)} has not finished; run the study "
-                "without --report-only first"
-            )
-        progress.begin(sub.name, sub.total(plan), index, len(runs))
-        if marker is None:
-            marker = run_one(sub, ctx, progress)
-        else:
-            result.skipped.append(sub.name)
-        progress.end(sub.name, sub.name in result.skipped)
-        result.markers.append(marker)
-        log.update(result, finished=False)
+
+    def after(book: Book) -> None:
+        result.markers, result.skipped = list(book.markers.values()), book.skipped
+        if run:  # --report-only is no invocation of the study: its report stays the same
+            log.update(result, finished=False)
+
+    book = run_sub_runs(sub_runs(plan), ctx, DONE_FORMAT, progress, run, after)
+    if book.missing:
+        name = next(iter(book.missing))
+        raise PlanError(
+            f"sub-run {name} in {ctx.folder(name)} has not finished; run the study "
+            "without --report-only first"
+        )
     result.wall_s = time.perf_counter() - result.started
-    result.log = log
+    result.log = log if run else None
     return result
 
 
@@ -694,10 +610,7 @@ def seed_row(run: TuneRun, ctx: Context) -> dict[str, Any]:
 
 
 def _mean_sd(values: pd.Series) -> tuple[float, float]:
-    v = pd.to_numeric(values, errors="coerce").dropna()
-    if v.empty:
-        return math.nan, math.nan
-    return float(v.mean()), float(v.std(ddof=1)) if len(v) > 1 else 0.0
+    return mean_sd(pd.to_numeric(values, errors="coerce").to_numpy(dtype=float))
 
 
 def aggregate(seeds: pd.DataFrame, group: str, stats: Sequence[str], paper: dict[str, Any]):

@@ -9,7 +9,7 @@ import os
 from pathlib import Path
 
 from harness.common.files import write_text_atomic
-from harness.studies.reproduction import DONE, RUNS_DIR
+from harness.studies.framework import DONE, RUNS_DIR
 from harness.view.detect import ViewError
 from harness.view.page import Page, Raw, Section, html_table, paragraph, read_json
 from harness.view.write import ViewResult, save_page, write_view

@@ -57,8 +57,9 @@ FILES: dict[str, str | bytes | None] = {
     "study_odd_pop.toml": STUDY.replace("population = 40", "population = 41", 1),
     "study_aircraft.toml": STUDY.replace('name = "tandem_uav"', 'name = "../tandem_uav"', 1),
     "study_empty.toml": "",
-    "geo_no_surface.toml": GEOMETRY.replace('surfaces = ["front", "rear"]',
-                                            'surfaces = ["front", "canard"]', 1),
+    "geo_no_surface.toml": GEOMETRY.replace(
+        'surfaces = ["front", "rear"]', 'surfaces = ["front", "canard"]', 1
+    ),
     "geo_negative_span.toml": GEOMETRY.replace("span_m = 0.990", "span_m = -0.990", 1),
     "geo_unknown.toml": GEOMETRY.replace("[fuselage]", "[fuselage]\nwidth_m = 0.1", 1),
     "geo_not_toml.toml": "[aircraft\nname = 1",
@@ -210,8 +211,11 @@ CASES: list[tuple[list[str], str, str | None]] = [
     (["tune", "--scheduler", "tcp://host:port"], "not a Dask address", "tune"),
     (["monte-carlo", "-n", "0"], "must lie in [1, 100000], not 0", "monte-carlo"),
     (["monte-carlo", "-n", str(10**12)], "[1, 100000], not 1000000000000", "monte-carlo"),
-    (["monte-carlo", "-n", "2", "--workers", "100000"], "--workers must lie in [1, 256]",
-     "monte-carlo"),
+    (
+        ["monte-carlo", "-n", "2", "--workers", "100000"],
+        "--workers must lie in [1, 256]",
+        "monte-carlo",
+    ),
     (["tune", "--workers", "100000"], "--workers must lie in [1, 256], not 100000", "tune"),
     (["monte-carlo", "-n", "2", "--seed", "-1"], f"[0, {SEED_MAX}]", "monte-carlo"),
     (["monte-carlo", "-n", "2", "--seed", BIG], f"[0, {SEED_MAX}]", "monte-carlo"),
@@ -226,18 +230,36 @@ CASES: list[tuple[list[str], str, str | None]] = [
     (["aircraft", "info", "--v-min", "-1"], "trim speeds", "aircraft info"),
     # geometry files (aircraft new; the database and static-margin cases, which need the
     # generation tools, are in tests/model/test_generate.py)
-    (["aircraft", "new", "--geometry", B("geo_no_surface.toml"), "--out", B("o/tandem_uav")],
-     "reference.surfaces: 'canard' is not a surface", None),
-    (["aircraft", "new", "--geometry", B("geo_negative_span.toml"), "--out", B("o/tandem_uav")],
-     "surface[1].span_m = -0.99 must be > 0", None),
-    (["aircraft", "new", "--geometry", B("geo_unknown.toml"), "--out", B("o/tandem_uav")],
-     "unknown key fuselage.width_m", None),
-    (["aircraft", "new", "--geometry", B("geo_not_toml.toml"), "--out", B("o/tandem_uav")],
-     "not valid TOML", None),
-    (["aircraft", "new", "--geometry", B("none.toml"), "--out", B("o/tandem_uav")],
-     "does not exist", None),
-    (["aircraft", "new", "--geometry", B("geo_ok.toml"), "--out", B("o/other")],
-     "named after aircraft.name", None),
+    (
+        ["aircraft", "new", "--geometry", B("geo_no_surface.toml"), "--out", B("o/tandem_uav")],
+        "reference.surfaces: 'canard' is not a surface",
+        None,
+    ),
+    (
+        ["aircraft", "new", "--geometry", B("geo_negative_span.toml"), "--out", B("o/tandem_uav")],
+        "surface[1].span_m = -0.99 must be > 0",
+        None,
+    ),
+    (
+        ["aircraft", "new", "--geometry", B("geo_unknown.toml"), "--out", B("o/tandem_uav")],
+        "unknown key fuselage.width_m",
+        None,
+    ),
+    (
+        ["aircraft", "new", "--geometry", B("geo_not_toml.toml"), "--out", B("o/tandem_uav")],
+        "not valid TOML",
+        None,
+    ),
+    (
+        ["aircraft", "new", "--geometry", B("none.toml"), "--out", B("o/tandem_uav")],
+        "does not exist",
+        None,
+    ),
+    (
+        ["aircraft", "new", "--geometry", B("geo_ok.toml"), "--out", B("o/other")],
+        "named after aircraft.name",
+        None,
+    ),
     # aircraft folders
     (["aircraft", "check", B("none")], "does not exist", None),
     (["aircraft", "info", B("none")], "does not exist", "aircraft info"),

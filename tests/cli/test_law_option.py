@@ -54,9 +54,7 @@ def test_a_gains_file_of_another_law_is_refused(tmp_path, fixed_gains):
     assert "holds law fixed-pid, not variable-pid" in result.stderr
 
 
-def test_a_law_flies_its_shipped_gains_and_one_without_them_is_a_user_error(
-    tmp_path, monkeypatch
-):
+def test_a_law_flies_its_shipped_gains_and_one_without_them_is_a_user_error(tmp_path, monkeypatch):
     args = ["run-drop", "--law", "fixed-pid", "--json", "--no-plot"]
     result = runner.invoke(app, [*args, "--out", str(tmp_path / "o")])
     assert result.exit_code == 0, result.output  # data/gains/fixed-pid.json
@@ -84,9 +82,10 @@ def test_tune_the_fixed_law_writes_its_genes_and_its_name(tmp_path):
     assert all(len(e[1]) == 3 for e in checkpoint["cache"])
     if result.exit_code == 0:
         best = load_gains(out / "best_gains.json")
-        assert best.law == "fixed-pid" and "--law fixed-pid" in json.loads(
-            (out / "best_gains.json").read_text()
-        )["source"]
+        assert (
+            best.law == "fixed-pid"
+            and "--law fixed-pid" in json.loads((out / "best_gains.json").read_text())["source"]
+        )
     resumed = runner.invoke(app, [*args, "--law", "variable-pid", "--resume", "--out", str(out)])
     assert resumed.exit_code == 2 and "law = 'fixed-pid'" in resumed.stderr
 

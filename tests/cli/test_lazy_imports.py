@@ -18,8 +18,16 @@ HEAVY = ("matplotlib", "pandas", "jsbsim", "lxml", "numpy", "scipy", "pydantic")
 RENDER = ("rich",)  # imported by the functions that print through it, on first use
 # What `pullup-jsb --help` may load of ours: the command modules, their shared options and the
 # two small modules whose names they offer as choices and defaults.
-HELP_MODULES = {"harness", "harness.common", "harness.common.errors", "harness.common.limits",
-                "harness.common.paths", "harness.config", "harness.config.noise_mode"}  # fmt: skip
+HELP_MODULES = {
+    "harness",
+    "harness.common",
+    "harness.common.errors",
+    "harness.common.limits",
+    "harness.common.paths",
+    "harness.config",
+    "harness.config.noise_mode",
+    "harness.studies",
+}  # fmt: skip  (the study registry: names and help texts)
 HELP_CODE = (
     "from typer.testing import CliRunner\nfrom harness.cli import app\n"
     "r = CliRunner().invoke(app, {args!r})\nassert r.exit_code == 0, r.output\n"

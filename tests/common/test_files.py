@@ -182,9 +182,7 @@ def test_mixed_csv_lines_are_pandas_to_csv_byte_for_byte() -> None:
     floats = rng.standard_normal(40) * 10.0 ** rng.integers(-20, 20, 40)
     values = [*AWKWARD, *floats.tolist()]
     words = ["normal", "a,b", 'say "hi"', "", "0011"]
-    rows = [
-        [i, words[i % len(words)], value, -value, i % 2 == 0] for i, value in enumerate(values)
-    ]
+    rows = [[i, words[i % len(words)], value, -value, i % 2 == 0] for i, value in enumerate(values)]
     frame = pd.DataFrame(rows, columns=["i", "word", "x", "y", "flag"])
     reference = frame.to_csv(index=False, header=False, lineterminator="\n").splitlines()
     assert csv_lines(rows) == reference

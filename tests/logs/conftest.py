@@ -21,9 +21,11 @@ def drop() -> pd.DataFrame:
 @pytest.fixture
 def fixture_log():
     """Path to a real fixture log in ../shared; skips when it is absent."""
+
     def get(name: str) -> Path:
         path = FIXTURE_DIR / name
         if not path.is_file():
             pytest.skip(f"fixture log {name} not available (../shared absent)")
         return path
+
     return get

@@ -19,14 +19,20 @@ from harness.logs.schema import LogError
 S = math.sqrt(0.5)
 
 
-@pytest.mark.parametrize(("q", "euler"), [
-    ((1, 0, 0, 0), (0, 0, 0)),
-    ((S, 0, 0, S), (0, 0, 90)),                     # yaw 90 deg: nose east
-    ((S, 0, 0, -S), (0, 0, 270)),                   # yaw -90 deg wraps to 270
-    ((math.cos(math.radians(15)), 0, math.sin(math.radians(15)), 0), (0, 30, 0)),  # nose up
-    ((math.cos(math.radians(-37.5)), 0, math.sin(math.radians(-37.5)), 0), (0, -75, 0)),
-    ((math.cos(math.radians(22.5)), math.sin(math.radians(22.5)), 0, 0), (45, 0, 0)),  # right down
-])
+@pytest.mark.parametrize(
+    ("q", "euler"),
+    [
+        ((1, 0, 0, 0), (0, 0, 0)),
+        ((S, 0, 0, S), (0, 0, 90)),  # yaw 90 deg: nose east
+        ((S, 0, 0, -S), (0, 0, 270)),  # yaw -90 deg wraps to 270
+        ((math.cos(math.radians(15)), 0, math.sin(math.radians(15)), 0), (0, 30, 0)),  # nose up
+        ((math.cos(math.radians(-37.5)), 0, math.sin(math.radians(-37.5)), 0), (0, -75, 0)),
+        (
+            (math.cos(math.radians(22.5)), math.sin(math.radians(22.5)), 0, 0),
+            (45, 0, 0),
+        ),  # right down
+    ],
+)
 def test_quaternion_to_euler_hand_cases(q, euler):
     phi, theta, psi = convert.quat_to_euler_deg(np.array([q], dtype=float))
     assert (phi[0], theta[0], psi[0]) == pytest.approx(euler, abs=1e-9)
@@ -58,18 +64,27 @@ def test_pwm_to_unit_with_asymmetric_trim():
 
 
 def test_pwm_to_throttle():
-    np.testing.assert_allclose(convert.pwm_to_throttle([900, 1000, 1250, 2000, 2100], 1000, 2000),
-                               [0, 0, 0.25, 1, 1])
+    np.testing.assert_allclose(
+        convert.pwm_to_throttle([900, 1000, 1250, 2000, 2100], 1000, 2000), [0, 0, 0.25, 1, 1]
+    )
 
 
 def test_unit_to_deg_asymmetric_range():
-    np.testing.assert_allclose(convert.unit_to_deg([-1, -0.5, 0, 0.5, 1], (-10.0, 25.0)),
-                               [-10, -5, 0, 12.5, 25])
+    np.testing.assert_allclose(
+        convert.unit_to_deg([-1, -0.5, 0, 0.5, 1], (-10.0, 25.0)), [-10, -5, 0, 12.5, 25]
+    )
 
 
 def test_pwm_channel_to_degrees_with_sign():
-    ch = SurfaceChannel("RCOU.C2", kind="pwm", sign=-1.0, pwm_min=1000, pwm_trim=1500,
-                        pwm_max=2000, deflection_deg=(-15.0, 30.0))
+    ch = SurfaceChannel(
+        "RCOU.C2",
+        kind="pwm",
+        sign=-1.0,
+        pwm_min=1000,
+        pwm_trim=1500,
+        pwm_max=2000,
+        deflection_deg=(-15.0, 30.0),
+    )
     # 1750 us -> +0.5 -> reversed -0.5 -> half of the -15 deg side
     np.testing.assert_allclose(ch.to_deg([1500, 1750, 1250, 2000]), [0, -7.5, 15, -15])
 

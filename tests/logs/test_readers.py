@@ -11,8 +11,13 @@ from harness.logs import LogError, SurfaceChannel, SurfaceMapping, detect_format
 from tests.logs.writers import NEW_ULOG_TOPICS, ULOG_TOPICS, write_dataflash, write_ulog
 
 DF_FULL = ("ATT", "IMU", "ARSP", "BARO", "XKF1", "AETR")
-TOL = {"phi_deg": 0.01, "theta_deg": 0.01, "elevator_cmd_deg": 0.05, "aileron_cmd_deg": 0.05,
-       "throttle_cmd": 1e-3}
+TOL = {
+    "phi_deg": 0.01,
+    "theta_deg": 0.01,
+    "elevator_cmd_deg": 0.05,
+    "aileron_cmd_deg": 0.05,
+    "throttle_cmd": 1e-3,
+}
 
 
 def _assert_matches(log, drop, skip=()):
@@ -27,8 +32,9 @@ def _assert_matches(log, drop, skip=()):
         np.testing.assert_allclose(got, want, atol=TOL.get(col, 1e-3), err_msg=col)
 
 
-@pytest.mark.parametrize(("topics", "new_airspeed"), [(ULOG_TOPICS, False),
-                                                      (NEW_ULOG_TOPICS, True)])
+@pytest.mark.parametrize(
+    ("topics", "new_airspeed"), [(ULOG_TOPICS, False), (NEW_ULOG_TOPICS, True)]
+)
 def test_ulog_end_to_end_both_generations(tmp_path, drop, topics, new_airspeed):
     path = write_ulog(drop, tmp_path / "drop.ulg", topics=topics, new_airspeed=new_airspeed)
     log = read_log(path)
@@ -38,10 +44,12 @@ def test_ulog_end_to_end_both_generations(tmp_path, drop, topics, new_airspeed):
     assert log.data["theta_deg"].iloc[0] == pytest.approx(-75.0, abs=1e-3)
     assert log.data["az_mps2"].iloc[0] == pytest.approx(-9.81, abs=1e-4)  # specific force
     src = log.metadata.channel_sources
-    assert src["ias_mps"].endswith("calibrated_airspeed_m_s" if new_airspeed
-                                   else "indicated_airspeed_m_s")
+    assert src["ias_mps"].endswith(
+        "calibrated_airspeed_m_s" if new_airspeed else "indicated_airspeed_m_s"
+    )
     assert src["elevator_cmd_deg"].startswith(
-        "vehicle_torque_setpoint" if new_airspeed else "actuator_controls_0")
+        "vehicle_torque_setpoint" if new_airspeed else "actuator_controls_0"
+    )
 
 
 def test_ulog_altitude_fallback_and_gyro_fallback(tmp_path, drop):
@@ -54,12 +62,14 @@ def test_ulog_altitude_fallback_and_gyro_fallback(tmp_path, drop):
 
 
 def test_ulog_custom_surface_mapping_and_rate(tmp_path, drop):
-    mapping = SurfaceMapping(elevator=SurfaceChannel("actuator_controls_0.control[1]",
-                                                     deflection_deg=(-10.0, 10.0)))
+    mapping = SurfaceMapping(
+        elevator=SurfaceChannel("actuator_controls_0.control[1]", deflection_deg=(-10.0, 10.0))
+    )
     log = read_log(write_ulog(drop, tmp_path / "a.ulg"), mapping=mapping, rate_hz=10.0)
     assert len(log.data) == 21
-    np.testing.assert_allclose(log.data["elevator_cmd_deg"], -0.5 * drop["elevator_cmd_deg"][::5],
-                               atol=1e-4)
+    np.testing.assert_allclose(
+        log.data["elevator_cmd_deg"], -0.5 * drop["elevator_cmd_deg"][::5], atol=1e-4
+    )
     assert log.data["throttle_cmd"].isna().all()
     assert log.metadata.surface_mapping["elevator"]["deflection_deg"] == (-10.0, 10.0)
 
@@ -102,13 +112,17 @@ def test_unknown_format(tmp_path):
     (tmp_path / "notes.txt").write_text("hello")
     assert "format of notes.txt is unknown" in _one_error(lambda: read_log(tmp_path / "notes.txt"))
     assert "format 'mp4' is unknown" in _one_error(
-        lambda: read_log(tmp_path / "notes.txt", format="mp4"))
+        lambda: read_log(tmp_path / "notes.txt", format="mp4")
+    )
 
 
 @pytest.mark.parametrize("writer", ["ulog", "dataflash"])
 def test_truncated_file(tmp_path, drop, writer):
-    path = (write_ulog(drop, tmp_path / "a.ulg") if writer == "ulog"
-            else write_dataflash(drop, tmp_path / "a.bin"))
+    path = (
+        write_ulog(drop, tmp_path / "a.ulg")
+        if writer == "ulog"
+        else write_dataflash(drop, tmp_path / "a.bin")
+    )
     path.write_bytes(path.read_bytes()[:-7])
     assert "is truncated" in _one_error(lambda: read_log(path))
     path.write_bytes(path.read_bytes()[:2])
@@ -117,10 +131,13 @@ def test_truncated_file(tmp_path, drop, writer):
 
 @pytest.mark.parametrize("writer", ["ulog", "dataflash"])
 def test_corrupt_file(tmp_path, drop, writer):
-    path = (write_ulog(drop, tmp_path / "a.ulg") if writer == "ulog"
-            else write_dataflash(drop, tmp_path / "a.bin"))
+    path = (
+        write_ulog(drop, tmp_path / "a.ulg")
+        if writer == "ulog"
+        else write_dataflash(drop, tmp_path / "a.bin")
+    )
     data = bytearray(path.read_bytes())
-    data[: 4] = b"JUNK"
+    data[:4] = b"JUNK"
     path.write_bytes(bytes(data))
     assert "is corrupt" in _one_error(lambda: read_log(path))
 
@@ -128,7 +145,7 @@ def test_corrupt_file(tmp_path, drop, writer):
 def test_corrupt_dataflash_body(tmp_path, drop):
     path = write_dataflash(drop, tmp_path / "a.bin")
     data = bytearray(path.read_bytes())
-    data[len(data) // 2: len(data) // 2 + 600] = b"\x00" * 600
+    data[len(data) // 2 : len(data) // 2 + 600] = b"\x00" * 600
     path.write_bytes(bytes(data))
     assert "is corrupt" in _one_error(lambda: read_log(path))
 
@@ -144,8 +161,10 @@ def test_missing_required_channel_is_named(tmp_path, drop):
     assert "no altitude" in _one_error(lambda: read_log(bin_))
 
 
-@pytest.mark.parametrize(("module", "writer", "name"), [
-    ("pyulog", write_ulog, "a.ulg"), ("pymavlink", write_dataflash, "a.bin")])
+@pytest.mark.parametrize(
+    ("module", "writer", "name"),
+    [("pyulog", write_ulog, "a.ulg"), ("pymavlink", write_dataflash, "a.bin")],
+)
 def test_missing_optional_dependency(tmp_path, drop, monkeypatch, module, writer, name):
     path = writer(drop, tmp_path / name)
     for mod in [m for m in sys.modules if m == module or m.startswith(module + ".")]:

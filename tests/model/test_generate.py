@@ -87,19 +87,33 @@ def test_the_servo_table_sets_every_servo() -> None:
     """A 20 rad/s, zeta 0.5 servo is the filter 400 / (s^2 + 20 s + 400); rate, travel and dead
     zone land in every channel and in the unit command's degrees."""
     raw = _raw(WINGTAIL)
-    raw["servo"] = {"natural_frequency_rad_s": 20.0, "damping_ratio": 0.5, "rate_limit_dps": 250.0,
-                    "travel_deg": 25.0, "deadzone_deg": 0.8}
+    raw["servo"] = {
+        "natural_frequency_rad_s": 20.0,
+        "damping_ratio": 0.5,
+        "rate_limit_dps": 250.0,
+        "travel_deg": 25.0,
+        "deadzone_deg": 0.8,
+    }
     root = ET.fromstring(systems.elevons_xml(parse_geometry(raw, str(WINGTAIL))))
     filters = list(root.iter("second_order_filter"))
     assert len(filters) == 2  # aileron and elevator
     for f in filters:
         assert [float(f.findtext(c)) for c in ("c1", "c2", "c3", "c4", "c5", "c6")] == [
-            0, 0, 400, 1, 20, 400]
+            0,
+            0,
+            400,
+            1,
+            20,
+            400,
+        ]
     for a in root.iter("actuator"):
         assert float(a.findtext("rate_limit")) == 250.0
         assert (float(a.findtext("clipto/min")), float(a.findtext("clipto/max"))) == (-25, 25)
-    assert {float(g.findtext("gain")) for g in root.iter("pure_gain")
-            if g.get("name").endswith("-cmd-deg")} == {25.0}
+    assert {
+        float(g.findtext("gain"))
+        for g in root.iter("pure_gain")
+        if g.get("name").endswith("-cmd-deg")
+    } == {25.0}
     dead_zone = next(p for p in root.iter("property") if "deadzone" in p.text)
     assert float(dead_zone.get("value")) == 0.8
 
@@ -111,8 +125,7 @@ def test_wingtail_servos_drive_elevator_and_ailerons_and_log_equivalent_elevons(
     assert actuators == ["fcs/aileron-pos-deg", "fcs/elevator-pos-deg"]
     summers = {s.get("name"): [i.text for i in s.findall("input")] for s in root.iter("summer")}
     assert summers["fcs/elevon-left-pos-deg"] == ["fcs/elevator-pos-deg", "fcs/aileron-pos-deg"]
-    assert summers["fcs/elevon-right-pos-deg"] == ["fcs/elevator-pos-deg",
-                                                   "-fcs/aileron-pos-deg"]
+    assert summers["fcs/elevon-right-pos-deg"] == ["fcs/elevator-pos-deg", "-fcs/aileron-pos-deg"]
 
 
 def test_shipped_wingtail_uav_is_clean_and_calibrated() -> None:
@@ -135,8 +148,10 @@ def test_shipped_wingtail_uav_is_clean_and_calibrated() -> None:
 SCHEMA = Path(__file__).resolve().parents[2].parent / "shared" / "jsbsim-schema"
 
 
-@pytest.mark.skipif(not (SCHEMA / "JSBSim.xsd").is_file() or not _has("lxml"),
-                    reason="JSBSim schema folder ../shared/jsbsim-schema or lxml not available")
+@pytest.mark.skipif(
+    not (SCHEMA / "JSBSim.xsd").is_file() or not _has("lxml"),
+    reason="JSBSim schema folder ../shared/jsbsim-schema or lxml not available",
+)
 def test_shipped_wingtail_uav_is_schema_valid() -> None:
     report = check_aircraft(aircraft_dir("wingtail_uav"), SCHEMA)
     assert report.ok, "\n".join(map(str, report.findings))
@@ -151,7 +166,12 @@ def test_write_rule_rounds_each_table_at_its_scale() -> None:
     assert writers.quantize(table).tolist() == [0.987654, -0.012346, 0.0, -0.0, 1e-06]
     assert np.array_equal(writers.quantize(-table), -writers.quantize(table))
     assert [writers.fmt(v) for v in writers.quantize(table)] == [
-        "0.987654", "-0.012346", "0", "0", "1e-06"]
+        "0.987654",
+        "-0.012346",
+        "0",
+        "0",
+        "1e-06",
+    ]
     assert not np.any(writers.quantize(np.array([2e-17, -1e-17, 0.0])))
     assert writers.quantize(np.array([123.4567891])).tolist() == [123.457]
 
@@ -165,8 +185,11 @@ def test_starter_study_is_an_overlay_of_the_papers_flying_its_folder(tmp_path: P
     shutil.copytree(aircraft_dir("wingtail_uav"), tmp_path / "ac" / "wingtail_uav")
     path = tmp_path / "studies" / "study.toml"
     path.parent.mkdir()
-    path.write_text(starter_study(aircraft_reference(tmp_path / "ac" / "wingtail_uav",
-                                                     path.parent), speeds, "test"))
+    path.write_text(
+        starter_study(
+            aircraft_reference(tmp_path / "ac" / "wingtail_uav", path.parent), speeds, "test"
+        )
+    )
     assert tomllib.loads(path.read_text())["aircraft"]["name"] == "../ac/wingtail_uav"
     new, paper = load_study(path), load_study(None)
     assert new.aircraft.folder == tmp_path / "ac" / "wingtail_uav"
@@ -193,21 +216,24 @@ def _raw(path: Path) -> dict:
     return tomllib.loads(path.read_text())
 
 
-@pytest.mark.parametrize(("change", "key"), [
-    (lambda r: r.pop("surface"), "missing key surface"),
-    (lambda r: r["reference"].update(surfaces=["front", "canard"]), "reference.surfaces"),
-    (lambda r: r["surface"][1].update(downwash_from="canard"), "surface.downwash_from"),
-    (lambda r: r["surface"][0].update(span_m=-1.357), "surface[0].span_m"),
-    (lambda r: r["surface"][0].pop("root_chord_m"), "surface[0].root_chord_m"),
-    (lambda r: r["surface"][1]["control"][0].update(role="flap"), "control[0].role"),
-    (lambda r: r["surface"][1]["control"][0].update(y_inner_m=0.6), "y_outer_m"),
-    (lambda r: r["aircraft"].update(wingspan=2.0), "aircraft.wingspan"),
-    (lambda r: r["mass"][-1].update(balance=False), "balance"),
-    (lambda r: r["aircraft"].update(mass_kg=2.0), "aircraft.mass_kg"),
-    (lambda r: r.pop("servo"), "missing key servo"),
-    (lambda r: r["servo"].update(damping_ratio=0.0), "servo.damping_ratio"),
-    (lambda r: r["servo"].update(travel=30.0), "unknown key servo.travel"),
-])
+@pytest.mark.parametrize(
+    ("change", "key"),
+    [
+        (lambda r: r.pop("surface"), "missing key surface"),
+        (lambda r: r["reference"].update(surfaces=["front", "canard"]), "reference.surfaces"),
+        (lambda r: r["surface"][1].update(downwash_from="canard"), "surface.downwash_from"),
+        (lambda r: r["surface"][0].update(span_m=-1.357), "surface[0].span_m"),
+        (lambda r: r["surface"][0].pop("root_chord_m"), "surface[0].root_chord_m"),
+        (lambda r: r["surface"][1]["control"][0].update(role="flap"), "control[0].role"),
+        (lambda r: r["surface"][1]["control"][0].update(y_inner_m=0.6), "y_outer_m"),
+        (lambda r: r["aircraft"].update(wingspan=2.0), "aircraft.wingspan"),
+        (lambda r: r["mass"][-1].update(balance=False), "balance"),
+        (lambda r: r["aircraft"].update(mass_kg=2.0), "aircraft.mass_kg"),
+        (lambda r: r.pop("servo"), "missing key servo"),
+        (lambda r: r["servo"].update(damping_ratio=0.0), "servo.damping_ratio"),
+        (lambda r: r["servo"].update(travel=30.0), "unknown key servo.travel"),
+    ],
+)
 def test_bad_geometry_names_the_key(change, key: str) -> None:
     raw = _raw(TANDEM)
     change(raw)
@@ -251,15 +277,30 @@ def test_wingtail_regenerates_from_its_geometry_file(tmp_path: Path, variant: st
     starter study; under the default BLAS and under one thread on another kernel."""
     out = tmp_path / "wingtail_uav"
     study = tmp_path / "study.toml"
-    cmd = [sys.executable, "-m", "harness.cli", "aircraft", "new", "--geometry", str(WINGTAIL),
-           "--out", str(out), "--study-out", str(study)]
+    cmd = [
+        sys.executable,
+        "-m",
+        "harness.cli",
+        "aircraft",
+        "new",
+        "--geometry",
+        str(WINGTAIL),
+        "--out",
+        str(out),
+        "--study-out",
+        str(study),
+    ]
     result = subprocess.run(cmd, capture_output=True, text=True, env=environment(variant))
     assert result.returncode == 0, result.stdout + result.stderr
     committed = aircraft_dir("wingtail_uav")
-    names = sorted(p.relative_to(committed) for p in committed.rglob("*") if p.is_file()
-                   and p.name != ".pullup-jsb.json")
-    assert names == sorted(p.relative_to(out) for p in out.rglob("*") if p.is_file()
-                           and p.name != ".pullup-jsb.json")
+    names = sorted(
+        p.relative_to(committed)
+        for p in committed.rglob("*")
+        if p.is_file() and p.name != ".pullup-jsb.json"
+    )
+    assert names == sorted(
+        p.relative_to(out) for p in out.rglob("*") if p.is_file() and p.name != ".pullup-jsb.json"
+    )
     date = re.compile(r"<filecreationdate>.*</filecreationdate>")
     for rel in names:
         if rel.name == "wingtail_uav.xml":

@@ -111,9 +111,7 @@ def test_an_unreadable_main_file_is_one_sentence(tmp_path) -> None:
     assert isinstance(error.value, UserError) and str(main) in str(error.value)
 
 
-def test_a_model_jsbsim_cannot_load_is_one_sentence_and_jsbsim_stays_quiet(
-    tmp_path, capfd
-) -> None:
+def test_a_model_jsbsim_cannot_load_is_one_sentence_and_jsbsim_stays_quiet(tmp_path, capfd) -> None:
     """JSBSim's messages would name the airborne copy's temporary file: the sentence points to
     `aircraft check`, which reads the aircraft's own files."""
     main = _copy(tmp_path) / f"{NAME}.xml"

@@ -64,8 +64,9 @@ def test_every_function_scaled_and_axes_complete() -> None:
     # zero: those tables are not written.
     names = {fn.get("name").removeprefix("aero/coefficient/") for fn in coefficients}
     assert len(coefficients) == len(names) == 3 + 3 + 9 + 2 * 5 + 1
-    assert root.find("axis[@name='PITCH']").findall("function")[-1].get("name").endswith(
-        "Cm_offset")
+    assert (
+        root.find("axis[@name='PITCH']").findall("function")[-1].get("name").endswith("Cm_offset")
+    )
     assert not names & {"CY_alpha", "Cl_alpha", "Cn_alpha", "CY_elevon_left", "CY_elevon_right"}
     static = np.genfromtxt(REPO / "data" / "aero" / "static.csv", delimiter=",", names=True)
     assert all(np.abs(static[f"{k}_1"]).max() < 1e-15 for k in ("CY", "Cl", "Cn"))
@@ -86,8 +87,14 @@ def test_geometry_matches_main_xml() -> None:
     assert float(met.findtext("chord")) == pytest.approx(geo["c_ref_m"], rel=1e-6)
     mb = root.find("mass_balance")
     pts = mb.findall("pointmass")
-    assert [p.get("name") for p in pts] == ["inertia-fwd", "inertia-aft", "inertia-left",
-                                            "inertia-right", "inertia-down", "inertia-up"]
+    assert [p.get("name") for p in pts] == [
+        "inertia-fwd",
+        "inertia-aft",
+        "inertia-left",
+        "inertia-right",
+        "inertia-down",
+        "inertia-up",
+    ]
     w = np.array([float(p.findtext("weight")) for p in pts])
     xyz = np.array([[float(p.find("location").findtext(c)) for c in "xyz"] for p in pts])
     assert float(mb.findtext("emptywt")) == 0.0

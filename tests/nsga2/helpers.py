@@ -15,11 +15,18 @@ def zdt1(X: np.ndarray) -> np.ndarray:
 
 def make_settings(**overrides: object) -> NSGA2Settings:
     base: dict[str, object] = {
-        "pop_size": 12, "n_generations": 8, "bits": 6, "strategy": "B",
-        "normal": ModeSettings(0.6, 0.2), "priority": ModeSettings(0.9, 0.4),
-        "importance": (1000.0, 100.0, 10.0), "segment_scores": (3.0, 2.0, 1.0),
-        "tournament_fraction": 0.34, "rp_best": 1.0,
-        "crossover": "single_point", "mutation": "one_bit",
+        "pop_size": 12,
+        "n_generations": 8,
+        "bits": 6,
+        "strategy": "B",
+        "normal": ModeSettings(0.6, 0.2),
+        "priority": ModeSettings(0.9, 0.4),
+        "importance": (1000.0, 100.0, 10.0),
+        "segment_scores": (3.0, 2.0, 1.0),
+        "tournament_fraction": 0.34,
+        "rp_best": 1.0,
+        "crossover": "single_point",
+        "mutation": "one_bit",
     }
     base.update(overrides)
     return NSGA2Settings(**base)  # type: ignore[arg-type]

@@ -101,7 +101,7 @@ def test_resume_from_json_equals_uninterrupted(settings: NSGA2Settings, k: int) 
     resumed_states: list[NSGA2State] = []
     resumed = _algo(settings).resume(state_from_dict(checkpoint), resumed_states.append)
     _assert_same(resumed, final)
-    for a, b in zip(resumed_states, states[k + 1:], strict=True):
+    for a, b in zip(resumed_states, states[k + 1 :], strict=True):
         _assert_same(a, b)
 
 
@@ -111,8 +111,20 @@ def test_history_records_and_timings(settings: NSGA2Settings) -> None:
     algo.run(seed=4, callback=h)
     assert len(h.records) == settings.pop_size * settings.n_generations
     row = h.records[0]
-    assert {"generation", "individual", "mode", "bits", "rank", "crowding", "fc",
-            "ps_position", "x0", "x2", "f0", "f2"} <= row.keys()
+    assert {
+        "generation",
+        "individual",
+        "mode",
+        "bits",
+        "rank",
+        "crowding",
+        "fc",
+        "ps_position",
+        "x0",
+        "x2",
+        "f0",
+        "f2",
+    } <= row.keys()
     assert len(row["bits"]) == 3 * settings.bits
     for g in h.generations:
         assert all(g[f"t_{k}"] >= 0 for k in TIMING_KEYS)
@@ -129,13 +141,21 @@ def test_settings_validation() -> None:
         make_settings(pop_size=13)
     with pytest.raises(ValueError):
         make_settings(importance=None)
-    s = NSGA2Settings.from_mapping({
-        "pop_size": 40, "n_generations": 90, "bits": 9, "strategy": "B",
-        "normal": {"crossover_prob": 0.5, "mutation_prob": 0.03},
-        "priority": {"crossover_prob": 0.8, "mutation_prob": 0.3},
-        "importance": [1000, 100, 10, 1, 100], "segment_scores": [3, 2, 1],
-        "tournament_fraction": 1 / 3, "rp_best": 1.0,
-        "crossover": "single_point", "mutation": "one_bit",
-    })
+    s = NSGA2Settings.from_mapping(
+        {
+            "pop_size": 40,
+            "n_generations": 90,
+            "bits": 9,
+            "strategy": "B",
+            "normal": {"crossover_prob": 0.5, "mutation_prob": 0.03},
+            "priority": {"crossover_prob": 0.8, "mutation_prob": 0.3},
+            "importance": [1000, 100, 10, 1, 100],
+            "segment_scores": [3, 2, 1],
+            "tournament_fraction": 1 / 3,
+            "rp_best": 1.0,
+            "crossover": "single_point",
+            "mutation": "one_bit",
+        }
+    )
     assert s.priority is not None and s.priority.mutation_prob == 0.3
     assert s.importance == (1000.0, 100.0, 10.0, 1.0, 100.0)

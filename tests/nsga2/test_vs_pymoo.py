@@ -40,7 +40,7 @@ def _objective_sets() -> list[np.ndarray]:
     sets = []
     for n, m, levels in [(30, 2, 6), (60, 3, 4), (80, 5, 3), (40, 2, 0), (50, 5, 0)]:
         F = rng.integers(0, levels, size=(n, m)).astype(float) if levels else rng.random((n, m))
-        F[n // 2:n // 2 + 5] = F[:5]  # exact duplicates
+        F[n // 2 : n // 2 + 5] = F[:5]  # exact duplicates
         sets.append(F)
     return sets
 
@@ -76,24 +76,36 @@ class _Binary(Problem):
 def _hv_pair(inner: Problem, seed: int) -> tuple[float, float]:
     enc = BinaryEncoding((0.0,) * inner.n_var, (1.0,) * inner.n_var, 9)
     p_bit = 1 / enc.n_bits
-    s = make_settings(strategy="A", pop_size=POP, n_generations=100, bits=9,
-                      normal=ModeSettings(0.9, p_bit), crossover="uniform", mutation="per_bit")
+    s = make_settings(
+        strategy="A",
+        pop_size=POP,
+        n_generations=100,
+        bits=9,
+        normal=ModeSettings(0.9, p_bit),
+        crossover="uniform",
+        mutation="per_bit",
+    )
     hv = HV(ref_point=np.full(inner.n_obj, 1.1))
     state = NSGA2(s, enc.lower, enc.upper, generation_blind(inner.evaluate)).run(seed)
     algorithm = PymooNSGA2(
-        pop_size=POP // 2, n_offsprings=POP // 2, sampling=BinaryRandomSampling(),
+        pop_size=POP // 2,
+        n_offsprings=POP // 2,
+        sampling=BinaryRandomSampling(),
         crossover=UX(prob=0.9),
-        mutation=BitflipMutation(prob=1.0, prob_var=p_bit), eliminate_duplicates=False,
+        mutation=BitflipMutation(prob=1.0, prob_var=p_bit),
+        eliminate_duplicates=False,
     )
     res = minimize(_Binary(inner, enc), algorithm, ("n_gen", 100), seed=seed)
     return hv(state.F[state.rank == 0]), hv(res.F)
 
 
-@pytest.mark.parametrize("inner", [get_problem("zdt1"),
-                                   get_problem("dtlz2", n_var=12, n_obj=3)],
-                         ids=["zdt1", "dtlz2"])
+@pytest.mark.parametrize(
+    "inner", [get_problem("zdt1"), get_problem("dtlz2", n_var=12, n_obj=3)], ids=["zdt1", "dtlz2"]
+)
 def test_strategy_a_hypervolume_within_5_percent_of_pymoo(inner: Problem) -> None:
     ours, theirs = np.array([_hv_pair(inner, seed) for seed in SEEDS]).T
-    print(f"{inner.name()}: ours {ours.mean():.3f}±{ours.std():.3f}, "
-          f"pymoo {theirs.mean():.3f}±{theirs.std():.3f}")
+    print(
+        f"{inner.name()}: ours {ours.mean():.3f}±{ours.std():.3f}, "
+        f"pymoo {theirs.mean():.3f}±{theirs.std():.3f}"
+    )
     assert ours.mean() >= 0.95 * theirs.mean()

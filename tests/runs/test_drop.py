@@ -22,7 +22,10 @@ def test_timeseries_csv_is_pandas_to_csv_of_the_drop(tmp_path: Path, case: str) 
     outcome = run_drop_job(DropJob(case=case))
     paths = write_drop_outputs(outcome, tmp_path / "drop", title=case, plot=False)
     assert [p.name for p in paths] == [
-        "timeseries.csv", "timeseries.meta.json", "summary.json", "study.resolved.toml"
+        "timeseries.csv",
+        "timeseries.meta.json",
+        "summary.json",
+        "study.resolved.toml",
     ]
     frame = outcome.result.timeseries
     assert frame is not None

@@ -31,7 +31,6 @@ from harness.runs.monte_carlo import (
     run_monte_carlo,
     run_samples,
     summarise,
-    wilson_interval,
 )
 from harness.runs.samples import draw_sample, noise_levels
 
@@ -304,14 +303,6 @@ def test_a_sample_whose_worker_dies_twice_fails_alone(study, default_gains, monk
 
 
 # -- Table 9 ----------------------------------------------------------------------------------
-
-
-def test_wilson_interval_matches_hand_values():
-    z2 = 1.959963984540054**2
-    assert wilson_interval(100, 100) == pytest.approx((100 / (100 + z2), 1.0))
-    assert wilson_interval(0, 100) == pytest.approx((0.0, z2 / (100 + z2)))
-    low, high = wilson_interval(50, 100)
-    assert (low, high) == pytest.approx((0.4038, 0.5962), abs=1e-4)  # textbook values
 
 
 def test_summary_finds_each_extreme_its_run_and_the_failures():

@@ -84,8 +84,9 @@ def test_a_log_that_never_hangs_or_never_lets_go_has_no_release(study):
 
 
 def test_playback_holds_the_latest_command(study):
-    source = CommandPlayback(study, np.array([0.0, 1.0, 2.0]), np.array([[1, 0, 0], [2, 0, 0],
-                                                                          [3, 0, 0.5]]))
+    source = CommandPlayback(
+        study, np.array([0.0, 1.0, 2.0]), np.array([[1, 0, 0], [2, 0, 0], [3, 0, 0.5]])
+    )
     held = [
         source.update(Sensed(t, 0.005, -9.8, -90, 0, 0, 0, 0))[0] for t in (0.0, 0.99, 1.0, 7.0)
     ]
@@ -132,8 +133,19 @@ def test_bias_is_log_minus_sim_over_the_size_of_sim():
 
 def test_fit_statistics_hand_values():
     t = np.arange(400) / 100.0  # four whole periods
-    zeros = {c: np.zeros_like(t) for c in ("alt_m", "ias_mps", "q_dps", "theta_deg", "az_mps2",
-                                           "elevator_cmd_deg", "throttle_cmd", "phi_deg")}
+    zeros = {
+        c: np.zeros_like(t)
+        for c in (
+            "alt_m",
+            "ias_mps",
+            "q_dps",
+            "theta_deg",
+            "az_mps2",
+            "elevator_cmd_deg",
+            "throttle_cmd",
+            "phi_deg",
+        )
+    }
     wave = np.sin(2 * np.pi * t)  # rms 1/√2, range 2
     log = _flight(t, **(zeros | {"q_dps": wave, "theta_deg": wave}))
     sim = _flight(t, **(zeros | {"q_dps": wave + 0.5, "theta_deg": wave}))
@@ -228,8 +240,13 @@ def test_a_ulog_drop_replays_end_to_end_through_the_cli(simulated_run, tmp_path)
     table = pd.read_csv(out / "comparison.csv")
     assert tuple(table.columns) == COMPARISON_COLUMNS and len(table) == 11
     assert (table.set_index("metric").loc[["hd_max_m", "vi_max_mps"], "bias_pct"].abs() < 3).all()
-    assert set(pd.read_csv(out / "fit.csv").columns) == {"channel", "samples", "rmse", "nrmse",
-                                                         "theil_u"}
+    assert set(pd.read_csv(out / "fit.csv").columns) == {
+        "channel",
+        "samples",
+        "rmse",
+        "nrmse",
+        "theil_u",
+    }
     assert (out / "overlay.png").stat().st_size > 20_000
     for side in ("sim", "log"):  # the compared time series, from the release on
         frame = pd.read_csv(out / f"{side}.csv")
@@ -344,8 +361,10 @@ def test_missing_command_in_open_mode(simulated_run, tmp_path):
 
 
 def test_real_logs_that_hold_no_drop_are_named(tmp_path):
-    px4, ardupilot = FIXTURE_DIR / "px4_vtol_sample_log_small.ulg", FIXTURE_DIR / (
-        "ardupilot_plane_test.BIN")
+    px4, ardupilot = (
+        FIXTURE_DIR / "px4_vtol_sample_log_small.ulg",
+        FIXTURE_DIR / ("ardupilot_plane_test.BIN"),
+    )
     if not (px4.is_file() and ardupilot.is_file()):
         pytest.skip("fixture logs not available (../shared absent)")
     assert "no release" in _error([str(px4)])  # standing on the ground: a_x ≈ 0

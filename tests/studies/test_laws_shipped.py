@@ -13,8 +13,8 @@ import pytest
 from scipy import stats
 
 from harness.common.paths import data_dir
+from harness.common.stats import wilson_interval
 from harness.config.gains import PitchGains, save_gains
-from harness.runs.monte_carlo import wilson_interval
 from harness.studies import laws_shipped
 from harness.studies.laws_shipped import run_shipped_study
 from harness.studies.laws_shipped_report import write_shipped_report
@@ -52,7 +52,7 @@ def test_every_set_with_gains_flies_and_a_missing_one_is_named(shipped):
     _, first, again, _ = shipped
     assert sorted(first.markers) == ["mc-fixed-pid-paper", "mc-variable-pid-paper",
                                      "mc-variable-pid-robust"]  # fmt: skip
-    assert first.missing == ["mc-fixed-pid-robust"]
+    assert first.no_gains == ["mc-fixed-pid-robust"] and not first.missing
     assert sorted(again.skipped) == sorted(first.markers)  # finished: skipped
 
 

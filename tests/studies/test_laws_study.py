@@ -12,9 +12,9 @@ import pytest
 from scipy import stats
 
 from harness.common.paths import data_dir
+from harness.studies.framework import PlanError
 from harness.studies.laws_report import write_laws_report
 from harness.studies.laws_study import load_laws_plan, run_laws_study
-from harness.studies.reproduction import PlanError
 from harness.tuning.job import HISTORY
 
 PLAN = """

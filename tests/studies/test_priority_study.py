@@ -3,14 +3,16 @@ its report against hand calculations."""
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import pandas as pd
 import pytest
 
-from harness.common.paths import default_study_path
-from harness.config.study import load_study
-from harness.studies.priority_report import Difference, combine, hypervolume, verdict, welch
+from harness.common.stats import Difference, combine, welch
+from harness.common.stats import difference_verdict as verdict
+from harness.config.study import load_study, resolved_toml
+from harness.studies.priority_report import hypervolume
 from harness.studies.priority_study import (
     PlanError,
     convergence_runs,
@@ -32,13 +34,16 @@ def test_the_shipped_plan_runs_every_reading_and_variant_over_five_seeds():
 
 
 def test_a_reading_becomes_a_study_file_with_its_keys(tmp_path: Path):
+    """The reading's study, written as the resolved TOML a sub-run keeps: its three [ga] keys
+    set, every other value the plan's study."""
     plan = load_priority_plan()
     reading = plan.readings["B-survival-constrained"]
     path = tmp_path / "study.toml"
-    path.write_text(reading.study_text(default_study_path().read_text(encoding="utf-8")))
-    ga = load_study(path).ga
+    path.write_text(resolved_toml(reading.study(plan.study)))
+    study = load_study(path)
+    ga = study.ga
     assert (ga.fc_role, ga.segments, ga.failed_dominance) == ("survival", "range", "constrained")
-    assert ga.population == plan.study.ga.population  # nothing else changed
+    assert replace(study, ga=plan.study.ga, source="") == replace(plan.study, source="")
 
 
 @pytest.mark.parametrize(

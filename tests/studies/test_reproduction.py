@@ -13,15 +13,14 @@ import pytest
 from typer.testing import CliRunner
 
 from harness.cli import app
+from harness.common.stats import Value, extreme, groups_lower, lower
 from harness.runs.replay import bias_pct
 from harness.runs.tasks import METRIC_NAMES
 from harness.studies.findings import close, findings
+from harness.studies.framework import DONE, RUNS_DIR, PlanError
 from harness.studies.markdown import table9_overview
 from harness.studies.report import REPORT, write_report
 from harness.studies.reproduction import (
-    DONE,
-    RUNS_DIR,
-    PlanError,
     Tables,
     load_plan,
     paper_table10,
@@ -29,7 +28,6 @@ from harness.studies.reproduction import (
     stable_generation,
     sub_runs,
 )
-from harness.studies.verdicts import Value, extreme, groups_lower, lower
 
 
 # -- the quick plan end to end ------------------------------------------------------------------
@@ -416,9 +414,7 @@ def _mc_tables(samples: pd.DataFrame) -> Tables:
     table9.loc["success_rate", ["max_all", "run_all", "runs"]] = [0.75, 3, 4]
     table9.loc[list(METRIC_NAMES), "max_successful"] = samples[ok][list(METRIC_NAMES)].max()
     table9.loc[list(METRIC_NAMES), "run_all"] = 3
-    return dataclasses.replace(
-        t, table9={"awgn": table9.reset_index()}, mc_failures={"awgn": info}
-    )
+    return dataclasses.replace(t, table9={"awgn": table9.reset_index()}, mc_failures={"awgn": info})
 
 
 def test_monte_carlo_reasons_are_computed_from_the_samples():
@@ -470,10 +466,15 @@ def test_table9_overview_puts_paper_paper_mode_and_robust_gains_side_by_side():
 
 
 def test_report_only_runs_nothing(tmp_path: Path):
-    """`--report-only` on a folder without finished sub-runs flies nothing and says which
-    sub-run is missing (exit 2)."""
+    """`--report-only` flies nothing: on a missing folder it says so and leaves nothing; on a
+    folder of the study without finished sub-runs it names the first missing one (exit 2)."""
     out = tmp_path / "study"
     argv = ["study", "paper", "--quick", "--report-only", "--out", str(out)]
+    result = CliRunner().invoke(app, argv)
+    assert result.exit_code == 2
+    assert f"{out} holds no run of study paper" in result.stderr.replace("\n", "")
+    assert not out.exists()
+    out.mkdir()
     result = CliRunner().invoke(app, argv)
     assert result.exit_code == 2
     assert "sub-run tune-A-paper-seed1" in result.stderr and "has not finished" in result.stderr

@@ -67,8 +67,10 @@ ELEVONS = """<?xml version="1.0" encoding="utf-8"?>
 </system>
 """
 
-ADAPT_NOTE = ("    <!-- pullup-jsb aircraft adapt: the release fitting at the empty CG, the "
-              "thrust-scale force at engine 0's propeller. -->\n")
+ADAPT_NOTE = (
+    "    <!-- pullup-jsb aircraft adapt: the release fitting at the empty CG, the "
+    "thrust-scale force at engine 0's propeller. -->\n"
+)
 
 
 def _text_with_lines(path: Path) -> list[str]:
@@ -146,13 +148,19 @@ def six_point_masses(mb: Element) -> tuple[str, dict[str, float]]:
     ixx, iyy, izz = (_value(mb.find(k), "SLUG*FT2", "inertia") for k in ("ixx", "iyy", "izz"))
     loc = mb.find("location")
     unit = loc.get("unit", "IN") if loc is not None else "M"
-    x, y, z = (si_value(float(loc.findtext(c) or 0), unit, "length") if loc is not None else 0.0
-               for c in "xyz")
+    x, y, z = (
+        si_value(float(loc.findtext(c) or 0), unit, "length") if loc is not None else 0.0
+        for c in "xyz"
+    )
     if m <= 0 or min(iyy + izz - ixx, ixx + izz - iyy, ixx + iyy - izz) <= 0:
-        raise AdaptError("mass_balance: the empty mass and inertia cannot be carried by six "
-                         "point masses (a positive emptywt and a physical Ixx, Iyy, Izz needed)")
-    xml = ("    <!-- pullup-jsb aircraft adapt: the empty mass and its Ixx, Iyy, Izz as six equal "
-           "point masses\n         (the mass-and-inertia perturbation scales them). -->\n")
+        raise AdaptError(
+            "mass_balance: the empty mass and inertia cannot be carried by six "
+            "point masses (a positive emptywt and a physical Ixx, Iyy, Izz needed)"
+        )
+    xml = (
+        "    <!-- pullup-jsb aircraft adapt: the empty mass and its Ixx, Iyy, Izz as six equal "
+        "point masses\n         (the mass-and-inertia perturbation scales them). -->\n"
+    )
     xml += point_masses_xml(m, (x, y, z), (ixx, iyy, izz))
     return xml, {"mass_kg": m, "ixx": ixx, "iyy": iyy, "izz": izz, "x": x, "y": y, "z": z}
 
@@ -182,8 +190,10 @@ def _copy_pulled_files(root: Element, src: Path, out: Path, changes: list[str]) 
             continue
         origin = jsb_root / shared / file
         if not origin.is_file():
-            raise AdaptError(f"{src.name}.xml pulls in {file}, found neither in {src / sub} nor "
-                             f"in {jsb_root / shared}")
+            raise AdaptError(
+                f"{src.name}.xml pulls in {file}, found neither in {src / sub} nor "
+                f"in {jsb_root / shared}"
+            )
         (out / sub).mkdir(exist_ok=True)
         text, expanded = expand_plain_entities(origin.read_text(encoding="utf-8"))
         (out / sub / file).write_text(text, encoding="utf-8")
@@ -223,12 +233,15 @@ def _move_outputs(lines: list[str], out: Path, changes: list[str]) -> list[str]:
     for n, m in enumerate(found):
         directive = out / "output" / f"model-{n}.xml"
         directive.parent.mkdir(exist_ok=True)
-        directive.write_text('<?xml version="1.0" encoding="utf-8"?>\n' + m.group(0).strip()
-                             + "\n", encoding="utf-8")
-        changes.append(f"moved an <output> element of the main file to {directive.name} "
-                       "(an output inside the model makes a farm's instances collide)")
+        directive.write_text(
+            '<?xml version="1.0" encoding="utf-8"?>\n' + m.group(0).strip() + "\n", encoding="utf-8"
+        )
+        changes.append(
+            f"moved an <output> element of the main file to {directive.name} "
+            "(an output inside the model makes a farm's instances collide)"
+        )
     for m in reversed(found):
-        text = text[:m.start()] + text[m.end():]
+        text = text[: m.start()] + text[m.end() :]
     return text.splitlines(keepends=True)
 
 
@@ -240,8 +253,9 @@ def _aileron_inputs(root: Element) -> tuple[str, str]:
     return "fcs/left-aileron-pos-deg", "-fcs/left-aileron-pos-deg"
 
 
-def _adapt_aerodynamics(root: Element, out: Path, lines: list[str],
-                        changes: list[str]) -> list[tuple[int, str]]:
+def _adapt_aerodynamics(
+    root: Element, out: Path, lines: list[str], changes: list[str]
+) -> list[tuple[int, str]]:
     """Every coefficient function scaled by pullup/scale/aero and its calibration factor (in
     the main file's `lines` or the aerodynamics file the main file names, written here); the
     Cm_offset insertion the main file still needs (empty when none or in another file)."""
@@ -253,10 +267,14 @@ def _adapt_aerodynamics(root: Element, out: Path, lines: list[str],
     tree = parse_or_refuse(path, AdaptError) if path else aero
     n = wrap_aero_functions(text, tree)
     used, offset = add_factors(text, tree)
-    changes.append(f"multiplied {n} aerodynamic functions{f' of {path.name}' if path else ''} "
-                   "by pullup/scale/aero")
-    changes.append("added the calibration factors " + ", ".join(used) + " (Systems/"
-                   "calibration.xml; neutral: the model flies as before)")
+    changes.append(
+        f"multiplied {n} aerodynamic functions{f' of {path.name}' if path else ''} "
+        "by pullup/scale/aero"
+    )
+    changes.append(
+        "added the calibration factors " + ", ".join(used) + " (Systems/"
+        "calibration.xml; neutral: the model flies as before)"
+    )
     if path is None:
         return [offset] if offset else []
     if offset:
@@ -272,8 +290,9 @@ def adapt(path: Path, out: Path, servo: ServoConfig) -> list[str]:
     folder, main = model_folder(path)
     out = Path(out)
     if out.name != folder.name:
-        raise AdaptError(f"--out {out} must be a folder named {folder.name!r} (JSBSim loads "
-                         "<name>/<name>.xml)")
+        raise AdaptError(
+            f"--out {out} must be a folder named {folder.name!r} (JSBSim loads <name>/<name>.xml)"
+        )
     root = parse_or_refuse(main, AdaptError)
     mb = root.find("mass_balance")
     if mb is None:
@@ -288,15 +307,32 @@ def adapt(path: Path, out: Path, servo: ServoConfig) -> list[str]:
     for tag in ("emptywt", "ixx", "iyy", "izz"):
         _zero(lines, mb.find(tag))
     anchor = _line_of(lines, r"<flight_control\b|<autopilot\b|<system\b|<aerodynamics\b")
-    inserts = [(anchor, "".join(f'  <system file="{s}"/>  <!-- pullup-jsb aircraft adapt -->\n'
-                                for s in (*HARNESS_SYSTEMS, "elevons"))), *inline_offset]
-    changes.append("added the harness's systems " + ", ".join(f"Systems/{s}.xml" for s in
-                   HARNESS_SYSTEMS) + " and Systems/elevons.xml (logged equivalent elevons, the "
-                   "unit command's degrees, the dead-zone property)")
+    inserts = [
+        (
+            anchor,
+            "".join(
+                f'  <system file="{s}"/>  <!-- pullup-jsb aircraft adapt -->\n'
+                for s in (*HARNESS_SYSTEMS, "elevons")
+            ),
+        ),
+        *inline_offset,
+    ]
+    changes.append(
+        "added the harness's systems "
+        + ", ".join(f"Systems/{s}.xml" for s in HARNESS_SYSTEMS)
+        + " and Systems/elevons.xml (logged equivalent elevons, the "
+        "unit command's degrees, the dead-zone property)"
+    )
     cg = (figures["x"], figures["y"], figures["z"])
     thruster = root.find("propulsion/engine/thruster/location")
-    prop = tuple(si_value(float(thruster.findtext(c) or 0), thruster.get("unit", "IN"),
-                          "length") for c in "xyz") if thruster is not None else cg
+    prop = (
+        tuple(
+            si_value(float(thruster.findtext(c) or 0), thruster.get("unit", "IN"), "length")
+            for c in "xyz"
+        )
+        if thruster is not None
+        else cg
+    )
     ext = root.find("external_reactions")
     block = ADAPT_NOTE + harness_reactions_xml(cg, prop)
     if ext is not None:
@@ -304,26 +340,33 @@ def adapt(path: Path, out: Path, servo: ServoConfig) -> list[str]:
     else:
         at = _line_of(lines, r"<propulsion\b") or anchor
         inserts.append((at, f"  <external_reactions>\n{block}  </external_reactions>\n"))
-    changes.append("added the release fitting's tether force and holding moment at the empty "
-                   f"CG ({', '.join(f'{v:.3f}' for v in cg)} m) and the thrust-scale force of "
-                   "engine 0")
+    changes.append(
+        "added the release fitting's tether force and holding moment at the empty "
+        f"CG ({', '.join(f'{v:.3f}' for v in cg)} m) and the thrust-scale force of "
+        "engine 0"
+    )
     inserts.append((mb.sourceline, points))
-    changes.append(f"mass_balance: the empty mass {figures['mass_kg']:.2f} kg and Ixx, Iyy, Izz "
-                   f"({figures['ixx']:.1f}, {figures['iyy']:.1f}, {figures['izz']:.1f} kg m2) "
-                   "moved into six point masses first in the list (emptywt and Ixx..Izz set to "
-                   "0, Ixz and the other point masses kept)")
+    changes.append(
+        f"mass_balance: the empty mass {figures['mass_kg']:.2f} kg and Ixx, Iyy, Izz "
+        f"({figures['ixx']:.1f}, {figures['iyy']:.1f}, {figures['izz']:.1f} kg m2) "
+        "moved into six point masses first in the list (emptywt and Ixx..Izz set to "
+        "0, Ixz and the other point masses kept)"
+    )
     for at, text in sorted(inserts, key=lambda t: t[0], reverse=True):
         lines.insert(at, text)
     lines = _move_outputs(lines, out, changes)
     (out / main.name).write_text("".join(lines), encoding="utf-8")
     left, right = _aileron_inputs(root)
     (out / "Systems").mkdir(exist_ok=True)
-    elevons = ELEVONS.format(left=left, right=right, travel=fmt(servo.elevon_limit_deg),
-                             deadzone=fmt(servo.deadzone_deg))
+    elevons = ELEVONS.format(
+        left=left, right=right, travel=fmt(servo.elevon_limit_deg), deadzone=fmt(servo.deadzone_deg)
+    )
     (out / "Systems" / "elevons.xml").write_text(elevons, encoding="utf-8")
     copy_harness_files(out, folder.name)
-    changes.append("copied the harness's output directives output/csv.xml and "
-                   f"output/flightgear.xml (as {REFERENCE_AIRCRAFT} ships them)")
+    changes.append(
+        "copied the harness's output directives output/csv.xml and "
+        f"output/flightgear.xml (as {REFERENCE_AIRCRAFT} ships them)"
+    )
     report = check_aircraft(out)
     changes += [f"still to do: {f}" for f in report.findings]
     return changes

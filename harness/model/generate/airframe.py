@@ -55,8 +55,12 @@ Deflections = dict[str, tuple[float, float]]
 def alpha_breakpoints_deg() -> np.ndarray:
     """Alpha breakpoints [deg]: 1 deg in |alpha|<=20, 2 deg to 30, 5 deg to 60, 10 deg beyond."""
     pos = np.concatenate(
-        [np.arange(0, 20, 1.0), np.arange(20, 30, 2.0), np.arange(30, 60, 5.0),
-         np.arange(60, 181, 10.0)]
+        [
+            np.arange(0, 20, 1.0),
+            np.arange(20, 30, 2.0),
+            np.arange(30, 60, 5.0),
+            np.arange(60, 181, 10.0),
+        ]
     )
     return np.unique(np.concatenate([-pos, pos]))
 
@@ -83,14 +87,30 @@ def groups(geo: Geometry) -> list[Group]:
     out = []
     for _, c in geo.controls:
         if c.role == "elevon":
-            out += [Group(f"{c.name}_{side}", f"fcs/{c.name}-{side}-pos-rad",
-                          f"{side} {c.name} alone (+TED)", c, side) for side in ("left", "right")]
+            out += [
+                Group(
+                    f"{c.name}_{side}",
+                    f"fcs/{c.name}-{side}-pos-rad",
+                    f"{side} {c.name} alone (+TED)",
+                    c,
+                    side,
+                )
+                for side in ("left", "right")
+            ]
         elif c.role == "elevator":
-            out.append(Group(c.name, f"fcs/{c.name}-pos-rad", f"{c.name}, both halves (+TED)",
-                             c, "both"))
+            out.append(
+                Group(c.name, f"fcs/{c.name}-pos-rad", f"{c.name}, both halves (+TED)", c, "both")
+            )
         else:
-            out.append(Group(c.name, f"fcs/{c.name}-pos-rad",
-                             f"{c.name}, left trailing edge down and right up", c, "anti"))
+            out.append(
+                Group(
+                    c.name,
+                    f"fcs/{c.name}-pos-rad",
+                    f"{c.name}, left trailing edge down and right up",
+                    c,
+                    "anti",
+                )
+            )
     return out
 
 
@@ -117,6 +137,7 @@ def tripped_airfoil(name: str, xtr: float):
     global _TRIPPED_AIRFOIL_CLASS
     asb = require("aerosandbox")
     if _TRIPPED_AIRFOIL_CLASS is None:
+
         class TrippedAirfoil(asb.Airfoil):
             """asb.Airfoil whose NeuralFoil analysis defaults to forced transition."""
 
@@ -140,10 +161,14 @@ def _control_surfaces(surface: Surface, y0: float, y1: float, defl: Deflections)
     out = []
     for c in surface.controls:
         sym, anti = defl.get(c.name, (0.0, 0.0)) if c.covers(y0) and c.covers(y1) else (0.0, 0.0)
-        out += [asb.ControlSurface(name=f"{c.name}_sym", symmetric=True, hinge_point=c.hinge,
-                                   deflection=sym),
-                asb.ControlSurface(name=f"{c.name}_anti", symmetric=False, hinge_point=c.hinge,
-                                   deflection=anti)]
+        out += [
+            asb.ControlSurface(
+                name=f"{c.name}_sym", symmetric=True, hinge_point=c.hinge, deflection=sym
+            ),
+            asb.ControlSurface(
+                name=f"{c.name}_anti", symmetric=False, hinge_point=c.hinge, deflection=anti
+            ),
+        ]
     return out
 
 
@@ -174,8 +199,9 @@ def build_surface(geo: Geometry, s: Surface, defl: Deflections | None = None):
         if s.vertical:
             xs.append(asb.WingXSec(xyz_le=[x, 0, s.z_m + y], chord=chord, airfoil=af))
         else:
-            xs.append(asb.WingXSec(xyz_le=[x, y, z], chord=chord, twist=s.incidence_deg,
-                                   airfoil=af))
+            xs.append(
+                asb.WingXSec(xyz_le=[x, y, z], chord=chord, twist=s.incidence_deg, airfoil=af)
+            )
     if s.controls:
         for i in range(len(ys) - 1):
             xs[i].control_surfaces = _control_surfaces(s, ys[i], ys[i + 1], defl or {})
@@ -192,24 +218,35 @@ def section(s: Surface, y: float) -> tuple[float, float, float, float]:
 def build_fuselage(geo: Geometry):
     """Fuselage body of revolution (AeroSandbox Fuselage)."""
     asb = require("aerosandbox")
-    return asb.Fuselage(name="fuselage", xsecs=[
-        asb.FuselageXSec(xyz_c=[x, 0, 0], radius=r) for x, r in geo.fuselage.stations
-    ])
+    return asb.Fuselage(
+        name="fuselage",
+        xsecs=[asb.FuselageXSec(xyz_c=[x, 0, 0], radius=r) for x, r in geo.fuselage.stations],
+    )
 
 
 def _airplane(geo: Geometry, wings: list):
     """AeroSandbox Airplane holding all components and the reference values."""
     asb = require("aerosandbox")
-    return asb.Airplane(name=geo.name, xyz_ref=[0, 0, 0], wings=wings,
-                        fuselages=[build_fuselage(geo)], s_ref=geo.s_ref, c_ref=geo.c_ref,
-                        b_ref=geo.b_ref)
+    return asb.Airplane(
+        name=geo.name,
+        xyz_ref=[0, 0, 0],
+        wings=wings,
+        fuselages=[build_fuselage(geo)],
+        s_ref=geo.s_ref,
+        c_ref=geo.c_ref,
+        b_ref=geo.b_ref,
+    )
 
 
 def _op(alpha_deg: np.ndarray, beta_deg: float, speed: float):
     """Sea-level operating point, vectorised in alpha."""
     asb = require("aerosandbox")
-    return asb.OperatingPoint(atmosphere=asb.Atmosphere(altitude=0.0), velocity=speed,
-                              alpha=np.asarray(alpha_deg, dtype=float), beta=beta_deg)
+    return asb.OperatingPoint(
+        atmosphere=asb.Atmosphere(altitude=0.0),
+        velocity=speed,
+        alpha=np.asarray(alpha_deg, dtype=float),
+        beta=beta_deg,
+    )
 
 
 def _wing_forces(plane, wing, op) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -220,7 +257,8 @@ def _wing_forces(plane, wing, op) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """
     asb = require("aerosandbox")
     res = asb.AeroBuildup(plane, op, xyz_ref=[0, 0, 0]).wing_aerodynamics(
-        wing, include_induced_drag=False)
+        wing, include_induced_drag=False
+    )
     n = np.size(op.alpha)
     f = np.array([np.broadcast_to(c, (n,)) for c in res.F_g], dtype=float)
     m = np.array([np.broadcast_to(c, (n,)) for c in res.M_g], dtype=float)
@@ -228,8 +266,10 @@ def _wing_forces(plane, wing, op) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     lift, side = -np.asarray(fw[2]), np.asarray(fw[1])
     q = op.dynamic_pressure()
     d_ind = (lift**2 + side**2) / (q * np.pi * res.span_effective**2 * res.oswalds_efficiency)
-    f += np.array(op.convert_axes(-d_ind, 0 * d_ind, 0 * d_ind, from_axes="wind",
-                                  to_axes="geometry"), dtype=float)
+    f += np.array(
+        op.convert_axes(-d_ind, 0 * d_ind, 0 * d_ind, from_axes="wind", to_axes="geometry"),
+        dtype=float,
+    )
     return f, m, lift
 
 
@@ -237,7 +277,8 @@ def _fuselage_forces(plane, op) -> tuple[np.ndarray, np.ndarray]:
     """Geometry-axes force [N] and moment about the nose [N m] of the fuselage."""
     asb = require("aerosandbox")
     res = asb.AeroBuildup(plane, op, xyz_ref=[0, 0, 0]).fuselage_aerodynamics(
-        plane.fuselages[0], include_induced_drag=False)
+        plane.fuselages[0], include_induced_drag=False
+    )
     n = np.size(op.alpha)
     f = np.array([np.broadcast_to(c, (n,)) for c in res.F_g], dtype=float)
     m = np.array([np.broadcast_to(c, (n,)) for c in res.M_g], dtype=float)
@@ -268,8 +309,14 @@ class Buildup:
     qbar: float
 
 
-def buildup(geo: Geometry, alpha_deg: np.ndarray, beta_deg: float, speed: float, kappa: float,
-            defl: Deflections | None = None) -> Buildup:
+def buildup(
+    geo: Geometry,
+    alpha_deg: np.ndarray,
+    beta_deg: float,
+    speed: float,
+    kappa: float,
+    defl: Deflections | None = None,
+) -> Buildup:
     """Component buildup, the downwash receiver at alpha - eps(alpha) [deg]; forces at `speed`
     [m/s]; control deflections `defl`."""
     alpha_deg = np.asarray(alpha_deg, dtype=float)
@@ -287,8 +334,9 @@ def buildup(geo: Geometry, alpha_deg: np.ndarray, beta_deg: float, speed: float,
     for s, wing in zip(geo.surfaces, wings, strict=True):
         if s.name not in forces:
             behind = pair is not None and s is pair[1]
-            forces[s.name] = _wing_forces(plane, wing, _op(alpha_deg - eps, beta_deg, speed)
-                                          if behind else op)
+            forces[s.name] = _wing_forces(
+                plane, wing, _op(alpha_deg - eps, beta_deg, speed) if behind else op
+            )
         if not s.vertical:
             cl[s.name] = forces[s.name][2] / (q * s.area_m2)
     f_b, m_b = _fuselage_forces(plane, op)
@@ -298,8 +346,13 @@ def buildup(geo: Geometry, alpha_deg: np.ndarray, beta_deg: float, speed: float,
     return Buildup(force=force + f_b, moment=moment + m_b, eps_deg=eps, cl=cl, qbar=float(q))
 
 
-def coefficients(geo: Geometry, bu: Buildup, alpha_deg: np.ndarray, beta_deg: float,
-                 xyz_cg: tuple[float, float, float]) -> dict[str, np.ndarray]:
+def coefficients(
+    geo: Geometry,
+    bu: Buildup,
+    alpha_deg: np.ndarray,
+    beta_deg: float,
+    xyz_cg: tuple[float, float, float],
+) -> dict[str, np.ndarray]:
     """JSBSim coefficients: CD, CY, CL in wind axes (Tw2b), Cl, Cm, Cn body axes about the CG."""
     r = np.asarray(xyz_cg, dtype=float).reshape(3, 1)
     m_cg = bu.moment - np.cross(np.broadcast_to(r, bu.force.shape), bu.force, axis=0)
@@ -313,14 +366,24 @@ def coefficients(geo: Geometry, bu: Buildup, alpha_deg: np.ndarray, beta_deg: fl
     fw_z = -sa * fb[0] + ca * fb[2]
     qs = bu.qbar * geo.s_ref
     return {
-        "CD": -fw_x / qs, "CY": fw_y / qs, "CL": -fw_z / qs,
-        "Cl": mb[0] / (qs * geo.b_ref), "Cm": mb[1] / (qs * geo.c_ref),
+        "CD": -fw_x / qs,
+        "CY": fw_y / qs,
+        "CL": -fw_z / qs,
+        "Cl": mb[0] / (qs * geo.b_ref),
+        "Cm": mb[1] / (qs * geo.c_ref),
         "Cn": mb[2] / (qs * geo.b_ref),
     }
 
 
-def _coeffs(geo: Geometry, alpha: np.ndarray, beta: float, speed: float, kappa: float,
-            cg: tuple, defl: Deflections | None = None) -> dict[str, np.ndarray]:
+def _coeffs(
+    geo: Geometry,
+    alpha: np.ndarray,
+    beta: float,
+    speed: float,
+    kappa: float,
+    cg: tuple,
+    defl: Deflections | None = None,
+) -> dict[str, np.ndarray]:
     """`coefficients` of a fresh buildup."""
     return coefficients(geo, buildup(geo, alpha, beta, speed, kappa, defl), alpha, beta, cg)
 
@@ -328,8 +391,9 @@ def _coeffs(geo: Geometry, alpha: np.ndarray, beta: float, speed: float, kappa: 
 # -- AVL (optvl) vortex-lattice model: downwash calibration, damping, neutral point ------------
 
 
-def _avl_section(x: float, y: float, z: float, chord: float, inc: float,
-                 controls: list[tuple[str, float]] = ()) -> str:
+def _avl_section(
+    x: float, y: float, z: float, chord: float, inc: float, controls: list[tuple[str, float]] = ()
+) -> str:
     """One AVL SECTION block [m, deg]; a CONTROL line (gain 1, +TED) per (name, hinge)."""
     out = f"SECTION\n{x:.6f} {y:.6f} {z:.6f} {chord:.6f} {inc:.6f}\n"
     for name, hinge in controls:
@@ -366,8 +430,11 @@ def _avl_surface(s: Surface) -> str:
     if s.vertical:
         x0, _, _, c0 = section(s, 0.0)
         x1, _, _, c1 = section(s, s.span_m)
-        return (head + _avl_section(x0, 0, s.z_m, c0, s.incidence_deg)
-                + _avl_section(x1, 0, s.z_m + s.span_m, c1, s.incidence_deg))
+        return (
+            head
+            + _avl_section(x0, 0, s.z_m, c0, s.incidence_deg)
+            + _avl_section(x1, 0, s.z_m + s.span_m, c1, s.incidence_deg)
+        )
     body = "".join(_avl_section(*section(s, y), s.incidence_deg) for y in s.stations_m())
     return head + "YDUPLICATE\n0.0\n" + body
 
@@ -382,8 +449,10 @@ def avl_names(s: Surface) -> list[str]:
 
 def avl_geometry(geo: Geometry, x_ref: float, only: tuple[str, ...] | None = None) -> str:
     """AVL input text: thin flat-plate lifting surfaces (camber is irrelevant for derivatives)."""
-    txt = (f"{geo.name}\n0.0\n0 0 0.0\n{geo.s_ref:.6f} {geo.c_ref:.6f} {geo.b_ref:.6f}\n"
-           f"{x_ref:.6f} 0.0 0.0\n0.0\n")
+    txt = (
+        f"{geo.name}\n0.0\n0 0 0.0\n{geo.s_ref:.6f} {geo.c_ref:.6f} {geo.b_ref:.6f}\n"
+        f"{x_ref:.6f} 0.0 0.0\n0.0\n"
+    )
     return txt + "".join(_avl_surface(s) for s in geo.surfaces if only is None or s.name in only)
 
 
@@ -442,11 +511,20 @@ def avl_derivatives(geo: Geometry, x_ref: float, alpha_deg: float) -> dict[str, 
     sd, cd = s.get_stab_derivs(), s.get_control_stab_derivs()
     deg = 180.0 / math.pi
     out = {
-        "CL_q": sd["dCL/dq'"], "Cm_q": sd["dCm/dq'"], "CD_q": sd["dCD/dq'"],
-        "CY_p": sd["dCY/dp'"], "Cl_p": sd["dCl'/dp'"], "Cn_p": sd["dCn'/dp'"],
-        "CY_r": sd["dCY/dr'"], "Cl_r": sd["dCl'/dr'"], "Cn_r": sd["dCn'/dr'"],
-        "CL_alpha": sd["dCL/dalpha"], "Cm_alpha": sd["dCm/dalpha"],
-        "CY_beta": sd["dCY/dbeta"], "Cl_beta": sd["dCl'/dbeta"], "Cn_beta": sd["dCn'/dbeta"],
+        "CL_q": sd["dCL/dq'"],
+        "Cm_q": sd["dCm/dq'"],
+        "CD_q": sd["dCD/dq'"],
+        "CY_p": sd["dCY/dp'"],
+        "Cl_p": sd["dCl'/dp'"],
+        "Cn_p": sd["dCn'/dp'"],
+        "CY_r": sd["dCY/dr'"],
+        "Cl_r": sd["dCl'/dr'"],
+        "Cn_r": sd["dCn'/dr'"],
+        "CL_alpha": sd["dCL/dalpha"],
+        "Cm_alpha": sd["dCm/dalpha"],
+        "CY_beta": sd["dCY/dbeta"],
+        "Cl_beta": sd["dCl'/dbeta"],
+        "Cn_beta": sd["dCn'/dbeta"],
         "x_np_m": sd["neutral point"],
     }
     for _, c in geo.controls:
@@ -479,8 +557,9 @@ def static_margin(alpha_deg: np.ndarray, cl: np.ndarray, cm: np.ndarray) -> floa
     return float(-np.polyfit(np.asarray(cl)[m], np.asarray(cm)[m], 1)[0])
 
 
-def neutral_point_m(geo: Geometry, kappa: float, speed: float, z_ref: float,
-                    margin: float = 0.0) -> float:
+def neutral_point_m(
+    geo: Geometry, kappa: float, speed: float, z_ref: float, margin: float = 0.0
+) -> float:
     """x [m] of the moment reference (at height z_ref) whose static margin is `margin` [-].
 
     margin = 0 gives the stick-fixed neutral point. Cm about (x, 0, z_ref) is affine in x (the
@@ -498,8 +577,14 @@ def neutral_point_m(geo: Geometry, kappa: float, speed: float, z_ref: float,
     return float((-margin - s0) / (s1 - s0))
 
 
-def _trim_residual(geo: Geometry, x: np.ndarray, speed: float, kappa: float,
-                   cg: tuple[float, float, float], cl_req: float) -> np.ndarray:
+def _trim_residual(
+    geo: Geometry,
+    x: np.ndarray,
+    speed: float,
+    kappa: float,
+    cg: tuple[float, float, float],
+    cl_req: float,
+) -> np.ndarray:
     """Residual (CL - CL_req, Cm) at x = (alpha [deg], symmetric pitch control [deg]).
 
     `speed` [m/s] only sets the Reynolds number of the coefficients (pass the table speed to
@@ -510,8 +595,9 @@ def _trim_residual(geo: Geometry, x: np.ndarray, speed: float, kappa: float,
     return np.array([c["CL"][0] - cl_req, c["Cm"][0]])
 
 
-def trim_level(geo: Geometry, speed: float, kappa: float,
-               cg: tuple[float, float, float]) -> dict[str, float]:
+def trim_level(
+    geo: Geometry, speed: float, kappa: float, cg: tuple[float, float, float]
+) -> dict[str, float]:
     """Level 1-g trim with thrust along body x (T = D): alpha [deg], pitch control [deg], drag [N].
 
     Dynamic pressure at `speed`, coefficients at the Reynolds number of the table speed (the
@@ -534,14 +620,21 @@ def trim_level(geo: Geometry, speed: float, kappa: float,
             break
     a = np.array([x[0]])
     chk = _coeffs(geo, a, 0.0, re_speed, kappa, cg, pitch_deflections(geo, float(x[1])))
-    return {"speed_m_s": speed, "CL": float(chk["CL"][0]), "CL_required": cl_req,
-            "alpha_deg": float(x[0]), "elevon_deg": float(x[1]),
-            "Cm_residual": float(chk["Cm"][0]), "CD": float(chk["CD"][0]),
-            "drag_N": float(chk["CD"][0] * q * geo.s_ref)}
+    return {
+        "speed_m_s": speed,
+        "CL": float(chk["CL"][0]),
+        "CL_required": cl_req,
+        "alpha_deg": float(x[0]),
+        "elevon_deg": float(x[1]),
+        "Cm_residual": float(chk["Cm"][0]),
+        "CD": float(chk["CD"][0]),
+        "drag_N": float(chk["CD"][0] * q * geo.s_ref),
+    }
 
 
-def trimmed_cl_max(geo: Geometry, speed: float, kappa: float,
-                   cg: tuple[float, float, float]) -> dict[str, float]:
+def trimmed_cl_max(
+    geo: Geometry, speed: float, kappa: float, cg: tuple[float, float, float]
+) -> dict[str, float]:
     """Maximum trimmed (Cm = 0) lift coefficient at `speed` [m/s] and its alpha/pitch control
     [deg]."""
     alpha = np.arange(4.0, 22.0001, 0.25)
@@ -551,8 +644,12 @@ def trimmed_cl_max(geo: Geometry, speed: float, kappa: float,
     d_trim = np.clip(-c0["Cm"] / dcm, -30.0, 30.0)
     cl = c0["CL"] + dcl * d_trim
     i = int(np.argmax(cl))
-    return {"CL_max_trimmed": float(cl[i]), "alpha_deg": float(alpha[i]),
-            "elevon_deg": float(d_trim[i]), "CL_max_untrimmed": float(np.max(c0["CL"]))}
+    return {
+        "CL_max_trimmed": float(cl[i]),
+        "alpha_deg": float(alpha[i]),
+        "elevon_deg": float(d_trim[i]),
+        "CL_max_untrimmed": float(np.max(c0["CL"])),
+    }
 
 
 def stall_speed(geo: Geometry, kappa: float, cg: tuple[float, float, float]) -> dict[str, float]:
@@ -578,8 +675,9 @@ class Component:
     izz: float = 0.0
 
 
-def component(geo: Geometry, item: MassItem, mass: float | None = None,
-              x: float | None = None) -> Component:
+def component(
+    geo: Geometry, item: MassItem, mass: float | None = None, x: float | None = None
+) -> Component:
     """A mass item's component: its own inertia by kind (thin tube about x, plate in the x-y
     plane of its surface, rod along z, two-blade propeller along y averaged over a turn, solid
     box); `mass` and `x` override the item's (remainder and balance items)."""
@@ -588,23 +686,52 @@ def component(geo: Geometry, item: MassItem, mass: float | None = None,
     size = item.size_m
     if item.kind == "tube":
         length, r = size
-        return Component(item.name, m, x, item.z_m, m * r**2, m * (r**2 / 2 + length**2 / 12),
-                         m * (r**2 / 2 + length**2 / 12))
+        return Component(
+            item.name,
+            m,
+            x,
+            item.z_m,
+            m * r**2,
+            m * (r**2 / 2 + length**2 / 12),
+            m * (r**2 / 2 + length**2 / 12),
+        )
     if item.kind == "plate":
         s = geo.surface(item.surface)
         span, chord = s.span_m, s.mean_chord_m
-        return Component(item.name, m, s.x_le_m + item.chord_fraction * chord, s.z_m,
-                         m * span**2 / 12, m * chord**2 / 12, m * (span**2 + chord**2) / 12)
+        return Component(
+            item.name,
+            m,
+            s.x_le_m + item.chord_fraction * chord,
+            s.z_m,
+            m * span**2 / 12,
+            m * chord**2 / 12,
+            m * (span**2 + chord**2) / 12,
+        )
     if item.kind == "rod_z":
-        return Component(item.name, m, x, item.z_m, m * size[0] ** 2 / 12, m * size[0] ** 2 / 12,
-                         0.0)
+        return Component(
+            item.name, m, x, item.z_m, m * size[0] ** 2 / 12, m * size[0] ** 2 / 12, 0.0
+        )
     if item.kind == "propeller":
-        return Component(item.name, m, x, item.z_m, m * size[0] ** 2 / 12,
-                         m * size[0] ** 2 / 24, m * size[0] ** 2 / 24)
+        return Component(
+            item.name,
+            m,
+            x,
+            item.z_m,
+            m * size[0] ** 2 / 12,
+            m * size[0] ** 2 / 24,
+            m * size[0] ** 2 / 24,
+        )
     if item.kind == "box":
         a, b, c = size
-        return Component(item.name, m, x, item.z_m, m * (b**2 + c**2) / 12,
-                         m * (a**2 + c**2) / 12, m * (a**2 + b**2) / 12)
+        return Component(
+            item.name,
+            m,
+            x,
+            item.z_m,
+            m * (b**2 + c**2) / 12,
+            m * (a**2 + c**2) / 12,
+            m * (a**2 + b**2) / 12,
+        )
     return Component(item.name, m, x, item.z_m)
 
 
@@ -644,8 +771,11 @@ def point_mass_offsets(mass: float, ixx: float, iyy: float, izz: float) -> tuple
     Ixx = m(b^2+c^2)/3, Iyy = m(a^2+c^2)/3, Izz = m(a^2+b^2)/3, hence a^2 = 3/(2m)(Iyy+Izz-Ixx).
     """
     k = 3.0 / (2.0 * mass)
-    return (math.sqrt(k * (iyy + izz - ixx)), math.sqrt(k * (ixx + izz - iyy)),
-            math.sqrt(k * (ixx + iyy - izz)))
+    return (
+        math.sqrt(k * (iyy + izz - ixx)),
+        math.sqrt(k * (ixx + izz - iyy)),
+        math.sqrt(k * (ixx + iyy - izz)),
+    )
 
 
 # -- design and tables -------------------------------------------------------------------------
@@ -673,7 +803,8 @@ def _check_balance(geo: Geometry, comps: list[Component]) -> None:
     if not 0.0 <= x <= geo.fuselage.length_m:
         raise GeometryError(
             f"aircraft.static_margin = {geo.static_margin:g} is unreachable: it needs mass item "
-            f"{bal.name!r} at x = {x:.3f} m, outside the fuselage (0..{geo.fuselage.length_m:g} m)")
+            f"{bal.name!r} at x = {x:.3f} m, outside the fuselage (0..{geo.fuselage.length_m:g} m)"
+        )
 
 
 def design(geo: Geometry) -> Design:
@@ -683,8 +814,11 @@ def design(geo: Geometry) -> Design:
     squares over SM_FIT_ALPHA_DEG, at the table speed's Reynolds number. z_cg does not depend on
     the balance item's x, so it is known before the CG x is solved.
     """
-    dw = (avl_downwash_kappa(geo, DOWNWASH_X_REF_M) if geo.downwash
-          else {"kappa_rad": 0.0, "deps_dalpha": 0.0})
+    dw = (
+        avl_downwash_kappa(geo, DOWNWASH_X_REF_M)
+        if geo.downwash
+        else {"kappa_rad": 0.0, "deps_dalpha": 0.0}
+    )
     kappa = dw["kappa_rad"]
     z_cg = inertia(mass_components(geo, 0.0))["z_cg_m"]
     x_np = neutral_point_m(geo, kappa, geo.table_speed_mps, z_cg)
@@ -694,9 +828,17 @@ def design(geo: Geometry) -> Design:
     mp = inertia(comps)
     cg = (mp["x_cg_m"], 0.0, mp["z_cg_m"])
     avl = avl_derivatives(geo, cg[0], 2.0)
-    return Design(kappa=kappa, deps_dalpha=dw["deps_dalpha"], x_np_m=x_np, cg=cg, avl=avl,
-                  trim=trim_level(geo, geo.trim_speed_mps, kappa, cg),
-                  stall=stall_speed(geo, kappa, cg), mass=mp, components=comps)
+    return Design(
+        kappa=kappa,
+        deps_dalpha=dw["deps_dalpha"],
+        x_np_m=x_np,
+        cg=cg,
+        avl=avl,
+        trim=trim_level(geo, geo.trim_speed_mps, kappa, cg),
+        stall=stall_speed(geo, kappa, cg),
+        mass=mp,
+        components=comps,
+    )
 
 
 @dataclass
@@ -711,8 +853,9 @@ class Tables:
     damping: dict[str, np.ndarray]
 
 
-def static_table(geo: Geometry, alpha: np.ndarray, kappa: float,
-                 cg: tuple) -> dict[str, np.ndarray]:
+def static_table(
+    geo: Geometry, alpha: np.ndarray, kappa: float, cg: tuple
+) -> dict[str, np.ndarray]:
     """Clean-configuration coefficients (beta = 0, controls 0) plus downwash diagnostics."""
     bu = buildup(geo, alpha, 0.0, geo.table_speed_mps, kappa)
     out = coefficients(geo, bu, alpha, 0.0, cg)
@@ -722,8 +865,7 @@ def static_table(geo: Geometry, alpha: np.ndarray, kappa: float,
     return out
 
 
-def beta_table(geo: Geometry, alpha: np.ndarray, kappa: float,
-               cg: tuple) -> dict[str, np.ndarray]:
+def beta_table(geo: Geometry, alpha: np.ndarray, kappa: float, cg: tuple) -> dict[str, np.ndarray]:
     """Sideslip derivatives CY_beta, Cl_beta, Cn_beta [1/rad] by central difference in beta."""
     h, v = BETA_STEP_DEG, geo.table_speed_mps
     cp = _coeffs(geo, alpha, h, v, kappa, cg)
@@ -731,8 +873,9 @@ def beta_table(geo: Geometry, alpha: np.ndarray, kappa: float,
     return {f"{k}_beta": (cp[k] - cm[k]) / (2 * math.radians(h)) for k in ("CY", "Cl", "Cn")}
 
 
-def group_tables(geo: Geometry, g: Group, alpha: np.ndarray, kappa: float, cg: tuple,
-                 base: dict[str, np.ndarray]) -> dict[float, dict[str, np.ndarray]]:
+def group_tables(
+    geo: Geometry, g: Group, alpha: np.ndarray, kappa: float, cg: tuple, base: dict[str, np.ndarray]
+) -> dict[float, dict[str, np.ndarray]]:
     """Increments of the six coefficients due to one control group at each breakpoint [deg].
 
     Left half alone: CL, CD, Cm are half the increment of a symmetric (both-halves) deflection
@@ -787,5 +930,10 @@ def make_tables(geo: Geometry, des: Design) -> Tables:
             controls[g.name] = mirror(controls[f"{g.control.name}_left"])
         else:
             controls[g.name] = group_tables(geo, g, alpha, kappa, cg, base)
-    return Tables(alpha=alpha, static=base, beta=beta_table(geo, alpha, kappa, cg),
-                  controls=controls, damping=damping_table(alpha, des.avl))
+    return Tables(
+        alpha=alpha,
+        static=base,
+        beta=beta_table(geo, alpha, kappa, cg),
+        controls=controls,
+        damping=damping_table(alpha, des.avl),
+    )

@@ -43,8 +43,9 @@ class Generated:
     files: list[Path]
 
 
-def generate_airframe(geo: Geometry, tables_dir: Path, folder: Path,
-                      generated_by: str) -> Generated:
+def generate_airframe(
+    geo: Geometry, tables_dir: Path, folder: Path, generated_by: str
+) -> Generated:
     """Airframe tables (CSV, geometry.json, README) under `tables_dir`, aerodynamics.xml in the
     aircraft `folder`; `generated_by` names the generator in the files."""
     propulsion.check_database(geo)  # fail on a bad propeller or motor before the long part
@@ -53,13 +54,15 @@ def generate_airframe(geo: Geometry, tables_dir: Path, folder: Path,
     files = writers.write_csvs(geo, tables_dir, tab)
     files.append(writers.write(tables_dir / "geometry.json", writers.geometry_json(geo, des, tab)))
     files.append(writers.write(tables_dir / "README.md", writers.tables_readme(geo, generated_by)))
-    files.append(writers.write(folder / "aerodynamics.xml",
-                               writers.aerodynamics_xml(geo, tab, generated_by)))
+    files.append(
+        writers.write(folder / "aerodynamics.xml", writers.aerodynamics_xml(geo, tab, generated_by))
+    )
     return Generated(design=des, tables=tab, files=files)
 
 
-def generate_propulsion(geo: Geometry, tables_dir: Path, folder: Path,
-                        generated_by: str) -> list[Path]:
+def generate_propulsion(
+    geo: Geometry, tables_dir: Path, folder: Path, generated_by: str
+) -> list[Path]:
     """propeller.csv and propeller.png under `tables_dir`, the propeller and motor files in the
     aircraft folder's Engines/."""
     table, params = propulsion.build_table(geo.propeller)
@@ -68,11 +71,17 @@ def generate_propulsion(geo: Geometry, tables_dir: Path, folder: Path,
     propulsion.write_png(png, table, geo.propeller)
     files.append(png)
     engines = folder / "Engines"
-    files.append(writers.write(engines / f"{geo.propeller.jsbsim_name}.xml",
-                               propulsion.propeller_xml(geo.propeller, table, params,
-                                                        generated_by)))
-    files.append(writers.write(engines / f"{geo.motor.jsbsim_name}.xml",
-                               propulsion.motor_xml(geo.motor, generated_by)))
+    files.append(
+        writers.write(
+            engines / f"{geo.propeller.jsbsim_name}.xml",
+            propulsion.propeller_xml(geo.propeller, table, params, generated_by),
+        )
+    )
+    files.append(
+        writers.write(
+            engines / f"{geo.motor.jsbsim_name}.xml", propulsion.motor_xml(geo.motor, generated_by)
+        )
+    )
     return files
 
 
@@ -159,21 +168,30 @@ def _contacts(geo: Geometry) -> str:
     """Nose, wing tips (of the span surface) and tail contacts, below the fuselage axis."""
     r, wing = geo.fuselage.radius_m, geo.surface(geo.span_surface)
     x_tip, y_tip, z_tip, c_tip = wing.section(wing.half_span_m)
-    pts = (("NOSE", 0.0, 0.0, -r), ("LEFT_TIP", x_tip + c_tip / 2, -y_tip, z_tip),
-           ("RIGHT_TIP", x_tip + c_tip / 2, y_tip, z_tip),
-           ("TAIL", geo.fuselage.length_m, 0.0, -r))
+    pts = (
+        ("NOSE", 0.0, 0.0, -r),
+        ("LEFT_TIP", x_tip + c_tip / 2, -y_tip, z_tip),
+        ("RIGHT_TIP", x_tip + c_tip / 2, y_tip, z_tip),
+        ("TAIL", geo.fuselage.length_m, 0.0, -r),
+    )
     return "".join(CONTACT.format(name=n, loc=location(None, x, y, z)) for n, x, y, z in pts)
 
 
 def main_xml(geo: Geometry, des: airframe.Design, date: str) -> str:
     """The main aircraft file of a generated aircraft."""
     return MAIN.format(
-        name=geo.name, source=Path(geo.source).name or "its geometry file", date=date,
-        title=geo.title, metrics=writers.metrics_xml(geo, des.cg),
-        mass=writers.mass_balance_xml(des.mass), contacts=_contacts(geo),
+        name=geo.name,
+        source=Path(geo.source).name or "its geometry file",
+        date=date,
+        title=geo.title,
+        metrics=writers.metrics_xml(geo, des.cg),
+        mass=writers.mass_balance_xml(des.mass),
+        contacts=_contacts(geo),
         external=_external_reactions(geo),
-        prop_loc=location(None, geo.propeller.x_m, 0, 0), motor=geo.motor.jsbsim_name,
-        prop=geo.propeller.jsbsim_name)
+        prop_loc=location(None, geo.propeller.x_m, 0, 0),
+        motor=geo.motor.jsbsim_name,
+        prop=geo.propeller.jsbsim_name,
+    )
 
 
 def copy_harness_files(folder: Path, name: str) -> list[Path]:
@@ -188,8 +206,9 @@ def copy_harness_files(folder: Path, name: str) -> list[Path]:
         out.append(dst)
     for directive in OUTPUT_DIRECTIVES:
         text = (ref / "output" / directive).read_text("utf-8")
-        out.append(writers.write(folder / "output" / directive,
-                                 text.replace(REFERENCE_AIRCRAFT, name)))
+        out.append(
+            writers.write(folder / "output" / directive, text.replace(REFERENCE_AIRCRAFT, name))
+        )
     return out
 
 
@@ -230,12 +249,19 @@ def readme(geo: Geometry, gen: Generated, source: str) -> str:
     pair = geo.downwash
     downwash = f", the {pair[1].title} in the {pair[0].title}'s downwash" if pair else ""
     return README.format(
-        name=geo.name, title=geo.title, source=source, downwash=downwash,
+        name=geo.name,
+        title=geo.title,
+        source=source,
+        downwash=downwash,
         stall=des.stall["stall_speed_m_s"],
         sm=100 * airframe.static_margin(gen.tables.alpha, st["CL"], st["Cm"]),
-        v_trim=geo.trim_speed_mps, alpha=des.trim["alpha_deg"], elev=des.trim["elevon_deg"],
-        mass=des.mass["mass_kg"], x_cg=des.cg[0],
-        geometry=Path(geo.source).read_text("utf-8") if geo.source else "")
+        v_trim=geo.trim_speed_mps,
+        alpha=des.trim["alpha_deg"],
+        elev=des.trim["elevon_deg"],
+        mass=des.mass["mass_kg"],
+        x_cg=des.cg[0],
+        geometry=Path(geo.source).read_text("utf-8") if geo.source else "",
+    )
 
 
 def new_aircraft(geo: Geometry, folder: Path, date: str) -> Generated:
@@ -281,17 +307,22 @@ def study_speeds(stall_mps: float, trim_mps: float, stage4_ratio: float) -> Stud
     """The speed keys from a measured stall speed and a trimmed cruise speed [m/s] (rounded to
     0.1 m/s): K(V) clamped at the stall, stage 4 at `stage4_ratio` times the stall (the paper's
     `stage4_over_stall`), cruise at the trim speed."""
+
     def r(v: float) -> float:
         return math.floor(v * 10 + 0.5) / 10
 
-    return StudySpeeds(ias_min_mps=r(stall_mps), cruise_ias_mps=r(stall_mps * stage4_ratio),
-                       ias_cmd_mps=r(trim_mps))
+    return StudySpeeds(
+        ias_min_mps=r(stall_mps),
+        cruise_ias_mps=r(stall_mps * stage4_ratio),
+        ias_cmd_mps=r(trim_mps),
+    )
 
 
 def starter_study(aircraft: str, speeds: StudySpeeds, note: str) -> str:
     """The starter study of a new aircraft: an overlay of the shipped paper study (its
     `extends`) naming the aircraft (`aircraft`: its folder relative to the study file) and
     setting the three speed keys of the aircraft; every other key is the paper's."""
+
     def num(value: float) -> str:
         return fmt(value) if value % 1 else f"{value:.1f}"
 
@@ -320,8 +351,9 @@ class NewAircraft:
     study_text: str
 
 
-def measure(folder: Path, name: str, dt_s: float, limit_deg: float,
-            speeds: tuple[float, ...]) -> AircraftInfo:
+def measure(
+    folder: Path, name: str, dt_s: float, limit_deg: float, speeds: tuple[float, ...]
+) -> AircraftInfo:
     """`aircraft info` of aircraft `name` in a folder of any name (the staging folder of
     `aircraft new`): JSBSim loads <name>/<name>.xml, so the folder is copied under that name
     into a temporary folder."""
@@ -331,25 +363,29 @@ def measure(folder: Path, name: str, dt_s: float, limit_deg: float,
         return aircraft_info(copy, dt_s, limit_deg, speeds)
 
 
-def build_aircraft(geo: Geometry, folder: Path, paper: Study, date: str,
-                   aircraft: str) -> NewAircraft:
+def build_aircraft(
+    geo: Geometry, folder: Path, paper: Study, date: str, aircraft: str
+) -> NewAircraft:
     """Generate the folder, measure stall and trim on its JSBSim model (at the `paper` study's
     time step and surface limit), and derive the starter study naming the aircraft as
     `aircraft` (its folder relative to where the study is written)."""
     airframe.check_airfoils(geo)
     gen = new_aircraft(geo, folder, date)
     v_trim = geo.trim_speed_mps
-    info = measure(folder, geo.name, paper.simulation.dt_s, paper.servo.elevon_limit_deg,
-                   (v_trim,))
+    info = measure(folder, geo.name, paper.simulation.dt_s, paper.servo.elevon_limit_deg, (v_trim,))
     row = info.trim[0]
     if math.isnan(row.alpha_deg):
-        raise GeometryError(f"aircraft.trim_speed_mps = {v_trim:g} does not trim in level flight "
-                            "on the generated model (elevator travel or full throttle reached)")
+        raise GeometryError(
+            f"aircraft.trim_speed_mps = {v_trim:g} does not trim in level flight "
+            "on the generated model (elevator travel or full throttle reached)"
+        )
     ratio = stage4_over_stall(paper)
     speeds = study_speeds(info.stall_speed_mps, v_trim, ratio)
-    note = (f"K(V) clamped at its measured 1-g stall speed {info.stall_speed_mps:.2f} m/s, stage "
-            f"4 at {ratio:.4g} x stall, cruise at its level trim speed (pullup-jsb "
-            "aircraft new); every other key as data/studies/paper.toml.")
+    note = (
+        f"K(V) clamped at its measured 1-g stall speed {info.stall_speed_mps:.2f} m/s, stage "
+        f"4 at {ratio:.4g} x stall, cruise at its level trim speed (pullup-jsb "
+        "aircraft new); every other key as data/studies/paper.toml."
+    )
     return NewAircraft(gen, info, speeds, starter_study(aircraft, speeds, note))
 
 
@@ -364,8 +400,10 @@ def check_out_name(geo: Geometry, out: Path) -> None:
     """GeometryError unless the output folder is named after the aircraft (JSBSim finds
     <name>/<name>.xml)."""
     if Path(out).name != geo.name:
-        raise GeometryError(f"--out {out} must be a folder named after aircraft.name = "
-                            f"{geo.name!r} (JSBSim loads <name>/<name>.xml)")
+        raise GeometryError(
+            f"--out {out} must be a folder named after aircraft.name = "
+            f"{geo.name!r} (JSBSim loads <name>/<name>.xml)"
+        )
 
 
 def check_study_out(path: Path, force: bool) -> None:

@@ -241,8 +241,14 @@ class _Table:
             return default
         return self.raw[name]
 
-    def number(self, name: str, default: object = None, lo: float | None = None,
-               hi: float | None = None, positive: bool = False) -> float:
+    def number(
+        self,
+        name: str,
+        default: object = None,
+        lo: float | None = None,
+        hi: float | None = None,
+        positive: bool = False,
+    ) -> float:
         """A finite number [unit in the key name], optionally in [lo, hi] or > 0."""
         v = self._get(name, _MISSING if default is None else default)
         if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
@@ -268,9 +274,14 @@ class _Table:
 
     def numbers(self, name: str, size: int | None = None, default: object = None) -> tuple:
         v = self._get(name, _MISSING if default is None else default)
-        ok = isinstance(v, list) and v and all(
-            isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
-            for x in v)
+        ok = (
+            isinstance(v, list)
+            and v
+            and all(
+                isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
+                for x in v
+            )
+        )
         if not ok or (size is not None and len(v) != size):
             what = f"{size} numbers" if size else "a non-empty array of numbers"
             raise GeometryError(f"{self.key(name)} must be {what}, not {v!r}")
@@ -302,22 +313,30 @@ def _control(t: _Table, half: float) -> Control:
     role = t.text("role")
     if role not in ROLES:
         raise GeometryError(f"{t.key('role')} = {role!r} must be one of {', '.join(ROLES)}")
-    c = Control(name=t.text("name"), role=role, y_inner_m=t.number("y_inner_m", 0.0, lo=0.0),
-                y_outer_m=t.number("y_outer_m", half, lo=0.0),
-                hinge=t.number("hinge", lo=0.05, hi=0.95))
+    c = Control(
+        name=t.text("name"),
+        role=role,
+        y_inner_m=t.number("y_inner_m", 0.0, lo=0.0),
+        y_outer_m=t.number("y_outer_m", half, lo=0.0),
+        hinge=t.number("hinge", lo=0.05, hi=0.95),
+    )
     if not c.y_inner_m < c.y_outer_m <= half + 1e-12:
-        raise GeometryError(f"{t.key('y_outer_m')} = {c.y_outer_m} must lie in "
-                            f"({c.y_inner_m}, {half}] (the half span)")
+        raise GeometryError(
+            f"{t.key('y_outer_m')} = {c.y_outer_m} must lie in "
+            f"({c.y_inner_m}, {half}] (the half span)"
+        )
     t.done()
     return c
 
 
 def _servo(t: _Table) -> Servo:
-    servo = Servo(natural_frequency_rad_s=t.number("natural_frequency_rad_s", lo=1.0, hi=1000.0),
-                  damping_ratio=t.number("damping_ratio", lo=0.05, hi=5.0),
-                  rate_limit_dps=t.number("rate_limit_dps", lo=1.0, hi=10000.0),
-                  travel_deg=t.number("travel_deg", lo=1.0, hi=90.0),
-                  deadzone_deg=t.number("deadzone_deg", lo=0.0, hi=10.0))
+    servo = Servo(
+        natural_frequency_rad_s=t.number("natural_frequency_rad_s", lo=1.0, hi=1000.0),
+        damping_ratio=t.number("damping_ratio", lo=0.05, hi=5.0),
+        rate_limit_dps=t.number("rate_limit_dps", lo=1.0, hi=10000.0),
+        travel_deg=t.number("travel_deg", lo=1.0, hi=90.0),
+        deadzone_deg=t.number("deadzone_deg", lo=0.0, hi=10.0),
+    )
     t.done()
     return servo
 
@@ -341,19 +360,29 @@ def _surface(t: _Table) -> Surface:
         default_panels = [8, 14]
     panels = t.numbers("avl_panels", 2, default_panels)
     s = Surface(
-        name=t.text("name"), title=t.text("title", t.raw.get("name", "surface")),
-        span_m=span, root_chord_m=root,
+        name=t.text("name"),
+        title=t.text("title", t.raw.get("name", "surface")),
+        span_m=span,
+        root_chord_m=root,
         tip_chord_m=t.number("tip_chord_m", root, positive=True, hi=MAX_CHORD_M),
-        x_le_m=t.number("x_le_m"), z_m=t.number("z_m", 0.0), sweep_x_m=t.number("sweep_x_m", 0.0),
+        x_le_m=t.number("x_le_m"),
+        z_m=t.number("z_m", 0.0),
+        sweep_x_m=t.number("sweep_x_m", 0.0),
         incidence_deg=t.number("incidence_deg", 0.0, lo=-15.0, hi=15.0),
         dihedral_deg=t.number("dihedral_deg", 0.0, lo=-30.0, hi=30.0),
-        airfoil=t.text("airfoil"), tripped=t.flag("tripped", not vertical), vertical=vertical,
+        airfoil=t.text("airfoil"),
+        tripped=t.flag("tripped", not vertical),
+        vertical=vertical,
         downwash_from=t.raw.get("downwash_from") and t.text("downwash_from"),
-        avl_panels=(int(panels[0]), int(panels[1])), controls=controls)
+        avl_panels=(int(panels[0]), int(panels[1])),
+        controls=controls,
+    )
     t.used.add("downwash_from")
     if vertical and (controls or s.downwash_from):
-        raise GeometryError(f"{t.key('control')}: a vertical surface carries no pitch or roll "
-                            "control and sits in no downwash")
+        raise GeometryError(
+            f"{t.key('control')}: a vertical surface carries no pitch or roll "
+            "control and sits in no downwash"
+        )
     t.done()
     return s
 
@@ -367,13 +396,18 @@ def _mass(t: _Table) -> MassItem:
     if any(v <= 0 for v in size):
         raise GeometryError(f"{t.key('size_m')} must be positive")
     plate = kind == "plate"
-    item = MassItem(name=t.text("name"), kind=kind, balance=t.flag("balance"),
-                    remainder=t.flag("remainder"),
-                    mass_kg=0.0 if t.raw.get("remainder") else t.number("mass_kg", positive=True),
-                    x_m=0.0 if plate else t.number("x_m", 0.0),
-                    z_m=0.0 if plate else t.number("z_m", 0.0), size_m=size,
-                    surface=t.text("surface") if plate else None,
-                    chord_fraction=t.number("chord_fraction", lo=0.0, hi=1.0) if plate else 0.0)
+    item = MassItem(
+        name=t.text("name"),
+        kind=kind,
+        balance=t.flag("balance"),
+        remainder=t.flag("remainder"),
+        mass_kg=0.0 if t.raw.get("remainder") else t.number("mass_kg", positive=True),
+        x_m=0.0 if plate else t.number("x_m", 0.0),
+        z_m=0.0 if plate else t.number("z_m", 0.0),
+        size_m=size,
+        surface=t.text("surface") if plate else None,
+        chord_fraction=t.number("chord_fraction", lo=0.0, hi=1.0) if plate else 0.0,
+    )
     t.done()
     return item
 
@@ -389,18 +423,22 @@ def _check_surfaces(surfaces: tuple[Surface, ...], refs: tuple[str, ...], span: 
         raise GeometryError("surface.downwash_from: at most one surface sits in a downwash")
     for s in receivers:
         if s.downwash_from not in names or s.downwash_from == s.name:
-            raise GeometryError(f"surface.downwash_from = {s.downwash_from!r} of {s.name!r} is "
-                                "not another surface")
+            raise GeometryError(
+                f"surface.downwash_from = {s.downwash_from!r} of {s.name!r} is not another surface"
+            )
     pitch = [c for s in surfaces for c in s.controls if c.role in ("elevon", "elevator")]
     roll = [c for s in surfaces for c in s.controls if c.role in ("elevon", "aileron")]
     if not pitch or not roll:
-        raise GeometryError("surface.control: the geometry needs a pitch control (role elevon or "
-                            "elevator) and a roll control (elevon or aileron)")
+        raise GeometryError(
+            "surface.control: the geometry needs a pitch control (role elevon or "
+            "elevator) and a roll control (elevon or aileron)"
+        )
     for key, wanted in (("surfaces", refs), ("span_surface", (span,))):
         for n in wanted:
             if n not in names:
-                raise GeometryError(f"reference.{key}: {n!r} is not a surface "
-                                    f"(surfaces: {', '.join(names)})")
+                raise GeometryError(
+                    f"reference.{key}: {n!r} is not a surface (surfaces: {', '.join(names)})"
+                )
 
 
 def parse_geometry(raw: dict, source: str = "") -> Geometry:
@@ -422,44 +460,69 @@ def parse_geometry(raw: dict, source: str = "") -> Geometry:
         raise GeometryError("fuselage.stations must be at least 3 [x_m, radius_fraction] pairs")
     fus.used.add("stations")
     pairs = [_Table({"s": s}, "fuselage").numbers("s", 2) for s in stations]
-    fuselage = Fuselage(length_m=fus.number("length_m", positive=True), radius_m=radius,
-                        stations=tuple((x, f * radius) for x, f in pairs))
+    fuselage = Fuselage(
+        length_m=fus.number("length_m", positive=True),
+        radius_m=radius,
+        stations=tuple((x, f * radius) for x, f in pairs),
+    )
     fus.done()
     masses = tuple(_mass(t) for t in top.tables("mass"))
     for i, m in enumerate(masses):
         if m.surface is not None and m.surface not in [s.name for s in surfaces]:
             raise GeometryError(f"mass[{i}].surface = {m.surface!r} is not a surface")
     if sum(m.balance for m in masses) != 1 or sum(m.remainder for m in masses) > 1:
-        raise GeometryError("mass: exactly one item needs balance = true (it is moved to set the "
-                            "static margin) and at most one remainder = true")
+        raise GeometryError(
+            "mass: exactly one item needs balance = true (it is moved to set the "
+            "static margin) and at most one remainder = true"
+        )
     prop_t = _Table(top._get("propeller", _MISSING), "propeller")
-    prop = Propeller(apc=prop_t.text("apc"), jsbsim_name=prop_t.text("jsbsim_name"),
-                     rpm=prop_t.number("rpm", positive=True),
-                     ixx_kg_m2=prop_t.number("ixx_kg_m2", positive=True),
-                     x_m=prop_t.number("x_m"), note=prop_t.text("note"))
+    prop = Propeller(
+        apc=prop_t.text("apc"),
+        jsbsim_name=prop_t.text("jsbsim_name"),
+        rpm=prop_t.number("rpm", positive=True),
+        ixx_kg_m2=prop_t.number("ixx_kg_m2", positive=True),
+        x_m=prop_t.number("x_m"),
+        note=prop_t.text("note"),
+    )
     prop_t.done()
     mot_t = _Table(top._get("motor", _MISSING), "motor")
-    motor = Motor(id=mot_t.text("id"), jsbsim_name=mot_t.text("jsbsim_name"),
-                  volts=mot_t.number("volts", positive=True), note=mot_t.text("note"))
+    motor = Motor(
+        id=mot_t.text("id"),
+        jsbsim_name=mot_t.text("jsbsim_name"),
+        volts=mot_t.number("volts", positive=True),
+        note=mot_t.text("note"),
+    )
     mot_t.done()
     servo = _servo(_Table(top._get("servo", _MISSING), "servo"))
     geo = Geometry(
-        name=ac.text("name"), title=ac.text("title"), mass_kg=ac.number("mass_kg", positive=True),
+        name=ac.text("name"),
+        title=ac.text("title"),
+        mass_kg=ac.number("mass_kg", positive=True),
         static_margin=ac.number("static_margin", lo=0.0, hi=0.5),
         table_speed_mps=ac.number("table_speed_mps", lo=5.0, hi=100.0),
         trim_speed_mps=ac.number("trim_speed_mps", lo=5.0, hi=100.0),
         wing_trip_xtr=ac.number("wing_trip_xtr", 0.30, lo=0.0, hi=1.0),
-        release_x_m=ac.number("release_x_m", prop.x_m), surfaces=surfaces,
-        reference_surfaces=refs, span_surface=span, fuselage=fuselage, masses=masses,
-        propeller=prop, motor=motor, servo=servo, source=source, raw=raw)
+        release_x_m=ac.number("release_x_m", prop.x_m),
+        surfaces=surfaces,
+        reference_surfaces=refs,
+        span_surface=span,
+        fuselage=fuselage,
+        masses=masses,
+        propeller=prop,
+        motor=motor,
+        servo=servo,
+        source=source,
+        raw=raw,
+    )
     for t in (ac, ref, top):
         t.done()
     if not geo.name.replace("_", "").replace("-", "").isalnum():
         raise GeometryError(f"aircraft.name = {geo.name!r} must be letters, digits, _ or -")
     fixed = sum(m.mass_kg for m in masses if not m.remainder)
     if fixed > geo.mass_kg + 1e-12:
-        raise GeometryError(f"mass: the items weigh {fixed:g} kg, more than aircraft.mass_kg = "
-                            f"{geo.mass_kg:g}")
+        raise GeometryError(
+            f"mass: the items weigh {fixed:g} kg, more than aircraft.mass_kg = {geo.mass_kg:g}"
+        )
     return geo
 
 

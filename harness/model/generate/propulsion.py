@@ -83,24 +83,36 @@ def _pythrust_file(folder: str, name: str, key: str):
     """A file of the setuav-pythrust data, or GeometryError naming `key` when it has none."""
     path = resources.files(require("pythrust")).joinpath(folder, name)
     if not path.is_file():
-        raise GeometryError(f"{key} = {name.rsplit('.', 1)[0]!r} is not in the setuav-pythrust "
-                            f"{PYTHRUST} database ({folder})")
+        raise GeometryError(
+            f"{key} = {name.rsplit('.', 1)[0]!r} is not in the setuav-pythrust "
+            f"{PYTHRUST} database ({folder})"
+        )
     return path
 
 
 def propeller_data(prop: Propeller) -> PropellerData:
     """Diameter, pitch and blade count of the geometry's APC propeller."""
     meta = json.loads(_pythrust_file(APC_FOLDER, f"{prop.apc}.json", "propeller.apc").read_text())
-    return PropellerData(model=meta["model"], diameter_m=meta["diameter_in"] * 0.0254,
-                         pitch_m=meta["pitch_in"] * 0.0254, blades=int(meta["blade_count"]))
+    return PropellerData(
+        model=meta["model"],
+        diameter_m=meta["diameter_in"] * 0.0254,
+        pitch_m=meta["pitch_in"] * 0.0254,
+        blades=int(meta["blade_count"]),
+    )
 
 
 def motor_data(motor: Motor) -> MotorData:
     """The geometry's motor from the database."""
     meta = json.loads(_pythrust_file(MOTOR_FOLDER, f"{motor.id}.json", "motor.id").read_text())
-    return MotorData(name=meta["name"], manufacturer=meta["manufacturer"], kv=meta["kv"],
-                     r_ohm=meta["resistance"], i0_a=meta["io"], mass_g=meta["weight_g"],
-                     max_current_a=meta["max_current"])
+    return MotorData(
+        name=meta["name"],
+        manufacturer=meta["manufacturer"],
+        kv=meta["kv"],
+        r_ohm=meta["resistance"],
+        i0_a=meta["io"],
+        mass_g=meta["weight_g"],
+        max_current_a=meta["max_current"],
+    )
 
 
 def _bands(prop: Propeller) -> dict[float, tuple[np.ndarray, np.ndarray, np.ndarray]]:
@@ -109,7 +121,8 @@ def _bands(prop: Propeller) -> dict[float, tuple[np.ndarray, np.ndarray, np.ndar
     rows: dict[float, list] = {}
     for r in csv.DictReader(io.StringIO(text)):
         rows.setdefault(float(r["rpm"]), []).append(
-            [float(r[k]) for k in ("advance_ratio", "thrust_coeff", "power_coeff")])
+            [float(r[k]) for k in ("advance_ratio", "thrust_coeff", "power_coeff")]
+        )
     return {rpm: tuple(np.array(c) for c in zip(*v, strict=True)) for rpm, v in rows.items()}
 
 
@@ -118,8 +131,10 @@ def blend_bands(prop: Propeller) -> tuple[float, float]:
     bands = sorted(_bands(prop))
     below, above = [b for b in bands if b <= prop.rpm], [b for b in bands if b >= prop.rpm]
     if not below or not above:
-        raise GeometryError(f"propeller.rpm = {prop.rpm:g} lies outside the APC data of "
-                            f"{prop.apc} ({bands[0]:g}..{bands[-1]:g} rpm)")
+        raise GeometryError(
+            f"propeller.rpm = {prop.rpm:g} lies outside the APC data of "
+            f"{prop.apc} ({bands[0]:g}..{bands[-1]:g} rpm)"
+        )
     lo, hi = below[-1], above[0]
     return lo, (hi if hi > lo else bands[bands.index(lo) + 1])
 
@@ -149,8 +164,9 @@ def airfoil(alpha: np.ndarray, cd0: float) -> tuple[np.ndarray, np.ndarray]:
     return cl, cd
 
 
-def strip_model(pd: PropellerData, j: np.ndarray, alpha0: float, chord_scale: float,
-                cd0: float) -> np.ndarray:
+def strip_model(
+    pd: PropellerData, j: np.ndarray, alpha0: float, chord_scale: float, cd0: float
+) -> np.ndarray:
     """Blade-element (C_T, C_P) at advance ratios ``j`` without induced velocity.
 
     Geometry: radius R = D/2, stations 0.15R..R, blade angle atan(p/(2 pi r)) - alpha0 with
@@ -175,8 +191,7 @@ def strip_model(pd: PropellerData, j: np.ndarray, alpha0: float, chord_scale: fl
 
 
 def _grid_search(
-    pd: PropellerData, j: np.ndarray, ct: np.ndarray, cp: np.ndarray,
-    grids: tuple[np.ndarray, ...]
+    pd: PropellerData, j: np.ndarray, ct: np.ndarray, cp: np.ndarray, grids: tuple[np.ndarray, ...]
 ) -> tuple[float, float, float]:
     """Best (alpha0, chord_scale, cd0) on a product grid: least squares on C_T and C_P."""
     best, best_err = (0.0, 1.0, 0.01), math.inf
@@ -190,8 +205,9 @@ def _grid_search(
     return best
 
 
-def fit_strip_model(pd: PropellerData, j: np.ndarray, ct: np.ndarray,
-                    cp: np.ndarray) -> tuple[float, float, float]:
+def fit_strip_model(
+    pd: PropellerData, j: np.ndarray, ct: np.ndarray, cp: np.ndarray
+) -> tuple[float, float, float]:
     """Fit (alpha0 rad, chord_scale, cd0) of the strip model to APC points with J >= FIT_J_MIN.
 
     Deterministic two-level grid search: coarse over alpha0 in [-8, 4] deg, chord scale in
@@ -282,8 +298,9 @@ def table_xml(name: str, j: np.ndarray, c: np.ndarray, comment: str) -> str:
     )
 
 
-def propeller_xml(prop: Propeller, table: Table, params: tuple[float, float, float],
-                  generated_by: str) -> str:
+def propeller_xml(
+    prop: Propeller, table: Table, params: tuple[float, float, float], generated_by: str
+) -> str:
     """JSBSim <propeller> element text."""
     pd = propeller_data(prop)
     a0, cs, cd0 = params

@@ -46,20 +46,26 @@ HEADER = """<?xml version="1.0" encoding="utf-8"?>
   </channel>
 """
 
-ELEVON_TITLE = ("  Elevons of the {surface}: mixer, servo dead zone, servo dynamics and limits "
-                "(pullup-jsb).")
+ELEVON_TITLE = (
+    "  Elevons of the {surface}: mixer, servo dead zone, servo dynamics and limits (pullup-jsb)."
+)
 ELEVON_OUTPUTS = (
     "  Outputs: fcs/{name}-left-pos-deg / -rad and fcs/{name}-right-pos-deg / -rad, positive\n"
     """  trailing edge down. The paper's Eq. 10 (dl = de - da, dr = de + da) holds with its aileron
-  sign reversed from JSBSim's: da_paper = -da_JSBSim.""")
-SERVO_TITLE = ("  Control-surface servos (pullup-jsb): servo dead zone, servo dynamics and "
-               "limits of each\n  control surface.")
+  sign reversed from JSBSim's: da_paper = -da_JSBSim."""
+)
+SERVO_TITLE = (
+    "  Control-surface servos (pullup-jsb): servo dead zone, servo dynamics and "
+    "limits of each\n  control surface."
+)
 SERVO_OUTPUTS = """  Outputs: {outputs}, positive trailing edge down
   ({aileron}). The harness logs fcs/elevon-left-pos-deg and fcs/elevon-right-pos-deg: here the
   equivalent elevons, elevator +- aileron (paper Eq. 10 with JSBSim's aileron sign)."""
 
-SERVO_COMMENT = ("    <!-- Servo dynamics: second order, wn = {wn} rad/s, zeta = {zeta} "
-                 "(docs/design.md §3.1, paper Fig. 2). -->")
+SERVO_COMMENT = (
+    "    <!-- Servo dynamics: second order, wn = {wn} rad/s, zeta = {zeta} "
+    "(docs/design.md §3.1, paper Fig. 2). -->"
+)
 SERVO = """
   <channel name="{channel}">
     <!-- {mix_comment} -->
@@ -115,28 +121,45 @@ def _servo_numbers(servo: Servo) -> dict[str, str]:
     """The servo's numbers as written in the XML: wn^2 and 2 zeta wn of the second-order
     filter's s-domain coefficients, the rate limit [deg/s], the travel and the dead zone [deg]."""
     wn, zeta = servo.natural_frequency_rad_s, servo.damping_ratio
-    return {"wn2": fmt(wn * wn), "two_zeta_wn": fmt(2 * zeta * wn),
-            "rate": fmt(servo.rate_limit_dps), "travel": fmt(servo.travel_deg),
-            "dz": fmt(servo.deadzone_deg)}
+    return {
+        "wn2": fmt(wn * wn),
+        "two_zeta_wn": fmt(2 * zeta * wn),
+        "rate": fmt(servo.rate_limit_dps),
+        "travel": fmt(servo.travel_deg),
+        "dz": fmt(servo.deadzone_deg),
+    }
 
 
 def _servo_channels(c: Control, servo: Servo) -> str:
     """The servo channel(s) of one control surface."""
     numbers = _servo_numbers(servo)
-    comment = SERVO_COMMENT.format(wn=fmt(servo.natural_frequency_rad_s),
-                                   zeta=fmt(servo.damping_ratio))
+    comment = SERVO_COMMENT.format(
+        wn=fmt(servo.natural_frequency_rad_s), zeta=fmt(servo.damping_ratio)
+    )
     if c.role == "elevon":
-        return "".join(SERVO.format(
-            channel=f"{side} {c.name}", stem=f"{c.name}-{side}", servo_comment=comment, **numbers,
-            mix_comment=f"Mixer (paper Eq. 10 with JSBSim's aileron sign): {side} = elevator "
-                        f"{sign} aileron, deg.",
-            inputs=_inputs("fcs/elevator-cmd-deg", f"{'' if sign == '+' else '-'}"
-                           "fcs/aileron-cmd-deg"))
-            for side, sign in (("left", "+"), ("right", "-")))
+        return "".join(
+            SERVO.format(
+                channel=f"{side} {c.name}",
+                stem=f"{c.name}-{side}",
+                servo_comment=comment,
+                **numbers,
+                mix_comment=f"Mixer (paper Eq. 10 with JSBSim's aileron sign): {side} = elevator "
+                f"{sign} aileron, deg.",
+                inputs=_inputs(
+                    "fcs/elevator-cmd-deg", f"{'' if sign == '+' else '-'}fcs/aileron-cmd-deg"
+                ),
+            )
+            for side, sign in (("left", "+"), ("right", "-"))
+        )
     command = "elevator" if c.role == "elevator" else "aileron"
-    return SERVO.format(channel=c.name, stem=c.name, servo_comment=comment, **numbers,
-                        mix_comment=f"{c.name.capitalize()} command = the {command} command, deg.",
-                        inputs=_inputs(f"fcs/{command}-cmd-deg"))
+    return SERVO.format(
+        channel=c.name,
+        stem=c.name,
+        servo_comment=comment,
+        **numbers,
+        mix_comment=f"{c.name.capitalize()} command = the {command} command, deg.",
+        inputs=_inputs(f"fcs/{command}-cmd-deg"),
+    )
 
 
 def elevons_xml(geo: Geometry) -> str:
@@ -145,16 +168,23 @@ def elevons_xml(geo: Geometry) -> str:
     servo = _servo_numbers(geo.servo)
     if all(c.role == "elevon" for _, c in controls):
         s, c = controls[0]
-        head = HEADER.format(title=ELEVON_TITLE.format(surface=s.title),
-                             outputs=ELEVON_OUTPUTS.format(name=c.name), **servo)
+        head = HEADER.format(
+            title=ELEVON_TITLE.format(surface=s.title),
+            outputs=ELEVON_OUTPUTS.format(name=c.name),
+            **servo,
+        )
         tail = ""
     else:
         outs = ", ".join(f"fcs/{c.name}-pos-deg / -rad" for _, c in controls)
         ail = next(c.name for _, c in controls if c.role == "aileron")
         elev = next(c.name for _, c in controls if c.role == "elevator")
-        head = HEADER.format(title=SERVO_TITLE, outputs=SERVO_OUTPUTS.format(
-            outputs=outs, aileron=f"fcs/{ail}-pos-deg: left trailing edge down, right up"),
-            **servo)
+        head = HEADER.format(
+            title=SERVO_TITLE,
+            outputs=SERVO_OUTPUTS.format(
+                outputs=outs, aileron=f"fcs/{ail}-pos-deg: left trailing edge down, right up"
+            ),
+            **servo,
+        )
         tail = EQUIVALENT.format(elevator=elev, aileron=ail)
     body = "".join(_servo_channels(c, geo.servo) for _, c in controls)
     return head + body + tail + "</system>\n"
@@ -206,6 +236,11 @@ ESC = """<?xml version="1.0" encoding="utf-8"?>
 def esc_xml(geo: Geometry) -> str:
     """Systems/esc.xml for the geometry's motor."""
     md = motor_data(geo.motor)
-    return ESC.format(kv=f"{md.kv:g}", i0=f"{md.i0_a:g}", r=f"{md.r_ohm:g}",
-                      volts=f"{geo.motor.volts:g}", motor=geo.motor.jsbsim_name,
-                      i0r=f"{md.i0_a * md.r_ohm:g}")
+    return ESC.format(
+        kv=f"{md.kv:g}",
+        i0=f"{md.i0_a:g}",
+        r=f"{md.r_ohm:g}",
+        volts=f"{geo.motor.volts:g}",
+        motor=geo.motor.jsbsim_name,
+        i0r=f"{md.i0_a * md.r_ohm:g}",
+    )

@@ -53,11 +53,19 @@ from harness.model.generate.geometry import Geometry
 
 TOOLS = {"aerosandbox": "4.2.10", "neuralfoil": "0.3.3", "optvl": "2.5.0"}
 AXIS_OF = {"CD": "DRAG", "CY": "SIDE", "CL": "LIFT", "Cl": "ROLL", "Cm": "PITCH", "Cn": "YAW"}
-LENGTH_OF = {"CD": None, "CY": None, "CL": None, "Cl": "metrics/bw-ft",
-             "Cm": "metrics/cbarw-ft", "Cn": "metrics/bw-ft"}
-RATE_OF = {"p": ("aero/bi2vel", "velocities/p-aero-rad_sec"),
-           "q": ("aero/ci2vel", "velocities/q-aero-rad_sec"),
-           "r": ("aero/bi2vel", "velocities/r-aero-rad_sec")}
+LENGTH_OF = {
+    "CD": None,
+    "CY": None,
+    "CL": None,
+    "Cl": "metrics/bw-ft",
+    "Cm": "metrics/cbarw-ft",
+    "Cn": "metrics/bw-ft",
+}
+RATE_OF = {
+    "p": ("aero/bi2vel", "velocities/p-aero-rad_sec"),
+    "q": ("aero/ci2vel", "velocities/q-aero-rad_sec"),
+    "r": ("aero/bi2vel", "velocities/r-aero-rad_sec"),
+}
 IND = "          "
 #: Significant digits of a coefficient table at its own scale (module docstring): the step
 #: 1e-6..1e-5 of the table's largest |entry| is far below the buildup's ~1e-3 accuracy and far
@@ -115,10 +123,13 @@ def _quantize_group(inc: dict[float, dict[str, np.ndarray]]) -> dict[float, dict
 def quantized_tables(tab: Tables) -> Tables:
     """The tables as every file writes them: each coefficient table on its resolution step
     (`quantize`); the alpha breakpoints as they are."""
-    return Tables(alpha=tab.alpha, static=_quantize_columns(tab.static),
-                  beta=_quantize_columns(tab.beta),
-                  controls={g: _quantize_group(inc) for g, inc in tab.controls.items()},
-                  damping=_quantize_columns(tab.damping))
+    return Tables(
+        alpha=tab.alpha,
+        static=_quantize_columns(tab.static),
+        beta=_quantize_columns(tab.beta),
+        controls={g: _quantize_group(inc) for g, inc in tab.controls.items()},
+        damping=_quantize_columns(tab.damping),
+    )
 
 
 def write(path: Path, text: str) -> Path:
@@ -143,19 +154,41 @@ def write_csvs(geo: Geometry, folder: Path, tab: Tables) -> list[Path]:
     """static.csv, beta.csv, one CSV per control group, damping.csv under `folder`."""
     a = tab.alpha
     st = static_columns(geo)
-    out = [_csv(folder / "static.csv",
-                ["alpha_deg", *[f"{k}_1" if k != "eps_deg" else k for k in st]],
-                [[a[i], *[tab.static[k][i] for k in st]] for i in range(a.size)])]
+    out = [
+        _csv(
+            folder / "static.csv",
+            ["alpha_deg", *[f"{k}_1" if k != "eps_deg" else k for k in st]],
+            [[a[i], *[tab.static[k][i] for k in st]] for i in range(a.size)],
+        )
+    ]
     bk = ["CY_beta", "Cl_beta", "Cn_beta"]
-    out.append(_csv(folder / "beta.csv", ["alpha_deg", *[f"{k}_per_rad" for k in bk]],
-                    [[a[i], *[tab.beta[k][i] for k in bk]] for i in range(a.size)]))
+    out.append(
+        _csv(
+            folder / "beta.csv",
+            ["alpha_deg", *[f"{k}_per_rad" for k in bk]],
+            [[a[i], *[tab.beta[k][i] for k in bk]] for i in range(a.size)],
+        )
+    )
     for name, inc in tab.controls.items():
-        rows = [[a[i], dd, *[inc[dd][k][i] for k in AXES6]]
-                for dd in ELEVON_BREAKPOINTS_DEG for i in range(a.size)]
-        out.append(_csv(folder / f"{name}.csv",
-                        ["alpha_deg", "delta_deg", *[f"d{k}_1" for k in AXES6]], rows))
-    out.append(_csv(folder / "damping.csv", ["alpha_deg", *[f"{k}_per_hat" for k in DAMPING_KEYS]],
-                    [[a[i], *[tab.damping[k][i] for k in DAMPING_KEYS]] for i in range(a.size)]))
+        rows = [
+            [a[i], dd, *[inc[dd][k][i] for k in AXES6]]
+            for dd in ELEVON_BREAKPOINTS_DEG
+            for i in range(a.size)
+        ]
+        out.append(
+            _csv(
+                folder / f"{name}.csv",
+                ["alpha_deg", "delta_deg", *[f"d{k}_1" for k in AXES6]],
+                rows,
+            )
+        )
+    out.append(
+        _csv(
+            folder / "damping.csv",
+            ["alpha_deg", *[f"{k}_per_hat" for k in DAMPING_KEYS]],
+            [[a[i], *[tab.damping[k][i] for k in DAMPING_KEYS]] for i in range(a.size)],
+        )
+    )
     return out
 
 
@@ -165,39 +198,52 @@ def write_csvs(geo: Geometry, folder: Path, tab: Tables) -> list[Path]:
 def _table_1d(alpha: np.ndarray, values: np.ndarray) -> str:
     """A JSBSim 1-D table in aero/alpha-deg."""
     rows = "\n".join(f"{IND}  {fmt(a):>6} {fmt(v)}" for a, v in zip(alpha, values, strict=True))
-    return (f"{IND}<table>\n{IND}  <independentVar lookup=\"row\">aero/alpha-deg</independentVar>\n"
-            f"{IND}  <tableData>\n{rows}\n{IND}  </tableData>\n{IND}</table>\n")
+    return (
+        f'{IND}<table>\n{IND}  <independentVar lookup="row">aero/alpha-deg</independentVar>\n'
+        f"{IND}  <tableData>\n{rows}\n{IND}  </tableData>\n{IND}</table>\n"
+    )
 
 
-def _table_2d(alpha: np.ndarray, inc: dict[float, dict[str, np.ndarray]], key: str,
-              col_prop: str) -> str:
+def _table_2d(
+    alpha: np.ndarray, inc: dict[float, dict[str, np.ndarray]], key: str, col_prop: str
+) -> str:
     """A JSBSim 2-D table: rows aero/alpha-deg, columns control deflection [rad]."""
     cols = ELEVON_BREAKPOINTS_DEG
     head = f"{IND}  {'':>6} " + " ".join(fmt(math.radians(d)) for d in cols)
-    rows = "\n".join(f"{IND}  {fmt(a):>6} " + " ".join(fmt(inc[d][key][i]) for d in cols)
-                     for i, a in enumerate(alpha))
-    return (f"{IND}<table>\n{IND}  <independentVar lookup=\"row\">aero/alpha-deg</independentVar>\n"
-            f"{IND}  <independentVar lookup=\"column\">{col_prop}</independentVar>\n"
-            f"{IND}  <tableData>\n{head}\n{rows}\n{IND}  </tableData>\n{IND}</table>\n")
+    rows = "\n".join(
+        f"{IND}  {fmt(a):>6} " + " ".join(fmt(inc[d][key][i]) for d in cols)
+        for i, a in enumerate(alpha)
+    )
+    return (
+        f'{IND}<table>\n{IND}  <independentVar lookup="row">aero/alpha-deg</independentVar>\n'
+        f'{IND}  <independentVar lookup="column">{col_prop}</independentVar>\n'
+        f"{IND}  <tableData>\n{head}\n{rows}\n{IND}  </tableData>\n{IND}</table>\n"
+    )
 
 
 # Products shared by the coefficient terms, evaluated once a step before the axes (JSBSim runs
 # the <function> elements of <aerodynamics> first and caches them). Each is the leading part of
 # the product the terms used to spell out, in the same order, so every term is bit-identical.
-SCALE_OF = {None: ("pullup/aero/qS-lbs", "qbar S k_aero [lbf per unit coefficient]"),
-            "metrics/bw-ft": ("pullup/aero/qSb-lbsft", "qbar S b k_aero [lbf ft]"),
-            "metrics/cbarw-ft": ("pullup/aero/qSc-lbsft", "qbar S c k_aero [lbf ft]")}
+SCALE_OF = {
+    None: ("pullup/aero/qS-lbs", "qbar S k_aero [lbf per unit coefficient]"),
+    "metrics/bw-ft": ("pullup/aero/qSb-lbsft", "qbar S b k_aero [lbf ft]"),
+    "metrics/cbarw-ft": ("pullup/aero/qSc-lbsft", "qbar S c k_aero [lbf ft]"),
+}
 BETA_CLAMPED = "pullup/aero/beta-clamped-rad"
-BETA_CLAMP_XML = (f"    <max>\n      <value>{-BETA_CLAMP_RAD}</value>\n      <min>\n"
-                  f"        <value>{BETA_CLAMP_RAD}</value>\n"
-                  "        <property>aero/beta-rad</property>\n      </min>\n    </max>\n")
+BETA_CLAMP_XML = (
+    f"    <max>\n      <value>{-BETA_CLAMP_RAD}</value>\n      <min>\n"
+    f"        <value>{BETA_CLAMP_RAD}</value>\n"
+    "        <property>aero/beta-rad</property>\n      </min>\n    </max>\n"
+)
 
 
 def _product_xml(name: str, desc: str, props: list[str]) -> str:
     """One pre-function: the product of `props`."""
     lines = "".join(f"      <property>{p}</property>\n" for p in props)
-    return (f"  <function name=\"{name}\">\n    <description>{desc}</description>\n"
-            f"    <product>\n{lines}    </product>\n  </function>\n")
+    return (
+        f'  <function name="{name}">\n    <description>{desc}</description>\n'
+        f"    <product>\n{lines}    </product>\n  </function>\n"
+    )
 
 
 def _shared_products() -> str:
@@ -206,31 +252,46 @@ def _shared_products() -> str:
     they stay in the terms.)"""
     out = []
     for length, (name, desc) in SCALE_OF.items():
-        props = ["aero/qbar-psf", "metrics/Sw-sqft", *([length] if length else []),
-                 "pullup/scale/aero"]
+        props = [
+            "aero/qbar-psf",
+            "metrics/Sw-sqft",
+            *([length] if length else []),
+            "pullup/scale/aero",
+        ]
         out.append(_product_xml(name, desc, props))
-    out.append(f"  <function name=\"{BETA_CLAMPED}\">\n    <description>beta clamped to "
-               f"+-{BETA_CLAMP_RAD} rad</description>\n{BETA_CLAMP_XML}  </function>\n")
+    out.append(
+        f'  <function name="{BETA_CLAMPED}">\n    <description>beta clamped to '
+        f"+-{BETA_CLAMP_RAD} rad</description>\n{BETA_CLAMP_XML}  </function>\n"
+    )
     return "".join(out)
 
 
 def _function(
-    name: str, desc: str, scale: str, body: str, factor: str = "", rate: tuple[str, ...] = (),
+    name: str,
+    desc: str,
+    scale: str,
+    body: str,
+    factor: str = "",
+    rate: tuple[str, ...] = (),
     calib: str = "",
 ) -> str:
     """One coefficient function: its shared product `scale` [x rate factors] x table
     [x factor] [x calibration factor `calib`, last: neutral at 1 bit for bit]."""
     lines = "".join(f"{IND}<property>{p}</property>\n" for p in (scale, *rate))
     tail = "".join(f"{IND}<property>{p}</property>\n" for p in (factor, calib) if p)
-    return (f"    <function name=\"aero/coefficient/{name}\">\n"
-            f"      <description>{desc}</description>\n      <product>\n{lines}{body}{tail}"
-            f"      </product>\n    </function>\n")
+    return (
+        f'    <function name="aero/coefficient/{name}">\n'
+        f"      <description>{desc}</description>\n      <product>\n{lines}{body}{tail}"
+        f"      </product>\n    </function>\n"
+    )
 
 
 def source_text(geo: Geometry) -> str:
     """Where the coefficient tables come from, for their descriptions."""
-    src = (f"AeroSandbox AeroBuildup {TOOLS['aerosandbox']} (NeuralFoil {TOOLS['neuralfoil']}, "
-           f"wings tripped at {geo.wing_trip_xtr:g} chord)")
+    src = (
+        f"AeroSandbox AeroBuildup {TOOLS['aerosandbox']} (NeuralFoil {TOOLS['neuralfoil']}, "
+        f"wings tripped at {geo.wing_trip_xtr:g} chord)"
+    )
     return src + (f", {geo.downwash[1].title} at alpha-eps" if geo.downwash else "")
 
 
@@ -244,34 +305,73 @@ def _axis_functions(geo: Geometry, key: str, tab: Tables) -> str:
     negligible (a symmetric aircraft's CY, Cl, Cn at beta = 0, a symmetric elevator's side
     force)."""
     a, terms, scale = tab.alpha, [], SCALE_OF[LENGTH_OF[key]][0]
-    calib = {kind: getattr(term_factor(AXIS_OF[key], kind), "prop", "")
-             for kind in ("static", "beta", "control", "p", "q", "r")}
+    calib = {
+        kind: getattr(term_factor(AXIS_OF[key], kind), "prop", "")
+        for kind in ("static", "beta", "control", "p", "q", "r")
+    }
     src, speed = source_text(geo), geo.table_speed_mps
     clean = "elevons" if all(c.role == "elevon" for _, c in geo.controls) else "controls"
-    terms.append((tab.static[key], _function(
-        f"{key}_alpha", f"{key}(alpha), beta=0, {clean} 0. Source: {src}, "
-        f"V={speed:g} m/s sea level.", scale, _table_1d(a, tab.static[key]),
-        calib=calib["static"])))
+    terms.append(
+        (
+            tab.static[key],
+            _function(
+                f"{key}_alpha",
+                f"{key}(alpha), beta=0, {clean} 0. Source: {src}, V={speed:g} m/s sea level.",
+                scale,
+                _table_1d(a, tab.static[key]),
+                calib=calib["static"],
+            ),
+        )
+    )
     if key in ("CY", "Cl", "Cn"):
         beta = tab.beta[f"{key}_beta"]
-        terms.append((beta, _function(
-            f"{key}_beta", f"d{key}/dbeta [1/rad] x beta clamped to +-{BETA_CLAMP_RAD} rad. "
-            f"Source: {src}, central difference beta=+-{BETA_STEP_DEG:g} deg.", scale,
-            _table_1d(a, beta), BETA_CLAMPED, calib=calib["beta"])))
+        terms.append(
+            (
+                beta,
+                _function(
+                    f"{key}_beta",
+                    f"d{key}/dbeta [1/rad] x beta clamped to +-{BETA_CLAMP_RAD} rad. "
+                    f"Source: {src}, central difference beta=+-{BETA_STEP_DEG:g} deg.",
+                    scale,
+                    _table_1d(a, beta),
+                    BETA_CLAMPED,
+                    calib=calib["beta"],
+                ),
+            )
+        )
     for g in groups(geo):
         values = np.array([tab.controls[g.name][d][key] for d in ELEVON_BREAKPOINTS_DEG])
-        terms.append((values, _function(
-            f"{key}_{g.name}", f"{key} increment, {g.label} [rad]. Source: {src}, deflections "
-            f"{ELEVON_BREAKPOINTS_DEG[0]:g}..{ELEVON_BREAKPOINTS_DEG[-1]:g} deg.", scale,
-            _table_2d(a, tab.controls[g.name], key, g.prop), calib=calib["control"])))
+        terms.append(
+            (
+                values,
+                _function(
+                    f"{key}_{g.name}",
+                    f"{key} increment, {g.label} [rad]. Source: {src}, deflections "
+                    f"{ELEVON_BREAKPOINTS_DEG[0]:g}..{ELEVON_BREAKPOINTS_DEG[-1]:g} deg.",
+                    scale,
+                    _table_2d(a, tab.controls[g.name], key, g.prop),
+                    calib=calib["control"],
+                ),
+            )
+        )
     for dk in DAMPING_KEYS:
         if dk.split("_")[0] == key:
             rate = dk.split("_")[1]
-            terms.append((tab.damping[dk], _function(
-                f"{dk}", f"{key} per unit {rate}-hat ({rate}*len/2V). Source: AVL (optvl "
-                f"{TOOLS['optvl']}) vortex lattice, stability axes at alpha=2 deg, faded "
-                "post-stall as documented.", scale, _table_1d(a, tab.damping[dk]),
-                rate=RATE_OF[rate], calib=calib[rate])))
+            terms.append(
+                (
+                    tab.damping[dk],
+                    _function(
+                        f"{dk}",
+                        f"{key} per unit {rate}-hat ({rate}*len/2V). Source: AVL (optvl "
+                        f"{TOOLS['optvl']}) vortex lattice, stability axes at alpha=2 deg, faded "
+                        "post-stall as documented.",
+                        scale,
+                        _table_1d(a, tab.damping[dk]),
+                        rate=RATE_OF[rate],
+                        calib=calib[rate],
+                    ),
+                )
+            )
     text = "".join(text for values, text in terms if not _negligible(np.asarray(values)))
     return text + (cm_offset_xml(scale) if key == "Cm" else "")
 
@@ -280,29 +380,35 @@ def cm_offset_xml(scale: str) -> str:
     """The additive pitch_offset term, last on the PITCH axis (0 at the neutral offset, so the
     axis sum is bit-identical): `scale` (qbar S c) x pullup/calib/pitch-offset."""
     offset = factor_named("pitch_offset")
-    return (f"    <function name=\"{CM_OFFSET}\">\n      <description>Cm increment of the "
-            "calibration (pitch_offset, Systems/calibration.xml; 0 as generated).</description>\n"
-            f"      <product>\n{IND}<property>{scale}</property>\n"
-            f"{IND}<property>{offset.prop}</property>\n      </product>\n    </function>\n")
+    return (
+        f'    <function name="{CM_OFFSET}">\n      <description>Cm increment of the '
+        "calibration (pitch_offset, Systems/calibration.xml; 0 as generated).</description>\n"
+        f"      <product>\n{IND}<property>{scale}</property>\n"
+        f"{IND}<property>{offset.prop}</property>\n      </product>\n    </function>\n"
+    )
 
 
-SIGN_TEXT = {"elevon": "Elevon sign: positive = trailing edge down (fcs/{name}-*-pos-rad).",
-             "elevator": "Elevator sign: positive = trailing edge down (fcs/{name}-pos-rad).",
-             "aileron": "Aileron sign: positive = left trailing edge down, right up "
-                        "(fcs/{name}-pos-rad)."}
+SIGN_TEXT = {
+    "elevon": "Elevon sign: positive = trailing edge down (fcs/{name}-*-pos-rad).",
+    "elevator": "Elevator sign: positive = trailing edge down (fcs/{name}-pos-rad).",
+    "aileron": "Aileron sign: positive = left trailing edge down, right up (fcs/{name}-pos-rad).",
+}
 
 
 def aerodynamics_xml(geo: Geometry, tab: Tables, generated_by: str) -> str:
     """The complete aerodynamics.xml text."""
     signs = "".join("  " + SIGN_TEXT[c.role].format(name=c.name) + "\n" for _, c in geo.controls)
-    head = ('<?xml version="1.0" encoding="utf-8"?>\n<!--\n  GENERATED by '
-            f'{generated_by}: do not edit by hand.\n'
-            '  Coefficients per JSBSim convention, moments about AERORP = CG. Every\n'
-            '  coefficient is multiplied by pullup/scale/aero (perturbation factor, default 1)\n'
-            '  through the shared products pullup/aero/*, computed once a step before the axes.\n'
-            f'{signs}-->\n<aerodynamics>\n')
-    body = "".join(f'  <axis name="{AXIS_OF[k]}">\n{_axis_functions(geo, k, tab)}  </axis>\n'
-                   for k in AXES6)
+    head = (
+        '<?xml version="1.0" encoding="utf-8"?>\n<!--\n  GENERATED by '
+        f"{generated_by}: do not edit by hand.\n"
+        "  Coefficients per JSBSim convention, moments about AERORP = CG. Every\n"
+        "  coefficient is multiplied by pullup/scale/aero (perturbation factor, default 1)\n"
+        "  through the shared products pullup/aero/*, computed once a step before the axes.\n"
+        f"{signs}-->\n<aerodynamics>\n"
+    )
+    body = "".join(
+        f'  <axis name="{AXIS_OF[k]}">\n{_axis_functions(geo, k, tab)}  </axis>\n' for k in AXES6
+    )
     return head + _shared_products() + body + "</aerodynamics>\n"
 
 
@@ -312,45 +418,60 @@ def aerodynamics_xml(geo: Geometry, tab: Tables, generated_by: str) -> str:
 def location(name: str | None, x: float, y: float, z: float) -> str:
     """A <location> element in metres."""
     attr = f' name="{name}"' if name else ""
-    return (f'<location{attr} unit="M"> <x> {fmt(x)} </x> <y> {fmt(y)} </y> '
-            f"<z> {fmt(z)} </z> </location>")
+    return (
+        f'<location{attr} unit="M"> <x> {fmt(x)} </x> <y> {fmt(y)} </y> '
+        f"<z> {fmt(z)} </z> </location>"
+    )
 
 
 def metrics_xml(geo: Geometry, cg: tuple[float, float, float]) -> str:
     """The generated <metrics> block (AERORP = CG)."""
-    return (f"  <metrics>\n    <wingarea unit=\"M2\"> {fmt(geo.s_ref)} </wingarea>\n"
-            f"    <wingspan unit=\"M\"> {fmt(geo.b_ref)} </wingspan>\n"
-            f"    <chord unit=\"M\"> {fmt(geo.c_ref)} </chord>\n"
-            f"    {location('AERORP', *cg)}\n    {location('EYEPOINT', 0.10, 0, 0)}\n"
-            f"    {location('VRP', 0, 0, 0)}\n  </metrics>\n")
+    return (
+        f'  <metrics>\n    <wingarea unit="M2"> {fmt(geo.s_ref)} </wingarea>\n'
+        f'    <wingspan unit="M"> {fmt(geo.b_ref)} </wingspan>\n'
+        f'    <chord unit="M"> {fmt(geo.c_ref)} </chord>\n'
+        f"    {location('AERORP', *cg)}\n    {location('EYEPOINT', 0.10, 0, 0)}\n"
+        f"    {location('VRP', 0, 0, 0)}\n  </metrics>\n"
+    )
 
 
-def point_masses_xml(mass_kg: float, cg_m: tuple[float, float, float],
-                     inertia_kg_m2: tuple[float, float, float]) -> str:
+def point_masses_xml(
+    mass_kg: float, cg_m: tuple[float, float, float], inertia_kg_m2: tuple[float, float, float]
+) -> str:
     """Six equal <pointmass> elements, +-a, +-b, +-c about `cg_m` [m] along x, y, z, that carry
     `mass_kg` and reproduce its (Ixx, Iyy, Izz) `inertia_kg_m2` [kg m2]."""
     x, y, z = cg_m
     a, b, c = point_mass_offsets(mass_kg, *inertia_kg_m2)
-    pts = [("inertia-fwd", x - a, y, z), ("inertia-aft", x + a, y, z),
-           ("inertia-left", x, y - b, z), ("inertia-right", x, y + b, z),
-           ("inertia-down", x, y, z - c), ("inertia-up", x, y, z + c)]
-    return "".join(f'    <pointmass name="{n}"> <weight unit="KG"> {fmt(mass_kg / 6)} </weight>\n'
-                   f"      {location(None, px, py, pz)} </pointmass>\n" for n, px, py, pz in pts)
+    pts = [
+        ("inertia-fwd", x - a, y, z),
+        ("inertia-aft", x + a, y, z),
+        ("inertia-left", x, y - b, z),
+        ("inertia-right", x, y + b, z),
+        ("inertia-down", x, y, z - c),
+        ("inertia-up", x, y, z + c),
+    ]
+    return "".join(
+        f'    <pointmass name="{n}"> <weight unit="KG"> {fmt(mass_kg / 6)} </weight>\n'
+        f"      {location(None, px, py, pz)} </pointmass>\n"
+        for n, px, py, pz in pts
+    )
 
 
 def mass_balance_xml(mp: dict[str, float]) -> str:
     """The generated <mass_balance>: six equal point masses about the CG carry all mass."""
     m, x, z = mp["mass_kg"], mp["x_cg_m"], mp["z_cg_m"]
     body = point_masses_xml(m, (x, 0, z), (mp["ixx"], mp["iyy"], mp["izz"]))
-    return ("  <mass_balance>\n"
-            "    <!-- Six equal point masses (+-a, +-b, +-c about the CG) carry ALL the mass and\n"
-            f"         reproduce Ixx={fmt(mp['ixx'])}, Iyy={fmt(mp['iyy'])}, "
-            f"Izz={fmt(mp['izz'])} kg m2 (Ixz = 0,\n"
-            "         symmetric-distribution assumption). Scaling every\n"
-            "         inertia/pointmass-weight-lbs[i] by k scales mass and inertia by k. -->\n"
-            '    <ixx unit="KG*M2"> 0 </ixx>\n    <iyy unit="KG*M2"> 0 </iyy>\n'
-            '    <izz unit="KG*M2"> 0 </izz>\n    <emptywt unit="KG"> 0 </emptywt>\n'
-            f"    {location('CG', x, 0, z)}\n{body}  </mass_balance>\n")
+    return (
+        "  <mass_balance>\n"
+        "    <!-- Six equal point masses (+-a, +-b, +-c about the CG) carry ALL the mass and\n"
+        f"         reproduce Ixx={fmt(mp['ixx'])}, Iyy={fmt(mp['iyy'])}, "
+        f"Izz={fmt(mp['izz'])} kg m2 (Ixz = 0,\n"
+        "         symmetric-distribution assumption). Scaling every\n"
+        "         inertia/pointmass-weight-lbs[i] by k scales mass and inertia by k. -->\n"
+        '    <ixx unit="KG*M2"> 0 </ixx>\n    <iyy unit="KG*M2"> 0 </iyy>\n'
+        '    <izz unit="KG*M2"> 0 </izz>\n    <emptywt unit="KG"> 0 </emptywt>\n'
+        f"    {location('CG', x, 0, z)}\n{body}  </mass_balance>\n"
+    )
 
 
 HARNESS_REACTIONS = """\
@@ -396,25 +517,32 @@ HARNESS_REACTIONS = """\
 """
 
 
-def harness_reactions_xml(fitting_m: tuple[float, float, float],
-                          propeller_m: tuple[float, float, float]) -> str:
+def harness_reactions_xml(
+    fitting_m: tuple[float, float, float], propeller_m: tuple[float, float, float]
+) -> str:
     """The external forces every harness aircraft carries: the release fitting's tether and
     holding moment at `fitting_m` and the thrust-scale force at `propeller_m` [m, structural]."""
-    return HARNESS_REACTIONS.format(fitting=location(None, *fitting_m),
-                                    propeller=location(None, *propeller_m))
+    return HARNESS_REACTIONS.format(
+        fitting=location(None, *fitting_m), propeller=location(None, *propeller_m)
+    )
 
 
-def external_reactions_xml(fitting_m: tuple[float, float, float],
-                           propeller_m: tuple[float, float, float]) -> str:
+def external_reactions_xml(
+    fitting_m: tuple[float, float, float], propeller_m: tuple[float, float, float]
+) -> str:
     """The generated <external_reactions> block (`harness_reactions_xml`)."""
-    return ("  <external_reactions>\n" + harness_reactions_xml(fitting_m, propeller_m)
-            + "  </external_reactions>\n")
+    return (
+        "  <external_reactions>\n"
+        + harness_reactions_xml(fitting_m, propeller_m)
+        + "  </external_reactions>\n"
+    )
 
 
 def replace_block(text: str, name: str, block: str) -> str:
     """Replace the text between the BEGIN/END GENERATED `name` marker comments."""
-    pat = re.compile(rf"(<!-- BEGIN GENERATED {name} -->\n).*?(\s*<!-- END GENERATED {name} -->)",
-                     re.S)
+    pat = re.compile(
+        rf"(<!-- BEGIN GENERATED {name} -->\n).*?(\s*<!-- END GENERATED {name} -->)", re.S
+    )
     if not pat.search(text):
         raise ValueError(f"marker comments for {name} not found")
     return pat.sub(lambda mo: mo.group(1) + block.rstrip("\n") + mo.group(2), text, count=1)
@@ -430,30 +558,47 @@ def geometry_json(geo: Geometry, des: Design, tab: Tables) -> str:
     doc = {
         "units": "SI: m, m^2, kg, kg*m^2, deg, N, m/s; frame x aft from nose tip, y right, z up",
         "geometry": geo.raw,
-        "S_ref_m2": geo.s_ref, "b_ref_m": geo.b_ref, "c_ref_m": geo.c_ref,
+        "S_ref_m2": geo.s_ref,
+        "b_ref_m": geo.b_ref,
+        "c_ref_m": geo.c_ref,
         **{f"S_{n}_m2": geo.surface(n).area_m2 for n in geo.reference_surfaces},
         "fuselage_stations_x_r_m": [list(s) for s in geo.fuselage.stations],
-        "x_cg_m": des.cg[0], "z_cg_m": des.cg[2], "aerorp_m": list(des.cg),
-        "x_np_m": des.x_np_m, "x_np_avl_m": des.avl["x_np_m"],
+        "x_cg_m": des.cg[0],
+        "z_cg_m": des.cg[2],
+        "aerorp_m": list(des.cg),
+        "x_np_m": des.x_np_m,
+        "x_np_avl_m": des.avl["x_np_m"],
         "static_margin_mac": static_margin(tab.alpha, st["CL"], st["Cm"]),
         "static_margin_definition": (
             f"-dCm/dCL of static.csv (Cm about the CG, elevons 0), least squares over alpha "
             f"{SM_FIT_ALPHA_DEG[0]:g}..{SM_FIT_ALPHA_DEG[1]:g} deg; x_np_m: the x (at z_cg) "
-            "about which that slope is 0"),
+            "about which that slope is 0"
+        ),
         "static_margin_fit_alpha_deg": list(SM_FIT_ALPHA_DEG),
         "local_static_margin_mac": _local_margins(tab),
         "static_margin_avl_mac": (des.avl["x_np_m"] - des.cg[0]) / geo.c_ref,
-        "downwash": ({f"kappa_rad_per_CL_{pair[0].name}": des.kappa,
-                      "deps_dalpha_avl": des.deps_dalpha, "fade_abs_alpha_deg": list(EPS_FADE_DEG)}
-                     if pair else None),
-        "stall": des.stall, "CL_max": des.stall["CL_max_trimmed"],
+        "downwash": (
+            {
+                f"kappa_rad_per_CL_{pair[0].name}": des.kappa,
+                "deps_dalpha_avl": des.deps_dalpha,
+                "fade_abs_alpha_deg": list(EPS_FADE_DEG),
+            }
+            if pair
+            else None
+        ),
+        "stall": des.stall,
+        "CL_max": des.stall["CL_max_trimmed"],
         "stall_speed_m_s": des.stall["stall_speed_m_s"],
         f"trim_{geo.trim_speed_mps:g}_m_s": des.trim,
         "avl_derivatives_alpha2deg": des.avl,
-        "mass_kg": mp["mass_kg"], "Ixx_kg_m2": mp["ixx"], "Iyy_kg_m2": mp["iyy"],
-        "Izz_kg_m2": mp["izz"], "Ixz_kg_m2": 0.0,
-        "point_mass_offsets_m": list(point_mass_offsets(mp["mass_kg"], mp["ixx"], mp["iyy"],
-                                                        mp["izz"])),
+        "mass_kg": mp["mass_kg"],
+        "Ixx_kg_m2": mp["ixx"],
+        "Iyy_kg_m2": mp["iyy"],
+        "Izz_kg_m2": mp["izz"],
+        "Ixz_kg_m2": 0.0,
+        "point_mass_offsets_m": list(
+            point_mass_offsets(mp["mass_kg"], mp["ixx"], mp["iyy"], mp["izz"])
+        ),
         "mass_components": [asdict(c) for c in des.components],
         "table_speed_m_s": geo.table_speed_mps,
         "wing_trip_xtr": geo.wing_trip_xtr,
@@ -487,25 +632,29 @@ def _rounded(obj):
 
 CONTROL_README = {
     "elevon": "- `{name}_left.csv`, `{name}_right.csv`: alpha_deg, delta_deg (that {name} alone, "
-              "positive\n  trailing edge down); dCD..dCn increments over the clean values. Right "
-              "= mirror of left.\n",
+    "positive\n  trailing edge down); dCD..dCn increments over the clean values. Right "
+    "= mirror of left.\n",
     "elevator": "- `{name}.csv`: alpha_deg, delta_deg (both halves, positive trailing edge down); "
-                "dCD..dCn\n  increments over the clean values.\n",
+    "dCD..dCn\n  increments over the clean values.\n",
     "aileron": "- `{name}.csv`: alpha_deg, delta_deg (left trailing edge down, right up); "
-               "dCD..dCn\n  increments over the clean values.\n",
+    "dCD..dCn\n  increments over the clean values.\n",
 }
 
 
-DAMPING_README = ("- `damping.csv`: alpha_deg; CD_q, CL_q, Cm_q, CY_p, Cl_p, Cn_p, CY_r, Cl_r, "
-                  "Cn_r per hat-rate.")
+DAMPING_README = (
+    "- `damping.csv`: alpha_deg; CD_q, CL_q, Cm_q, CY_p, Cl_p, Cn_p, CY_r, Cl_r, Cn_r per hat-rate."
+)
 
 
 def tables_readme(geo: Geometry, generated_by: str) -> str:
     """README.md of the tables folder."""
     controls = "".join(CONTROL_README[c.role].format(name=c.name) for _, c in geo.controls)
     cl = ", ".join(f"CL_{s.name}_1" for s in geo.surfaces if not s.vertical)
-    eps = (f" eps_deg is the {geo.downwash[0].title} downwash applied to the "
-           f"{geo.downwash[1].title};" if geo.downwash else "")
+    eps = (
+        f" eps_deg is the {geo.downwash[0].title} downwash applied to the {geo.downwash[1].title};"
+        if geo.downwash
+        else ""
+    )
     return f"""# Generated airframe tables of {geo.name}
 
 All files are regenerated by `{generated_by}`; do not edit. Column suffixes give units:

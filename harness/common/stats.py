@@ -1,11 +1,14 @@
-"""Verdict rules of the reproduction report's findings (`harness.studies.findings`): each
-compares our seeds with each other or with the paper's single run, and says why in numbers.
+"""The statistics of several seeds and runs, and the verdict rules of the studies' findings:
+the one place for mean ± sd (`mean_sd`, `pm`), Welch's t (`welch_p` from summary statistics,
+`welch` from two samples), Wilson's interval of a success rate, Fisher's exact test of two
+success counts, and the verdicts built on them.
 
 Verdicts: `yes` (reproduced beyond the seed scatter), `partly` (close to the paper's number, or
 a claim that holds for part of its comparisons), `inconclusive` (a difference inside the seed
-scatter: smaller than the larger seed sd, or Welch's p ≥ alpha), `no` (the opposite beyond the
-scatter, or far from the paper's number), `n/a` (no data), `n/a (synthetic log)` (a direction
-read off a log this model made itself).
+scatter: smaller than the larger seed sd, or Welch's p ≥ alpha; and any comparison of seeds
+with fewer than two seeds), `no` (the opposite beyond the scatter, or far from the paper's
+number), `n/a` (no data), `n/a (synthetic log)` (a direction read off a log this model made
+itself). scipy is imported only by the functions that need it.
 """
 
 from __future__ import annotations
@@ -13,6 +16,48 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+
+import numpy as np
+
+WILSON_Z = 1.959963984540054  # two-sided 95 % normal quantile
+
+
+def mean_sd(values: Sequence[float]) -> tuple[float, float]:
+    """Mean and sample sd (ddof 1) of the finite values; sd 0 for one value, NaN for none."""
+    v = np.asarray(values, dtype=float)
+    v = v[np.isfinite(v)]
+    if not len(v):
+        return math.nan, math.nan
+    return float(v.mean()), float(v.std(ddof=1)) if len(v) > 1 else 0.0
+
+
+def pm(mean: float, sd: float | None, digits: int = 2) -> str:
+    """ "mean ± sd" (the mean alone when `sd` is None or not finite; "—" without a mean)."""
+    if not math.isfinite(mean):
+        return "—"
+    if sd is None or not math.isfinite(sd):
+        return f"{mean:.{digits}f}"
+    return f"{mean:.{digits}f} ± {sd:.{digits}f}"
+
+
+def wilson_interval(successes: int, runs: int, z: float = WILSON_Z) -> tuple[float, float]:
+    """Wilson score interval of a binomial proportion (95 % for the default z)."""
+    if runs < 1:
+        return (0.0, 1.0)
+    p, n = successes / runs, runs
+    denominator = 1.0 + z * z / n
+    centre = (p + z * z / (2 * n)) / denominator
+    half = z / denominator * math.sqrt(p * (1.0 - p) / n + z * z / (4 * n * n))
+    return (max(0.0, centre - half), min(1.0, centre + half))
+
+
+def fisher_p(successes_a: int, runs_a: int, successes_b: int, runs_b: int) -> float:
+    """Two-sided p of Fisher's exact test of two success counts."""
+    from scipy import stats
+
+    cells = [[successes_a, runs_a - successes_a], [successes_b, runs_b - successes_b]]
+    return float(stats.fisher_exact(cells).pvalue)
+
 
 SYNTHETIC = "n/a (synthetic log)"
 
@@ -26,11 +71,7 @@ class Value:
     n: int = 1
 
     def text(self, digits: int = 2) -> str:
-        if not math.isfinite(self.mean):
-            return "—"
-        if self.sd and math.isfinite(self.sd):
-            return f"{self.mean:.{digits}f} ± {self.sd:.{digits}f}"
-        return f"{self.mean:.{digits}f}"
+        return pm(self.mean, self.sd or None, digits)
 
 
 def welch_p(a: Value, b: Value) -> float:
@@ -88,10 +129,25 @@ def close(ours: float, paper: float, rel_yes: float, rel_partly: float, sd: floa
     return "partly" if rel <= rel_partly and (inside or rel <= rel_yes) else "no"
 
 
+MIN_SEEDS = 2  # a verdict on seeds needs their scatter
+
+
+def close_seeds(ours: Value, paper: float, rel_yes: float, rel_partly: float,
+                n_sd: float = 2.0) -> str:  # fmt: skip
+    """Verdict of "our mean over seeds is the paper's number" (`close` with the seeds' sd):
+    inconclusive below MIN_SEEDS seeds, whose scatter is unknown."""
+    if math.isfinite(ours.mean) and ours.n < MIN_SEEDS:
+        return "inconclusive"
+    return close(ours.mean, paper, rel_yes, rel_partly, ours.sd, n_sd)
+
+
 def close_reason(ours: Value, paper: float) -> str:
     """How far our mean lies from the paper's number, relative and in seed sds."""
     gap = ours.mean - paper
     rel = abs(gap) / abs(paper) if paper else math.inf
+    if ours.n < MIN_SEEDS:
+        return (f"ours {ours.text()} is {gap:+.3g} ({rel:.0%}) from {paper:g}, from one seed: "
+                f"a verdict needs at least {MIN_SEEDS} seeds")  # fmt: skip
     in_sd = f", {abs(gap) / ours.sd:.1f} seed sd" if ours.sd > 0 else ""
     return f"ours {ours.text()} over {ours.n} seeds is {gap:+.3g} ({rel:.0%}) from {paper:g}{in_sd}"
 
@@ -150,3 +206,85 @@ def spread_reason(values: dict[str, Value], alpha: float) -> str:
         f"the variants' means span {span:.3g}, {where} the seed sd (up to {sd:.3g}); closest "
         f"pair {a}–{b}: Δ {finite[a].mean - finite[b].mean:+.3g}, Welch p {p:.2g}"
     )
+
+
+@dataclass(frozen=True)
+class Difference:
+    """mean(a) − mean(b) over seeds with Welch's t and its two-sided p (NaN: too few seeds)."""
+
+    a: str
+    b: str
+    mean_a: float
+    sd_a: float
+    n_a: int
+    mean_b: float
+    sd_b: float
+    n_b: int
+    t: float
+    p: float
+
+    @property
+    def diff(self) -> float:
+        return self.mean_a - self.mean_b
+
+    def text(self, digits: int = 2) -> str:
+        def side(name: str, mean: float, sd: float, n: int) -> str:
+            if n == 0:
+                return f"{name} no run with a passing member"
+            scatter = f" ± {sd:.{digits}f}" if np.isfinite(sd) else ""
+            return f"{name} {mean:.{digits}f}{scatter} (n {n})"
+
+        test = f", Welch t {self.t:.2f}, p {self.p:.3f}" if np.isfinite(self.p) else ""
+        if not (self.n_a and self.n_b):
+            return f"{side(self.a, self.mean_a, self.sd_a, self.n_a)}; " + side(
+                self.b, self.mean_b, self.sd_b, self.n_b
+            )
+        return (
+            f"{side(self.a, self.mean_a, self.sd_a, self.n_a)} vs "
+            f"{side(self.b, self.mean_b, self.sd_b, self.n_b)}: Δ {self.diff:+.{digits}f}{test}"
+        )
+
+
+def welch(a: Sequence[float], b: Sequence[float], names: tuple[str, str]) -> Difference:
+    """Welch's unequal-variance t test of two samples of seeds."""
+    from scipy import stats
+
+    x, y = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    x, y = x[np.isfinite(x)], y[np.isfinite(y)]
+    t = p = math.nan
+    if len(x) >= 2 and len(y) >= 2 and (x.std() > 0 or y.std() > 0):
+        t, p = (float(v) for v in stats.ttest_ind(x, y, equal_var=False))
+    elif len(x) >= 2 and len(y) >= 2 and x.mean() != y.mean():
+        t, p = math.copysign(math.inf, x.mean() - y.mean()), 0.0  # no scatter at all
+    sd = lambda v: float(v.std(ddof=1)) if len(v) > 1 else math.nan  # noqa: E731
+    return Difference(
+        names[0],
+        names[1],
+        float(x.mean()) if len(x) else math.nan,
+        sd(x),
+        len(x),
+        float(y.mean()) if len(y) else math.nan,
+        sd(y),
+        len(y),
+        t,
+        p,
+    )
+
+
+def difference_verdict(d: Difference, lower: bool, alpha: float) -> str:
+    """`yes` when a < b (lower) or a > b (not lower) with p < alpha; `no` when the opposite
+    with p < alpha; `n/a` with fewer than two seeds on a side; else `inconclusive`."""
+    if min(d.n_a, d.n_b) < 2:
+        return "n/a"
+    if not d.p < alpha:
+        return "inconclusive"
+    return "yes" if (d.diff < 0) == lower else "no"
+
+
+def combine(verdicts: Sequence[str]) -> str:
+    """Several comparisons behind one claim: yes if all are, no if any is, else inconclusive."""
+    if verdicts and all(v == "yes" for v in verdicts):
+        return "yes"
+    if "n/a" in verdicts or not verdicts:
+        return "n/a"
+    return "no" if "no" in verdicts else "inconclusive"

@@ -1,0 +1,152 @@
+"""The study framework (harness/studies/framework.py): the one runner and done marker, the
+study folder's claim, --report-only's refusal, and the CLI's checks before any folder is made.
+Sub-runs here are tiny fakes: the runner is what is under test."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+
+import pytest
+from typer.testing import CliRunner
+
+from harness.cli import app
+from harness.common.files import MARKER, OutputError
+from harness.common.stats import Value, close_seeds
+from harness.studies.framework import (
+    DONE,
+    REPORT,
+    RUNS_DIR,
+    Context,
+    PlanError,
+    check_report_only,
+    claim_study_output,
+    run_sub_runs,
+)
+
+KIND = "test sub-run"
+
+
+@dataclass(frozen=True)
+class Fake:
+    """A sub-run that writes its name, blocked when `needs` did not return ok."""
+
+    name: str
+    needs: str = ""
+    ok: bool = True
+
+    def identity(self, ctx):
+        return {"name": self.name, "study": f"/checkout{ctx.workers}/study.toml",
+                "config": {"size": ctx.plan}}  # fmt: skip
+
+    def command(self, ctx):
+        return f"fake {self.name}"
+
+    def total(self, ctx):
+        return 2
+
+    def blocked(self, ctx, markers):
+        need = markers.get(self.needs)
+        return "" if need is None or need["ok"] else f"{self.needs} was not ok"
+
+    def execute(self, ctx, tick):
+        ctx.folder(self.name).mkdir(parents=True, exist_ok=True)
+        (ctx.folder(self.name) / "out.txt").write_text(self.name)
+        tick(2)
+        return {"ok": self.ok}
+
+
+class Recorder:
+    def __init__(self):
+        self.ends = []
+
+    def begin(self, name, total, index, count):
+        pass
+
+    def step(self, completed):
+        pass
+
+    def end(self, name, skipped, reason=""):
+        self.ends.append((name, skipped, reason))
+
+
+RUNS = (Fake("a", ok=False), Fake("b"), Fake("c", needs="a"), Fake("d", needs="b"))
+
+
+def test_the_runner_runs_skips_and_says_why_a_sub_run_cannot_run(tmp_path):
+    ctx, rec = Context(1, tmp_path), Recorder()
+    book = run_sub_runs(RUNS, ctx, KIND, rec)
+    assert list(book.markers) == ["a", "b", "d"] and book.blocked == {"c": "a was not ok"}
+    assert rec.ends == [("a", False, ""), ("b", False, ""), ("c", False, "a was not ok"),
+                        ("d", False, "")]  # fmt: skip
+    marker = json.loads((tmp_path / RUNS_DIR / "b" / DONE).read_text())
+    assert marker["format"] == KIND and marker["command"] == "fake b" and marker["ok"] is True
+    (tmp_path / RUNS_DIR / "d" / DONE).unlink()
+    again = run_sub_runs(RUNS, ctx, KIND, Recorder())
+    assert again.skipped == ["a", "b"] and list(again.markers) == ["a", "b", "d"]
+    only = run_sub_runs(RUNS, ctx, KIND, Recorder(), run=False)
+    assert not only.missing and only.blocked == {"c": "a was not ok"}
+
+
+def test_a_marker_of_another_plan_is_an_error_but_a_moved_study_file_is_not(tmp_path):
+    run_sub_runs(RUNS[:2], Context(1, tmp_path), KIND)
+    moved = Context(1, tmp_path, workers=7)  # the study file elsewhere: the same runs
+    assert run_sub_runs(RUNS[:2], moved, KIND).skipped == ["a", "b"]
+    with pytest.raises(PlanError, match="another plan"):
+        run_sub_runs(RUNS[:2], Context(2, tmp_path), KIND)
+
+
+def test_report_only_refuses_to_replace_a_report_with_fewer_sub_runs(tmp_path):
+    book = run_sub_runs(RUNS, Context(1, tmp_path), KIND, run=False)
+    assert list(book.missing) == ["a", "b", "c", "d"]
+    check_report_only(tmp_path, book.missing)  # no report there: nothing to lose
+    (tmp_path / REPORT).write_text("the committed report")
+    with pytest.raises(PlanError, match=r"runs/a and 3 more not finished"):
+        check_report_only(tmp_path, book.missing)
+    check_report_only(tmp_path, {})
+
+
+def test_the_study_folder_is_claimed_like_every_commands(tmp_path):
+    mine = claim_study_output(tmp_path / "s", "study laws")
+    assert json.loads((mine / MARKER).read_text()) == {"command": "study laws"}
+    (mine / RUNS_DIR / "x").mkdir(parents=True)
+    nested = mine / "inner"
+    claim_study_output(nested, "study priority")
+    claim_study_output(mine, "study laws")  # continues
+    claim_study_output(mine, "study laws", force=True)
+    assert not (mine / RUNS_DIR).exists() and (nested / MARKER).is_file()
+    with pytest.raises(OutputError, match="holds a run of study laws"):
+        claim_study_output(mine, "study paper")
+    user = tmp_path / "mine"
+    user.mkdir()
+    (user / REPORT).write_text("my own notes")
+    with pytest.raises(OutputError, match="holds no pullup-jsb run"):
+        claim_study_output(user, "study laws")
+    assert (user / REPORT).read_text() == "my own notes"
+    tuned = tmp_path / "t"
+    tuned.mkdir()
+    (tuned / MARKER).write_text('{"command": "tune"}\n')
+    with pytest.raises(OutputError, match="holds a run of tune"):
+        claim_study_output(tuned, "study laws")
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["--workers", "-4"], "--workers must lie in [1, "),
+        (["--seeds", "0"], "--seeds must be at least 1, not 0"),
+        (["--force", "--report-only"], "--force and --report-only do not go together"),
+    ],
+)
+@pytest.mark.parametrize("study", ["paper", "priority", "laws"])
+def test_a_bad_option_leaves_no_folder(tmp_path, study, argv, message):
+    out = tmp_path / "out"
+    result = CliRunner().invoke(app, ["study", study, "--quick", "--out", str(out), *argv])
+    assert result.exit_code == 2 and message in result.stderr.replace("\n", " ")
+    assert not out.exists()
+
+
+def test_a_verdict_on_one_seed_is_inconclusive():
+    """The same mean: yes over three seeds inside the tolerance, inconclusive from one."""
+    assert close_seeds(Value(10.0, 0.2, 3), 10.1, 0.05, 0.15) == "yes"
+    assert close_seeds(Value(10.0, 0.0, 1), 10.1, 0.05, 0.15) == "inconclusive"
