@@ -96,8 +96,10 @@ def report(
     for label, _, target in commands:
         runs = times[checkout, label]
         best, median = min(runs), statistics.median(runs)
-        goal = "(floor)" if target is None else f"< {target:g} s " + (
-            "met" if best < target else "NOT met"
+        goal = (
+            "(floor)"
+            if target is None
+            else f"< {target:g} s " + ("met" if best < target else "NOT met")
         )
         lines.append(f"{label:40s} {best:7.3f}s {median:7.3f}s  {goal}")
     return "\n".join(lines)

@@ -1,75 +1,19 @@
-"""The library's layers (harness/__init__.py): each subpackage imports only the layers its
-docstring allows, read from every `harness.X` import in its source files."""
+"""The library's layers (`harness.LAYERS`, the one map): each subpackage imports only the
+layers the map allows, read from every `harness.X` import in its source files, and its module
+docstring's "May import" list is the map's."""
 
 from __future__ import annotations
 
 import ast
+import re
 from pathlib import Path
 
 import pytest
 
-HARNESS = Path(__file__).resolve().parents[1] / "harness"
+from harness import LAYERS
 
-ALLOWED = {
-    "common": set(),
-    "nsga2": set(),
-    "config": {"common"},
-    "model": {"common", "config"},
-    "logs": {"common"},
-    "flight": {"common", "config", "model"},
-    "runs": {"common", "config", "model", "flight", "logs"},
-    "calibration": {"common", "config", "model", "flight", "logs", "runs"},
-    "tuning": {"common", "config", "model", "flight", "runs", "nsga2"},
-    "studies": {
-        "common",
-        "config",
-        "model",
-        "flight",
-        "logs",
-        "runs",
-        "nsga2",
-        "tuning",
-        "calibration",
-    },
-    "view": {
-        "common",
-        "config",
-        "model",
-        "flight",
-        "logs",
-        "runs",
-        "nsga2",
-        "tuning",
-        "studies",
-        "calibration",
-    },
-    "gym": {"common", "config", "model", "flight", "runs"},
-    "api": {
-        "common",
-        "config",
-        "model",
-        "flight",
-        "logs",
-        "runs",
-        "nsga2",
-        "tuning",
-        "calibration",
-    },
-    "cli": {
-        "common",
-        "config",
-        "model",
-        "flight",
-        "logs",
-        "runs",
-        "nsga2",
-        "tuning",
-        "studies",
-        "view",
-        "api",
-        "calibration",
-    },
-}
+HARNESS = Path(__file__).resolve().parents[1] / "harness"
+ALLOWED = {layer: set(allowed) for layer, allowed in LAYERS.items()}
 
 
 def imported_layers(path: Path) -> set[str]:
@@ -104,3 +48,18 @@ def test_the_check_sees_an_upward_import(tmp_path: Path) -> None:
     source = tmp_path / "x.py"
     source.write_text("def f():\n    from harness.tuning.job import TuneJob\n")
     assert imported_layers(source) == {"tuning"}
+
+
+@pytest.mark.parametrize("layer", sorted(ALLOWED))
+def test_each_layer_docstring_lists_the_maps_layers(layer: str) -> None:
+    """The docstring's "May import: `a`, `b`." paragraph names exactly the map's layers."""
+    doc = ast.get_docstring(ast.parse((HARNESS / layer / "__init__.py").read_text())) or ""
+    assert "May import" in doc, layer
+    paragraph = doc[doc.index("May import") :].split("\n\n")[0]
+    named = set(re.findall(r"`(?:harness\.)?(\w+)`", paragraph)) - {"LAYERS"}
+    assert named == ALLOWED[layer]
+
+
+def test_no_runtime_layer_imports_the_offline_design_layer() -> None:
+    flying = [k for k, v in ALLOWED.items() if "design" not in v and k != "design"]
+    assert {"model", "flight", "runs", "tuning", "studies", "api"} <= set(flying)

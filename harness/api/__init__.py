@@ -17,8 +17,8 @@ the same sentence.
 >>> sorted(drop.stage_times_s)
 [2, 3, 4]
 
-May import: `harness.common`, `harness.config`, `harness.model`, `harness.flight`,
-`harness.logs`, `harness.runs`, `harness.nsga2`, `harness.tuning`, `harness.calibration`.
+May import (the map: `LAYERS` in harness/__init__.py): `common`, `config`, `model`, `flight`,
+`logs`, `runs`, `nsga2`, `tuning`, `calibration`.
 """
 
 from __future__ import annotations

@@ -5,6 +5,6 @@ intervals and an identifiability verdict per factor (`fit`, the factors to fit i
 the results written: calibration.json, fit.csv, overlay.png and a calibrated aircraft folder with
 a starter study (`outputs`). `synthetic` flies known-answer logs (tests, benchmarks, docs).
 
-May import: `harness.common`, `harness.config`, `harness.model`, `harness.flight`, `harness.logs`,
-`harness.runs`.
+May import (the map: `LAYERS` in harness/__init__.py): `common`, `config`, `model`, `flight`,
+`logs`, `runs`.
 """

@@ -7,7 +7,8 @@ on every invocation, and string annotations would be compiled and evaluated each
 built the commands in 48 ms with them, 15 ms without, measured); names imported only for type
 checking are quoted instead.
 
-May import: every layer.
+May import (the map: `LAYERS` in harness/__init__.py): `common`, `config`, `model`, `flight`,
+`logs`, `runs`, `nsga2`, `tuning`, `calibration`, `design`, `studies`, `view`, `api`.
 """
 
 import signal

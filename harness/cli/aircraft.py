@@ -167,13 +167,13 @@ def new(
     require_extra("aerogen", "aircraft new")
     from harness.common.files import staged_output, write_text_atomic
     from harness.config.study import load_study
-    from harness.model.generate.folder import (
+    from harness.design.folder import (
         aircraft_reference,
         build_aircraft,
         check_out_name,
         check_study_out,
     )
-    from harness.model.generate.geometry import load_geometry
+    from harness.design.geometry import load_geometry
 
     geo = load_geometry(geometry)
     check_out_name(geo, out)
@@ -214,7 +214,7 @@ def adapt_command(
     its systems, the perturbation factors, six point masses; print every change."""
     from harness.common.files import staged_output
     from harness.config.study import load_study
-    from harness.model.generate.adapt import adapt
+    from harness.design.adapt import adapt
 
     servo = load_study(None).servo
     with staged_output(out, "aircraft adapt", force) as stage:

@@ -2,5 +2,5 @@
 limit (`errors`), where the shipped files live (`paths`), safe output files and folders
 (`files`), worker processes that never outlive their command (`lifecycle`, `forkserver_guard`).
 
-May import: nothing of `harness`.
+May import (the map: `LAYERS` in harness/__init__.py): nothing of harness.
 """

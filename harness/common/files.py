@@ -156,7 +156,10 @@ def staged_output(out: Path, command: str, force: bool = False) -> Iterator[Stag
         check_writable(out)  # a read-only mount is said now, not after the work
     made = [p for p in (out.parent, *out.parent.parents) if not p.exists()]
     parent = check_writable(out.parent)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".partial", dir=parent))
+    sweep_partials(out)
+    tmp = Path(
+        tempfile.mkdtemp(prefix=f".{out.name}.{os.getpid()}.", suffix=".partial", dir=parent)
+    )
     os.chmod(tmp, 0o777 & ~_umask())  # mkdtemp's 0700 would hide shared results
     try:
         write_text_atomic(tmp / MARKER, json.dumps({"command": command}) + "\n")
@@ -175,6 +178,29 @@ def remove_empty(folders: Sequence[Path]) -> None:
             folder.rmdir()
         except OSError:
             return
+
+
+def sweep_partials(out: Path) -> list[Path]:
+    """Remove the hidden staging folders `.OUT.PID.*.partial` beside `out` that a killed
+    command left (SIGKILL gives it no time to clean up): those whose process is gone. Return
+    what was removed."""
+    removed = []
+    for stale in Path(out).parent.glob(f".{Path(out).name}.*.partial"):
+        pid = stale.name[len(Path(out).name) + 2 :].split(".", 1)[0]
+        if stale.is_dir() and pid.isdigit() and not _alive(int(pid)):
+            shutil.rmtree(stale, ignore_errors=True)
+            removed.append(stale)
+    return removed
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # another user's process: alive
+        return True
+    return True
 
 
 def _move_into_place(tmp: Path, out: Path) -> None:

@@ -2,5 +2,5 @@
 validated and frozen into dataclasses (`study`), the sensor-noise readings (`noise_mode`), and
 the pitch gains read from and written to JSON (`gains`).
 
-May import: `harness.common`.
+May import (the map: `LAYERS` in harness/__init__.py): `common`.
 """

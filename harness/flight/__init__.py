@@ -4,5 +4,5 @@ the closed loop over the JSBSim model (`simulation`), the objectives' metrics (`
 2), the paper-style drop figures (`plots`, Fig. 16) and the controller written as a JSBSim system
 for the standalone model (`export_fcs`).
 
-May import: `harness.common`, `harness.config`, `harness.model`.
+May import (the map: `LAYERS` in harness/__init__.py): `common`, `config`, `model`.
 """

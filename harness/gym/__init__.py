@@ -8,7 +8,8 @@ the limits of Table 2, and `reset(seed=...)` drawing a Monte Carlo sample (paper
 entry points) `gymnasium.make("harness.gym:pullup_jsb/PullUp-v0")` finds it, and the package's
 `gymnasium.envs` entry point registers it for gymnasium 0.26-0.29.
 
-May import: `harness.common`, `harness.config`, `harness.model`, `harness.flight`, `harness.runs`.
+May import (the map: `LAYERS` in harness/__init__.py): `common`, `config`, `model`, `flight`,
+`runs`.
 """
 
 from __future__ import annotations

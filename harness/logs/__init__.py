@@ -7,7 +7,7 @@
 The readers (and pandas, which they need) are imported when a log is read: the schema and
 its sidecar alone, e.g. for writing a simulated run's log, load neither.
 
-May import: `harness.common`.
+May import (the map: `LAYERS` in harness/__init__.py): `common`.
 """
 
 from __future__ import annotations

@@ -3,5 +3,5 @@ names and converts its English units to SI (`jsbsim_adapter`), the components an
 property names of generated flight-control XML (`fcs_xml`), the level trim (`trim`), and the
 aircraft checks and calibration tables (`aircraft_check`, `aircraft_info`).
 
-May import: `harness.common`, `harness.config`.
+May import (the map: `LAYERS` in harness/__init__.py): `common`, `config`.
 """

@@ -3,11 +3,11 @@ docs/calibration.md): bounded multipliers on the aerodynamic coefficient groups 
 and one additive pitching-moment increment, each a JSBSim property that
 `Systems/calibration.xml` declares with the aircraft's own value (1 or 0 leave it as generated).
 
-The generator (harness/model/generate/writers.py) multiplies each coefficient term by its
+The generator (harness/design/writers.py) multiplies each coefficient term by its
 factor's property as the last item of the term's product, and appends the Cm_offset term last
 on the PITCH axis, so that at the neutral values every term and every axis sum is bit-identical
 (x * 1.0 and x + 0.0 are exact); `aircraft adapt` does the same to an existing model
-(harness/model/generate/adapt.py). The thrust factors act through the thrust-scale force of the
+(harness/design/adapt.py). The thrust factors act through the thrust-scale force of the
 main file: (pullup/scale/thrust x factor - 1) x thrust, the factor `thrust` when the propeller
 pushes, `windmill_drag` when it brakes.
 """

@@ -2,7 +2,7 @@
 
 See docs/nsga2.md for the operators' exact definitions. It knows nothing of drops or JSBSim.
 
-May import: nothing of `harness` (numpy only).
+May import (the map: `LAYERS` in harness/__init__.py): nothing of harness.
 """
 
 from harness.nsga2.algorithm import (

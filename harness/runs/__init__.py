@@ -2,5 +2,6 @@
 (`farm`), the run-drop job (`drop`), the Monte Carlo of paper §4.2 (its draws in `samples`, the
 job in `monte_carlo`) and the flight-log replay (`replay`).
 
-May import: `harness.common`, `harness.config`, `harness.model`, `harness.flight`, `harness.logs`.
+May import (the map: `LAYERS` in harness/__init__.py): `common`, `config`, `model`, `flight`,
+`logs`.
 """

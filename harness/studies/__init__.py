@@ -10,7 +10,7 @@ The plug-ins: `paper` (`reproduction` runs the paper's studies; `findings` state
 compared at one budget).
 
 May import (the map: `LAYERS` in harness/__init__.py): `common`, `config`, `model`, `flight`,
-`logs`, `runs`, `nsga2`, `tuning`.
+`logs`, `runs`, `nsga2`, `tuning`, `calibration`.
 """
 
 from __future__ import annotations

@@ -2,6 +2,6 @@
 (`problem`), the checkpointed tuning job with its history (`job`) and its figures (`plots`,
 Figs. 7-10).
 
-May import: `harness.common`, `harness.config`, `harness.model`, `harness.flight`, `harness.runs`,
-`harness.nsga2`.
+May import (the map: `LAYERS` in harness/__init__.py): `common`, `config`, `model`, `flight`,
+`runs`, `nsga2`.
 """

@@ -398,7 +398,8 @@ class TuneJob:
     # -- the end ------------------------------------------------------------------------------
     def _finish(self, state: NSGA2State, elapsed_s: float, resumed_from: int | None):
         self._write_checkpoint(state, elapsed_s)
-        write_text_atomic(self.out / PARETO, _csv_text(self.columns, self.pareto_lines(state)))
+        pareto = _csv_text(("law", *self.columns), self.pareto_lines(state))
+        write_text_atomic(self.out / PARETO, pareto)
         best = choose_best(
             state.F,
             state.rank,
@@ -425,12 +426,13 @@ class TuneJob:
         )
 
     def pareto_lines(self, state: NSGA2State) -> list[str]:
-        """The final first front as CSV lines, one per distinct chromosome (its first member)."""
+        """The final first front as CSV lines, one per distinct chromosome (its first member),
+        each led by the control law its genes belong to."""
         rank, bits = self.columns.index("rank"), self.columns.index("bits")
         front: dict[str, list[Any]] = {}
         for row in self.history_rows(state):
             if row[rank] == 0:
-                front.setdefault(row[bits], row)
+                front.setdefault(row[bits], [self.config.law, *row])
         return csv_lines(front.values())
 
     def _limits(self) -> tuple[float, ...]:

@@ -5,7 +5,8 @@ The folder's kind is recognised by its files (`detect`); each kind has its page 
 `page` (the HTML shell with plotly's JavaScript embedded, tables, the selection panel) and
 `panels` (the paper's Fig. 16 drop panels). Plotly is imported only when a page is written.
 
-May import: every layer but the CLI.
+May import (the map: `LAYERS` in harness/__init__.py): `common`, `config`, `model`, `flight`,
+`logs`, `runs`, `nsga2`, `tuning`, `calibration`, `studies`.
 """
 
 from harness.view.detect import ViewError, detect_kind

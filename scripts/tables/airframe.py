@@ -1,6 +1,6 @@
 """The tandem UAV's airframe tables, from data/geometry/tandem_uav.toml.
 
-The generator is the library's (harness/model/generate/airframe.py, the method in
+The generator is the library's (harness/design/airframe.py, the method in
 aircraft/tandem_uav/README.md); this module writes its output where the repository keeps the
 tandem UAV: data/aero/ and aircraft/tandem_uav/ (aerodynamics.xml and the generated blocks of
 tandem_uav.xml).
@@ -10,9 +10,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from harness.model.generate.folder import generate_airframe, update_main_file
-from harness.model.generate.geometry import Geometry, load_geometry
-from harness.model.generate.writers import write
+from harness.design.folder import generate_airframe, update_main_file
+from harness.design.geometry import Geometry, load_geometry
+from harness.design.writers import write
 
 REPO = Path(__file__).resolve().parents[2]
 GEOMETRY = REPO / "data" / "geometry" / "tandem_uav.toml"

@@ -188,3 +188,24 @@ def test_mixed_csv_lines_are_pandas_to_csv_byte_for_byte() -> None:
     assert csv_lines(rows) == reference
     assert any(line.startswith("0,normal,,") for line in reference)  # NaN is an empty field
     assert any('"a,b"' in line for line in reference)  # quoting is in the comparison
+
+
+def test_a_killed_writers_partial_folder_is_swept_by_the_next_run(tmp_path):
+    """A SIGKILLed command leaves `.OUT.PID.*.partial`: the next run removes it when that
+    process is gone, and keeps one whose process still runs (a run beside it)."""
+    import os
+    import subprocess
+    import sys
+
+    from harness.common.files import staged_output
+
+    gone = subprocess.Popen([sys.executable, "-c", "pass"])
+    gone.wait()  # its pid is free now
+    stale = tmp_path / f".out.{gone.pid}.abc.partial"
+    live = tmp_path / f".out.{os.getpid()}.def.partial"
+    for folder in (stale, live):
+        folder.mkdir()
+    with staged_output(tmp_path / "out", "run-drop") as stage:
+        (stage.path / "x.txt").write_text("x")
+    assert not stale.exists() and live.is_dir()
+    assert (tmp_path / "out" / "x.txt").read_text() == "x"

@@ -2,7 +2,7 @@
 
 The generators' numbers come through BLAS (NeuralFoil's network, AVL, least squares), whose
 last bits depend on the CPU kernel and the thread count; the write rule of
-harness/model/generate/writers.py rounds them away. `BLAS_VARIANTS` are the environments a
+harness/design/writers.py rounds them away. `BLAS_VARIANTS` are the environments a
 regeneration runs under to prove it: the default, and one thread on an old generic x86
 kernel (as another machine would compute: OPENBLAS_CORETYPE=Prescott, which numpy's
 DYNAMIC_ARCH OpenBLAS honours, OPENBLAS_VERBOSE=2 prints the core; set on x86 only).

@@ -159,7 +159,7 @@ def _generated_files(root: Path) -> list[Path]:
 def test_regeneration_matches_committed(tmp_path: Path, variant: str) -> None:
     """Regenerating with scripts/generate_tables.py reproduces every committed table byte for
     byte (propeller.png by its pixels), under the default BLAS and under one thread on another
-    kernel: the write rule (harness/model/generate/writers.py) leaves no machine round-off."""
+    kernel: the write rule (harness/design/writers.py) leaves no machine round-off."""
     for mod in ("aerosandbox", "optvl", "pythrust"):
         if importlib.util.find_spec(mod) is None:
             pytest.skip(f"{mod} not installed (pip install .[aerogen])")

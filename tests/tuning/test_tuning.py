@@ -92,6 +92,7 @@ def test_outputs(reference):
     last = history[history["generation"] == CONFIG.n_generations - 1]
     pareto = pd.read_csv(reference / "pareto.csv", dtype={"bits": str})
     assert set(pareto["bits"]) == set(last.loc[last["rank"] == 0, "bits"])
+    assert set(pareto["law"]) == {CONFIG.law}  # the law its genes belong to
     runtime = pd.read_csv(reference / "runtime.csv")
     assert list(runtime["generation"]) == list(range(CONFIG.n_generations))
     assert (runtime[[c for c in runtime if c.startswith("t_")]] >= 0).all().all()

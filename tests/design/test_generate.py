@@ -1,4 +1,4 @@
-"""Aircraft generation from geometry files (harness/model/generate): the geometry file read
+"""Aircraft generation from geometry files (harness/design): the geometry file read
 against hand calculations and the committed tandem UAV, the generated systems equal to the
 tandem's hand-made ones, the starter study, the shipped wing-and-tail aircraft, bad geometry."""
 
@@ -21,16 +21,16 @@ from typer.testing import CliRunner
 from harness.cli import app
 from harness.common.paths import aircraft_dir, data_dir
 from harness.config.study import load_study, study_digest
-from harness.model.aircraft_check import check_aircraft
-from harness.model.generate import systems, writers
-from harness.model.generate.airframe import groups, inertia, mass_components
-from harness.model.generate.folder import (
+from harness.design import systems, writers
+from harness.design.airframe import groups, inertia, mass_components
+from harness.design.folder import (
     aircraft_reference,
     stage4_over_stall,
     starter_study,
     study_speeds,
 )
-from harness.model.generate.geometry import GeometryError, load_geometry, parse_geometry
+from harness.design.geometry import GeometryError, load_geometry, parse_geometry
+from harness.model.aircraft_check import check_aircraft
 from tests.model.regeneration import BLAS_VARIANTS, assert_same_file, environment
 
 try:
@@ -314,7 +314,7 @@ def test_wingtail_regenerates_from_its_geometry_file(tmp_path: Path, variant: st
 
 def test_a_missing_generation_tool_is_one_sentence(monkeypatch: pytest.MonkeyPatch) -> None:
     from harness.common import extras
-    from harness.model.generate import tools
+    from harness.design import tools
 
     monkeypatch.setattr(extras, "find_spec", lambda name: None)
     with pytest.raises(extras.MissingExtra, match=r"needs the 'aerogen' extra \(aerosandbox is"):

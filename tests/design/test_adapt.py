@@ -57,7 +57,7 @@ def test_jsbsims_own_systems_are_copied_readable_and_findings_are_said_once(adap
 
 
 def test_only_a_doctype_of_plain_entities_is_written_out() -> None:
-    from harness.model.generate.adapt import expand_plain_entities
+    from harness.design.adapt import expand_plain_entities
 
     text = '<?xml version="1.0"?>\n<!DOCTYPE s [ <!ENTITY on "1"> <!-- c --> ]>\n<s a="&on;"/>\n'
     assert expand_plain_entities(text) == ('<?xml version="1.0"?>\n<s a="1"/>\n', 1)

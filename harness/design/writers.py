@@ -34,8 +34,7 @@ from pathlib import Path
 import numpy as np
 
 from harness.common.files import write_text_atomic
-from harness.model.factors import CM_OFFSET, factor_named, term_factor
-from harness.model.generate.airframe import (
+from harness.design.airframe import (
     AXES6,
     BETA_CLAMP_RAD,
     BETA_STEP_DEG,
@@ -49,7 +48,8 @@ from harness.model.generate.airframe import (
     point_mass_offsets,
     static_margin,
 )
-from harness.model.generate.geometry import Geometry
+from harness.design.geometry import Geometry
+from harness.model.factors import CM_OFFSET, factor_named, term_factor
 
 TOOLS = {"aerosandbox": "4.2.10", "neuralfoil": "0.3.3", "optvl": "2.5.0"}
 AXIS_OF = {"CD": "DRAG", "CY": "SIDE", "CL": "LIFT", "Cl": "ROLL", "Cm": "PITCH", "Cn": "YAW"}

@@ -19,14 +19,14 @@ from xml.etree.ElementTree import Element
 
 from harness.common.errors import UserError
 from harness.config.study import ServoConfig
-from harness.model.aircraft_check import check_aircraft, model_folder, parse_or_refuse
-from harness.model.factors import CM_OFFSET, factor_named, term_factor, term_kind
-from harness.model.generate.folder import (
+from harness.design.folder import (
     HARNESS_SYSTEMS,
     REFERENCE_AIRCRAFT,
     copy_harness_files,
 )
-from harness.model.generate.writers import fmt, harness_reactions_xml, point_masses_xml
+from harness.design.writers import fmt, harness_reactions_xml, point_masses_xml
+from harness.model.aircraft_check import check_aircraft, model_folder, parse_or_refuse
+from harness.model.factors import CM_OFFSET, factor_named, term_factor, term_kind
 from harness.model.interface import function_reads, unscaled_functions
 from harness.model.jsbsim_adapter import si_value
 

@@ -7,9 +7,9 @@ order, a rate limit and stops, behind a dead zone of width pullup/servo/deadzone
 
 from __future__ import annotations
 
-from harness.model.generate.geometry import Control, Geometry, Servo
-from harness.model.generate.propulsion import motor_data
-from harness.model.generate.writers import fmt
+from harness.design.geometry import Control, Geometry, Servo
+from harness.design.propulsion import motor_data
+from harness.design.writers import fmt
 
 HEADER = """<?xml version="1.0" encoding="utf-8"?>
 <!--

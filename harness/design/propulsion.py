@@ -30,8 +30,8 @@ from pathlib import Path
 import numpy as np
 
 from harness.common.files import write_atomic
-from harness.model.generate.geometry import Geometry, GeometryError, Motor, Propeller
-from harness.model.generate.tools import require
+from harness.design.geometry import Geometry, GeometryError, Motor, Propeller
+from harness.design.tools import require
 
 APC_FOLDER = "data/propellers/apc_202602"
 MOTOR_FOLDER = "data/motors"

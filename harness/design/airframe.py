@@ -31,8 +31,8 @@ from pathlib import Path
 
 import numpy as np
 
-from harness.model.generate.geometry import Control, Geometry, GeometryError, MassItem, Surface
-from harness.model.generate.tools import require
+from harness.design.geometry import Control, Geometry, GeometryError, MassItem, Surface
+from harness.design.tools import require
 
 RHO_SL = 1.225  # sea-level density [kg/m^3]
 G0 = 9.80665  # gravity [m/s^2]

@@ -23,10 +23,10 @@ from pathlib import Path
 from harness.common.files import OutputError, check_writable, write_text_atomic
 from harness.common.paths import aircraft_dir
 from harness.config.study import Study
+from harness.design import airframe, propulsion, systems, writers
+from harness.design.geometry import Geometry, GeometryError
+from harness.design.writers import fmt, location
 from harness.model.aircraft_info import AircraftInfo, aircraft_info
-from harness.model.generate import airframe, propulsion, systems, writers
-from harness.model.generate.geometry import Geometry, GeometryError
-from harness.model.generate.writers import fmt, location
 
 #: The systems every harness aircraft carries unchanged, copied from the reference aircraft.
 HARNESS_SYSTEMS = ("perturbation", "calibration", "tether", "sensors")
