@@ -30,7 +30,7 @@ def simulator(study: Study) -> DropSimulator:
     return DropSimulator(study)
 
 
-SLOW_FIXTURES = {"quick_out", "finished", "installed"}
+SLOW_FIXTURES = {"quick_out", "finished", "shipped", "installed"}
 """Fixtures that run a whole study or install a wheel (a minute or more each)."""
 
 
