@@ -78,6 +78,7 @@ class Uncertainty:
     residual_variance: float
     identifiable: list[bool] = field(default_factory=list)
     why: list[str] = field(default_factory=list)
+    bound: list[bool] = field(default_factory=list)  # the factor sits on a bound
 
 
 class _Batch:
@@ -150,6 +151,14 @@ def hac_middle(J: np.ndarray, r: np.ndarray, series: Sequence[np.ndarray], lags:
     return middle
 
 
+def at_bound(result: FitResult) -> np.ndarray:
+    """Which factors of a fit sit on a bound (within 1e-3 of the bounds' width): the data push
+    them past their plausible range, and no interval describes them."""
+    x, lo, hi = result.x, np.asarray(result.spec.lo), np.asarray(result.spec.hi)
+    tol = 1e-3 * result.spec.width  # trust-region steps stay just inside a bound
+    return (x - lo <= tol) | (hi - x <= tol)
+
+
 def uncertainty(
     result: FitResult,
     settings: CalibrationConfig,
@@ -158,26 +167,32 @@ def uncertainty(
     known_sd: bool = False,
 ) -> Uncertainty:
     """The 95 % intervals and correlations at the optimum (module docstring) and each factor's
-    identifiability verdict. With `series` (the residual indices of each time series, in time
+    identifiability verdict; a factor on a bound (`at_bound`) has none, the others' are those of
+    the fit with it held there. With `series` (the residual indices of each time series, in time
     order) and `lags` > 0, the covariance is Newey-West's (`hac_middle`) instead of s² (JᵀJ)⁻¹:
     (JᵀJ)⁻¹ M (JᵀJ)⁻¹ m / (m − n). With `known_sd` (residuals already divided by their stated
     tolerances: published targets), cov = (JᵀJ)⁻¹: a misfit is reported as such, not spread
     into the intervals."""
-    J, r = result.jacobian, result.residual
+    bound = at_bound(result)
+    free = np.flatnonzero(~bound)
+    J, r = result.jacobian[:, free], result.residual
     m, n = J.shape
     dof = max(m - n, 1)
     s2 = 1.0 if known_sd else float(r @ r) / dof
-    _, sv, vt = np.linalg.svd(J, full_matrices=False)
-    ok = sv > SINGULAR * (sv.max() if sv.size and sv.max() > 0 else 1.0)
-    inv = (vt[ok].T / sv[ok] ** 2) @ vt[ok]
-    cov = inv * s2
-    if series and lags > 0:
-        cov = inv @ hac_middle(J, r, series, lags) @ inv * (m / dof)
-    unconstrained = np.zeros(n, bool)
-    for k in np.flatnonzero(~ok):  # a direction the log does not see: its factors are free
-        unconstrained |= np.abs(vt[k]) > 0.1
-    if m < n:
-        unconstrained[:] = True
+    cov = np.full((len(bound), len(bound)), np.nan)
+    unconstrained = np.zeros(len(bound), bool)
+    if n:
+        _, sv, vt = np.linalg.svd(J, full_matrices=False)
+        ok = sv > SINGULAR * (sv.max() if sv.size and sv.max() > 0 else 1.0)
+        inv = (vt[ok].T / sv[ok] ** 2) @ vt[ok]
+        sub = inv * s2
+        if series and lags > 0:
+            sub = inv @ hac_middle(J, r, series, lags) @ inv * (m / dof)
+        cov[np.ix_(free, free)] = sub
+        for k in np.flatnonzero(~ok):  # a direction the data do not see: its factors are free
+            unconstrained[free] |= np.abs(vt[k]) > 0.1
+        if m < n:
+            unconstrained[free] = True
     sd = np.where(unconstrained, np.inf, np.sqrt(np.clip(np.diag(cov), 0.0, None)))
     with np.errstate(invalid="ignore", divide="ignore"):
         corr = cov / np.outer(sd, sd)
@@ -185,12 +200,20 @@ def uncertainty(
     corr[:, unconstrained] = np.nan
     np.fill_diagonal(corr, 1.0)
     ci = np.column_stack([result.x - Z95 * sd, result.x + Z95 * sd])
-    out = Uncertainty(sd, ci, corr, s2)
+    out = Uncertainty(sd, ci, corr, s2, bound=list(bound))
     width = result.spec.width
     for i, name in enumerate(result.spec.names):
-        out.why.append(_verdict(i, name, sd, corr, width, result.spec.names, settings))
+        why = _bound_verdict(result, i) if bound[i] else ""
+        out.why.append(why or _verdict(i, name, sd, corr, width, result.spec.names, settings))
         out.identifiable.append(not out.why[-1])
     return out
+
+
+def _bound_verdict(result: FitResult, i: int) -> str:
+    lo, hi = result.spec.lo[i], result.spec.hi[i]
+    side = "lower" if result.x[i] - lo <= hi - result.x[i] else "upper"
+    return (f"at its {side} bound {lo if side == 'lower' else hi:g}: the data push it past its "
+            f"plausible range [{lo:g}, {hi:g}]")
 
 
 def _verdict(
@@ -245,7 +268,8 @@ def calibrate(
     mask: np.ndarray | None = None,
 ) -> Calibration:
     """Fit, then drop the least identifiable factor (the widest interval relative to its
-    bounds; an unconstrained one first) and refit, until every factor left is identifiable."""
+    bounds; an unconstrained one first) and refit, until every factor left is identifiable or
+    on a bound (kept there: the data want it past its plausible range)."""
 
     def judged(res: FitResult) -> Uncertainty:
         full = mask if mask is not None else np.ones(len(res.residual), bool)
@@ -260,20 +284,23 @@ def calibrate(
     result = fit(evaluator, spec, settings, mask)
     rounds = [(result, judged(result))]
     dropped: dict[str, str] = {}
-    while not all(rounds[-1][1].identifiable) and len(rounds[-1][0].spec.names) > 1:
+    def droppable(unc: Uncertainty) -> bool:
+        return any(not ok and not b for ok, b in zip(unc.identifiable, unc.bound, strict=True))
+
+    while droppable(rounds[-1][1]) and len(rounds[-1][0].spec.names) > 1:
         fitted, unc = rounds[-1]
-        worst = int(
-            np.argmax(
-                [
-                    np.inf if not ok and not math.isfinite(s) else s / w if not ok else -1.0
-                    for ok, s, w in zip(unc.identifiable, unc.sd, fitted.spec.width, strict=True)
-                ]
+        scores = [
+            -1.0 if ok or b else (s / w if math.isfinite(s) else np.inf)
+            for ok, b, s, w in zip(
+                unc.identifiable, unc.bound, unc.sd, fitted.spec.width, strict=True
             )
-        )
+        ]
+        worst = int(np.argmax(scores))
         dropped[fitted.spec.names[worst]] = unc.why[worst]
         keep = [n for k, n in enumerate(fitted.spec.names) if k != worst]
         result = fit(evaluator, spec.subset(keep), settings, mask)
         rounds.append((result, judged(result)))
-    if len(rounds[-1][0].spec.names) == 1 and not rounds[-1][1].identifiable[0]:
+    last = rounds[-1][1]
+    if len(rounds[-1][0].spec.names) == 1 and not last.identifiable[0] and not last.bound[0]:
         dropped[rounds[-1][0].spec.names[0]] = rounds[-1][1].why[0]
     return Calibration(spec, rounds, dropped)

@@ -67,13 +67,11 @@ class CalibrationRun:
 
     @property
     def final_point(self) -> tuple[tuple[str, float], ...]:
-        """The factors the calibrated aircraft flies: the identifiable ones of the last round."""
+        """The factors the calibrated aircraft flies: the identifiable ones of the last round
+        and those on a bound (at the bound)."""
         fitted, unc = self.calibration.final
-        return tuple(
-            (n, float(v))
-            for n, v, ok in zip(fitted.spec.names, fitted.x, unc.identifiable, strict=True)
-            if ok
-        )
+        keep = zip(fitted.spec.names, fitted.x, unc.identifiable, unc.bound, strict=True)
+        return tuple((n, float(v)) for n, v, ok, b in keep if ok or b)
 
 
 def offered_factors(study: Study) -> dict[str, float]:
@@ -129,7 +127,9 @@ def _targets_run(job: CalibrateJob, study: Study) -> CalibrationRun:
     targets = read_targets(job.targets, study)
     text = job.factors if job.factors is not None else (",".join(targets.factors) or None)
     names = parse_names(text, study)
-    bounds = {**targets.bounds, **parse_bounds(job.bounds)}
+    # the file's bounds are plausible ranges of any factor; only the fitted ones apply
+    own = {n: b for n, b in targets.bounds.items() if n in names}
+    bounds = {**own, **parse_bounds(job.bounds)}
     spec = factor_spec(study, names, offered_factors(study), bounds)
     problem = TargetsProblem(targets, study, job.workers, job.scheduler)
     cal, _ = _fit(problem, spec, study, holdout=False)

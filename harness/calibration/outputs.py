@@ -29,8 +29,9 @@ def _num(v: float) -> float | None:
 
 
 def factor_table(run: CalibrationRun) -> dict[str, dict[str, object]]:
-    """Per requested factor: its value and 95 % interval when identifiable (else None and
-    why not), its bounds and start value."""
+    """Per requested factor: its value and 95 % interval when identifiable; on a bound, the
+    bound it is flown at (`at_bound`, no interval); else no value and why not; its bounds and
+    start value."""
     fitted, unc = run.calibration.final
     final = {n: i for i, n in enumerate(fitted.spec.names)}
     req = run.calibration.requested
@@ -44,7 +45,9 @@ def factor_table(run: CalibrationRun) -> dict[str, dict[str, object]]:
             "start": req.start[k],
         }
         i = final.get(name)
-        if i is not None and unc.identifiable[i]:
+        if i is not None and unc.bound[i]:  # flown at the bound; no interval describes it
+            entry.update(value=float(fitted.x[i]), at_bound=True, why=unc.why[i])
+        elif i is not None and unc.identifiable[i]:
             entry.update(
                 value=float(fitted.x[i]),
                 ci95=[_num(c) for c in unc.ci95[i]],

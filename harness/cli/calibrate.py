@@ -118,7 +118,10 @@ def factor_table(run: "CalibrationRun") -> "Table":
     table = titled_table("calibration factors", ["factor", "start", "value", "95 % interval",
                                                  "identifiable"])  # fmt: skip
     for name, f in rows(run).items():
-        if f["value"] is None:
+        if f.get("at_bound"):
+            table.add_row(name, f"{f['start']:.4g}", f"{f['value']:.4g}", "—",
+                          f"no: {f['why']}")  # fmt: skip
+        elif f["value"] is None:
             table.add_row(name, f"{f['start']:.4g}", "—", "—", f"no: {f.get('why', '')}")
         else:
             lo, hi = f["ci95"]

@@ -142,7 +142,7 @@ def load_factor_draw(path: Path) -> FactorDraw:
     text = read_user_file(Path(path), "calibration file", MonteCarloError)
     data = parse_json(text, f"calibration file {path}", MonteCarloError)
     try:
-        factors = {n: f for n, f in data["factors"].items() if f["identifiable"]}
+        factors = {n: f for n, f in data["factors"].items() if f["identifiable"]}  # with an sd
         order = list(data["correlation"]["factors"])
         matrix = data["correlation"]["matrix"]
         names = tuple(n for n in order if n in factors)

@@ -158,7 +158,9 @@ def correlation_figure(data: dict):
 def factor_table(data: dict) -> str:
     rows = []
     for name, f in data["factors"].items():
-        if f.get("identifiable"):
+        if f.get("at_bound"):
+            rows.append([name, fmt(f["start"], 4), fmt(f["value"], 4), "—", f"no: {f['why']}"])
+        elif f.get("identifiable"):
             lo, hi = f["ci95"]
             rows.append(
                 [

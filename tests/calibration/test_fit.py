@@ -88,3 +88,16 @@ def test_two_factors_with_the_same_effect_are_reported_by_their_correlation() ->
     unc = uncertainty(fit(p, SPEC, SETTINGS), SETTINGS)
     assert unc.correlation[0, 1] < -0.95
     assert unc.identifiable == [False, False]
+
+
+def test_a_factor_the_data_push_past_its_bound_is_kept_there_and_said_so() -> None:
+    """The truth of lift is 2.6, beyond its upper bound 2: the fit stops on the bound, gives
+    no interval for it, keeps it (not dropped) and still fits drag."""
+    t = np.linspace(0.0, 10.0, 400)
+    u, v = np.sin(t), np.cos(t)
+    y = 2.6 * u + 0.8 * v + np.random.default_rng(1).normal(0.0, 0.05, len(t))
+    cal = calibrate(Linear(u, v, y, 0.05), SPEC, SETTINGS)
+    fitted, unc = cal.final
+    assert fitted.x[0] == pytest.approx(2.0) and unc.bound == [True, False]
+    assert "upper bound 2" in unc.why[0] and not cal.dropped
+    assert unc.identifiable[1] and fitted.x[1] == pytest.approx(0.8, abs=0.02)

@@ -107,3 +107,36 @@ def test_a_log_without_the_commands_open_mode_needs_exits_2(log_file: Path, tmp_
 def test_neither_a_log_nor_targets_exits_2(tmp_path: Path) -> None:
     result = _run("--out", str(tmp_path / "cal"))
     assert result.exit_code == 2 and "either a flight LOG or --targets" in result.output
+
+
+PAPER_SIM = Path(__file__).resolve().parents[2] / "data" / "calibration" / "paper-sim.toml"
+
+
+@pytest.mark.parametrize(
+    ("change", "says"),
+    [
+        (("[targets]", "[targets]\nv_max = [1.0, 1.0]"), "unknown metric 'v_max'"),
+        (("[case]", "[case]\nrelease_speed = 3.0"), "unknown case key 'release_speed'"),
+        (("vi_max_mps = [42.2, 0.5]", "vi_max_mps = [42.2, 0.0]"), "tolerance must be above 0"),
+        (("vi_max_mps = [42.2, 0.5]", "vi_max_mps = 42.2"), "[value, tolerance]"),
+        (("lift = [0.8, 1.3]", "lift = [1.3, 0.8]"), "min < max"),
+        (("kp = 0.254", "kp = 9.0"), "kp"),
+    ],
+)
+def test_a_bad_targets_file_exits_2_with_one_sentence(tmp_path: Path, change, says) -> None:
+    text = PAPER_SIM.read_text()
+    assert change[0] in text
+    bad = tmp_path / "targets.toml"
+    bad.write_text(text.replace(change[0], change[1], 1))
+    result = _run("--targets", str(bad), "--out", str(tmp_path / "cal"))
+    assert result.exit_code == 2, result.output
+    assert says in result.output and "Traceback" not in result.output
+
+
+def test_the_shipped_targets_files_read() -> None:
+    from harness.calibration.targets import read_targets
+
+    study = load_study()
+    for name in ("paper-sim", "flight-test"):
+        targets = read_targets(PAPER_SIM.with_name(f"{name}.toml"), study)
+        assert targets.gains["kp"] == 0.254 and targets.targets
