@@ -106,8 +106,10 @@ def calibrate_command(
         console().print(f"wrote {path}")
     print_view_hint(out)
     if not run.converged:
-        fitted, _ = run.calibration.final
-        console().print(f"the fit did not converge: {fitted.message} (the best point is written)")
+        rounds = enumerate(run.calibration.rounds, 1)
+        k, fitted = next((k, f) for k, (f, _) in rounds if not f.converged)
+        console().print(f"the fit did not converge (round {k}: {fitted.message}); the best "
+                        "point is written")
         raise typer.Exit(1)
 
 
