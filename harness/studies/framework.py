@@ -267,8 +267,8 @@ def check_report_only(out: Path, missing: Mapping[str, str]) -> None:
     more = f" and {len(names) - 1} more" if len(names) > 1 else ""
     raise PlanError(
         f"--report-only would replace {Path(out) / REPORT} with a report of fewer sub-runs: "
-        f"{Path(out) / RUNS_DIR / names[0]}{more} not finished ({missing[names[0]]}); run "
-        "the study without --report-only first"
+        f"{Path(out) / RUNS_DIR / names[0]}{more} not finished; run the study without "
+        "--report-only first"
     )
 
 

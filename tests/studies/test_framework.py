@@ -150,3 +150,27 @@ def test_a_verdict_on_one_seed_is_inconclusive():
     """The same mean: yes over three seeds inside the tolerance, inconclusive from one."""
     assert close_seeds(Value(10.0, 0.2, 3), 10.1, 0.05, 0.15) == "yes"
     assert close_seeds(Value(10.0, 0.0, 1), 10.1, 0.05, 0.15) == "inconclusive"
+
+
+@pytest.mark.parametrize(
+    ("folder", "argv"),
+    [
+        ("docs/reproduction", ["paper"]),
+        ("docs/reproduction/priority", ["priority"]),
+        ("docs/reproduction/laws-seeds", ["laws"]),
+        ("docs/reproduction/laws", ["laws", "--shipped"]),
+    ],
+)
+def test_report_only_keeps_every_committed_report(tmp_path, folder, argv):
+    """The committed study folders hold their reports but not their sub-runs: --report-only on
+    a copy of each refuses (exit 2, naming a missing sub-run) and leaves REPORT.md as it was."""
+    import shutil
+
+    from tests.conftest import REPO
+
+    copy = tmp_path / "study"
+    shutil.copytree(REPO / folder, copy, ignore=shutil.ignore_patterns("*.png"))
+    before = (copy / REPORT).read_bytes()
+    result = CliRunner().invoke(app, ["study", *argv, "--report-only", "--out", str(copy)])
+    assert result.exit_code == 2, result.output
+    assert "not finished" in result.stderr and (copy / REPORT).read_bytes() == before
