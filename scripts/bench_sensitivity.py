@@ -73,6 +73,7 @@ def main() -> None:
     parser.add_argument("--methods", default="morris", help="comma list of morris, sobol, rsa")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--ishigami", action="store_true", help="the analytic check instead")
+    parser.add_argument("--keep", type=Path, help="write each method's folder under KEEP")
     args = parser.parse_args()
     if args.ishigami:
         print("parameter index estimate ±95% analytic inside")
@@ -82,9 +83,10 @@ def main() -> None:
         return
     print(f"{'method':7} {'n':>5} {'rows':>6} {'drops':>6} {'wall s':>8} {'flying s':>9} "
           f"{'target s':>8} {'load before/after':>18}")  # fmt: skip
-    with tempfile.TemporaryDirectory() as root:
+    with tempfile.TemporaryDirectory() as scratch:
+        root = args.keep or Path(scratch)
         for method in args.methods.split(","):
-            r = run_method(method, SIZES[method], args.workers, Path(root) / method)
+            r = run_method(method, SIZES[method], args.workers, root / method)
             target = f"{r['target_s']:.0f}" if r["target_s"] else "—"
             print(f"{method:7} {r['n']:>5} {r['rows']:>6} {r['drops']:>6} {r['wall_s']:>8.1f} "
                   f"{r['flying_s']:>9.1f} {target:>8} "

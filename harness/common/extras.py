@@ -15,6 +15,7 @@ EXTRAS: dict[str, dict[str, str]] = {
     "dask": {"distributed": "dask[distributed]"},
     "study": {"pymoo": "pymoo"},
     "schema": {"lxml": "lxml"},
+    "sensitivity": {"SALib": "SALib", "threadpoolctl": "threadpoolctl"},
     "aerogen": {
         "aerosandbox": "aerosandbox",
         "neuralfoil": "neuralfoil",

@@ -29,6 +29,7 @@ CASES = [
     (["replay", "@flight.bin"], "logs", "pymavlink"),
     (["aircraft", "check", "--schema", "@schemas"], "schema", "lxml"),
     (["aircraft", "new", "--geometry", GEOMETRY], "aerogen", "aerosandbox"),
+    (["sensitivity", "--method", "sobol"], "sensitivity", "SALib"),
 ]  # fmt: skip
 
 

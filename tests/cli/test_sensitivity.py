@@ -1,6 +1,6 @@
 """`pullup-jsb sensitivity` on bad input: exit 2 with one sentence naming the problem, no
-traceback, before any drop is flown and with OUT untouched; and the one sentence that names
-the extra when SALib is missing."""
+traceback, before any drop is flown and with OUT untouched (a missing SALib: tests/cli/
+test_extras.py)."""
 
 from __future__ import annotations
 
@@ -63,19 +63,6 @@ def test_an_occupied_out_is_refused_before_any_work(tmp_path):
 def test_resume_without_a_run_is_one_sentence(tmp_path):
     result = runner.invoke(app, ["sensitivity", "--out", str(tmp_path / "none"), "--resume"])
     assert result.exit_code == 2 and "checkpoint" in result.stderr
-
-
-def test_without_salib_the_extra_is_named(tmp_path, monkeypatch):
-    import importlib.util
-
-    real = importlib.util.find_spec
-    monkeypatch.setattr(
-        importlib.util, "find_spec", lambda name, *a: None if name == "SALib" else real(name, *a)
-    )
-    result = runner.invoke(app, ["sensitivity", "--out", str(tmp_path / "out")])
-    assert result.exit_code == 2
-    assert "pip install 'pullup-jsb[sensitivity]'" in result.stderr
-    assert not (tmp_path / "out").exists()
 
 
 def test_help_names_the_methods():

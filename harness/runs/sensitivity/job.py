@@ -29,6 +29,7 @@ import numpy as np
 import pandas as pd
 
 from harness.common.errors import check_seed
+from harness.common.extras import require_extra
 from harness.common.files import (
     check_writable,
     claim_output,
@@ -53,7 +54,6 @@ from harness.runs.sensitivity.methods import (
     check_size,
     convergence,
     draw,
-    require_salib,
 )
 from harness.runs.sensitivity.problem import (
     SEED_RANGE,
@@ -402,12 +402,12 @@ def run_sensitivity(
     on_start: Callable[[int, int], None] = lambda total, done: None,
     on_done: Callable[[int], None] = lambda n: None,
 ) -> SensitivityResult:
-    """The whole command: SALib's presence, the request (read back from `out`'s checkpoint
-    with `resume`) and its inputs are checked before `out` is claimed; then fly, analyse and
-    write the outputs."""
+    """The whole command: the extra's presence (SALib), the request (read back from `out`'s
+    checkpoint with `resume`) and its inputs are checked before `out` is claimed; then fly,
+    analyse and write the outputs."""
     from harness.runs.sensitivity.outputs import write_outputs
 
-    require_salib()
+    require_extra("sensitivity", "sensitivity")
     job = (resumed_job(out, job) if resume else job).settled()
     if job.from_mc:
         with staged_output(out, COMMAND, force) as stage:

@@ -23,7 +23,6 @@ times slower on a busy 2-core machine (measured).
 
 from __future__ import annotations
 
-import importlib.util
 import math
 import warnings
 from collections.abc import Sequence
@@ -48,16 +47,6 @@ INDEX_COLUMNS = (
     "mu_star_conf", "mu", "sigma", "delta", "delta_conf", "ks", "ks_pvalue", "note",
 )  # fmt: skip
 S2_COLUMNS = ("output", "parameter", "other", "S2", "S2_conf")
-INSTALL = "pip install 'pullup-jsb[sensitivity]'"
-
-
-def require_salib() -> None:
-    """SensitivityError with the install command when SALib (or threadpoolctl) is missing."""
-    missing = [m for m in ("SALib", "threadpoolctl") if importlib.util.find_spec(m) is None]
-    if missing:
-        raise SensitivityError(
-            f"sensitivity needs {missing[0]}, of the extra 'sensitivity': {INSTALL}"
-        )
 
 
 def check_size(method: str, n: int) -> None:
