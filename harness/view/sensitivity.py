@@ -30,9 +30,11 @@ TABLE_COLUMNS = ("output", "parameter", "S1", "S1_conf", "ST", "ST_conf", "mu_st
 
 def build(folder: Path, study_path: Path | None) -> Page:
     """The sensitivity page of `folder` (indices.csv, convergence.csv, summary.json)."""
-    indices = read_table(folder / "indices.csv", INDEX_COLUMNS, complete=("output", "parameter"),
-                         text=("note",))  # fmt: skip
-    steps = read_table(folder / "convergence.csv", CONVERGENCE_COLUMNS, complete=("n",))
+    names = ("method", "output", "parameter")
+    indices = read_table(folder / "indices.csv", INDEX_COLUMNS, complete=names,
+                         text=(*names, "note"))  # fmt: skip
+    steps = read_table(folder / "convergence.csv", CONVERGENCE_COLUMNS, complete=("n",),
+                       text=(*names, "index"))  # fmt: skip
     summary = read_json(folder / "summary.json")
     method = str(indices["method"].iloc[0])
     outputs = list(dict.fromkeys(indices["output"]))
