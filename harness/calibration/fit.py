@@ -212,8 +212,10 @@ def uncertainty(
 def _bound_verdict(result: FitResult, i: int) -> str:
     lo, hi = result.spec.lo[i], result.spec.hi[i]
     side = "lower" if result.x[i] - lo <= hi - result.x[i] else "upper"
-    return (f"at its {side} bound {lo if side == 'lower' else hi:g}: the data push it past its "
-            f"plausible range [{lo:g}, {hi:g}]")
+    return (
+        f"at its {side} bound {lo if side == 'lower' else hi:g}: the data push it past its "
+        f"plausible range [{lo:g}, {hi:g}]"
+    )
 
 
 def _verdict(
@@ -284,6 +286,7 @@ def calibrate(
     result = fit(evaluator, spec, settings, mask)
     rounds = [(result, judged(result))]
     dropped: dict[str, str] = {}
+
     def droppable(unc: Uncertainty) -> bool:
         return any(not ok and not b for ok, b in zip(unc.identifiable, unc.bound, strict=True))
 

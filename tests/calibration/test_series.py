@@ -4,6 +4,8 @@ the benchmark targets (scripts/bench_calibrate.py measures the errors reached)."
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -75,3 +77,22 @@ def test_a_log_without_elevator_excitation_leaves_the_elevons_not_identifiable()
     assert "elevon_pitch" in cal.dropped
     assert "do not constrain" in cal.dropped["elevon_pitch"]
     assert cal.final[0].spec.names == ("lift",)
+
+
+def test_closed_mode_flies_the_controller_that_flew_the_log() -> None:
+    """A noise-free log flown by the controller: in closed mode the model with the true
+    factors retraces it (weighted RMS residual below 0.05 sd) and the unchanged model does not
+    (above 1). The fit itself is not tested here: a stage entry that moves by one step makes
+    the closed-loop residual jump (docs/calibration.md, Limits)."""
+    truth = {"lift": 1.1, "elevon_pitch": 0.9}
+    log = known_answer_log(STUDY, GAINS, truth, duration_s=6.0, rate_hz=200.0, noise={})
+    # a noise-free log needs no smoothing of its release state: the sample itself
+    exact = dataclasses.replace(STUDY.calibration, release_window_s=0.0)
+    study = dataclasses.replace(STUDY, calibration=exact)
+    problem = SeriesProblem(log, study, "closed", GAINS, workers=1)
+    try:
+        at_truth, neutral = problem.residuals([tuple(truth.items()), ()])
+    finally:
+        problem.close()
+    assert np.sqrt(np.mean(at_truth**2)) < 0.05
+    assert np.sqrt(np.mean(neutral**2)) > 1.0
