@@ -7,7 +7,8 @@ is its modules and one entry here (docs/studies.md, "Adding a study").
 The plug-ins: `paper` (`reproduction` runs the paper's studies; `findings` states its claims,
 `figures`, `markdown` and `report` write REPORT.md), `priority` (`priority_study`,
 `priority_report`: the readings of §3.5), `laws` (`laws_study`, `laws_report`: the control laws
-compared at one budget).
+compared at one budget), `sensitivity` (`sensitivity_study`, `sensitivity_report`: which
+parameters decide the pull-up, per gain set).
 
 May import (the map: `LAYERS` in harness/__init__.py): `common`, `config`, `model`, `flight`,
 `logs`, `runs`, `nsga2`, `tuning`, `calibration`.
@@ -103,5 +104,17 @@ STUDIES = {
                 ),
             ),
         ),
+    ),
+    "sensitivity": StudyEntry(
+        help="Share out the variance of success and of each Table 2 metric among the Monte "
+        "Carlo's parameters for each gain set of the plan (the paper-mode and robust gains, "
+        "the best law, the calibrated aircraft): Sobol S1 and ST with 95 % bootstrap "
+        "intervals, one `pullup-jsb sensitivity` run per set; write OUT/REPORT.md.",
+        default_out="docs/reproduction/sensitivity",
+        plan="data/studies/sensitivity.toml",
+        load="harness.studies.sensitivity_study:load_sensitivity_plan",
+        run="harness.studies.sensitivity_study:run_sensitivity_study",
+        report="harness.studies.sensitivity_report:write_sensitivity_report",
+        extras=("sensitivity",),
     ),
 }
