@@ -25,7 +25,7 @@ def test_the_effectiveness_scales_with_dynamic_pressure_as_measured(study):
     """The table is measured at 35 m/s; at 25 m/s and α 3.5° (between grid points) a frozen
     elevator step of ±3° changes q̇ by G·Δδ with G = q̄(25 m/s)·g(3.5°), within 3 %."""
     table = LAW.table(study)
-    ac = JSBSimAircraft(study.aircraft.name, study.simulation.dt_s)
+    ac = JSBSimAircraft(study.aircraft.folder, study.simulation.dt_s)
     up, down = (ac.frozen_flight(25.0, 3.5, d, 0.8, 300.0) for d in (3.0, -3.0))
     measured = (up.qdot_dps2 - down.qdot_dps2) / 6.0
     predicted = lookup(table, 3.5) * up.qbar_pa
