@@ -146,8 +146,6 @@ def load_factor_draw(path: Path) -> FactorDraw:
         order = list(data["correlation"]["factors"])
         matrix = data["correlation"]["matrix"]
         names = tuple(n for n in order if n in factors)
-        if not names:
-            raise MonteCarloError(f"calibration file {path} has no identifiable factor to draw")
         sd = np.array([float(factors[n]["sd"]) for n in names])
         idx = [order.index(n) for n in names]
         corr = np.array([[float(matrix[i][j]) for j in idx] for i in idx])
@@ -157,6 +155,8 @@ def load_factor_draw(path: Path) -> FactorDraw:
             f"calibration file {path} is not a calibration.json of "
             "pullup-jsb calibrate (factors, sd, correlation)"
         ) from None
+    if not names:
+        raise MonteCarloError(f"calibration file {path} has no identifiable factor to draw")
     cov = corr * np.outer(sd, sd)
     return FactorDraw(names, tuple(float(factors[n]["value"]) for n in names),
                       tuple(map(tuple, cov.tolist())), tuple(float(b[0]) for b in bounds),

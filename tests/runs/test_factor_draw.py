@@ -60,3 +60,16 @@ def test_a_file_that_is_not_a_calibration_is_one_sentence(tmp_path: Path) -> Non
     path.write_text('{"factors": 3}')
     with pytest.raises(MonteCarloError, match=r"not a calibration\.json"):
         load_factor_draw(path)
+
+
+def test_a_calibration_without_an_identifiable_factor_says_so(tmp_path: Path) -> None:
+    """A calibration whose only factor ended on its bound (identifiable false, as the paper's
+    simulation gives drag) names that, not a malformed file."""
+    data = {
+        "factors": {"drag": {"value": 0.6, "identifiable": False, "bounds": [0.6, 1.6]}},
+        "correlation": {"factors": ["drag"], "matrix": [[1.0]]},
+    }
+    path = tmp_path / "calibration.json"
+    path.write_text(json.dumps(data))
+    with pytest.raises(MonteCarloError, match="has no identifiable factor to draw"):
+        load_factor_draw(path)
