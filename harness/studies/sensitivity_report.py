@@ -50,8 +50,8 @@ def write_sensitivity_report(study_run: SensitivityStudyRun) -> Path:
         rows = json.loads((folder / "summary.json").read_text(encoding="utf-8"))["rows"]
         lines.append(f"| {sub.gain_set.name} | {sub.gain_set.study.name} | {gains} | {rows} | "
                      f"{ok}/{runs} = {ok / runs:.1%} | {low:.1%}–{high:.1%} |")  # fmt: skip
-    for name in study_run.missing:
-        lines.append(f"| {name} | — | — | not finished: {study_run.missing[name]} | | |")
+    for name, why in study_run.missing.items():
+        lines.append(f"| {name} | — | — | — | {why} | — |")
     for sub, table in zip(subs, indices):
         lines += ["", f"## {sub.gain_set.name}", "", f"`{sub.command(_ctx(study_run))}`"]
         for output in dict.fromkeys(table["output"]):
