@@ -14,7 +14,6 @@ from typer.testing import CliRunner
 
 from harness.calibration.synthetic import known_answer_log
 from harness.cli import app
-from harness.common.paths import default_study_path
 from harness.config.study import load_study
 from harness.flight.laws import load_gains
 from harness.flight.simulation import DropSimulator
@@ -68,8 +67,7 @@ def test_a_fit_out_of_evaluations_exits_1_with_its_best_point_written(
     log_file: Path, tmp_path: Path
 ) -> None:
     study = tmp_path / "study.toml"
-    text = default_study_path().read_text()
-    study.write_text(text.replace("max_evaluations = 30", "max_evaluations = 1"))
+    study.write_text('extends = "paper.toml"\n[calibration]\nmax_evaluations = 1\n')
     out = tmp_path / "cal"
     result = _run(str(log_file), "--factors", "lift", "--study", str(study), "--workers", "1",
                   "--out", str(out))  # fmt: skip
