@@ -202,8 +202,9 @@ class SensitivitySub:
         if resume:  # its request read back, its inputs checked to be the set's
             self._check_resumable(ctx, folder)
             job = SensitivityJob(job.method, job.n, job.seed, noise=job.noise)
+        # no checkpoint: nothing was flown there yet (a kill before the first batch)
         result = run_sensitivity(
-            job, folder, resume=resume, workers=ctx.workers,
+            job, folder, force=not resume, resume=resume, workers=ctx.workers,
             on_start=lambda total, at: advance(at), on_done=advance,
         )  # fmt: skip
         return {"set": self.gain_set.name, "rows": len(result.findings.table)}

@@ -1,5 +1,6 @@
 """`pullup-jsb study sensitivity`: the shipped plan loads (every set's study and gains), a quick
-study of one set runs through the framework (its sub-run is the `sensitivity` command's
+study of one set runs through the framework (also where a kill before the set's first batch
+left its folder) (its sub-run is the `sensitivity` command's
 folder, with its done marker), its report regenerates identically with --report-only, and a
 bad plan is one sentence."""
 
@@ -11,6 +12,7 @@ import pytest
 from typer.testing import CliRunner
 
 from harness.cli import app
+from harness.common.files import MARKER
 from harness.common.paths import data_dir
 from harness.studies.framework import PlanError
 from harness.studies.sensitivity_study import load_sensitivity_plan
@@ -40,6 +42,10 @@ def _plan(tmp_path: Path, body: str) -> Path:
 def test_a_quick_study_runs_and_reports_again_identically(tmp_path):
     plan, out = _plan(tmp_path, ""), tmp_path / "study"
     options = ["study", "sensitivity", "--plan", str(plan), "--out", str(out), "--workers", "2"]
+    killed = out / "runs" / "sobol-paper"  # a study killed before the set's first batch
+    killed.mkdir(parents=True)
+    (out / MARKER).write_text('{"command": "study sensitivity"}')
+    (killed / MARKER).write_text('{"command": "sensitivity"}')
     result = runner.invoke(app, options)
     assert result.exit_code == 0, result.output + result.stderr
     folder = out / "runs" / "sobol-paper"
