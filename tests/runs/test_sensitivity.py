@@ -212,3 +212,14 @@ def test_from_mc_analyses_a_monte_carlo_run(tmp_path):
         gap = np.abs(np.searchsorted(np.sort(w[ok]), grid, "right") / ok.sum()
                      - np.searchsorted(np.sort(w[~ok]), grid, "right") / (~ok).sum())  # fmt: skip
         assert wind["ks"].iloc[0] == pytest.approx(gap.max(), abs=1e-6)
+
+
+def test_ishigami_second_order_recovers_the_x1_x3_interaction(tmp_path):
+    """S2 of (x1, x3) = VT3 / V (x3 acts only with x1); the other pairs have none."""
+    run = SensitivityRun(ISHIGAMI, "sobol", 1024, 1, STUDY, tmp_path, second_order=True)
+    findings = run.run(executor_factory(STUDY, 1), 1)
+    assert len(findings.table) == 1024 * (2 * 3 + 2)
+    truth = ishigami.analytic_indices()["ST"][2]  # VT3 / V: all of x3's effect is with x1
+    s2 = {(r["parameter"], r["other"]): r for r in findings.analysis.s2_rows}
+    for pair, expected in ((("x1", "x3"), truth), (("x1", "x2"), 0.0), (("x2", "x3"), 0.0)):
+        assert abs(s2[pair]["S2"] - expected) <= s2[pair]["S2_conf"], (pair, s2[pair])
