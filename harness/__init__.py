@@ -13,13 +13,11 @@ tests/test_layers.py checks both the imports and the docstrings against `LAYERS`
             folder; outside the runtime: no layer that flies imports it
 - `logs`    flight-log readers into one schema
 - `flight`  one drop: the pull-up stages, the pitch law, the closed loop, its metrics
-- `runs`    jobs of drops: the farm, run-drop, Monte Carlo, replay
-- `calibration` the model's factors fitted to the paper's figures or a flight log
+- `runs`    jobs of drops: the farm, run-drop, Monte Carlo, replay, sensitivity
 - `calibration` the aircraft's calibration factors fitted to a log or to published metrics
 - `tuning`  the drop problem and the tuning job
 - `studies` plans of many runs and their reports (one framework, plug-ins)
 - `view`    the browser pages
-- `gym`     the drop as a Gymnasium environment (docs/gym.md)
 - `gym`     the drop as a Gymnasium environment (docs/gym.md)
 - `api`     the library API: the commands as Python functions (docs/api.md), re-exported here
 - `cli`     the `pullup-jsb` command
