@@ -108,8 +108,9 @@ def calibrate_command(
     if not run.converged:
         rounds = enumerate(run.calibration.rounds, 1)
         k, fitted = next((k, f) for k, (f, _) in rounds if not f.converged)
-        console().print(f"the fit did not converge (round {k}: {fitted.message}); the best "
-                        "point is written")
+        console().print(
+            f"the fit did not converge (round {k}: {fitted.message}); the best point is written"
+        )
         raise typer.Exit(1)
 
 
