@@ -63,12 +63,12 @@ class SensitivitySize:
 class SensitivityPlanFile:
     """A sensitivity plan file as written (data/studies/sensitivity.toml)."""
 
-    method: str = table_field(choices=METHODS)
-    seed: int = table_field(0, SEED_MAX)
-    noise: str = table_field(choices=NOISE_MODES)
     full: SensitivitySize
     quick: SensitivitySize
     sets: dict[str, dict]
+    method: str = table_field(choices=METHODS)
+    seed: int = table_field(0, SEED_MAX)
+    noise: str = table_field(choices=NOISE_MODES)
 
 
 @dataclass(frozen=True)
