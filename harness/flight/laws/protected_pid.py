@@ -20,11 +20,16 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from harness.config.gains import PitchGains
-from harness.config.study import Study, StudyError, gene_bounds, table_field
+from harness.config.study import Study, gene_bounds, table_field
 from harness.flight.controller import Sensed
-from harness.flight.laws.base import ControlLaw, gene_property
+from harness.flight.laws.base import gene_property
 from harness.flight.laws.pid import pid_xml
-from harness.flight.laws.variable_pid import VariablePid, gain_schedule, schedule_xml
+from harness.flight.laws.variable_pid import (
+    VariablePid,
+    VariablePidLaw,
+    gain_schedule,
+    schedule_xml,
+)
 from harness.model.fcs_xml import clip, fcs_function, num, prop, sensor
 
 
@@ -77,17 +82,13 @@ class ProtectedPid(VariablePid):
         return lim if elevator > lim else (-lim if elevator < -lim else elevator)
 
 
-class ProtectedPidLaw(ControlLaw):
+class ProtectedPidLaw(VariablePidLaw):
+    """The paper's law with its schedule's check; its own table, loop and FCS."""
+
     name = "protected-pid"
     title = "envelope-protected variable pitch PID"
     Section = Section
     signals = ("alpha_deg", "az_mps2")
-
-    def check(self, section: Section) -> None:
-        if section.ias_max_mps <= section.ias_min_mps:
-            raise StudyError(
-                f"laws.{self.name}.ias_max_mps must exceed laws.{self.name}.ias_min_mps"
-            )
 
     def pitch_loop(self, gains: PitchGains, study: Study) -> ProtectedPid:
         return ProtectedPid(gains, self.section(study), study.servo.elevon_limit_deg)
