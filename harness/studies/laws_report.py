@@ -5,9 +5,10 @@ Statistics: the final Ps (the breeding parents of the last generation that passe
 nominal drop, paper §3) is summarised per seed by its mean a_z, V_I, H_d, α; two laws are
 compared across seeds by Welch's t (harness/common/stats.py). A Monte Carlo success rate
 carries its 95 % Wilson interval (pooled over the seeds: every seed's gains fly the same
-samples); two laws' pooled rates are compared by Fisher's exact test. Where the schedule pays
-off: each Monte Carlo factor split at its median, the success rate of each law on either side,
-and the gains over airspeed (Kp·K(V), Eq. 11) of every tuned set.
+samples); two laws' pooled rates are compared by Fisher's exact test. Where a law pays off:
+each Monte Carlo factor split at its median, the success rate of each law on either side, and
+the gains each tuned set applies over airspeed (`ControlLaw.airspeed_gains`: the PIDs'
+Kp·K(V) of Eq. 11) across the speeds the pull-ups fly.
 """
 
 from __future__ import annotations
@@ -24,9 +25,8 @@ import pandas as pd
 from harness.common.figures import pyplot, save_figure
 from harness.common.files import write_csv_atomic, write_text_atomic
 from harness.common.stats import Value, fisher_p, pm, welch_p, wilson_interval
-from harness.config.study import OBJECTIVE_NAMES
+from harness.config.study import OBJECTIVE_NAMES, Study
 from harness.flight.laws import LAWS, load_gains
-from harness.flight.laws.variable_pid import gain_schedule
 from harness.studies.framework import finished_utc
 from harness.studies.laws_study import LawMonteCarlo, LawsRun, tune_runs
 from harness.studies.reproduction import failure_kind, final_ps
@@ -48,8 +48,8 @@ FACTORS = {
     "headwind_mps": "headwind (m/s; tailwind < 0)",
     "turbulence_mps": "turbulence reference wind (m/s)",
 }
+GAINS_FIGURE = "fig_gains_over_airspeed.png"
 HIGHER_BETTER = ("rp = 1 share", "Monte Carlo success rate")  # quantities where more is better
-IAS_RANGE = (22.0, 60.0)  # m/s: the variable law's clamp in the paper's study, for the figure
 
 
 def seed_rows(study_run: LawsRun) -> pd.DataFrame:
@@ -194,45 +194,80 @@ def mc_seed_columns(mc: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def schedule_rows(seeds: pd.DataFrame) -> list[dict[str, float]]:
-    """Per tuned gain set of a scheduled law: where K(V) is lowest (V = Kb, clamped) and how
-    much larger it is at the stall speed and at 50 m/s (Eq. 11)."""
+def flown_speeds(mc: pd.DataFrame, seeds: pd.DataFrame) -> tuple[float, float]:
+    """The airspeeds (m/s) the pitch loop flies: from the median IAS at the pull-up's entry to
+    the highest V_I,max of the successful Monte Carlo runs (without them: 0 to the chosen
+    gains' highest nominal V_I,max)."""
+    ok = mc[mc["success"].astype(bool)] if len(mc) else mc
+    if len(ok) and "pullup_ias_mps" in ok:
+        return float(ok["pullup_ias_mps"].median()), float(ok["vi_max_mps"].max())
+    best = seeds.get("best_vi_max_mps", pd.Series(dtype=float)).dropna()
+    return 0.0, float(best.max()) if len(best) else 0.0
+
+
+def airspeed_curves(row: pd.Series, study: Study, v: np.ndarray) -> dict[str, np.ndarray]:
+    """One tuned gain set's gains over the airspeeds `v` (m/s), by name, as its law applies
+    them (`ControlLaw.airspeed_gains`; empty for a law whose gains no airspeed sets)."""
+    law = LAWS[row["law"]]
+    if any(pd.isna(row.get(f"gain_{g}")) for g in law.genes):
+        return {}
+    gains = law.gains([row[f"gain_{g}"] for g in law.genes])
+    points = [law.airspeed_gains(gains, study, float(x)) for x in v]
+    return {name: np.array([p[name] for p in points]) for name in points[0]} if points else {}
+
+
+def schedule_rows(seeds: pd.DataFrame, study: Study, speeds: tuple[float, float]) -> list[dict]:
+    """Per tuned gain set whose gains vary with airspeed: its first gain's lowest value over
+    the flown speeds, where, and how much larger it is at either end of them."""
+    lo, hi = speeds
+    v = np.linspace(lo, hi, 181)
     rows = []
-    for _, r in seeds.dropna(subset=["gain_kb"]).iterrows() if "gain_kb" in seeds else ():
-        k = lambda v, r=r: gain_schedule(v, r["gain_ka"], r["gain_kb"], r["gain_kc"], *IAS_RANGE)  # noqa: E731
-        v_min = min(max(r["gain_kb"], IAS_RANGE[0]), IAS_RANGE[1])
-        low = k(v_min)
-        rows.append({"seed": r["seed"], "v_min": v_min, "k_min": low,
-                     "k22": k(22.0) / low if low else math.inf,
-                     "k50": k(50.0) / low if low else math.inf})  # fmt: skip
+    for _, r in seeds.iterrows():
+        curves = airspeed_curves(r, study, v)
+        if not curves:
+            continue
+        name, k = next(iter(curves.items()))
+        low = float(k.min())
+        if np.ptp(k) == 0.0:
+            continue
+        ratio = lambda x, low=low: x / low if low else math.inf  # noqa: E731
+        rows.append({"law": r["law"], "seed": r["seed"], "gain": name,
+                     "v_min": float(v[k.argmin()]), "k_min": low,
+                     "at_lo": ratio(float(k[0])), "at_hi": ratio(float(k[-1]))})  # fmt: skip
     return rows
 
 
 # -- figures ------------------------------------------------------------------------------------
-def gain_figure(seeds: pd.DataFrame, laws: tuple[str, ...]):
-    """The proportional gain the pitch loop applies over airspeed, Kp·K(V) (Eq. 11), of every
-    tuned gain set: a curve for a scheduled law, a flat line for a fixed one."""
+def gain_figure(
+    seeds: pd.DataFrame, laws: tuple[str, ...], study: Study, speeds: tuple[float, float]
+):
+    """The gains each tuned set applies over airspeed (`ControlLaw.airspeed_gains`; the PIDs'
+    Kp·K(V) of Eq. 11): a curve for a scheduled law, a flat line for a fixed one. Grey: the
+    speeds the pull-up flies. None when no law's gains depend on airspeed."""
+    lo, hi = speeds
+    v = np.linspace(max(0.0, 0.6 * lo), 1.15 * hi, 181)
+    curves = [(r["law"], r["seed"], airspeed_curves(r, study, v)) for _, r in seeds.iterrows()]
+    names = list(dict.fromkeys(name for *_, c in curves for name in c))
+    if not names:
+        return None
     plt = pyplot()
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
-    v = np.linspace(15.0, 60.0, 181)
-    colors = dict(zip(laws, ("tab:blue", "tab:orange", "tab:green", "tab:red")))
-    for _, row in seeds.dropna(subset=["gain_kp"]).iterrows():
-        law, label = row["law"], f"{row['law']} seed {row['seed']}"
-        k = np.ones_like(v)
-        if "gain_ka" in row and not math.isnan(row.get("gain_ka", math.nan)):
-            ka, kb, kc = row["gain_ka"], row["gain_kb"], row["gain_kc"]
-            k = np.array([gain_schedule(x, ka, kb, kc, *IAS_RANGE) for x in v])
-        for ax, gain, name in ((axes[0], "gain_kp", "Kp·K(V)"), (axes[1], "gain_kd", "Kd·K(V)")):
-            ax.plot(v, row[gain] * k, color=colors[law], label=label, alpha=0.8)
-            ax.set_xlabel("indicated airspeed V (m/s)")
-            ax.set_ylabel(f"{name} (deg elevator per deg{'/s' if 'd' in gain[-1] else ''})")
-    axes[0].set_title("proportional gain over airspeed")
-    axes[1].set_title("derivative gain over airspeed")
-    axes[0].legend(fontsize=7)
-    for ax in axes:
-        ax.axvspan(*IAS_RANGE, color="0.9", zorder=0)
+    fig, axes = plt.subplots(1, len(names), figsize=(4.2 * len(names), 4.2), squeeze=False)
+    colors = dict(zip(laws, ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple")))
+    for law, seed, c in curves:
+        for ax, name in zip(axes[0], names):
+            if name in c:
+                ax.plot(v, c[name], color=colors.get(law), label=f"{law} seed {seed}", alpha=0.8)
+    for ax, name in zip(axes[0], names):
+        ax.set_title(name.split(" (")[0], fontsize=10)
+        ax.set_xlabel("indicated airspeed V (m/s)")
+        ax.set_ylabel(name)
+        ax.axvspan(lo, hi, color="0.9", zorder=0)
         ax.grid(alpha=0.3)
-    fig.suptitle("Tuned gains of each law and seed (grey: the IAS clamp of K(V), 22-60 m/s)")
+    axes[0][0].legend(fontsize=7)
+    fig.suptitle(
+        f"Tuned gains over airspeed (grey: {lo:.0f}-{hi:.0f} m/s, from the median pull-up "
+        "entry IAS to the highest V_I,max of the successful Monte Carlo runs)"
+    )
     fig.tight_layout()
     return fig
 
@@ -322,12 +357,14 @@ def write_laws_report(study_run: LawsRun) -> Path:
                         ("mc_success.csv", success), ("mc_seeds.csv", mc_table),
                         ("mc_where.csv", where)):  # fmt: skip
         write_csv_atomic(out / name, table, float_format=None)
-    if len(seeds) and "gain_kp" in seeds:
-        save_figure(gain_figure(seeds, laws), out / "fig_gains_over_airspeed.png")
+    speeds = flown_speeds(mc, seeds)
+    figure = gain_figure(seeds, laws, plan.study, speeds) if len(seeds) else None
+    if figure is not None:
+        save_figure(figure, out / GAINS_FIGURE)
     if len(seeds) and len(success):
         save_figure(final_ps_figure(seeds, success, laws), out / "fig_final_ps_and_mc.png")
     tables = {"ps": ps_table, "best": best_table, "mc": mc_table}
-    text = _markdown(study_run, seeds, tables, success, where, mc)
+    text = _markdown(study_run, seeds, tables, success, where, mc, figure is not None)
     path = out / "REPORT.md"
     write_text_atomic(path, text)
     return path
@@ -339,7 +376,7 @@ def _wall_s(marker: dict[str, Any]) -> float:
     return float(marker.get("tune_elapsed_s", marker.get("wall_s", 0.0)))
 
 
-def _markdown(study_run, seeds, tables, success, where, mc) -> str:
+def _markdown(study_run, seeds, tables, success, where, mc, gains_figure: bool) -> str:
     plan = study_run.plan
     laws, alpha, s = plan.laws, plan.alpha, plan.sizes
     first, *others = laws
@@ -348,7 +385,8 @@ def _markdown(study_run, seeds, tables, success, where, mc) -> str:
     when = finished_utc([study_run.folder(name) for name in study_run.markers])
     scale = "quick" if plan.quick else "full"
     lines = [
-        "# Does the airspeed schedule pay off? The paper's variable PID against a fixed-gain PID",
+        f"# Which pitch law pulls up best? {first} (the paper's) against "
+        f"{', '.join(others) or 'no other law'}, each tuned with the same budget",
         "",
         f"Written by `pullup-jsb study laws --out {study_run.out}` on {when} from plan "
         f"`{plan.source.name}` ({scale}): study `{plan.study_path.name}`, laws "
@@ -362,10 +400,10 @@ def _markdown(study_run, seeds, tables, success, where, mc) -> str:
         + "; ".join(
             f"**{law}**, {LAWS[law].title}, genes {', '.join(LAWS[law].genes)}" for law in laws
         )
-        + ". The same stages, rate loops, command, roll hold and cruise fly both (paper "
-        "§2.2); only the pitch loop of stages 3-4 differs. The paper (§1, §2.3) argues that "
-        "fixed-parameter controllers cannot pull up well, but shows no fixed-gain controller "
-        "tuned with the same budget: this is that comparison.",
+        + ". The same stages, rate loops, command, roll hold and cruise fly every law "
+        "(paper §2.2); only the pitch loop of stages 3-4 differs. The paper (§1, §2.3) argues "
+        "that fixed-parameter controllers cannot pull up well, but tunes no other law with the "
+        "same budget: this is that comparison.",
         "",
         f"Statistics: per seed, the mean of the final Ps (Ps of the last generation that "
         f"passed its nominal drop); laws compared across seeds by Welch's t, a difference with "
@@ -386,7 +424,9 @@ def _markdown(study_run, seeds, tables, success, where, mc) -> str:
         lines += _compare_markdown(best_table, laws, alpha)
     lines += ["", "![final Ps and Monte Carlo](fig_final_ps_and_mc.png)", ""]
     lines += ["## Tuned gains", "", *_gains_lines(seeds, laws), ""]
-    lines += ["![gains over airspeed](fig_gains_over_airspeed.png)", "", *_schedule_lines(seeds)]
+    if gains_figure:
+        lines += [f"![gains over airspeed]({GAINS_FIGURE})", ""]
+    lines += _schedule_lines(schedule_rows(seeds, plan.study, flown_speeds(mc, seeds)))
     lines += ["## Monte Carlo of the chosen gains", "", *_success_lines(success, laws), ""]
     if len(mc_table):
         lines += ["Per tuning seed (mean ± sd over the seeds):", ""]
@@ -476,19 +516,19 @@ def _gains_lines(seeds: pd.DataFrame, laws: tuple[str, ...]) -> list[str]:
     return lines
 
 
-def _schedule_lines(seeds: pd.DataFrame) -> list[str]:
-    rows = schedule_rows(seeds)
+def _schedule_lines(rows: list[dict]) -> list[str]:
     if not rows:
         return []
     lines = [
-        "The tuned schedules K(V) (Eq. 11): where K is lowest, and how much larger it is at the "
-        "stall speed (22 m/s) and at 50 m/s:",
+        "The tuned schedules (the first of each law's airspeed gains, e.g. Kp·K(V) of Eq. 11): "
+        "where it is lowest over the flown speeds, and how much larger it is at their ends:",
         "",
-        "| seed | V of the lowest K (m/s) | lowest K | K(22)/lowest | K(50)/lowest |",
-        "|---|---|---|---|---|",
+        "| law | seed | gain | V of the lowest (m/s) | lowest | at the slowest / lowest | "
+        "at the fastest / lowest |",
+        "|---|---|---|---|---|---|---|",
     ]
-    lines += [_row([r["seed"], f"{r['v_min']:.1f}", f"{r['k_min']:.3g}", f"{r['k22']:.3g}",
-                    f"{r['k50']:.3g}"]) for r in rows]  # fmt: skip
+    lines += [_row([r["law"], r["seed"], r["gain"], f"{r['v_min']:.1f}", f"{r['k_min']:.3g}",
+                    f"{r['at_lo']:.3g}", f"{r['at_hi']:.3g}"]) for r in rows]  # fmt: skip
     return [*lines, ""]
 
 

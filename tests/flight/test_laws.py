@@ -124,3 +124,23 @@ def test_the_laws_shipped_gains_hold_their_law_within_their_study_and_one_budget
     source = json.loads(path.read_text(encoding="utf-8"))["source"]
     assert source.startswith(f"pullup-jsb tune --study data/studies/{variant}.toml ")
     assert "--robust" in source and "--pop 40 --gens 30" in source
+
+
+def test_airspeed_gains_follow_each_laws_own_schedule(study):
+    """Eq. 11 by hand: K = Ka (V - Kb)^2 + Kc with V clamped to [22, 60] m/s (the study's
+    [laws.variable-pid]); the fixed PID applies K = 1 at every speed; INDI's gains depend on
+    no airspeed (its effectiveness does), so it offers none."""
+    pid = {"kp": 0.05, "ki": 0.002, "kd": 0.01}
+    variable = PitchGains.of("variable-pid", pid | {"ka": 0.01, "kb": 35.0, "kc": 1.5})
+    for ias, v in ((15.0, 22.0), (30.0, 30.0), (80.0, 60.0)):
+        k = 0.01 * (v - 35.0) ** 2 + 1.5
+        got = LAWS["variable-pid"].airspeed_gains(variable, study, ias)
+        assert got["Kp·k (deg elevator per deg)"] == pytest.approx(0.05 * k)
+        assert got["Kd·k (deg elevator per deg/s)"] == pytest.approx(0.01 * k)
+    fixed = PitchGains.of("fixed-pid", pid)
+    assert (
+        LAWS["fixed-pid"].airspeed_gains(fixed, study, 40.0)["Ki·k (deg elevator per deg s)"]
+        == 0.002
+    )
+    indi = PitchGains.of("indi", {"k_theta": 4.0, "k_q": 20.0, "q_max": 20.0})
+    assert LAWS["indi"].airspeed_gains(indi, study, 40.0) == {}

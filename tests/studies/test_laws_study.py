@@ -119,3 +119,28 @@ def test_plan_errors_name_their_key(tmp_path):
     path.write_text(path.read_text().replace('"fixed-pid"]', '"lqr"]'))
     with pytest.raises(PlanError, match=r"laws\[1\] = 'lqr' must be one of variable-pid"):
         load_laws_plan(path)
+
+
+def test_the_gains_figure_and_schedules_take_any_laws_genes(study):
+    """A seeds table of three laws, one of them without kp/kd (INDI): the schedule table lists
+    only the scheduled law, its lowest Kp·K(V) where Eq. 11 puts it (V = Kb inside the flown
+    speeds), and the figure draws the two PIDs (three panels: Kp, Ki, Kd)."""
+    from harness.studies.laws_report import gain_figure, schedule_rows
+
+    pid = {"gain_kp": 0.05, "gain_ki": 0.002, "gain_kd": 0.01}
+    seeds = pd.DataFrame([
+        {"law": "variable-pid", "seed": 1, **pid, "gain_ka": 0.01, "gain_kb": 35.0, "gain_kc": 1.5},
+        {"law": "fixed-pid", "seed": 1, **pid},
+        {"law": "indi", "seed": 1, "gain_k_theta": 4.0, "gain_k_q": 20.0, "gain_q_max": 20.0},
+    ])  # fmt: skip
+    rows = schedule_rows(seeds, study, (25.0, 45.0))
+    assert [(r["law"], r["gain"]) for r in rows] == [
+        ("variable-pid", "Kp·k (deg elevator per deg)")
+    ]
+    assert rows[0]["v_min"] == pytest.approx(35.0, abs=0.2)
+    assert rows[0]["k_min"] == pytest.approx(0.05 * 1.5)
+    assert rows[0]["at_lo"] == pytest.approx((0.01 * 10.0**2 + 1.5) / 1.5)
+    figure = gain_figure(seeds, ("variable-pid", "fixed-pid", "indi"), study, (25.0, 45.0))
+    assert len(figure.axes) == 3
+    assert [len(ax.lines) for ax in figure.axes] == [2, 2, 2]
+    assert gain_figure(seeds[seeds["law"] == "indi"], ("indi",), study, (25.0, 45.0)) is None

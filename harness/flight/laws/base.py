@@ -82,6 +82,12 @@ class ControlLaw(ABC):
         loop = self.pitch_loop(gains, study)
         return PullUpController(loop, study, period_s, self.signals, f"law {self.name}")
 
+    def airspeed_gains(self, gains: PitchGains, study: Study, ias_mps: float) -> dict[str, float]:
+        """The gains the pitch loop applies at a sensed IAS of `ias_mps` (m/s), each named with
+        its unit (the PIDs: Kp·K(V), Ki·K(V), Kd·K(V) of Eq. 11), for the reports' figure of
+        gains over airspeed; empty (the default) for a law whose gains no airspeed sets."""
+        return {}
+
     def fcs_parameters(self, gains: PitchGains, study: Study) -> list[tuple[str, float, str]]:
         """(property, value, comment) of the numbers the law's channel reads: its genes
         (`pullup/gains/NAME`) and its section's own parameters (`pullup/param/laws/KEY`)."""

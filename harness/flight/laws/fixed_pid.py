@@ -12,7 +12,7 @@ from harness.config.gains import PitchGains
 from harness.config.study import Study, gene_bounds
 from harness.flight.controller import Sensed
 from harness.flight.laws.base import ControlLaw
-from harness.flight.laws.pid import Pid, pid_xml
+from harness.flight.laws.pid import Pid, pid_gains_at, pid_xml
 
 
 @dataclass(frozen=True)
@@ -39,6 +39,9 @@ class FixedPidLaw(ControlLaw):
     def pitch_loop(self, gains: PitchGains, study: Study) -> FixedPid:
         self.section(study)  # the study must define the law
         return FixedPid(gains, study.servo.elevon_limit_deg)
+
+    def airspeed_gains(self, gains: PitchGains, study: Study, ias_mps: float) -> dict[str, float]:
+        return pid_gains_at(gains, 1.0)
 
     def fcs_body(self, study: Study) -> str:
         return pid_xml(study.servo.elevon_limit_deg, None, "1")

@@ -31,6 +31,15 @@ class Pid:
         return lim if elevator > lim else (-lim if elevator < -lim else elevator)
 
 
+def pid_gains_at(gains: PitchGains, k: float) -> dict[str, float]:
+    """The PID's gains scaled by the gain factor `k` of a step (`ControlLaw.airspeed_gains`)."""
+    return {
+        "Kp·k (deg elevator per deg)": k * gains["kp"],
+        "Ki·k (deg elevator per deg s)": k * gains["ki"],
+        "Kd·k (deg elevator per deg/s)": k * gains["kd"],
+    }
+
+
 def pid_xml(
     limit: float, k: str | None, k_text: str, out: str = "pullup/pid/elevator-deg", hold: str = ""
 ) -> str:

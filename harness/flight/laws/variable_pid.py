@@ -14,7 +14,7 @@ from harness.config.gains import PitchGains
 from harness.config.study import Study, StudyError, gene_bounds, table_field
 from harness.flight.controller import Sensed
 from harness.flight.laws.base import ControlLaw, gene_property, law_property
-from harness.flight.laws.pid import Pid, pid_xml
+from harness.flight.laws.pid import Pid, pid_gains_at, pid_xml
 from harness.model.fcs_xml import fcs_function, prop, sensor
 
 
@@ -71,6 +71,13 @@ class VariablePidLaw(ControlLaw):
 
     def pitch_loop(self, gains: PitchGains, study: Study) -> VariablePid:
         return VariablePid(gains, self.section(study), study.servo.elevon_limit_deg)
+
+    def airspeed_gains(self, gains: PitchGains, study: Study, ias_mps: float) -> dict[str, float]:
+        s = self.section(study)
+        k = gain_schedule(
+            ias_mps, gains["ka"], gains["kb"], gains["kc"], s.ias_min_mps, s.ias_max_mps
+        )
+        return pid_gains_at(gains, k)
 
     def fcs_body(self, study: Study) -> str:
         return schedule_xml() + pid_xml(study.servo.elevon_limit_deg, prop("pullup/pid/k"), "K(V)")
