@@ -380,25 +380,49 @@ def _aircraft_option(aircraft: str | Path) -> str:
 MAX_EXTENDS = 16  # overlays of overlays: deeper is a mistake (or a loop)
 
 
-def resolved_table(path: Path, depth: int = 0) -> dict:
-    """A study file's TOML with its `extends` chain applied: the base (`_base_path`) first,
-    then this file's tables merged into it key by key (any other value replaces the base's).
-    Each file's aircraft path is made absolute against its own folder."""
-    raw = read_user_toml(path, "study file", StudyError)
-    aircraft = raw.get("aircraft")
-    if isinstance(aircraft, dict) and isinstance(aircraft.get("name"), str):
-        name = aircraft["name"]
-        if is_aircraft_path(name):
-            aircraft["name"] = _absolute(Path(path).parent / name)
+def resolved_table(path: Path) -> dict:
+    """A study file's TOML with its `extends` chain applied (`extended_table`; a base named by
+    its bare file name may be a shipped study, `_base_path`). Each file's aircraft path is
+    made absolute against its own folder."""
+    return extended_table(path, "study file", StudyError, _base_path, _absolute_aircraft)
+
+
+def extended_table(
+    path: Path,
+    what: str,
+    error: type[UserError],
+    base_of: Callable[[Path, str], Path],
+    layer: Callable[[dict, Path], dict] = lambda raw, path: raw,
+    depth: int = 0,
+) -> dict:
+    """A TOML file's table with its `extends = "BASE"` chain applied: the base (the file
+    `base_of(path, BASE)`, itself resolved so, up to MAX_EXTENDS deep) first, then this file's
+    tables merged into it key by key (any other value, an array too, replaces the base's).
+    `layer(table, file)` prepares each file's own table; every mistake one `error` sentence
+    naming `what` (e.g. "study file") and the file. The one overlay mechanism of study and
+    plan files."""
+    raw = layer(read_user_toml(path, what, error), Path(path))
     base = raw.pop("extends", None)
     if base is None:
         return raw
     if not isinstance(base, str) or not base:
-        raise StudyError(f"study file {path}: extends must be the path of a study file")
+        raise error(f"{what} {path}: extends must be the path of a {what}")
     if depth >= MAX_EXTENDS:
-        raise StudyError(f"study file {path}: extends goes more than {MAX_EXTENDS} files deep "
-                         "(a file that extends itself?)")  # fmt: skip
-    return _merged(resolved_table(_base_path(Path(path), base), depth + 1), raw)
+        raise error(f"{what} {path}: extends goes more than {MAX_EXTENDS} files deep "
+                    "(a file that extends itself?)")  # fmt: skip
+    below = extended_table(base_of(Path(path), base), what, error, base_of, layer, depth + 1)
+    return _merged(below, raw)
+
+
+def _absolute_aircraft(raw: dict, path: Path) -> dict:
+    """A study file's own table with its [aircraft] name, when a path, made absolute against
+    the file's folder."""
+    aircraft = raw.get("aircraft")
+    if isinstance(aircraft, dict) and isinstance(aircraft.get("name"), str):
+        name = aircraft["name"]
+        if is_aircraft_path(name):
+            aircraft["name"] = _absolute(path.parent / name)
+    return raw
 
 
 def _base_path(path: Path, base: str) -> Path:
@@ -488,13 +512,28 @@ def _toml_value(value: object) -> str:
 
 
 def read_toml_file(path: Path, cls: type[T], what: str, error: type[UserError]) -> T:
-    """A TOML file read into dataclass `cls` by `table_of`; unreadable, not TOML or not valid is
-    one `error` sentence naming `what` (e.g. "study file"), the file and the key."""
-    raw = read_user_toml(path, what, error)
+    """A TOML file read into dataclass `cls` by `table_of`, its `extends` chain applied
+    (`extended_table`: a base beside it, `_base_beside`); unreadable, not TOML or not valid is
+    one `error` sentence naming `what` (e.g. "plan file"), the file and the key."""
+
+    def beside(file: Path, base: str) -> Path:
+        return _base_beside(file, base, what, error)
+
+    raw = extended_table(path, what, error, beside)
     try:
         return table_of(cls, raw, error=error)
     except error as exc:
         raise error(f"{what} {path}: {exc}") from None
+
+
+def _base_beside(path: Path, base: str, what: str, error: type[UserError]) -> Path:
+    """The file `extends = base` names in `path`: a file in the same folder (its relative paths
+    then mean the same files in both)."""
+    file = path.parent / base
+    if _absolute(file.parent) != _absolute(path.parent):
+        raise error(f"{what} {path}: extends = {base!r} must name a {what} in the same folder "
+                    "(the paths in both are relative to it)")  # fmt: skip
+    return file
 
 
 def table_of(cls: type[T], raw: object, where: str = "", error: type[UserError] = StudyError) -> T:

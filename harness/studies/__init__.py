@@ -5,7 +5,8 @@ and verdict rules are harness/common/stats.py). Each study is a plug-in listed i
 is its modules and one entry here (docs/studies.md, "Adding a study").
 
 The plug-ins: `paper` (`reproduction` runs the paper's studies; `findings` states its claims,
-`figures`, `markdown` and `report` write REPORT.md), `priority` (`priority_study`,
+`comparison` sets them beside other models', `figures`, `markdown` and `report` write
+REPORT.md), `priority` (`priority_study`,
 `priority_report`: the readings of §3.5), `laws` (`laws_study`, `laws_report`: the control laws
 compared at one budget), `sensitivity` (`sensitivity_study`, `sensitivity_report`: which
 parameters decide the pull-up, per gain set).

@@ -233,8 +233,8 @@ def _run_one(sub: SubRun, ctx: Context, kind: str, tick: Tick) -> dict[str, Any]
 def read_done(folder: Path, kind: str, mine: dict[str, Any]) -> dict[str, Any] | None:
     """The done marker (format `kind`) in a sub-run's folder; None when there is none or it
     cannot be read (the sub-run runs or resumes again). A marker whose identity differs from
-    `mine` (but for where the study file was: a moved checkout keeps its sub-runs) is
-    PlanError: the folder belongs to another plan."""
+    `mine` (but for where its files were, `_placeless`: a moved checkout keeps its sub-runs)
+    is PlanError: the folder belongs to another plan."""
     path = folder / DONE
     if not path.exists():
         return None
@@ -252,9 +252,16 @@ def read_done(folder: Path, kind: str, mine: dict[str, Any]) -> dict[str, Any] |
 
 
 def _placeless(identity: object) -> object:
-    """An identity without its study file paths (key "study"), at every depth."""
+    """An identity without where its files were, at every depth: without its study file paths
+    (key "study"), and any other path (a text with a "/": the robust gains, the replayed log)
+    by its file name alone, which does not change with the checkout's folder or with the plan
+    given by a relative or an absolute path."""
     if isinstance(identity, dict):
         return {k: _placeless(v) for k, v in identity.items() if k != "study"}
+    if isinstance(identity, list):
+        return [_placeless(v) for v in identity]
+    if isinstance(identity, str) and "/" in identity:
+        return Path(identity).name
     return identity
 
 

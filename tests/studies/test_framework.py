@@ -21,6 +21,7 @@ from harness.studies.framework import (
     PlanError,
     check_report_only,
     claim_study_output,
+    read_done,
     run_sub_runs,
 )
 
@@ -94,6 +95,20 @@ def test_a_marker_of_another_plan_is_an_error_but_a_moved_study_file_is_not(tmp_
     assert run_sub_runs(RUNS[:2], moved, KIND).skipped == ["a", "b"]
     with pytest.raises(PlanError, match="another plan"):
         run_sub_runs(RUNS[:2], Context(2, tmp_path), KIND)
+
+
+def test_a_file_named_in_an_identity_counts_by_its_name_not_its_folder(tmp_path):
+    """A sub-run flown with a plan given by a relative path is the same sub-run when the plan
+    is given by an absolute one, or the checkout moved: its files count by name."""
+    mine = {"name": "mc", "study": "/a/paper.toml", "config": {"gains": "/a/data/robust.json"}}
+    folder = tmp_path / "mc"
+    folder.mkdir()
+    relative = {**mine, "study": "data/paper.toml", "config": {"gains": "data/robust.json"}}
+    (folder / DONE).write_text(json.dumps({"format": KIND, **relative}))
+    assert read_done(folder, KIND, mine) is not None
+    other = {**mine, "config": {"gains": "/a/data/tuned.json"}}
+    with pytest.raises(PlanError, match="another plan"):
+        read_done(folder, KIND, other)
 
 
 def test_report_only_refuses_to_replace_a_report_with_fewer_sub_runs(tmp_path):
