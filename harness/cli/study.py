@@ -80,6 +80,10 @@ def run_study_command(
     report = entry.function("report")(study_run)
     ran = len(study_run.markers) - len(study_run.skipped)
     console().print(f"{len(study_run.skipped)} sub-runs already finished, {ran} run now")
+    from rich.markup import escape
+
+    for note in getattr(study_run, "notes", ()):  # what the report could not do, e.g. compare
+        console().print(f"[yellow]{escape(note)}[/]")
     console().print(f"wrote {report}")
     print_view_hint(out)
 

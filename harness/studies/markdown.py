@@ -16,7 +16,9 @@ from harness.common.stats import (
     Value,
 )
 from harness.runs.tasks import METRIC_NAMES
+from harness.studies.comparison import ModelFindings, compared, rows, verdict_counts
 from harness.studies.findings import LABELS, Finding, paper_of, value_of
+from harness.studies.framework import REPORT as REPORT_NAME
 from harness.studies.framework import RUNS_DIR, finished_utc, shown
 from harness.studies.reproduction import (
     StudyRun,
@@ -52,7 +54,14 @@ VERDICT_MARK = {
 }
 
 
-def findings_section(items: Sequence[Finding]) -> str:
+def findings_section(models: Sequence[ModelFindings], out: Path) -> str:
+    """The findings of this report's model (the first), beside the compared models' when the
+    plan compares any (`model_table`); a model not compared says why."""
+    shown = compared(models)
+    notes = "".join(f"\n\n*{m.note}.*" for m in models if m.items is None)
+    if len(shown) > 1:
+        return f"## Findings\n\n{model_table(shown, out)}{notes}"
+    items = shown[0].items or ()
     counts = {v: sum(f.verdict == v for f in items) for v in VERDICT_MARK}
     summary = ", ".join(f"{n} {v}" for v, n in counts.items() if n)
     rows = [
@@ -60,7 +69,71 @@ def findings_section(items: Sequence[Finding]) -> str:
         for i, f in enumerate(items)
     ]
     header = ("#", "where", "finding", "paper", "ours", "reproduced", "why not (from the runs)")
-    return f"## Findings\n\n{len(items)} findings: {summary}.\n\n{md_table(header, rows)}"
+    return f"## Findings\n\n{len(items)} findings: {summary}.{notes}\n\n{md_table(header, rows)}"
+
+
+def model_table(models: Sequence[ModelFindings], out: Path) -> str:
+    """Every finding under each model (the model column): the models and where their runs
+    are, the verdict counts per model, the findings that change, then the whole table with
+    this model's reasons (the others' are in their own reports)."""
+    own, others = models[0], models[1:]
+    every = rows(models)
+    names = [m.model for m in models]
+    where = "; ".join(
+        f"**{m.model}** (study `{m.study}`, plan `{m.plan.name}`, "
+        f"[{_link(m.folder / REPORT_NAME, out)}]({_link(m.folder / REPORT_NAME, out)}))"
+        for m in others
+    )
+    intro = (
+        f"{len(every)} findings, each under {len(models)} models of the aircraft, flown by the "
+        f"same plan (the same sub-runs, seeds and criteria; only the study differs): "
+        f"**{own.model}** (study `{own.study}`, this report) and {where}."
+    )
+    counts = verdict_counts(models, list(VERDICT_MARK))
+    count_rows = [(VERDICT_MARK.get(v, v), *n) for v, n in counts.items()]
+    changing = [r for r in every if r.changes]
+    change_rows = [
+        (r.number, r.section, r.claim, *(_cell(f, reason=True) for f in r.per_model))
+        for r in changing
+    ]
+    table = [
+        (r.number, r.section, r.claim, r.paper,
+         *(c for f in r.per_model for c in (_ours(f), _verdict(f))),
+         r.per_model[0].reason if r.per_model[0] else "")
+        for r in every
+    ]  # fmt: skip
+    header = ("#", "where", "finding", "paper",
+              *(c for n in names for c in (f"ours: {n}", f"reproduced: {n}")),
+              f"why not ({own.model})")  # fmt: skip
+    return "\n\n".join(
+        [
+            intro,
+            md_table(("reproduced", *names), count_rows),
+            f"{len(changing)} of {len(every)} findings change their verdict between the models:",
+            md_table(("#", "where", "finding", *names), change_rows),
+            md_table(header, table),
+        ]
+    )
+
+
+def _link(path: Path, out: Path) -> str:
+    return Path(os.path.relpath(os.path.abspath(path), os.path.abspath(out))).as_posix()
+
+
+def _ours(f: Finding | None) -> str:
+    return f.ours if f is not None else "—"
+
+
+def _verdict(f: Finding | None) -> str:
+    return VERDICT_MARK[f.verdict] if f is not None else "—"
+
+
+def _cell(f: Finding | None, reason: bool = False) -> str:
+    """A finding in one cell: its verdict, our numbers and (`reason`) why not."""
+    if f is None:
+        return "—"
+    why = f"; why not: {f.reason}" if reason and f.reason else ""
+    return f"{VERDICT_MARK[f.verdict]}: {f.ours}{why}"
 
 
 def table6_section(t: Tables, figures: dict[str, Path]) -> str:

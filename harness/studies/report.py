@@ -1,6 +1,7 @@
 """The reproduction report (`docs/reproduction/REPORT.md`): the findings
 (harness/studies/findings.py), the figures (harness/studies/figures.py) and the Markdown
-(harness/studies/markdown.py) of a finished `study paper` run, with its CSV tables."""
+(harness/studies/markdown.py) of a finished `study paper` run, with its CSV tables; the
+findings of the plan's compared models beside them (harness/studies/comparison.py)."""
 
 from __future__ import annotations
 
@@ -11,6 +12,7 @@ from pathlib import Path
 import pandas as pd
 
 from harness.common.files import write_csv_atomic, write_text_atomic
+from harness.studies.comparison import ModelFindings
 from harness.studies.figures import write_figures
 from harness.studies.findings import Finding, findings
 from harness.studies.markdown import (
@@ -26,7 +28,9 @@ from harness.studies.markdown import (
 from harness.studies.reproduction import (
     INVOCATIONS,
     RUNS_DIR,
+    Compared,
     InvocationLog,
+    Plan,
     StudyRun,
     Tables,
     collect_tables,
@@ -35,7 +39,10 @@ from harness.studies.reproduction import (
 REPORT = "REPORT.md"
 
 
-def write_tables(t: Tables, items: Sequence[Finding], out: Path) -> None:
+def write_tables(t: Tables, models: Sequence[ModelFindings], out: Path) -> None:
+    """The report's CSV tables; findings.csv holds every compared model's findings, one row
+    per model and finding (column `model`, this report's model first)."""
+    items = [{"model": m.model, **asdict(f)} for m in models for f in m.items or ()]
     frames = {
         "table6.csv": t.table6,
         "table6_seeds.csv": t.strategy_seeds,
@@ -43,7 +50,7 @@ def write_tables(t: Tables, items: Sequence[Finding], out: Path) -> None:
         "table8.csv": t.table8,
         "table8_seeds.csv": t.variant_seeds,
         "table5.csv": t.table5,
-        "findings.csv": pd.DataFrame([asdict(f) for f in items]),
+        "findings.csv": pd.DataFrame(items),
     }
     frames |= {f"table10_{mode}.csv": frame for mode, frame in t.table10.items()}
     frames |= {f"table9_{noise}.csv": frame for noise, frame in t.table9.items()}
@@ -56,10 +63,11 @@ def write_report(study_run: StudyRun) -> Path:
     ctx = study_run.ctx
     tables = collect_tables(study_run)
     notes = _log_notes(study_run)
-    synthetic = any("synthetic" in note.lower() for note in notes)
-    items = findings(tables, ctx.plan.criteria, synthetic)
+    items = _findings(study_run, tables, notes)
+    own = ModelFindings(ctx.plan.model, _study_name(ctx.plan), ctx.out, ctx.plan.source, items)
+    models = [own, *(_compared_findings(c) for c in study_run.compared)]
     figures = write_figures(study_run, tables)
-    write_tables(tables, items, ctx.out)
+    write_tables(tables, models, ctx.out)
     if study_run.log is None:  # --report-only: the invocations as they were
         invocations = InvocationLog(ctx.out / RUNS_DIR / INVOCATIONS).past
     else:
@@ -68,7 +76,7 @@ def write_report(study_run: StudyRun) -> Path:
         "\n\n".join(
             [
                 header(study_run, invocations),
-                findings_section(items),
+                findings_section(models, ctx.out),
                 table6_section(tables, figures),
                 table8_section(tables, figures),
                 table5_section(tables),
@@ -82,6 +90,25 @@ def write_report(study_run: StudyRun) -> Path:
     path = ctx.out / REPORT
     write_text_atomic(path, text)
     return path
+
+
+def _findings(study_run: StudyRun, tables: Tables, notes: Sequence[str]) -> tuple[Finding, ...]:
+    synthetic = any("synthetic" in note.lower() for note in notes)
+    return tuple(findings(tables, study_run.ctx.plan.criteria, synthetic))
+
+
+def _compared_findings(c: Compared) -> ModelFindings:
+    """A compared model's findings from its own sub-runs (None when they have not finished)."""
+    name = _study_name(c.plan)
+    if c.run is None:
+        return ModelFindings(c.entry.model, name, c.out, c.plan.source, None, c.note)
+    items = _findings(c.run, collect_tables(c.run), _log_notes(c.run))
+    return ModelFindings(c.entry.model, name, c.out, c.plan.source, items)
+
+
+def _study_name(plan: Plan) -> str:
+    """The file name of the study a plan flies."""
+    return Path(str(plan.study.source)).name
 
 
 def _log_notes(study_run: StudyRun) -> list[str]:

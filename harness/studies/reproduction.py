@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, field, fields, make_dataclass, replace
@@ -31,7 +32,7 @@ from harness.common.files import write_json_atomic
 from harness.common.paths import data_dir, default_gains_path
 from harness.common.stats import mean_sd
 from harness.config.gains import PitchGains, gains_text, save_gains
-from harness.config.study import Study, load_study, table_field
+from harness.config.study import Study, load_study, table_field, table_of
 from harness.flight.laws import gains_from_mapping, load_gains
 from harness.nsga2 import TIMING_KEYS
 from harness.runs.farm import make_farm
@@ -187,6 +188,32 @@ class PaperTables:
     table10: PaperTable10
 
 
+def _model_name(value: object, key: str) -> str:
+    """A model's name in the report's model column: letters, digits, '-', '_', '.'."""
+    if not isinstance(value, str) or not re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9_.-]*", value):
+        raise PlanError(f"{key} must be a name of letters, digits, '-', '_' and '.', not {value!r}")
+    return value
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """A `compare` entry: the same plan flown on another model (another study file): its plan
+    file (relative to this plan file), its study folder (relative to this study's --out) and
+    its name in the report's model column."""
+
+    plan: Path
+    out: Path
+    model: str = table_field(convert=_model_name)
+
+
+def _comparisons(value: object, key: str) -> tuple[Comparison, ...]:
+    """`compare`: an array (empty: none) of tables, each a `Comparison`."""
+    if not isinstance(value, list):
+        raise PlanError(f"{key} must be an array of tables (plan, out, model); [] for none")
+    return tuple(table_of(Comparison, item, f"{key}[{i}]", PlanError)
+                 for i, item in enumerate(value))  # fmt: skip
+
+
 @dataclass(frozen=True)
 class PlanFile:
     """A reproduction plan file as written (data/studies/reproduction.toml)."""
@@ -197,12 +224,15 @@ class PlanFile:
     runs: Runs
     findings: Criteria
     paper: PaperTables
+    model: str = table_field(convert=_model_name)
+    compare: tuple[Comparison, ...] = table_field(convert=_comparisons)
 
 
 @dataclass(frozen=True)
 class Plan:
-    """A loaded plan: its file, the study it runs, sizes (full or quick), runs, criteria and the
-    paper's values (`paper[table][key]`: a number or a tuple of numbers)."""
+    """A loaded plan: its file, the study it runs, sizes (full or quick), runs, criteria, the
+    paper's values (`paper[table][key]`: a number or a tuple of numbers), the name of its
+    model and the comparisons (their plan paths resolved against this plan's folder)."""
 
     source: Path
     study_path: Path
@@ -212,7 +242,10 @@ class Plan:
     runs: Runs
     criteria: Criteria
     paper: dict[str, dict[str, Any]]
+    model: str
+    compare: tuple[Comparison, ...]
     aircraft: Path | None = None  # --aircraft: flown instead of the study's
+    seeds_option: int | None = None  # --seeds N (a compared plan takes the same)
 
 
 def load_plan(
@@ -245,7 +278,25 @@ def _build_plan(
             f"runs.variants: {unknown[0]} is not in the study's [objectives.priorities]"
         )
     paper = {f.name: asdict(getattr(raw.paper, f.name)) for f in fields(PaperTables)}
-    return Plan(path, study_path, study, quick, sizes, runs, raw.findings, paper, aircraft)
+    compare = _checked_comparisons(path, raw)
+    return Plan(path, study_path, study, quick, sizes, runs, raw.findings, paper, raw.model,
+                compare, aircraft, seeds)  # fmt: skip
+
+
+def _checked_comparisons(path: Path, raw: PlanFile) -> tuple[Comparison, ...]:
+    """The plan's `compare` entries, each plan an existing other file, each model named once."""
+    compare = tuple(replace(c, plan=path.parent / c.plan) for c in raw.compare)
+    for i, c in enumerate(compare):
+        if not c.plan.is_file():
+            raise PlanError(f"compare[{i}].plan: {c.plan} is not a file")
+        if c.plan.resolve() == path.resolve():
+            raise PlanError(f"compare[{i}].plan names this plan itself")
+    names = [raw.model, *(c.model for c in compare)]
+    twice = next((n for i, n in enumerate(names) if n in names[:i]), None)
+    if twice is not None:
+        raise PlanError(f"compare: model {twice!r} is named twice (the model column needs "
+                        "distinct names)")  # fmt: skip
+    return compare
 
 
 # -- the sub-runs -------------------------------------------------------------------------------
@@ -485,6 +536,80 @@ class StudyRun:
     started: float = field(default_factory=time.perf_counter)
     log: InvocationLog | None = None
     missing: dict[str, str] = field(default_factory=dict)  # none once run: the report needs all
+    compared: list[Compared] = field(default_factory=list)  # the plan's `compare` entries
+
+    @property
+    def notes(self) -> list[str]:
+        """What the command says besides its report: the comparisons it could not make."""
+        return [c.note for c in self.compared if c.note]
+
+
+@dataclass
+class Compared:
+    """A `compare` entry, read: its plan (loaded like this one: quick, --seeds), its study
+    folder, and its run when every sub-run there has finished (else None, and `note` says
+    how many have not and how to fly them)."""
+
+    entry: Comparison
+    plan: Plan
+    out: Path
+    run: StudyRun | None
+    note: str = ""
+
+
+def compared_runs(plan: Plan, out: Path) -> list[Compared]:
+    """Each `compare` entry of `plan`: its plan, which must be `plan` but for its study
+    (PlanError naming the first key that differs), and its folder OUT/out read by the runner
+    without running anything (a folder of another plan, or flown with another study than the
+    entry's plan names, is PlanError; an unfinished one is kept with its note)."""
+    return [_compared(plan, entry, Path(out) / entry.out) for entry in plan.compare]
+
+
+def _compared(plan: Plan, entry: Comparison, folder: Path) -> Compared:
+    other = load_plan(entry.plan, plan.quick, plan.seeds_option)
+    differs = plan_difference(plan, other)
+    if differs:
+        raise PlanError(f"compare: plan {shown(entry.plan)} differs from {shown(plan.source)} in "
+                        f"{differs}, not only in its study (the model column compares one plan "
+                        "on two models)")  # fmt: skip
+    ctx = Context(other, folder)
+    runs = sub_runs(other)
+    book = run_sub_runs(runs, ctx, DONE_FORMAT, run=False)
+    study = Path(str(other.study.source)).name
+    flown = {Path(str(m.get("study"))).name for m in book.markers.values()} - {study}
+    if flown:
+        raise PlanError(f"compare: {folder} was flown with study {sorted(flown)[0]}, not "
+                        f"{study} of plan {shown(entry.plan)}")  # fmt: skip
+    if book.missing or book.blocked:
+        note = (
+            f"model {entry.model} not compared: {shown(folder)} holds {len(book.markers)} of "
+            f"{len(runs)} finished sub-runs of plan {shown(entry.plan)}; fly them with "
+            f"`pullup-jsb study paper --plan {shown(entry.plan)} --out {shown(folder)}"
+            f"{' --quick' if plan.quick else ''}`, then write this report again (--report-only)"
+        )
+        return Compared(entry, other, folder, None, note)
+    return Compared(entry, other, folder, StudyRun(ctx, list(book.markers.values())))
+
+
+def plan_difference(plan: Plan, other: Plan) -> str:
+    """The first key (as the plan file names it) in which two loaded plans differ but for
+    their study, model and comparisons; "" when none."""
+    sizes = "quick" if plan.quick else "full"
+    pairs = [(f"{sizes}.{k}", v, asdict(other.sizes)[k]) for k, v in asdict(plan.sizes).items()]
+    pairs += [(f"runs.{k}", v, asdict(other.runs)[k]) for k, v in asdict(plan.runs).items()]
+    pairs += [
+        (f"findings.{k}", v, asdict(other.criteria)[k]) for k, v in asdict(plan.criteria).items()
+    ]
+    pairs += [
+        (f"paper.{t}.{k}", v, other.paper[t][k]) for t, row in plan.paper.items()
+        for k, v in row.items()
+    ]  # fmt: skip
+    return next((key for key, a, b in pairs if _same_file(a) != _same_file(b)), "")
+
+
+def _same_file(value: object) -> object:
+    """A plan value compared across plan files: a path as the file it names."""
+    return Path(value).resolve() if isinstance(value, Path) else value
 
 
 def _identity(name: str, ctx: Context, config: dict[str, Any]) -> dict[str, Any]:
@@ -507,10 +632,11 @@ def run_study(
 ) -> StudyRun:
     """Run every sub-run of the plan that has not finished yet; finished ones are skipped
     (`run` False: run none, an unfinished one is PlanError: the report needs them all). The
-    invocation is logged in OUT/runs/invocations.json from its start on (updated after every
-    sub-run), so a killed one still counts in the study's wall time."""
+    plan's comparisons are read first (`compared_runs`: a wrong one is PlanError before any
+    work). The invocation is logged in OUT/runs/invocations.json from its start on (updated
+    after every sub-run), so a killed one still counts in the study's wall time."""
     ctx = Context(plan, Path(out), workers)
-    result = StudyRun(ctx, [])
+    result = StudyRun(ctx, [], compared=compared_runs(plan, ctx.out))
     log = InvocationLog(ctx.out / RUNS_DIR / INVOCATIONS)
 
     def after(book: Book) -> None:

@@ -13,6 +13,7 @@ import pytest
 from typer.testing import CliRunner
 
 from harness.cli import app
+from harness.common.paths import data_dir
 from harness.common.stats import Value, extreme, groups_lower, lower
 from harness.runs.replay import bias_pct
 from harness.runs.tasks import METRIC_NAMES
@@ -152,6 +153,7 @@ def test_a_bad_plan_names_its_key(tmp_path: Path, old: str, new: str, message: s
     text = text.replace('replay_log = "../logs/', f'replay_log = "{plan.source.parent}/../logs/')
     text = text.replace('"../gains/robust.json"', f'"{plan.source.parent}/../gains/robust.json"')
     text = text.replace('"robust.toml"', f'"{plan.source.parent}/robust.toml"')
+    text = text.replace('"reproduction-', f'"{plan.source.parent}/reproduction-')
     path.write_text(text, encoding="utf-8")
     with pytest.raises(PlanError, match=re.escape(message)):
         load_plan(path)
@@ -479,3 +481,29 @@ def test_report_only_runs_nothing(tmp_path: Path):
     assert result.exit_code == 2
     assert "sub-run tune-A-paper-seed1" in result.stderr and "has not finished" in result.stderr
     assert not (out / RUNS_DIR / "tune-A-paper-seed1").exists()
+
+
+# -- the model column, end to end (after every other test of the quick study) -------------------
+def test_the_quick_report_gains_the_calibrated_column(quick_out: Path):
+    """The quick study of the calibrated plan flown into the quick study's `paper-sim` folder:
+    the report written again carries both models, and findings.csv both models' rows."""
+    runner = CliRunner()
+    sim = quick_out / "paper-sim"
+    plan = data_dir() / "studies" / "reproduction-paper-sim.toml"
+    again = ["study", "paper", "--quick", "--report-only", "--out", str(quick_out)]
+    result = runner.invoke(
+        app, ["study", "paper", "--quick", "--plan", str(plan), "--out", str(sim)]
+    )
+    assert result.exit_code == 0, result.output
+    result = runner.invoke(app, again)
+    assert result.exit_code == 0, result.output
+    text = (quick_out / REPORT).read_text(encoding="utf-8")
+    assert "| reproduced | generated | calibrated |" in text
+    frame = pd.read_csv(quick_out / "findings.csv", keep_default_na=False)
+    own = pd.read_csv(sim / "findings.csv", keep_default_na=False)
+    assert list(dict.fromkeys(frame["model"])) == ["generated", "calibrated"]
+    calibrated = frame[frame["model"] == "calibrated"].reset_index(drop=True)
+    assert calibrated.equals(own)  # the same findings as the calibrated study's own report
+    first = (quick_out / REPORT).read_bytes()
+    runner.invoke(app, again)
+    assert (quick_out / REPORT).read_bytes() == first
