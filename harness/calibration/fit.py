@@ -9,6 +9,17 @@ the Jacobian at the optimum and the residual variance, cov = s² (JᵀJ)⁻¹ wi
 and the correlation matrix; a factor whose interval is wider than the study's `max_ci_fraction`
 of its bounds, or whose correlation with another exceeds `max_correlation`, is not identifiable.
 `calibrate` drops the least identifiable factor and refits until every one left is identifiable.
+
+Nuisance parameters (a log's release state, harness/calibration/series.py) are estimated with
+the factors, as output-error identification estimates the initial state (Klein & Morelli,
+*Aircraft System Identification*, 2006, §6.2): their effect on the residuals is small and
+linear (they correct an estimate from the log by its noise), so the fit projects it out — the
+residual minimised is r − S (SᵀS)⁻¹ Sᵀ r with S the residuals' sensitivities to them
+(`Evaluator.nuisance`) — which is the joint least squares in factors and nuisance parameters
+with the nuisance parameters eliminated (variable projection). The Jacobian of the projected
+residual is P⊥J, so the intervals are those of the joint fit (the Schur complement): they
+count what the release state's uncertainty costs. S is taken at the start and once more at
+the first pass's optimum (`NUISANCE_PASSES`), where the second pass refits from.
 """
 
 from __future__ import annotations
@@ -26,6 +37,8 @@ from harness.config.study import CalibrationConfig
 
 Z95 = 1.959963984540054  # two-sided 95 % quantile of the normal distribution
 SINGULAR = 1e-10  # relative singular value of J below which a direction is unconstrained
+NUISANCE_SINGULAR = 1e-6  # relative singular value of S (unit columns) below which it is dropped
+NUISANCE_PASSES = 2  # fits with S renewed at the last optimum (the first pass's S is the start's)
 
 
 class Evaluator(Protocol):
@@ -33,20 +46,28 @@ class Evaluator(Protocol):
     order; `fit` selects with a mask), flown as one batch; `series(mask)` the indices, into the
     masked residuals, of each time series in time order (none for independent residuals),
     `lags` the autocorrelation lags the covariance counts and `known_sd` whether the weights
-    are stated uncertainties (`uncertainty`)."""
+    are stated uncertainties (`uncertainty`); `nuisance(point)` the sensitivities (every
+    residual × its `nuisance_names`) of the residuals to the nuisance parameters at a point
+    (module docstring; none: m × 0)."""
 
     lags: int
     known_sd: bool
+    nuisance_names: tuple[str, ...]
 
     def residuals(self, points: Sequence[tuple[tuple[str, float], ...]]) -> list[np.ndarray]: ...
 
     def series(self, mask: np.ndarray) -> list[np.ndarray]: ...
 
+    def nuisance(self, point: tuple[tuple[str, float], ...]) -> np.ndarray: ...
+
 
 @dataclass
 class FitResult:
     """One least-squares fit: the factors at the optimum, the weighted residuals there and at
-    the start, the Jacobian there, whether scipy converged and its message, the evaluations."""
+    the start (the nuisance parameters' effect projected out), the Jacobian there, whether
+    scipy converged and its message, the evaluations; the nuisance parameters' estimate at the
+    optimum (name -> value) and the rank of their sensitivities (residual degrees of freedom
+    they take)."""
 
     spec: FactorSpec
     x: np.ndarray
@@ -56,6 +77,8 @@ class FitResult:
     converged: bool
     message: str
     evaluations: int
+    nuisance: dict[str, float] = field(default_factory=dict)
+    nuisance_rank: int = 0
 
     @property
     def cost(self) -> float:
@@ -81,18 +104,46 @@ class Uncertainty:
     bound: list[bool] = field(default_factory=list)  # the factor sits on a bound
 
 
-class _Batch:
-    """fun and jac of scipy's least squares on an evaluator, every point flown once."""
+def nuisance_basis(sensitivity: np.ndarray) -> np.ndarray:
+    """An orthonormal basis (m × k) of the span of the nuisance sensitivities' columns, each
+    scaled to unit length first; a direction below NUISANCE_SINGULAR (columns that repeat each
+    other, or no effect) is left out."""
+    norms = np.linalg.norm(sensitivity, axis=0)
+    cols = sensitivity[:, norms > 0.0] / norms[norms > 0.0]
+    if not cols.shape[1]:
+        return cols
+    u, sv, _ = np.linalg.svd(cols, full_matrices=False)
+    return u[:, sv > NUISANCE_SINGULAR * sv.max()]
 
-    def __init__(self, evaluator: Evaluator, spec: FactorSpec, mask: np.ndarray, step: float):
-        self.evaluator, self.spec, self.mask = evaluator, spec, mask
+
+class _Batch:
+    """fun and jac of scipy's least squares on an evaluator, every point flown once; `basis`
+    the nuisance parameters' span, projected out of every residual."""
+
+    def __init__(
+        self,
+        evaluator: Evaluator,
+        spec: FactorSpec,
+        mask: np.ndarray,
+        step: float,
+        basis: np.ndarray,
+    ):
+        self.evaluator, self.spec, self.mask, self.basis = evaluator, spec, mask, basis
         self.steps = step * spec.width
         self.evaluations = 0
 
-    def run(self, points: list[np.ndarray]) -> list[np.ndarray]:
+    def raw(self, points: list[np.ndarray]) -> list[np.ndarray]:
+        """The masked residuals of the points, the nuisance parameters at the log's values."""
         self.evaluations += len(points)
         pairs = [self.spec.pairs(p) for p in points]
         return [r[self.mask] for r in self.evaluator.residuals(pairs)]
+
+    def project(self, r: np.ndarray) -> np.ndarray:
+        """The residual with the nuisance parameters' span projected out."""
+        return r - self.basis @ (self.basis.T @ r)
+
+    def run(self, points: list[np.ndarray]) -> list[np.ndarray]:
+        return [self.project(r) for r in self.raw(points)]
 
     def fun(self, x: np.ndarray) -> np.ndarray:
         return self.run([x])[0]
@@ -112,27 +163,44 @@ def fit(
     settings: CalibrationConfig,
     mask: np.ndarray | None = None,
     n_residuals: int | None = None,
+    start: Sequence[float] | None = None,
 ) -> FitResult:
-    """Fit the factors of `spec` to the residuals `mask` selects (all when None)."""
-    x0 = np.asarray(spec.start, float)
+    """Fit the factors of `spec` to the residuals `mask` selects (all when None), from `start`
+    (the spec's start values when None), the nuisance parameters projected out (module
+    docstring): a pass per NUISANCE_PASSES with their sensitivities renewed at the last
+    optimum (one pass when there are none)."""
+    x = np.asarray(spec.start if start is None else start, float)
     if mask is None:
-        mask = np.ones(n_residuals or len(evaluator.residuals([spec.pairs(x0)])[0]), bool)
-    batch = _Batch(evaluator, spec, mask, settings.fd_step)
-    r_start = batch.fun(x0)
-    sol = least_squares(
-        batch.fun,
-        x0,
-        jac=batch.jac,
-        bounds=(spec.lo, spec.hi),
-        x_scale=spec.width,
-        method="trf",
-        max_nfev=settings.max_evaluations,
-    )
-    converged = sol.status > 0
-    jac = batch.jac(sol.x)
+        mask = np.ones(n_residuals or len(evaluator.residuals([spec.pairs(x)])[0]), bool)
+    r_start, earlier = None, 0  # earlier: the evaluations of the earlier passes
+    batch: _Batch | None = None
+    for _ in range(NUISANCE_PASSES):
+        earlier += batch.evaluations if batch is not None else 0
+        sensitivity = evaluator.nuisance(spec.pairs(x))[mask]
+        batch = _Batch(evaluator, spec, mask, settings.fd_step, nuisance_basis(sensitivity))
+        r_start = batch.fun(x) if r_start is None else r_start
+        sol = least_squares(
+            batch.fun,
+            x,
+            jac=batch.jac,
+            bounds=(spec.lo, spec.hi),
+            x_scale=spec.width,
+            method="trf",
+            max_nfev=settings.max_evaluations,
+        )
+        x = sol.x
+        if not sensitivity.shape[1]:
+            break
+    assert batch is not None  # NUISANCE_PASSES >= 1
+    raw = batch.raw([x])[0]
+    residual, jac = batch.project(raw), batch.jac(x)
+    delta = np.linalg.lstsq(sensitivity, -raw, rcond=NUISANCE_SINGULAR)[0]
     return FitResult(
-        spec, sol.x, batch.fun(sol.x), r_start, jac, converged, str(sol.message), batch.evaluations
-    )
+        spec, x, residual, r_start, jac, sol.status > 0, str(sol.message),
+        earlier + batch.evaluations,
+        dict(zip(evaluator.nuisance_names, map(float, delta), strict=True)),
+        batch.basis.shape[1],
+    )  # fmt: skip
 
 
 def hac_middle(J: np.ndarray, r: np.ndarray, series: Sequence[np.ndarray], lags: int) -> np.ndarray:
@@ -177,7 +245,7 @@ def uncertainty(
     free = np.flatnonzero(~bound)
     J, r = result.jacobian[:, free], result.residual
     m, n = J.shape
-    dof = max(m - n, 1)
+    dof = max(m - n - result.nuisance_rank, 1)
     s2 = 1.0 if known_sd else float(r @ r) / dof
     cov = np.full((len(bound), len(bound)), np.nan)
     unconstrained = np.zeros(len(bound), bool)
@@ -270,8 +338,9 @@ def calibrate(
     mask: np.ndarray | None = None,
 ) -> Calibration:
     """Fit, then drop the least identifiable factor (the widest interval relative to its
-    bounds; an unconstrained one first) and refit, until every factor left is identifiable or
-    on a bound (kept there: the data want it past its plausible range)."""
+    bounds; an unconstrained one first) and refit from the last optimum, until every factor
+    left is identifiable or on a bound (kept there: the data want it past its plausible
+    range)."""
 
     def judged(res: FitResult) -> Uncertainty:
         full = mask if mask is not None else np.ones(len(res.residual), bool)
@@ -301,7 +370,9 @@ def calibrate(
         worst = int(np.argmax(scores))
         dropped[fitted.spec.names[worst]] = unc.why[worst]
         keep = [n for k, n in enumerate(fitted.spec.names) if k != worst]
-        result = fit(evaluator, spec.subset(keep), settings, mask)
+        # from the last round's optimum, the dropped factor back at its start: few iterations
+        start = [x for k, x in enumerate(fitted.x) if k != worst]
+        result = fit(evaluator, spec.subset(keep), settings, mask, start=start)
         rounds.append((result, judged(result)))
     last = rounds[-1][1]
     if len(rounds[-1][0].spec.names) == 1 and not last.identifiable[0] and not last.bound[0]:

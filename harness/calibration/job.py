@@ -97,6 +97,8 @@ def run_calibration(job: CalibrateJob, on_start=lambda study: None) -> Calibrati
 def _fit(problem, spec, study: Study, holdout: bool) -> tuple[Calibration, dict[str, object]]:
     try:
         cal = calibrate(problem, spec, study.calibration)
+        if isinstance(problem, SeriesProblem):  # the after flights start from the fitted state
+            problem.release_fit = tuple(cal.final[0].nuisance.items())
         checked = held_out_check(problem, cal, study) if holdout else {}
         problem.flights = problem.farm.stats.simulations
         return cal, checked
@@ -147,19 +149,20 @@ def _targets_run(job: CalibrateJob, study: Study) -> CalibrationRun:
 
 
 def held_out_check(problem: SeriesProblem, cal: Calibration, study: Study) -> dict[str, object]:
-    """Refit the final factors on the log without its last `holdout_fraction`, then predict that
-    part: its weighted RMS residual with the refit's factors beside the full fit's and the
-    uncalibrated model's, and whether each refit factor lies in the full fit's 95 % interval."""
+    """Refit the final factors on the log without its last `holdout_fraction` (from the full
+    fit's optimum), then predict that part: its weighted RMS residual with the refit's factors
+    and release-state corrections beside the full fit's and the uncalibrated model's, and
+    whether each refit factor lies in the full fit's 95 % interval."""
     fraction = study.calibration.holdout_fraction
     fitted, unc = cal.final
     if fraction <= 0.0:
         return {}
     held = problem.held_out(fraction)
-    refit = fit(problem, fitted.spec, study.calibration, mask=~held)
+    refit = fit(problem, fitted.spec, study.calibration, mask=~held, start=fitted.x)
     refit_unc = uncertainty(refit, study.calibration, problem.series(~held), problem.lags)
 
-    def rms(point) -> float:
-        r = problem.residuals([point])[0][held]
+    def rms(point, release=()) -> float:
+        r = problem.residuals([point], [tuple(release)])[0][held]
         return float(np.sqrt(np.mean(r**2)))
 
     spec = fitted.spec
@@ -173,8 +176,8 @@ def held_out_check(problem: SeriesProblem, cal: Calibration, study: Study) -> di
         },
         "refit_identifiable": dict(zip(spec.names, refit_unc.identifiable, strict=True)),
         "prediction_weighted_rms": {
-            "refit": rms(spec.pairs(refit.x)),
-            "full_fit": rms(spec.pairs(fitted.x)),
+            "refit": rms(spec.pairs(refit.x), refit.nuisance.items()),
+            "full_fit": rms(spec.pairs(fitted.x), fitted.nuisance.items()),
             "uncalibrated": rms(spec.pairs(spec.start)),
         },
     }

@@ -7,23 +7,33 @@ by the log's own surface and throttle commands (`open`) or by the controller wit
 residual is (model − log) / sd, the sd of the channel's noise estimated from the log itself
 (`noise_sd`). The flights go through the farm (harness/runs/farm.py): parallel, cached by the
 factor point, the same answer with any worker count or on Dask.
+
+The release state is estimated from the log (`release_row`) and corrected by the fit: the
+study's `calibration.release_state` names the corrections (`corrected`), nuisance parameters
+of the fit (harness/calibration/fit.py) whose sensitivities `SeriesProblem.nuisance` flies.
+In closed mode the controller enters its stages at the log's stage times (RecordedStages,
+harness/flight/controller.py), so that the residual is continuous in the factors.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
+from scipy.spatial.transform import Rotation
 
 from harness.calibration.spec import CalibrationError
 from harness.config.gains import PitchGains
 from harness.config.study import Study
+from harness.flight.laws import command_source
 from harness.flight.plots import Trace, drop_figure
 from harness.flight.simulation import DropSetup, case_scales
 from harness.logs import COMMANDS, FlightLog
+from harness.model.jsbsim_adapter import InitialState
 from harness.runs.farm import Farm, executor_factory, local_workers, worker_simulator
 from harness.runs.replay import (
     NEEDED,
@@ -43,15 +53,17 @@ SECOND_DIFFERENCE_VARIANCE = 6.0
 
 @dataclass(frozen=True)
 class ReplayCase:
-    """What a worker needs to fly one flight of a log's calibration: the release state, the
-    mode, the log's commands (open; times s since release and rows of elevator deg, aileron deg,
-    throttle), the gains (closed), the wind, the grid (s since release) and the channels."""
+    """What a worker needs to fly one flight of a log's calibration: the release state as the
+    log gives it, the mode, the log's commands (open; times s since release and rows of
+    elevator deg, aileron deg, throttle), the gains and the log's stage entry times (closed;
+    (stage, s since release) pairs), the wind, the grid (s since release) and the channels."""
 
-    initial: object
+    initial: InitialState
     mode: str
     t_cmd: tuple[float, ...]
     commands: tuple[tuple[float, ...], ...]
     gains: PitchGains
+    stage_times: tuple[tuple[int, float], ...]
     wind: Wind
     grid_s: tuple[float, ...]
     channels: tuple[str, ...]
@@ -59,10 +71,12 @@ class ReplayCase:
 
 @dataclass(frozen=True)
 class SeriesTask:
-    """One flight: the case and the factor point (name, value) pairs (the cache key)."""
+    """One flight: the case, the factor point and the release-state corrections, each as
+    (name, value) pairs (together the cache key)."""
 
     case: ReplayCase
     factors: tuple[tuple[str, float], ...]
+    release: tuple[tuple[str, float], ...] = ()
 
 
 @dataclass(frozen=True)
@@ -74,12 +88,37 @@ class SeriesOutcome:
     reason: str = ""
 
 
+def corrected(initial: InitialState, release: Sequence[tuple[str, float]]) -> InitialState:
+    """The release state with corrections (harness/config/study.py RELEASE_STATE_OFFSETS):
+    added to altitude, body velocity and rates; roll_deg, pitch_deg, yaw_deg a rotation about
+    the body axes after the state's attitude (Euler angles are degenerate at θ = −90°, where a
+    drop starts: a θ increment there is a yaw, not a pitch)."""
+    offsets = dict(release)
+    turn = [offsets.pop(k, 0.0) for k in ("yaw_deg", "pitch_deg", "roll_deg")]
+    state = dataclasses.replace(initial, **{k: getattr(initial, k) + v for k, v in offsets.items()})
+    if not any(turn):
+        return state
+    s = state
+    attitude = Rotation.from_euler("ZYX", [s.psi_deg, s.theta_deg, s.phi_deg], degrees=True)
+    with warnings.catch_warnings():  # at a gimbal lock the rotation is still exact
+        warnings.simplefilter("ignore", UserWarning)
+        psi, theta, phi = (attitude * Rotation.from_euler("ZYX", turn, degrees=True)).as_euler(
+            "ZYX", degrees=True
+        )
+    return dataclasses.replace(s, psi_deg=float(psi) % 360.0, theta_deg=float(theta),
+                               phi_deg=float(phi))  # fmt: skip
+
+
 def fly_series(study: Study, task: SeriesTask) -> SeriesOutcome:
-    """Worker side (the farm's `fly`): one flight of the case with the task's factors."""
+    """Worker side (the farm's `fly`): one flight of the case with the task's factors, from
+    its release state corrected by the task's corrections."""
     case = task.case
-    source = CommandPlayback(study, case.t_cmd, case.commands) if case.mode == "open" else None
+    if case.mode == "open":
+        source = CommandPlayback(study, case.t_cmd, case.commands)
+    else:
+        source = command_source(case.gains, study, None).follow(study, dict(case.stage_times))
     setup = DropSetup(
-        initial=case.initial,
+        initial=corrected(case.initial, task.release),
         hang_time_s=0.0,
         wind_speed_mps=case.wind.speed_mps,
         wind_from_deg=case.wind.from_deg,
@@ -169,6 +208,9 @@ class SeriesProblem:
                 )
         self.log = log_flight(log, study)
         self.mode, self.channels = mode, tuple(settings.channels)
+        self.release_steps = dict(settings.release_state)
+        self.nuisance_names = tuple(self.release_steps)
+        self.release_fit: tuple[tuple[str, float], ...] = ()  # the fit's corrections (after)
         drop = self.log.frame[
             (self.log.frame["t_s"] >= 0.0) & (self.log.frame["t_s"] <= self.log.end_s)
         ]
@@ -180,7 +222,7 @@ class SeriesProblem:
         self.study = flown_for(study, self.log.end_s)
         self.farm = Farm(self.study, executor_factory(self.study, workers, scheduler),
                          fly_series, local_workers(workers, scheduler),
-                         key=lambda task: task.factors,
+                         key=lambda task: (task.factors, task.release),
                          failed=lambda task, reason: SeriesOutcome(None, reason))  # fmt: skip
         self.flights = 0
         rate = (len(self.grid_s) - 1) / max(self.grid_s[-1] - self.grid_s[0], 1e-9)
@@ -193,7 +235,8 @@ class SeriesProblem:
         t_cmd, commands = (), ()
         if self.mode == "open":
             t_cmd, commands = interpolated_commands(after, study.simulation.dt_s)
-        return ReplayCase(initial, self.mode, t_cmd, commands, gains, wind,
+        stages = tuple(sorted(self.log.stage_times.items()))
+        return ReplayCase(initial, self.mode, t_cmd, commands, gains, stages, wind,
                           tuple(self.grid_s), self.channels)  # fmt: skip
 
     def close(self) -> None:
@@ -208,19 +251,40 @@ class SeriesProblem:
         w = np.array([1.0 / self.sd[c] for c in self.channels])[:, None]
         return np.broadcast_to(w, self.observed.shape)[self.valid]
 
-    def flights_for(self, points: Sequence[tuple[tuple[str, float], ...]]) -> list[SeriesOutcome]:
-        tasks = [SeriesTask(self.case, p) for p in points]
+    def flights_for(
+        self,
+        points: Sequence[tuple[tuple[str, float], ...]],
+        release: Sequence[tuple[tuple[str, float], ...]] | None = None,
+    ) -> list[SeriesOutcome]:
+        """The flights of the factor points, each from the log's release state with its
+        corrections (`release`, one per point; none: the state as the log gives it)."""
+        fixes = release if release is not None else [()] * len(points)
+        tasks = [SeriesTask(self.case, p, f) for p, f in zip(points, fixes, strict=True)]
         return self.farm.run(tasks)  # type: ignore[arg-type, return-value]
 
-    def residuals(self, points: Sequence[tuple[tuple[str, float], ...]]) -> list[np.ndarray]:
-        """Weighted residuals (model − log) / sd of each point, the log's valid samples."""
-        out = []
-        for o in self.flights_for(points):
-            if o.values is None:  # no flight at all: a residual of 1000 sd everywhere
-                out.append(np.full(self.n_residuals, 1e3))
-                continue
-            out.append(((o.values - self.observed)[self.valid]) * self.weights())
-        return out
+    def _weighted(self, outcome: SeriesOutcome) -> np.ndarray:
+        if outcome.values is None:  # no flight at all: a residual of 1000 sd everywhere
+            return np.full(self.n_residuals, 1e3)
+        return ((outcome.values - self.observed)[self.valid]) * self.weights()
+
+    def residuals(
+        self,
+        points: Sequence[tuple[tuple[str, float], ...]],
+        release: Sequence[tuple[tuple[str, float], ...]] | None = None,
+    ) -> list[np.ndarray]:
+        """Weighted residuals (model − log) / sd of each point, the log's valid samples
+        (`release` as `flights_for`)."""
+        return [self._weighted(o) for o in self.flights_for(points, release)]
+
+    def nuisance(self, point: tuple[tuple[str, float], ...]) -> np.ndarray:
+        """The weighted residuals' sensitivities to the release-state corrections at a factor
+        point (rows: residuals; columns: `nuisance_names`), by forward differences of the
+        study's steps, flown as one batch."""
+        names = self.nuisance_names
+        fixes = [()] + [((n, self.release_steps[n]),) for n in names]
+        base, *moved = map(self._weighted, self.flights_for([point] * len(fixes), fixes))
+        columns = [(r - base) / self.release_steps[n] for n, r in zip(names, moved, strict=True)]
+        return np.column_stack(columns) if columns else np.zeros((len(base), 0))
 
     def series(self, mask: np.ndarray) -> list[np.ndarray]:
         """Per channel, the indices into the `mask`ed residuals of its samples (time order)."""
@@ -234,17 +298,21 @@ class SeriesProblem:
         t = np.broadcast_to(self.grid_s, self.observed.shape)[self.valid]
         return t > cut
 
-    def model_frame(self, point: tuple[tuple[str, float], ...]) -> pd.DataFrame:
-        """The model's channels on the grid at one point, t_s first."""
-        values = self.flights_for([point])[0].values
+    def model_frame(self, point: tuple[tuple[str, float], ...], fixed: bool = False) -> pd.DataFrame:
+        """The model's channels on the grid at one point (`fixed`: from the release state the
+        fit corrected), t_s first."""
+        values = self.flights_for([point], [self.release_fit if fixed else ()])[0].values
         data = {"t_s": self.grid_s}
         for k, c in enumerate(self.channels):
             data[c] = values[k] if values is not None else np.full(len(self.grid_s), np.nan)
         return pd.DataFrame(data)
 
-    def channel_fit(self, point: tuple[tuple[str, float], ...]) -> dict[str, dict[str, float]]:
-        """Per channel at one point: rmse (channel unit), weighted rms, samples."""
-        values = self.flights_for([point])[0].values
+    def channel_fit(
+        self, point: tuple[tuple[str, float], ...], fixed: bool = False
+    ) -> dict[str, dict[str, float]]:
+        """Per channel at one point (`fixed` as `model_frame`): rmse (channel unit), weighted
+        rms, samples."""
+        values = self.flights_for([point], [self.release_fit if fixed else ()])[0].values
         out = {}
         for k, c in enumerate(self.channels):
             ok = self.valid[k]
@@ -255,7 +323,7 @@ class SeriesProblem:
 
     def fit_frame(self, before: tuple, after: tuple) -> pd.DataFrame:
         """fit.csv: per channel, samples, noise sd, RMS error and weighted RMS before and after."""
-        b, a = self.channel_fit(before), self.channel_fit(after)
+        b, a = self.channel_fit(before), self.channel_fit(after, fixed=True)
         rows = [
             (
                 c,
@@ -276,7 +344,19 @@ class SeriesProblem:
         return {"noise_sd": self.sd, "weights": {c: 1.0 / s for c, s in self.sd.items()}}
 
     def summary(self, before: tuple, after: tuple) -> dict[str, object]:
-        return {"channels": {"before": self.channel_fit(before), "after": self.channel_fit(after)}}
+        """The channels' fit before and after; the release state from the log and the fit's
+        corrections to it (the after flights start from the corrected state)."""
+        s = self.case.initial
+        return {
+            "channels": {"before": self.channel_fit(before),
+                         "after": self.channel_fit(after, fixed=True)},
+            "release_state": {
+                "from_log": {k: float(getattr(s, k)) for k in
+                             ("altitude_m", "phi_deg", "theta_deg", "psi_deg", "u_mps", "v_mps",
+                              "w_mps", "p_dps", "q_dps", "r_dps")},
+                "correction": dict(self.release_fit),
+            },
+        }  # fmt: skip
 
     def figure(self, before: tuple, after: tuple, title: str):
         """The log against the model before and after, the Fig. 16 panels."""
@@ -284,14 +364,14 @@ class SeriesProblem:
         traces = [
             Trace(log, "flight log", "C3", alpha=0.55, linewidth=2.8, show_command=False),
             Trace(self.model_frame(before), "model before", "0.5"),
-            Trace(self.model_frame(after), "model calibrated", "C0"),
+            Trace(self.model_frame(after, fixed=True), "model calibrated", "C0"),
         ]
         return drop_figure(traces, title=title)
 
     def series_frame(self, before: tuple, after: tuple) -> pd.DataFrame:
         """series.csv: t_s, then per channel the log and the model before and after on the
         log's grid (the page's residuals)."""
-        b, a = self.model_frame(before), self.model_frame(after)
+        b, a = self.model_frame(before), self.model_frame(after, fixed=True)
         data = {"t_s": self.grid_s}
         for k, c in enumerate(self.channels):
             data.update({f"log_{c}": self.observed[k], f"before_{c}": b[c], f"after_{c}": a[c]})

@@ -169,6 +169,7 @@ class TargetsProblem:
 
     lags = 0
     known_sd = True  # the tolerances are the targets' stated uncertainties
+    nuisance_names: tuple[str, ...] = ()  # the case is the targets' own: nothing to estimate
 
     def __init__(
         self,
@@ -208,6 +209,9 @@ class TargetsProblem:
 
     def series(self, mask: np.ndarray) -> list[np.ndarray]:
         return []
+
+    def nuisance(self, point: tuple[tuple[str, float], ...]) -> np.ndarray:
+        return np.zeros((len(self.names), 0))
 
     def fit_frame(self, before: tuple, after: tuple) -> pd.DataFrame:
         """fit.csv: per metric, the target and tolerance, the model before and after, and each

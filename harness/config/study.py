@@ -298,7 +298,10 @@ class CalibrationConfig:
     residuals' autocorrelation the intervals count (Newey-West; 0: independent residuals);
     holdout_fraction the log's end held out of a refit that checks the intervals (0: none); a
     factor is not identifiable when its 95 % interval's half-width exceeds max_ci_fraction of
-    its bounds or its correlation with another factor exceeds max_correlation in magnitude."""
+    its bounds or its correlation with another factor exceeds max_correlation in magnitude;
+    release_state the corrections to the log's release state fitted with the factors (nuisance
+    parameters, each of RELEASE_STATE_OFFSETS: its finite-difference step in its unit; none:
+    the state as the log gives it)."""
 
     factors: tuple[str, ...] = table_field(distinct=True)
     scale_bounds: tuple[float, ...] = table_field(0.0, 100.0, length=2, open_lo=True)
@@ -312,6 +315,14 @@ class CalibrationConfig:
     holdout_fraction: float = table_field(0.0, 0.9)
     max_ci_fraction: float = table_field(0.0, 1.0, open_lo=True)
     max_correlation: float = table_field(0.0, 1.0, open_lo=True)
+    release_state: dict[str, float] = table_field(0.0, 100.0, open_lo=True)  # noqa: RUF009
+
+
+#: The release-state corrections a calibration may fit (`CalibrationConfig.release_state`):
+#: altitude (m), body velocity (m/s), body rates (deg/s), and small rotations about the body
+#: axes (deg; a rotation, not an Euler angle increment: at θ = −90° those are degenerate).
+RELEASE_STATE_OFFSETS = ("altitude_m", "u_mps", "v_mps", "w_mps", "p_dps", "q_dps", "r_dps",
+                         "roll_deg", "pitch_deg", "yaw_deg")  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -680,6 +691,12 @@ def _check_consistency(study: Study) -> None:
     for channel in study.calibration.channels:
         if channel not in study.calibration.noise_floor:
             raise StudyError(f"calibration.noise_floor needs a value for channel {channel!r}")
+    for name in study.calibration.release_state:
+        if name not in RELEASE_STATE_OFFSETS:
+            raise StudyError(
+                f"calibration.release_state has no correction {name!r}; the corrections are "
+                + ", ".join(RELEASE_STATE_OFFSETS)
+            )
 
 
 def _check_aircraft(aircraft: AircraftConfig) -> None:

@@ -109,10 +109,41 @@ class StageMachine:
         return stage
 
 
+class RecordedStages(StageMachine):
+    """The stage machine of a recorded flight: it enters each stage at the time the flight did
+    (`times`: stage -> entry time, s since the release; a flight log's, harness/runs/replay.py
+    `find_stages`) whatever the sensed signals, at the first sample at or after that time;
+    θ0 is still the sensed pitch at the stage-3 entry. A closed-loop output-error fit of a log
+    flies the controller with these: the signals' machine would move an entry by a whole step
+    as a factor moves, and the residual would jump (docs/calibration.md)."""
+
+    def __init__(self, study: Study, times: dict[int, float]) -> None:
+        super().__init__(study)
+        self._entries = {int(stage): float(t) for stage, t in times.items()}
+
+    def advance(self, t_s: float, ax_mps2: float, theta_deg: float, ias_mps: float) -> Stage:
+        """Fold in one sample: enter the next stage once its recorded entry time has come (at
+        most one stage per sample, as the signals' machine)."""
+        stage = self.stage
+        due = self._entries.get(int(stage) + 1)
+        if due is not None and t_s >= due - 1e-9:
+            self.stage = stage = Stage(stage + 1)
+            self.times[int(stage)] = t_s
+            if stage == Stage.PULLUP_CONTROL:
+                self.theta0_deg = theta_deg
+        return stage
+
+
 class StagedSource:
     """A command source's view of its stage machine (the controller's, a log playback's)."""
 
     machine: StageMachine
+
+    def follow(self, study: Study, times: dict[int, float]) -> StagedSource:
+        """This source with its stages entered at a recorded flight's times (`RecordedStages`)
+        instead of on its signals; itself."""
+        self.machine = RecordedStages(study, times)
+        return self
 
     @property
     def stage(self) -> Stage:

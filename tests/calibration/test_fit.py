@@ -20,6 +20,7 @@ class Linear:
 
     lags = 0
     known_sd = False
+    nuisance_names: tuple[str, ...] = ()
 
     def __init__(self, u: np.ndarray, v: np.ndarray, y: np.ndarray, sd: float) -> None:
         self.u, self.v, self.y, self.sd = u, v, y, sd
@@ -30,6 +31,19 @@ class Linear:
 
     def series(self, mask):
         return []
+
+    def nuisance(self, point):
+        return np.zeros((len(self.y), 0))
+
+
+class WithOffset(Linear):
+    """The linear model whose data also carry an unknown offset c (a nuisance parameter, as a
+    log's initial state): the residual's sensitivity to it is 1/σ everywhere."""
+
+    nuisance_names = ("offset",)
+
+    def nuisance(self, point):
+        return np.full((len(self.y), 1), 1.0 / self.sd)
 
 
 SPEC = FactorSpec(("lift", "drag"), (0.5, 0.5), (2.0, 2.0), (1.0, 1.0))
@@ -101,3 +115,27 @@ def test_a_factor_the_data_push_past_its_bound_is_kept_there_and_said_so() -> No
     assert fitted.x[0] == pytest.approx(2.0) and unc.bound == [True, False]
     assert "upper bound 2" in unc.why[0] and not cal.dropped
     assert unc.identifiable[1] and fitted.x[1] == pytest.approx(0.8, abs=0.02)
+
+
+def test_a_nuisance_parameter_is_fitted_with_the_factors_and_costs_its_information() -> None:
+    """Data with an unknown offset c = 0.4: the fit with c as a nuisance parameter finds the
+    factors and c of the ordinary least squares in (a, b, c), and the factors' sd are those of
+    that joint fit (its inverse normal matrix's a, b block), wider than with c known; the fit
+    that ignores c is biased by many sd."""
+    t = np.linspace(0.0, 10.0, 400)
+    u, v = np.sin(t), 1.0 + 0.5 * np.cos(0.5 * t)  # v has a mean: partly confounded with c
+    y = 1.3 * u + 0.8 * v + 0.4 + np.random.default_rng(4).normal(0.0, 0.05, len(t))
+    result = fit(WithOffset(u, v, y, 0.05), SPEC, SETTINGS)
+    unc = uncertainty(result, SETTINGS)
+    A = np.column_stack([u, v, np.ones_like(t)]) / 0.05
+    x, *_ = np.linalg.lstsq(A, y / 0.05, rcond=None)
+    r = A @ x - y / 0.05
+    cov = (r @ r / (len(r) - 3)) * np.linalg.inv(A.T @ A)
+    assert result.x == pytest.approx(x[:2], abs=1e-6)
+    assert result.nuisance["offset"] == pytest.approx(x[2], abs=1e-6)
+    assert result.nuisance_rank == 1
+    assert unc.sd == pytest.approx(np.sqrt(np.diag(cov)[:2]), rel=1e-3)
+    known = uncertainty(fit(Linear(u, v, y - 0.4, 0.05), SPEC, SETTINGS), SETTINGS)
+    assert known.sd[1] < 0.5 * unc.sd[1]
+    ignored = fit(Linear(u, v, y, 0.05), SPEC, SETTINGS)
+    assert abs(ignored.x[1] - 0.8) > 5 * unc.sd[1]
