@@ -3,23 +3,31 @@
 The targets: a calibration of a 10 s log with 7 factors in at most 60 s wall on 2 workers
 (drops flown and wall time printed), and the recovery on a noisy known-answer log of lift and
 drag within 5 %, elevon_pitch within 10 %, pitch_damping within 20 %. Each log is the model
-flown with known factors (harness/calibration/synthetic.py: 1 s hang, 10 s of drop, logged at
-200 Hz with MEMS-like noise), fitted back in open mode (the log's commands fly the model). The
-recovery table gives, per factor, the truth, the worst relative error over `--seeds` noise
-seeds, and on the first seed the value found with its 95 % interval:
+flown by the controller with known factors (harness/calibration/synthetic.py: 1 s hang, 10 s of
+drop, logged at 200 Hz with MEMS-like noise), fitted back in open mode (the log's commands fly
+the model) or closed mode (`--closed`: the controller flies it, its stages entered at the log's
+times). Per factor: the truth, seed 1's value and 95 % interval, the worst relative error over
+`--seeds` noise seeds, the sd of (found − truth)/sd over the seeds (about 1 when the intervals
+are right) and the intervals' coverage of the truth with its Wilson 95 % interval:
 
-    python scripts/bench_calibrate.py --seeds 3 --workers 2
+    python scripts/bench_calibrate.py --seeds 20 --workers 2            # recovery, coverage
+    python scripts/bench_calibrate.py --seeds 3 --workers 2 --seven      # + the 7-factor timing
+    python scripts/bench_calibrate.py --seeds 3 --workers 2 --closed     # closed mode
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import time
+
+import numpy as np
 
 from harness.calibration.fit import calibrate
 from harness.calibration.series import SeriesProblem
 from harness.calibration.spec import factor_spec
 from harness.calibration.synthetic import known_answer_log
+from harness.common.stats import wilson_interval
 from harness.config.study import load_study
 from harness.flight.laws import load_gains
 
@@ -29,12 +37,12 @@ SEVEN = {**AERO_TRUTH, "thrust": 1.0, "windmill_drag": 1.0}
 TOLERANCE = {"lift": 0.05, "drag": 0.05, "elevon_pitch": 0.10, "pitch_damping": 0.20}
 
 
-def one(truth: dict[str, float], seed: int, workers: int, rate_hz: float):
+def one(truth: dict[str, float], seed: int, workers: int, rate_hz: float, mode: str):
     """Fit `truth`'s factors to its known-answer log; (calibration, drops, wall s)."""
     study, gains = load_study(), load_gains()
     log = known_answer_log(study, gains, truth, duration_s=10.0, rate_hz=rate_hz, seed=seed)
     start = time.perf_counter()
-    problem = SeriesProblem(log, study, "open", gains, workers=workers)
+    problem = SeriesProblem(log, study, mode, gains, workers=workers)
     try:
         spec = factor_spec(study, list(truth), dict.fromkeys(truth, 1.0))
         cal = calibrate(problem, spec, study.calibration)
@@ -43,30 +51,33 @@ def one(truth: dict[str, float], seed: int, workers: int, rate_hz: float):
     return cal, problem.farm.stats.simulations, time.perf_counter() - start
 
 
+def found(cal, name: str):
+    """(value, ci95, sd) of an identifiable factor of the final round, else None."""
+    fitted, unc = cal.final
+    if name not in fitted.spec.names:
+        return None
+    i = fitted.spec.names.index(name)
+    return (fitted.x[i], unc.ci95[i], unc.sd[i]) if unc.identifiable[i] else None
+
+
 def table(truth: dict[str, float], runs: list) -> None:
-    print(f"{'factor':14} {'truth':>6} {'found':>7} {'95 % interval':>19} {'in CI':>5} "
-          f"{'max err':>8} {'target':>7}")  # fmt: skip
+    print(f"{'factor':14} {'truth':>6} {'found':>7} {'95 % interval':>19} {'max err':>8} "
+          f"{'target':>9} {'z sd':>5} {'coverage (Wilson 95 %)':>26}")  # fmt: skip
     for name, value in truth.items():
-        errors, first = [], None
-        for cal, _, _ in runs:
-            fitted, unc = cal.final
-            if name in fitted.spec.names and unc.identifiable[fitted.spec.names.index(name)]:
-                i = fitted.spec.names.index(name)
-                errors.append(abs(fitted.x[i] / value - 1.0))
-                first = first or (fitted.x[i], unc.ci95[i])
-            else:
-                errors.append(float("inf"))
-        worst = max(errors)
-        target = TOLERANCE.get(name)
-        verdict = "" if target is None else ("ok" if worst <= target else "MISS")
-        if first is None:
+        got = [found(cal, name) for cal, _, _ in runs]
+        if got[0] is None:
             print(f"{name:14} {value:6.3f} {'—':>7} {'not identifiable':>19}")
             continue
-        x, (lo, hi) = first
-        inside = "yes" if lo <= value <= hi else "no"
-        tgt = f"{target:.0%}" if target else ""
-        print(f"{name:14} {value:6.3f} {x:7.4f}   [{lo:.4f}, {hi:.4f}] {inside:>5} "
-              f"{worst:8.2%} {tgt:>5} {verdict}")  # fmt: skip
+        worst = max(abs(g[0] / value - 1.0) if g else float("inf") for g in got)
+        z = np.array([(g[0] - value) / g[2] for g in got if g])
+        inside = sum(1 for g in got if g and g[1][0] <= value <= g[1][1])
+        lo, hi = wilson_interval(inside, len(got))
+        target = TOLERANCE.get(name)
+        tgt = "" if target is None else f"{target:.0%} " + ("ok" if worst <= target else "MISS")
+        x, (a, b), _ = got[0]
+        print(f"{name:14} {value:6.3f} {x:7.4f}   [{a:.4f}, {b:.4f}] {worst:8.2%} {tgt:>9} "
+              f"{z.std(ddof=1) if len(z) > 1 else float('nan'):5.2f} "
+              f"{inside:>3}/{len(got):<3} ({lo:.0%}-{hi:.0%})")  # fmt: skip
 
 
 def main() -> None:
@@ -74,16 +85,23 @@ def main() -> None:
     p.add_argument("--seeds", type=int, default=3)
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--rate", type=float, default=200.0, help="log rate, Hz")
+    p.add_argument("--seven", action="store_true", help="also the 7 factors (the timing)")
+    p.add_argument("--closed", action="store_true", help="closed mode instead of open")
     args = p.parse_args()
-    for label, truth in (("7 factors (thrust, windmill_drag true at 1)", SEVEN),
-                         ("5 aerodynamic factors", AERO_TRUTH)):  # fmt: skip
-        runs = [one(truth, seed, args.workers, args.rate) for seed in range(1, args.seeds + 1)]
+    mode = "closed" if args.closed else "open"
+    cases = [("5 aerodynamic factors", AERO_TRUTH)]
+    if args.seven:
+        cases.insert(0, ("7 factors (thrust, windmill_drag true at 1)", SEVEN))
+    print(f"load average at the start: {' '.join(f'{v:.2f}' for v in os.getloadavg())}")
+    for label, truth in cases:
+        runs = [one(truth, s, args.workers, args.rate, mode) for s in range(1, args.seeds + 1)]
         walls = [w for _, _, w in runs]
         drops = [d for _, d, _ in runs]
         print(
-            f"\n{label}: 10 s log at {args.rate:g} Hz, {args.workers} workers, "
+            f"\n{label}, {mode} mode: 10 s log at {args.rate:g} Hz, {args.workers} workers, "
             f"{args.seeds} seeds: wall {min(walls):.1f}-{max(walls):.1f} s, "
-            f"drops flown {min(drops)}-{max(drops)} (target: 7 factors <= 60 s)"
+            f"drops flown {min(drops)}-{max(drops)} (target: 7 factors <= 60 s); "
+            f"load average now {os.getloadavg()[0]:.2f}"
         )
         for k, (cal, _, _) in enumerate(runs, 1):
             if cal.dropped:

@@ -50,6 +50,9 @@ from harness.runs.replay import (
 #: difference adds to it: at a low log rate the estimate is high, never low).
 SECOND_DIFFERENCE_VARIANCE = 6.0
 
+#: A simulation step this close to a log sample (s) is at the sample (round-off of the times).
+SAME_TIME_S = 1e-9
+
 
 @dataclass(frozen=True)
 class ReplayCase:
@@ -174,11 +177,20 @@ def interpolated_commands(
     """The log's commands from the release on, linearly interpolated onto the simulation's
     steps (gaps filled from the previous sample): a log samples the autopilot's commands, and
     holding each sample (replay's playback) delays them by half a sample on average, which an
-    output-error fit would mistake for the aircraft's dynamics."""
+    output-error fit would mistake for the aircraft's dynamics. A step within SAME_TIME_S of a
+    sample takes the sample's value exactly: the times' round-off would otherwise put a
+    throttle cut to 0 at 1e-17, and the aircraft's ESC treats any throttle above 0 as driven
+    (aircraft/tandem_uav/Systems/esc.xml: JSBSim's regenerative brake instead of freewheeling)."""
     t = after["t_s"].to_numpy(float)
     values = after[list(COMMANDS)].ffill().to_numpy(float)
     steps = np.arange(0.0, t[-1] + dt_s / 2, dt_s)
-    rows = np.column_stack([np.interp(steps, t, values[:, k]) for k in range(values.shape[1])])
+    at = np.interp(steps, t, np.arange(len(t), dtype=float))  # the fractional sample index
+    nearest = np.round(at)
+    on_sample = np.abs(steps - t[nearest.astype(int)]) <= SAME_TIME_S
+    at = np.where(on_sample, nearest, at)
+    lo = np.floor(at).astype(int)
+    hi, frac = np.minimum(lo + 1, len(t) - 1), (at - lo)[:, None]
+    rows = np.where(frac > 0.0, values[lo] * (1.0 - frac) + values[hi] * frac, values[lo])
     return tuple(steps), tuple(map(tuple, rows))
 
 

@@ -16,7 +16,7 @@ import numpy as np
 from harness.config.gains import PitchGains
 from harness.config.study import Study
 from harness.flight.simulation import DropSetup, DropSimulator, case_scales
-from harness.logs import COLUMNS, COMMANDS, FlightLog, LogMetadata
+from harness.logs import COLUMNS, FlightLog, LogMetadata
 from harness.runs.replay import CommandPlayback
 
 #: Standard deviations of the logged channels' noise (a small MEMS autopilot; SI, degrees).
@@ -57,7 +57,9 @@ def known_answer_log(
     for name, sd in (LOG_NOISE if noise is None else noise).items():
         log[name] = log[name] + rng.normal(0.0, sd, len(log))
     log["psi_deg"] = np.mod(log["psi_deg"], 360.0)
-    log[list(COMMANDS)] = log[list(COMMANDS)].round(4)
+    # the commands as the autopilot computed them (a log's floats): rounded, a small positive
+    # throttle of the airspeed hold would read 0, which the aircraft's ESC flies differently
+    # (freewheeling, not driven: aircraft/tandem_uav/Systems/esc.xml)
     truth = ", ".join(f"{k} {v:g}" for k, v in factors.items()) or "the aircraft as it is"
     meta = LogMetadata(
         source_format="csv", aircraft=study.aircraft.name, sample_rate_hz=rate_hz,
