@@ -12,14 +12,17 @@ of its bounds, or whose correlation with another exceeds `max_correlation`, is n
 
 Nuisance parameters (a log's release state, harness/calibration/series.py) are estimated with
 the factors, as output-error identification estimates the initial state (Klein & Morelli,
-*Aircraft System Identification*, 2006, §6.2): their effect on the residuals is small and
-linear (they correct an estimate from the log by its noise), so the fit projects it out — the
-residual minimised is r − S (SᵀS)⁻¹ Sᵀ r with S the residuals' sensitivities to them
-(`Evaluator.nuisance`) — which is the joint least squares in factors and nuisance parameters
-with the nuisance parameters eliminated (variable projection). The Jacobian of the projected
-residual is P⊥J, so the intervals are those of the joint fit (the Schur complement): they
-count what the release state's uncertainty costs. S is taken at the start and once more at
-the first pass's optimum (`NUISANCE_PASSES`), where the second pass refits from.
+*Aircraft System Identification*, 2006, §6.2). They correct an estimate from the log by about
+its noise, so their effect on the residuals is small and linear, r + S δ (S the residuals'
+sensitivities to them, `Evaluator.nuisance`), and each has a prior sd σ (how far the log's
+estimate may be off: a direction the residuals barely see stays near 0 instead of running off
+to a state no log shows). The fit eliminates them (variable projection): with A = [S; diag(1/σ)]
+the residual minimised is the augmented [r; 0] minus its projection on A's columns, i.e.
+[r + S δ*; δ*/σ] with δ* = −(SᵀS + diag(1/σ²))⁻¹ Sᵀ r the best correction at each point. Its
+Jacobian is the joint fit's with δ eliminated, so the intervals are those of the joint fit in
+factors and corrections (the Schur complement): they count what the release state's
+uncertainty costs. S is taken at the start and again at the first pass's optimum
+(`NUISANCE_PASSES`), where the second pass refits from.
 """
 
 from __future__ import annotations
@@ -37,7 +40,6 @@ from harness.config.study import CalibrationConfig
 
 Z95 = 1.959963984540054  # two-sided 95 % quantile of the normal distribution
 SINGULAR = 1e-10  # relative singular value of J below which a direction is unconstrained
-NUISANCE_SINGULAR = 1e-6  # relative singular value of S (unit columns) below which it is dropped
 NUISANCE_PASSES = 2  # fits with S renewed at the last optimum (the first pass's S is the start's)
 
 
@@ -47,12 +49,13 @@ class Evaluator(Protocol):
     masked residuals, of each time series in time order (none for independent residuals),
     `lags` the autocorrelation lags the covariance counts and `known_sd` whether the weights
     are stated uncertainties (`uncertainty`); `nuisance(point)` the sensitivities (every
-    residual × its `nuisance_names`) of the residuals to the nuisance parameters at a point
-    (module docstring; none: m × 0)."""
+    residual × its `nuisance_names`) of the residuals to the nuisance parameters at a point,
+    `nuisance_sd` their prior sds (module docstring; none: m × 0)."""
 
     lags: int
     known_sd: bool
     nuisance_names: tuple[str, ...]
+    nuisance_sd: tuple[float, ...]
 
     def residuals(self, points: Sequence[tuple[tuple[str, float], ...]]) -> list[np.ndarray]: ...
 
@@ -64,10 +67,10 @@ class Evaluator(Protocol):
 @dataclass
 class FitResult:
     """One least-squares fit: the factors at the optimum, the weighted residuals there and at
-    the start (the nuisance parameters' effect projected out), the Jacobian there, whether
-    scipy converged and its message, the evaluations; the nuisance parameters' estimate at the
-    optimum (name -> value) and the rank of their sensitivities (residual degrees of freedom
-    they take)."""
+    the start (with the nuisance parameters eliminated: the log's residuals, then one row per
+    nuisance parameter, its prior's), the Jacobian there, whether scipy converged and its
+    message, the evaluations; the nuisance parameters' estimate at the optimum (name ->
+    value) and their count (the prior rows at the residuals' end)."""
 
     spec: FactorSpec
     x: np.ndarray
@@ -78,7 +81,7 @@ class FitResult:
     message: str
     evaluations: int
     nuisance: dict[str, float] = field(default_factory=dict)
-    nuisance_rank: int = 0
+    nuisance_rows: int = 0
 
     @property
     def cost(self) -> float:
@@ -104,21 +107,34 @@ class Uncertainty:
     bound: list[bool] = field(default_factory=list)  # the factor sits on a bound
 
 
-def nuisance_basis(sensitivity: np.ndarray) -> np.ndarray:
-    """An orthonormal basis (m × k) of the span of the nuisance sensitivities' columns, each
-    scaled to unit length first; a direction below NUISANCE_SINGULAR (columns that repeat each
-    other, or no effect) is left out."""
-    norms = np.linalg.norm(sensitivity, axis=0)
-    cols = sensitivity[:, norms > 0.0] / norms[norms > 0.0]
-    if not cols.shape[1]:
-        return cols
-    u, sv, _ = np.linalg.svd(cols, full_matrices=False)
-    return u[:, sv > NUISANCE_SINGULAR * sv.max()]
+class Nuisance:
+    """The nuisance parameters' elimination at one linearisation (module docstring): their
+    augmented sensitivities A = [S; diag(1/σ)] ((m + k) × k) and an orthonormal basis of A's
+    columns (full rank: the prior rows)."""
+
+    def __init__(self, sensitivity: np.ndarray, sd: Sequence[float]) -> None:
+        self.k = sensitivity.shape[1]
+        self.augmented = np.vstack([sensitivity, np.diag(1.0 / np.asarray(sd, float))])
+        self.basis = np.linalg.qr(self.augmented)[0] if self.k else self.augmented
+
+    def eliminate(self, r: np.ndarray) -> np.ndarray:
+        """[r; 0] minus its projection on A: [r + S δ*; δ*/σ] (just r without parameters)."""
+        if not self.k:
+            return r
+        aug = np.concatenate([r, np.zeros(self.k)])
+        return aug - self.basis @ (self.basis.T @ aug)
+
+    def estimate(self, r: np.ndarray) -> np.ndarray:
+        """δ* = −(SᵀS + diag(1/σ²))⁻¹ Sᵀ r, the best correction for residuals r."""
+        if not self.k:
+            return np.zeros(0)
+        aug = np.concatenate([r, np.zeros(self.k)])
+        return -np.linalg.lstsq(self.augmented, aug, rcond=None)[0]
 
 
 class _Batch:
-    """fun and jac of scipy's least squares on an evaluator, every point flown once; `basis`
-    the nuisance parameters' span, projected out of every residual."""
+    """fun and jac of scipy's least squares on an evaluator, every point flown once; the
+    nuisance parameters eliminated from every residual (`Nuisance`)."""
 
     def __init__(
         self,
@@ -126,9 +142,9 @@ class _Batch:
         spec: FactorSpec,
         mask: np.ndarray,
         step: float,
-        basis: np.ndarray,
+        nuisance: Nuisance,
     ):
-        self.evaluator, self.spec, self.mask, self.basis = evaluator, spec, mask, basis
+        self.evaluator, self.spec, self.mask, self.nuisance = evaluator, spec, mask, nuisance
         self.steps = step * spec.width
         self.evaluations = 0
 
@@ -138,23 +154,24 @@ class _Batch:
         pairs = [self.spec.pairs(p) for p in points]
         return [r[self.mask] for r in self.evaluator.residuals(pairs)]
 
-    def project(self, r: np.ndarray) -> np.ndarray:
-        """The residual with the nuisance parameters' span projected out."""
-        return r - self.basis @ (self.basis.T @ r)
-
     def run(self, points: list[np.ndarray]) -> list[np.ndarray]:
-        return [self.project(r) for r in self.raw(points)]
+        return [self.nuisance.eliminate(r) for r in self.raw(points)]
 
     def fun(self, x: np.ndarray) -> np.ndarray:
         return self.run([x])[0]
 
     def jac(self, x: np.ndarray) -> np.ndarray:
-        """Forward differences (backward at the upper bound), the n + 1 points in one batch."""
+        """Forward differences (backward at the upper bound), the n + 1 points in one batch. A
+        column below SINGULAR of the largest (in the factors' scale) is round-off, a factor
+        the data do not see: set to 0, or the trust region would run it to a bound on it."""
         hi = np.asarray(self.spec.hi)
         h = np.where(x + self.steps <= hi, self.steps, -self.steps)
         points = [x] + [x + h[i] * np.eye(len(x))[i] for i in range(len(x))]
         r0, *shifted = self.run(points)
-        return np.column_stack([(r - r0) / h[i] for i, r in enumerate(shifted)])
+        jac = np.column_stack([(r - r0) / h[i] for i, r in enumerate(shifted)])
+        scaled = np.linalg.norm(jac, axis=0) * self.spec.width
+        jac[:, scaled <= SINGULAR * max(scaled.max(initial=0.0), 1e-300)] = 0.0
+        return jac
 
 
 def fit(
@@ -177,7 +194,8 @@ def fit(
     for _ in range(NUISANCE_PASSES):
         earlier += batch.evaluations if batch is not None else 0
         sensitivity = evaluator.nuisance(spec.pairs(x))[mask]
-        batch = _Batch(evaluator, spec, mask, settings.fd_step, nuisance_basis(sensitivity))
+        nuisance = Nuisance(sensitivity, evaluator.nuisance_sd)
+        batch = _Batch(evaluator, spec, mask, settings.fd_step, nuisance)
         r_start = batch.fun(x) if r_start is None else r_start
         sol = least_squares(
             batch.fun,
@@ -193,13 +211,13 @@ def fit(
             break
     assert batch is not None  # NUISANCE_PASSES >= 1
     raw = batch.raw([x])[0]
-    residual, jac = batch.project(raw), batch.jac(x)
-    delta = np.linalg.lstsq(sensitivity, -raw, rcond=NUISANCE_SINGULAR)[0]
+    residual, jac = batch.nuisance.eliminate(raw), batch.jac(x)
+    delta = batch.nuisance.estimate(raw)
     return FitResult(
         spec, x, residual, r_start, jac, sol.status > 0, str(sol.message),
         earlier + batch.evaluations,
         dict(zip(evaluator.nuisance_names, map(float, delta), strict=True)),
-        batch.basis.shape[1],
+        batch.nuisance.k,
     )  # fmt: skip
 
 
@@ -245,7 +263,8 @@ def uncertainty(
     free = np.flatnonzero(~bound)
     J, r = result.jacobian[:, free], result.residual
     m, n = J.shape
-    dof = max(m - n - result.nuisance_rank, 1)
+    k = result.nuisance_rows  # the prior rows; each also a parameter the log's rows pay for
+    dof = max(m - k - n - k, 1)
     s2 = 1.0 if known_sd else float(r @ r) / dof
     cov = np.full((len(bound), len(bound)), np.nan)
     unconstrained = np.zeros(len(bound), bool)
@@ -254,8 +273,9 @@ def uncertainty(
         ok = sv > SINGULAR * (sv.max() if sv.size and sv.max() > 0 else 1.0)
         inv = (vt[ok].T / sv[ok] ** 2) @ vt[ok]
         sub = inv * s2
-        if series and lags > 0:
-            sub = inv @ hac_middle(J, r, series, lags) @ inv * (m / dof)
+        if series and lags > 0:  # the prior rows are independent of the log's series
+            rows = [*series, *(np.array([i]) for i in range(m - k, m))]
+            sub = inv @ hac_middle(J, r, rows, lags) @ inv * (m / dof)
         cov[np.ix_(free, free)] = sub
         for k in np.flatnonzero(~ok):  # a direction the data do not see: its factors are free
             unconstrained[free] |= np.abs(vt[k]) > 0.1
@@ -343,7 +363,7 @@ def calibrate(
     range)."""
 
     def judged(res: FitResult) -> Uncertainty:
-        full = mask if mask is not None else np.ones(len(res.residual), bool)
+        full = mask if mask is not None else np.ones(len(res.residual) - res.nuisance_rows, bool)
         return uncertainty(
             res,
             settings,

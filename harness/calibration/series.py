@@ -222,6 +222,7 @@ class SeriesProblem:
         self.mode, self.channels = mode, tuple(settings.channels)
         self.release_steps = dict(settings.release_state)
         self.nuisance_names = tuple(self.release_steps)
+        self.nuisance_sd = tuple(self.release_steps.values())  # prior sd = the step
         self.release_fit: tuple[tuple[str, float], ...] = ()  # the fit's corrections (after)
         drop = self.log.frame[
             (self.log.frame["t_s"] >= 0.0) & (self.log.frame["t_s"] <= self.log.end_s)

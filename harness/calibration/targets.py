@@ -170,6 +170,7 @@ class TargetsProblem:
     lags = 0
     known_sd = True  # the tolerances are the targets' stated uncertainties
     nuisance_names: tuple[str, ...] = ()  # the case is the targets' own: nothing to estimate
+    nuisance_sd: tuple[float, ...] = ()
 
     def __init__(
         self,

@@ -300,8 +300,9 @@ class CalibrationConfig:
     factor is not identifiable when its 95 % interval's half-width exceeds max_ci_fraction of
     its bounds or its correlation with another factor exceeds max_correlation in magnitude;
     release_state the corrections to the log's release state fitted with the factors (nuisance
-    parameters, each of RELEASE_STATE_OFFSETS: its finite-difference step in its unit; none:
-    the state as the log gives it)."""
+    parameters, each of RELEASE_STATE_OFFSETS: how far the log's state may be off, in its
+    unit, the correction's prior sd and finite-difference step; none: the state as the log
+    gives it)."""
 
     factors: tuple[str, ...] = table_field(distinct=True)
     scale_bounds: tuple[float, ...] = table_field(0.0, 100.0, length=2, open_lo=True)

@@ -21,6 +21,7 @@ class Linear:
     lags = 0
     known_sd = False
     nuisance_names: tuple[str, ...] = ()
+    nuisance_sd: tuple[float, ...] = ()
 
     def __init__(self, u: np.ndarray, v: np.ndarray, y: np.ndarray, sd: float) -> None:
         self.u, self.v, self.y, self.sd = u, v, y, sd
@@ -41,6 +42,7 @@ class WithOffset(Linear):
     log's initial state): the residual's sensitivity to it is 1/σ everywhere."""
 
     nuisance_names = ("offset",)
+    nuisance_sd = (1e6,)  # no prior to speak of: the ordinary least squares in (a, b, c)
 
     def nuisance(self, point):
         return np.full((len(self.y), 1), 1.0 / self.sd)
@@ -133,7 +135,7 @@ def test_a_nuisance_parameter_is_fitted_with_the_factors_and_costs_its_informati
     cov = (r @ r / (len(r) - 3)) * np.linalg.inv(A.T @ A)
     assert result.x == pytest.approx(x[:2], abs=1e-6)
     assert result.nuisance["offset"] == pytest.approx(x[2], abs=1e-6)
-    assert result.nuisance_rank == 1
+    assert result.nuisance_rows == 1
     assert unc.sd == pytest.approx(np.sqrt(np.diag(cov)[:2]), rel=1e-3)
     known = uncertainty(fit(Linear(u, v, y - 0.4, 0.05), SPEC, SETTINGS), SETTINGS)
     assert known.sd[1] < 0.5 * unc.sd[1]

@@ -1,53 +1,73 @@
 """Known-answer calibrations: logs flown by the model with known factors and logged with
 noise (harness/calibration/synthetic.py), fitted back through the farm. The tolerances are
-the benchmark targets (scripts/bench_calibrate.py measures the errors reached)."""
+the benchmark targets (scripts/bench_calibrate.py measures the errors and the intervals'
+coverage reached)."""
 
 from __future__ import annotations
 
 import dataclasses
 
 import numpy as np
+import pandas as pd
 import pytest
 
-from harness.calibration.fit import calibrate
-from harness.calibration.series import SeriesProblem
+from harness.calibration.fit import calibrate, fit
+from harness.calibration.series import SeriesProblem, corrected, interpolated_commands
 from harness.calibration.spec import factor_spec
 from harness.calibration.synthetic import LOG_NOISE, known_answer_log
+from harness.common.stats import wilson_interval
 from harness.config.study import load_study
 from harness.flight.laws import load_gains
+from harness.logs import COMMANDS
+from harness.model.jsbsim_adapter import InitialState
 
 STUDY = load_study()
 GAINS = load_gains()
 TRUTH = {"lift": 1.15, "drag": 0.85, "pitch_static": 1.2, "pitch_damping": 0.8,
          "elevon_pitch": 1.1}  # fmt: skip
-NEUTRAL = dict.fromkeys(TRUTH, 1.0)
+NEUTRAL = dict.fromkeys(TRUTH, 1.0) | {"thrust": 1.0, "windmill_drag": 1.0}
+# a noise-free log needs no smoothing of its release state: the sample itself
+EXACT = dataclasses.replace(STUDY, calibration=dataclasses.replace(STUDY.calibration,
+                                                                   release_window_s=0.0))  # fmt: skip
 
 
-def _calibrate(log, names, mode="open"):
-    problem = SeriesProblem(log, STUDY, mode, GAINS, workers=1)
+def _calibrate(log, names, mode="open", study=STUDY, initial=None):
+    """(problem, calibration) of `names` fitted to `log`; `initial` replaces the release state
+    the problem takes from the log."""
+    problem = SeriesProblem(log, study, mode, GAINS, workers=1)
+    if initial is not None:
+        problem.case = dataclasses.replace(problem.case, initial=initial(problem.case.initial))
     try:
-        spec = factor_spec(STUDY, names, NEUTRAL | {"thrust": 1.0, "windmill_drag": 1.0})
-        return problem, calibrate(problem, spec, STUDY.calibration)
+        spec = factor_spec(study, names, NEUTRAL)
+        return problem, calibrate(problem, spec, study.calibration)
     finally:
         problem.close()
 
 
+def _found(cal):
+    fitted, unc = cal.final
+    return fitted, unc, dict(zip(fitted.spec.names, fitted.x, strict=True))
+
+
 @pytest.fixture(scope="module")
 def recovered():
-    log = known_answer_log(STUDY, GAINS, TRUTH, duration_s=10.0, rate_hz=200.0, seed=1)
+    log = known_answer_log(STUDY, GAINS, TRUTH, duration_s=6.0, rate_hz=200.0, seed=1)
     return _calibrate(log, list(TRUTH))
 
 
-def test_a_noisy_known_answer_log_gives_its_factors_back(recovered) -> None:
+def test_a_noisy_known_answer_log_gives_its_factors_back_inside_their_intervals(recovered):
     """Lift and drag within 5 %, elevon_pitch within 10 %, pitch_damping within 20 % (the
-    issue's targets), pitch_static within 5 %; every factor identifiable."""
+    issue's targets), pitch_static within 5 %; every factor identifiable and within 3 of its
+    sd from the truth (the intervals describe the error: before the release state was fitted,
+    pitch_static sat 4.6 sd off on a 10 s log)."""
     _, cal = recovered
-    fitted, unc = cal.final
-    found = dict(zip(fitted.spec.names, fitted.x, strict=True))
+    fitted, unc, found = _found(cal)
     error = {n: abs(found[n] / TRUTH[n] - 1.0) for n in TRUTH}
     assert all(unc.identifiable) and not cal.dropped
     assert error["lift"] < 0.05 and error["drag"] < 0.05 and error["pitch_static"] < 0.05
     assert error["elevon_pitch"] < 0.10 and error["pitch_damping"] < 0.20
+    z = (fitted.x - np.array([TRUTH[n] for n in fitted.spec.names])) / unc.sd
+    assert np.all(np.abs(z) < 3.0), dict(zip(fitted.spec.names, z, strict=True))
 
 
 def test_the_weights_are_the_logged_noise(recovered) -> None:
@@ -60,10 +80,51 @@ def test_the_weights_are_the_logged_noise(recovered) -> None:
     assert np.sqrt(np.mean(r**2)) == pytest.approx(1.0, abs=0.1)
 
 
+def test_the_release_state_is_fitted_with_the_factors() -> None:
+    """A noise-free log whose release state the problem is given wrong by known offsets (0.3 m
+    of altitude, 0.05 m/s along the body x and z, 0.3 °/s of pitch rate, 0.15° of pitch): the
+    fit finds the factors as from the right state (within 0.1 %), and the offsets with the
+    sign that undoes them, within a quarter of each (the prior pulls a correction the
+    residuals see less toward 0)."""
+    truth = {"lift": 1.1, "drag": 0.9}
+    log = known_answer_log(STUDY, GAINS, truth, duration_s=6.0, rate_hz=200.0, noise={})
+    wrong = {"altitude_m": 0.3, "u_mps": 0.05, "w_mps": -0.05, "q_dps": 0.3, "pitch_deg": 0.15}
+    _, cal = _calibrate(log, list(truth), study=EXACT,
+                        initial=lambda s: corrected(s, tuple(wrong.items())))  # fmt: skip
+    fitted, _, found = _found(cal)
+    assert found == pytest.approx(truth, rel=1e-3)
+    for name, offset in wrong.items():
+        assert fitted.nuisance[name] == pytest.approx(-offset, abs=0.25 * abs(offset)), name
+
+
+def test_a_body_pitch_correction_pitches_even_where_euler_angles_are_degenerate() -> None:
+    """Nose straight down (θ −90°, φ and ψ degenerate): a body pitch of +0.2° raises θ to
+    −89.8° whatever φ; a body roll turns about the (vertical) nose and leaves θ; the other
+    corrections add."""
+    down = InitialState(altitude_m=600.0, phi_deg=89.86, theta_deg=-90.0, psi_deg=0.0)
+    assert corrected(down, (("pitch_deg", 0.2),)).theta_deg == pytest.approx(-89.8, abs=1e-6)
+    assert corrected(down, (("roll_deg", 0.2),)).theta_deg == pytest.approx(-90.0, abs=1e-6)
+    moved = corrected(down, (("altitude_m", 0.3), ("u_mps", 0.05), ("q_dps", -0.2)))
+    assert (moved.altitude_m, moved.u_mps, moved.q_dps) == pytest.approx((600.3, 0.05, -0.2))
+
+
+def test_commands_on_the_log_samples_are_the_samples_and_linear_between() -> None:
+    """A 100 Hz log of a throttle cut, its times off their grid by round-off: the 200 Hz
+    steps on a sample take its value exactly (0, not 1e-17: the ESC brakes above 0), the
+    steps between are the mean of their neighbours."""
+    t = np.arange(0.0, 0.05, 0.01) + 1.005 - 1.005  # round-off, as a log rebased to its release
+    after = pd.DataFrame({"t_s": t, COMMANDS[0]: [-1.0, -1.0, -2.0, -2.0, -2.0],
+                          COMMANDS[1]: 0.0, COMMANDS[2]: [0.8, 0.8, 0.0, 0.0, 0.0]})  # fmt: skip
+    steps, rows = interpolated_commands(after, 0.005)
+    throttle = [row[2] for row in rows]
+    assert steps[4] == pytest.approx(0.02) and throttle[4:] == [0.0] * (len(steps) - 4)
+    assert throttle[3] == pytest.approx(0.4) and rows[3][0] == pytest.approx(-1.5)
+
+
 def test_a_log_of_the_unchanged_aircraft_gives_factors_near_one() -> None:
-    log = known_answer_log(STUDY, GAINS, {}, duration_s=8.0, rate_hz=200.0, seed=2)
+    log = known_answer_log(STUDY, GAINS, {}, duration_s=6.0, rate_hz=200.0, seed=2)
     _, cal = _calibrate(log, ["lift", "drag", "elevon_pitch"])
-    fitted, unc = cal.final
+    fitted, unc, _ = _found(cal)
     assert all(unc.identifiable)
     assert fitted.x == pytest.approx([1.0, 1.0, 1.0], abs=0.03)
 
@@ -79,20 +140,34 @@ def test_a_log_without_elevator_excitation_leaves_the_elevons_not_identifiable()
     assert cal.final[0].spec.names == ("lift",)
 
 
-def test_closed_mode_flies_the_controller_that_flew_the_log() -> None:
-    """A noise-free log flown by the controller: in closed mode the model with the true
-    factors retraces it (weighted RMS residual below 0.05 sd) and the unchanged model does not
-    (above 1). The fit itself is not tested here: a stage entry that moves by one step makes
-    the closed-loop residual jump (docs/calibration.md, Limits)."""
-    truth = {"lift": 1.1, "elevon_pitch": 0.9}
+def test_a_closed_mode_fit_converges_to_the_factors_that_flew_the_log() -> None:
+    """A noise-free log flown by the controller, fitted in closed mode (the controller flies
+    the model, its stages entered at the log's times): from the aircraft's own values the fit
+    converges to the truth within 1e-4 (before the stages were the log's, a stage entry moved
+    by one step as a factor moved and the fit stalled short of it)."""
+    truth = {"lift": 1.1, "pitch_damping": 0.8, "elevon_pitch": 0.9}
     log = known_answer_log(STUDY, GAINS, truth, duration_s=6.0, rate_hz=200.0, noise={})
-    # a noise-free log needs no smoothing of its release state: the sample itself
-    exact = dataclasses.replace(STUDY.calibration, release_window_s=0.0)
-    study = dataclasses.replace(STUDY, calibration=exact)
-    problem = SeriesProblem(log, study, "closed", GAINS, workers=1)
+    problem = SeriesProblem(log, EXACT, "closed", GAINS, workers=1)
     try:
-        at_truth, neutral = problem.residuals([tuple(truth.items()), ()])
+        result = fit(problem, factor_spec(EXACT, list(truth), NEUTRAL), EXACT.calibration)
     finally:
         problem.close()
-    assert np.sqrt(np.mean(at_truth**2)) < 0.05
-    assert np.sqrt(np.mean(neutral**2)) > 1.0
+    assert result.converged
+    assert dict(zip(result.spec.names, result.x, strict=True)) == pytest.approx(truth, abs=1e-4)
+    assert np.sqrt(np.mean(result.residual**2)) < 0.05
+
+
+@pytest.mark.slow
+def test_the_95_percent_intervals_cover_the_truth_about_95_times_in_100() -> None:
+    """Coverage over 20 noise seeds (4 s logs, three factors): each factor's interval holds the
+    truth at least 16 times (a binomial(20, 0.95) falls below 16 with probability 0.003), the
+    Wilson interval of the rate reaching 95 %."""
+    truth = {"lift": 1.15, "pitch_static": 1.2, "elevon_pitch": 1.1}
+    inside = dict.fromkeys(truth, 0)
+    for seed in range(20):
+        log = known_answer_log(STUDY, GAINS, truth, duration_s=4.0, rate_hz=200.0, seed=seed)
+        fitted, unc, _ = _found(_calibrate(log, list(truth))[1])
+        for i, name in enumerate(fitted.spec.names):
+            inside[name] += unc.ci95[i][0] <= truth[name] <= unc.ci95[i][1]
+    for name, k in inside.items():
+        assert k >= 16 and wilson_interval(k, 20)[1] >= 0.95, (name, k)

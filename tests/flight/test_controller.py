@@ -8,7 +8,13 @@ import math
 import pytest
 
 from harness.config.gains import PitchGains
-from harness.flight.controller import Sensed, Stage, StageMachine, pitch_command
+from harness.flight.controller import (
+    RecordedStages,
+    Sensed,
+    Stage,
+    StageMachine,
+    pitch_command,
+)
 from harness.flight.laws import LAWS
 from harness.flight.laws.variable_pid import gain_schedule
 
@@ -77,6 +83,20 @@ def test_stage_machine_order_and_one_stage_per_sample(study):
     assert m.advance(0.3, 0.0, -3.0, 20.0) == Stage.PULLUP_CONTROL  # too slow for cruise
     assert m.advance(0.4, 0.0, -3.0, 26.0) == Stage.MISSION_CRUISE
     assert m.times == {2: 0.1, 3: 0.2, 4: 0.4}
+
+
+def test_recorded_stages_enter_at_the_recorded_times_whatever_the_signals(study):
+    """A recorded flight's machine: stage 2 at 0.1 s on signals that would hold stage 1, stage
+    3 at the first sample at or after 0.25 s (θ0 the sensed pitch there) on signals the
+    signals' machine would hold in stage 2, stage 4 at 0.4 s; one stage per sample."""
+    m = RecordedStages(study, {2: 0.1, 3: 0.25, 4: 0.3})
+    assert m.advance(0.0, 0.0, -60.0, 30.0) == Stage.RELEASE_STANDBY  # a_x says: released
+    assert m.advance(0.1, -9.8, -90.0, 0.0) == Stage.PULLUP_PREPARATION  # a_x says: hanging
+    assert m.advance(0.2, 0.0, -3.0, 30.0) == Stage.PULLUP_PREPARATION  # θ says: pull up
+    assert m.advance(0.26, 0.0, -80.0, 5.0) == Stage.PULLUP_CONTROL
+    assert m.theta0_deg == -80.0
+    assert m.advance(0.35, 0.0, -80.0, 5.0) == Stage.MISSION_CRUISE
+    assert m.times == {2: 0.1, 3: 0.26, 4: 0.35}
 
 
 def test_stage_3_airspeed_minimum_is_off_by_default_and_gates_the_pull_up_when_set(study):
