@@ -50,10 +50,12 @@ class Evaluator(Protocol):
     `lags` the autocorrelation lags the covariance counts and `known_sd` whether the weights
     are stated uncertainties (`uncertainty`); `nuisance(point)` the sensitivities (every
     residual × its `nuisance_names`) of the residuals to the nuisance parameters at a point,
-    `nuisance_sd` their prior sds (module docstring; none: m × 0)."""
+    `nuisance_sd` their prior sds (module docstring; none: m × 0); `warm_rounds` whether a
+    round after the first starts from the last round's optimum (`calibrate`)."""
 
     lags: int
     known_sd: bool
+    warm_rounds: bool
     nuisance_names: tuple[str, ...]
     nuisance_sd: tuple[float, ...]
 
@@ -180,7 +182,7 @@ def fit(
     settings: CalibrationConfig,
     mask: np.ndarray | None = None,
     n_residuals: int | None = None,
-    start: Sequence[float] | None = None,
+    start: Sequence[float] | np.ndarray | None = None,
 ) -> FitResult:
     """Fit the factors of `spec` to the residuals `mask` selects (all when None), from `start`
     (the spec's start values when None), the nuisance parameters projected out (module
@@ -189,7 +191,8 @@ def fit(
     x = np.asarray(spec.start if start is None else start, float)
     if mask is None:
         mask = np.ones(n_residuals or len(evaluator.residuals([spec.pairs(x)])[0]), bool)
-    r_start, earlier = None, 0  # earlier: the evaluations of the earlier passes
+    r_start: np.ndarray | None = None
+    earlier = 0  # the evaluations of the earlier passes
     batch: _Batch | None = None
     for _ in range(NUISANCE_PASSES):
         earlier += batch.evaluations if batch is not None else 0
@@ -209,7 +212,7 @@ def fit(
         x = sol.x
         if not sensitivity.shape[1]:
             break
-    assert batch is not None  # NUISANCE_PASSES >= 1
+    assert batch is not None and r_start is not None  # NUISANCE_PASSES >= 1
     raw = batch.raw([x])[0]
     residual, jac = batch.nuisance.eliminate(raw), batch.jac(x)
     delta = batch.nuisance.estimate(raw)
@@ -263,8 +266,8 @@ def uncertainty(
     free = np.flatnonzero(~bound)
     J, r = result.jacobian[:, free], result.residual
     m, n = J.shape
-    k = result.nuisance_rows  # the prior rows; each also a parameter the log's rows pay for
-    dof = max(m - k - n - k, 1)
+    prior = result.nuisance_rows  # the prior rows; each also a parameter the log's rows pay
+    dof = max(m - prior - n - prior, 1)
     s2 = 1.0 if known_sd else float(r @ r) / dof
     cov = np.full((len(bound), len(bound)), np.nan)
     unconstrained = np.zeros(len(bound), bool)
@@ -274,7 +277,7 @@ def uncertainty(
         inv = (vt[ok].T / sv[ok] ** 2) @ vt[ok]
         sub = inv * s2
         if series and lags > 0:  # the prior rows are independent of the log's series
-            rows = [*series, *(np.array([i]) for i in range(m - k, m))]
+            rows = [*series, *(np.array([i]) for i in range(m - prior, m))]
             sub = inv @ hac_middle(J, r, rows, lags) @ inv * (m / dof)
         cov[np.ix_(free, free)] = sub
         for k in np.flatnonzero(~ok):  # a direction the data do not see: its factors are free
@@ -358,9 +361,9 @@ def calibrate(
     mask: np.ndarray | None = None,
 ) -> Calibration:
     """Fit, then drop the least identifiable factor (the widest interval relative to its
-    bounds; an unconstrained one first) and refit from the last optimum, until every factor
-    left is identifiable or on a bound (kept there: the data want it past its plausible
-    range)."""
+    bounds; an unconstrained one first) and refit (from the last optimum when the evaluator's
+    `warm_rounds`, else from the start), until every factor left is identifiable or on a
+    bound (kept there: the data want it past its plausible range)."""
 
     def judged(res: FitResult) -> Uncertainty:
         full = mask if mask is not None else np.ones(len(res.residual) - res.nuisance_rows, bool)
@@ -391,7 +394,7 @@ def calibrate(
         dropped[fitted.spec.names[worst]] = unc.why[worst]
         keep = [n for k, n in enumerate(fitted.spec.names) if k != worst]
         # from the last round's optimum, the dropped factor back at its start: few iterations
-        start = [x for k, x in enumerate(fitted.x) if k != worst]
+        start = [x for k, x in enumerate(fitted.x) if k != worst] if evaluator.warm_rounds else None
         result = fit(evaluator, spec.subset(keep), settings, mask, start=start)
         rounds.append((result, judged(result)))
     last = rounds[-1][1]

@@ -29,6 +29,7 @@ from scipy.spatial.transform import Rotation
 from harness.calibration.spec import CalibrationError
 from harness.config.gains import PitchGains
 from harness.config.study import Study
+from harness.flight.controller import PullUpController
 from harness.flight.laws import command_source
 from harness.flight.plots import Trace, drop_figure
 from harness.flight.simulation import DropSetup, case_scales
@@ -116,6 +117,7 @@ def fly_series(study: Study, task: SeriesTask) -> SeriesOutcome:
     """Worker side (the farm's `fly`): one flight of the case with the task's factors, from
     its release state corrected by the task's corrections."""
     case = task.case
+    source: CommandPlayback | PullUpController
     if case.mode == "open":
         source = CommandPlayback(study, case.t_cmd, case.commands)
     else:
@@ -199,6 +201,7 @@ class SeriesProblem:
     log's drop, the grid, the weights, and the farm that flies the model."""
 
     known_sd = False  # the noise sd is estimated: the intervals take the residual variance
+    warm_rounds = True  # a round after the first starts from the last one's optimum
 
     def __init__(
         self,
@@ -311,7 +314,9 @@ class SeriesProblem:
         t = np.broadcast_to(self.grid_s, self.observed.shape)[self.valid]
         return t > cut
 
-    def model_frame(self, point: tuple[tuple[str, float], ...], fixed: bool = False) -> pd.DataFrame:
+    def model_frame(
+        self, point: tuple[tuple[str, float], ...], fixed: bool = False
+    ) -> pd.DataFrame:
         """The model's channels on the grid at one point (`fixed`: from the release state the
         fit corrected), t_s first."""
         values = self.flights_for([point], [self.release_fit if fixed else ()])[0].values

@@ -39,7 +39,7 @@ class FactorSpec:
         return FactorSpec(*(tuple(getattr(self, f)[i] for i in idx)
                             for f in ("names", "lo", "hi", "start")))  # fmt: skip
 
-    def pairs(self, x: Sequence[float]) -> tuple[tuple[str, float], ...]:
+    def pairs(self, x: Sequence[float] | np.ndarray) -> tuple[tuple[str, float], ...]:
         """(name, value) pairs of a point, the form `Scales.factors` takes."""
         return tuple((n, float(v)) for n, v in zip(self.names, x, strict=True))
 

@@ -171,6 +171,9 @@ class TargetsProblem:
     known_sd = True  # the tolerances are the targets' stated uncertainties
     nuisance_names: tuple[str, ...] = ()  # the case is the targets' own: nothing to estimate
     nuisance_sd: tuple[float, ...] = ()
+    # each round from the factors' start: the shipped paper-sim calibration's rounds (from the
+    # last optimum, its third round reaches windmill_drag's bound: docs/calibration.md, Limits)
+    warm_rounds = False
 
     def __init__(
         self,

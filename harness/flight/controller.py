@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 from enum import IntEnum
 from math import cos, sin
-from typing import NamedTuple, Protocol
+from typing import NamedTuple, Protocol, TypeVar
 
 from harness.config.study import Study
 
@@ -134,12 +134,15 @@ class RecordedStages(StageMachine):
         return stage
 
 
+_Source = TypeVar("_Source", bound="StagedSource")
+
+
 class StagedSource:
     """A command source's view of its stage machine (the controller's, a log playback's)."""
 
     machine: StageMachine
 
-    def follow(self, study: Study, times: dict[int, float]) -> StagedSource:
+    def follow(self: _Source, study: Study, times: dict[int, float]) -> _Source:
         """This source with its stages entered at a recorded flight's times (`RecordedStages`)
         instead of on its signals; itself."""
         self.machine = RecordedStages(study, times)

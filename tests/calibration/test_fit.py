@@ -22,6 +22,7 @@ class Linear:
     known_sd = False
     nuisance_names: tuple[str, ...] = ()
     nuisance_sd: tuple[float, ...] = ()
+    warm_rounds = True
 
     def __init__(self, u: np.ndarray, v: np.ndarray, y: np.ndarray, sd: float) -> None:
         self.u, self.v, self.y, self.sd = u, v, y, sd

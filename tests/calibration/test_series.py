@@ -27,8 +27,9 @@ TRUTH = {"lift": 1.15, "drag": 0.85, "pitch_static": 1.2, "pitch_damping": 0.8,
          "elevon_pitch": 1.1}  # fmt: skip
 NEUTRAL = dict.fromkeys(TRUTH, 1.0) | {"thrust": 1.0, "windmill_drag": 1.0}
 # a noise-free log needs no smoothing of its release state: the sample itself
-EXACT = dataclasses.replace(STUDY, calibration=dataclasses.replace(STUDY.calibration,
-                                                                   release_window_s=0.0))  # fmt: skip
+EXACT = dataclasses.replace(
+    STUDY, calibration=dataclasses.replace(STUDY.calibration, release_window_s=0.0)
+)
 
 
 def _calibrate(log, names, mode="open", study=STUDY, initial=None):
