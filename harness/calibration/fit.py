@@ -111,12 +111,16 @@ class Uncertainty:
 
 class Nuisance:
     """The nuisance parameters' elimination at one linearisation (module docstring): their
-    augmented sensitivities A = [S; diag(1/σ)] ((m + k) × k) and an orthonormal basis of A's
-    columns (full rank: the prior rows)."""
+    augmented sensitivities A = [S; diag(s/σ)] ((m + k) × k) and an orthonormal basis of A's
+    columns (full rank: the prior rows). s is the residuals' RMS at the linearisation (at
+    least 1): the weights are 1/noise sd, and where the model misses the log by more than its
+    noise (turbulence it does not fly, a model error) the prior must weigh as much more, or
+    the corrections would fit the model error (prior and data both in units of their sd)."""
 
-    def __init__(self, sensitivity: np.ndarray, sd: Sequence[float]) -> None:
+    def __init__(self, sensitivity: np.ndarray, sd: Sequence[float], rms: float = 1.0) -> None:
         self.k = sensitivity.shape[1]
-        self.augmented = np.vstack([sensitivity, np.diag(1.0 / np.asarray(sd, float))])
+        prior = np.diag(max(rms, 1.0) / np.asarray(sd, float))
+        self.augmented = np.vstack([sensitivity, prior])
         self.basis = np.linalg.qr(self.augmented)[0] if self.k else self.augmented
 
     def eliminate(self, r: np.ndarray) -> np.ndarray:
@@ -197,7 +201,8 @@ def fit(
     for _ in range(NUISANCE_PASSES):
         earlier += batch.evaluations if batch is not None else 0
         sensitivity = evaluator.nuisance(spec.pairs(x))[mask]
-        nuisance = Nuisance(sensitivity, evaluator.nuisance_sd)
+        here = evaluator.residuals([spec.pairs(x)])[0][mask]  # a flight the farm has cached
+        nuisance = Nuisance(sensitivity, evaluator.nuisance_sd, float(np.sqrt(np.mean(here**2))))
         batch = _Batch(evaluator, spec, mask, settings.fd_step, nuisance)
         r_start = batch.fun(x) if r_start is None else r_start
         sol = least_squares(
