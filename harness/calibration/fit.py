@@ -21,8 +21,10 @@ the residual minimised is the augmented [r; 0] minus its projection on A's colum
 [r + S δ*; δ*/σ] with δ* = −(SᵀS + diag(1/σ²))⁻¹ Sᵀ r the best correction at each point. Its
 Jacobian is the joint fit's with δ eliminated, so the intervals are those of the joint fit in
 factors and corrections (the Schur complement): they count what the release state's
-uncertainty costs. S is taken at the start and again at the first pass's optimum
-(`NUISANCE_PASSES`), where the second pass refits from.
+uncertainty costs. S is taken at the start and, for a fit from the factors' own values,
+again at the first pass's optimum, where a second pass refits from (`NUISANCE_PASSES`); a fit
+from an earlier optimum (`start`: a later round, the held-out refit) is linearised there
+already and makes one pass.
 """
 
 from __future__ import annotations
@@ -40,7 +42,7 @@ from harness.config.study import CalibrationConfig
 
 Z95 = 1.959963984540054  # two-sided 95 % quantile of the normal distribution
 SINGULAR = 1e-10  # relative singular value of J below which a direction is unconstrained
-NUISANCE_PASSES = 2  # fits with S renewed at the last optimum (the first pass's S is the start's)
+NUISANCE_PASSES = 2  # passes of a fit from the spec's start: S renewed at the first's optimum
 
 
 class Evaluator(Protocol):
@@ -190,15 +192,15 @@ def fit(
 ) -> FitResult:
     """Fit the factors of `spec` to the residuals `mask` selects (all when None), from `start`
     (the spec's start values when None), the nuisance parameters projected out (module
-    docstring): a pass per NUISANCE_PASSES with their sensitivities renewed at the last
-    optimum (one pass when there are none)."""
+    docstring): NUISANCE_PASSES passes from the spec's start, their sensitivities renewed at
+    the last optimum, one from a given `start` (an earlier optimum) or without them."""
     x = np.asarray(spec.start if start is None else start, float)
     if mask is None:
         mask = np.ones(n_residuals or len(evaluator.residuals([spec.pairs(x)])[0]), bool)
     r_start: np.ndarray | None = None
     earlier = 0  # the evaluations of the earlier passes
     batch: _Batch | None = None
-    for _ in range(NUISANCE_PASSES):
+    for _ in range(NUISANCE_PASSES if start is None else 1):
         earlier += batch.evaluations if batch is not None else 0
         sensitivity = evaluator.nuisance(spec.pairs(x))[mask]
         here = evaluator.residuals([spec.pairs(x)])[0][mask]  # a flight the farm has cached
