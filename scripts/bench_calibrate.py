@@ -6,9 +6,11 @@ drag within 5 %, elevon_pitch within 10 %, pitch_damping within 20 %. Each log i
 flown by the controller with known factors (harness/calibration/synthetic.py: 1 s hang, 10 s of
 drop, logged at 200 Hz with MEMS-like noise), fitted back in open mode (the log's commands fly
 the model) or closed mode (`--closed`: the controller flies it, its stages entered at the log's
-times). Per factor: the truth, seed 1's value and 95 % interval, the worst relative error over
-`--seeds` noise seeds, the sd of (found − truth)/sd over the seeds (about 1 when the intervals
-are right) and the intervals' coverage of the truth with its Wilson 95 % interval:
+times). Per factor: the truth, seed 1's value and 95 % interval (the final round: after the
+factors found not identifiable are left out), the worst relative error over `--seeds` noise
+seeds where it is identifiable and on how many it is not (n/i); and of the first round, every
+factor fitted, the sd of (found − truth)/sd over the seeds (about 1 when the intervals are
+right) and the intervals' coverage of the truth with its Wilson 95 % interval:
 
     python scripts/bench_calibrate.py --seeds 20 --workers 2            # recovery, coverage
     python scripts/bench_calibrate.py --seeds 3 --workers 2 --seven      # + the 7-factor timing
@@ -51,33 +53,38 @@ def one(truth: dict[str, float], seed: int, workers: int, rate_hz: float, mode: 
     return cal, problem.farm.stats.simulations, time.perf_counter() - start
 
 
-def found(cal, name: str):
-    """(value, ci95, sd) of an identifiable factor of the final round, else None."""
-    fitted, unc = cal.final
-    if name not in fitted.spec.names:
+def found(result, unc, name: str, identifiable: bool = True):
+    """(value, ci95, sd) of a factor of a round (only if identifiable, with `identifiable`; never
+    on a bound: no interval), else None."""
+    if name not in result.spec.names:
         return None
-    i = fitted.spec.names.index(name)
-    return (fitted.x[i], unc.ci95[i], unc.sd[i]) if unc.identifiable[i] else None
+    i = result.spec.names.index(name)
+    ok = unc.identifiable[i] if identifiable else not unc.bound[i]
+    return (result.x[i], unc.ci95[i], unc.sd[i]) if ok else None
 
 
 def table(truth: dict[str, float], runs: list) -> None:
+    """The final round's value and interval on seed 1 and its worst error over the seeds (a
+    seed where the factor is not identifiable counted apart), and the first round's (every
+    factor fitted) z sd and coverage of the truth: the intervals' own test."""
     print(f"{'factor':14} {'truth':>6} {'found':>7} {'95 % interval':>19} {'max err':>8} "
-          f"{'target':>9} {'z sd':>5} {'coverage (Wilson 95 %)':>26}")  # fmt: skip
+          f"{'n/i':>3} {'target':>9} {'z sd':>5} {'all fitted: coverage':>26}")  # fmt: skip
     for name, value in truth.items():
-        got = [found(cal, name) for cal, _, _ in runs]
-        if got[0] is None:
-            print(f"{name:14} {value:6.3f} {'—':>7} {'not identifiable':>19}")
-            continue
-        worst = max(abs(g[0] / value - 1.0) if g else float("inf") for g in got)
-        z = np.array([(g[0] - value) / g[2] for g in got if g])
-        inside = sum(1 for g in got if g and g[1][0] <= value <= g[1][1])
-        lo, hi = wilson_interval(inside, len(got))
+        final = [found(*cal.final, name) if name not in cal.dropped else None
+                 for cal, _, _ in runs]  # fmt: skip
+        first = [found(*cal.rounds[0], name, identifiable=False) for cal, _, _ in runs]
+        errors = [abs(g[0] / value - 1.0) for g in final if g]
+        worst = max(errors) if errors else float("inf")
+        z = np.array([(g[0] - value) / g[2] for g in first if g])
+        inside = sum(1 for g in first if g and g[1][0] <= value <= g[1][1])
+        lo, hi = wilson_interval(inside, len(first))
         target = TOLERANCE.get(name)
         tgt = "" if target is None else f"{target:.0%} " + ("ok" if worst <= target else "MISS")
-        x, (a, b), _ = got[0]
-        print(f"{name:14} {value:6.3f} {x:7.4f}   [{a:.4f}, {b:.4f}] {worst:8.2%} {tgt:>9} "
+        x, (a, b) = (final[0][0], final[0][1]) if final[0] else (float("nan"), (np.nan, np.nan))
+        print(f"{name:14} {value:6.3f} {x:7.4f}   [{a:.4f}, {b:.4f}] {worst:8.2%} "
+              f"{final.count(None):>3} {tgt:>9} "
               f"{z.std(ddof=1) if len(z) > 1 else float('nan'):5.2f} "
-              f"{inside:>3}/{len(got):<3} ({lo:.0%}-{hi:.0%})")  # fmt: skip
+              f"{inside:>3}/{len(first):<3} ({lo:.0%}-{hi:.0%})")  # fmt: skip
 
 
 def main() -> None:

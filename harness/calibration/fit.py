@@ -203,8 +203,10 @@ def fit(
     for _ in range(NUISANCE_PASSES if start is None else 1):
         earlier += batch.evaluations if batch is not None else 0
         sensitivity = evaluator.nuisance(spec.pairs(x))[mask]
-        here = evaluator.residuals([spec.pairs(x)])[0][mask]  # a flight the farm has cached
-        nuisance = Nuisance(sensitivity, evaluator.nuisance_sd, float(np.sqrt(np.mean(here**2))))
+        rms = 1.0
+        if sensitivity.shape[1]:  # the residuals here: a flight the farm has cached
+            rms = float(np.sqrt(np.mean(evaluator.residuals([spec.pairs(x)])[0][mask] ** 2)))
+        nuisance = Nuisance(sensitivity, evaluator.nuisance_sd, rms)
         batch = _Batch(evaluator, spec, mask, settings.fd_step, nuisance)
         r_start = batch.fun(x) if r_start is None else r_start
         sol = least_squares(

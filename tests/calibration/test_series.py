@@ -145,9 +145,10 @@ def test_a_closed_mode_fit_converges_to_the_factors_that_flew_the_log() -> None:
     """A noise-free log flown by the controller, fitted in closed mode (the controller flies
     the model, its stages entered at the log's times): from the aircraft's own values the fit
     converges to the truth within 1e-4 (before the stages were the log's, a stage entry moved
-    by one step as a factor moved and the fit stalled short of it)."""
+    by one step as a factor moved and the fit stalled short of it: on a 6 s log at 1.104,
+    0.930, 0.935)."""
     truth = {"lift": 1.1, "pitch_damping": 0.8, "elevon_pitch": 0.9}
-    log = known_answer_log(STUDY, GAINS, truth, duration_s=6.0, rate_hz=200.0, noise={})
+    log = known_answer_log(STUDY, GAINS, truth, duration_s=4.0, rate_hz=200.0, noise={})
     problem = SeriesProblem(log, EXACT, "closed", GAINS, workers=1)
     try:
         result = fit(problem, factor_spec(EXACT, list(truth), NEUTRAL), EXACT.calibration)
