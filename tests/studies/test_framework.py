@@ -178,13 +178,14 @@ def test_a_verdict_on_one_seed_is_inconclusive():
 )
 def test_report_only_keeps_every_committed_report(tmp_path, folder, argv):
     """The committed study folders hold their reports but not their sub-runs: --report-only on
-    a copy of each refuses (exit 2, naming a missing sub-run) and leaves REPORT.md as it was."""
+    a copy of each (without a checkout's own uncommitted runs/) refuses (exit 2, naming a
+    missing sub-run) and leaves REPORT.md as it was."""
     import shutil
 
     from tests.conftest import REPO
 
     copy = tmp_path / "study"
-    shutil.copytree(REPO / folder, copy, ignore=shutil.ignore_patterns("*.png"))
+    shutil.copytree(REPO / folder, copy, ignore=shutil.ignore_patterns("*.png", "runs"))
     before = (copy / REPORT).read_bytes()
     result = CliRunner().invoke(app, ["study", *argv, "--report-only", "--out", str(copy)])
     assert result.exit_code == 2, result.output
