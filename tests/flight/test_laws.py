@@ -43,12 +43,14 @@ def test_bounds_come_from_each_laws_table(study):
     assert LAWS["fixed-pid"].bounds(study)["kd"] == (0.0001, 0.02)  # Table 1's Kd
 
 
-SHIPPED_STUDIES = sorted(
-    p.name
-    for p in (data_dir() / "studies").glob("*.toml")
-    if "[aircraft]" in p.read_text(encoding="utf-8") or "extends" in p.read_text(encoding="utf-8")
-    # the others are study plans
-)
+def _is_study(path):
+    """A study file has an [aircraft] table, or extends a study file (the others are plans,
+    which may extend a plan)."""
+    raw = tomllib.loads(path.read_text(encoding="utf-8"))
+    return "aircraft" in raw or ("extends" in raw and _is_study(path.parent / raw["extends"]))
+
+
+SHIPPED_STUDIES = sorted(p.name for p in (data_dir() / "studies").glob("*.toml") if _is_study(p))
 
 
 def test_the_shipped_studies_are_found():
