@@ -114,7 +114,8 @@ def test_the_schedule_changes_the_drop(simulator, default_gains):
 @pytest.mark.parametrize("law", ["variable-pid", "fixed-pid", "protected-pid", "indi"])
 def test_the_laws_shipped_gains_hold_their_law_within_their_study_and_one_budget(law, variant):
     """data/gains/<law>.json and <law>-robust.json: the law's genes, inside the bounds of the
-    study they were tuned on, made by `tune --robust` on that study with one budget."""
+    study they were tuned on, made by `tune --robust` on that study with one budget: the
+    paper's scale, the study's own [ga] population and generations (§3.1: 40 x 90)."""
     import json
 
     from harness.flight.laws import check_gains, load_gains
@@ -125,7 +126,8 @@ def test_the_laws_shipped_gains_hold_their_law_within_their_study_and_one_budget
     check_gains(study, gains)
     source = json.loads(path.read_text(encoding="utf-8"))["source"]
     assert source.startswith(f"pullup-jsb tune --study data/studies/{variant}.toml ")
-    assert "--robust" in source and "--pop 40 --gens 30" in source
+    budget = f"--pop {study.ga.population} --gens {study.ga.generations} "
+    assert "--robust" in source and budget in source and budget == "--pop 40 --gens 90 "
 
 
 def test_airspeed_gains_follow_each_laws_own_schedule(study):
