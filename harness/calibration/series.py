@@ -29,7 +29,7 @@ from scipy.spatial.transform import Rotation
 from harness.calibration.spec import CalibrationError
 from harness.config.gains import PitchGains
 from harness.config.study import Study
-from harness.flight.controller import PullUpController
+from harness.flight.controller import PullUpController, Stage
 from harness.flight.laws import command_source
 from harness.flight.plots import Trace, drop_figure
 from harness.flight.simulation import DropSetup, case_scales
@@ -196,6 +196,42 @@ def interpolated_commands(
     return tuple(steps), tuple(map(tuple, rows))
 
 
+#: Half-width (s) of the line fitted around a stage entry to time its threshold crossing.
+CROSSING_WINDOW_S = 0.1
+
+
+def crossing_s(frame: pd.DataFrame, column: str, threshold: float, near_s: float) -> float:
+    """When a straight line fitted to the log's `column` within CROSSING_WINDOW_S of `near_s`
+    rises through `threshold` (s since release); NaN when it does not rise there."""
+    t = frame["t_s"].to_numpy(float)
+    near = (np.abs(t - near_s) <= CROSSING_WINDOW_S) & np.isfinite(frame[column].to_numpy(float))
+    if near.sum() < 3:
+        return np.nan
+    slope, icept = np.polyfit(t[near], frame[column].to_numpy(float)[near], 1)
+    cross = (threshold - icept) / slope if slope > 0.0 else np.nan
+    return float(cross) if abs(cross - near_s) <= CROSSING_WINDOW_S else np.nan
+
+
+def entry_times(log: Flight, study: Study) -> dict[int, float]:
+    """The log's stage entries with the pull-up's and the cruise's timed by their threshold
+    crossings (`crossing_s`: θ, and IAS for the cruise, the later of the two), not by the
+    first noisy sample past them: the first sample over a threshold comes early by the noise
+    (0.2° on θ rising at 15 °/s: a few samples), and closed mode flies the controller with
+    these entries. A crossing no line times keeps the stage machine's entry."""
+    s, times = study.stages, dict(log.stage_times)
+    rules = {int(Stage.PULLUP_CONTROL): (("theta_deg", s.pullup_theta_deg),),
+             int(Stage.MISSION_CRUISE): (("theta_deg", s.cruise_theta_deg),
+                                         ("ias_mps", s.cruise_ias_mps))}  # fmt: skip
+    for stage, conditions in rules.items():
+        if stage not in times:
+            continue
+        found = [crossing_s(log.frame, c, v, times[stage]) for c, v in conditions]
+        found = [f for f in found if np.isfinite(f)]
+        if found:
+            times[stage] = max(max(found), times[stage - 1])
+    return times
+
+
 class SeriesProblem:
     """A log's calibration residuals (the `Evaluator` of harness/calibration/fit.py): the
     log's drop, the grid, the weights, and the farm that flies the model."""
@@ -251,7 +287,7 @@ class SeriesProblem:
         t_cmd, commands = (), ()
         if self.mode == "open":
             t_cmd, commands = interpolated_commands(after, study.simulation.dt_s)
-        stages = tuple(sorted(self.log.stage_times.items()))
+        stages = tuple(sorted(entry_times(self.log, study).items()))
         return ReplayCase(initial, self.mode, t_cmd, commands, gains, stages, wind,
                           tuple(self.grid_s), self.channels)  # fmt: skip
 
