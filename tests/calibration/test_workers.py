@@ -43,10 +43,6 @@ def test_two_workers_give_the_fit_of_one(log, one_worker) -> None:
     assert np.array_equal(x, one_worker[0]) and np.array_equal(r, one_worker[1])
 
 
-def test_dask_gives_the_fit_of_one_worker(log, one_worker) -> None:
-    distributed = pytest.importorskip("distributed")
-    with distributed.LocalCluster(
-        n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address=None
-    ) as cluster:
-        x, r = _fit(log, scheduler=cluster.scheduler_address)
+def test_dask_gives_the_fit_of_one_worker(log, one_worker, dask_scheduler) -> None:
+    x, r = _fit(log, scheduler=dask_scheduler)
     assert np.array_equal(x, one_worker[0]) and np.array_equal(r, one_worker[1])

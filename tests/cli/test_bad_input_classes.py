@@ -124,22 +124,6 @@ def test_worker_and_run_counts_are_bounded(tmp_path: Path, args: list[str], frag
 # -- view of files that are not a valid run ------------------------------------------------------
 
 
-@pytest.fixture(scope="module")
-def runs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
-    """One small finished run of each kind view draws."""
-    root = tmp_path_factory.mktemp("runs")
-    made = {
-        "drop": ["run-drop", "--no-plot"],
-        "mc": ["monte-carlo", "-n", "2", "--workers", "1", "--noise", "off"],
-        "tune": ["tune", "--pop", "8", "--gens", "2", "--seed", "3", "--workers", "1"],
-        "replay": ["replay", str(SAMPLE_LOG)],
-    }
-    for name, args in made.items():
-        result = runner.invoke(app, [*args, "--out", str(root / name)])
-        assert result.exit_code in (0, 1), result.output
-    return {name: root / name for name in made}
-
-
 def damaged_copy(source: Path, tmp_path: Path, file: str, change) -> Path:
     folder = tmp_path / source.name
     shutil.copytree(source, folder)
@@ -180,9 +164,11 @@ def _text_in(column: str):
     ids=lambda v: v if isinstance(v, str) else "",
 )
 def test_view_of_a_damaged_file_is_not_drawn_as_a_run(
-    runs: dict[str, Path], tmp_path: Path, kind: str, file: str, change, fragment: str
+    runs, tmp_path: Path, kind: str, file: str, change, fragment: str
 ) -> None:
-    folder = damaged_copy(runs[kind], tmp_path, file, change)
+    """On tests/conftest.py's run folders of each kind view draws."""
+    source = {"drop": runs.drop, "mc": runs.monte_carlo, "tune": runs.tune, "replay": runs.replay}
+    folder = damaged_copy(source[kind], tmp_path, file, change)
     message = refused(["view", str(folder), "--out", str(tmp_path / "page.html")], tmp_path)
     assert fragment in message and file in message
 

@@ -20,7 +20,10 @@ from harness.common.files import MARKER
 from tests.conftest import REPO
 
 LINGER_S = 5.0  # the most a child may outlive its killed parent
-pytestmark = pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs Linux /proc")
+pytestmark = [
+    pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs Linux /proc"),
+    pytest.mark.slow,  # kills and interrupts real commands
+]
 
 
 def _as_a_terminal_starts_it() -> None:

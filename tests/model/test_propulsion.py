@@ -173,6 +173,7 @@ def test_stopped_prop_does_not_start_windmilling(root: Path) -> None:
     assert abs(s["thrust"]) < 0.01
 
 
+@pytest.mark.slow  # regenerates the committed propeller tables
 def test_generator_is_deterministic(tmp_path: Path) -> None:
     """Two regenerations give identical bytes, equal to the committed files (propeller.png by
     its pixels: its bytes depend on the PNG encoder's zlib, tests/model/regeneration.py)."""

@@ -229,13 +229,9 @@ def test_same_seed_same_samples_and_results_with_one_or_two_workers():
     assert not other.aero_scale.equals(one.aero_scale.iloc[:2])
 
 
-def test_a_dask_cluster_gives_the_samples_of_one_worker():
-    distributed = pytest.importorskip("distributed")
+def test_a_dask_cluster_gives_the_samples_of_one_worker(dask_scheduler):
     job = MonteCarloJob(runs=3, seed=4, noise=NoiseMode.mems, workers=1)
-    with distributed.LocalCluster(
-        n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address=None
-    ) as cluster:
-        on_dask = run_monte_carlo(dataclasses.replace(job, scheduler=cluster.scheduler_address))
+    on_dask = run_monte_carlo(dataclasses.replace(job, scheduler=dask_scheduler))
     pd.testing.assert_frame_equal(on_dask.table, run_monte_carlo(job).table)
 
 

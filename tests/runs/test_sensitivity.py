@@ -47,6 +47,7 @@ ISHIGAMI = Model(
     ishigami.PROBLEM, (ishigami.OUTPUT,), ishigami.ishigami_task, ishigami.fly_ishigami
 )
 CHEAP = ("--param", "aero_scale", "--param", "wind_mps", "--param", "release_theta_deg")
+RANDOM = ("wind_mps", "turbulence_mps", "jsbsim_seed")
 
 
 def _ishigami_run(tmp_path: Path, method: str, n: int, workers: int = 1):
@@ -144,18 +145,15 @@ def _cli(out: Path, *options: str, workers: int = 1) -> list[str]:
     ]  # fmt: skip
 
 
-def test_one_or_two_workers_and_dask_give_the_same_outputs(tmp_path):
-    job = SensitivityJob(method="morris", n=3)
+def test_one_or_two_workers_and_dask_give_the_same_outputs(tmp_path, dask_scheduler):
+    """The draws a worker's random numbers decide (turbulence, JSBSim's seed) and the wind."""
+    job = SensitivityJob(method="morris", n=3, params=RANDOM)
     one = run_sensitivity(job, tmp_path / "one", workers=1)
     two = run_sensitivity(job, tmp_path / "two", workers=2)
     for name in ("samples.csv", "indices.csv", "convergence.csv"):
         assert (tmp_path / "one" / name).read_bytes() == (tmp_path / "two" / name).read_bytes()
-    assert len(one.findings.table) == 3 * 11 and two.findings.flown == 33
-    distributed = pytest.importorskip("distributed")
-    with distributed.LocalCluster(
-        n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address=None
-    ) as cluster:
-        run_sensitivity(job, tmp_path / "dask", scheduler=cluster.scheduler_address)
+    assert len(one.findings.table) == 3 * (3 + 1) and two.findings.flown == 12
+    run_sensitivity(job, tmp_path / "dask", scheduler=dask_scheduler)
     for name in ("samples.csv", "indices.csv"):
         assert (tmp_path / "one" / name).read_bytes() == (tmp_path / "dask" / name).read_bytes()
 
@@ -167,6 +165,7 @@ def _rows_done(folder: Path) -> int:
         return -1
 
 
+@pytest.mark.slow  # kills a real command
 def test_sigkill_mid_run_then_resume_ends_identical(tmp_path):
     killed, whole = tmp_path / "killed", tmp_path / "whole"
     options = ("--method", "morris", "-n", "80", *CHEAP)  # 320 rows: two batches
@@ -194,9 +193,11 @@ def test_from_mc_analyses_a_monte_carlo_run(tmp_path):
     result = run_monte_carlo(MonteCarloJob(runs=100, seed=2, noise=NoiseMode.awgn, workers=2))
     mc.mkdir()
     write_mc_outputs(result, mc)
-    found = run_sensitivity(SensitivityJob(from_mc=str(mc)), tmp_path / "sa")
+    picks = ("wind_mps", "wind_from", "jsbsim_seed")  # and the two draws stored as labels
+    found = run_sensitivity(SensitivityJob(from_mc=str(mc), params=picks), tmp_path / "sa")
     indices = pd.read_csv(tmp_path / "sa" / "indices.csv")
     assert set(indices["method"]) == {"rsa"} and found.findings.flown == 0
+    assert set(indices["parameter"]) == set(picks)
     assert set(indices["output"]) == {"success", "az_max_mps2", "vi_max_mps", "hd_max_m",
                                       "alpha_max_deg"}  # fmt: skip
     alpha = indices[indices["output"] == "alpha_max_deg"]

@@ -39,6 +39,7 @@ def _plan(tmp_path: Path, body: str) -> Path:
     return path
 
 
+@pytest.mark.slow  # a whole study
 def test_a_quick_study_runs_and_reports_again_identically(tmp_path):
     plan, out = _plan(tmp_path, ""), tmp_path / "study"
     options = ["study", "sensitivity", "--plan", str(plan), "--out", str(out), "--workers", "2"]

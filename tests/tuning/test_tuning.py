@@ -62,12 +62,8 @@ def test_two_workers_give_the_history_of_one(study_file, reference, tmp_path):
     assert (tmp_path / "history.csv").read_bytes() == (reference / "history.csv").read_bytes()
 
 
-def test_dask_gives_the_history_of_one_worker(study_file, reference, tmp_path):
-    distributed = pytest.importorskip("distributed")
-    with distributed.LocalCluster(
-        n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address=None
-    ) as cluster:
-        tune(study_file, tmp_path, scheduler=cluster.scheduler_address)
+def test_dask_gives_the_history_of_one_worker(study_file, reference, tmp_path, dask_scheduler):
+    tune(study_file, tmp_path, scheduler=dask_scheduler)
     assert (tmp_path / "history.csv").read_bytes() == (reference / "history.csv").read_bytes()
 
 
@@ -131,6 +127,7 @@ def _checkpoint_generation(out: Path) -> int:
         return -1
 
 
+@pytest.mark.slow  # kills a real command
 @pytest.mark.parametrize(
     ("c", "options"),
     [
@@ -309,12 +306,10 @@ def test_robust_two_workers_give_the_history_of_one(study_file, robust_reference
     ).read_bytes()
 
 
-def test_robust_dask_gives_the_history_of_one_worker(study_file, robust_reference, tmp_path):
-    distributed = pytest.importorskip("distributed")
-    with distributed.LocalCluster(
-        n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address=None
-    ) as cluster:
-        tune(study_file, tmp_path, ROBUST_CONFIG, scheduler=cluster.scheduler_address)
+def test_robust_dask_gives_the_history_of_one_worker(
+    study_file, robust_reference, tmp_path, dask_scheduler
+):
+    tune(study_file, tmp_path, ROBUST_CONFIG, scheduler=dask_scheduler)
     assert (tmp_path / "history.csv").read_bytes() == (
         robust_reference / "history.csv"
     ).read_bytes()
