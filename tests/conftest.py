@@ -101,10 +101,10 @@ SLOW_FIXTURES = {"quick_out", "finished", "shipped", "installed", "browser"}
 
 
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
-    """Mark `slow` (pyproject.toml's marker says the rule; the README's test section too) the
-    tests on a fixture of `SLOW_FIXTURES` and the aircraft regenerations (`aerogen`); the
-    other end-to-end tests (kill, Ctrl-C and resume of a real command; a notebook in a fresh
-    kernel) carry the mark themselves."""
+    """Mark `slow` (the rule: pyproject.toml's marker, docs/design.md §1) the tests on a fixture
+    of `SLOW_FIXTURES` and the aircraft regenerations (`aerogen`); the other end-to-end tests
+    (a kill, Ctrl-C or resume of a real command, a notebook in a fresh kernel, the propeller
+    tables' regeneration) carry the mark themselves."""
     for item in items:
         heavy = SLOW_FIXTURES & set(getattr(item, "fixturenames", ()))
         if heavy or item.get_closest_marker("aerogen"):

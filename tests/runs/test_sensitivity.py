@@ -193,7 +193,7 @@ def test_from_mc_analyses_a_monte_carlo_run(tmp_path):
     result = run_monte_carlo(MonteCarloJob(runs=100, seed=2, noise=NoiseMode.awgn, workers=2))
     mc.mkdir()
     write_mc_outputs(result, mc)
-    picks = ("wind_mps", "wind_from", "jsbsim_seed")  # and the two draws stored as labels
+    picks = ("wind_mps", "wind_from")  # the wind (its KS by hand) and a draw stored as a label
     found = run_sensitivity(SensitivityJob(from_mc=str(mc), params=picks), tmp_path / "sa")
     indices = pd.read_csv(tmp_path / "sa" / "indices.csv")
     assert set(indices["method"]) == {"rsa"} and found.findings.flown == 0

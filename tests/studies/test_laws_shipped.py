@@ -81,6 +81,7 @@ def test_the_report_s_numbers_are_the_samples(shipped):
     assert not math.isnan(pd.read_csv(report.parent / "mc_success.csv")["rate"].iloc[0])
 
 
+@pytest.mark.slow  # a whole study (the shipped laws' Monte Carlo, law and policy)
 def test_a_policy_flies_beside_the_laws_on_their_samples(tmp_path, monkeypatch):
     """`--shipped --policy`: the paper's PID written as a policy (examples/pid_policy.py) flies
     the paper variant's samples exactly as the law does; the report names it."""

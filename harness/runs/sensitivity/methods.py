@@ -16,9 +16,10 @@ Kolmogorov–Smirnov distance between its values in the passing and in the faili
 p-value; δ is not computed for it (its kernel density needs a continuous output).
 
 Every bootstrap is seeded from the run's seed (seed + 1: SALib leaves a seed of 0 unseeded),
-so the same sample gives the same indices. The analysis runs with one BLAS thread: its small
-matrix operations gain nothing from more, and OpenBLAS's waiting threads made SALib's δ 13
-times slower on a busy 2-core machine (measured).
+so the same sample gives the same indices. The analysis runs with one BLAS thread (NumPy's and
+SciPy's own OpenBLAS, both loaded before the limit is set): its small matrix operations gain
+nothing from more, and OpenBLAS's waiting threads made SALib's δ 13 times slower on a busy
+2-core machine (measured; SciPy's alone, loaded inside the limit, 3 times slower).
 """
 
 from __future__ import annotations
@@ -105,6 +106,8 @@ def analyse(
 ) -> Analysis:
     """The method's indices of each output of `Y` (one value per row of `X`; NaN where a
     drop gave none), and Monte Carlo filtering of the `binary` outputs."""
+    # SciPy's own OpenBLAS loaded first: a library first loaded inside the limit keeps its threads
+    import scipy.stats  # noqa: F401
     from threadpoolctl import threadpool_limits
 
     rows, s2 = [], []
