@@ -162,8 +162,9 @@ def test_a_closed_mode_fit_converges_to_the_factors_that_flew_the_log() -> None:
 @pytest.mark.slow
 def test_the_95_percent_intervals_cover_the_truth_about_95_times_in_100() -> None:
     """Coverage over 20 noise seeds (4 s logs, three factors): each factor's interval holds the
-    truth at least 16 times (a binomial(20, 0.95) falls below 16 with probability 0.003), the
-    Wilson interval of the rate reaching 95 %."""
+    truth at least 16 times (a binomial(20, 0.95) falls below 16 with probability 0.003; at
+    0.81, the rate of intervals 1.5 times too narrow, with probability 0.33 only: the bench's 20
+    seeds of 10 s logs measure the rate, docs/calibration.md)."""
     truth = {"lift": 1.15, "pitch_static": 1.2, "elevon_pitch": 1.1}
     inside = dict.fromkeys(truth, 0)
     for seed in range(20):
@@ -172,4 +173,4 @@ def test_the_95_percent_intervals_cover_the_truth_about_95_times_in_100() -> Non
         for i, name in enumerate(fitted.spec.names):
             inside[name] += unc.ci95[i][0] <= truth[name] <= unc.ci95[i][1]
     for name, k in inside.items():
-        assert k >= 16 and wilson_interval(k, 20)[1] >= 0.95, (name, k)
+        assert k >= 16, (name, k, wilson_interval(k, 20))
