@@ -52,10 +52,11 @@ def _found(cal):
 
 @pytest.fixture(scope="module")
 def recovered():
-    log = known_answer_log(STUDY, GAINS, TRUTH, duration_s=6.0, rate_hz=200.0, seed=1)
+    log = known_answer_log(STUDY, GAINS, TRUTH, duration_s=5.0, rate_hz=200.0, seed=1)
     return _calibrate(log, list(TRUTH))
 
 
+@pytest.mark.slow  # 5 factors and their release state: scripts/bench_calibrate.py measures 20 seeds
 def test_a_noisy_known_answer_log_gives_its_factors_back_inside_their_intervals(recovered):
     """Lift and drag within 5 %, elevon_pitch within 10 %, pitch_damping within 20 % (the
     issue's targets), pitch_static within 5 %; every factor identifiable and within 3 of its
@@ -71,6 +72,7 @@ def test_a_noisy_known_answer_log_gives_its_factors_back_inside_their_intervals(
     assert np.all(np.abs(z) < 3.0), dict(zip(fitted.spec.names, z, strict=True))
 
 
+@pytest.mark.slow  # the fixture above
 def test_the_weights_are_the_logged_noise(recovered) -> None:
     """The noise sd estimated from the log's second differences is the noise it was given
     (within 10 %), and the fit leaves residuals at that level (weighted RMS about 1)."""
@@ -123,7 +125,7 @@ def test_commands_on_the_log_samples_are_the_samples_and_linear_between() -> Non
 
 
 def test_a_log_of_the_unchanged_aircraft_gives_factors_near_one() -> None:
-    log = known_answer_log(STUDY, GAINS, {}, duration_s=6.0, rate_hz=200.0, seed=2)
+    log = known_answer_log(STUDY, GAINS, {}, duration_s=4.0, rate_hz=200.0, seed=2)
     _, cal = _calibrate(log, ["lift", "drag", "elevon_pitch"])
     fitted, unc, _ = _found(cal)
     assert all(unc.identifiable)
@@ -133,7 +135,7 @@ def test_a_log_of_the_unchanged_aircraft_gives_factors_near_one() -> None:
 def test_a_log_without_elevator_excitation_leaves_the_elevons_not_identifiable() -> None:
     """Elevator 0 and throttle 0 all along: the elevons' Cm never acts, so elevon_pitch is
     reported not identifiable and left out; lift still fits."""
-    log = known_answer_log(STUDY, GAINS, {"lift": 1.1}, duration_s=6.0, rate_hz=200.0,
+    log = known_answer_log(STUDY, GAINS, {"lift": 1.1}, duration_s=4.0, rate_hz=200.0,
                            seed=3, commands=(0.0, 0.0, 0.0))  # fmt: skip
     _, cal = _calibrate(log, ["lift", "elevon_pitch"])
     assert "elevon_pitch" in cal.dropped

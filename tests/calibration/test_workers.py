@@ -3,6 +3,8 @@ cluster (the farm's cache and ordering, harness/runs/farm.py)."""
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -13,13 +15,18 @@ from harness.calibration.synthetic import known_answer_log
 from harness.config.study import load_study
 from harness.flight.laws import load_gains
 
-STUDY, GAINS = load_study(), load_gains()
+# one release-state correction: its flights go through the farm like the factors' (the
+# study's nine would make the test longer, not different)
+_PAPER = load_study()
+STUDY = dataclasses.replace(_PAPER, calibration=dataclasses.replace(
+    _PAPER.calibration, release_state={"u_mps": 0.1}))  # fmt: skip
+GAINS = load_gains()
 NAMES = ["lift", "elevon_pitch"]
 
 
 @pytest.fixture(scope="module")
 def log():
-    return known_answer_log(STUDY, GAINS, {"lift": 1.1, "elevon_pitch": 0.9}, duration_s=4.0,
+    return known_answer_log(STUDY, GAINS, {"lift": 1.1, "elevon_pitch": 0.9}, duration_s=3.0,
                             rate_hz=100.0, seed=6)  # fmt: skip
 
 
