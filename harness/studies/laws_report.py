@@ -64,7 +64,7 @@ def seed_rows(study_run: LawsRun) -> pd.DataFrame:
         history = read_history(folder / HISTORY)
         ps = final_ps(history, failed)
         row: dict[str, Any] = {"law": run.law, "seed": run.seed, "n_ps_passed": len(ps)}
-        row["ps_rp1_share"] = float((ps["rp"] == 1.0).mean()) if len(ps) else 0.0
+        row["ps_rp1_share"] = float((ps["rp"] == 1.0).mean()) if len(ps) else math.nan
         for metric in METRICS:
             row[f"ps_{metric}"] = float(ps[metric].mean()) if len(ps) else math.nan
         row.update(_best(folder, history))
@@ -413,6 +413,7 @@ def _markdown(study_run, seeds, tables, success, where, mc, gains_figure: bool) 
         "## Answer",
         "",
         *_answer(ps_table, mc_table, success, where, laws, alpha),
+        *_infeasible_lines(seeds),
         "",
         "## Final Ps (the tuning result)",
         "",
@@ -481,6 +482,19 @@ def _answer(ps_table, mc_table, success, where, laws, alpha) -> list[str]:
     if len(where):
         out += _where_summary(where, laws)
     return out or ["- No sub-run has finished yet."]
+
+
+def _infeasible_lines(seeds: pd.DataFrame) -> list[str]:
+    """The tuning runs whose final Ps is empty: no individual passed its nominal drop, so the
+    run has no gains to fly and adds nothing to its law's statistics."""
+    if not len(seeds):
+        return []
+    empty = seeds[seeds["n_ps_passed"] == 0]
+    return [
+        f"- {r.law} seed {r.seed}: no individual of the tuning run passed its nominal drop (an "
+        "empty final Ps, no gains to fly); its law's statistics are over the other seeds."
+        for r in empty.itertuples()
+    ]
 
 
 def _where_summary(where: pd.DataFrame, laws: tuple[str, ...]) -> list[str]:

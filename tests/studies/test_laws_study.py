@@ -144,3 +144,22 @@ def test_the_gains_figure_and_schedules_take_any_laws_genes(study):
     assert len(figure.axes) == 3
     assert [len(ax.lines) for ax in figure.axes] == [2, 2, 2]
     assert gain_figure(seeds[seeds["law"] == "indi"], ("indi",), study, (25.0, 45.0)) is None
+
+
+def test_a_tuning_run_without_a_feasible_individual_is_named_not_counted():
+    """A run whose final Ps is empty gives no rp = 1 share (NaN, not 0: it would pull its law's
+    mean down) and one line of the answer naming it."""
+    from harness.studies.laws_report import _infeasible_lines, compare_table
+
+    seeds = pd.DataFrame([
+        {"law": "variable-pid", "seed": 1, "n_ps_passed": 20, "ps_rp1_share": 0.5},
+        {"law": "variable-pid", "seed": 2, "n_ps_passed": 20, "ps_rp1_share": 0.3},
+        {"law": "protected-pid", "seed": 1, "n_ps_passed": 0, "ps_rp1_share": np.nan},
+        {"law": "protected-pid", "seed": 2, "n_ps_passed": 20, "ps_rp1_share": 0.6},
+    ])  # fmt: skip
+    (line,) = _infeasible_lines(seeds)
+    assert line.startswith("- protected-pid seed 1: no individual")
+    table = compare_table(
+        seeds, {"ps_rp1_share": "rp = 1 share"}, ("variable-pid", "protected-pid")
+    )
+    assert table.loc[0, "protected-pid_mean"] == 0.6 and table.loc[0, "protected-pid_n"] == 1
