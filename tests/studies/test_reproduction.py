@@ -112,7 +112,9 @@ def test_resume_skips_finished_sub_runs(quick_out: Path):
 
 def test_a_folder_of_another_plan_is_refused(quick_out: Path):
     plan = load_plan(quick=True)
-    bigger = dataclasses.replace(plan, sizes=dataclasses.replace(plan.sizes, generations=6))
+    sizes = dataclasses.replace(plan.sizes, generations=6)
+    # without its comparison, whose plan would differ first (test_comparison.py)
+    bigger = dataclasses.replace(plan, sizes=sizes, compare=())
     with pytest.raises(PlanError, match="another plan"):
         run_study(bigger, quick_out, workers=1)
 
