@@ -96,15 +96,17 @@ def runs(tmp_path_factory, study) -> Runs:
     return Runs(drop, tune, mc, rp, paper)
 
 
-SLOW_FIXTURES = {"quick_out", "finished", "shipped", "installed", "browser"}
-"""Fixtures of a whole study run, an installed wheel or a headless Chromium (tests/view/)."""
+SLOW_FIXTURES = {"quick_out", "finished", "shipped", "installed", "browser", "dask_scheduler"}
+"""Fixtures of a whole study run, an installed wheel, a headless Chromium (tests/view/) or a
+Dask cluster."""
 
 
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
     """Mark `slow` (the rule: pyproject.toml's marker, docs/design.md §1) the tests on a fixture
-    of `SLOW_FIXTURES` and the aircraft regenerations (`aerogen`); the other end-to-end tests
-    (a kill, Ctrl-C or resume of a real command, a notebook in a fresh kernel, the propeller
-    tables' regeneration) carry the mark themselves."""
+    of `SLOW_FIXTURES` and the aircraft regenerations (`aerogen`); the others (a kill, Ctrl-C
+    or resume of a real command, a chain of commands, one worker against two, a many-seed
+    comparison with pymoo, a notebook in a fresh kernel, the propeller tables' regeneration)
+    carry the mark themselves."""
     for item in items:
         heavy = SLOW_FIXTURES & set(getattr(item, "fixturenames", ()))
         if heavy or item.get_closest_marker("aerogen"):

@@ -45,6 +45,7 @@ def one_worker(log):
     return _fit(log, workers=1)
 
 
+@pytest.mark.slow
 def test_two_workers_give_the_fit_of_one(log, one_worker) -> None:
     x, r = _fit(log, workers=2)
     assert np.array_equal(x, one_worker[0]) and np.array_equal(r, one_worker[1])

@@ -33,6 +33,7 @@ def _run(*args: str):
     return runner.invoke(app, ["calibrate", *args])
 
 
+@pytest.mark.slow
 def test_a_calibration_writes_every_output_and_the_aircraft_flies_its_factors(
     log_file: Path, tmp_path: Path
 ) -> None:

@@ -94,6 +94,7 @@ def cli(toy: Path, *args: str) -> subprocess.CompletedProcess:
     )  # fmt: skip
 
 
+@pytest.mark.slow
 def test_the_toy_law_flies_tunes_and_exports_from_the_command_line(toy):
     drop = cli(toy, "run-drop", "--study", "study.toml", "--law", "toy-p", "--gains",
                "gains.json", "--json", "--no-plot", "--out", "drop")  # fmt: skip

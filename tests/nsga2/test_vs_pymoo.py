@@ -102,6 +102,7 @@ def _hv_pair(inner: Problem, seed: int) -> tuple[float, float]:
 @pytest.mark.parametrize(
     "inner", [get_problem("zdt1"), get_problem("dtlz2", n_var=12, n_obj=3)], ids=["zdt1", "dtlz2"]
 )
+@pytest.mark.slow
 def test_strategy_a_hypervolume_within_5_percent_of_pymoo(inner: Problem) -> None:
     ours, theirs = np.array([_hv_pair(inner, seed) for seed in SEEDS]).T
     print(

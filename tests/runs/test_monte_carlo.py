@@ -219,6 +219,7 @@ def test_measured_snr_sample_noise_reaches_the_sensors(study, default_gains):
 # -- running ----------------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_same_seed_same_samples_and_results_with_one_or_two_workers():
     job = MonteCarloJob(runs=5, seed=4, noise=NoiseMode.mems, workers=1)
     one = run_monte_carlo(job).table
@@ -327,6 +328,7 @@ def test_summary_finds_each_extreme_its_run_and_the_failures():
 # -- the commands -----------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_monte_carlo_command_and_run_drop_reflies_a_sample_exactly(tmp_path):
     out = tmp_path / "mc"
     result = runner.invoke(

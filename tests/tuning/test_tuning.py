@@ -55,6 +55,7 @@ def reference(study_file, tmp_path_factory) -> Path:
     return out
 
 
+@pytest.mark.slow
 def test_two_workers_give_the_history_of_one(study_file, reference, tmp_path):
     passing = read_history(reference / "history.csv")["rp"] < 100
     assert passing.sum() >= 5, "pick a seed whose run has passing drops (their metrics differ)"
@@ -299,6 +300,7 @@ def test_robust_scenarios_are_the_monte_carlo_samples_of_the_scenario_seed(
         assert row[name] == outcome[name], name
 
 
+@pytest.mark.slow
 def test_robust_two_workers_give_the_history_of_one(study_file, robust_reference, tmp_path):
     tune(study_file, tmp_path, ROBUST_CONFIG, workers=2)
     assert (tmp_path / "history.csv").read_bytes() == (
