@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
 import typer
+from rich.markup import escape
 
 from harness.cli import app
 from harness.cli.common import (
@@ -22,6 +23,8 @@ from harness.studies import STUDIES, StudyEntry
 
 if TYPE_CHECKING:
     from rich.progress import TaskID
+
+    from harness.studies.framework import StudyResult
 
 study_app = typer.Typer(help="Run a study of many runs in one command.", no_args_is_help=True)
 app.add_typer(study_app, name="study")
@@ -74,15 +77,13 @@ def run_study_command(
     print_sources(the_plan.study)
     with SubRunBar(command) as bar:
         run = entry.function("run")
-        study_run = run(the_plan, out, workers, bar, run=not report_only, **given)
+        study_run: StudyResult = run(the_plan, out, workers, bar, run=not report_only, **given)
     if report_only:
         check_report_only(out, study_run.missing)
     report = entry.function("report")(study_run)
     ran = len(study_run.markers) - len(study_run.skipped)
     console().print(f"{len(study_run.skipped)} sub-runs already finished, {ran} run now")
-    from rich.markup import escape
-
-    for note in getattr(study_run, "notes", ()):  # what the report could not do, e.g. compare
+    for note in study_run.notes:  # what the report could not do, e.g. compare
         console().print(f"[yellow]{escape(note)}[/]")
     console().print(f"wrote {report}")
     print_view_hint(out)
@@ -189,8 +190,6 @@ class SubRunBar:
             self.current = None
         if self.overall is not None:
             self.progress.advance(self.overall)
-        from rich.markup import escape
-
         if reason:
             verdict = f"[yellow]not run[/]: {escape(reason)}"
         else:

@@ -28,7 +28,8 @@ class StudyEntry:
     """A study plug-in: its command's help, default output folder and plan file (for the help
     text), and its three functions as "module:function" (imported when the command runs):
     `load(plan_path, quick, seeds, aircraft)` -> plan, `run(plan, out, workers, progress,
-    run)` -> the study run, `report(study_run)` -> the REPORT.md it wrote."""
+    run)` -> the study run (a `framework.StudyResult`), `report(study_run)` -> the REPORT.md
+    it wrote."""
 
     help: str
     default_out: str

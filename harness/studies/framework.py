@@ -1,9 +1,10 @@
 """The study framework: what every study (`pullup-jsb study NAME`) is made of, once.
 
-A study is a plug-in (`StudyKind`, registered in harness/studies/__init__.py): a plan file
+A study is a plug-in (`StudyEntry`, registered in harness/studies/__init__.py): a plan file
 read by the one plan loader (`read_plan`: the study file's validator, every mistake one
 sentence), the plan's sub-runs (each a `SubRun`: a name, an identity, the equivalent command,
-its steps, and `execute`), and a report read back from the sub-run folders. `run_sub_runs` is
+its steps, and `execute`), the study run its `run` returns (a `StudyResult`), and a report
+read back from the sub-run folders. `run_sub_runs` is
 the one runner: each sub-run runs in `OUT/runs/NAME` and leaves the one done marker
 (`done.json`: the study's format, the sub-run's identity, its command, wall time and what
 `execute` returned); a finished sub-run is skipped when the study runs again, an unfinished
@@ -17,7 +18,7 @@ from __future__ import annotations
 import json
 import os
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Collection, Mapping, Sequence
 from concurrent.futures import Executor
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -333,21 +334,21 @@ class SharedPool(Executor):
         self.shutdown(wait=True, cancel_futures=True)
 
 
-# -- the plug-ins ---------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class StudyKind:
-    """A study plug-in: its command name (`pullup-jsb study NAME`), its default output folder,
-    `load(plan_path, quick, aircraft, **options)` -> plan, `run(plan, out, workers, progress,
-    run)` -> the study run (with its `Book` as `.book`), and `report(study_run)` -> the
-    REPORT.md path it wrote."""
-
-    name: str
-    title: str
-    default_out: Path
-    load: Callable[..., Any]
-    run: Callable[..., Any]
-    report: Callable[[Any], Path]
+# -- the study run ------------------------------------------------------------------------------
+class StudyResult(Protocol):
+    """What a study's `run` returns and `pullup-jsb study NAME` reads (harness/cli/study.py):
+    the finished sub-runs' markers, the names this invocation skipped as finished, the
+    unfinished ones (`missing`: name -> why) and `notes`, what the command says besides its
+    report (the paper study's comparisons it could not make; none for the others)."""
 
     @property
-    def command(self) -> str:
-        return f"study {self.name}"
+    def markers(self) -> Collection[Any]: ...
+
+    @property
+    def skipped(self) -> Sequence[str]: ...
+
+    @property
+    def missing(self) -> Mapping[str, str]: ...
+
+    @property
+    def notes(self) -> Sequence[str]: ...

@@ -162,6 +162,7 @@ class ShippedRun:
     wall_s: float
     policy: str | None = None  # law policy's callable flown beside the laws
     no_gains: list[str] = field(default_factory=list)
+    notes: tuple[str, ...] = ()  # nothing besides the report (`StudyResult`)
 
     def folder(self, name: str) -> Path:
         return self.out / RUNS_DIR / name

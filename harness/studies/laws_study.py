@@ -278,6 +278,7 @@ class LawsRun:
     skipped: list[str]
     wall_s: float
     missing: dict[str, str] = field(default_factory=dict)
+    notes: tuple[str, ...] = ()  # nothing besides the report (`StudyResult`)
 
     def folder(self, name: str) -> Path:
         return self.out / RUNS_DIR / name

@@ -274,6 +274,7 @@ class PriorityRun:
     skipped: list[str]
     wall_s: float
     missing: dict[str, str] = field(default_factory=dict)
+    notes: tuple[str, ...] = ()  # nothing besides the report (`StudyResult`)
 
     def folder(self, run: ReadingRun) -> Path:
         return self.out / RUNS_DIR / run.name

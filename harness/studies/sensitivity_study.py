@@ -239,6 +239,7 @@ class SensitivityStudyRun:
     skipped: list[str]
     missing: dict[str, str]
     wall_s: float
+    notes: tuple[str, ...] = ()  # nothing besides the report (`StudyResult`)
 
     def folder(self, name: str) -> Path:
         return self.out / RUNS_DIR / name
