@@ -19,7 +19,7 @@ import math
 import os
 import re
 import typing
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, TypeVar
@@ -59,6 +59,12 @@ def table_field(
     if internal:
         return field(default="", metadata={"internal": True})
     return field(metadata=meta)
+
+
+def repeated(values: Sequence[object]) -> object | None:
+    """The first value `values` holds twice, None when each is there once: the rule of a
+    `distinct` field, and of a plan's names that must differ across its tables."""
+    return next((v for i, v in enumerate(values) if v in values[:i]), None)
 
 
 def _choice(*values: str) -> Any:
@@ -635,7 +641,7 @@ def _check_field(fld: dataclasses.Field, value: object, key: str, error: type[Us
     length = fld.metadata.get("length")
     if length is not None and len(value) != length:
         raise error(f"{key} needs {length} values, not {len(value)}")
-    if fld.metadata.get("distinct") and len(set(value)) != len(value):
+    if fld.metadata.get("distinct") and repeated(value) is not None:
         raise error(f"{key} lists a value twice")
     for i, item in enumerate(value):
         _check_range(fld, item, f"{key}[{i}]", error)

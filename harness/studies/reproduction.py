@@ -32,7 +32,7 @@ from harness.common.files import write_json_atomic
 from harness.common.paths import data_dir, default_gains_path
 from harness.common.stats import mean_sd
 from harness.config.gains import PitchGains, gains_text, save_gains
-from harness.config.study import Study, load_study, table_field, table_of
+from harness.config.study import Study, load_study, repeated, table_field, table_of
 from harness.flight.laws import gains_from_mapping, load_gains
 from harness.nsga2 import TIMING_KEYS
 from harness.runs.farm import make_farm
@@ -291,8 +291,7 @@ def _checked_comparisons(path: Path, raw: PlanFile) -> tuple[Comparison, ...]:
             raise PlanError(f"compare[{i}].plan: {c.plan} is not a file")
         if c.plan.resolve() == path.resolve():
             raise PlanError(f"compare[{i}].plan names this plan itself")
-    names = [raw.model, *(c.model for c in compare)]
-    twice = next((n for i, n in enumerate(names) if n in names[:i]), None)
+    twice = repeated([raw.model, *(c.model for c in compare)])
     if twice is not None:
         raise PlanError(f"compare: model {twice!r} is named twice (the model column needs "
                         "distinct names)")  # fmt: skip
