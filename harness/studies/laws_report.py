@@ -16,6 +16,7 @@ from __future__ import annotations
 import json
 import math
 import re
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -205,6 +206,36 @@ def flown_speeds(mc: pd.DataFrame, seeds: pd.DataFrame) -> tuple[float, float]:
     return 0.0, float(best.max()) if len(best) else 0.0
 
 
+CURVE_POINTS = 181  # airspeeds of each grid
+
+
+@dataclass(frozen=True)
+class GainCurves:
+    """Every tuned gain set's gains over airspeed (`ControlLaw.airspeed_gains`), evaluated once
+    for the figure and the schedule table: `speeds` (lo, hi) the pull-ups fly (m/s,
+    `flown_speeds`), `around` the figure's airspeeds (m/s) from below to above them, `flown`
+    the table's across them, and per gain set (law, seed, its curves over `around`, over
+    `flown`), each curve by its gain's name (none for a law whose gains no airspeed sets)."""
+
+    speeds: tuple[float, float]
+    around: np.ndarray
+    flown: np.ndarray
+    sets: list[tuple[str, int, dict[str, np.ndarray], dict[str, np.ndarray]]]
+
+
+def gain_curves(seeds: pd.DataFrame, study: Study, speeds: tuple[float, float]) -> GainCurves:
+    """The gains of every tuned set of `seeds` over both grids of `GainCurves`, one pass."""
+    lo, hi = speeds
+    around = np.linspace(max(0.0, 0.6 * lo), 1.15 * hi, CURVE_POINTS)
+    flown = np.linspace(lo, hi, CURVE_POINTS)
+    sets = []
+    for _, r in seeds.iterrows():
+        both = airspeed_curves(r, study, np.concatenate([around, flown]))
+        sets.append((r["law"], r["seed"], {k: c[:CURVE_POINTS] for k, c in both.items()},
+                     {k: c[CURVE_POINTS:] for k, c in both.items()}))  # fmt: skip
+    return GainCurves(speeds, around, flown, sets)
+
+
 def airspeed_curves(row: pd.Series, study: Study, v: np.ndarray) -> dict[str, np.ndarray]:
     """One tuned gain set's gains over the airspeeds `v` (m/s), by name, as its law applies
     them (`ControlLaw.airspeed_gains`; empty for a law whose gains no airspeed sets)."""
@@ -216,44 +247,37 @@ def airspeed_curves(row: pd.Series, study: Study, v: np.ndarray) -> dict[str, np
     return {name: np.array([p[name] for p in points]) for name in points[0]} if points else {}
 
 
-def schedule_rows(seeds: pd.DataFrame, study: Study, speeds: tuple[float, float]) -> list[dict]:
+def schedule_rows(curves: GainCurves) -> list[dict]:
     """Per tuned gain set whose gains vary with airspeed: its first gain's lowest value over
     the flown speeds, where, and how much larger it is at either end of them."""
-    lo, hi = speeds
-    v = np.linspace(lo, hi, 181)
-    rows = []
-    for _, r in seeds.iterrows():
-        curves = airspeed_curves(r, study, v)
-        if not curves:
+    v, rows = curves.flown, []
+    for law, seed, _, flown in curves.sets:
+        if not flown:
             continue
-        name, k = next(iter(curves.items()))
+        name, k = next(iter(flown.items()))
         low = float(k.min())
         if np.ptp(k) == 0.0:
             continue
         ratio = lambda x, low=low: x / low if low else math.inf  # noqa: E731
-        rows.append({"law": r["law"], "seed": r["seed"], "gain": name,
+        rows.append({"law": law, "seed": seed, "gain": name,
                      "v_min": float(v[k.argmin()]), "k_min": low,
                      "at_lo": ratio(float(k[0])), "at_hi": ratio(float(k[-1]))})  # fmt: skip
     return rows
 
 
 # -- figures ------------------------------------------------------------------------------------
-def gain_figure(
-    seeds: pd.DataFrame, laws: tuple[str, ...], study: Study, speeds: tuple[float, float]
-):
+def gain_figure(curves: GainCurves, laws: tuple[str, ...]):
     """The gains each tuned set applies over airspeed (`ControlLaw.airspeed_gains`; the PIDs'
     Kp·K(V) of Eq. 11): a curve for a scheduled law, a flat line for a fixed one. Grey: the
     speeds the pull-up flies. None when no law's gains depend on airspeed."""
-    lo, hi = speeds
-    v = np.linspace(max(0.0, 0.6 * lo), 1.15 * hi, 181)
-    curves = [(r["law"], r["seed"], airspeed_curves(r, study, v)) for _, r in seeds.iterrows()]
-    names = list(dict.fromkeys(name for *_, c in curves for name in c))
+    (lo, hi), v = curves.speeds, curves.around
+    names = list(dict.fromkeys(name for _, _, c, _ in curves.sets for name in c))
     if not names:
         return None
     plt = pyplot()
     fig, axes = plt.subplots(1, len(names), figsize=(4.2 * len(names), 4.2), squeeze=False)
     colors = dict(zip(laws, ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple")))
-    for law, seed, c in curves:
+    for law, seed, c, _ in curves.sets:
         for ax, name in zip(axes[0], names):
             if name in c:
                 ax.plot(v, c[name], color=colors.get(law), label=f"{law} seed {seed}", alpha=0.8)
@@ -357,14 +381,14 @@ def write_laws_report(study_run: LawsRun) -> Path:
                         ("mc_success.csv", success), ("mc_seeds.csv", mc_table),
                         ("mc_where.csv", where)):  # fmt: skip
         write_csv_atomic(out / name, table, float_format=None)
-    speeds = flown_speeds(mc, seeds)
-    figure = gain_figure(seeds, laws, plan.study, speeds) if len(seeds) else None
+    curves = gain_curves(seeds, plan.study, flown_speeds(mc, seeds))
+    figure = gain_figure(curves, laws)
     if figure is not None:
         save_figure(figure, out / GAINS_FIGURE)
     if len(seeds) and len(success):
         save_figure(final_ps_figure(seeds, success, laws), out / "fig_final_ps_and_mc.png")
     tables = {"ps": ps_table, "best": best_table, "mc": mc_table}
-    text = _markdown(study_run, seeds, tables, success, where, mc, figure is not None)
+    text = _markdown(study_run, seeds, tables, success, where, mc, curves, figure is not None)
     path = out / "REPORT.md"
     write_text_atomic(path, text)
     return path
@@ -376,7 +400,7 @@ def _wall_s(marker: dict[str, Any]) -> float:
     return float(marker.get("tune_elapsed_s", marker.get("wall_s", 0.0)))
 
 
-def _markdown(study_run, seeds, tables, success, where, mc, gains_figure: bool) -> str:
+def _markdown(study_run, seeds, tables, success, where, mc, curves, gains_figure: bool) -> str:
     plan = study_run.plan
     laws, alpha, s = plan.laws, plan.alpha, plan.sizes
     first, *others = laws
@@ -427,7 +451,7 @@ def _markdown(study_run, seeds, tables, success, where, mc, gains_figure: bool) 
     lines += ["## Tuned gains", "", *_gains_lines(seeds, laws), ""]
     if gains_figure:
         lines += [f"![gains over airspeed]({GAINS_FIGURE})", ""]
-    lines += _schedule_lines(schedule_rows(seeds, plan.study, flown_speeds(mc, seeds)))
+    lines += _schedule_lines(schedule_rows(curves))
     lines += ["## Monte Carlo of the chosen gains", "", *_success_lines(success, laws), ""]
     if len(mc_table):
         lines += ["Per tuning seed (mean ± sd over the seeds):", ""]

@@ -125,7 +125,7 @@ def test_the_gains_figure_and_schedules_take_any_laws_genes(study):
     """A seeds table of three laws, one of them without kp/kd (INDI): the schedule table lists
     only the scheduled law, its lowest Kp·K(V) where Eq. 11 puts it (V = Kb inside the flown
     speeds), and the figure draws the two PIDs (three panels: Kp, Ki, Kd)."""
-    from harness.studies.laws_report import gain_figure, schedule_rows
+    from harness.studies.laws_report import gain_curves, gain_figure, schedule_rows
 
     pid = {"gain_kp": 0.05, "gain_ki": 0.002, "gain_kd": 0.01}
     seeds = pd.DataFrame([
@@ -133,17 +133,21 @@ def test_the_gains_figure_and_schedules_take_any_laws_genes(study):
         {"law": "fixed-pid", "seed": 1, **pid},
         {"law": "indi", "seed": 1, "gain_k_theta": 4.0, "gain_k_q": 20.0, "gain_q_max": 20.0},
     ])  # fmt: skip
-    rows = schedule_rows(seeds, study, (25.0, 45.0))
+    curves = gain_curves(seeds, study, (25.0, 45.0))
+    rows = schedule_rows(curves)
     assert [(r["law"], r["gain"]) for r in rows] == [
         ("variable-pid", "Kp·k (deg elevator per deg)")
     ]
     assert rows[0]["v_min"] == pytest.approx(35.0, abs=0.2)
     assert rows[0]["k_min"] == pytest.approx(0.05 * 1.5)
     assert rows[0]["at_lo"] == pytest.approx((0.01 * 10.0**2 + 1.5) / 1.5)
-    figure = gain_figure(seeds, ("variable-pid", "fixed-pid", "indi"), study, (25.0, 45.0))
+    figure = gain_figure(curves, ("variable-pid", "fixed-pid", "indi"))
     assert len(figure.axes) == 3
     assert [len(ax.lines) for ax in figure.axes] == [2, 2, 2]
-    assert gain_figure(seeds[seeds["law"] == "indi"], ("indi",), study, (25.0, 45.0)) is None
+    v = figure.axes[0].lines[0].get_xdata()  # the figure reaches below and above the flown
+    assert (v[0], v[-1]) == pytest.approx((0.6 * 25.0, 1.15 * 45.0))
+    indi = gain_curves(seeds[seeds["law"] == "indi"], study, (25.0, 45.0))
+    assert gain_figure(indi, ("indi",)) is None
 
 
 def test_a_tuning_run_without_a_feasible_individual_is_named_not_counted():
