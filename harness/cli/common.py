@@ -147,12 +147,18 @@ def readable(message: str) -> str:
     )
 
 
+def verbatim(text: str) -> str:
+    """`text` for a rich print, shown as it is: a "[min, max]" in it is not markup (rich is
+    imported here, on first use, not when the command modules load)."""
+    from rich.markup import escape
+
+    return escape(text)
+
+
 def print_error(message: str) -> None:
     """A user mistake's one sentence on stderr, `error: ...`, on one line and of a readable
     length (`readable`)."""
-    from rich.markup import escape
-
-    text = escape(readable(message))  # a "[min, max]" in the text is not markup
+    text = verbatim(readable(message))
     err_console().print(f"[bold red]error:[/] {text}", highlight=False, soft_wrap=True)
 
 

@@ -8,7 +8,6 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
 import typer
-from rich.markup import escape
 
 from harness.cli import app
 from harness.cli.common import (
@@ -17,6 +16,7 @@ from harness.cli.common import (
     console,
     print_sources,
     user_errors,
+    verbatim,
 )
 from harness.cli.view import print_view_hint
 from harness.studies import STUDIES, StudyEntry
@@ -84,7 +84,7 @@ def run_study_command(
     ran = len(study_run.markers) - len(study_run.skipped)
     console().print(f"{len(study_run.skipped)} sub-runs already finished, {ran} run now")
     for note in study_run.notes:  # what the report could not do, e.g. compare
-        console().print(f"[yellow]{escape(note)}[/]")
+        console().print(f"[yellow]{verbatim(note)}[/]")
     console().print(f"wrote {report}")
     print_view_hint(out)
 
@@ -191,7 +191,7 @@ class SubRunBar:
         if self.overall is not None:
             self.progress.advance(self.overall)
         if reason:
-            verdict = f"[yellow]not run[/]: {escape(reason)}"
+            verdict = f"[yellow]not run[/]: {verbatim(reason)}"
         else:
             verdict = "[dim]skipped (finished)[/]" if skipped else "[green]done[/]"
         self.progress.console.print(f"{name}: {verdict}")
