@@ -69,7 +69,7 @@ def shadowed_checkout_note(study_path: Path, cwd: Path | None = None) -> str | N
     edited = [
         rel
         for rel in ("data", "aircraft")
-        if _tree_digest(checkout / rel) != _tree_digest(root / rel)
+        if tree_digest(checkout / rel) != tree_digest(root / rel)
     ]
     if not edited:
         return None
@@ -81,12 +81,13 @@ def shadowed_checkout_note(study_path: Path, cwd: Path | None = None) -> str | N
     )
 
 
-def _tree_digest(folder: Path) -> str:
-    """SHA-256 over the relative names and bytes of every file under `folder`."""
-    import hashlib  # only when an installed copy may hide a checkout (not for --help)
+def tree_digest(folder: Path, pattern: str = "*") -> str:
+    """SHA-256 over the relative names and bytes of every file under `folder` whose name
+    matches `pattern` (all by default)."""
+    import hashlib  # only when a digest is asked for (not for --help)
 
     digest = hashlib.sha256()
-    for path in sorted(p for p in folder.rglob("*") if p.is_file()):
+    for path in sorted(p for p in folder.rglob(pattern) if p.is_file()):
         digest.update(str(path.relative_to(folder)).encode())
         digest.update(path.read_bytes())
     return digest.hexdigest()

@@ -377,6 +377,12 @@ def with_aircraft(study: Study, aircraft: str | Path) -> Study:
     return dataclasses.replace(study, aircraft=AircraftConfig(_aircraft_option(aircraft)))
 
 
+def aircraft_folder(aircraft: str | Path) -> Path:
+    """The folder an `--aircraft` value names (a folder anywhere, or a shipped aircraft's
+    name; checked as `with_aircraft` checks it)."""
+    return AircraftConfig(_aircraft_option(aircraft)).folder
+
+
 def _aircraft_option(aircraft: str | Path) -> str:
     """The `aircraft.name` of an `--aircraft` value: an existing folder (made absolute), else a
     shipped aircraft's name; neither is StudyError naming the option."""

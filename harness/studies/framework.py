@@ -33,8 +33,9 @@ from harness.common.files import (
     write_json_atomic,
     write_text_atomic,
 )
+from harness.common.paths import tree_digest
 from harness.config.gains import DEFAULT_LAW
-from harness.config.study import read_toml_file, table_field
+from harness.config.study import aircraft_folder, read_toml_file, table_field
 
 F = TypeVar("F")
 P = TypeVar("P")
@@ -80,9 +81,22 @@ def plan_sizes(full: S, quick_sizes: S, quick: bool, seeds: int | None) -> S:
     return replace(sizes, seeds=tuple(range(1, seeds + 1)))  # type: ignore[type-var]
 
 
-def aircraft_identity(aircraft: Path | None) -> dict[str, str]:
-    """The identity entry of a study flown with `--aircraft` (none without: the study's own)."""
-    return {} if aircraft is None else {"aircraft": os.path.normpath(Path(aircraft).absolute())}
+def planned_file(path: Path, plan_file: Path) -> str:
+    """A file a plan names, as a sub-run's identity records it: its path relative to the plan
+    file's folder (as the plan says it), which neither a moved checkout nor a plan given by a
+    relative or an absolute path changes, and which tells two files of one name apart."""
+    folder = Path(plan_file).resolve().parent
+    return Path(os.path.relpath(Path(path).resolve(), folder)).as_posix()
+
+
+def aircraft_identity(aircraft: Path | None) -> dict[str, Any]:
+    """The identity entry of a study flown with `--aircraft` (none without: the study's own):
+    the aircraft by what it is, its folder's name and the SHA-256 of its JSBSim files (*.xml),
+    wherever that folder is."""
+    if aircraft is None:
+        return {}
+    folder = aircraft_folder(aircraft)
+    return {"aircraft": {"name": folder.name, "sha256": tree_digest(folder, "*.xml")}}
 
 
 def shown(path: Path) -> str:
@@ -234,8 +248,9 @@ def _run_one(sub: SubRun, ctx: Context, kind: str, tick: Tick) -> dict[str, Any]
 def read_done(folder: Path, kind: str, mine: dict[str, Any]) -> dict[str, Any] | None:
     """The done marker (format `kind`) in a sub-run's folder; None when there is none or it
     cannot be read (the sub-run runs or resumes again). A marker whose identity differs from
-    `mine` (but for where its files were, `_placeless`: a moved checkout keeps its sub-runs)
-    is PlanError: the folder belongs to another plan."""
+    `mine` (the identities record files where nothing but their place changed as equal:
+    `planned_file`, `aircraft_identity`) is PlanError naming the first entry that differs: the
+    folder belongs to another plan."""
     path = folder / DONE
     if not path.exists():
         return None
@@ -243,27 +258,23 @@ def read_done(folder: Path, kind: str, mine: dict[str, Any]) -> dict[str, Any] |
         marker = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, ValueError):
         return None
-    theirs = {k: marker.get(k) for k in mine}
+    theirs = {"format": marker.get("format"), **{k: marker.get(k) for k in mine}}
     if "law" in mine.get("config", {}) and isinstance(theirs.get("config"), dict):
         theirs["config"] = {"law": DEFAULT_LAW, **theirs["config"]}  # from before control laws
-    if marker.get("format") != kind or _placeless(theirs) != _placeless(mine):
-        raise PlanError(f"{folder} holds a sub-run made with another plan ({theirs}); choose "
+    differs = _difference(theirs, {"format": kind, **mine})
+    if differs:
+        raise PlanError(f"{folder} holds a sub-run made with another plan ({differs}); choose "
                         "another --out")  # fmt: skip
     return marker
 
 
-def _placeless(identity: object) -> object:
-    """An identity without where its files were, at every depth: without its study file paths
-    (key "study"), and any other path (a text with a "/": the robust gains, the replayed log)
-    by its file name alone, which does not change with the checkout's folder or with the plan
-    given by a relative or an absolute path."""
-    if isinstance(identity, dict):
-        return {k: _placeless(v) for k, v in identity.items() if k != "study"}
-    if isinstance(identity, list):
-        return [_placeless(v) for v in identity]
-    if isinstance(identity, str) and "/" in identity:
-        return Path(identity).name
-    return identity
+def _difference(theirs: object, mine: object, key: str = "") -> str:
+    """The first entry of identity `mine` that `theirs` has otherwise, as "KEY THEIRS, not
+    MINE" (tables compared entry by entry); "" when they agree."""
+    if isinstance(theirs, dict) and isinstance(mine, dict) and theirs.keys() == mine.keys():
+        inner = (_difference(theirs[k], v, f"{key}.{k}" if key else k) for k, v in mine.items())
+        return next((d for d in inner if d), "")
+    return "" if theirs == mine else f"{key} {theirs!r}, not {mine!r}"
 
 
 def check_report_only(out: Path, missing: Mapping[str, str]) -> None:

@@ -38,6 +38,7 @@ from harness.studies.framework import (
     Progress,
     Tick,
     aircraft_identity,
+    planned_file,
     run_sub_runs,
     shown,
 )
@@ -95,7 +96,7 @@ class ShippedSet:
             digest = gains_digest(self.gains)
         return {
             "name": self.name,
-            "study": self.study(plan).name,
+            "study": planned_file(self.study(plan), plan.source),
             "gains_sha256": digest,
             "runs": plan.shipped_runs,
             "seed": plan.mc_seed,

@@ -33,6 +33,7 @@ from harness.studies.framework import (
     Tick,
     aircraft_identity,
     plan_sizes,
+    planned_file,
     read_plan,
     run_sub_runs,
     seed_list,
@@ -179,9 +180,13 @@ class LawTune:
         )
 
     def identity(self, ctx: Context) -> dict[str, Any]:
-        config = asdict(self.config(ctx.plan))
-        return {"name": self.name, "study": str(ctx.plan.study_path), "config": config,
-                **aircraft_identity(ctx.plan.aircraft)}  # fmt: skip
+        plan = ctx.plan
+        return {
+            "name": self.name,
+            "study": planned_file(plan.study_path, plan.source),
+            "config": asdict(self.config(plan)),
+            **aircraft_identity(plan.aircraft),
+        }
 
     def command(self, ctx: Context) -> str:
         c = self.config(ctx.plan)
@@ -219,7 +224,7 @@ class LawMonteCarlo:
         plan = ctx.plan
         return {
             "name": self.name,
-            "study": str(plan.study_path),
+            "study": planned_file(plan.study_path, plan.source),
             "tune": self.tune.identity(ctx),
             "runs": plan.sizes.mc_runs,
             "seed": plan.mc_seed,

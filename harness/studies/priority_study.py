@@ -31,6 +31,7 @@ from harness.studies.framework import (
     Tick,
     aircraft_identity,
     plan_sizes,
+    planned_file,
     read_plan,
     run_sub_runs,
     seed_list,
@@ -203,7 +204,7 @@ class ReadingRun:
         """What decides the run's result (a marker with another identity is another run)."""
         return {
             "name": self.name,
-            "study": str(ctx.plan.study_path),
+            "study": planned_file(ctx.plan.study_path, ctx.plan.source),
             "config": asdict(self.config(ctx.plan)),
             "reading": self.reading.keys(),
             **aircraft_identity(ctx.plan.aircraft),

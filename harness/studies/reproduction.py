@@ -50,6 +50,7 @@ from harness.studies.framework import (
     Tick,
     aircraft_identity,
     plan_sizes,
+    planned_file,
     read_plan,
     run_sub_runs,
     seed_list,
@@ -397,12 +398,11 @@ class MonteCarloRun:
 
     def identity(self, ctx: Context) -> dict[str, Any]:
         plan = ctx.plan
-        return _identity(self.name, ctx, {
-            "runs": plan.sizes.mc_runs,
-            "seed": plan.runs.mc_seed,
-            "noise": self.noise,
-            "gains": str(plan.runs.mc_robust_gains) if self.robust else plan.runs.mc_gains,
-        })  # fmt: skip
+        r = plan.runs
+        gains = planned_file(r.mc_robust_gains, plan.source) if self.robust else r.mc_gains
+        config = {"runs": plan.sizes.mc_runs, "seed": r.mc_seed, "noise": self.noise,
+                  "gains": gains}  # fmt: skip
+        return _identity(self.name, ctx, config, r.mc_robust_study if self.robust else None)
 
     def total(self, ctx: Context) -> int:
         return ctx.plan.sizes.mc_runs
@@ -460,7 +460,7 @@ class ReplayRun:
         plan = ctx.plan
         return _identity(self.name, ctx, {
             "mode": self.mode,
-            "log": str(plan.runs.replay_log),
+            "log": planned_file(plan.runs.replay_log, plan.source),
             "gains": _plain(plan.runs.replay_gains),
         })  # fmt: skip
 
@@ -573,12 +573,10 @@ def _compared(plan: Plan, entry: Comparison, folder: Path) -> Compared:
                         "on two models)")  # fmt: skip
     ctx = Context(other, folder)
     runs = sub_runs(other)
-    book = run_sub_runs(runs, ctx, DONE_FORMAT, run=False)
-    study = Path(str(other.study.source)).name
-    flown = {Path(str(m.get("study"))).name for m in book.markers.values()} - {study}
-    if flown:
-        raise PlanError(f"compare: {folder} was flown with study {sorted(flown)[0]}, not "
-                        f"{study} of plan {shown(entry.plan)}")  # fmt: skip
+    try:  # a sub-run flown with another study than the entry's plan names is another plan's
+        book = run_sub_runs(runs, ctx, DONE_FORMAT, run=False)
+    except PlanError as exc:
+        raise PlanError(f"compare (plan {shown(entry.plan)}): {exc}") from None
     if book.missing or book.blocked:
         note = (
             f"model {entry.model} not compared: {shown(folder)} holds {len(book.markers)} of "
@@ -611,11 +609,15 @@ def _same_file(value: object) -> object:
     return Path(value).resolve() if isinstance(value, Path) else value
 
 
-def _identity(name: str, ctx: Context, config: dict[str, Any]) -> dict[str, Any]:
-    """What decides a sub-run's result (a marker with another identity is not this run)."""
+def _identity(
+    name: str, ctx: Context, config: dict[str, Any], study: Path | None = None
+) -> dict[str, Any]:
+    """What decides a sub-run's result (a marker with another identity is not this run): the
+    study file it flies (`study`, else the plan's) and the other files by their paths relative
+    to the plan (`planned_file`)."""
     plan = ctx.plan
-    return {"name": name, "study": str(plan.study.source), "config": config,
-            **aircraft_identity(plan.aircraft)}  # fmt: skip
+    flown = planned_file(study or plan.study_path, plan.source)
+    return {"name": name, "study": flown, "config": config, **aircraft_identity(plan.aircraft)}
 
 
 def _plain(gains: str | PitchGains) -> str | dict[str, float]:

@@ -35,6 +35,7 @@ from harness.studies.framework import (
     Progress,
     Tick,
     aircraft_identity,
+    planned_file,
     read_plan,
     run_sub_runs,
     shown,
@@ -163,7 +164,7 @@ class SensitivitySub:
     def identity(self, ctx: Context) -> dict[str, Any]:
         plan, s = ctx.plan, self.gain_set
         return {
-            "name": self.name, "study": s.study.name, "law": s.law,
+            "name": self.name, "study": planned_file(s.study, plan.source), "law": s.law,
             "gains_sha256": gains_digest(s.gains) if s.gains else "",
             "method": plan.method, "n": plan.n, "seed": plan.seed, "noise": plan.noise,
             **aircraft_identity(plan.aircraft),

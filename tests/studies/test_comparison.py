@@ -159,11 +159,14 @@ def test_a_comparison_that_differs_in_more_than_its_study_is_refused_on_the_comm
     assert "differs from" in sentence and "in runs.mc_seed, not only in its study" in sentence
 
 
-def _mark_done(plan, folder: Path, study: str) -> None:
-    """Done markers of every sub-run of `plan` in study folder `folder`, flown with `study`."""
+def _mark_done(plan, folder: Path, study: str | None = None) -> None:
+    """Done markers of every sub-run of `plan` in study folder `folder`, those that fly the
+    plan's study flown with `study` instead (None: the plan's)."""
     ctx = Context(plan, folder)
     for sub in sub_runs(plan):
-        marker = {"format": DONE_FORMAT, **sub.identity(ctx), "study": study}
+        marker = {"format": DONE_FORMAT, **sub.identity(ctx)}
+        if study is not None and marker["study"] == plan.study_path.name:
+            marker["study"] = study
         (folder / RUNS_DIR / sub.name).mkdir(parents=True)
         (folder / RUNS_DIR / sub.name / DONE).write_text(json.dumps(marker))
 
@@ -175,12 +178,12 @@ def test_the_compared_folder_must_be_finished_and_flown_with_its_study(tmp_path)
     assert missing.run is None
     assert f"{tmp_path / 'paper-sim'} holds 0 of {len(sub_runs(other))} finished" in missing.note
     assert "pullup-jsb study paper --plan" in missing.note and "--quick" in missing.note
-    _mark_done(other, tmp_path / "paper-sim", "data/studies/paper-sim.toml")
+    _mark_done(other, tmp_path / "paper-sim")
     (found,) = compared_runs(plan, tmp_path)
     assert found.run is not None and found.note == ""
     assert len(found.run.markers) == len(sub_runs(other))
     wrong = tmp_path / "wrong"
-    _mark_done(other, wrong / "paper-sim", "data/studies/paper.toml")
-    flown = "was flown with study paper.toml, not paper-sim.toml"
+    _mark_done(other, wrong / "paper-sim", "paper.toml")
+    flown = "made with another plan (study 'paper.toml', not 'paper-sim.toml')"
     with pytest.raises(PlanError, match=re.escape(flown)):
         compared_runs(plan, wrong)

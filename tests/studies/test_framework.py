@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 from dataclasses import dataclass
+from pathlib import Path
 
 import pytest
 from typer.testing import CliRunner
@@ -19,8 +20,10 @@ from harness.studies.framework import (
     RUNS_DIR,
     Context,
     PlanError,
+    aircraft_identity,
     check_report_only,
     claim_study_output,
+    planned_file,
     read_done,
     run_sub_runs,
 )
@@ -37,8 +40,7 @@ class Fake:
     ok: bool = True
 
     def identity(self, ctx):
-        return {"name": self.name, "study": f"/checkout{ctx.workers}/study.toml",
-                "config": {"size": ctx.plan}}  # fmt: skip
+        return {"name": self.name, "study": "study.toml", "config": {"size": ctx.plan}}
 
     def command(self, ctx):
         return f"fake {self.name}"
@@ -89,26 +91,66 @@ def test_the_runner_runs_skips_and_says_why_a_sub_run_cannot_run(tmp_path):
     assert not only.missing and only.blocked == {"c": "a was not ok"}
 
 
-def test_a_marker_of_another_plan_is_an_error_but_a_moved_study_file_is_not(tmp_path):
+def test_a_marker_of_another_plan_is_an_error_naming_what_differs(tmp_path):
     run_sub_runs(RUNS[:2], Context(1, tmp_path), KIND)
-    moved = Context(1, tmp_path, workers=7)  # the study file elsewhere: the same runs
-    assert run_sub_runs(RUNS[:2], moved, KIND).skipped == ["a", "b"]
-    with pytest.raises(PlanError, match="another plan"):
+    again = Context(1, tmp_path, workers=7)  # the worker count decides nothing
+    assert run_sub_runs(RUNS[:2], again, KIND).skipped == ["a", "b"]
+    with pytest.raises(PlanError, match=r"another plan \(config\.size 1, not 2\)"):
         run_sub_runs(RUNS[:2], Context(2, tmp_path), KIND)
 
 
-def test_a_file_named_in_an_identity_counts_by_its_name_not_its_folder(tmp_path):
-    """A sub-run flown with a plan given by a relative path is the same sub-run when the plan
-    is given by an absolute one, or the checkout moved: its files count by name."""
-    mine = {"name": "mc", "study": "/a/paper.toml", "config": {"gains": "/a/data/robust.json"}}
-    folder = tmp_path / "mc"
-    folder.mkdir()
-    relative = {**mine, "study": "data/paper.toml", "config": {"gains": "data/robust.json"}}
-    (folder / DONE).write_text(json.dumps({"format": KIND, **relative}))
-    assert read_done(folder, KIND, mine) is not None
-    other = {**mine, "config": {"gains": "/a/data/tuned.json"}}
+@pytest.mark.parametrize(
+    ("theirs", "mine"),
+    [
+        ({"gains": "/a/data/robust.json"}, {"gains": "/b/data/robust.json"}),  # one name
+        ({"law": "lab/pid"}, {"law": "field/pid"}),  # a text with a slash is no path
+    ],
+)
+def test_identities_are_compared_as_they_are(tmp_path, theirs, mine):
+    """Two files of one name in two folders, or two texts ending alike after a slash, are two
+    sub-runs: the runner compares what the identity builders recorded, every character."""
+    (tmp_path / DONE).write_text(json.dumps({"format": KIND, "name": "mc", **theirs}))
     with pytest.raises(PlanError, match="another plan"):
-        read_done(folder, KIND, other)
+        read_done(tmp_path, KIND, {"name": "mc", **mine})
+    assert read_done(tmp_path, KIND, {"name": "mc", **theirs}) is not None
+
+
+def test_a_file_a_plan_names_counts_by_its_path_from_the_plan(tmp_path, monkeypatch):
+    """The plan given by a relative or an absolute path, or the checkout moved: the same entry;
+    a file of the same name in another folder: another."""
+    for top in ("a", "b"):
+        (tmp_path / top / "studies").mkdir(parents=True)
+        (tmp_path / top / "studies" / "plan.toml").write_text("")
+        (tmp_path / top / "gains").mkdir()
+    plan, gains = tmp_path / "a/studies/plan.toml", tmp_path / "a/gains/robust.json"
+    assert planned_file(gains, plan) == "../gains/robust.json"
+    assert planned_file(plan.parent / "plan.toml", plan) == "plan.toml"
+    monkeypatch.chdir(tmp_path)
+    relative = planned_file(Path("a/studies/../gains/robust.json"), Path("a/studies/plan.toml"))
+    assert relative == "../gains/robust.json"
+    assert planned_file(tmp_path / "b/gains/robust.json", tmp_path / "b/studies/plan.toml") == (
+        "../gains/robust.json"
+    )  # the moved checkout
+    assert planned_file(tmp_path / "b/gains/robust.json", plan) == "../../b/gains/robust.json"
+
+
+def test_an_aircraft_counts_by_its_jsbsim_files_not_its_folder(tmp_path):
+    """--aircraft: the shipped aircraft by name or as a copy anywhere is the same aircraft; a
+    copy with one table changed is another."""
+    import shutil
+
+    from harness.common.paths import aircraft_dir
+
+    shipped = aircraft_identity(Path("tandem_uav"))["aircraft"]
+    assert shipped["name"] == "tandem_uav"
+    copy = tmp_path / "x" / "tandem_uav"
+    shutil.copytree(aircraft_dir("tandem_uav"), copy)
+    (copy / "README.md").write_text("a note is not the aircraft")
+    assert aircraft_identity(copy) == {"aircraft": shipped}
+    xml = copy / "aerodynamics.xml"
+    xml.write_text(xml.read_text().replace("<", " <", 1))
+    assert aircraft_identity(copy)["aircraft"]["sha256"] != shipped["sha256"]
+    assert aircraft_identity(None) == {}
 
 
 def test_report_only_refuses_to_replace_a_report_with_fewer_sub_runs(tmp_path):

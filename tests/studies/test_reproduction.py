@@ -22,6 +22,7 @@ from harness.studies.framework import DONE, RUNS_DIR, PlanError
 from harness.studies.markdown import table9_overview
 from harness.studies.report import REPORT, write_report
 from harness.studies.reproduction import (
+    Context,
     Tables,
     load_plan,
     paper_table10,
@@ -117,6 +118,36 @@ def test_a_folder_of_another_plan_is_refused(quick_out: Path):
     bigger = dataclasses.replace(plan, sizes=sizes, compare=())
     with pytest.raises(PlanError, match="another plan"):
         run_study(bigger, quick_out, workers=1)
+
+
+def _identities(plan_path: Path) -> list[dict]:
+    plan = load_plan(plan_path)
+    ctx = Context(plan, Path("out"))
+    return [sub.identity(ctx) for sub in sub_runs(plan)]
+
+
+def _texts(value: object) -> list[str]:
+    if isinstance(value, dict):
+        return [t for v in value.values() for t in _texts(v)]
+    return [value] if isinstance(value, str) else []
+
+
+def test_sub_run_identities_name_files_from_the_plan(tmp_path: Path, monkeypatch):
+    """Every sub-run's identity is the same for the plan given by an absolute or a relative
+    path and for a moved checkout (a copy of data/), records the files as the plan names them
+    (the robust Monte Carlo its own study and gains), and holds no absolute path."""
+    import shutil
+
+    shipped = _identities(data_dir() / "studies" / "reproduction.toml")
+    monkeypatch.chdir(data_dir().parent)
+    assert _identities(Path("data/studies/reproduction.toml")) == shipped
+    shutil.copytree(data_dir(), tmp_path / "moved" / "data")
+    assert _identities(tmp_path / "moved/data/studies/reproduction.toml") == shipped
+    robust = next(i for i in shipped if i["name"] == "monte-carlo-robust-awgn")
+    assert (robust["study"], robust["config"]["gains"]) == ("robust.toml", "../gains/robust.json")
+    replay = next(i for i in shipped if i["name"] == "replay-closed")
+    assert (replay["study"], replay["config"]["log"]) == ("paper.toml", "../logs/sample_drop.csv")
+    assert not [t for i in shipped for t in _texts(i) if Path(t).is_absolute()]
 
 
 # -- the plan file ------------------------------------------------------------------------------
