@@ -33,7 +33,7 @@ def write_study(
     for sub in sorted(p for p in (folder / RUNS_DIR).iterdir() if p.is_dir()):
         marker = _marker(sub)
         try:
-            page = write_view(sub, None, study_path or _study_of(marker), plotly)
+            page = write_view(sub, None, study_path, plotly)  # else the run's own study
         except ViewError as exc:
             rows.append((sub.name, "—", _status(marker), str(exc)))
             continue
@@ -65,11 +65,6 @@ def _marker(sub: Path) -> dict:
         return read_json(sub / DONE)
     except ViewError:
         return {}
-
-
-def _study_of(marker: dict) -> Path | None:
-    study = marker.get("study")
-    return Path(study) if isinstance(study, str) and Path(study).is_file() else None
 
 
 def _status(marker: dict) -> str:
