@@ -22,7 +22,9 @@ the residual minimised is the augmented [r; 0] minus its projection on A's colum
 Jacobian is the joint fit's with δ eliminated, so the intervals are those of the joint fit in
 factors and corrections (the Schur complement): they count what the release state's
 uncertainty costs. S is taken at the start and, for a fit from the factors' own values,
-again at the first pass's optimum, where a second pass refits from (`NUISANCE_PASSES`); a fit
+again at the first pass's optimum, where a second pass refits from (`NUISANCE_PASSES`), the
+flights then starting from the first pass's corrections (`Evaluator.recentre`: a Gauss-Newton
+step of the corrections, so that the linear term only carries what is left of them); a fit
 from an earlier optimum (`start`: a later round, the held-out refit) is linearised there
 already and makes one pass.
 """
@@ -53,13 +55,17 @@ class Evaluator(Protocol):
     are stated uncertainties (`uncertainty`); `nuisance(point)` the sensitivities (every
     residual × its `nuisance_names`) of the residuals to the nuisance parameters at a point,
     `nuisance_sd` their prior sds (module docstring; none: m × 0); `warm_rounds` whether a
-    round after the first starts from the last round's optimum (`calibrate`)."""
+    round after the first starts from the last round's optimum (`calibrate`); `centre` the
+    nuisance parameters' values every flight starts from, set by `recentre` (zeros before)."""
 
     lags: int
     known_sd: bool
     warm_rounds: bool
     nuisance_names: tuple[str, ...]
     nuisance_sd: tuple[float, ...]
+    centre: np.ndarray
+
+    def recentre(self, values: np.ndarray) -> None: ...
 
     def residuals(self, points: Sequence[tuple[tuple[str, float], ...]]) -> list[np.ndarray]: ...
 
@@ -119,25 +125,37 @@ class Nuisance:
     noise (turbulence it does not fly, a model error) the prior must weigh as much more, or
     the corrections would fit the model error (prior and data both in units of their sd)."""
 
-    def __init__(self, sensitivity: np.ndarray, sd: Sequence[float], rms: float = 1.0) -> None:
+    def __init__(
+        self,
+        sensitivity: np.ndarray,
+        sd: Sequence[float],
+        rms: float = 1.0,
+        centre: np.ndarray | None = None,
+    ) -> None:
         self.k = sensitivity.shape[1]
-        prior = np.diag(max(rms, 1.0) / np.asarray(sd, float))
-        self.augmented = np.vstack([sensitivity, prior])
+        prior = max(rms, 1.0) / np.asarray(sd, float)
+        self.augmented = np.vstack([sensitivity, np.diag(prior)])
         self.basis = np.linalg.qr(self.augmented)[0] if self.k else self.augmented
+        # the flights start from `centre`: the prior rows weigh the whole correction, centre + δ
+        self.prior_rows = prior * (np.zeros(self.k) if centre is None else centre)
+
+    def _augmented(self, r: np.ndarray) -> np.ndarray:
+        return np.concatenate([r, self.prior_rows])
 
     def eliminate(self, r: np.ndarray) -> np.ndarray:
-        """[r; 0] minus its projection on A: [r + S δ*; δ*/σ] (just r without parameters)."""
+        """[r; c/σ] minus its projection on A: [r + S δ*; (c + δ*)/σ], c the centre the
+        flights start from (just r without parameters)."""
         if not self.k:
             return r
-        aug = np.concatenate([r, np.zeros(self.k)])
+        aug = self._augmented(r)
         return aug - self.basis @ (self.basis.T @ aug)
 
     def estimate(self, r: np.ndarray) -> np.ndarray:
-        """δ* = −(SᵀS + diag(1/σ²))⁻¹ Sᵀ r, the best correction for residuals r."""
+        """δ*, the best correction beyond the centre for residuals r (centre 0:
+        −(SᵀS + diag(1/σ²))⁻¹ Sᵀ r)."""
         if not self.k:
             return np.zeros(0)
-        aug = np.concatenate([r, np.zeros(self.k)])
-        return -np.linalg.lstsq(self.augmented, aug, rcond=None)[0]
+        return -np.linalg.lstsq(self.augmented, self._augmented(r), rcond=None)[0]
 
 
 class _Batch:
@@ -193,20 +211,22 @@ def fit(
     """Fit the factors of `spec` to the residuals `mask` selects (all when None), from `start`
     (the spec's start values when None), the nuisance parameters projected out (module
     docstring): NUISANCE_PASSES passes from the spec's start, their sensitivities renewed at
-    the last optimum, one from a given `start` (an earlier optimum) or without them."""
+    the last optimum and the flights recentred on its corrections, one from a given `start`
+    (an earlier optimum) or without them."""
     x = np.asarray(spec.start if start is None else start, float)
     if mask is None:
         mask = np.ones(n_residuals or len(evaluator.residuals([spec.pairs(x)])[0]), bool)
     r_start: np.ndarray | None = None
     earlier = 0  # the evaluations of the earlier passes
     batch: _Batch | None = None
-    for _ in range(NUISANCE_PASSES if start is None else 1):
+    passes = NUISANCE_PASSES if start is None else 1
+    for done in range(1, passes + 1):
         earlier += batch.evaluations if batch is not None else 0
         sensitivity = evaluator.nuisance(spec.pairs(x))[mask]
         rms = 1.0
         if sensitivity.shape[1]:  # the residuals here: a flight the farm has cached
             rms = float(np.sqrt(np.mean(evaluator.residuals([spec.pairs(x)])[0][mask] ** 2)))
-        nuisance = Nuisance(sensitivity, evaluator.nuisance_sd, rms)
+        nuisance = Nuisance(sensitivity, evaluator.nuisance_sd, rms, evaluator.centre)
         batch = _Batch(evaluator, spec, mask, settings.fd_step, nuisance)
         r_start = batch.fun(x) if r_start is None else r_start
         sol = least_squares(
@@ -221,10 +241,12 @@ def fit(
         x = sol.x
         if not sensitivity.shape[1]:
             break
+        if done < passes:  # the next pass flies from these corrections
+            evaluator.recentre(evaluator.centre + batch.nuisance.estimate(batch.raw([x])[0]))
     assert batch is not None and r_start is not None  # NUISANCE_PASSES >= 1
     raw = batch.raw([x])[0]
     residual, jac = batch.nuisance.eliminate(raw), batch.jac(x)
-    delta = batch.nuisance.estimate(raw)
+    delta = evaluator.centre + batch.nuisance.estimate(raw)
     return FitResult(
         spec, x, residual, r_start, jac, sol.status > 0, str(sol.message),
         earlier + batch.evaluations,

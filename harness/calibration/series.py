@@ -12,12 +12,17 @@ The release state is estimated from the log (`release_row`) and corrected by the
 study's `calibration.release_state` names the corrections (`corrected`), nuisance parameters
 of the fit (harness/calibration/fit.py) whose sensitivities `SeriesProblem.nuisance` flies.
 In closed mode the controller enters its stages at the log's stage times (RecordedStages,
-harness/flight/controller.py), so that the residual is continuous in the factors.
+harness/flight/controller.py) and, where the log has its throttle command, the motor gets that
+(`LoggedThrottle`), so that the residual is continuous in the factors; the entries
+are timed from the noisy log to a few ms, about a simulation step, and a step moves the
+closed-loop flight by more than the noise, so the study's `calibration.stage_entry` corrects
+them too (`shifted`), nuisance parameters as the release state's.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import math
 import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -28,8 +33,8 @@ from scipy.spatial.transform import Rotation
 
 from harness.calibration.spec import CalibrationError
 from harness.config.gains import PitchGains
-from harness.config.study import Study
-from harness.flight.controller import PullUpController, Stage
+from harness.config.study import RELEASE_STATE_OFFSETS, Study
+from harness.flight.controller import SAME_TIME_S, PullUpController, Sensed, Stage, StagedSource
 from harness.flight.laws import command_source
 from harness.flight.plots import Trace, drop_figure
 from harness.flight.simulation import DropSetup, case_scales
@@ -51,21 +56,20 @@ from harness.runs.replay import (
 #: difference adds to it: at a low log rate the estimate is high, never low).
 SECOND_DIFFERENCE_VARIANCE = 6.0
 
-#: A simulation step this close to a log sample (s) is at the sample (round-off of the times).
-SAME_TIME_S = 1e-9
-
 
 @dataclass(frozen=True)
 class ReplayCase:
     """What a worker needs to fly one flight of a log's calibration: the release state as the
-    log gives it, the mode, the log's commands (open; times s since release and rows of
-    elevator deg, aileron deg, throttle), the gains and the log's stage entry times (closed;
-    (stage, s since release) pairs), the wind, the grid (s since release) and the channels."""
+    log gives it, the mode, the log's commands (times s since release and rows of elevator
+    deg, aileron deg, throttle: open, and closed with `logged_throttle`), the gains and the
+    log's stage entry times (closed; (stage, s since release) pairs, on the simulation's
+    steps), the wind, the grid (s since release) and the channels."""
 
     initial: InitialState
     mode: str
     t_cmd: tuple[float, ...]
     commands: tuple[tuple[float, ...], ...]
+    logged_throttle: bool
     gains: PitchGains
     stage_times: tuple[tuple[int, float], ...]
     wind: Wind
@@ -92,6 +96,30 @@ class SeriesOutcome:
     reason: str = ""
 
 
+#: The stage each stage-entry correction moves (harness/config/study.py STAGE_ENTRY_OFFSETS).
+ENTRY_STAGES = {"pullup_s": Stage.PULLUP_CONTROL, "cruise_s": Stage.MISSION_CRUISE}
+
+
+def on_steps(t_s: float, dt_s: float) -> float:
+    """The first simulation step at or after `t_s` (s): where the controller enters a stage
+    due at `t_s` (RecordedStages)."""
+    return math.ceil(t_s / dt_s - SAME_TIME_S) * dt_s
+
+
+def shifted(
+    times: Sequence[tuple[int, float]], shifts: Sequence[tuple[str, float]], dt_s: float
+) -> dict[int, float]:
+    """Stage entry times (stage -> s since release, on the simulation's steps) moved by the
+    stage-entry corrections (name -> s, each rounded to whole steps), each entry kept at least
+    a step after the one before."""
+    out, moves = dict(times), {int(ENTRY_STAGES[n]): v for n, v in shifts}
+    for stage in sorted(out):
+        t = out[stage] + round(moves.get(stage, 0.0) / dt_s) * dt_s
+        before = out.get(stage - 1)
+        out[stage] = t if before is None else max(t, before + dt_s)
+    return out
+
+
 def corrected(initial: InitialState, release: Sequence[tuple[str, float]]) -> InitialState:
     """The release state with corrections (harness/config/study.py RELEASE_STATE_OFFSETS):
     added to altitude, body velocity and rates; roll_deg, pitch_deg, yaw_deg a rotation about
@@ -113,17 +141,43 @@ def corrected(initial: InitialState, release: Sequence[tuple[str, float]]) -> In
                                phi_deg=float(phi))  # fmt: skip
 
 
+class LoggedThrottle(StagedSource):
+    """Closed mode's command source for a log with its throttle command: the controller's
+    elevator and aileron, the log's throttle. The airspeed hold of the cruise (stage 4) holds a
+    descending UAV near zero throttle, where the aircraft's ESC switches between freewheeling
+    (exactly 0) and braking (above 0; aircraft/tandem_uav/Systems/esc.xml): the model's own
+    hold would switch at other steps than the log's as a factor moves, and the residual jump
+    (the fit then stops short of the optimum). Like the stage entries, the throttle the motor
+    got is data of the log."""
+
+    def __init__(self, controller: PullUpController, playback: CommandPlayback) -> None:
+        self.controller, self.playback = controller, playback
+        self.machine = controller.machine
+        self.signals, self.reader = controller.signals, controller.reader
+        self.theta_cmd_deg = controller.theta_cmd_deg
+
+    def update(self, sensed: Sensed) -> tuple[float, float, float]:
+        elevator, aileron, _ = self.controller.update(sensed)
+        self.theta_cmd_deg = self.controller.theta_cmd_deg
+        return elevator, aileron, self.playback.update(sensed)[2]
+
+
 def fly_series(study: Study, task: SeriesTask) -> SeriesOutcome:
     """Worker side (the farm's `fly`): one flight of the case with the task's factors, from
     its release state corrected by the task's corrections."""
     case = task.case
-    source: CommandPlayback | PullUpController
+    release = [(n, v) for n, v in task.release if n in RELEASE_STATE_OFFSETS]
+    entries = [(n, v) for n, v in task.release if n in ENTRY_STAGES]
+    source: CommandPlayback | PullUpController | LoggedThrottle
     if case.mode == "open":
         source = CommandPlayback(study, case.t_cmd, case.commands)
     else:
-        source = command_source(case.gains, study, None).follow(study, dict(case.stage_times))
+        times = shifted(case.stage_times, entries, study.simulation.dt_s)
+        source = command_source(case.gains, study, None).follow(study, times)
+        if case.logged_throttle:
+            source = LoggedThrottle(source, CommandPlayback(study, case.t_cmd, case.commands))
     setup = DropSetup(
-        initial=corrected(case.initial, task.release),
+        initial=corrected(case.initial, release),
         hang_time_s=0.0,
         wind_speed_mps=case.wind.speed_mps,
         wind_from_deg=case.wind.from_deg,
@@ -232,6 +286,14 @@ def entry_times(log: Flight, study: Study) -> dict[int, float]:
     return times
 
 
+def _has_throttle(log: Flight) -> bool:
+    """Whether the log has its throttle command from the release on (gaps held)."""
+    if "throttle_cmd" not in log.frame:
+        return False
+    after = log.frame.loc[log.frame["t_s"] >= 0.0, "throttle_cmd"].ffill()
+    return bool(after.notna().all())
+
+
 class SeriesProblem:
     """A log's calibration residuals (the `Evaluator` of harness/calibration/fit.py): the
     log's drop, the grid, the weights, and the farm that flies the model."""
@@ -258,10 +320,19 @@ class SeriesProblem:
                     "(study calibration.channels)"
                 )
         self.log = log_flight(log, study)
+        self.logged_throttle = mode == "closed" and _has_throttle(self.log)
         self.mode, self.channels = mode, tuple(settings.channels)
-        self.release_steps = dict(settings.release_state)
-        self.nuisance_names = tuple(self.release_steps)
-        self.nuisance_sd = tuple(self.release_steps.values())  # prior sd = the step
+        dt = study.simulation.dt_s
+        prior = dict(settings.release_state)
+        if mode == "closed":
+            prior.update(settings.stage_entry)
+        # each correction's finite-difference step: its prior sd, whole steps for an entry
+        self.release_steps = {
+            n: max(1, round(sd / dt)) * dt if n in ENTRY_STAGES else sd for n, sd in prior.items()
+        }
+        self.nuisance_names = tuple(prior)
+        self.nuisance_sd = tuple(prior.values())
+        self.centre = np.zeros(len(prior))  # the corrections every flight starts from
         self.release_fit: tuple[tuple[str, float], ...] = ()  # the fit's corrections (after)
         drop = self.log.frame[
             (self.log.frame["t_s"] >= 0.0) & (self.log.frame["t_s"] <= self.log.end_s)
@@ -285,11 +356,12 @@ class SeriesProblem:
         row = release_row(self.log.frame, study.calibration.release_window_s)
         initial = release_state(row, study.simulation.ground_alt_m)
         t_cmd, commands = (), ()
-        if self.mode == "open":
+        if self.mode == "open" or self.logged_throttle:
             t_cmd, commands = interpolated_commands(after, study.simulation.dt_s)
-        stages = tuple(sorted(entry_times(self.log, study).items()))
-        return ReplayCase(initial, self.mode, t_cmd, commands, gains, stages, wind,
-                          tuple(self.grid_s), self.channels)  # fmt: skip
+        entries = sorted(entry_times(self.log, study).items())
+        stages = tuple((k, on_steps(t, study.simulation.dt_s)) for k, t in entries)
+        return ReplayCase(initial, self.mode, t_cmd, commands, self.logged_throttle, gains,
+                          stages, wind, tuple(self.grid_s), self.channels)  # fmt: skip
 
     def close(self) -> None:
         self.farm.close()
@@ -309,8 +381,8 @@ class SeriesProblem:
         release: Sequence[tuple[tuple[str, float], ...]] | None = None,
     ) -> list[SeriesOutcome]:
         """The flights of the factor points, each from the log's release state with its
-        corrections (`release`, one per point; none: the state as the log gives it)."""
-        fixes = release if release is not None else [()] * len(points)
+        corrections (`release`, one per point; none: the `centre`'s)."""
+        fixes = release if release is not None else [self._centred()] * len(points)
         tasks = [SeriesTask(self.case, p, f) for p, f in zip(points, fixes, strict=True)]
         return self.farm.run(tasks)  # type: ignore[arg-type, return-value]
 
@@ -328,12 +400,23 @@ class SeriesProblem:
         (`release` as `flights_for`)."""
         return [self._weighted(o) for o in self.flights_for(points, release)]
 
+    def recentre(self, values: np.ndarray) -> None:
+        """Fly every later flight from these corrections (`nuisance_names` order)."""
+        self.centre = np.asarray(values, float)
+
+    def _centred(self, step: tuple[str, float] | None = None) -> tuple[tuple[str, float], ...]:
+        """The centre's corrections as (name, value) pairs, one of them moved by `step`."""
+        moved = dict(zip(self.nuisance_names, map(float, self.centre), strict=True))
+        if step is not None:
+            moved[step[0]] += step[1]
+        return tuple((n, v) for n, v in moved.items() if v != 0.0)
+
     def nuisance(self, point: tuple[tuple[str, float], ...]) -> np.ndarray:
-        """The weighted residuals' sensitivities to the release-state corrections at a factor
-        point (rows: residuals; columns: `nuisance_names`), by forward differences of the
+        """The weighted residuals' sensitivities to the corrections at a factor point and the
+        centre (rows: residuals; columns: `nuisance_names`), by forward differences of the
         study's steps, flown as one batch."""
         names = self.nuisance_names
-        fixes = [()] + [((n, self.release_steps[n]),) for n in names]
+        fixes = [self._centred()] + [self._centred((n, self.release_steps[n])) for n in names]
         base, *moved = map(self._weighted, self.flights_for([point] * len(fixes), fixes))
         columns = [(r - base) / self.release_steps[n] for n, r in zip(names, moved, strict=True)]
         return np.column_stack(columns) if columns else np.zeros((len(base), 0))
@@ -400,7 +483,8 @@ class SeriesProblem:
     def summary(self, before: tuple, after: tuple) -> dict[str, object]:
         """The channels' fit before and after; the release state from the log and the fit's
         corrections to it (the after flights start from the corrected state)."""
-        s = self.case.initial
+        s, fit = self.case.initial, dict(self.release_fit)
+        entries = {int(stage): name for name, stage in ENTRY_STAGES.items()}
         return {
             "channels": {"before": self.channel_fit(before),
                          "after": self.channel_fit(after, fixed=True)},
@@ -408,7 +492,11 @@ class SeriesProblem:
                 "from_log": {k: float(getattr(s, k)) for k in
                              ("altitude_m", "phi_deg", "theta_deg", "psi_deg", "u_mps", "v_mps",
                               "w_mps", "p_dps", "q_dps", "r_dps")},
-                "correction": dict(self.release_fit),
+                "correction": {n: v for n, v in fit.items() if n in RELEASE_STATE_OFFSETS},
+            },
+            "stage_entry_s": {
+                "from_log": {entries[k]: t for k, t in self.case.stage_times if k in entries},
+                "correction": {n: v for n, v in fit.items() if n in ENTRY_STAGES},
             },
         }  # fmt: skip
 

@@ -171,6 +171,7 @@ class TargetsProblem:
     known_sd = True  # the tolerances are the targets' stated uncertainties
     nuisance_names: tuple[str, ...] = ()  # the case is the targets' own: nothing to estimate
     nuisance_sd: tuple[float, ...] = ()
+    centre = np.zeros(0)
     # each round from the factors' start: the shipped paper-sim calibration's rounds (from the
     # last optimum, its third round reaches windmill_drag's bound: docs/calibration.md, Limits)
     warm_rounds = False
@@ -216,6 +217,9 @@ class TargetsProblem:
 
     def nuisance(self, point: tuple[tuple[str, float], ...]) -> np.ndarray:
         return np.zeros((len(self.names), 0))
+
+    def recentre(self, values: np.ndarray) -> None:
+        """No nuisance parameters: nothing to move."""
 
     def fit_frame(self, before: tuple, after: tuple) -> pd.DataFrame:
         """fit.csv: per metric, the target and tolerance, the model before and after, and each

@@ -308,7 +308,9 @@ class CalibrationConfig:
     release_state the corrections to the log's release state fitted with the factors (nuisance
     parameters, each of RELEASE_STATE_OFFSETS: how far the log's state may be off, in its
     unit, the correction's prior sd and finite-difference step; none: the state as the log
-    gives it)."""
+    gives it); stage_entry, in closed mode, the corrections to the log's stage entries (each of
+    STAGE_ENTRY_OFFSETS, s: the prior sd, its finite-difference step that many whole
+    simulation steps, at least one; none: the entries as the log gives them)."""
 
     factors: tuple[str, ...] = table_field(distinct=True)
     scale_bounds: tuple[float, ...] = table_field(0.0, 100.0, length=2, open_lo=True)
@@ -323,6 +325,7 @@ class CalibrationConfig:
     max_ci_fraction: float = table_field(0.0, 1.0, open_lo=True)
     max_correlation: float = table_field(0.0, 1.0, open_lo=True)
     release_state: dict[str, float] = table_field(0.0, 100.0, open_lo=True)  # noqa: RUF009
+    stage_entry: dict[str, float] = table_field(0.0, 1.0, open_lo=True)  # noqa: RUF009
 
 
 #: The release-state corrections a calibration may fit (`CalibrationConfig.release_state`):
@@ -330,6 +333,10 @@ class CalibrationConfig:
 #: axes (deg; a rotation, not an Euler angle increment: at θ = −90° those are degenerate).
 RELEASE_STATE_OFFSETS = ("altitude_m", "u_mps", "v_mps", "w_mps", "p_dps", "q_dps", "r_dps",
                          "roll_deg", "pitch_deg", "yaw_deg")  # fmt: skip
+
+#: The stage-entry corrections a closed-mode calibration may fit (`CalibrationConfig.
+#: stage_entry`, s): the pull-up control's (stage 3) and the mission cruise's (stage 4).
+STAGE_ENTRY_OFFSETS = ("pullup_s", "cruise_s")
 
 
 @dataclass(frozen=True)
@@ -704,12 +711,14 @@ def _check_consistency(study: Study) -> None:
     for channel in study.calibration.channels:
         if channel not in study.calibration.noise_floor:
             raise StudyError(f"calibration.noise_floor needs a value for channel {channel!r}")
-    for name in study.calibration.release_state:
-        if name not in RELEASE_STATE_OFFSETS:
-            raise StudyError(
-                f"calibration.release_state has no correction {name!r}; the corrections are "
-                + ", ".join(RELEASE_STATE_OFFSETS)
-            )
+    for table, known in (("release_state", RELEASE_STATE_OFFSETS),
+                         ("stage_entry", STAGE_ENTRY_OFFSETS)):  # fmt: skip
+        for name in getattr(study.calibration, table):
+            if name not in known:
+                raise StudyError(
+                    f"calibration.{table} has no correction {name!r}; the corrections are "
+                    + ", ".join(known)
+                )
 
 
 def _check_aircraft(aircraft: AircraftConfig) -> None:

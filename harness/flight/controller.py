@@ -20,6 +20,9 @@ from harness.config.study import Study
 
 TWO_PI = 2.0 * math.pi
 
+#: Two times (s) this close are the same instant: the round-off of a time summed step by step.
+SAME_TIME_S = 1e-9
+
 
 class Stage(IntEnum):
     """The four stages of §2.2, numbered as in the paper."""
@@ -126,7 +129,7 @@ class RecordedStages(StageMachine):
         most one stage per sample, as the signals' machine)."""
         stage = self.stage
         due = self._entries.get(int(stage) + 1)
-        if due is not None and t_s >= due - 1e-9:
+        if due is not None and t_s >= due - SAME_TIME_S:
             self.stage = stage = Stage(stage + 1)
             self.times[int(stage)] = t_s
             if stage == Stage.PULLUP_CONTROL:

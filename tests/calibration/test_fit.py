@@ -37,6 +37,11 @@ class Linear:
     def nuisance(self, point):
         return np.zeros((len(self.y), 0))
 
+    centre = np.zeros(0)
+
+    def recentre(self, values):
+        raise AssertionError("no nuisance parameters to recentre")
+
 
 class WithOffset(Linear):
     """The linear model whose data also carry an unknown offset c (a nuisance parameter, as a
@@ -44,9 +49,16 @@ class WithOffset(Linear):
 
     nuisance_names = ("offset",)
     nuisance_sd = (1e6,)  # no prior to speak of: the ordinary least squares in (a, b, c)
+    centre = np.zeros(1)  # the offset the residuals are taken at (`recentre`)
+
+    def residuals(self, points):
+        return [r + self.centre[0] / self.sd for r in super().residuals(points)]
 
     def nuisance(self, point):
         return np.full((len(self.y), 1), 1.0 / self.sd)
+
+    def recentre(self, values):
+        self.centre = np.asarray(values, float)
 
 
 SPEC = FactorSpec(("lift", "drag"), (0.5, 0.5), (2.0, 2.0), (1.0, 1.0))

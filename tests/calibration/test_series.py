@@ -12,7 +12,13 @@ import pandas as pd
 import pytest
 
 from harness.calibration.fit import calibrate, fit
-from harness.calibration.series import SeriesProblem, corrected, interpolated_commands
+from harness.calibration.series import (
+    SeriesProblem,
+    corrected,
+    interpolated_commands,
+    on_steps,
+    shifted,
+)
 from harness.calibration.spec import factor_spec
 from harness.calibration.synthetic import LOG_NOISE, known_answer_log
 from harness.common.stats import wilson_interval
@@ -159,6 +165,60 @@ def test_a_closed_mode_fit_converges_to_the_factors_that_flew_the_log() -> None:
     assert result.converged
     assert dict(zip(result.spec.names, result.x, strict=True)) == pytest.approx(truth, abs=1e-4)
     assert np.sqrt(np.mean(result.residual**2)) < 0.05
+
+
+def test_stage_entries_move_by_whole_steps_and_keep_their_order() -> None:
+    """A due time enters at the first step at or after it (round-off of a step's time is the
+    step); a correction moves an entry by whole steps, never to or before the entry before."""
+    dt = 0.005
+    assert on_steps(2.2505, dt) == pytest.approx(2.255)
+    assert on_steps(450 * dt + 1e-12, dt) == pytest.approx(2.25)
+    times = ((2, 0.0), (3, 2.25), (4, 7.62))
+    assert shifted(times, [("pullup_s", -0.0049)], dt) == pytest.approx({2: 0.0, 3: 2.245,
+                                                                          4: 7.62})  # fmt: skip
+    assert shifted(times, [("cruise_s", -6.0)], dt)[4] == pytest.approx(2.25 + dt)
+
+
+def test_a_stage_entry_given_wrong_is_corrected_with_the_factors() -> None:
+    """A noise-free closed-mode log whose pull-up entry the problem is given two steps late
+    (the stage machine on a noise-free log at the simulation's rate finds the step the flight
+    entered at): the fit finds the factors as from the right entry (within 0.1 %) and the
+    entry's correction, two steps back, within half a step."""
+    truth = {"lift": 1.1, "elevon_pitch": 0.9}
+    log = known_answer_log(STUDY, GAINS, truth, duration_s=4.0, rate_hz=200.0, noise={})
+    problem = SeriesProblem(log, EXACT, "closed", GAINS, workers=1)
+    dt = STUDY.simulation.dt_s
+    late = tuple((k, t + 2 * dt * (k == 3)) for k, t in sorted(problem.log.stage_times.items()))
+    problem.case = dataclasses.replace(problem.case, stage_times=late)
+    try:
+        result = fit(problem, factor_spec(EXACT, list(truth), NEUTRAL), EXACT.calibration)
+    finally:
+        problem.close()
+    assert dict(zip(result.spec.names, result.x, strict=True)) == pytest.approx(truth, rel=1e-3)
+    assert result.nuisance["pullup_s"] == pytest.approx(-2 * dt, abs=dt / 2)
+
+
+def test_closed_mode_flies_the_logged_throttle_and_its_residual_is_smooth() -> None:
+    """On a noisy 10 s log (its cruise holds the airspeed near zero throttle, where the ESC
+    switches between freewheeling and braking) the closed-mode cost along a line of
+    elevon_pitch is a parabola: equal second differences within 5 %. Without the log's throttle
+    the model's own airspeed hold switches the ESC at other steps and the cost jumps (measured:
+    second differences from -6.3 to 15.3 where the parabola's are 0.82)."""
+    log = known_answer_log(STUDY, GAINS, TRUTH, duration_s=10.0, rate_hz=200.0, seed=1)
+    without = dataclasses.replace(log, data=log.data.drop(columns=["throttle_cmd"]))
+    line = [tuple((k, v + d * (k == "elevon_pitch")) for k, v in TRUTH.items())
+            for d in np.linspace(0.0, 0.002, 9)]  # fmt: skip
+    costs = {}
+    for name, flown in (("logged", log), ("own", without)):
+        problem = SeriesProblem(flown, STUDY, "closed", GAINS, workers=1)
+        try:
+            costs[name] = np.array([r @ r for r in problem.residuals(line)])
+            assert problem.logged_throttle == (name == "logged")
+        finally:
+            problem.close()
+    d2 = np.diff(costs["logged"], 2)
+    assert d2.min() > 0 and d2.max() / d2.min() < 1.05
+    assert np.ptp(np.diff(costs["own"], 2)) > 10 * np.ptp(d2)
 
 
 @pytest.mark.slow

@@ -73,6 +73,9 @@ def test_study_is_frozen(study):
         ('noise = "awgn"', 'noise = "snr-measured"', "robust.noise"),
         ('metrics = "nominal"', 'metrics = "mean"', "robust.metrics"),
         ("scenario_seed = 1", "scenario_seed = -1", "robust.scenario_seed"),
+        ("pitch_deg = 0.3", "pitch_deg = 0.3\nheave_m = 1.0", "calibration.release_state"),
+        ("pullup_s = 0.01", "pullup_s = 0.01\nprep_s = 0.01", "calibration.stage_entry"),
+        ("cruise_s = 0.01", "cruise_s = 0.0", "calibration.stage_entry.cruise_s"),
     ],
 )
 def test_bad_values_name_their_key(tmp_path, old, new, names):
