@@ -10,7 +10,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from harness.common.errors import UserError
-from harness.config.study import Study
+from harness.config.study import Study, repeated
 from harness.model.factors import FACTOR_NAMES, factor_named
 
 
@@ -58,8 +58,9 @@ def parse_names(text: str | None, study: Study) -> tuple[str, ...]:
             raise CalibrationError(
                 f"unknown calibration factor {name!r}; the factors are {', '.join(FACTOR_NAMES)}"
             )
-    if len(set(names)) != len(names):
-        raise CalibrationError("--factors lists a factor twice")
+    twice = repeated(names)
+    if twice is not None:
+        raise CalibrationError(f"--factors lists {twice!r} twice")
     return names
 
 

@@ -26,3 +26,8 @@ def test_a_factor_the_aircraft_does_not_offer_is_one_sentence() -> None:
 def test_bounds_that_exclude_the_aircraft_value_start_at_the_nearest_bound() -> None:
     spec = factor_spec(STUDY, ["lift"], OFFERED, {"lift": (1.1, 1.5)})
     assert spec.start == (1.1,)
+
+
+def test_a_factor_named_twice_is_one_sentence_naming_it() -> None:
+    with pytest.raises(CalibrationError, match="--factors lists 'drag' twice"):
+        parse_names("lift,drag,drag", STUDY)
