@@ -86,9 +86,10 @@ def _output_table(rows: pd.DataFrame, output: str) -> list[str]:
     rows = rows.sort_values("ST", ascending=False, na_position="last")
     alone = rows["S1"].sum()
     note = rows["note"].iloc[0] if isinstance(rows["note"].iloc[0], str) else ""
+    scatter = " (below 0 by the estimator's scatter)" if alone < 0 else ""
     head = [
-        f"**{label(output)}**: ΣS1 = {alone:.2f}, so {max(0.0, 1 - alone):.0%} of the variance "
-        "is interaction" + (f" ({note})" if note else ""),
+        f"**{label(output)}**: ΣS1 = {alone:.2f}{scatter}, so {min(1.0, max(0.0, 1 - alone)):.0%} "
+        "of the variance is interaction" + (f" ({note})" if note else ""),
         "",
         "| parameter | S1 | ST | ST − S1 | KS (pass vs fail) |",
         "|---|---|---|---|---|",

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pandas as pd
 import pytest
 from typer.testing import CliRunner
 
@@ -15,6 +16,7 @@ from harness.cli import app
 from harness.common.files import MARKER
 from harness.common.paths import data_dir
 from harness.studies.framework import PlanError
+from harness.studies.sensitivity_report import _output_table
 from harness.studies.sensitivity_study import load_sensitivity_plan
 
 pytest.importorskip("SALib")
@@ -67,3 +69,15 @@ def test_a_quick_study_runs_and_reports_again_identically(tmp_path):
 def test_a_bad_plan_is_one_sentence(tmp_path, body, says):
     with pytest.raises(PlanError, match=says):
         load_sensitivity_plan(_plan(tmp_path, body))
+
+
+def test_the_interaction_share_stays_within_0_and_100_percent():
+    """ΣS1 is an estimate: below 0 (a rare, nearly constant output) it is scatter, and the
+    share of interaction is all of the variance, not more."""
+    rows = pd.DataFrame({"parameter": ["wind_mps", "wind_from"], "S1": [0.03, -0.16],
+                         "S1_conf": [0.08, 0.06], "ST": [0.54, 0.44], "ST_conf": [0.1, 0.1],
+                         "ks": [0.66, 0.07], "note": [None, None]})  # fmt: skip
+    head = _output_table(rows, "success")[0]
+    assert "ΣS1 = -0.13 (below 0 by the estimator's scatter), so 100% of the variance" in head
+    rows["S1"] = [0.5, 0.2]
+    assert "ΣS1 = 0.70, so 30% of the variance" in _output_table(rows, "success")[0]
