@@ -4,7 +4,8 @@ The targets: a calibration of a 10 s log with 7 factors in at most 60 s wall on 
 (drops flown and wall time printed), and the recovery on a noisy known-answer log of lift and
 drag within 5 %, elevon_pitch within 10 %, pitch_damping within 20 %. Each log is the model
 flown by the controller with known factors (harness/calibration/synthetic.py: 1 s hang, 10 s of
-drop, logged at 200 Hz with MEMS-like noise), fitted back in open mode (the log's commands fly
+drop, logged at 200 Hz with MEMS-like noise; the study's 3-2-1-1 elevator input in the cruise,
+`calibration.excitation`, unless `--plain`), fitted back in open mode (the log's commands fly
 the model) or closed mode (`--closed`: the controller flies it, its stages entered at the log's
 times). Per factor: the truth, seed 1's value and 95 % interval (the final round: after the
 factors found not identifiable are left out), the worst relative error over `--seeds` noise
@@ -13,6 +14,7 @@ factor fitted, the sd of (found − truth)/sd over the seeds (about 1 when the i
 right) and the intervals' coverage of the truth with its Wilson 95 % interval:
 
     python scripts/bench_calibrate.py --seeds 20 --workers 2            # recovery, coverage
+    python scripts/bench_calibrate.py --seeds 20 --workers 2 --plain    # without the input
     python scripts/bench_calibrate.py --seeds 3 --workers 2 --seven      # + the 7-factor timing
     python scripts/bench_calibrate.py --seeds 3 --workers 2 --closed     # closed mode
 """
@@ -39,10 +41,13 @@ SEVEN = {**AERO_TRUTH, "thrust": 1.0, "windmill_drag": 1.0}
 TOLERANCE = {"lift": 0.05, "drag": 0.05, "elevon_pitch": 0.10, "pitch_damping": 0.20}
 
 
-def one(truth: dict[str, float], seed: int, workers: int, rate_hz: float, mode: str):
-    """Fit `truth`'s factors to its known-answer log; (calibration, drops, wall s)."""
+def one(truth: dict[str, float], seed: int, workers: int, rate_hz: float, mode: str, excited: bool):
+    """Fit `truth`'s factors to its known-answer log (with the study's 3-2-1-1 elevator input
+    when `excited`); (calibration, drops, wall s)."""
     study, gains = load_study(), load_gains()
-    log = known_answer_log(study, gains, truth, duration_s=10.0, rate_hz=rate_hz, seed=seed)
+    excitation = study.calibration.excitation if excited else None
+    log = known_answer_log(study, gains, truth, duration_s=10.0, rate_hz=rate_hz, seed=seed,
+                           excitation=excitation)  # fmt: skip
     start = time.perf_counter()
     problem = SeriesProblem(log, study, mode, gains, workers=workers)
     try:
@@ -87,6 +92,17 @@ def table(truth: dict[str, float], runs: list) -> None:
               f"{inside:>3}/{len(first):<3} ({lo:.0%}-{hi:.0%})")  # fmt: skip
 
 
+def correlation_range(runs: list, a: str, b: str) -> str:
+    """The range over the seeds of the first round's (every factor fitted) correlation of the
+    estimates of factors a and b."""
+    values = []
+    for cal, _, _ in runs:
+        fitted, unc = cal.rounds[0]
+        i, j = fitted.spec.names.index(a), fitted.spec.names.index(b)
+        values.append(unc.correlation[i, j])
+    return f"{min(values):+.3f} to {max(values):+.3f}"
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--seeds", type=int, default=3)
@@ -94,18 +110,25 @@ def main() -> None:
     p.add_argument("--rate", type=float, default=200.0, help="log rate, Hz")
     p.add_argument("--seven", action="store_true", help="also the 7 factors (the timing)")
     p.add_argument("--closed", action="store_true", help="closed mode instead of open")
+    p.add_argument("--plain", action="store_true",
+                   help="plain drops, without the study's 3-2-1-1 elevator input")  # fmt: skip
     args = p.parse_args()
+    excited = not args.plain
+    flight = "plain drop" if args.plain else "drop with the study's 3-2-1-1 elevator input"
+    threshold = load_study().calibration.max_correlation
     mode = "closed" if args.closed else "open"
     cases = [("5 aerodynamic factors", AERO_TRUTH)]
     if args.seven:
         cases.insert(0, ("7 factors (thrust, windmill_drag true at 1)", SEVEN))
     print(f"load average at the start: {' '.join(f'{v:.2f}' for v in os.getloadavg())}")
     for label, truth in cases:
-        runs = [one(truth, s, args.workers, args.rate, mode) for s in range(1, args.seeds + 1)]
+        runs = [one(truth, s, args.workers, args.rate, mode, excited)
+                for s in range(1, args.seeds + 1)]  # fmt: skip
         walls = [w for _, _, w in runs]
         drops = [d for _, d, _ in runs]
         print(
-            f"\n{label}, {mode} mode: 10 s log at {args.rate:g} Hz, {args.workers} workers, "
+            f"\n{label}, {mode} mode: 10 s log ({flight}) at {args.rate:g} Hz, "
+            f"{args.workers} workers, max_correlation {threshold:g}, "
             f"{args.seeds} seeds: wall {min(walls):.1f}-{max(walls):.1f} s, "
             f"drops flown {min(drops)}-{max(drops)} (target: 7 factors <= 60 s); "
             f"load average now {os.getloadavg()[0]:.2f}"
@@ -116,6 +139,10 @@ def main() -> None:
                     f"  seed {k}: not identifiable: "
                     + "; ".join(f"{n} ({w})" for n, w in cal.dropped.items())
                 )
+        short = sum(1 for cal, _, _ in runs if cal.dropped)
+        print(f"  seeds with a factor not identifiable: {short} of {len(runs)}; correlation "
+              f"pitch_static/elevon_pitch (all fitted): "
+              f"{correlation_range(runs, 'pitch_static', 'elevon_pitch')}")  # fmt: skip
         table(truth, runs)
 
 

@@ -146,6 +146,7 @@ def fly(
     plot: bool = True,
     acmi: str | Path | None = None,
     policy: str | Callable | None = None,
+    excitation: bool = False,
 ) -> Drop:
     """Fly one drop, as `pullup-jsb run-drop`: the study's release in perturbation `case`
     (nominal, plus, minus), with `setup` (a `DropSetup`: release altitude, wind, turbulence,
@@ -154,7 +155,9 @@ def fly(
     timeseries.csv, summary.json and (with `plot`) drop.png there (`force` replaces an earlier
     run-drop); `acmi` writes a Tacview ACMI file of the flight. `policy` (a callable from
     observation to action, or its "module:function" reference) flies as the control law
-    `policy` (harness/flight/laws/policy.py).
+    `policy` (harness/flight/laws/policy.py). `excitation` adds the study's 3-2-1-1 elevator
+    input (`calibration.excitation`, harness/flight/excitation.py): a system-identification
+    flight (docs/calibration.md).
 
     >>> drop = fly(gains={"kp": 0.254, "ki": 0.00058, "kd": 0.0137,
     ...                   "ka": 0.01932, "kb": 36.22, "kc": 0.9214})
@@ -175,7 +178,7 @@ def fly(
         ref = SampleRef(mc_seed, mc_index, NoiseMode(mc_noise))
     _check_acmi(acmi, force)
     with _output(out, "run-drop", force) as stage:
-        outcome = fly_drop(the_study, the_gains, case, setup, ref)
+        outcome = fly_drop(the_study, the_gains, case, setup, ref, excitation)
         title = f"pull-up drop: {outcome.conditions()}"
         paths = _final(stage, lambda d: write_drop_outputs(outcome, d, title=title, plot=plot))
     result = outcome.result

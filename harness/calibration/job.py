@@ -4,6 +4,7 @@ the held-out check, and everything the outputs report."""
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import time
 from dataclasses import dataclass, field
@@ -127,6 +128,10 @@ def _log_run(job: CalibrateJob, study: Study) -> CalibrationRun:
 
 def _targets_run(job: CalibrateJob, study: Study) -> CalibrationRun:
     targets = read_targets(job.targets, study)
+    if targets.fd_step is not None:  # the file's own Jacobian step (docs/calibration.md)
+        study = dataclasses.replace(
+            study, calibration=dataclasses.replace(study.calibration, fd_step=targets.fd_step)
+        )
     text = job.factors if job.factors is not None else (",".join(targets.factors) or None)
     names = parse_names(text, study)
     # the file's bounds are plausible ranges of any factor; only the fitted ones apply
@@ -141,6 +146,7 @@ def _targets_run(job: CalibrateJob, study: Study) -> CalibrationRun:
         "targets": {"file": str(job.targets), "sha256": sha256(job.targets)},
         "model": {"aircraft": study.aircraft.name, "study": study.source,
                   "gains": targets.gains.as_dict(), "law": targets.gains.law,
+                  "fd_step": study.calibration.fd_step,
                   "case": {"release_alt_m": s.release_alt_m,
                            "release_theta_deg": s.release_theta_deg,
                            "wind_speed_mps": s.wind_speed_mps, "wind_from": s.wind_from}},

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from harness.calibration.fit import FitResult, Uncertainty
 from harness.calibration.job import CalibrationRun
 from harness.common.figures import save_figure
 from harness.common.files import write_csv_atomic, write_json_atomic, write_text_atomic
@@ -100,11 +101,7 @@ def calibration_payload(run: CalibrationRun) -> dict[str, object]:
         **p.weights_info(),
         "correlation": {"factors": list(fitted.spec.names),
                         "matrix": [[_num(c) for c in row] for row in unc.correlation]},
-        "rounds": [{"factors": list(f.spec.names), "values": [float(x) for x in f.x],
-                    "cost": f.cost, "converged": f.converged, "evaluations": f.evaluations,
-                    "not_identifiable": {n: w for n, w in zip(f.spec.names, u.why, strict=True)
-                                         if w}}
-                   for f, u in run.calibration.rounds],
+        "rounds": [round_record(f, u) for f, u in run.calibration.rounds],
         "dropped": run.calibration.dropped,
         "holdout": run.holdout,
         "flights": p.flights,
@@ -112,6 +109,20 @@ def calibration_payload(run: CalibrationRun) -> dict[str, object]:
         "wall_s": run.wall_s,
         **run.provenance,
     }  # fmt: skip
+
+
+def round_record(fitted: FitResult, unc: Uncertainty) -> dict[str, object]:
+    """One round of the fit: its factors and their values, none for a factor the round found
+    not identifiable (a number the data do not support is not given: why not instead)."""
+    shown = [ok or bound for ok, bound in zip(unc.identifiable, unc.bound, strict=True)]
+    return {
+        "factors": list(fitted.spec.names),
+        "values": [float(x) if ok else None for x, ok in zip(fitted.x, shown, strict=True)],
+        "cost": fitted.cost,
+        "converged": fitted.converged,
+        "evaluations": fitted.evaluations,
+        "not_identifiable": {n: w for n, w in zip(fitted.spec.names, unc.why, strict=True) if w},
+    }
 
 
 def fit_frame(run: CalibrationRun) -> pd.DataFrame:

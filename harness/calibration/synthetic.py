@@ -4,7 +4,8 @@ scripts/bench_calibrate.py and docs/calibration.md).
 
 The flight hangs on the tether before the release, so a replay finds the release in the log as
 in a real one; `commands` replaces the controller by fixed commands (elevator deg, aileron deg,
-throttle): a log without elevator excitation, for instance."""
+throttle): a log without elevator excitation, for instance; `excitation` adds a 3-2-1-1 to
+the elevator command (harness/flight/excitation.py): a system-identification flight."""
 
 from __future__ import annotations
 
@@ -14,7 +15,7 @@ from collections.abc import Mapping
 import numpy as np
 
 from harness.config.gains import PitchGains
-from harness.config.study import Study
+from harness.config.study import ExcitationConfig, Study
 from harness.flight.simulation import DropSetup, DropSimulator, case_scales
 from harness.logs import COLUMNS, FlightLog, LogMetadata
 from harness.runs.replay import CommandPlayback
@@ -36,10 +37,12 @@ def known_answer_log(
     noise: Mapping[str, float] | None = None,
     seed: int = 0,
     commands: tuple[float, float, float] | None = None,
+    excitation: ExcitationConfig | None = None,
 ) -> FlightLog:
     """A log of `duration_s` after the release (after a 1 s hang), flown with `factors`, sampled
     at `rate_hz`, with `noise` (default LOG_NOISE; {} for none) from a generator seeded by
-    `seed`."""
+    `seed`; with `excitation` (the study's `calibration.excitation`, for instance) the 3-2-1-1
+    added to the elevator command (harness/flight/excitation.py), in the logged command too."""
     sim = dataclasses.replace(study.simulation, time_limit_s=duration_s,
                               cruise_hold_s=duration_s)  # fmt: skip
     flown = dataclasses.replace(study, simulation=sim)
@@ -47,7 +50,10 @@ def known_answer_log(
     # fixed commands: a playback of one command row, held from the start
     source = CommandPlayback(flown, [0.0], [commands]) if commands is not None else None
     result = DropSimulator(flown).run(
-        gains, DropSetup(scales=scales, hang_time_s=1.0), record=True, source=source
+        gains,
+        DropSetup(scales=scales, hang_time_s=1.0, excitation=excitation),
+        record=True,
+        source=source,
     )
     frame = result.timeseries
     step = max(1, round(1.0 / (rate_hz * study.simulation.dt_s)))

@@ -37,7 +37,7 @@ from harness.calibration.spec import CalibrationError
 from harness.common.figures import pyplot
 from harness.common.files import read_user_toml
 from harness.config.gains import PitchGains
-from harness.config.study import Study
+from harness.config.study import CalibrationConfig, Study, field_range
 from harness.flight.controller import Stage
 from harness.flight.laws import check_gains, gains_from_mapping
 from harness.flight.simulation import DropResult, DropSetup, case_scales
@@ -54,7 +54,8 @@ FAILED = 1e3  # the residual (in tolerances) of a metric a flight could not give
 @dataclass(frozen=True)
 class TargetsFile:
     """A read targets file: the drop setup and gains, the targets {metric: (value, tol)}, the
-    bounds and factors it asks for (empty: the command's or the study's)."""
+    bounds and factors it asks for (empty: the command's or the study's), and its Jacobian
+    step (a fraction of a factor's bounds; None: the study's `calibration.fd_step`)."""
 
     path: Path
     setup: DropSetup
@@ -62,6 +63,7 @@ class TargetsFile:
     targets: dict[str, tuple[float, float]]
     bounds: dict[str, tuple[float, float]]
     factors: tuple[str, ...]
+    fd_step: float | None = None
 
 
 KIND_NAMES = {float: "number", str: "string", dict: "table"}
@@ -87,11 +89,16 @@ def read_targets(path: Path, study: Study) -> TargetsFile:
     above 0 are one CalibrationError sentence naming the file and the key."""
     raw = read_user_toml(Path(path), "targets file", CalibrationError)
     where = f"targets file {path}"
-    unknown = sorted(set(raw) - {"case", "targets", "bounds", "factors"})
+    unknown = sorted(set(raw) - {"case", "targets", "bounds", "factors", "fd_step"})
     if unknown:
         raise CalibrationError(
-            f"{where}: unknown key {unknown[0]!r} (case, targets, bounds, factors)"
+            f"{where}: unknown key {unknown[0]!r} (case, targets, bounds, factors, fd_step)"
         )
+    fd_step = raw.get("fd_step")
+    if fd_step is not None:
+        lo, hi = field_range(CalibrationConfig, "fd_step")
+        if not (_is(fd_step, float) and isinstance(fd_step, (int, float)) and lo < fd_step <= hi):
+            raise CalibrationError(f"{where}: fd_step must be a number in ({lo:g}, {hi:g}]")
     case = raw.get("case", {})
     bad = sorted(set(case) - set(CASE_KEYS))
     if bad:
@@ -125,7 +132,8 @@ def read_targets(path: Path, study: Study) -> TargetsFile:
         wind_speed_mps=float(case.get("wind_speed_mps", 0.0)),
         wind_from=case.get("wind_from", "head"),
     )
-    return TargetsFile(Path(path), setup, gains, pairs, bounds, tuple(factors))
+    return TargetsFile(Path(path), setup, gains, pairs, bounds, tuple(factors),
+                       None if fd_step is None else float(fd_step))  # fmt: skip
 
 
 def _float_or_none(value: object) -> float | None:

@@ -66,11 +66,20 @@ def run_drop(
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object only.")] = False,
     plot: Annotated[bool, typer.Option(help="Write drop.png (--no-plot skips the figure).")] = True,
     acmi: AcmiOption = None,
+    excitation: Annotated[
+        bool,
+        typer.Option(
+            "--excitation",
+            help="Add the study's 3-2-1-1 elevator input (calibration.excitation): a "
+            "system-identification flight for calibrate.",
+        ),
+    ] = False,
 ) -> None:
     """Simulate one airdrop and the four-stage pull-up; write timeseries.csv, summary.json and
     drop.png (the paper's Fig. 16 panels) into OUT. With --mc-seed and --mc-index, fly that
     `monte-carlo` sample (its draws replace the case, wind, turbulence and seed options).
-    --acmi FILE also writes the flight for Tacview (ACMI 2.2)."""
+    --acmi FILE also writes the flight for Tacview (ACMI 2.2). --excitation flies the study's
+    3-2-1-1 elevator input on top of the controller (docs/calibration.md)."""
     import json
 
     from harness.api import fly
@@ -90,7 +99,7 @@ def run_drop(
         raise MonteCarloError("--mc-seed and --mc-index go together: give both or neither")
     drop = fly(study, gains, law=law, case=case, setup=setup, mc_seed=mc_seed, mc_index=mc_index,
                mc_noise=mc_noise.value, aircraft=aircraft, out=out, force=force, plot=plot,
-               acmi=acmi, policy=policy)  # fmt: skip
+               acmi=acmi, policy=policy, excitation=excitation)  # fmt: skip
     if as_json:
         typer.echo(json.dumps(drop.summary))
         print_sources(drop.study, stderr=True)  # stdout holds the JSON object alone

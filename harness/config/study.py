@@ -292,6 +292,20 @@ class RobustConfig:
 
 
 @dataclass(frozen=True)
+class ExcitationConfig:
+    """[calibration.excitation]: the 3-2-1-1 elevator input of a system-identification flight,
+    added to the controller's elevator command (harness/flight/excitation.py; `run-drop
+    --excitation`, the known-answer logs of harness/calibration/synthetic.py): amplitude_deg the
+    first pulse's deflection (deg, JSBSim's sign: + trailing edge down, nose-down), pulse_s the
+    base pulse width Δt (s; the pulses last 3Δt, 2Δt, Δt, Δt with alternating signs), start_s
+    when it starts (s since the release)."""
+
+    amplitude_deg: float = table_field(-30.0, 30.0)
+    pulse_s: float = table_field(0.0, 5.0, open_lo=True)
+    start_s: float = table_field(0.0, 600.0)
+
+
+@dataclass(frozen=True)
 class CalibrationConfig:
     """[calibration]: `pullup-jsb calibrate` (docs/calibration.md). factors: the factors fitted
     when the command names none (harness/model/factors.py); scale_bounds the [min, max] of a
@@ -310,7 +324,8 @@ class CalibrationConfig:
     unit, the correction's prior sd and finite-difference step; none: the state as the log
     gives it); stage_entry, in closed mode, the corrections to the log's stage entries (each of
     STAGE_ENTRY_OFFSETS, s: the prior sd, its finite-difference step that many whole
-    simulation steps, at least one; none: the entries as the log gives them)."""
+    simulation steps, at least one; none: the entries as the log gives them); excitation the
+    elevator input a log needs to separate the pitching moment's factors (`ExcitationConfig`)."""
 
     factors: tuple[str, ...] = table_field(distinct=True)
     scale_bounds: tuple[float, ...] = table_field(0.0, 100.0, length=2, open_lo=True)
@@ -326,6 +341,7 @@ class CalibrationConfig:
     max_correlation: float = table_field(0.0, 1.0, open_lo=True)
     release_state: dict[str, float] = table_field(0.0, 100.0, open_lo=True)  # noqa: RUF009
     stage_entry: dict[str, float] = table_field(0.0, 1.0, open_lo=True)  # noqa: RUF009
+    excitation: ExcitationConfig = table_field()  # noqa: RUF009
 
 
 #: The release-state corrections a calibration may fit (`CalibrationConfig.release_state`):

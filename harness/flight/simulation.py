@@ -14,8 +14,16 @@ from typing import TYPE_CHECKING, Protocol
 
 from harness.common.errors import UserError, check_number, check_seed
 from harness.config.gains import PitchGains
-from harness.config.study import ReleaseConfig, Study, StudyError, field_range, monte_carlo_range
+from harness.config.study import (
+    ExcitationConfig,
+    ReleaseConfig,
+    Study,
+    StudyError,
+    field_range,
+    monte_carlo_range,
+)
 from harness.flight.controller import Sensed, Stage, StageMachine
+from harness.flight.excitation import Excited
 from harness.flight.laws import command_source
 from harness.flight.metrics import DropMetrics, violated_criterion
 from harness.flight.timeseries import TimeSeries
@@ -50,7 +58,8 @@ class DropSetup:
     the study's release, `release_*` and the case's release pitch (flight-log replay);
     wind_from_deg: the direction (deg true) the steady wind comes from, overriding `wind_from`;
     scales: the perturbation multipliers, each drawn on its own (Monte Carlo), overriding the
-    ones the case's `factor` scales together.
+    ones the case's `factor` scales together; excitation: a 3-2-1-1 added to the elevator
+    command, whatever flies the drop (a system-identification flight, harness/flight/excitation.py).
     """
 
     factor: float = 0.0
@@ -68,6 +77,7 @@ class DropSetup:
     initial: InitialState | None = None
     wind_from_deg: float | None = None
     scales: Scales | None = None
+    excitation: ExcitationConfig | None = None
 
 
 class CommandSource(Protocol):
@@ -79,10 +89,14 @@ class CommandSource(Protocol):
     (NaN when there is none); `signals` the extra sensed signals (harness/model/signals.py) it
     reads in `Sensed.extra`, in that order, `reader` who reads them (for messages)."""
 
-    machine: StageMachine
-    theta_cmd_deg: float
     signals: tuple[str, ...]
     reader: str
+
+    @property
+    def machine(self) -> StageMachine: ...
+
+    @property
+    def theta_cmd_deg(self) -> float: ...
 
     @property
     def stage(self) -> Stage: ...
@@ -281,7 +295,11 @@ class DropSimulator:
         ac = self.aircraft
         hang = setup.hang_time_s if setup.hang_time_s is not None else study.release.hang_time_s
         initial = self.initial_state(setup)
-        ctrl = source if source is not None else command_source(gains, study, setup.period_s)
+        ctrl: CommandSource = (
+            source if source is not None else command_source(gains, study, setup.period_s)
+        )
+        if setup.excitation is not None:
+            ctrl = Excited(ctrl, setup.excitation, study.servo.elevon_limit_deg)
         ac.read_signals(ctrl.signals, ctrl.reader)
         ac.reset(
             initial,

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -80,6 +81,8 @@ class DropOutcome:
             "study": self.study.source,
             "study_sha256": study_digest(self.study),
             "aircraft": self.study.aircraft.name,
+            "excitation": None if setup.excitation is None
+            else dataclasses.asdict(setup.excitation),
         }  # fmt: skip
 
     def conditions(self) -> str:
@@ -95,6 +98,9 @@ class DropOutcome:
             parts.append(f"wind {i['wind_speed_mps']:g} m/s from {side}")
         if i["turbulence_mps"]:
             parts.append(f"turbulence {i['turbulence_mps']:g} m/s")
+        if self.setup.excitation is not None:
+            e = self.setup.excitation
+            parts.append(f"3-2-1-1 {e.amplitude_deg:g}° × {e.pulse_s:g} s at {e.start_s:g} s")
         parts += [f"seed {i['seed']}", f"hang {i['hang_time_s']:g} s",
                   f"release {i['release_alt_m']:g} m", f"law {i['law']}"]  # fmt: skip
         return ", ".join(parts)
@@ -114,9 +120,11 @@ def fly_drop(
     case: str = "nominal",
     setup: DropSetup | None = None,
     mc_sample: SampleRef | None = None,
+    excitation: bool = False,
 ) -> DropOutcome:
     """Validate and fly one drop of loaded inputs, recording its time series: the case and
-    setup, or the Monte Carlo sample `mc_sample` names (flown exactly as `monte-carlo` flew it)."""
+    setup, or the Monte Carlo sample `mc_sample` names (flown exactly as `monte-carlo` flew it);
+    with `excitation`, the study's 3-2-1-1 elevator input added (`calibration.excitation`)."""
     check_gains(study, gains)
     if mc_sample is not None:
         setup = sample_setup(study, gains, mc_sample)
@@ -124,6 +132,8 @@ def fly_drop(
         setup = setup or DropSetup()
         check_setup(study, setup)
         setup = replace(setup, factor=case_factor(study, case))
+    if excitation:
+        setup = replace(setup, excitation=study.calibration.excitation)
     result = DropSimulator(study).run(gains, setup, record=True)
     return DropOutcome(study, gains, result, setup, case, mc_sample)
 

@@ -58,20 +58,27 @@ def _found(cal):
 
 @pytest.fixture(scope="module")
 def recovered():
-    log = known_answer_log(STUDY, GAINS, TRUTH, duration_s=5.0, rate_hz=200.0, seed=1)
+    """A 10 s noisy log of a system-identification flight: the controller's drop with the
+    study's 3-2-1-1 elevator input in the cruise (calibration.excitation)."""
+    log = known_answer_log(STUDY, GAINS, TRUTH, duration_s=10.0, rate_hz=200.0, seed=1,
+                           excitation=STUDY.calibration.excitation)  # fmt: skip
     return _calibrate(log, list(TRUTH))
 
 
 @pytest.mark.slow  # 5 factors and their release state: scripts/bench_calibrate.py measures 20 seeds
 def test_a_noisy_known_answer_log_gives_its_factors_back_inside_their_intervals(recovered):
-    """Lift and drag within 5 %, elevon_pitch within 10 %, pitch_damping within 20 % (the
-    issue's targets), pitch_static within 5 %; every factor identifiable and within 3 of its
-    sd from the truth (the intervals describe the error: before the release state was fitted,
-    pitch_static sat 4.6 sd off on a 10 s log)."""
+    """At the study's identifiability thresholds (a correlation above 0.95 is not
+    identifiable): lift and drag within 5 %, elevon_pitch within 10 %, pitch_damping within
+    20 % (the issue's targets), pitch_static within 5 %; every factor identifiable, the
+    estimates of pitch_static and elevon_pitch correlated below the threshold (a drop without
+    the input mixes them: above 0.95 on most seeds, docs/calibration.md), and every factor
+    within 3 of its sd from the truth (the intervals describe the error)."""
     _, cal = recovered
     fitted, unc, found = _found(cal)
     error = {n: abs(found[n] / TRUTH[n] - 1.0) for n in TRUTH}
     assert all(unc.identifiable) and not cal.dropped
+    i, j = fitted.spec.names.index("pitch_static"), fitted.spec.names.index("elevon_pitch")
+    assert abs(unc.correlation[i, j]) < STUDY.calibration.max_correlation
     assert error["lift"] < 0.05 and error["drag"] < 0.05 and error["pitch_static"] < 0.05
     assert error["elevon_pitch"] < 0.10 and error["pitch_damping"] < 0.20
     z = (fitted.x - np.array([TRUTH[n] for n in fitted.spec.names])) / unc.sd

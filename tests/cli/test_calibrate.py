@@ -120,6 +120,7 @@ PAPER_SIM = Path(__file__).resolve().parents[2] / "data" / "calibration" / "pape
         (("vi_max_mps = [42.2, 0.5]", "vi_max_mps = 42.2"), "[value, tolerance]"),
         (("lift = [0.8, 1.3]", "lift = [1.3, 0.8]"), "min < max"),
         (("kp = 0.254", "kp = 9.0"), "kp"),
+        (("fd_step = 0.01 ", "fd_step = 0.0 "), "fd_step must be a number in (0, 0.5]"),
     ],
 )
 def test_a_bad_targets_file_exits_2_with_one_sentence(tmp_path: Path, change, says) -> None:
@@ -139,3 +140,4 @@ def test_the_shipped_targets_files_read() -> None:
     for name in ("paper-sim", "flight-test"):
         targets = read_targets(PAPER_SIM.with_name(f"{name}.toml"), study)
         assert targets.gains["kp"] == 0.254 and targets.targets
+        assert targets.fd_step == 0.01  # the step the shipped calibrations were made with

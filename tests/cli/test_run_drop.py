@@ -52,6 +52,23 @@ def test_hang_and_wind_options_reach_the_simulation(tmp_path):
     assert frame[frame.t_s < 0].tas_mps.iloc[-1] == pytest.approx(4.0, rel=0.03)
 
 
+def test_excitation_flies_the_studys_3211_on_top_of_the_controller(tmp_path):
+    """--excitation: summary.json records the study's input, and timeseries.csv's elevator
+    command jumps by the amplitude on the step where it starts and by twice the amplitude back
+    where its first pulse (3 base widths) ends (within 5 % of it: the controller's own command
+    moves little in one 5 ms step)."""
+    args = ["run-drop", "--json", "--excitation", "--out", str(tmp_path)]
+    assert runner.invoke(app, args).exit_code == 0
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    given = summary["inputs"]["excitation"]
+    a, w, t0 = given["amplitude_deg"], given["pulse_s"], given["start_s"]
+    frame = pd.read_csv(tmp_path / "timeseries.csv")
+    t, elevator = frame.t_s.to_numpy(), frame.elevator_cmd_deg.to_numpy()
+    for edge_s, step in ((t0, a), (t0 + 3 * w, -2 * a)):
+        k = int(t.searchsorted(edge_s - 1e-9))
+        assert elevator[k] - elevator[k - 1] == pytest.approx(step, abs=0.05 * abs(a)), edge_s
+
+
 _ERRORS = tempfile.TemporaryDirectory(prefix="run-drop-error-")  # removed when the tests end
 
 
