@@ -172,13 +172,17 @@ def held_out_check(problem: SeriesProblem, cal: Calibration, study: Study) -> di
         return float(np.sqrt(np.mean(r**2)))
 
     spec = fitted.spec
+    # a refit factor the held-in part does not identify gets no number (on a bound: flown there)
+    shown = [ok or b for ok, b in zip(refit_unc.identifiable, refit_unc.bound, strict=True)]
     return {
         "fraction": fraction,
         "held_out_from_s": float(problem.grid_s[-1] * (1.0 - fraction)),
-        "refit": {n: float(v) for n, v in zip(spec.names, refit.x, strict=True)},
+        "refit": {
+            n: float(v) if ok else None for n, v, ok in zip(spec.names, refit.x, shown, strict=True)
+        },
         "refit_within_ci95": {
-            n: bool(lo <= v <= hi)
-            for n, v, (lo, hi) in zip(spec.names, refit.x, unc.ci95, strict=True)
+            n: bool(lo <= v <= hi) if ok else None
+            for n, v, (lo, hi), ok in zip(spec.names, refit.x, unc.ci95, shown, strict=True)
         },
         "refit_identifiable": dict(zip(spec.names, refit_unc.identifiable, strict=True)),
         "prediction_weighted_rms": {

@@ -5,9 +5,10 @@ quasi-static, where the pitching moment balances (Cm_α·α + Cm_δe·δe ≈ 0)
 the ratio of the static stability to the elevons' power. An input near the short period's
 frequency separates them (Klein & Morelli, *Aircraft System Identification*, 2006, ch. 9,
 input design): the 3-2-1-1 is pulses of 3, 2, 1 and 1 base widths Δt with alternating signs,
-its energy above half its peak from 0.28/Δt to 2.6/Δt rad/s (a decade; its Fourier transform). `Excited` adds it to the elevator
-command of any command source (harness/flight/simulation.py `CommandSource`), so that the
-logged command (the recorded `elevator_cmd_deg`) carries it and a log's replay flies it exactly.
+its energy above half its peak from 0.28/Δt to 2.6/Δt rad/s (a decade, by its Fourier
+transform). `Excited` adds it to the elevator command of any command source
+(harness/flight/simulation.py `CommandSource`), so that the logged command (the recorded
+`elevator_cmd_deg`) carries it and a log's replay flies it exactly.
 The controller is not told: it reacts to the motion the input makes, as on a real flight.
 """
 
