@@ -65,7 +65,6 @@ def recovered():
     return _calibrate(log, list(TRUTH))
 
 
-@pytest.mark.slow  # 5 factors and their release state: scripts/bench_calibrate.py measures 20 seeds
 def test_a_noisy_known_answer_log_gives_its_factors_back_inside_their_intervals(recovered):
     """At the study's identifiability thresholds (a correlation above 0.95 is not
     identifiable): lift and drag within 5 %, elevon_pitch within 10 %, pitch_damping within
@@ -85,7 +84,6 @@ def test_a_noisy_known_answer_log_gives_its_factors_back_inside_their_intervals(
     assert np.all(np.abs(z) < 3.0), dict(zip(fitted.spec.names, z, strict=True))
 
 
-@pytest.mark.slow  # the fixture above
 def test_the_weights_are_the_logged_noise(recovered) -> None:
     """The noise sd estimated from the log's second differences is the noise it was given
     (within 10 %), and the fit leaves residuals at that level (weighted RMS about 1)."""
@@ -138,11 +136,16 @@ def test_commands_on_the_log_samples_are_the_samples_and_linear_between() -> Non
 
 
 def test_a_log_of_the_unchanged_aircraft_gives_factors_near_one() -> None:
-    log = known_answer_log(STUDY, GAINS, {}, duration_s=4.0, rate_hz=200.0, seed=2)
+    """A 6 s noisy system-identification flight of the unchanged aircraft (the study's 3-2-1-1
+    in the pull-up): lift, drag and elevon_pitch identifiable, each within 0.01 of 1 (a 4 s
+    plain drop leaves elevon_pitch not identifiable at the study's 0.95: correlated 0.96 with
+    lift)."""
+    log = known_answer_log(STUDY, GAINS, {}, duration_s=6.0, rate_hz=200.0, seed=2,
+                           excitation=STUDY.calibration.excitation)  # fmt: skip
     _, cal = _calibrate(log, ["lift", "drag", "elevon_pitch"])
     fitted, unc, _ = _found(cal)
-    assert all(unc.identifiable)
-    assert fitted.x == pytest.approx([1.0, 1.0, 1.0], abs=0.03)
+    assert all(unc.identifiable) and not cal.dropped
+    assert fitted.x == pytest.approx([1.0, 1.0, 1.0], abs=0.01)
 
 
 def test_a_log_without_elevator_excitation_leaves_the_elevons_not_identifiable() -> None:

@@ -68,7 +68,7 @@ def test_a_drop_flown_with_the_input_records_it_in_its_elevator_command() -> Non
     n = min(len(plain), len(excited))  # each ends on its own once climbing in cruise
     t = plain["t_s"].to_numpy()[:n]
     assert t[-1] > excitation_end_s(excitation)
-    diff = (excited["elevator_cmd_deg"].to_numpy() - plain["elevator_cmd_deg"].to_numpy())[:n]
+    diff = excited["elevator_cmd_deg"].to_numpy()[:n] - plain["elevator_cmd_deg"].to_numpy()[:n]
     first = int(np.searchsorted(t, t0 - 1e-9))
     assert np.all(diff[:first] == 0.0)
     assert diff[first] == pytest.approx(a, abs=1e-12)
