@@ -233,15 +233,16 @@ def test_closed_mode_flies_the_logged_throttle_and_its_residual_is_smooth() -> N
 
 @pytest.mark.slow
 def test_the_95_percent_intervals_cover_the_truth_about_95_times_in_100() -> None:
-    """Coverage over 20 noise seeds (4 s logs, three factors): each factor's interval holds the
-    truth at least 16 times (a binomial(20, 0.95) falls below 16 with probability 0.003; at
-    0.81, the rate of intervals 1.5 times too narrow, with probability 0.33 only: the bench's 20
-    seeds of 10 s logs measure the rate, docs/calibration.md)."""
+    """Coverage over 20 noise seeds (4 s plain logs, three factors, the first round's
+    intervals: every factor fitted, whatever the drop rule then leaves out): each factor's
+    interval holds the truth at least 16 times (a binomial(20, 0.95) falls below 16 with
+    probability 0.003; at 0.81, the rate of intervals 1.5 times too narrow, with probability
+    0.33 only: the bench's 20 seeds of 10 s logs measure the rate, docs/calibration.md)."""
     truth = {"lift": 1.15, "pitch_static": 1.2, "elevon_pitch": 1.1}
     inside = dict.fromkeys(truth, 0)
     for seed in range(20):
         log = known_answer_log(STUDY, GAINS, truth, duration_s=4.0, rate_hz=200.0, seed=seed)
-        fitted, unc, _ = _found(_calibrate(log, list(truth))[1])
+        fitted, unc = _calibrate(log, list(truth))[1].rounds[0]
         for i, name in enumerate(fitted.spec.names):
             inside[name] += unc.ci95[i][0] <= truth[name] <= unc.ci95[i][1]
     for name, k in inside.items():
