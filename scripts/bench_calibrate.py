@@ -4,11 +4,12 @@ The targets: a calibration of a 10 s log with 7 factors in at most 60 s wall on 
 (drops flown and wall time printed), and the recovery on a noisy known-answer log of lift and
 drag within 5 %, elevon_pitch within 10 %, pitch_damping within 20 %. Each log is the model
 flown by the controller with known factors (harness/calibration/synthetic.py: 1 s hang, 10 s of
-drop, logged at 200 Hz with MEMS-like noise; the study's 3-2-1-1 elevator input in the cruise,
-`calibration.excitation`, unless `--plain`), fitted back in open mode (the log's commands fly
-the model) or closed mode (`--closed`: the controller flies it, its stages entered at the log's
-times). Per factor: the truth, seed 1's value and 95 % interval (the final round: after the
-factors found not identifiable are left out), the worst relative error over `--seeds` noise
+drop, logged at 200 Hz with MEMS-like noise; the study's 3-2-1-1 elevator input in the
+pull-up, `calibration.excitation`, unless `--plain`), fitted back in open mode (the log's
+commands fly the model) or closed mode (`--closed`, on plain drops: the controller flies it,
+its stages entered at the log's times; the model's controller does not fly the log's input).
+Per factor: the truth, seed 1's value and 95 % interval (the final round: after the factors
+found not identifiable are left out), the worst relative error over `--seeds` noise
 seeds where it is identifiable and on how many it is not (n/i); and of the first round, every
 factor fitted, the sd of (found − truth)/sd over the seeds (about 1 when the intervals are
 right) and the intervals' coverage of the truth with its Wilson 95 % interval:
@@ -109,12 +110,14 @@ def main() -> None:
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--rate", type=float, default=200.0, help="log rate, Hz")
     p.add_argument("--seven", action="store_true", help="also the 7 factors (the timing)")
-    p.add_argument("--closed", action="store_true", help="closed mode instead of open")
+    p.add_argument("--closed", action="store_true",
+                   help="closed mode instead of open (on plain drops)")  # fmt: skip
     p.add_argument("--plain", action="store_true",
                    help="plain drops, without the study's 3-2-1-1 elevator input")  # fmt: skip
     args = p.parse_args()
-    excited = not args.plain
-    flight = "plain drop" if args.plain else "drop with the study's 3-2-1-1 elevator input"
+    # closed mode flies the controller alone: an input in the log would be model error to it
+    excited = not (args.plain or args.closed)
+    flight = "drop with the study's 3-2-1-1 elevator input" if excited else "plain drop"
     threshold = load_study().calibration.max_correlation
     mode = "closed" if args.closed else "open"
     cases = [("5 aerodynamic factors", AERO_TRUTH)]
