@@ -120,6 +120,7 @@ def _log_run(job: CalibrateJob, study: Study) -> CalibrationRun:
         "log": {"file": str(job.log), "sha256": sha256(job.log), "format": job.log_format,
                 "notes": list(log.metadata.notes), "aircraft": log.metadata.aircraft},
         "model": {"aircraft": study.aircraft.name, "study": study.source, "mode": job.mode,
+                  "throttle": problem.throttle,
                   "gains": gains.as_dict(), "law": gains.law,
                   "wind": {"speed_mps": job.wind.speed_mps, "from_deg": job.wind.from_deg}},
     }  # fmt: skip

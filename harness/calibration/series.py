@@ -367,6 +367,13 @@ class SeriesProblem:
         self.farm.close()
 
     @property
+    def throttle(self) -> str:
+        """What flies the motor: the log's commands, its throttle, or the airspeed hold."""
+        if self.mode == "open":
+            return "the log's commands"
+        return "the log's throttle_cmd" if self.logged_throttle else "the airspeed hold"
+
+    @property
     def n_residuals(self) -> int:
         return int(self.valid.sum())
 

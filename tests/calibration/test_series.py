@@ -59,7 +59,7 @@ def _found(cal):
 @pytest.fixture(scope="module")
 def recovered():
     """A 10 s noisy log of a system-identification flight: the controller's drop with the
-    study's 3-2-1-1 elevator input in the cruise (calibration.excitation)."""
+    study's 3-2-1-1 elevator input in the pull-up (calibration.excitation)."""
     log = known_answer_log(STUDY, GAINS, TRUTH, duration_s=10.0, rate_hz=200.0, seed=1,
                            excitation=STUDY.calibration.excitation)  # fmt: skip
     return _calibrate(log, list(TRUTH))
