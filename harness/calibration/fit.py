@@ -51,7 +51,7 @@ class Evaluator(Protocol):
     """Weighted residuals of factor points: one vector per point (every residual, in a fixed
     order; `fit` selects with a mask), flown as one batch; `series(mask)` the indices, into the
     masked residuals, of each time series in time order (none for independent residuals),
-    `lags` the autocorrelation lags the covariance counts and `known_sd` whether the weights
+    `lags` the most autocorrelation lags the covariance counts and `known_sd` whether the weights
     are stated uncertainties (`uncertainty`); `nuisance(point)` the sensitivities (every
     residual × its `nuisance_names`) of the residuals to the nuisance parameters at a point,
     `nuisance_sd` their prior sds (module docstring; none: m × 0); `warm_rounds` whether a
@@ -255,19 +255,43 @@ def fit(
     )  # fmt: skip
 
 
+#: Andrews' (1991) constant of the Bartlett kernel's optimal bandwidth, 1.1447 (α(1) T)^(1/3).
+BARTLETT_BANDWIDTH = 1.1447
+#: The largest |lag-1 autocorrelation| the bandwidth rule takes (1 would ask for infinite lags).
+MAX_AUTOCORRELATION = 0.99
+
+
+def bandwidth(r: np.ndarray, most: int) -> int:
+    """Newey-West lags for one time series of residuals: Andrews' automatic bandwidth of the
+    Bartlett kernel under an AR(1) of the residuals (D. W. K. Andrews, *Econometrica* 59, 1991,
+    §6: α(1) = 4ρ²/((1 − ρ)²(1 + ρ)²)), at most `most`. White residuals get about none, a
+    model error that drifts (turbulence) up to `most`; a window longer than needed biases the
+    covariance low, as the scores sum to zero at the optimum."""
+    if len(r) < 3 or most <= 0:
+        return 0
+    x = r - r.mean()
+    denominator = float(x @ x)
+    rho = float(x[1:] @ x[:-1]) / denominator if denominator > 0 else 0.0
+    rho = min(max(rho, -MAX_AUTOCORRELATION), MAX_AUTOCORRELATION)
+    alpha = 4.0 * rho**2 / ((1.0 - rho) ** 2 * (1.0 + rho) ** 2)
+    return min(most, math.ceil(BARTLETT_BANDWIDTH * (alpha * len(r)) ** (1.0 / 3.0)))
+
+
 def hac_middle(J: np.ndarray, r: np.ndarray, series: Sequence[np.ndarray], lags: int) -> np.ndarray:
     """The middle matrix of the Newey-West covariance, Σ over each time series of
     Σ_τ w_τ (Γ_τ + Γ_τᵀ), Γ_τ = Σ_k r_k r_(k+τ) J_kᵀ J_(k+τ), Bartlett weights w_τ = 1 − τ/(L+1)
-    (w_0 counted once): residuals that are correlated in time (a model error that drifts) carry
-    less information than as many independent ones."""
+    (w_0 counted once), L each series' `bandwidth` of at most `lags`: residuals that are
+    correlated in time (a model error that drifts) carry less information than as many
+    independent ones."""
     n = J.shape[1]
     middle = np.zeros((n, n))
     for idx in series:
         g = J[idx] * r[idx, None]  # the score of each sample
         middle += g.T @ g
-        for tau in range(1, min(lags, len(idx) - 1) + 1):
+        window = bandwidth(r[idx], min(lags, len(idx) - 1))
+        for tau in range(1, window + 1):
             gamma = g[:-tau].T @ g[tau:]
-            middle += (1.0 - tau / (lags + 1.0)) * (gamma + gamma.T)
+            middle += (1.0 - tau / (window + 1.0)) * (gamma + gamma.T)
     return middle
 
 

@@ -7,7 +7,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from harness.calibration.fit import calibrate, fit, uncertainty
+from harness.calibration.fit import bandwidth, calibrate, fit, uncertainty
 from harness.calibration.spec import FactorSpec
 from harness.config.study import load_study
 
@@ -154,3 +154,18 @@ def test_a_nuisance_parameter_is_fitted_with_the_factors_and_costs_its_informati
     assert known.sd[1] < 0.5 * unc.sd[1]
     ignored = fit(Linear(u, v, y, 0.05), SPEC, SETTINGS)
     assert abs(ignored.x[1] - 0.8) > 5 * unc.sd[1]
+
+
+def test_the_newey_west_window_follows_the_residuals_autocorrelation() -> None:
+    """Andrews' rule under an AR(1): white residuals get almost no lags, an AR(1) with ρ 0.9
+    over 2000 samples 1.1447 (α T)^(1/3) with α = 4ρ²/((1 − ρ)²(1 + ρ)²), about 65 (its
+    estimated ρ moves it a little), never more than the study's most."""
+    rng = np.random.default_rng(0)
+    white = rng.normal(size=2000)
+    drift = np.zeros(2000)
+    for k in range(1, 2000):
+        drift[k] = 0.9 * drift[k - 1] + white[k]
+    assert bandwidth(white, 200) <= 3
+    assert 55 <= bandwidth(drift, 200) <= 75
+    assert bandwidth(drift, 10) == 10
+    assert bandwidth(drift, 0) == 0
