@@ -34,7 +34,7 @@ from scipy.spatial.transform import Rotation
 from harness.calibration.spec import CalibrationError
 from harness.config.gains import PitchGains
 from harness.config.study import RELEASE_STATE_OFFSETS, Study
-from harness.flight.controller import SAME_TIME_S, PullUpController, Sensed, Stage, StagedSource
+from harness.flight.controller import SAME_TIME_S, PullUpController, Sensed, Stage, WrappedSource
 from harness.flight.laws import command_source
 from harness.flight.plots import Trace, drop_figure
 from harness.flight.simulation import DropSetup, case_scales
@@ -141,7 +141,7 @@ def corrected(initial: InitialState, release: Sequence[tuple[str, float]]) -> In
                                phi_deg=float(phi))  # fmt: skip
 
 
-class LoggedThrottle(StagedSource):
+class LoggedThrottle(WrappedSource):
     """Closed mode's command source for a log with its throttle command: the controller's
     elevator and aileron, the log's throttle. The airspeed hold of the cruise (stage 4) holds a
     descending UAV near zero throttle, where the aircraft's ESC switches between freewheeling
@@ -151,15 +151,12 @@ class LoggedThrottle(StagedSource):
     got is data of the log."""
 
     def __init__(self, controller: PullUpController, playback: CommandPlayback) -> None:
-        self.controller, self.playback = controller, playback
-        self.machine = controller.machine
-        self.signals, self.reader = controller.signals, controller.reader
-        self.theta_cmd_deg = controller.theta_cmd_deg
+        super().__init__(controller)
+        self.playback = playback
 
     def update(self, sensed: Sensed) -> tuple[float, float, float]:
-        elevator, aileron, _ = self.controller.update(sensed)
-        self.theta_cmd_deg = self.controller.theta_cmd_deg
-        return elevator, aileron, self.playback.update(sensed)[2]
+        elevator, aileron, _ = self.source.update(sensed)
+        return elevator, aileron, self.playback.held(sensed.t_s)[2]
 
 
 def fly_series(study: Study, task: SeriesTask) -> SeriesOutcome:
@@ -213,7 +210,7 @@ def release_row(frame: pd.DataFrame, window_s: float) -> pd.Series:
     the `window_s` before it, the release sample included (heading unwrapped first): one noisy
     sample would start every flight of the fit off by its noise, a bias the factors would
     absorb; before the release the UAV hangs on its tether, after it the state moves at once."""
-    near = frame[(frame["t_s"] >= -window_s) & (frame["t_s"] <= 1e-9)]
+    near = frame[(frame["t_s"] >= -window_s) & (frame["t_s"] <= SAME_TIME_S)]
     row = frame[frame["t_s"] >= 0.0].iloc[0].copy()
     t = near["t_s"].to_numpy(float)
     for c in NEEDED:
@@ -327,7 +324,7 @@ class SeriesProblem:
         if mode == "closed":
             prior.update(settings.stage_entry)
         # each correction's finite-difference step: its prior sd, whole steps for an entry
-        self.release_steps = {
+        self.correction_steps = {
             n: max(1, round(sd / dt)) * dt if n in ENTRY_STAGES else sd for n, sd in prior.items()
         }
         self.nuisance_names = tuple(prior)
@@ -423,9 +420,9 @@ class SeriesProblem:
         centre (rows: residuals; columns: `nuisance_names`), by forward differences of the
         study's steps, flown as one batch."""
         names = self.nuisance_names
-        fixes = [self._centred()] + [self._centred((n, self.release_steps[n])) for n in names]
+        fixes = [self._centred()] + [self._centred((n, self.correction_steps[n])) for n in names]
         base, *moved = map(self._weighted, self.flights_for([point] * len(fixes), fixes))
-        columns = [(r - base) / self.release_steps[n] for n, r in zip(names, moved, strict=True)]
+        columns = [(r - base) / self.correction_steps[n] for n, r in zip(names, moved, strict=True)]
         return np.column_stack(columns) if columns else np.zeros((len(base), 0))
 
     def series(self, mask: np.ndarray) -> list[np.ndarray]:

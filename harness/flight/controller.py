@@ -14,9 +14,12 @@ from __future__ import annotations
 import math
 from enum import IntEnum
 from math import cos, sin
-from typing import NamedTuple, Protocol, TypeVar
+from typing import TYPE_CHECKING, NamedTuple, Protocol, TypeVar
 
 from harness.config.study import Study
+
+if TYPE_CHECKING:
+    from harness.flight.simulation import CommandSource
 
 TWO_PI = 2.0 * math.pi
 
@@ -158,6 +161,36 @@ class StagedSource:
     @property
     def stage_times(self) -> dict[int, float]:
         return self.machine.times
+
+
+class WrappedSource:
+    """A command source around another one (`source`): its stages, pitch command and signals
+    are the wrapped source's, and so are its commands until a subclass's `update` changes them
+    (an excitation on the elevator, harness/flight/excitation.py; a log's throttle,
+    harness/calibration/series.py)."""
+
+    def __init__(self, source: CommandSource) -> None:
+        self.source = source
+        self.signals, self.reader = source.signals, source.reader
+
+    @property
+    def machine(self) -> StageMachine:
+        return self.source.machine
+
+    @property
+    def theta_cmd_deg(self) -> float:
+        return self.source.theta_cmd_deg
+
+    @property
+    def stage(self) -> Stage:
+        return self.source.stage
+
+    @property
+    def stage_times(self) -> dict[int, float]:
+        return self.source.stage_times
+
+    def update(self, sensed: Sensed) -> tuple[float, float, float]:
+        return self.source.update(sensed)
 
 
 class PullUpController(StagedSource):

@@ -18,9 +18,10 @@ import math
 from typing import TYPE_CHECKING
 
 from harness.config.study import ExcitationConfig
+from harness.flight.controller import WrappedSource
 
 if TYPE_CHECKING:
-    from harness.flight.controller import Sensed, Stage, StageMachine
+    from harness.flight.controller import Sensed
     from harness.flight.simulation import CommandSource
 
 #: The 3-2-1-1's pulses: (width in base widths, sign of the first pulse's amplitude).
@@ -45,7 +46,7 @@ def excitation_end_s(excitation: ExcitationConfig) -> float:
     return excitation.start_s + sum(w for w, _ in PULSES) * excitation.pulse_s
 
 
-class Excited:
+class Excited(WrappedSource):
     """A command source whose elevator command carries an excitation, clipped to the elevon
     limit `limit_deg` (deg); its stages, pitch command and signals are the wrapped source's. A
     step the source hands to an agent (None, harness/gym/) passes unchanged."""
@@ -53,24 +54,8 @@ class Excited:
     def __init__(
         self, source: CommandSource, excitation: ExcitationConfig, limit_deg: float
     ) -> None:
-        self.source, self.excitation, self.limit_deg = source, excitation, limit_deg
-        self.signals, self.reader = source.signals, source.reader
-
-    @property
-    def machine(self) -> StageMachine:
-        return self.source.machine
-
-    @property
-    def theta_cmd_deg(self) -> float:
-        return self.source.theta_cmd_deg
-
-    @property
-    def stage(self) -> Stage:
-        return self.source.stage
-
-    @property
-    def stage_times(self) -> dict[int, float]:
-        return self.source.stage_times
+        super().__init__(source)
+        self.excitation, self.limit_deg = excitation, limit_deg
 
     def update(self, sensed: Sensed) -> tuple[float, float, float]:
         commands = self.source.update(sensed)

@@ -45,7 +45,7 @@ from harness.config.study import (
     record_study,
     study_digest,
 )
-from harness.flight.controller import Sensed, Stage, StagedSource, StageMachine
+from harness.flight.controller import SAME_TIME_S, Sensed, Stage, StagedSource, StageMachine
 from harness.flight.export_fcs import read_drop_log
 from harness.flight.plots import DROP_PANELS, Trace, drop_figure
 from harness.flight.simulation import DropResult, DropSetup, DropSimulator
@@ -277,7 +277,7 @@ def sim_flight(result: DropResult, end_s: float) -> Flight:
     if result.timeseries is None:
         raise ReplayError(f"the simulation from the log's release state failed: {result.reason}.")
     frame = result.timeseries
-    frame = frame[frame["t_s"] <= end_s + 1e-9].reset_index(drop=True)
+    frame = frame[frame["t_s"] <= end_s + SAME_TIME_S].reset_index(drop=True)
     return Flight(frame, dict(result.metrics.stage_times_s), end_s)
 
 
@@ -300,11 +300,15 @@ class CommandPlayback(StagedSource):
         self._due = 1  # the first command whose time has not come yet
 
     def update(self, sensed: Sensed) -> tuple[float, float, float]:
-        """Advance the stage machine; return the held log command at the sensed time (a drop's
-        sensed times only grow, so the held command only moves forward)."""
+        """Advance the stage machine; return the held log command at the sensed time."""
         s = sensed
         self.machine.advance(s.t_s, s.ax_mps2, s.theta_deg, s.ias_mps)
-        t, now = self._t, s.t_s + 1e-9
+        return self.held(s.t_s)
+
+    def held(self, t_s: float) -> tuple[float, ...]:
+        """The log's command row held at `t_s` (s since release; a drop's times only grow, so
+        the held command only moves forward)."""
+        t, now = self._t, t_s + SAME_TIME_S
         while self._due < len(t) and t[self._due] <= now:
             self._due += 1
         return self._commands[self._due - 1]

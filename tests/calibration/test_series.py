@@ -13,6 +13,7 @@ import pytest
 
 from harness.calibration.fit import calibrate, fit
 from harness.calibration.series import (
+    ENTRY_STAGES,
     SeriesProblem,
     corrected,
     interpolated_commands,
@@ -22,7 +23,7 @@ from harness.calibration.series import (
 from harness.calibration.spec import factor_spec
 from harness.calibration.synthetic import LOG_NOISE, known_answer_log
 from harness.common.stats import wilson_interval
-from harness.config.study import load_study
+from harness.config.study import STAGE_ENTRY_OFFSETS, load_study
 from harness.flight.laws import load_gains
 from harness.logs import COMMANDS
 from harness.model.jsbsim_adapter import InitialState
@@ -175,6 +176,10 @@ def test_a_closed_mode_fit_converges_to_the_factors_that_flew_the_log() -> None:
     assert result.converged
     assert dict(zip(result.spec.names, result.x, strict=True)) == pytest.approx(truth, abs=1e-4)
     assert np.sqrt(np.mean(result.residual**2)) < 0.05
+
+
+def test_every_stage_entry_correction_the_study_accepts_moves_a_stage() -> None:
+    assert set(ENTRY_STAGES) == set(STAGE_ENTRY_OFFSETS)
 
 
 def test_stage_entries_move_by_whole_steps_and_keep_their_order() -> None:
